@@ -1,0 +1,5 @@
+"""``python -m moviola``: the same as the ``moviola`` command."""
+
+from moviola.cli import main
+
+raise SystemExit(main())

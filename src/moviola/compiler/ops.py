@@ -1,0 +1,306 @@
+"""The operation list: the boundary between the compiler and the engine.
+
+Input: nothing (these are plain data types).
+Knows: every operation the engine performs, with every default already filled in by the analyzer.
+Output: ``Program`` — the ops in script order plus the scene-wide settings (canvas size, lights,
+ambient light, camera, frame count, knob table).
+
+Nothing here knows about source text or Lark; nothing here draws. Coordinates are world units
+(1 unit = 1 pixel in the default view). Colours are 0–255 floats. A ``knob`` field names the knob
+that scales an op's numbers each frame (None: not animated).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from moviola.diagnostics import Diagnostic, Span
+
+Vec3 = tuple[float, float, float]
+Axis = Literal["x", "y", "z"]
+ShadingMode = Literal["wireframe", "flat", "gouraud", "phong"]
+
+
+@dataclass(frozen=True)
+class Material:
+    """Reflection coefficients per channel (r, g, b) for ambient, diffuse and specular light."""
+
+    name: str
+    ka: Vec3
+    kd: Vec3
+    ks: Vec3
+
+
+DEFAULT_MATERIAL = Material("default", (0.2, 0.2, 0.2), (0.5, 0.5, 0.5), (0.5, 0.5, 0.5))
+
+
+@dataclass(frozen=True)
+class Light:
+    """A directional light. ``direction`` points towards the light and is a unit vector."""
+
+    name: str
+    direction: Vec3
+    color: Vec3
+
+
+DEFAULT_LIGHT = Light("default", (0.4242640687119285, 0.6363961030678928, 0.848528137423857),
+                      (255.0, 255.0, 255.0))
+DEFAULT_AMBIENT: Vec3 = (50.0, 50.0, 50.0)
+
+
+@dataclass(frozen=True)
+class Camera:
+    """Perspective view from ``eye`` towards ``aim`` (up +y); ``focal`` is the focal length."""
+
+    eye: Vec3
+    aim: Vec3
+    focal: float
+
+
+# --- Coordinate stack -------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Push:
+    span: Span | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class Pop:
+    span: Span | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class Move:
+    offset: Vec3
+    knob: str | None = None
+    span: Span | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class Scale:
+    factors: Vec3
+    knob: str | None = None
+    span: Span | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class Rotate:
+    axis: Axis
+    degrees: float
+    knob: str | None = None
+    span: Span | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class SaveCoordSystem:
+    name: str
+    span: Span | None = field(default=None, compare=False)
+
+
+# --- Solids (filled, lit) ---------------------------------------------------------------------
+# ``coords`` names a saved coordinate system that replaces the stack top for this shape.
+
+
+@dataclass(frozen=True)
+class Sphere:
+    material: Material
+    center: Vec3
+    radius: float
+    coords: str | None = None
+    span: Span | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class Torus:
+    """``tube`` is R0 (the tube radius), ``ring`` is R1 (the ring radius); ring in the x–z plane."""
+
+    material: Material
+    center: Vec3
+    tube: float
+    ring: float
+    coords: str | None = None
+    span: Span | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class Box:
+    """``corner`` is left-top-front; the box extends +x by w, −y by h, −z by d."""
+
+    material: Material
+    corner: Vec3
+    size: Vec3
+    coords: str | None = None
+    span: Span | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class Cylinder:
+    """``base`` is the centre of the base; the axis goes +y by ``height``."""
+
+    material: Material
+    base: Vec3
+    radius: float
+    height: float
+    coords: str | None = None
+    span: Span | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class Cone:
+    """``base`` is the centre of the base; the apex is +y by ``height``."""
+
+    material: Material
+    base: Vec3
+    radius: float
+    height: float
+    coords: str | None = None
+    span: Span | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class Pyramid:
+    """Square base of side ``side`` centred at ``base``; apex +y by ``height``."""
+
+    material: Material
+    base: Vec3
+    side: float
+    height: float
+    coords: str | None = None
+    span: Span | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class Mesh:
+    """``path`` is the resolved, existing file (OBJ, STL, PLY or OFF)."""
+
+    material: Material
+    path: str
+    coords: str | None = None
+    span: Span | None = field(default=None, compare=False)
+
+
+# --- Lines and curves (drawn as segments, white unless a material says otherwise) -------------
+
+
+@dataclass(frozen=True)
+class Line:
+    start: Vec3
+    end: Vec3
+    start_coords: str | None = None
+    end_coords: str | None = None
+    material: Material | None = None
+    span: Span | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class Circle:
+    center: Vec3
+    radius: float
+    span: Span | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class Hermite:
+    """Endpoints p0, p1 and the rates r0, r1 at them (all in the x–y plane, z = 0)."""
+
+    p0: tuple[float, float]
+    p1: tuple[float, float]
+    r0: tuple[float, float]
+    r1: tuple[float, float]
+    span: Span | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class Bezier:
+    """Cubic: ends p0, p3 and control points p1, p2 (z = 0)."""
+
+    p0: tuple[float, float]
+    p1: tuple[float, float]
+    p2: tuple[float, float]
+    p3: tuple[float, float]
+    span: Span | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class QBezier:
+    """Quadratic: ends p0, p2 and control point p1 (z = 0)."""
+
+    p0: tuple[float, float]
+    p1: tuple[float, float]
+    p2: tuple[float, float]
+    span: Span | None = field(default=None, compare=False)
+
+
+# --- State and output -------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class SetShading:
+    mode: ShadingMode
+    span: Span | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class Save:
+    """``path`` is relative to the output folder and always has an extension."""
+
+    path: str
+    span: Span | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class Display:
+    span: Span | None = field(default=None, compare=False)
+
+
+Op = (
+    Push | Pop | Move | Scale | Rotate | SaveCoordSystem
+    | Sphere | Torus | Box | Cylinder | Cone | Pyramid | Mesh
+    | Line | Circle | Hermite | Bezier | QBezier
+    | SetShading | Save | Display
+)
+
+SOLIDS = (Sphere, Torus, Box, Cylinder, Cone, Pyramid, Mesh)
+CURVES = (Line, Circle, Hermite, Bezier, QBezier)
+
+
+@dataclass(frozen=True, eq=False)
+class KnobTable:
+    """Every knob's value at every frame: ``values: (frames, K) float64``, columns by ``names``."""
+
+    names: tuple[str, ...]
+    values: np.ndarray
+
+    @property
+    def frames(self) -> int:
+        return int(self.values.shape[0])
+
+    def at(self, frame: int) -> dict[str, float]:
+        row = self.values[frame]
+        return {name: float(row[i]) for i, name in enumerate(self.names)}
+
+
+@dataclass(frozen=True, eq=False)
+class Program:
+    """A compiled script: everything the engine needs, nothing it must look up in the source."""
+
+    ops: tuple[Op, ...]
+    width: int = 500
+    height: int = 500
+    frames: int = 1
+    basename: str | None = None
+    knobs: KnobTable = field(
+        default_factory=lambda: KnobTable((), np.zeros((1, 0), dtype=np.float64)))
+    lights: tuple[Light, ...] = (DEFAULT_LIGHT,)
+    ambient: Vec3 = DEFAULT_AMBIENT
+    camera: Camera | None = None
+    source_path: str | None = None
+    warnings: tuple[Diagnostic, ...] = ()
+
+    @property
+    def animated(self) -> bool:
+        return self.frames > 1 or self.basename is not None
