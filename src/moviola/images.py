@@ -1,0 +1,234 @@
+"""Image files: PPM (P3/P6) read and write, PNG and the other still formats, animations.
+
+Input: images as ``(H, W, 3) uint8`` arrays, row 0 the top row; paths.
+Knows: the file formats, and that a write must be atomic (temp file + rename in the same folder),
+so an interrupted or failed save never leaves a truncated file behind.
+Output: files on disk; arrays read back from PPM files.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import os
+import tempfile
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+
+import numpy as np
+
+STILL_FORMATS = (".png", ".ppm", ".gif", ".jpg", ".jpeg", ".bmp", ".tga", ".webp")
+ANIMATION_FORMATS = ("gif", "apng", "webp", "mp4", "frames")
+_PILLOW_NAMES = {
+    ".png": "PNG", ".gif": "GIF", ".jpg": "JPEG", ".jpeg": "JPEG",
+    ".bmp": "BMP", ".tga": "TGA", ".webp": "WEBP",
+}
+
+
+class ImageFormatError(ValueError):
+    """A file is not a readable image of the expected format."""
+
+
+@contextlib.contextmanager
+def atomic_open(path: str | Path) -> Iterator[io.BufferedWriter]:
+    """Open a temporary file beside ``path``; rename it over ``path`` only if the block succeeds."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            yield fh
+            fh.flush()
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def _check_image(image: np.ndarray) -> np.ndarray:
+    if image.ndim != 3 or image.shape[2] != 3 or image.dtype != np.uint8:
+        raise ValueError(f"expected an (H, W, 3) uint8 image, got {image.shape} {image.dtype}")
+    return np.ascontiguousarray(image)
+
+
+def encode_ppm(image: np.ndarray, binary: bool = False) -> bytes:
+    """PPM bytes: plain P3 (as in the course notes, one image row per line) or binary P6."""
+    image = _check_image(image)
+    h, w, _ = image.shape
+    if binary:
+        return f"P6\n{w} {h}\n255\n".encode() + image.tobytes()
+    rows = (" ".join(map(str, row.ravel().tolist())) for row in image)
+    return (f"P3\n{w} {h}\n255\n" + "\n".join(rows) + "\n").encode()
+
+
+def _ppm_tokens(data: bytes, count: int, start: int) -> tuple[list[bytes], int]:
+    """The first ``count`` whitespace-separated header tokens after ``start``, skipping comments."""
+    tokens: list[bytes] = []
+    i = start
+    n = len(data)
+    while len(tokens) < count:
+        while i < n and data[i : i + 1].isspace():
+            i += 1
+        if i >= n:
+            raise ImageFormatError("truncated PPM header")
+        if data[i : i + 1] == b"#":
+            while i < n and data[i : i + 1] not in (b"\n", b"\r"):
+                i += 1
+            continue
+        j = i
+        while j < n and not data[j : j + 1].isspace() and data[j : j + 1] != b"#":
+            j += 1
+        tokens.append(data[i:j])
+        i = j
+    return tokens, i
+
+
+def decode_ppm(data: bytes) -> np.ndarray:
+    """Read P3 (any whitespace, ``#`` comments) or P6 bytes into an ``(H, W, 3) uint8`` array."""
+    magic = data[:2]
+    if magic not in (b"P3", b"P6"):
+        raise ImageFormatError("not a PPM file (expected P3 or P6)")
+    (w_tok, h_tok, max_tok), end = _ppm_tokens(data, 3, 2)
+    try:
+        w, h, maxval = int(w_tok), int(h_tok), int(max_tok)
+    except ValueError as exc:
+        raise ImageFormatError("bad PPM header") from exc
+    if w <= 0 or h <= 0 or not 0 < maxval < 65536:
+        raise ImageFormatError(f"bad PPM size or maximum value: {w}x{h}, {maxval}")
+    if magic == b"P6":
+        width = 2 if maxval > 255 else 1
+        raw = data[end + 1 : end + 1 + w * h * 3 * width]
+        if len(raw) != w * h * 3 * width:
+            raise ImageFormatError("truncated P6 pixel data")
+        values = np.frombuffer(raw, dtype=">u2" if width == 2 else np.uint8).astype(np.int64)
+    else:
+        body = b" ".join(
+            line.split(b"#", 1)[0] for line in data[end:].splitlines()
+        )
+        try:
+            values = np.array(body.split(), dtype=np.int64)
+        except ValueError as exc:
+            raise ImageFormatError("non-numeric P3 pixel data") from exc
+        if values.size < w * h * 3:
+            raise ImageFormatError(f"P3 data has {values.size} values, expected {w * h * 3}")
+        values = values[: w * h * 3]
+    if maxval != 255:
+        values = (values * 255 + maxval // 2) // maxval
+    return np.clip(values, 0, 255).astype(np.uint8).reshape(h, w, 3)
+
+
+def read_ppm(path: str | Path) -> np.ndarray:
+    return decode_ppm(Path(path).read_bytes())
+
+
+def encode_still(image: np.ndarray, suffix: str) -> bytes:
+    """The bytes of ``image`` in the format named by ``suffix`` (``.png``, ``.ppm``, …)."""
+    from PIL import Image
+
+    image = _check_image(image)
+    suffix = suffix.lower()
+    if suffix == ".ppm":
+        return encode_ppm(image)
+    if suffix not in _PILLOW_NAMES:
+        raise ValueError(f"unsupported image format {suffix!r}; use one of {STILL_FORMATS}")
+    buf = io.BytesIO()
+    pil = Image.fromarray(image, "RGB")
+    options: dict[str, object] = {}
+    if suffix == ".png":
+        options["compress_level"] = 1  # fast; PNG stays lossless
+    elif suffix in (".jpg", ".jpeg"):
+        options["quality"] = 92
+    elif suffix == ".webp":
+        options["lossless"] = True
+    pil.save(buf, _PILLOW_NAMES[suffix], **options)
+    return buf.getvalue()
+
+
+def write_image(image: np.ndarray, path: str | Path) -> Path:
+    """Write a still atomically; the format follows the extension (``.png`` if there is none)."""
+    path = Path(path)
+    if not path.suffix:
+        path = path.with_suffix(".png")
+    data = encode_still(image, path.suffix)
+    with atomic_open(path) as fh:
+        fh.write(data)
+    return path
+
+
+def shared_palette(frames: Sequence[np.ndarray], colors: int = 256) -> object:
+    """One palette for a whole animation (so colours do not flicker between frames)."""
+    from PIL import Image
+
+    step = max(1, len(frames) // 16)
+    sample = [f[::2, ::2] for f in frames[::step]]
+    mosaic = Image.fromarray(np.ascontiguousarray(np.concatenate(sample, axis=0)), "RGB")
+    return mosaic.quantize(colors=colors, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+
+
+def encode_animation(frames: Sequence[np.ndarray], fmt: str, fps: float) -> bytes:
+    """GIF (one shared palette), APNG or WebP bytes of ``frames``, looping forever."""
+    from PIL import Image
+
+    if not frames:
+        raise ValueError("an animation needs at least one frame")
+    duration_ms = 1000.0 / fps
+    buf = io.BytesIO()
+    if fmt == "gif":
+        palette = shared_palette(frames)
+        pils = [
+            Image.fromarray(_check_image(f), "RGB").quantize(
+                palette=palette, dither=Image.Dither.NONE)  # type: ignore[arg-type]
+            for f in frames
+        ]
+        # GIF delays are in hundredths of a second.
+        delay = max(10, round(duration_ms / 10) * 10)
+        pils[0].save(buf, "GIF", save_all=True, append_images=pils[1:], duration=delay,
+                     loop=0, optimize=False, disposal=1)
+    elif fmt in ("apng", "webp"):
+        pils = [Image.fromarray(_check_image(f), "RGB") for f in frames]
+        name = "PNG" if fmt == "apng" else "WEBP"
+        extra: dict[str, object] = {"compress_level": 1} if fmt == "apng" else {"lossless": True}
+        pils[0].save(buf, name, save_all=True, append_images=pils[1:],
+                     duration=round(duration_ms), loop=0, **extra)
+    else:
+        raise ValueError(f"unsupported animation format {fmt!r}")
+    return buf.getvalue()
+
+
+def write_animation(frames: Sequence[np.ndarray], path: str | Path, fmt: str, fps: float) -> Path:
+    path = Path(path)
+    if fmt == "mp4":
+        return write_mp4(frames, path, fps)
+    data = encode_animation(frames, fmt, fps)
+    with atomic_open(path) as fh:
+        fh.write(data)
+    return path
+
+
+def write_mp4(frames: Sequence[np.ndarray], path: Path, fps: float) -> Path:
+    """MP4 (H.264) through imageio-ffmpeg, padded to even sizes; needs the ``mp4`` extra."""
+    try:
+        import imageio_ffmpeg
+    except ImportError as exc:
+        raise RuntimeError("MP4 output needs the mp4 extra: pip install 'moviola[mp4]'") from exc
+    h, w, _ = frames[0].shape
+    pad_h, pad_w = h % 2, w % 2
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".mp4", dir=path.parent)
+    os.close(fd)
+    try:
+        writer = imageio_ffmpeg.write_frames(
+            tmp, (w + pad_w, h + pad_h), fps=fps, codec="libx264", pix_fmt_out="yuv420p",
+            macro_block_size=1, ffmpeg_log_level="error")
+        writer.send(None)
+        for frame in frames:
+            padded = np.pad(frame, ((0, pad_h), (0, pad_w), (0, 0)))
+            writer.send(np.ascontiguousarray(padded))
+        writer.close()
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+    return path
