@@ -1,0 +1,410 @@
+"""The hot loops: Bresenham lines with z, and scanline fill (flat, Gouraud, Phong) with a z-buffer.
+
+Input: a canvas's ``color: (H, W, 3) uint8`` and ``zbuf: (H, W) float64`` arrays (written in
+place) and whole batches of primitives in screen space: ``edges (n, 2, 3)``, ``tris (n, 3, 3)``
+(x = column, y up, z larger = nearer; pixel centres at integer coordinates).
+Knows: the conventions of ``canvas.py``; nothing about shapes, cameras or the operation list.
+Output: pixels written where ``z >= zbuf`` (ties go to the later draw), clipped to the canvas.
+
+Rules every kernel keeps (Numba has no bounds checks): every write is clipped to the canvas;
+primitives with non-finite coordinates are skipped; loop ranges are clamped in float before
+any conversion to int, so coordinates like +-1e300 cost O(canvas), never O(1e300).
+Slow obvious twins of every kernel live in ``tests/naive.py``.
+
+Lines (the course's midpoint algorithm, integer decision variable ``d = 2A + B``):
+  * endpoints are rounded to pixels with ``floor(v + 0.5)``; both endpoints are drawn;
+  * shallow lines (|dx| >= |dy|) run along x with x0 <= x1, steep ones along y with y0 <= y1,
+    so p0 -> p1 and p1 -> p0 draw the same pixels;
+  * tie rule: when the midpoint is exactly on the line (d == 0) the minor coordinate does NOT
+    step (the notes' ``if d > 0``), in every octant;
+  * z is linear along the major axis: ``z0 + i * (z1 - z0) / n`` at step i of n (one pixel:
+    the nearer of the two z);
+  * clipping is exact: the loop starts at the first on-canvas step of the major axis with the
+    minor coordinate and ``d`` computed in closed form, so the pixels drawn are exactly those of
+    the unclipped algorithm. Endpoints beyond +-2**28 are first clipped in float to that square
+    (so integers fit in int64); only such absurd segments may differ from the unclipped ideal.
+
+Triangles (the notes' scanline conversion, sampled at pixel centres, half-open):
+  * vertices sorted by y (stable) into B, M, T; rows j with ceil(yB) <= j <= ceil(yT) - 1;
+    rows j < yM use edge B->M, the others M->T, the other span end is on B->T;
+  * an edge's x at row j is ``x_lo + (j - y_lo) * ((x_hi - x_lo) / (y_hi - y_lo))`` (lo/hi:
+    its endpoints by y) — the same float in every triangle sharing the edge, so triangles that
+    share an edge cover each pixel exactly once; columns ceil(xl) <= i <= ceil(xr) - 1;
+  * degenerate triangles — ``(M - B) x (T - B) == 0`` in float64 — draw nothing;
+  * z, colours and normals are linear in screen space (plane through the three vertices).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+# Beyond this, segment endpoints are clipped in float first so that 2 * i * dy fits in int64.
+_COORD_LIMIT = float(2**28)
+
+
+@numba.njit(cache=True)
+def _put(color: np.ndarray, zbuf: np.ndarray, x: int, y: int, z: float,
+         r: int, g: int, b: int) -> None:
+    """Z-tested write of on-canvas pixel (x, y) (world y up)."""
+    row = zbuf.shape[0] - 1 - y
+    if z >= zbuf[row, x]:
+        zbuf[row, x] = z
+        color[row, x, 0] = r
+        color[row, x, 1] = g
+        color[row, x, 2] = b
+
+
+@numba.njit(cache=True)
+def _byte(v: float) -> int:
+    """Truncate a 0-255 float colour to int, clamped (NaN -> 0)."""
+    if v >= 255.0:
+        return 255
+    if v >= 0.0:
+        return int(v)
+    return 0
+
+
+@numba.njit(cache=True)
+def _clampf(v: float, lo: float, hi: float) -> float:
+    """Clamp in float (NaN -> lo) so that the later int conversion cannot overflow."""
+    if v >= lo:
+        return v if v <= hi else hi
+    return lo
+
+
+# --- Lines ---------------------------------------------------------------------------------
+
+
+@numba.njit(cache=True)
+def _enter(xa: float, ya: float, za: float, xb: float, yb: float, zb: float,
+           lim: float) -> tuple[float, float, float]:
+    """Slide endpoint a towards b to where the line enters the square |x|, |y| <= lim.
+
+    The bound that is hit is set exactly (not as ``a + t (b - a)``, which loses everything
+    when |a| ~ 1e300); the other coordinates move by the fraction of the way to b.
+    """
+    fx = 0.0
+    if xa > lim:
+        fx = (lim - xa) / (xb - xa)
+    elif xa < -lim:
+        fx = (-lim - xa) / (xb - xa)
+    fy = 0.0
+    if ya > lim:
+        fy = (lim - ya) / (yb - ya)
+    elif ya < -lim:
+        fy = (-lim - ya) / (yb - ya)
+    if fx == 0.0 and fy == 0.0:
+        return xa, ya, za
+    if fx >= fy:
+        return (lim if xa > lim else -lim), ya + fx * (yb - ya), za + fx * (zb - za)
+    return xa + fy * (xb - xa), (lim if ya > lim else -lim), za + fy * (zb - za)
+
+
+@numba.njit(cache=True)
+def _preclip(x0: float, y0: float, z0: float, x1: float, y1: float, z1: float,
+             lim: float) -> tuple[bool, float, float, float, float, float, float]:
+    """The part of the segment inside the square |x|, |y| <= lim (z follows); ok=False: none."""
+    if ((x0 > lim and x1 > lim) or (x0 < -lim and x1 < -lim)
+            or (y0 > lim and y1 > lim) or (y0 < -lim and y1 < -lim)):
+        return False, x0, y0, z0, x1, y1, z1
+    ax, ay, az = _enter(x0, y0, z0, x1, y1, z1, lim)
+    bx, by, bz = _enter(x1, y1, z1, x0, y0, z0, lim)
+    slack = lim * (1.0 + 1e-9)  # rounding of the entry points; beyond it the line misses
+    if not (abs(ax) <= slack and abs(ay) <= slack and abs(bx) <= slack and abs(by) <= slack):
+        return False, x0, y0, z0, x1, y1, z1
+    return (True, _clampf(ax, -lim, lim), _clampf(ay, -lim, lim), az,
+            _clampf(bx, -lim, lim), _clampf(by, -lim, lim), bz)
+
+
+@numba.njit(cache=True)
+def _run(color: np.ndarray, zbuf: np.ndarray, major0: int, minor0: int, z0: float,
+         n: int, dminor: int, z1: float, steep: bool, r: int, g: int, b: int) -> None:
+    """Midpoint steps i = 0..n along the major axis (x, or y when ``steep``), clipped exactly.
+
+    At step i the minor offset k and the decision variable are, in closed form,
+    k = floor((2 i m + n - 1) / (2 n)) (the nearest pixel, ties to the smaller offset) and
+    d = 2 m (i + 1) - n (2 k + 1) — what the incremental loop would hold after i steps.
+    """
+    h, w = zbuf.shape
+    major_size = h if steep else w
+    minor_size = w if steep else h
+    sign = 1 if dminor >= 0 else -1
+    m = abs(dminor)
+    i_lo = max(0, -major0)
+    i_hi = min(n, major_size - 1 - major0)
+    if i_lo > i_hi:
+        return
+    k = 0 if n == 0 else (2 * i_lo * m + n - 1) // (2 * n)
+    d = 2 * m * (i_lo + 1) - n * (2 * k + 1)
+    dz = (z1 - z0) / n if n > 0 else 0.0
+    zs = z0 if n > 0 else max(z0, z1)
+    for i in range(i_lo, i_hi + 1):
+        minor = minor0 + sign * k
+        if 0 <= minor < minor_size:
+            if steep:
+                _put(color, zbuf, minor, major0 + i, zs + dz * i, r, g, b)
+            else:
+                _put(color, zbuf, major0 + i, minor, zs + dz * i, r, g, b)
+        elif (sign > 0 and minor >= minor_size) or (sign < 0 and minor < 0):
+            return  # the minor coordinate only moves further off the canvas
+        if d > 0:
+            k += 1
+            d -= 2 * n
+        d += 2 * m
+
+
+@numba.njit(cache=True)
+def _segment(color: np.ndarray, zbuf: np.ndarray, x0: float, y0: float, z0: float,
+             x1: float, y1: float, z1: float, r: int, g: int, b: int) -> None:
+    """One segment: skip non-finite input, pre-clip absurd coordinates, round, run."""
+    if not (math.isfinite(x0) and math.isfinite(y0) and math.isfinite(z0)
+            and math.isfinite(x1) and math.isfinite(y1) and math.isfinite(z1)
+            and math.isfinite(x1 - x0) and math.isfinite(y1 - y0)):
+        return
+    if max(abs(x0), abs(y0), abs(x1), abs(y1)) > _COORD_LIMIT:
+        ok, x0, y0, z0, x1, y1, z1 = _preclip(x0, y0, z0, x1, y1, z1, _COORD_LIMIT)
+        if not ok:
+            return
+    ix0 = int(math.floor(x0 + 0.5))
+    iy0 = int(math.floor(y0 + 0.5))
+    ix1 = int(math.floor(x1 + 0.5))
+    iy1 = int(math.floor(y1 + 0.5))
+    if abs(ix1 - ix0) >= abs(iy1 - iy0):
+        if ix0 > ix1:
+            ix0, iy0, z0, ix1, iy1, z1 = ix1, iy1, z1, ix0, iy0, z0
+        _run(color, zbuf, ix0, iy0, z0, ix1 - ix0, iy1 - iy0, z1, False, r, g, b)
+    else:
+        if iy0 > iy1:
+            ix0, iy0, z0, ix1, iy1, z1 = ix1, iy1, z1, ix0, iy0, z0
+        _run(color, zbuf, iy0, ix0, z0, iy1 - iy0, ix1 - ix0, z1, True, r, g, b)
+
+
+@numba.njit(cache=True)
+def segments_kernel(color: np.ndarray, zbuf: np.ndarray, edges: np.ndarray,
+                    colors: np.ndarray) -> None:
+    """Draw ``edges: (n, 2, 3) float64`` with ``colors: (n, 3) uint8``."""
+    for e in range(edges.shape[0]):
+        _segment(color, zbuf, edges[e, 0, 0], edges[e, 0, 1], edges[e, 0, 2],
+                 edges[e, 1, 0], edges[e, 1, 1], edges[e, 1, 2],
+                 colors[e, 0], colors[e, 1], colors[e, 2])
+
+
+# --- Triangles -----------------------------------------------------------------------------
+
+
+@numba.njit(cache=True)
+def _setup(tri: np.ndarray, h: int) -> tuple[int, int, int, int, int,
+                                              float, float, float, float, float]:
+    """Per-triangle setup: ``(row_lo, row_hi, b, m, t, ex1, ey1, ex2, ey2, inv)``.
+
+    b, m, t index the vertices sorted by y (a stable 3-sort). Rows row_lo..row_hi are on the
+    canvas and inside the triangle (row_hi < row_lo: nothing to draw). e1 = M - B and
+    e2 = T - B scaled by an exact power of two (so huge triangles cannot overflow), and
+    ``inv`` such that an attribute's gradient is ``_gradient(...)`` below.
+    """
+    b, m, t = 0, 1, 2
+    if tri[m, 1] < tri[b, 1]:
+        b, m = m, b
+    if tri[t, 1] < tri[m, 1]:
+        m, t = t, m
+    if tri[m, 1] < tri[b, 1]:
+        b, m = m, b
+    for v in range(3):
+        for c in range(3):
+            if not math.isfinite(tri[v, c]):
+                return 0, -1, b, m, t, 0.0, 0.0, 0.0, 0.0, 0.0
+    ex1 = tri[m, 0] - tri[b, 0]
+    ey1 = tri[m, 1] - tri[b, 1]
+    ex2 = tri[t, 0] - tri[b, 0]
+    ey2 = tri[t, 1] - tri[b, 1]
+    s = max(abs(ex1), abs(ey1), abs(ex2), abs(ey2))
+    if not (s > 0.0 and math.isfinite(s)):
+        return 0, -1, b, m, t, 0.0, 0.0, 0.0, 0.0, 0.0
+    sc = math.ldexp(1.0, -math.frexp(s)[1])
+    ex1 *= sc
+    ey1 *= sc
+    ex2 *= sc
+    ey2 *= sc
+    det = ex1 * ey2 - ex2 * ey1
+    if det == 0.0:
+        return 0, -1, b, m, t, 0.0, 0.0, 0.0, 0.0, 0.0
+    inv = sc / det
+    if not math.isfinite(inv):
+        return 0, -1, b, m, t, 0.0, 0.0, 0.0, 0.0, 0.0
+    hf = float(h)
+    row_lo = max(int(math.ceil(_clampf(tri[b, 1], -1.0, hf + 1.0))), 0)
+    row_hi = min(int(math.ceil(_clampf(tri[t, 1], -1.0, hf + 1.0))) - 1, h - 1)
+    return row_lo, row_hi, b, m, t, ex1, ey1, ex2, ey2, inv
+
+
+@numba.njit(cache=True)
+def _gradient(a_b: float, a_m: float, a_t: float, ex1: float, ey1: float, ex2: float,
+              ey2: float, inv: float) -> tuple[float, float]:
+    """(d/dx, d/dy) of the attribute that is a_b, a_m, a_t at B, M, T (plane through them)."""
+    da1 = a_m - a_b
+    da2 = a_t - a_b
+    return (da1 * ey2 - da2 * ey1) * inv, (da2 * ex1 - da1 * ex2) * inv
+
+
+@numba.njit(cache=True)
+def _slope(tri: np.ndarray, lo: int, hi: int) -> float:
+    """dx/dy of the edge lo -> hi (lo below hi); 0 for a horizontal edge, which is never used."""
+    dy = tri[hi, 1] - tri[lo, 1]
+    return (tri[hi, 0] - tri[lo, 0]) / dy if dy > 0.0 else 0.0
+
+
+@numba.njit(cache=True)
+def _columns(tri: np.ndarray, b: int, m: int, t: int, s_bt: float, s_bm: float, s_mt: float,
+             y: float, w: int) -> tuple[int, int]:
+    """On-canvas columns lo..hi of the span at row y (hi < lo: empty)."""
+    xa = tri[b, 0] + (y - tri[b, 1]) * s_bt
+    lower = y < tri[m, 1]  # rows below M end on B->M, the rest on M->T
+    xb = tri[b, 0] + (y - tri[b, 1]) * s_bm if lower else tri[m, 0] + (y - tri[m, 1]) * s_mt
+    if xa > xb:
+        xa, xb = xb, xa
+    if not xa <= xb:  # NaN from a huge slope
+        return 0, -1
+    wf = float(w)
+    lo = max(int(math.ceil(_clampf(xa, -1.0, wf + 1.0))), 0)
+    hi = min(int(math.ceil(_clampf(xb, -1.0, wf + 1.0))) - 1, w - 1)
+    return lo, hi
+
+
+@numba.njit(cache=True)
+def flat_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
+                colors: np.ndarray) -> None:
+    """Fill ``tris: (n, 3, 3) float64``, one colour each (``colors: (n, 3) float64``)."""
+    h, w = zbuf.shape
+    for f in range(tris.shape[0]):
+        tri = tris[f]
+        row_lo, row_hi, b, m, t, ex1, ey1, ex2, ey2, inv = _setup(tri, h)
+        if row_hi < row_lo:
+            continue
+        xb, yb = tri[b, 0], tri[b, 1]
+        dzdx, dzdy = _gradient(tri[b, 2], tri[m, 2], tri[t, 2], ex1, ey1, ex2, ey2, inv)
+        s_bt, s_bm, s_mt = _slope(tri, b, t), _slope(tri, b, m), _slope(tri, m, t)
+        r, g, bl = _byte(colors[f, 0]), _byte(colors[f, 1]), _byte(colors[f, 2])
+        for j in range(row_lo, row_hi + 1):
+            y = float(j)
+            lo, hi = _columns(tri, b, m, t, s_bt, s_bm, s_mt, y, w)
+            z_row = tri[b, 2] + dzdy * (y - yb)
+            row = h - 1 - j
+            for i in range(lo, hi + 1):
+                z = z_row + dzdx * (i - xb)
+                if z >= zbuf[row, i]:
+                    zbuf[row, i] = z
+                    color[row, i, 0] = r
+                    color[row, i, 1] = g
+                    color[row, i, 2] = bl
+
+
+@numba.njit(cache=True)
+def gouraud_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
+                   vertex_colors: np.ndarray) -> None:
+    """Fill ``tris (n, 3, 3)`` interpolating ``vertex_colors: (n, 3, 3) float64`` (0-255)."""
+    h, w = zbuf.shape
+    for f in range(tris.shape[0]):
+        tri = tris[f]
+        vc = vertex_colors[f]
+        row_lo, row_hi, b, m, t, ex1, ey1, ex2, ey2, inv = _setup(tri, h)
+        if row_hi < row_lo:
+            continue
+        xb, yb = tri[b, 0], tri[b, 1]
+        dzdx, dzdy = _gradient(tri[b, 2], tri[m, 2], tri[t, 2], ex1, ey1, ex2, ey2, inv)
+        drdx, drdy = _gradient(vc[b, 0], vc[m, 0], vc[t, 0], ex1, ey1, ex2, ey2, inv)
+        dgdx, dgdy = _gradient(vc[b, 1], vc[m, 1], vc[t, 1], ex1, ey1, ex2, ey2, inv)
+        dbdx, dbdy = _gradient(vc[b, 2], vc[m, 2], vc[t, 2], ex1, ey1, ex2, ey2, inv)
+        s_bt, s_bm, s_mt = _slope(tri, b, t), _slope(tri, b, m), _slope(tri, m, t)
+        for j in range(row_lo, row_hi + 1):
+            y = float(j)
+            lo, hi = _columns(tri, b, m, t, s_bt, s_bm, s_mt, y, w)
+            dy = y - yb
+            z_row = tri[b, 2] + dzdy * dy
+            r_row = vc[b, 0] + drdy * dy
+            g_row = vc[b, 1] + dgdy * dy
+            b_row = vc[b, 2] + dbdy * dy
+            row = h - 1 - j
+            for i in range(lo, hi + 1):
+                dx = i - xb
+                z = z_row + dzdx * dx
+                if z >= zbuf[row, i]:
+                    zbuf[row, i] = z
+                    color[row, i, 0] = _byte(r_row + drdx * dx)
+                    color[row, i, 1] = _byte(g_row + dgdx * dx)
+                    color[row, i, 2] = _byte(b_row + dbdx * dx)
+
+
+@numba.njit(cache=True)
+def _phong(nx: float, ny: float, nz: float, ambient: np.ndarray, light_dirs: np.ndarray,
+           light_colors: np.ndarray, material: np.ndarray) -> tuple[float, float, float]:
+    """The lighting equation of ``lighting.shade`` for one normal, operation for operation."""
+    length = math.sqrt(nx * nx + ny * ny + nz * nz)
+    if length > 0.0:
+        nx, ny, nz = nx / length, ny / length, nz / length
+    else:
+        nx, ny, nz = 0.0, 0.0, 1.0
+    r = ambient[0] * material[0, 0]
+    g = ambient[1] * material[0, 1]
+    b = ambient[2] * material[0, 2]
+    for k in range(light_dirs.shape[0]):
+        lx, ly, lz = light_dirs[k, 0], light_dirs[k, 1], light_dirs[k, 2]
+        ndl = nx * lx + ny * ly + nz * lz
+        rv = 2.0 * ndl * nz - lz  # R.V with R = 2(N.L)N - L and V = (0, 0, 1)
+        diffuse = ndl if ndl > 0.0 else 0.0
+        t = rv if rv > 0.0 else 0.0
+        t2 = t * t
+        spec = t2 * t2
+        r = r + light_colors[k, 0] * material[1, 0] * diffuse
+        r = r + light_colors[k, 0] * material[2, 0] * spec
+        g = g + light_colors[k, 1] * material[1, 1] * diffuse
+        g = g + light_colors[k, 1] * material[2, 1] * spec
+        b = b + light_colors[k, 2] * material[1, 2] * diffuse
+        b = b + light_colors[k, 2] * material[2, 2] * spec
+    return r, g, b
+
+
+@numba.njit(cache=True)
+def phong_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
+                 vertex_normals: np.ndarray, ambient: np.ndarray, light_dirs: np.ndarray,
+                 light_colors: np.ndarray, material: np.ndarray) -> None:
+    """Fill ``tris (n, 3, 3)``, lighting each pixel with the interpolated, renormalised normal.
+
+    ``vertex_normals (n, 3, 3)``, ``ambient (3,)``, ``light_dirs (L, 3)`` unit,
+    ``light_colors (L, 3)``, ``material (3, 3)`` rows ka, kd, ks; view vector (0, 0, 1).
+    """
+    h, w = zbuf.shape
+    for f in range(tris.shape[0]):
+        tri = tris[f]
+        vn = vertex_normals[f]
+        row_lo, row_hi, b, m, t, ex1, ey1, ex2, ey2, inv = _setup(tri, h)
+        if row_hi < row_lo:
+            continue
+        xb, yb = tri[b, 0], tri[b, 1]
+        dzdx, dzdy = _gradient(tri[b, 2], tri[m, 2], tri[t, 2], ex1, ey1, ex2, ey2, inv)
+        dxdx, dxdy = _gradient(vn[b, 0], vn[m, 0], vn[t, 0], ex1, ey1, ex2, ey2, inv)
+        dydx, dydy = _gradient(vn[b, 1], vn[m, 1], vn[t, 1], ex1, ey1, ex2, ey2, inv)
+        dzndx, dzndy = _gradient(vn[b, 2], vn[m, 2], vn[t, 2], ex1, ey1, ex2, ey2, inv)
+        s_bt, s_bm, s_mt = _slope(tri, b, t), _slope(tri, b, m), _slope(tri, m, t)
+        for j in range(row_lo, row_hi + 1):
+            y = float(j)
+            lo, hi = _columns(tri, b, m, t, s_bt, s_bm, s_mt, y, w)
+            dy = y - yb
+            z_row = tri[b, 2] + dzdy * dy
+            nx_row = vn[b, 0] + dxdy * dy
+            ny_row = vn[b, 1] + dydy * dy
+            nz_row = vn[b, 2] + dzndy * dy
+            row = h - 1 - j
+            for i in range(lo, hi + 1):
+                dx = i - xb
+                z = z_row + dzdx * dx
+                if z >= zbuf[row, i]:
+                    r, g, bl = _phong(nx_row + dxdx * dx, ny_row + dydx * dx,
+                                      nz_row + dzndx * dx, ambient, light_dirs,
+                                      light_colors, material)
+                    zbuf[row, i] = z
+                    color[row, i, 0] = _byte(r)
+                    color[row, i, 1] = _byte(g)
+                    color[row, i, 2] = _byte(bl)

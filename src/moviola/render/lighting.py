@@ -1,0 +1,111 @@
+"""The Phong reflection model of the course notes, vectorised over many normals (NumPy only).
+
+Input: normals (per face or per vertex), the scene's lights and ambient colour, a material.
+Knows: the lighting equation, per colour channel c,
+
+    I_c = ambient_c ka_c + sum over lights [ C_c kd_c max(N.L, 0) + C_c ks_c max(R.V, 0)^4 ]
+
+with N, L, V unit vectors, R = 2 (N.L) N - L and the view vector V = (0, 0, 1); the result is
+clamped to [0, 255]. Choice for lights behind the surface (N.L <= 0): the diffuse term is 0 and
+the specular term is taken as it falls out of the formula with R.V clamped at 0 (no extra cut).
+A zero (or non-finite) normal is treated as (0, 0, 1).
+``_kernels.phong_kernel`` evaluates the very same operations per pixel, in the same order, so a
+Phong pixel equals ``shade`` of its interpolated normal bit for bit.
+Output: colours ``(n, 3) float64`` in [0, 255]; face and vertex normals.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from moviola.compiler import ops
+
+
+@dataclass(frozen=True, eq=False)
+class LightingScene:
+    """``ambient (3,)``, ``light_dirs (L, 3)`` unit vectors towards the lights, ``light_colors
+    (L, 3)``; all float64 and C-contiguous so they go straight into the kernels."""
+
+    ambient: np.ndarray
+    light_dirs: np.ndarray
+    light_colors: np.ndarray
+
+
+def material_array(material: ops.Material) -> np.ndarray:
+    """``(3, 3) float64``: rows ka, kd, ks; columns r, g, b."""
+    return np.array([material.ka, material.kd, material.ks], dtype=np.float64)
+
+
+def scene_from(lights: Sequence[ops.Light], ambient: Sequence[float]) -> LightingScene:
+    """Pack lights into arrays, normalising directions (a zero direction is dropped)."""
+    dirs = np.array([light.direction for light in lights], dtype=np.float64).reshape(-1, 3)
+    colors = np.array([light.color for light in lights], dtype=np.float64).reshape(-1, 3)
+    lengths = np.sqrt((dirs * dirs).sum(axis=1))
+    keep = lengths > 0
+    return LightingScene(
+        ambient=np.ascontiguousarray(np.asarray(ambient, dtype=np.float64).reshape(3)),
+        light_dirs=np.ascontiguousarray(dirs[keep] / lengths[keep, None]),
+        light_colors=np.ascontiguousarray(colors[keep]),
+    )
+
+
+def _unit(normals: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Components of the normalised normals (zero/NaN -> (0, 0, 1)), the kernel's operations."""
+    nx, ny, nz = normals[:, 0], normals[:, 1], normals[:, 2]
+    length = np.sqrt(nx * nx + ny * ny + nz * nz)
+    ok = length > 0.0
+    safe = np.where(ok, length, 1.0)
+    return (np.where(ok, nx / safe, 0.0), np.where(ok, ny / safe, 0.0),
+            np.where(ok, nz / safe, 1.0))
+
+
+def shade(normals: np.ndarray, scene: LightingScene, material: np.ndarray) -> np.ndarray:
+    """Colours ``(n, 3) float64`` in [0, 255] for ``normals (n, 3)`` (any length).
+
+    ``material (3, 3)`` rows ka, kd, ks. The loop is over lights (few); each line is the same
+    IEEE operation as in ``_kernels._phong`` so both give identical numbers.
+    """
+    normals = np.asarray(normals, dtype=np.float64).reshape(-1, 3)
+    nx, ny, nz = _unit(normals)
+    ka, kd, ks = material[0], material[1], material[2]
+    out = np.empty((normals.shape[0], 3), dtype=np.float64)
+    out[:] = scene.ambient * ka
+    for (lx, ly, lz), lc in zip(scene.light_dirs, scene.light_colors, strict=True):
+        ndl = nx * lx + ny * ly + nz * lz
+        rv = 2.0 * ndl * nz - lz  # R.V with R = 2(N.L)N - L, V = (0, 0, 1)
+        diffuse = np.where(ndl > 0.0, ndl, 0.0)
+        t = np.where(rv > 0.0, rv, 0.0)
+        t2 = t * t
+        spec = t2 * t2
+        for c in range(3):
+            out[:, c] = out[:, c] + lc[c] * kd[c] * diffuse
+            out[:, c] = out[:, c] + lc[c] * ks[c] * spec
+    return np.clip(out, 0.0, 255.0)
+
+
+def face_normals(tris: np.ndarray) -> np.ndarray:
+    """``tris (n, 3, 3)`` -> ``(n, 3)``: (p1 - p0) x (p2 - p0), un-normalised (length = 2 area)."""
+    return np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
+
+
+def vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """``vertices (V, 3) float64``, ``faces (F, 3) int32`` -> ``(V, 3)`` unit normals.
+
+    Each vertex gets the normalised sum of the un-normalised normals of its faces (so larger
+    faces weigh more); a vertex with no faces or a zero sum gets (0, 0, 1).
+    """
+    vertices = np.asarray(vertices, dtype=np.float64)
+    faces = np.asarray(faces, dtype=np.intp)
+    per_face = face_normals(vertices[faces])
+    sums = np.zeros_like(vertices)
+    for corner in range(3):
+        np.add.at(sums, faces[:, corner], per_face)
+    lengths = np.sqrt((sums * sums).sum(axis=1))
+    ok = lengths > 0.0
+    out = np.zeros_like(sums)
+    out[:, 2] = 1.0
+    out[ok] = sums[ok] / lengths[ok, None]
+    return out
