@@ -1,0 +1,330 @@
+"""The MDL syntax tree: one frozen dataclass per command.
+
+Input: built by ``parser.py`` from Lark's parse tree.
+Knows: what each command wrote, as written — numbers are floats, names carry their own spans,
+optional parts are None. Nothing is resolved or defaulted here (that is ``analyzer.py``'s job).
+Output: ``Script`` — the commands in source order.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from moviola.diagnostics import Span
+
+Num3 = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Name:
+    """An identifier (constants, light, knob, coordinate system, knob list, axis)."""
+
+    text: str
+    span: Span
+
+
+# --- coordinate stack ---------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Push:
+    span: Span
+
+
+@dataclass(frozen=True)
+class Pop:
+    span: Span
+
+
+@dataclass(frozen=True)
+class Move:
+    offset: Num3
+    knob: Name | None
+    span: Span
+
+
+@dataclass(frozen=True)
+class Scale:
+    factors: Num3
+    knob: Name | None
+    span: Span
+
+
+@dataclass(frozen=True)
+class Rotate:
+    axis: Name
+    degrees: float
+    knob: Name | None
+    span: Span
+
+
+@dataclass(frozen=True)
+class SaveCoordSystem:
+    name: Name
+    span: Span
+
+
+# --- shapes ----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Sphere:
+    material: Name | None
+    center: Num3
+    radius: float
+    coords: Name | None
+    span: Span
+
+
+@dataclass(frozen=True)
+class Torus:
+    material: Name | None
+    center: Num3
+    tube: float
+    ring: float
+    coords: Name | None
+    span: Span
+
+
+@dataclass(frozen=True)
+class Box:
+    material: Name | None
+    corner: Num3
+    size: Num3
+    coords: Name | None
+    span: Span
+
+
+@dataclass(frozen=True)
+class Cylinder:
+    material: Name | None
+    base: Num3
+    radius: float
+    height: float
+    coords: Name | None
+    span: Span
+
+
+@dataclass(frozen=True)
+class Cone:
+    material: Name | None
+    base: Num3
+    radius: float
+    height: float
+    coords: Name | None
+    span: Span
+
+
+@dataclass(frozen=True)
+class Pyramid:
+    material: Name | None
+    base: Num3
+    side: float
+    height: float
+    coords: Name | None
+    span: Span
+
+
+@dataclass(frozen=True)
+class Line:
+    material: Name | None
+    start: Num3
+    start_coords: Name | None
+    end: Num3
+    end_coords: Name | None
+    span: Span
+
+
+@dataclass(frozen=True)
+class Mesh:
+    material: Name | None
+    path: str
+    path_span: Span
+    coords: Name | None
+    span: Span
+
+
+# --- curves ----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Circle:
+    center: Num3
+    radius: float
+    span: Span
+
+
+@dataclass(frozen=True)
+class Hermite:
+    """x0 y0 x1 y1 rx0 ry0 rx1 ry1, as written."""
+
+    numbers: tuple[float, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class Bezier:
+    """x0 y0 x1 y1 x2 y2 x3 y3, as written."""
+
+    numbers: tuple[float, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class QBezier:
+    """x0 y0 x1 y1 x2 y2, as written."""
+
+    numbers: tuple[float, ...]
+    span: Span
+
+
+# --- lighting and materials ----------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Light:
+    """Six numbers in the order written; which triple is the colour is the analyzer's call."""
+
+    name: Name | None
+    numbers: tuple[float, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class Ambient:
+    color: Num3
+    span: Span
+
+
+@dataclass(frozen=True)
+class Constants:
+    """``numbers``: kar kdr ksr kag kdg ksg kab kdb ksb; ``extra``: the optional r g b."""
+
+    name: Name
+    numbers: tuple[float, ...]
+    extra: Num3 | None
+    span: Span
+
+
+@dataclass(frozen=True)
+class Shading:
+    """``mode`` lower-cased as written (``goroud`` and ``raytrace`` included)."""
+
+    mode: str
+    span: Span
+
+
+# --- animation -----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Frames:
+    count: float
+    span: Span
+
+
+@dataclass(frozen=True)
+class Basename:
+    name: str
+    span: Span
+
+
+@dataclass(frozen=True)
+class Vary:
+    knob: Name
+    start_frame: float
+    end_frame: float
+    start_value: float
+    end_value: float
+    easing: str  # lower-cased; "linear" when not written
+    span: Span
+
+
+@dataclass(frozen=True)
+class SetKnob:
+    knob: Name
+    value: float
+    span: Span
+
+
+@dataclass(frozen=True)
+class SetKnobs:
+    value: float
+    span: Span
+
+
+@dataclass(frozen=True)
+class SaveKnobs:
+    name: Name
+    span: Span
+
+
+@dataclass(frozen=True)
+class Tween:
+    start_frame: float
+    end_frame: float
+    start_list: Name
+    end_list: Name
+    span: Span
+
+
+# --- output, view and the rest ---------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Save:
+    path: str
+    span: Span
+
+
+@dataclass(frozen=True)
+class Display:
+    span: Span
+
+
+@dataclass(frozen=True)
+class Screen:
+    width: float
+    height: float
+    span: Span
+
+
+@dataclass(frozen=True)
+class Camera:
+    eye: Num3
+    aim: Num3
+    span: Span
+
+
+@dataclass(frozen=True)
+class Focal:
+    length: float
+    span: Span
+
+
+@dataclass(frozen=True)
+class NoEffect:
+    """``generate_rayfiles``, ``web``, ``texture …``: accepted, warned about, not executed."""
+
+    command: str
+    args: tuple[str | float, ...]
+    span: Span
+
+
+Command = (
+    Push | Pop | Move | Scale | Rotate | SaveCoordSystem
+    | Sphere | Torus | Box | Cylinder | Cone | Pyramid | Line | Mesh
+    | Circle | Hermite | Bezier | QBezier
+    | Light | Ambient | Constants | Shading
+    | Frames | Basename | Vary | SetKnob | SetKnobs | SaveKnobs | Tween
+    | Save | Display | Screen | Camera | Focal | NoEffect
+)
+
+DRAWING = (Sphere, Torus, Box, Cylinder, Cone, Pyramid, Line, Mesh,
+           Circle, Hermite, Bezier, QBezier)
+
+
+@dataclass(frozen=True)
+class Script:
+    filename: str
+    commands: tuple[Command, ...]
