@@ -1,0 +1,381 @@
+"""Semantic analysis: Script (AST) → Program (operation list with every default filled in).
+
+Input: a parsed ``Script``, the script's folder and the current folder (for mesh files), limits.
+Knows: MDL's meaning — names resolve through the symbol table, defaults (material, lights,
+ambient, focal length, save extension, basename), order rules (pop on the last matrix, screen
+after drawing, coordinate systems before use) and limits (frames, pixels).
+Output: ``Program``; or ``CompileError`` carrying every error (and warning) at once.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from moviola.compiler import nodes, ops
+from moviola.compiler.animation import KnobCommand, knob_table
+from moviola.compiler.symbols import Definition, SymbolTable
+from moviola.diagnostics import CompileError, Diagnostic, Severity, Span
+
+IMAGE_EXTENSIONS = (".png", ".ppm", ".gif", ".jpg", ".jpeg", ".bmp", ".tga", ".webp")
+MESH_EXTENSIONS = (".obj", ".stl", ".ply", ".off")
+SHADING: dict[str, ops.ShadingMode] = {
+    "wireframe": "wireframe", "flat": "flat", "gouraud": "gouraud", "phong": "phong",
+    "goroud": "gouraud", "raytrace": "phong"}
+
+
+@dataclass(frozen=True)
+class Places:
+    """Where relative mesh paths are looked up, in order, and the limits to enforce."""
+
+    script_dir: Path | None
+    cwd: Path
+    max_frames: int = 10_000
+    max_pixels: int = 8192 * 8192
+
+
+@dataclass
+class _Scene:
+    """Scene-wide settings gathered while walking; they become Program fields."""
+
+    width: int = 500
+    height: int = 500
+    frames: int | None = None
+    basename: str | None = None
+    ambient: ops.Vec3 = ops.DEFAULT_AMBIENT
+    eye_aim: tuple[ops.Vec3, ops.Vec3] | None = None
+    focal: tuple[float, Span] | None = None
+    lights: list[ops.Light] = field(default_factory=list)
+
+
+class Analyzer:
+    """One analysis of one script (never reused)."""
+
+    def __init__(self, script: nodes.Script, places: Places) -> None:
+        self.script = script
+        self.places = places
+        self.symbols = SymbolTable()
+        self.diagnostics: list[Diagnostic] = []
+        self.ops: list[ops.Op] = []
+        self.scene = _Scene()
+        self.knob_cmds: list[KnobCommand] = []
+        self.depth = 1
+        self.first_drawing: Span | None = None
+        self.index = 0
+        self.handlers: dict[type, Callable[[Any], None]] = {
+            nodes.Push: self._push, nodes.Pop: self._pop, nodes.Move: self._move,
+            nodes.Scale: self._scale, nodes.Rotate: self._rotate,
+            nodes.SaveCoordSystem: self._save_coord_system,
+            nodes.Sphere: self._sphere, nodes.Torus: self._torus, nodes.Box: self._box,
+            nodes.Cylinder: self._cylinder, nodes.Cone: self._cone,
+            nodes.Pyramid: self._pyramid, nodes.Line: self._line, nodes.Mesh: self._mesh,
+            nodes.Circle: self._curve, nodes.Hermite: self._curve, nodes.Bezier: self._curve,
+            nodes.QBezier: self._curve, nodes.Light: self._light, nodes.Ambient: self._ambient,
+            nodes.Constants: lambda c: None, nodes.Shading: self._shading,
+            nodes.Frames: self._frames, nodes.Basename: self._basename,
+            nodes.Vary: self.knob_cmds.append, nodes.SetKnob: self.knob_cmds.append,
+            nodes.SetKnobs: self.knob_cmds.append, nodes.SaveKnobs: self.knob_cmds.append,
+            nodes.Tween: self.knob_cmds.append, nodes.Save: self._save,
+            nodes.Display: lambda c: self.ops.append(ops.Display(c.span)),
+            nodes.Screen: self._screen, nodes.Camera: self._camera, nodes.Focal: self._focal,
+            nodes.NoEffect: self._no_effect,
+        }
+
+    # -- reporting -----------------------------------------------------------------------------
+    def error(self, message: str, span: Span | None, hint: str | None = None) -> None:
+        self.diagnostics.append(Diagnostic(Severity.ERROR, message, span, hint))
+
+    def warn(self, message: str, span: Span | None, hint: str | None = None) -> None:
+        self.diagnostics.append(Diagnostic(Severity.WARNING, message, span, hint))
+
+    def integer(self, value: float, what: str, span: Span) -> int | None:
+        if not value.is_integer():
+            self.error(f"{what} must be an integer, got {value:g}", span)
+            return None
+        return int(value)
+
+    # -- the walk ------------------------------------------------------------------------------
+    def run(self) -> ops.Program:
+        for i, cmd in enumerate(self.script.commands):
+            if isinstance(cmd, nodes.Constants):
+                self.symbols.define_material(_material(cmd), Definition(i, cmd.name.span))
+        for self.index, cmd in enumerate(self.script.commands):
+            self.handlers[type(cmd)](cmd)
+        return self.finish()
+
+    def finish(self) -> ops.Program:
+        scene = self.scene
+        table, diags = knob_table(scene.frames, self.knob_cmds, self.symbols.knobs)
+        self.diagnostics.extend(diags)
+        basename = scene.basename
+        if scene.frames is not None and basename is None:
+            first = next(c for c in self.script.commands if isinstance(c, nodes.Frames))
+            self.warn("frames without basename: the frames are named 'frame'", first.span,
+                      "add 'basename NAME' to choose the name")
+            basename = "frame"
+        camera = None
+        if scene.eye_aim is not None:
+            eye, aim = scene.eye_aim
+            focal = scene.focal[0] if scene.focal else math.dist(eye, aim)
+            camera = ops.Camera(eye, aim, focal)
+        elif scene.focal is not None:
+            self.warn("focal has no effect without camera", scene.focal[1])
+        ordered = sorted(self.diagnostics, key=_position)
+        if any(d.is_error for d in ordered):
+            raise CompileError(ordered)
+        return ops.Program(
+            ops=tuple(self.ops), width=scene.width, height=scene.height,
+            frames=scene.frames or 1, basename=basename, knobs=table,
+            lights=tuple(scene.lights) or (ops.DEFAULT_LIGHT,), ambient=scene.ambient,
+            camera=camera, source_path=None, warnings=tuple(ordered))
+
+    # -- resolution helpers --------------------------------------------------------------------
+    def material(self, name: nodes.Name | None) -> ops.Material:
+        if name is None:
+            return ops.DEFAULT_MATERIAL
+        found = self.symbols.material(name, self.index)
+        if isinstance(found, Diagnostic):
+            self.diagnostics.append(found)
+            return ops.DEFAULT_MATERIAL
+        return found
+
+    def coords(self, name: nodes.Name | None) -> str | None:
+        if name is None:
+            return None
+        found = self.symbols.coord_system(name, self.index)
+        if isinstance(found, Diagnostic):
+            self.diagnostics.append(found)
+            return None
+        return found
+
+    def knob(self, name: nodes.Name | None) -> str | None:
+        return None if name is None else self.symbols.use_knob(name)
+
+    def drawing(self, op: ops.Op, span: Span) -> None:
+        if self.first_drawing is None:
+            self.first_drawing = span
+        self.ops.append(op)
+
+    # -- the coordinate stack ------------------------------------------------------------------
+    def _push(self, c: nodes.Push) -> None:
+        self.depth += 1
+        self.ops.append(ops.Push(c.span))
+
+    def _pop(self, c: nodes.Pop) -> None:
+        if self.depth == 1:
+            self.error("pop on the last matrix: the stack has nothing to pop", c.span,
+                       "every pop needs a push above it")
+            return
+        self.depth -= 1
+        self.ops.append(ops.Pop(c.span))
+
+    def _move(self, c: nodes.Move) -> None:
+        self.ops.append(ops.Move(c.offset, self.knob(c.knob), c.span))
+
+    def _scale(self, c: nodes.Scale) -> None:
+        self.ops.append(ops.Scale(c.factors, self.knob(c.knob), c.span))
+
+    def _rotate(self, c: nodes.Rotate) -> None:
+        axis: ops.Axis = "x" if c.axis.text == "x" else "y" if c.axis.text == "y" else "z"
+        self.ops.append(ops.Rotate(axis, c.degrees, self.knob(c.knob), c.span))
+
+    def _save_coord_system(self, c: nodes.SaveCoordSystem) -> None:
+        self.symbols.define_coord_system(c.name, self.index)
+        self.ops.append(ops.SaveCoordSystem(c.name.text, c.span))
+
+    # -- shapes --------------------------------------------------------------------------------
+    def _sphere(self, c: nodes.Sphere) -> None:
+        self.drawing(ops.Sphere(self.material(c.material), c.center, c.radius,
+                                self.coords(c.coords), c.span), c.span)
+
+    def _torus(self, c: nodes.Torus) -> None:
+        self.drawing(ops.Torus(self.material(c.material), c.center, c.tube, c.ring,
+                               self.coords(c.coords), c.span), c.span)
+
+    def _box(self, c: nodes.Box) -> None:
+        self.drawing(ops.Box(self.material(c.material), c.corner, c.size,
+                             self.coords(c.coords), c.span), c.span)
+
+    def _cylinder(self, c: nodes.Cylinder) -> None:
+        self.drawing(ops.Cylinder(self.material(c.material), c.base, c.radius, c.height,
+                                  self.coords(c.coords), c.span), c.span)
+
+    def _cone(self, c: nodes.Cone) -> None:
+        self.drawing(ops.Cone(self.material(c.material), c.base, c.radius, c.height,
+                              self.coords(c.coords), c.span), c.span)
+
+    def _pyramid(self, c: nodes.Pyramid) -> None:
+        self.drawing(ops.Pyramid(self.material(c.material), c.base, c.side, c.height,
+                                 self.coords(c.coords), c.span), c.span)
+
+    def _line(self, c: nodes.Line) -> None:
+        material = None if c.material is None else self.material(c.material)
+        self.drawing(ops.Line(c.start, c.end, self.coords(c.start_coords),
+                              self.coords(c.end_coords), material, c.span), c.span)
+
+    def _mesh(self, c: nodes.Mesh) -> None:
+        material, coords = self.material(c.material), self.coords(c.coords)
+        path = self.mesh_path(c.path, c.path_span)
+        if path is not None:
+            self.drawing(ops.Mesh(material, path, coords, c.span), c.span)
+
+    def mesh_path(self, written: str, span: Span) -> str | None:
+        """The existing file a ``mesh :FILE`` means, as an absolute path (or None + error)."""
+        path = Path(written)
+        if not path.suffix:
+            path = path.with_name(path.name + ".obj") if path.name else path
+        if path.suffix.lower() not in MESH_EXTENSIONS:
+            self.error(f"unsupported mesh file type '{path.suffix}'", span,
+                       "mesh files are " + ", ".join(MESH_EXTENSIONS))
+            return None
+        if path.is_absolute():
+            candidates = [path]
+        else:
+            bases = [b for b in (self.places.script_dir, self.places.cwd) if b is not None]
+            candidates = list(dict.fromkeys(base / path for base in bases))
+        for candidate in candidates:
+            try:
+                if candidate.is_file():
+                    return str(candidate.resolve())
+            except (OSError, ValueError):  # names too long, NUL bytes: not a file we can read
+                continue
+        tried = ", ".join(str(p) for p in candidates)
+        self.error(f"mesh file '{written}' not found", span, f"tried: {tried}")
+        return None
+
+    def _curve(self, c: nodes.Circle | nodes.Hermite | nodes.Bezier | nodes.QBezier) -> None:
+        op: ops.Op
+        if isinstance(c, nodes.Circle):
+            op = ops.Circle(c.center, c.radius, c.span)
+        else:
+            n = c.numbers
+            pts = [(n[i], n[i + 1]) for i in range(0, len(n), 2)]
+            if isinstance(c, nodes.Hermite):
+                op = ops.Hermite(pts[0], pts[1], pts[2], pts[3], c.span)
+            elif isinstance(c, nodes.Bezier):
+                op = ops.Bezier(pts[0], pts[1], pts[2], pts[3], c.span)
+            else:
+                op = ops.QBezier(pts[0], pts[1], pts[2], c.span)
+        self.drawing(op, c.span)
+
+    # -- lighting ------------------------------------------------------------------------------
+    def _light(self, c: nodes.Light) -> None:
+        n = c.numbers
+        first, second = n[:3], n[3:]
+        colour_first = c.name is None
+        if any(v > 1 for v in first) and all(-1 <= v <= 1 for v in second) and not colour_first:
+            colour_first = True
+            self.warn(f"light '{c.name.text if c.name else ''}' reads as colour first "
+                      "(r g b x y z)", c.span, "the named form is light NAME x y z r g b")
+        elif colour_first and all(-1 <= v <= 1 for v in first) and any(v > 1 for v in second):
+            colour_first = False
+            self.warn("unnamed light reads as direction first (x y z r g b)", c.span,
+                      "the unnamed form is light r g b x y z")
+        colour, direction = (first, second) if colour_first else (second, first)
+        norm = math.sqrt(sum(v * v for v in direction))
+        if norm == 0 or not math.isfinite(norm):
+            self.error("light direction is (0, 0, 0); a light needs a direction", c.span)
+            return
+        unit = (direction[0] / norm, direction[1] / norm, direction[2] / norm)
+        name = c.name.text if c.name else f"light{len(self.scene.lights) + 1}"
+        light = ops.Light(name, unit, (colour[0], colour[1], colour[2]))
+        replaced = self.symbols.define_light(light, Definition(self.index, c.span))
+        if replaced is not None:
+            self.diagnostics.append(replaced)
+            self.scene.lights = [x for x in self.scene.lights if x.name != name]
+        self.scene.lights.append(light)
+
+    def _ambient(self, c: nodes.Ambient) -> None:
+        self.scene.ambient = c.color
+
+    def _shading(self, c: nodes.Shading) -> None:
+        if c.mode == "goroud":
+            self.warn("'goroud' is an old spelling of 'gouraud'", c.span, "write shading gouraud")
+        elif c.mode == "raytrace":
+            self.warn("shading raytrace is rendered as phong (there is no ray tracer yet)",
+                      c.span)
+        self.ops.append(ops.SetShading(SHADING[c.mode], c.span))
+
+    # -- animation, output, view ---------------------------------------------------------------
+    def _frames(self, c: nodes.Frames) -> None:
+        limit = self.places.max_frames
+        count = self.integer(c.count, "frames", c.span)
+        if count is None:
+            return
+        if count < 1:
+            self.error(f"frames must be at least 1, got {count}", c.span)
+        elif count > limit:
+            self.error(f"frames {count} is more than the limit of {limit}", c.span,
+                       "raise the limit with --max-frames")
+        else:
+            if self.scene.frames is not None:
+                self.warn(f"frames is given again; {count} replaces {self.scene.frames}", c.span)
+            self.scene.frames = count
+
+    def _basename(self, c: nodes.Basename) -> None:
+        if self.scene.basename is not None:
+            self.warn(f"basename is given again; '{c.name}' replaces '{self.scene.basename}'",
+                      c.span)
+        self.scene.basename = c.name
+
+    def _save(self, c: nodes.Save) -> None:
+        suffix = Path(c.path).suffix.lower()
+        if not suffix:
+            self.ops.append(ops.Save(c.path + ".png", c.span))
+        elif suffix not in IMAGE_EXTENSIONS:
+            self.error(f"cannot save images as '{suffix}'", c.span,
+                       "supported: " + " ".join(IMAGE_EXTENSIONS))
+        else:
+            self.ops.append(ops.Save(c.path, c.span))
+
+    def _screen(self, c: nodes.Screen) -> None:
+        if self.first_drawing is not None:
+            self.error("screen must come before the first drawing command", c.span,
+                       f"the first drawing is on line {self.first_drawing.line}")
+            return
+        width = self.integer(c.width, "screen width", c.span)
+        height = self.integer(c.height, "screen height", c.span)
+        if width is None or height is None:
+            return
+        if width < 1 or height < 1:
+            self.error(f"screen size must be positive, got {width} x {height}", c.span)
+        elif width * height > self.places.max_pixels:
+            self.error(f"screen {width} x {height} is more than the limit of "
+                       f"{self.places.max_pixels} pixels", c.span,
+                       "raise the limit with --max-pixels")
+        else:
+            self.scene.width, self.scene.height = width, height
+
+    def _camera(self, c: nodes.Camera) -> None:
+        if c.eye == c.aim:
+            self.error("camera eye and aim are the same point; the view has no direction",
+                       c.span)
+            return
+        self.scene.eye_aim = (c.eye, c.aim)
+
+    def _focal(self, c: nodes.Focal) -> None:
+        if c.length <= 0:
+            self.error(f"focal length must be positive, got {c.length:g}", c.span)
+            return
+        self.scene.focal = (c.length, c.span)
+
+    def _no_effect(self, c: nodes.NoEffect) -> None:
+        self.warn(f"{c.command} has no effect (not implemented yet)", c.span)
+
+
+def _material(c: nodes.Constants) -> ops.Material:
+    """``constants`` numbers are grouped by channel: kar kdr ksr, kag kdg ksg, kab kdb ksb."""
+    n = c.numbers
+    return ops.Material(c.name.text, (n[0], n[3], n[6]), (n[1], n[4], n[7]), (n[2], n[5], n[8]))
+
+
+def _position(d: Diagnostic) -> tuple[int, int]:
+    return (d.span.line, d.span.col) if d.span else (1 << 30, 0)
+
+
+def analyze(script: nodes.Script, places: Places) -> ops.Program:
+    """Check ``script`` and emit its Program; raises CompileError with every error."""
+    return Analyzer(script, places).run()

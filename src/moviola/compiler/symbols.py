@@ -1,0 +1,80 @@
+"""The symbol table: every name a script defines, and where.
+
+Input: definitions and uses reported by the analyzer as it walks the script.
+Knows: materials (``constants``), lights, coordinate systems (``save_coord_system``), knobs and
+knob lists; the command index of each definition, so order rules can be checked; near misses
+for "did you mean".
+Output: resolved values, or a Diagnostic saying what is undefined and what was probably meant.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from moviola.compiler.nodes import Name
+from moviola.compiler.ops import Light, Material
+from moviola.diagnostics import Diagnostic, Severity, Span, closest
+
+
+@dataclass(frozen=True)
+class Definition:
+    """Where a name was defined: the command's index in the script and its span."""
+
+    index: int
+    span: Span
+
+
+def _undefined(kind: str, name: Name, known: list[str]) -> Diagnostic:
+    near = closest(name.text, known)
+    hint = f"did you mean '{near}'?" if near else None
+    return Diagnostic(Severity.ERROR, f"undefined {kind} '{name.text}'", name.span, hint)
+
+
+@dataclass
+class SymbolTable:
+    """One per analysis. Materials may be defined anywhere (course scripts rely on it); a
+    coordinate system is a snapshot of the stack, so it exists only after its definition."""
+
+    materials: dict[str, list[tuple[Definition, Material]]] = field(default_factory=dict)
+    lights: dict[str, tuple[Definition, Light]] = field(default_factory=dict)
+    coord_systems: dict[str, list[Definition]] = field(default_factory=dict)
+    knobs: dict[str, Span] = field(default_factory=dict)  # first use by a transform
+
+    def define_material(self, material: Material, where: Definition) -> None:
+        self.materials.setdefault(material.name, []).append((where, material))
+
+    def material(self, name: Name, index: int) -> Material | Diagnostic:
+        """The definition in effect at command ``index``: the latest one above it, or, when
+        the name is only defined further down, the first of those."""
+        defs = self.materials.get(name.text)
+        if not defs:
+            return _undefined("constants", name, list(self.materials))
+        above = [m for d, m in defs if d.index < index]
+        return above[-1] if above else defs[0][1]
+
+    def define_coord_system(self, name: Name, index: int) -> None:
+        self.coord_systems.setdefault(name.text, []).append(Definition(index, name.span))
+
+    def coord_system(self, name: Name, index: int) -> str | Diagnostic:
+        defs = self.coord_systems.get(name.text)
+        if not defs:
+            return _undefined("coordinate system", name, list(self.coord_systems))
+        if all(d.index > index for d in defs):
+            return Diagnostic(
+                Severity.ERROR,
+                f"coordinate system '{name.text}' is used before save_coord_system defines it",
+                name.span, f"save_coord_system {name.text} is on line {defs[0].span.line}")
+        return name.text
+
+    def define_light(self, light: Light, where: Definition) -> Diagnostic | None:
+        """Add a light; a warning when a named light replaces an earlier one."""
+        previous = self.lights.get(light.name)
+        self.lights[light.name] = (where, light)
+        if previous is None:
+            return None
+        return Diagnostic(Severity.WARNING, f"light '{light.name}' is defined again; the new "
+                          f"one replaces the one on line {previous[0].span.line}", where.span)
+
+    def use_knob(self, name: Name) -> str:
+        self.knobs.setdefault(name.text, name.span)
+        return name.text
