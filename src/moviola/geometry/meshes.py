@@ -1,0 +1,91 @@
+"""Mesh files (OBJ, STL, PLY, OFF) → ``TriMesh``, through trimesh.
+
+Input: the path of an existing mesh file (finding it is the compiler's job) and an optional limit
+on the triangle count.
+Knows: which formats are accepted, how trimesh reads them without reordering anything, and every
+way a file can be wrong.
+Output: :class:`~moviola.geometry.solids.TriMesh` in object space — ``vertices: (V, 3) float64``,
+``faces: (F, 3) int32`` with the file's own vertex order and winding (counter-clockwise seen from
+outside, if the file follows the usual convention); faces with more than 3 vertices are fanned
+into triangles. STL stores loose triangles, so its coincident corners are welded (first
+occurrence order) to give smooth vertex normals like the indexed formats. The arrays are
+read-only: a loaded mesh may be cached and shared between frames.
+
+Every failure is a :class:`MeshError` with a one-line message; no trimesh exception escapes.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from moviola.geometry.solids import TriMesh
+
+SUPPORTED_SUFFIXES = (".obj", ".stl", ".ply", ".off")
+
+
+class MeshError(Exception):
+    """A mesh file that cannot be used; the message is one line and names the file."""
+
+
+def _parse(path: Path, file_type: str) -> tuple[np.ndarray, np.ndarray]:
+    """Raw ``(vertices, faces)`` as trimesh reads them: no merging, no reordering."""
+    import trimesh  # imported here: it takes most of a second and most scripts have no meshes
+
+    try:
+        with path.open("rb") as handle:
+            loaded = trimesh.load(handle, file_type=file_type, force="mesh", process=False)
+        if not isinstance(loaded, trimesh.Trimesh):
+            raise MeshError(f"{path}: not a triangle mesh (trimesh read a {type(loaded).__name__})")
+        return np.asarray(loaded.vertices, dtype=np.float64), np.asarray(loaded.faces)
+    except MeshError:
+        raise
+    except OSError as exc:
+        raise MeshError(f"{path}: cannot read the file: {exc.strerror or exc}") from None
+    except Exception as exc:  # trimesh raises anything from IndexError to KeyError on bad input
+        detail = " ".join(str(exc).split())[:120] or type(exc).__name__
+        raise MeshError(f"{path}: corrupt or unreadable {file_type.upper()} file ({detail})"
+                        ) from None
+
+
+def _weld(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Merge vertices with identical coordinates, keeping first-occurrence order and winding."""
+    unique, first, inverse = np.unique(vertices, axis=0, return_index=True, return_inverse=True)
+    order = np.argsort(first)  # unique rows in the order the file first uses them
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    return unique[order], rank[inverse.reshape(-1)][faces]
+
+
+def load_mesh(path: str | Path, max_triangles: int | None = None) -> TriMesh:
+    """Read an OBJ, STL, PLY or OFF file as a ``TriMesh`` (read-only arrays).
+
+    Raises :class:`MeshError` for an unsupported extension, a missing file, a corrupt or
+    unparseable file, a file with no triangles, non-finite coordinates, face indices out of
+    range, or more than ``max_triangles`` triangles.
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in SUPPORTED_SUFFIXES:
+        shown = f"'{path.suffix}'" if path.suffix else "no extension"
+        raise MeshError(f"{path}: unsupported mesh format ({shown}); use .obj, .stl, .ply or .off")
+    if not path.is_file():
+        what = "is a folder, not a file" if path.is_dir() else "file not found"
+        raise MeshError(f"{path}: {what}")
+    vertices, faces = _parse(path, suffix[1:])
+    if faces.ndim != 2 or faces.shape[1] != 3 or len(faces) == 0:
+        raise MeshError(f"{path}: the mesh is empty (no triangles could be read)")
+    if max_triangles is not None and len(faces) > max_triangles:
+        raise MeshError(f"{path}: {len(faces):,} triangles is more than the limit of "
+                        f"{max_triangles:,}")
+    if vertices.ndim != 2 or vertices.shape[1] != 3 or not np.all(np.isfinite(vertices)):
+        raise MeshError(f"{path}: vertex coordinates must be finite 3-D numbers")
+    if faces.min() < 0 or faces.max() >= len(vertices):
+        raise MeshError(f"{path}: a face refers to a vertex that does not exist")
+    if suffix == ".stl":
+        vertices, faces = _weld(vertices, faces)
+    mesh = TriMesh(vertices.copy(), faces.astype(np.int32))
+    mesh.vertices.flags.writeable = False
+    mesh.faces.flags.writeable = False
+    return mesh
