@@ -102,7 +102,10 @@ class Analyzer:
         for i, cmd in enumerate(self.script.commands):
             if isinstance(cmd, nodes.Constants):
                 self.symbols.define_material(_material(cmd), Definition(i, cmd.name.span))
-        for self.index, cmd in enumerate(self.script.commands):
+            elif isinstance(cmd, nodes.SaveCoordSystem):
+                self.symbols.define_coord_system(cmd.name, i)
+        for index, cmd in enumerate(self.script.commands):
+            self.index = index
             self.handlers[type(cmd)](cmd)
         return self.finish()
 
@@ -183,7 +186,6 @@ class Analyzer:
         self.ops.append(ops.Rotate(axis, c.degrees, self.knob(c.knob), c.span))
 
     def _save_coord_system(self, c: nodes.SaveCoordSystem) -> None:
-        self.symbols.define_coord_system(c.name, self.index)
         self.ops.append(ops.SaveCoordSystem(c.name.text, c.span))
 
     # -- shapes --------------------------------------------------------------------------------
