@@ -1,0 +1,52 @@
+"""The corpus: realistic course-style scripts that must all compile; golden dumps for a few.
+
+Set ``MOVIOLA_UPDATE_GOLDEN=1`` to rewrite the golden files after an intended change.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+from moviola.compiler import compile_file
+from moviola.compiler.ops import Program
+
+HERE = Path(__file__).parent
+CORPUS = sorted((HERE / "corpus").glob("*.mdl"))
+GOLDEN = ("robot", "face", "solar_system", "tween_poses", "lights", "coordinate_systems")
+
+
+def dump(program: Program) -> str:
+    """A stable text form of a Program: one op a line, then the scene-wide fields."""
+    lines = [repr(op).replace(str(HERE), "<tests>") for op in program.ops]
+    lines += [f"size {program.width}x{program.height}", f"frames {program.frames}",
+              f"basename {program.basename}", f"ambient {program.ambient}",
+              f"camera {program.camera}"]
+    lines += [f"light {light}" for light in program.lights]
+    lines.append("knobs " + " ".join(program.knobs.names))
+    lines += [" ".join(f"{v:.6g}" for v in row) for row in program.knobs.values]
+    lines += [f"warning {w.span.line if w.span else '-'} {w.message}" for w in program.warnings]
+    return "\n".join(lines) + "\n"
+
+
+def test_corpus_is_big_enough() -> None:
+    assert len(CORPUS) >= 15
+
+
+@pytest.mark.parametrize("path", CORPUS, ids=[p.stem for p in CORPUS])
+def test_corpus_compiles(path: Path) -> None:
+    program = compile_file(path, cwd=path.parent)
+    assert program.ops
+    assert not any(w.is_error for w in program.warnings)
+
+
+@pytest.mark.parametrize("name", GOLDEN)
+def test_golden(name: str) -> None:
+    text = dump(compile_file(HERE / "corpus" / f"{name}.mdl", cwd=HERE / "corpus"))
+    golden = HERE / "golden" / f"{name}.txt"
+    if os.environ.get("MOVIOLA_UPDATE_GOLDEN") == "1":
+        golden.write_text(text)
+    assert golden.exists(), "run with MOVIOLA_UPDATE_GOLDEN=1 to create the golden file"
+    assert text == golden.read_text()
