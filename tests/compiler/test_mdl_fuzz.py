@@ -1,0 +1,90 @@
+"""Whatever the input, compile_* raise nothing but CompileError, and spans point into the file."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from moviola.compiler import CompileError, compile_file, compile_source, tokenize
+from moviola.compiler.parser import COMMANDS
+
+CORPUS = [p.read_text() for p in sorted((Path(__file__).parent / "corpus").glob("*.mdl"))]
+WORDS = [*COMMANDS, "x", "y", "z", "k", "shiny", "flat", "phong", "ease_in", ":", ":teapot",
+         "1", "-2.5", ".5", "4.", "+3", "1e-3", "1e999", "-1e400", "9" * 400, "nan", "inf",
+         "//", "#", "\n", "@", "\x00", "out/a.png", "1.2.3", "3x", "é", "\t", "\r\n"]
+
+
+def check(text: str) -> None:
+    try:
+        compile_source(text, "f.mdl")
+    except CompileError as err:
+        assert err.diagnostics
+        assert any(d.is_error for d in err.diagnostics)
+        lines = text.split("\n")
+        for d in err.diagnostics:
+            if d.span is None:
+                continue
+            assert 1 <= d.span.line <= len(lines), d
+            assert 1 <= d.span.col <= len(lines[d.span.line - 1]) + 1, d
+        str(err)  # rendering never fails either
+
+
+@given(st.lists(st.sampled_from(WORDS), max_size=60).map(" ".join))
+def test_token_soup(text: str) -> None:
+    check(text)
+
+
+@st.composite
+def mutated(draw: st.DrawFn) -> str:
+    tokens = draw(st.sampled_from(CORPUS)).split(" ")
+    for _ in range(draw(st.integers(1, 4))):
+        i = draw(st.integers(0, len(tokens) - 1))
+        action = draw(st.sampled_from(["delete", "duplicate", "swap", "bytes", "huge", "word"]))
+        if action == "delete":
+            del tokens[i]
+        elif action == "duplicate":
+            tokens.insert(i, tokens[i])
+        elif action == "swap":
+            j = draw(st.integers(0, len(tokens) - 1))
+            tokens[i], tokens[j] = tokens[j], tokens[i]
+        elif action == "bytes":
+            tokens[i] = draw(st.text(max_size=8))
+        elif action == "huge":
+            tokens[i] = draw(st.sampled_from(["1e309", "-" + "9" * 500, "1" * 5000]))
+        else:
+            tokens[i] = draw(st.sampled_from(WORDS))
+        if not tokens:
+            tokens = ["push"]
+    return " ".join(tokens)
+
+
+@given(mutated())
+def test_mutated_corpus(text: str) -> None:
+    check(text)
+
+
+@given(st.text(max_size=200))
+def test_arbitrary_text(text: str) -> None:
+    check(text)
+    tokenize(text)
+
+
+@settings(max_examples=50)
+@given(st.binary(max_size=200))
+def test_arbitrary_bytes_from_a_file(tmp_path_factory: object, data: bytes) -> None:
+    path = Path(str(tmp_path_factory.mktemp("fuzz"))) / "f.mdl"  # type: ignore[attr-defined]
+    path.write_bytes(data)
+    try:
+        compile_file(path)
+    except CompileError as err:
+        assert err.diagnostics
+
+
+def test_big_inputs() -> None:
+    check("push " * 20_000 + "pop " * 20_000)  # deep nesting is just a counter
+    check("sphere " + "1 " * 200_000)  # one command with far too many numbers
+    check("@" * 1_000_000)  # a 1 MB line of junk
+    check("sphre 1 2 3 4\n" * 2_000)  # many errors: capped, with a note
+    check("move 1 2 3\n" * 100_000 + "pop")  # 400k tokens, one error at the end
