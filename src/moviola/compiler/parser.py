@@ -19,6 +19,7 @@ import re
 from collections.abc import Iterator
 from dataclasses import dataclass
 from importlib import resources
+from typing import Any
 
 from lark import Lark, Token, Transformer, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
@@ -129,7 +130,8 @@ _SCAN = re.compile(
 )
 
 
-def _scan(text: str, pos: int, line: int, line_start: int) -> Iterator[tuple[str, str, int, int, int]]:
+def _scan(text: str, pos: int, line: int,
+          line_start: int) -> Iterator[tuple[str, str, int, int, int]]:
     """Yield (type, text, char_pos, line, col) from ``pos`` on; keywords typed as in the grammar."""
     for m in _SCAN.finditer(text, pos):
         kind = m.lastgroup or "CHAR"
@@ -149,7 +151,9 @@ class _Builder(Transformer[Token, list[nodes.Command]]):
     """Lark tree → nodes; checks what the grammar cannot (finite numbers, axes, reserved names)."""
 
     def __init__(self, filename: str, diagnostics: list[Diagnostic]) -> None:
-        super().__init__(visit_tokens=True)
+        # Terminals are converted by ``_args`` inside each rule: cheaper than Lark's per-token
+        # callback dispatch, which dominated the time of big scripts.
+        super().__init__(visit_tokens=False)
         self.filename = filename
         self.diagnostics = diagnostics
 
@@ -159,7 +163,21 @@ class _Builder(Transformer[Token, list[nodes.Command]]):
     def _error(self, message: str, span: Span, hint: str | None = None) -> None:
         self.diagnostics.append(Diagnostic(Severity.ERROR, message, span, hint))
 
-    def NUMBER(self, tok: Token) -> float:  # noqa: N802 (Lark names terminal callbacks so)
+    def _args(self, children: list[Token | None]) -> list[Any]:
+        """Children of a rule: NUMBER → float, NAME → Name, keywords and the rest as Tokens."""
+        out: list[Any] = []
+        for tok in children:
+            if tok is None:
+                out.append(None)
+            elif tok.type == "NUMBER":
+                out.append(self.number(tok))
+            elif tok.type == "NAME":
+                out.append(self.name(tok))
+            else:
+                out.append(tok)
+        return out
+
+    def number(self, tok: Token) -> float:
         value = float(tok)
         if not math.isfinite(value):
             self._error(f"number out of range: '{_short(tok)}'", self._span(tok),
@@ -167,7 +185,7 @@ class _Builder(Transformer[Token, list[nodes.Command]]):
             return 0.0
         return value
 
-    def NAME(self, tok: Token) -> nodes.Name:  # noqa: N802
+    def name(self, tok: Token) -> nodes.Name:
         if tok.lower() in RESERVED:
             what = "a shading mode" if tok.lower() in SHADING_MODES else "a command name"
             self._error(f"'{tok}' is {what} and cannot be used as a name", self._span(tok))
@@ -178,18 +196,23 @@ class _Builder(Transformer[Token, list[nodes.Command]]):
 
     # -- commands; every rule's first child is its keyword token ---------------------------
     def push(self, c: list) -> nodes.Push:
+        c = self._args(c)
         return nodes.Push(self._span(c[0]))
 
     def pop(self, c: list) -> nodes.Pop:
+        c = self._args(c)
         return nodes.Pop(self._span(c[0]))
 
     def move(self, c: list) -> nodes.Move:
+        c = self._args(c)
         return nodes.Move((c[1], c[2], c[3]), c[4], self._span(c[0]))
 
     def scale(self, c: list) -> nodes.Scale:
+        c = self._args(c)
         return nodes.Scale((c[1], c[2], c[3]), c[4], self._span(c[0]))
 
     def rotate(self, c: list) -> nodes.Rotate:
+        c = self._args(c)
         axis: nodes.Name = c[1]
         if axis.text.lower() not in ("x", "y", "z"):
             self._error(f"rotate axis must be x, y or z, got '{axis.text}'", axis.span,
@@ -198,97 +221,127 @@ class _Builder(Transformer[Token, list[nodes.Command]]):
                             self._span(c[0]))
 
     def save_coord_system(self, c: list) -> nodes.SaveCoordSystem:
+        c = self._args(c)
         return nodes.SaveCoordSystem(c[1], self._span(c[0]))
 
     def sphere(self, c: list) -> nodes.Sphere:
+        c = self._args(c)
         return nodes.Sphere(c[1], (c[2], c[3], c[4]), c[5], c[6], self._span(c[0]))
 
     def torus(self, c: list) -> nodes.Torus:
+        c = self._args(c)
         return nodes.Torus(c[1], (c[2], c[3], c[4]), c[5], c[6], c[7], self._span(c[0]))
 
     def box(self, c: list) -> nodes.Box:
+        c = self._args(c)
         return nodes.Box(c[1], (c[2], c[3], c[4]), (c[5], c[6], c[7]), c[8], self._span(c[0]))
 
     def cylinder(self, c: list) -> nodes.Cylinder:
+        c = self._args(c)
         return nodes.Cylinder(c[1], (c[2], c[3], c[4]), c[5], c[6], c[7], self._span(c[0]))
 
     def cone(self, c: list) -> nodes.Cone:
+        c = self._args(c)
         return nodes.Cone(c[1], (c[2], c[3], c[4]), c[5], c[6], c[7], self._span(c[0]))
 
     def pyramid(self, c: list) -> nodes.Pyramid:
+        c = self._args(c)
         return nodes.Pyramid(c[1], (c[2], c[3], c[4]), c[5], c[6], c[7], self._span(c[0]))
 
     def line(self, c: list) -> nodes.Line:
+        c = self._args(c)
         return nodes.Line(c[1], (c[2], c[3], c[4]), c[5], (c[6], c[7], c[8]), c[9],
                           self._span(c[0]))
 
     def mesh(self, c: list) -> nodes.Mesh:
+        c = self._args(c)
         path: Token = c[3]
         return nodes.Mesh(c[1], str(path), self._span(path), c[4], self._span(c[0]))
 
     def circle(self, c: list) -> nodes.Circle:
+        c = self._args(c)
         return nodes.Circle((c[1], c[2], c[3]), c[4], self._span(c[0]))
 
     def hermite(self, c: list) -> nodes.Hermite:
+        c = self._args(c)
         return nodes.Hermite(tuple(c[1:]), self._span(c[0]))
 
     def bezier(self, c: list) -> nodes.Bezier:
+        c = self._args(c)
         return nodes.Bezier(tuple(c[1:]), self._span(c[0]))
 
     def qbezier(self, c: list) -> nodes.QBezier:
+        c = self._args(c)
         return nodes.QBezier(tuple(c[1:]), self._span(c[0]))
 
     def light(self, c: list) -> nodes.Light:
+        c = self._args(c)
         return nodes.Light(c[1], tuple(c[2:8]), self._span(c[0]))
 
     def ambient(self, c: list) -> nodes.Ambient:
+        c = self._args(c)
         return nodes.Ambient((c[1], c[2], c[3]), self._span(c[0]))
 
     def constants(self, c: list) -> nodes.Constants:
+        c = self._args(c)
         extra = None if c[11] is None else (c[11], c[12], c[13])
         return nodes.Constants(c[1], tuple(c[2:11]), extra, self._span(c[0]))
 
     def shading(self, c: list) -> nodes.Shading:
+        c = self._args(c)
         return nodes.Shading(str(c[1]).lower(), self._span(c[0]))
 
     def frames(self, c: list) -> nodes.Frames:
+        c = self._args(c)
         return nodes.Frames(c[1], self._span(c[0]))
 
     def basename(self, c: list) -> nodes.Basename:
+        c = self._args(c)
         return nodes.Basename(str(c[1]), self._span(c[0]))
 
     def vary(self, c: list) -> nodes.Vary:
+        c = self._args(c)
         easing = "linear" if c[6] is None else str(c[6]).lower()
         return nodes.Vary(c[1], c[2], c[3], c[4], c[5], easing, self._span(c[0]))
 
     def set(self, c: list) -> nodes.SetKnob:
+        c = self._args(c)
         return nodes.SetKnob(c[1], c[2], self._span(c[0]))
 
     def setknobs(self, c: list) -> nodes.SetKnobs:
+        c = self._args(c)
         return nodes.SetKnobs(c[1], self._span(c[0]))
 
     def save_knobs(self, c: list) -> nodes.SaveKnobs:
+        c = self._args(c)
         return nodes.SaveKnobs(c[1], self._span(c[0]))
 
     def tween(self, c: list) -> nodes.Tween:
+        c = self._args(c)
         return nodes.Tween(c[1], c[2], c[3], c[4], self._span(c[0]))
 
     def save(self, c: list) -> nodes.Save:
+        c = self._args(c)
         return nodes.Save(str(c[1]), self._span(c[0]))
 
     def display(self, c: list) -> nodes.Display:
+        c = self._args(c)
         return nodes.Display(self._span(c[0]))
 
     def screen(self, c: list) -> nodes.Screen:
+        c = self._args(c)
         return nodes.Screen(c[1], c[2], self._span(c[0]))
 
     def camera(self, c: list) -> nodes.Camera:
+        c = self._args(c)
         return nodes.Camera((c[1], c[2], c[3]), (c[4], c[5], c[6]), self._span(c[0]))
 
     def focal(self, c: list) -> nodes.Focal:
+        c = self._args(c)
         return nodes.Focal(c[1], self._span(c[0]))
 
     def _no_effect(self, c: list) -> nodes.NoEffect:
+        c = self._args(c)
         args = tuple(a.text if isinstance(a, nodes.Name) else a for a in c[1:])
         return nodes.NoEffect(str(c[0]).lower(), args, self._span(c[0]))
 
@@ -296,9 +349,7 @@ class _Builder(Transformer[Token, list[nodes.Command]]):
 
 
 def _token_span(filename: str, tok: Token) -> Span:
-    line = tok.line or 1
-    col = tok.column or 1
-    return Span(filename, line, col, tok.end_line, tok.end_column)
+    return Span(filename, tok.line or 1, tok.column or 1, tok.end_line, tok.end_column)
 
 
 def _short(text: str, limit: int = 40) -> str:
@@ -319,6 +370,7 @@ class _Run:
     diagnostics: list[Diagnostic]
     trees: list[Tree[Token]]
     tokens: list[TokenInfo]
+    want_tokens: bool = False  # only ``tokenize`` needs them; parse skips the bookkeeping
     errors: int = 0
 
     def error(self, message: str, span: Span, hint: str | None = None) -> None:
@@ -329,7 +381,8 @@ class _Run:
         return Span(self.filename, line, col, line, col + max(length, 1))
 
     def keep(self, tok: Token) -> None:
-        self.tokens.append(TokenInfo(tok.type, str(tok), _token_span(self.filename, tok)))
+        if self.want_tokens:
+            self.tokens.append(TokenInfo(tok.type, str(tok), _token_span(self.filename, tok)))
 
 
 def _parse_from(text: str, pos: int) -> tuple[list[Token], Tree[Token] | None,
@@ -356,8 +409,14 @@ def _tree_of(tokens: list[Token]) -> Tree[Token] | None:
     return result
 
 
-def _run(text: str, filename: str) -> _Run:
-    run = _Run(text, filename, [], [], [])
+def _run(text: str, filename: str, want_tokens: bool = False) -> _Run:
+    run = _Run(text, filename, [], [], [], want_tokens)
+    if not want_tokens:
+        try:  # the fast path: a script without syntax errors is parsed in one go
+            run.trees.append(_lark().parse(text))
+            return run
+        except (UnexpectedToken, UnexpectedCharacters):
+            pass
     pos = 0
     while True:
         tokens, tree, err = _parse_from(text, pos)
@@ -398,7 +457,9 @@ def _skip(run: _Run, start: int) -> tuple[list[tuple[str, str, Span]], int]:
             return skipped, at
         span = run.span_at(ln, col, len(value))
         skipped.append((kind, value, span))
-        run.tokens.append(TokenInfo("UNKNOWN" if kind in ("OTHER", "CHAR") else kind, value, span))
+        if run.want_tokens:
+            run.tokens.append(TokenInfo("UNKNOWN" if kind in ("OTHER", "CHAR") else kind,
+                                        value, span))
     return skipped, len(text)
 
 
@@ -426,13 +487,14 @@ def _recover(run: _Run, tokens: list[Token], err: UnexpectedInput) -> int:
 
     if bad is None:  # a character no terminal starts with
         assert isinstance(err, UnexpectedCharacters)
-        char = run.text[err.pos_in_stream]
+        at = err.pos_in_stream or 0
+        char = run.text[at:at + 1]
         span = run.span_at(err.line, err.column)
-        run.tokens.append(TokenInfo("ERROR", char, span))
+        if run.want_tokens:
+            run.tokens.append(TokenInfo("ERROR", char, span))
         where = f" in {broken[0].lower()}" if broken else ""
         run.error(f"unexpected character '{_short(char)}'{where}", span)
-        skipped, resume = _skip(run, err.pos_in_stream + 1)
-        return resume
+        return _skip(run, at + 1)[1]
     if bad.type in COMMAND_TYPES:
         rest: list[tuple[str, str, Span]] = []
         resume = bad.start_pos or 0
@@ -459,11 +521,10 @@ def _explain_stray(run: _Run, before: list[Token], bad: Token) -> None:
         run.error(f"unknown easing '{_short(value)}'", span,
                   f"did you mean '{hint}'?" if hint else "easings: " + ", ".join(EASINGS))
     elif bad.type in ("NAME", "SHADING_MODE", "EASING"):
-        hint = closest(value, COMMANDS)
+        near = closest(value, COMMANDS)
+        hint_text = f"did you mean '{near}'?" if near else None
         if bad.type == "SHADING_MODE":
             hint_text = f"did you mean 'shading {value.lower()}'?"
-        else:
-            hint_text = f"did you mean '{hint}'?" if hint else None
         run.error(f"unknown command '{_short(value)}'", span, hint_text)
     elif bad.type == "NUMBER":
         run.error(f"expected a command, got number '{_short(value)}'", span)
@@ -526,7 +587,8 @@ def parse(text: str, filename: str = "<string>") -> nodes.Script:
 
 def tokenize(text: str, filename: str = "<string>") -> list[TokenInfo]:
     """Every token of ``text`` in order, lexed as the parser lexes it (even around errors)."""
-    return sorted(_run(text, filename).tokens, key=lambda t: (t.span.line, t.span.col))
+    tokens = _run(text, filename, want_tokens=True).tokens
+    return sorted(tokens, key=lambda t: (t.span.line, t.span.col))
 
 
 def format_tokens(tokens: list[TokenInfo]) -> str:
