@@ -173,7 +173,6 @@ triangles = arrays(np.float64, st.tuples(st.integers(1, 8), st.just(3), st.just(
 @given(triangles, st.floats(0.1, 10))
 def test_clip_near_properties(tris_view: np.ndarray, near: float) -> None:
     normals = tri_normal(tris_view)
-    assume(np.all(np.linalg.norm(normals, axis=1) > 1e-3))
     out = clip_near(tris_view, near)
     assert out.ndim == 3 and out.shape[1:] == (3, 3)
     assert np.all(-out[..., 2] >= near)
@@ -184,6 +183,8 @@ def test_clip_near_properties(tris_view: np.ndarray, near: float) -> None:
     source = np.repeat(np.arange(len(tris_view)), [{0: 0, 1: 1, 2: 2, 3: 1}[c] for c in counts])
     assert len(source) == len(out)
     for piece, k in zip(out, source, strict=True):
+        if np.linalg.norm(normals[k]) < 1e-3:
+            continue  # a degenerate triangle has no plane or winding to keep
         n = normals[k] / np.linalg.norm(normals[k])
         np.testing.assert_allclose((piece - tris_view[k, 0]) @ n, 0, atol=1e-6)
         piece_n = tri_normal(piece)
