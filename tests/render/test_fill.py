@@ -102,10 +102,16 @@ def test_a_square_split_on_its_diagonal_is_covered_once() -> None:
 
 # --- Property tests against the twin -------------------------------------------------------
 
+def screen(v: float) -> float:
+    """Screen coordinates on a 2**-20 grid: arbitrary-looking floats, but no subnormal-sized
+    slivers whose plane gradients overflow (there no two float formulas agree)."""
+    return round(v * 2**20) / 2**20
+
+
 coordinate = st.one_of(
     st.integers(-12, 34).map(float),  # vertices on pixel centres, horizontal/vertical edges
     st.integers(-24, 68).map(lambda v: v / 2),
-    st.floats(-12, 34, allow_nan=False),
+    st.floats(-12, 34).map(screen),
 )
 depth = st.floats(-100, 100)
 point = st.tuples(coordinate, coordinate, depth)
@@ -117,7 +123,8 @@ def sliver(draw: st.DrawFn) -> Tri:
     a, b = draw(point), draw(point)
     t = draw(st.floats(-0.5, 1.5))
     off = draw(st.floats(-0.05, 0.05))
-    return (a, b, (a[0] + t * (b[0] - a[0]) + off, a[1] + t * (b[1] - a[1]) - off, draw(depth)))
+    return (a, b, (screen(a[0] + t * (b[0] - a[0]) + off), screen(a[1] + t * (b[1] - a[1]) - off),
+                   draw(depth)))
 
 
 @st.composite
@@ -132,12 +139,14 @@ def axis_edge(draw: st.DrawFn) -> Tri:
 triangle = st.one_of(st.tuples(point, point, point), sliver(), axis_edge())
 
 
-def z_tolerance(tri: Tri) -> float:
-    """Screen-linear z is ill-conditioned for slivers: scale by extent^2 / |area|."""
-    xs, ys, zs = ([p[k] for p in tri] for k in range(3))
+def tolerance(tri: Tri, values: list[float]) -> float:
+    """1e-9 relative, where screen-linear interpolation of ``values`` (at the vertices) is
+    ill-conditioned for slivers: scaled by extent^2 / |2 area|."""
+    xs, ys = [p[0] for p in tri], [p[1] for p in tri]
     extent = max(max(xs) - min(xs), max(ys) - min(ys))
     det = abs((xs[1] - xs[0]) * (ys[2] - ys[0]) - (xs[2] - xs[0]) * (ys[1] - ys[0]))
-    return 1e-9 * (1.0 + max(map(abs, zs)) + (max(zs) - min(zs)) * extent * extent / det)
+    spread = max(values) - min(values)
+    return 1e-9 * (1.0 + max(map(abs, values)) + spread * extent * extent / det)
 
 
 def on_canvas(pixels: dict[tuple[int, int], float]) -> dict[tuple[int, int], float]:
@@ -152,7 +161,7 @@ def test_flat_equals_naive(tri: Tri) -> None:
     expected = on_canvas(naive_fill(tri))
     assert lit(canvas) == set(expected)
     if expected:
-        tol = z_tolerance(tri)
+        tol = tolerance(tri, [p[2] for p in tri])
         for (x, y), z in expected.items():
             assert abs(canvas.zbuf[H - 1 - y, x] - z) <= tol
             assert tuple(canvas.color[H - 1 - y, x]) == (255, 0, 127)  # truncated, clamped
@@ -168,10 +177,14 @@ def test_gouraud_equals_naive(tri: Tri, colors: tuple[tuple[float, ...], ...]) -
     fill_gouraud(canvas, np.array([tri]), np.array([colors]))
     expected = on_canvas(naive_fill(tri))
     assert lit(canvas) == set(expected)
+    if not expected:
+        return
+    # Truncation makes a colour a step function: a float error may flip it by one.
+    tol = 1.0 + tolerance(tri, [v for rgb in colors for v in rgb])
     for x, y in expected:
         want = [min(max(v, 0.0), 255.0) for v in interpolate(tri, colors, x, y)]
         got = canvas.color[H - 1 - y, x].astype(float)
-        assert np.all(np.abs(got - np.floor(want)) <= 1.0), (got, want)
+        assert np.all(np.abs(got - np.floor(want)) <= tol), (got, want)
 
 
 def test_gouraud_constant_colour_is_exact() -> None:

@@ -43,6 +43,8 @@ import numpy as np
 
 # Beyond this, segment endpoints are clipped in float first so that 2 * i * dy fits in int64.
 _COORD_LIMIT = float(2**28)
+# Triangles with an edge component this large are rescaled before their cross product.
+_SCALE_FROM = 2.0**500
 
 
 @numba.njit(cache=True)
@@ -198,12 +200,13 @@ def segments_kernel(color: np.ndarray, zbuf: np.ndarray, edges: np.ndarray,
 @numba.njit(cache=True)
 def _setup(tri: np.ndarray, h: int) -> tuple[int, int, int, int, int,
                                               float, float, float, float, float]:
-    """Per-triangle setup: ``(row_lo, row_hi, b, m, t, ex1, ey1, ex2, ey2, inv)``.
+    """Per-triangle setup: ``(row_lo, row_hi, b, m, t, ex1, ey1, ex2, ey2, det)``.
 
     b, m, t index the vertices sorted by y (a stable 3-sort). Rows row_lo..row_hi are on the
     canvas and inside the triangle (row_hi < row_lo: nothing to draw). e1 = M - B and
-    e2 = T - B scaled by an exact power of two (so huge triangles cannot overflow), and
-    ``inv`` such that an attribute's gradient is ``_gradient(...)`` below.
+    e2 = T - B, scaled by sc (an exact power of two, 1 unless the triangle is huge, so that
+    products cannot overflow), and ``det / sc`` (det of the scaled edges), which is what
+    ``_gradient`` divides by.
     """
     b, m, t = 0, 1, 2
     if tri[m, 1] < tri[b, 1]:
@@ -221,9 +224,11 @@ def _setup(tri: np.ndarray, h: int) -> tuple[int, int, int, int, int,
     ex2 = tri[t, 0] - tri[b, 0]
     ey2 = tri[t, 1] - tri[b, 1]
     s = max(abs(ex1), abs(ey1), abs(ex2), abs(ey2))
-    if not (s > 0.0 and math.isfinite(s)):
+    if not math.isfinite(s):
         return 0, -1, b, m, t, 0.0, 0.0, 0.0, 0.0, 0.0
-    sc = math.ldexp(1.0, -math.frexp(s)[1])
+    # Only huge triangles are rescaled (by an exact power of two, so the zero test below is
+    # unchanged); products of edges below 2**500 cannot overflow.
+    sc = 1.0 if s < _SCALE_FROM else math.ldexp(1.0, -math.frexp(s)[1])
     ex1 *= sc
     ey1 *= sc
     ex2 *= sc
@@ -231,22 +236,24 @@ def _setup(tri: np.ndarray, h: int) -> tuple[int, int, int, int, int,
     det = ex1 * ey2 - ex2 * ey1
     if det == 0.0:
         return 0, -1, b, m, t, 0.0, 0.0, 0.0, 0.0, 0.0
-    inv = sc / det
-    if not math.isfinite(inv):
-        return 0, -1, b, m, t, 0.0, 0.0, 0.0, 0.0, 0.0
     hf = float(h)
     row_lo = max(int(math.ceil(_clampf(tri[b, 1], -1.0, hf + 1.0))), 0)
     row_hi = min(int(math.ceil(_clampf(tri[t, 1], -1.0, hf + 1.0))) - 1, h - 1)
-    return row_lo, row_hi, b, m, t, ex1, ey1, ex2, ey2, inv
+    return row_lo, row_hi, b, m, t, ex1, ey1, ex2, ey2, det / sc
 
 
 @numba.njit(cache=True)
 def _gradient(a_b: float, a_m: float, a_t: float, ex1: float, ey1: float, ex2: float,
-              ey2: float, inv: float) -> tuple[float, float]:
-    """(d/dx, d/dy) of the attribute that is a_b, a_m, a_t at B, M, T (plane through them)."""
+              ey2: float, det: float) -> tuple[float, float]:
+    """(d/dx, d/dy) of the attribute that is a_b, a_m, a_t at B, M, T (plane through them).
+
+    Cramer's rule on e1 . grad = a_m - a_b, e2 . grad = a_t - a_b. A division, not a
+    multiplication by 1/det, so that a constant attribute has gradient exactly 0 even for
+    a sliver whose 1/det overflows.
+    """
     da1 = a_m - a_b
     da2 = a_t - a_b
-    return (da1 * ey2 - da2 * ey1) * inv, (da2 * ex1 - da1 * ex2) * inv
+    return (da1 * ey2 - da2 * ey1) / det, (da2 * ex1 - da1 * ex2) / det
 
 
 @numba.njit(cache=True)
@@ -280,11 +287,11 @@ def flat_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
     h, w = zbuf.shape
     for f in range(tris.shape[0]):
         tri = tris[f]
-        row_lo, row_hi, b, m, t, ex1, ey1, ex2, ey2, inv = _setup(tri, h)
+        row_lo, row_hi, b, m, t, ex1, ey1, ex2, ey2, det = _setup(tri, h)
         if row_hi < row_lo:
             continue
         xb, yb = tri[b, 0], tri[b, 1]
-        dzdx, dzdy = _gradient(tri[b, 2], tri[m, 2], tri[t, 2], ex1, ey1, ex2, ey2, inv)
+        dzdx, dzdy = _gradient(tri[b, 2], tri[m, 2], tri[t, 2], ex1, ey1, ex2, ey2, det)
         s_bt, s_bm, s_mt = _slope(tri, b, t), _slope(tri, b, m), _slope(tri, m, t)
         r, g, bl = _byte(colors[f, 0]), _byte(colors[f, 1]), _byte(colors[f, 2])
         for j in range(row_lo, row_hi + 1):
@@ -309,14 +316,14 @@ def gouraud_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
     for f in range(tris.shape[0]):
         tri = tris[f]
         vc = vertex_colors[f]
-        row_lo, row_hi, b, m, t, ex1, ey1, ex2, ey2, inv = _setup(tri, h)
+        row_lo, row_hi, b, m, t, ex1, ey1, ex2, ey2, det = _setup(tri, h)
         if row_hi < row_lo:
             continue
         xb, yb = tri[b, 0], tri[b, 1]
-        dzdx, dzdy = _gradient(tri[b, 2], tri[m, 2], tri[t, 2], ex1, ey1, ex2, ey2, inv)
-        drdx, drdy = _gradient(vc[b, 0], vc[m, 0], vc[t, 0], ex1, ey1, ex2, ey2, inv)
-        dgdx, dgdy = _gradient(vc[b, 1], vc[m, 1], vc[t, 1], ex1, ey1, ex2, ey2, inv)
-        dbdx, dbdy = _gradient(vc[b, 2], vc[m, 2], vc[t, 2], ex1, ey1, ex2, ey2, inv)
+        dzdx, dzdy = _gradient(tri[b, 2], tri[m, 2], tri[t, 2], ex1, ey1, ex2, ey2, det)
+        drdx, drdy = _gradient(vc[b, 0], vc[m, 0], vc[t, 0], ex1, ey1, ex2, ey2, det)
+        dgdx, dgdy = _gradient(vc[b, 1], vc[m, 1], vc[t, 1], ex1, ey1, ex2, ey2, det)
+        dbdx, dbdy = _gradient(vc[b, 2], vc[m, 2], vc[t, 2], ex1, ey1, ex2, ey2, det)
         s_bt, s_bm, s_mt = _slope(tri, b, t), _slope(tri, b, m), _slope(tri, m, t)
         for j in range(row_lo, row_hi + 1):
             y = float(j)
@@ -379,14 +386,14 @@ def phong_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
     for f in range(tris.shape[0]):
         tri = tris[f]
         vn = vertex_normals[f]
-        row_lo, row_hi, b, m, t, ex1, ey1, ex2, ey2, inv = _setup(tri, h)
+        row_lo, row_hi, b, m, t, ex1, ey1, ex2, ey2, det = _setup(tri, h)
         if row_hi < row_lo:
             continue
         xb, yb = tri[b, 0], tri[b, 1]
-        dzdx, dzdy = _gradient(tri[b, 2], tri[m, 2], tri[t, 2], ex1, ey1, ex2, ey2, inv)
-        dxdx, dxdy = _gradient(vn[b, 0], vn[m, 0], vn[t, 0], ex1, ey1, ex2, ey2, inv)
-        dydx, dydy = _gradient(vn[b, 1], vn[m, 1], vn[t, 1], ex1, ey1, ex2, ey2, inv)
-        dzndx, dzndy = _gradient(vn[b, 2], vn[m, 2], vn[t, 2], ex1, ey1, ex2, ey2, inv)
+        dzdx, dzdy = _gradient(tri[b, 2], tri[m, 2], tri[t, 2], ex1, ey1, ex2, ey2, det)
+        dxdx, dxdy = _gradient(vn[b, 0], vn[m, 0], vn[t, 0], ex1, ey1, ex2, ey2, det)
+        dydx, dydy = _gradient(vn[b, 1], vn[m, 1], vn[t, 1], ex1, ey1, ex2, ey2, det)
+        dzndx, dzndy = _gradient(vn[b, 2], vn[m, 2], vn[t, 2], ex1, ey1, ex2, ey2, det)
         s_bt, s_bm, s_mt = _slope(tri, b, t), _slope(tri, b, m), _slope(tri, m, t)
         for j in range(row_lo, row_hi + 1):
             y = float(j)
