@@ -143,3 +143,14 @@ def test_apply_on_nested_arrays_matches_per_point(
 @given(angle, angle)
 def test_rotations_about_one_axis_add(a: float, b: float) -> None:
     np.testing.assert_allclose(rotate("z", a) @ rotate("z", b), rotate("z", a + b), atol=1e-9)
+
+
+def test_a_saved_top_is_a_snapshot() -> None:
+    # save_coord_system may keep stack.top; later transforms must not change what it saved.
+    stack = CoordinateStack()
+    stack.apply(translate(1, 2, 3))
+    saved = stack.top
+    stack.apply(rotate("x", 45))
+    stack.push()
+    stack.apply(scale(2, 2, 2))
+    np.testing.assert_array_equal(saved, translate(1, 2, 3))
