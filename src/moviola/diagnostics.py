@@ -9,10 +9,10 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 
 
-class Severity(str, Enum):
+class Severity(StrEnum):
     ERROR = "error"
     WARNING = "warning"
     NOTE = "note"
@@ -69,7 +69,7 @@ def _source_line(sources: dict[str, str], span: Span) -> str | None:
     text = sources.get(span.file)
     if text is None:
         return None
-    lines = text.splitlines()
+    lines = text.split("\n")  # the lexer counts only \n as a line break
     if not 1 <= span.line <= len(lines):
         return None
     return lines[span.line - 1]
@@ -127,5 +127,6 @@ def closest(name: str, candidates: Iterable[str]) -> str | None:
     """The candidate most like ``name`` (for "did you mean"), or None if nothing is close."""
     import difflib
 
-    matches = difflib.get_close_matches(name.lower(), list(candidates), n=1, cutoff=0.6)
-    return matches[0] if matches else None
+    by_lower = {c.lower(): c for c in candidates}
+    matches = difflib.get_close_matches(name.lower(), list(by_lower), n=1, cutoff=0.6)
+    return by_lower[matches[0]] if matches else None

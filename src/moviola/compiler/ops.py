@@ -46,7 +46,8 @@ class Light:
     color: Vec3
 
 
-DEFAULT_LIGHT = Light("default", (0.4242640687119285, 0.6363961030678928, 0.848528137423857),
+# From (0.5, 0.75, 1), normalised.
+DEFAULT_LIGHT = Light("default", (0.3713906763541037, 0.5570860145311556, 0.7427813527082074),
                       (255.0, 255.0, 255.0))
 DEFAULT_AMBIENT: Vec3 = (50.0, 50.0, 50.0)
 

@@ -1,0 +1,268 @@
+"""The ``moviola`` command: render, check, tokens, watch.
+
+Input: the command line.
+Knows: the subcommands and their flags, how diagnostics are shown, and every exit code (here, and
+only here).
+Output: files rendered, messages on stderr, an exit code.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from collections.abc import Sequence
+from dataclasses import replace
+from pathlib import Path
+
+from moviola import __version__
+from moviola.diagnostics import CompileError, Diagnostic, render_all, summary
+from moviola.settings import Limits, RenderSettings
+
+# Exit codes (sysexits.h where one fits).
+EXIT_OK = 0
+EXIT_USAGE = 2
+EXIT_DATAERR = 65  # the script (or a file it names) has errors
+EXIT_NOINPUT = 66  # the script file cannot be read
+EXIT_SOFTWARE = 70  # a bug in Moviola
+EXIT_CANTCREAT = 73  # an output file cannot be written
+EXIT_INTERRUPTED = 130  # Ctrl-C
+
+EPILOG = """exit codes: 0 ok, 2 bad command line, 65 errors in the script, 66 script not readable,
+70 internal error, 73 output not writable, 130 interrupted (Ctrl-C)"""
+
+
+class Console:
+    """Where messages go: stderr, coloured only on a terminal (and never with --no-color)."""
+
+    def __init__(self, color: bool, quiet: bool) -> None:
+        self.color = color
+        self.quiet = quiet
+
+    def info(self, message: str) -> None:
+        if not self.quiet:
+            print(message, file=sys.stderr)
+
+    def error(self, message: str) -> None:
+        prefix = "\x1b[1;31merror:\x1b[0m" if self.color else "error:"
+        print(f"{prefix} {message}", file=sys.stderr)
+
+    def diagnostics(self, diags: Sequence[Diagnostic], sources: dict[str, str]) -> None:
+        if diags:
+            print(render_all(diags, sources, color=self.color), file=sys.stderr)
+
+
+def _size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT such as 500x500, got {text!r}"
+                                         ) from exc
+    if w <= 0 or h <= 0:
+        raise argparse.ArgumentTypeError("width and height must be positive")
+    return w, h
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from exc
+    if value <= 0:
+        raise argparse.ArgumentTypeError("must be at least 1")
+    return value
+
+
+def _steps(text: str) -> int:
+    value = _positive_int(text)
+    if not 3 <= value <= Limits.max_steps:
+        raise argparse.ArgumentTypeError(f"must be between 3 and {Limits.max_steps}")
+    return value
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from exc
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError("must be a positive number")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="moviola", description="Compile and render MDL scene and animation scripts.",
+        epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--version", action="version", version=f"moviola {__version__}")
+    parser.add_argument("--no-color", action="store_true", help="plain diagnostics, no colour")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    render = sub.add_parser("render", help="render a script to images or an animation",
+                            epilog=EPILOG)
+    render.add_argument("script", type=Path, help="the .mdl script")
+    render.add_argument("-o", "--output", type=Path, default=Path("."), metavar="DIR",
+                        help="output folder (default: the current folder)")
+    render.add_argument("--size", type=_size, metavar="WxH", help="override the canvas size")
+    render.add_argument("--workers", type=_positive_int, metavar="N",
+                        help="processes for animation frames (default: all cores)")
+    render.add_argument("--fps", type=_positive_float, default=50.0,
+                        help="animation frame rate (default 50: 2/100 s a frame)")
+    render.add_argument("--format", choices=["gif", "apng", "webp", "mp4", "frames"],
+                        default="gif", help="animation format (default gif)")
+    render.add_argument("--steps", type=_steps, default=100,
+                        help="tessellation steps for spheres, tori, curves (default 100)")
+    render.add_argument("--resume", action="store_true",
+                        help="keep animation frames already written, render the rest")
+    render.add_argument("--max-frames", type=_positive_int, default=Limits.max_frames)
+    render.add_argument("--max-pixels", type=_positive_int, default=Limits.max_pixels)
+    render.add_argument("-q", "--quiet", action="store_true", help="print only errors")
+    render.add_argument("--no-color", action="store_true", help=argparse.SUPPRESS)
+
+    check = sub.add_parser("check", help="compile only and report every diagnostic")
+    check.add_argument("scripts", type=Path, nargs="+", metavar="script")
+    check.add_argument("--no-color", action="store_true", help=argparse.SUPPRESS)
+
+    tokens = sub.add_parser("tokens", help="print the token stream of a script")
+    tokens.add_argument("script", type=Path)
+    return parser
+
+
+def _console(args: argparse.Namespace) -> Console:
+    color = (not getattr(args, "no_color", False) and sys.stderr.isatty()
+             and "NO_COLOR" not in os.environ)
+    return Console(color=color, quiet=getattr(args, "quiet", False))
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    console = _console(args)
+    if args.command is None:
+        parser.print_help(sys.stderr)
+        return EXIT_USAGE
+    try:
+        if args.command == "render":
+            return cmd_render(args, console)
+        if args.command == "check":
+            return cmd_check(args, console)
+        return cmd_tokens(args, console)
+    except KeyboardInterrupt:
+        console.error("interrupted")
+        return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        return EXIT_OK
+    except Exception as exc:  # a bug in Moviola, never the user's fault
+        if os.environ.get("MOVIOLA_DEBUG"):
+            raise
+        console.error(f"internal error: {type(exc).__name__}: {exc}")
+        console.info("this is a bug in Moviola; set MOVIOLA_DEBUG=1 to see the traceback")
+        return EXIT_SOFTWARE
+
+
+def _read_script(path: Path, console: Console) -> str | None:
+    try:
+        return path.read_bytes().decode("utf-8", errors="replace")
+    except OSError as exc:
+        console.error(f"cannot read {path}: {exc.strerror or exc}")
+        return None
+
+
+def cmd_check(args: argparse.Namespace, console: Console) -> int:
+    from moviola.compiler import compile_file
+
+    worst = EXIT_OK
+    for path in args.scripts:
+        if not path.is_file():
+            console.error(f"cannot read {path}: no such file")
+            worst = max(worst, EXIT_NOINPUT)
+            continue
+        try:
+            program = compile_file(path)
+        except CompileError as err:
+            console.diagnostics(err.diagnostics, err.sources)
+            console.info(f"{path}: {summary(err.diagnostics)}")
+            worst = max(worst, EXIT_DATAERR)
+            continue
+        sources = {str(path): _read_script(path, console) or ""}
+        console.diagnostics(program.warnings, sources)
+        console.info(f"{path}: ok" + (f" ({summary(program.warnings)})"
+                                      if program.warnings else ""))
+    return worst
+
+
+def cmd_tokens(args: argparse.Namespace, console: Console) -> int:
+    from moviola.compiler import format_tokens, tokenize
+
+    text = _read_script(args.script, console)
+    if text is None:
+        return EXIT_NOINPUT
+    try:
+        print(format_tokens(tokenize(text, str(args.script))))
+    except CompileError as err:
+        console.diagnostics(err.diagnostics, err.sources)
+        return EXIT_DATAERR
+    return EXIT_OK
+
+
+def settings_from(args: argparse.Namespace) -> RenderSettings:
+    limits = replace(Limits(), max_frames=args.max_frames, max_pixels=args.max_pixels)
+    return RenderSettings(
+        output_dir=args.output, steps=args.steps, workers=args.workers, fps=args.fps,
+        format=args.format, size=args.size, resume=args.resume, quiet=args.quiet,
+        limits=limits)
+
+
+def _progress(console: Console, frames: int) -> tuple[object, object]:
+    """A rich progress bar on a terminal for animations; nothing otherwise."""
+    if console.quiet or frames <= 1 or not sys.stderr.isatty():
+        return None, None
+    from rich.progress import Progress
+
+    bar = Progress(transient=True)
+    task = bar.add_task("rendering", total=frames)
+    return bar, lambda done, total: bar.update(task, completed=done)
+
+
+def cmd_render(args: argparse.Namespace, console: Console) -> int:
+    from moviola import engine
+    from moviola.compiler import compile_file
+    from moviola.display import Displayer
+    from moviola.geometry.meshes import MeshError
+
+    if not args.script.is_file():
+        console.error(f"cannot read {args.script}: no such file")
+        return EXIT_NOINPUT
+    settings = settings_from(args)
+    try:
+        program = compile_file(args.script, max_frames=settings.limits.max_frames,
+                               max_pixels=settings.limits.max_pixels)
+        engine.preflight(program, settings)
+    except CompileError as err:
+        console.diagnostics(err.diagnostics, err.sources)
+        console.info(f"{args.script}: {summary(err.diagnostics)}; nothing was rendered")
+        return EXIT_DATAERR
+    sources = {str(args.script): _read_script(args.script, console) or ""}
+    console.diagnostics(program.warnings, sources)
+    bar, progress = _progress(console, program.frames)
+    show = Displayer(settings.output_dir, note=console.info)
+    try:
+        if bar is not None:
+            with bar:  # type: ignore[attr-defined]
+                result = engine.render(program, settings, show, progress)  # type: ignore[arg-type]
+        else:
+            result = engine.render(program, settings, show)
+    except MeshError as exc:
+        console.error(str(exc))
+        return EXIT_DATAERR
+    except OSError as exc:
+        console.error(f"cannot write output: {exc.strerror or exc}"
+                      + (f": {exc.filename}" if exc.filename else ""))
+        return EXIT_CANTCREAT
+    for path in result.written:
+        console.info(f"wrote {path}")
+    if not result.written:
+        console.info("nothing written: the script has no save or display")
+    if program.warnings:
+        console.info(summary(program.warnings))
+    return EXIT_OK

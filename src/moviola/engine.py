@@ -1,0 +1,198 @@
+"""The engine, animation pass 3: every frame of a program → canvases → files.
+
+Input: a compiled ``Program`` and ``RenderSettings``.
+Knows: that a frame is a pure function of (program, frame index) — fresh canvas, stack and
+z-buffer each time — so frames can render on all cores and give byte-identical output; where
+frames and animations are written; how ``save`` and ``display`` act.
+Output: a ``RenderResult``: the frames as ``(H, W, 3) uint8`` arrays and the paths written.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import multiprocessing
+import os
+from collections.abc import Callable, Iterator
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from moviola import images
+from moviola.compiler import ops
+from moviola.diagnostics import CompileError, Diagnostic, Severity
+from moviola.interpreter import Interpreter, OutputRequest, mesh_file
+from moviola.render import camera, lighting
+from moviola.render.canvas import Canvas
+from moviola.render.rasterizer import Rasterizer
+from moviola.settings import RenderSettings
+
+ANIMATION_SUFFIX = {"gif": ".gif", "apng": ".png", "webp": ".webp", "mp4": ".mp4"}
+
+
+@dataclass(frozen=True)
+class FrameResult:
+    index: int
+    image: np.ndarray
+    outputs: tuple[OutputRequest, ...]
+
+
+@dataclass
+class RenderResult:
+    frames: list[np.ndarray] = field(default_factory=list)
+    written: list[Path] = field(default_factory=list)
+
+
+def canvas_size(program: ops.Program, settings: RenderSettings) -> tuple[int, int]:
+    return settings.size if settings.size is not None else (program.width, program.height)
+
+
+def render_frame(program: ops.Program, index: int, settings: RenderSettings) -> FrameResult:
+    """Run every op once for frame ``index`` on a fresh canvas, stack and z-buffer."""
+    width, height = canvas_size(program, settings)
+    canvas = Canvas(width, height)
+    if program.camera is None:
+        view = camera.orthographic(width, height)
+    else:
+        view = camera.perspective(program.camera, width, height)
+    scene = lighting.scene_from(program.lights, program.ambient)
+    renderer = Rasterizer(canvas, view, scene)
+    interpreter = Interpreter(renderer, settings.steps, settings.limits.max_mesh_triangles)
+    outputs = interpreter.run(program, program.knobs.at(index))
+    return FrameResult(index, canvas.image(), tuple(outputs))
+
+
+def frame_path(program: ops.Program, settings: RenderSettings, index: int) -> Path:
+    """``anim/NAME000.png`` …, with more digits when there are more than 1000 frames."""
+    digits = max(3, len(str(program.frames - 1)))
+    name = program.basename or "frame"
+    return settings.output_dir / "anim" / f"{name}{index:0{digits}d}.png"
+
+
+def numbered(path: str, index: int, frames: int) -> str:
+    """In an animation ``save out.png`` writes ``out000.png``, ``out001.png``, …"""
+    digits = max(3, len(str(frames - 1)))
+    stem, dot, ext = path.rpartition(".")
+    return f"{stem}{index:0{digits}d}{dot}{ext}" if dot else f"{path}{index:0{digits}d}"
+
+
+def _write_saves(program: ops.Program, settings: RenderSettings, result: FrameResult
+                 ) -> list[Path]:
+    written = []
+    for request in result.outputs:
+        if isinstance(request.op, ops.Save):
+            rel = request.op.path
+            if program.animated:
+                rel = numbered(rel, result.index, program.frames)
+            written.append(images.write_image(request.image, settings.output_dir / rel))
+    return written
+
+
+def _animation_job(program: ops.Program, index: int, settings: RenderSettings
+                   ) -> tuple[int, np.ndarray, list[Path], list[OutputRequest]]:
+    """Render (or, with resume, reload) one frame and write its files. Runs in a worker."""
+    path = frame_path(program, settings, index)
+    if settings.resume and path.exists():
+        from PIL import Image
+
+        with Image.open(path) as im:
+            return index, np.asarray(im.convert("RGB")), [], []
+    result = render_frame(program, index, settings)
+    written = _write_saves(program, settings, result)
+    if settings.write_files:
+        written.append(images.write_image(result.image, path))
+    displays = [r for r in result.outputs if isinstance(r.op, ops.Display)]
+    return index, result.image, written, displays
+
+
+def _worker_count(settings: RenderSettings, frames: int) -> int:
+    if settings.workers is not None:
+        return max(1, min(settings.workers, frames))
+    return max(1, min(os.cpu_count() or 1, frames))
+
+
+def _frame_jobs(program: ops.Program, settings: RenderSettings
+                ) -> Iterator[tuple[int, np.ndarray, list[Path], list[OutputRequest]]]:
+    """Frames in order, rendered serially or on a process pool (same bytes either way)."""
+    workers = _worker_count(settings, program.frames)
+    if workers == 1:
+        for i in range(program.frames):
+            yield _animation_job(program, i, settings)
+        return
+    ctx = multiprocessing.get_context("fork")
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+        futures = [pool.submit(_animation_job, program, i, settings)
+                   for i in range(program.frames)]
+        try:
+            for fut in futures:
+                yield fut.result()
+        except BaseException:
+            for fut in futures:
+                fut.cancel()
+            raise
+
+
+def render(program: ops.Program, settings: RenderSettings,
+           show: Callable[[np.ndarray], Path | None] | None = None,
+           progress: Callable[[int, int], None] | None = None) -> RenderResult:
+    """Render every frame; write stills, frames and the animation as the settings say."""
+    if not program.animated:
+        return _render_still(program, settings, show)
+    result = RenderResult()
+    for index, image, written, displays in _frame_jobs(program, settings):
+        result.frames.append(image)
+        result.written.extend(written)
+        for request in displays:
+            if show is not None:
+                _record(result, show(request.image))
+        if progress is not None:
+            progress(index + 1, program.frames)
+    if settings.write_files and settings.format != "frames":
+        name = (program.basename or "frame") + ANIMATION_SUFFIX[settings.format]
+        result.written.append(images.write_animation(
+            result.frames, settings.output_dir / name, settings.format, settings.fps))
+    return result
+
+
+def _record(result: RenderResult, path: Path | None) -> None:
+    if path is not None:
+        result.written.append(path)
+
+
+def _render_still(program: ops.Program, settings: RenderSettings,
+                  show: Callable[[np.ndarray], Path | None] | None) -> RenderResult:
+    frame = render_frame(program, 0, settings)
+    result = RenderResult(frames=[frame.image])
+    if settings.write_files:
+        result.written.extend(_write_saves(program, settings, frame))
+    for request in frame.outputs:
+        if isinstance(request.op, ops.Display) and show is not None:
+            _record(result, show(request.image))
+    return result
+
+
+def preflight(program: ops.Program, settings: RenderSettings) -> None:
+    """Check what only the engine can check before anything is drawn: mesh files load, the
+    canvas size override is within limits. Raises ``CompileError`` pointing at the script."""
+    from moviola.geometry.meshes import MeshError
+
+    diags: list[Diagnostic] = []
+    width, height = canvas_size(program, settings)
+    if width * height > settings.limits.max_pixels:
+        diags.append(Diagnostic(Severity.ERROR, f"canvas {width}x{height} is larger than the "
+                                f"limit of {settings.limits.max_pixels} pixels",
+                                hint="raise it with --max-pixels"))
+    for op in program.ops:
+        if isinstance(op, ops.Mesh):
+            try:
+                mesh_file(op.path, settings.limits.max_mesh_triangles)
+            except MeshError as exc:
+                diags.append(Diagnostic(Severity.ERROR, str(exc), op.span))
+    if diags:
+        sources = {}
+        if program.source_path is not None:
+            with contextlib.suppress(OSError):
+                sources[program.source_path] = Path(program.source_path).read_text(
+                    encoding="utf-8", errors="replace")
+        raise CompileError(diags, sources)

@@ -1,0 +1,160 @@
+"""The interpreter: runs a program's operations for one frame.
+
+Input: a ``Program``, the frame's knob values, a ``Renderer``, the tessellation step count.
+Knows: the coordinate stack, saved coordinate systems, the current shading mode, how each op
+becomes world-space geometry (generate in object space, multiply by the stack top).
+Output: calls on the renderer, and the list of outputs (save/display) the frame asked for.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from moviola.compiler import ops
+from moviola.geometry import curves, meshes, solids, transforms
+from moviola.render.rasterizer import Renderer
+
+WHITE = np.array([255, 255, 255], dtype=np.uint8)
+
+
+@dataclass(frozen=True)
+class OutputRequest:
+    """A ``save`` or a ``display``, with the image as it was when the op ran."""
+
+    op: ops.Save | ops.Display
+    image: np.ndarray
+
+
+@dataclass
+class FrameState:
+    """Everything that changes while one frame's ops run; fresh for every frame."""
+
+    knobs: dict[str, float]
+    stack: transforms.CoordinateStack = field(default_factory=transforms.CoordinateStack)
+    coord_systems: dict[str, np.ndarray] = field(default_factory=dict)
+    shading: ops.ShadingMode = "flat"
+    outputs: list[OutputRequest] = field(default_factory=list)
+
+
+class Interpreter:
+    """Executes ops against a renderer. One instance may run many frames (state is per call)."""
+
+    def __init__(self, renderer: Renderer, steps: int, max_mesh_triangles: int | None = None
+                 ) -> None:
+        self.renderer = renderer
+        self.steps = steps
+        self.max_mesh_triangles = max_mesh_triangles
+        self._dispatch: dict[type, Callable[[Any, FrameState], None]] = {
+            ops.Push: lambda op, st: st.stack.push(),
+            ops.Pop: lambda op, st: st.stack.pop(),
+            ops.Move: self._move,
+            ops.Scale: self._scale,
+            ops.Rotate: self._rotate,
+            ops.SaveCoordSystem: self._save_coords,
+            ops.SetShading: self._set_shading,
+            ops.Save: self._output,
+            ops.Display: self._output,
+            ops.Line: self._line,
+            ops.Circle: self._curve,
+            ops.Hermite: self._curve,
+            ops.Bezier: self._curve,
+            ops.QBezier: self._curve,
+        }
+        for solid in ops.SOLIDS:
+            self._dispatch[solid] = self._solid
+
+    def run(self, program: ops.Program, knobs: dict[str, float]) -> list[OutputRequest]:
+        state = FrameState(knobs=knobs)
+        for op in program.ops:
+            self._dispatch[type(op)](op, state)
+        return state.outputs
+
+    # --- transforms ---------------------------------------------------------------------------
+
+    @staticmethod
+    def _factor(knob: str | None, state: FrameState) -> float:
+        return 1.0 if knob is None else state.knobs.get(knob, 0.0)
+
+    def _move(self, op: ops.Move, state: FrameState) -> None:
+        k = self._factor(op.knob, state)
+        state.stack.apply(transforms.translate(*(k * v for v in op.offset)))
+
+    def _scale(self, op: ops.Scale, state: FrameState) -> None:
+        k = self._factor(op.knob, state)
+        state.stack.apply(transforms.scale(*(k * v for v in op.factors)))
+
+    def _rotate(self, op: ops.Rotate, state: FrameState) -> None:
+        k = self._factor(op.knob, state)
+        state.stack.apply(transforms.rotate(op.axis, k * op.degrees))
+
+    def _save_coords(self, op: ops.SaveCoordSystem, state: FrameState) -> None:
+        state.coord_systems[op.name] = state.stack.top.copy()
+
+    def _output(self, op: ops.Save | ops.Display, state: FrameState) -> None:
+        state.outputs.append(OutputRequest(op, self.renderer.snapshot()))
+
+    def _set_shading(self, op: ops.SetShading, state: FrameState) -> None:
+        state.shading = op.mode
+
+    def _matrix(self, coords: str | None, state: FrameState) -> np.ndarray:
+        if coords is None:
+            return state.stack.top
+        return state.coord_systems[coords]
+
+    # --- drawing ------------------------------------------------------------------------------
+
+    def _solid(self, op: Any, state: FrameState) -> None:
+        mesh = self._object_mesh(op)
+        matrix = self._matrix(op.coords, state)
+        vertices_world = transforms.apply(matrix, mesh.vertices)
+        self.renderer.draw_mesh(vertices_world, mesh.faces, op.material, state.shading)
+
+    def _line(self, op: ops.Line, state: FrameState) -> None:
+        start = transforms.apply(self._matrix(op.start_coords, state), np.array([op.start]))
+        end = transforms.apply(self._matrix(op.end_coords, state), np.array([op.end]))
+        self.renderer.draw_edges(np.stack([start, end], axis=1), WHITE)
+
+    def _curve(self, op: ops.Circle | ops.Hermite | ops.Bezier | ops.QBezier,
+               state: FrameState) -> None:
+        edges_object = _curve_edges(op, self.steps)
+        self.renderer.draw_edges(transforms.apply(state.stack.top, edges_object), WHITE)
+
+    def _object_mesh(self, op: Any) -> solids.TriMesh:
+        """The solid of ``op`` in object space (before the stack top is applied)."""
+        steps = self.steps
+        if isinstance(op, ops.Sphere):
+            return solids.sphere(op.center, op.radius, steps)
+        if isinstance(op, ops.Torus):
+            return solids.torus(op.center, op.tube, op.ring, steps)
+        if isinstance(op, ops.Box):
+            return solids.box(op.corner, op.size)
+        if isinstance(op, ops.Cylinder):
+            return solids.cylinder(op.base, op.radius, op.height, steps)
+        if isinstance(op, ops.Cone):
+            return solids.cone(op.base, op.radius, op.height, steps)
+        if isinstance(op, ops.Pyramid):
+            return solids.pyramid(op.base, op.side, op.height)
+        return mesh_file(op.path, self.max_mesh_triangles)
+
+
+@functools.lru_cache(maxsize=32)
+def mesh_file(path: str, max_triangles: int | None) -> solids.TriMesh:
+    """A mesh file is read once per process, not once per frame."""
+    return meshes.load_mesh(path, max_triangles)
+
+
+def _curve_edges(op: ops.Circle | ops.Hermite | ops.Bezier | ops.QBezier, steps: int
+                 ) -> np.ndarray:
+    """(n, 2, 3) segments of a curve in object space."""
+    if isinstance(op, ops.Circle):
+        return curves.circle(op.center, op.radius, steps)
+    if isinstance(op, ops.Hermite):
+        return curves.hermite(op.p0, op.p1, op.r0, op.r1, steps)
+    if isinstance(op, ops.Bezier):
+        return curves.bezier(op.p0, op.p1, op.p2, op.p3, steps)
+    return curves.qbezier(op.p0, op.p1, op.p2, steps)

@@ -1,0 +1,91 @@
+"""The ``moviola`` command as a user runs it: a subprocess, its output and its exit code."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def run(*args: str | Path, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
+    env = dict(os.environ, NO_COLOR="1")
+    return subprocess.run([sys.executable, "-m", "moviola", *map(str, args)], cwd=cwd,
+                          capture_output=True, text=True, env=env, timeout=300)
+
+
+def test_version_and_help() -> None:
+    out = run("--version")
+    assert out.returncode == 0 and out.stdout.startswith("moviola ")
+    helped = run("render", "--help")
+    assert helped.returncode == 0
+    for flag in ("-o DIR", "--workers", "--fps", "--size", "--format", "exit codes"):
+        assert flag in helped.stdout
+
+
+def test_render_an_example(tmp_path: Path) -> None:
+    out = run("render", ROOT / "examples" / "03_solids.mdl", "-o", tmp_path)
+    assert out.returncode == 0, out.stderr
+    assert (tmp_path / "03_solids.png").read_bytes().startswith(b"\x89PNG")
+    assert "wrote" in out.stderr
+
+
+def test_compile_errors_point_at_the_source(tmp_path: Path) -> None:
+    script = tmp_path / "bad.mdl"
+    script.write_text("push\nsphre 1 2 3 4\nbox 1 2\nsave out.png\n")
+    out = run("render", script, "-o", tmp_path)
+    assert out.returncode == 65
+    assert "Traceback" not in out.stderr
+    assert f"{script}:2:1: error:" in out.stderr
+    assert "sphere" in out.stderr  # did you mean
+    assert f"{script}:3:" in out.stderr  # every error of the file, in one run
+    assert "^" in out.stderr
+    assert not (tmp_path / "out.png").exists()
+
+
+def test_check_reports_ok_and_errors(tmp_path: Path) -> None:
+    good = tmp_path / "good.mdl"
+    good.write_text("sphere 1 2 3 4\n")
+    bad = tmp_path / "bad.mdl"
+    bad.write_text("pop\n")
+    assert run("check", good).returncode == 0
+    out = run("check", good, bad)
+    assert out.returncode == 65
+    assert f"{bad}:1:1" in out.stderr
+
+
+def test_missing_script_and_unwritable_output(tmp_path: Path) -> None:
+    assert run("render", tmp_path / "nope.mdl").returncode == 66
+    script = tmp_path / "s.mdl"
+    script.write_text("box 0 10 0 5 5 5 save x.png")
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    out = run("render", script, "-o", blocker / "sub")
+    assert out.returncode == 73, out.stderr
+    assert "Traceback" not in out.stderr
+
+
+def test_tokens_lists_the_stream(tmp_path: Path) -> None:
+    script = tmp_path / "t.mdl"
+    script.write_text("PUSH move 1 2 3 // c\n")
+    out = run("tokens", script)
+    assert out.returncode == 0
+    assert "move" in out.stdout.lower() and "1:1" in out.stdout
+
+
+def test_animation_writes_frames_and_gif(tmp_path: Path) -> None:
+    script = tmp_path / "a.mdl"
+    script.write_text("frames 3 basename a push move 10 10 0 k sphere 0 0 0 5 pop "
+                      "vary k 0 2 0 2 screen 40 40")
+    out = run("render", script, "-o", tmp_path, "--workers", "2", "--steps", "10")
+    # screen after a drawing command is an error; fix the script and try again
+    assert out.returncode == 65
+    script.write_text("screen 40 40 frames 3 basename a push move 10 10 0 k sphere 0 0 0 5 pop "
+                      "vary k 0 2 0 2")
+    out = run("render", script, "-o", tmp_path, "--workers", "2", "--steps", "10")
+    assert out.returncode == 0, out.stderr
+    assert sorted(p.name for p in (tmp_path / "anim").iterdir()) == [
+        "a000.png", "a001.png", "a002.png"]
+    assert (tmp_path / "a.gif").exists()

@@ -1,0 +1,86 @@
+"""Pass 3: frames are pure functions of (program, frame); files land where MDL.md says."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from moviola import engine
+from moviola.compiler import compile_source
+from moviola.settings import RenderSettings
+
+SPIN = """
+frames 6 basename spin
+push move 50 50 0 rotate y 360 k rotate x 30
+torus 0 0 0 8 25
+pop
+vary k 0 5 0 1
+"""
+
+
+def _settings(tmp_path: Path, **kw: object) -> RenderSettings:
+    return replace(RenderSettings(output_dir=tmp_path, steps=20, quiet=True), **kw)  # type: ignore[arg-type]
+
+
+def test_still_draws_a_lit_box(tmp_path: Path) -> None:
+    program = compile_source("screen 20 20\nbox 5 15 0 10 10 10\nsave b.png")
+    result = engine.render(program, _settings(tmp_path))
+    image = result.frames[0]
+    assert result.written == [tmp_path / "b.png"]
+    assert image.shape == (20, 20, 3)
+    # The box covers x 5..14, y 5..14 (world); its front face is lit, the rest stays black.
+    lit = image.any(axis=2)
+    assert lit[20 - 15 : 20 - 5, 5:15].all()
+    assert lit.sum() == 100
+
+
+def test_fresh_canvas_every_frame(tmp_path: Path) -> None:
+    program = compile_source(SPIN)
+    serial = engine.render(program, _settings(tmp_path, workers=1, write_files=False))
+    again = engine.render_frame(program, 3, _settings(tmp_path))
+    assert np.array_equal(serial.frames[3], again.image)
+    assert not np.array_equal(serial.frames[0], serial.frames[1])
+
+
+def test_parallel_and_serial_give_identical_bytes(tmp_path: Path) -> None:
+    program = compile_source(SPIN)
+    a, b = tmp_path / "a", tmp_path / "b"
+    engine.render(program, _settings(a, workers=1))
+    engine.render(program, _settings(b, workers=2))
+    names = sorted(p.relative_to(a) for p in a.rglob("*") if p.is_file())
+    assert Path("spin.gif") in names and Path("anim/spin005.png") in names
+    for name in names:
+        assert (a / name).read_bytes() == (b / name).read_bytes(), name
+
+
+def test_resume_skips_finished_frames_and_matches(tmp_path: Path) -> None:
+    program = compile_source(SPIN)
+    full, part = tmp_path / "full", tmp_path / "part"
+    engine.render(program, _settings(full, workers=1))
+    engine.render(program, _settings(part, workers=1))
+    for i in (2, 4):
+        (part / "anim" / f"spin00{i}.png").unlink()
+    (part / "spin.gif").unlink()
+    # A stale byte in a kept frame proves resume does not re-render it.
+    kept = part / "anim" / "spin000.png"
+    stamp = kept.stat().st_mtime_ns
+    engine.render(program, _settings(part, workers=1, resume=True))
+    assert kept.stat().st_mtime_ns == stamp
+    for p in full.rglob("*.*"):
+        assert p.read_bytes() == (part / p.relative_to(full)).read_bytes(), p
+
+
+def test_frame_names_grow_digits_past_1000() -> None:
+    program = compile_source("frames 1001 basename f vary k 0 1000 0 1 move 0 0 0 k")
+    assert engine.frame_path(program, RenderSettings(), 7).name == "f0007.png"
+    small = compile_source("frames 1000 basename f vary k 0 999 0 1 move 0 0 0 k")
+    assert engine.frame_path(small, RenderSettings(), 7).name == "f007.png"
+
+
+def test_save_inside_an_animation_is_numbered(tmp_path: Path) -> None:
+    program = compile_source("frames 2 basename g vary k 0 1 0 1 move 0 0 0 k save pic.png")
+    result = engine.render(program, _settings(tmp_path, workers=1))
+    assert tmp_path / "pic000.png" in result.written
+    assert tmp_path / "pic001.png" in result.written
