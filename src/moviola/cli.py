@@ -90,16 +90,7 @@ def _positive_float(text: str) -> float:
     return value
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog="moviola", description="Compile and render MDL scene and animation scripts.",
-        epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--version", action="version", version=f"moviola {__version__}")
-    parser.add_argument("--no-color", action="store_true", help="plain diagnostics, no colour")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-
-    render = sub.add_parser("render", help="render a script to images or an animation",
-                            epilog=EPILOG)
+def _add_render_flags(render: argparse.ArgumentParser) -> None:
     render.add_argument("script", type=Path, help="the .mdl script")
     render.add_argument("-o", "--output", type=Path, default=Path("."), metavar="DIR",
                         help="output folder (default: the current folder)")
@@ -114,10 +105,28 @@ def build_parser() -> argparse.ArgumentParser:
                         help="tessellation steps for spheres, tori, curves (default 100)")
     render.add_argument("--resume", action="store_true",
                         help="keep animation frames already written, render the rest")
-    render.add_argument("--max-frames", type=_positive_int, default=Limits.max_frames)
-    render.add_argument("--max-pixels", type=_positive_int, default=Limits.max_pixels)
+    render.add_argument("--max-frames", type=_positive_int, default=Limits.max_frames,
+                        metavar="N", help=f"refuse more frames (default {Limits.max_frames})")
+    render.add_argument("--max-pixels", type=_positive_int, default=Limits.max_pixels,
+                        metavar="N", help="refuse larger canvases (default 8192x8192)")
     render.add_argument("-q", "--quiet", action="store_true", help="print only errors")
     render.add_argument("--no-color", action="store_true", help=argparse.SUPPRESS)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="moviola", description="Compile and render MDL scene and animation scripts.",
+        epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--version", action="version", version=f"moviola {__version__}")
+    parser.add_argument("--no-color", action="store_true", help="plain diagnostics, no colour")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    render = sub.add_parser("render", help="render a script to images or an animation",
+                            epilog=EPILOG)
+    _add_render_flags(render)
+    watch = sub.add_parser("watch", help="re-render a script every time it is saved",
+                           epilog=EPILOG)
+    _add_render_flags(watch)
 
     check = sub.add_parser("check", help="compile only and report every diagnostic")
     check.add_argument("scripts", type=Path, nargs="+", metavar="script")
@@ -144,6 +153,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if args.command == "render":
             return cmd_render(args, console)
+        if args.command == "watch":
+            from moviola.watch import watch
+
+            return watch(args.script, lambda: cmd_render(args, console), console)
         if args.command == "check":
             return cmd_check(args, console)
         return cmd_tokens(args, console)
@@ -224,6 +237,15 @@ def _progress(console: Console, frames: int) -> tuple[object, object]:
     return bar, lambda done, total: bar.update(task, completed=done)
 
 
+def _report_written(console: Console, written: Sequence[Path], animated: bool) -> None:
+    frames = [p for p in written if animated and p.parent.name == "anim"]
+    for path in written:
+        if path not in frames:
+            console.info(f"wrote {path}")
+    if frames:
+        console.info(f"wrote {len(frames)} frames: {frames[0]} … {frames[-1].name}")
+
+
 def cmd_render(args: argparse.Namespace, console: Console) -> int:
     from moviola import engine
     from moviola.compiler import compile_file
@@ -259,8 +281,7 @@ def cmd_render(args: argparse.Namespace, console: Console) -> int:
         console.error(f"cannot write output: {exc.strerror or exc}"
                       + (f": {exc.filename}" if exc.filename else ""))
         return EXIT_CANTCREAT
-    for path in result.written:
-        console.info(f"wrote {path}")
+    _report_written(console, result.written, program.animated)
     if not result.written:
         console.info("nothing written: the script has no save or display")
     if program.warnings:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import contextlib
 import multiprocessing
 import os
+import signal
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
@@ -121,16 +122,21 @@ def _frame_jobs(program: ops.Program, settings: RenderSettings
             yield _animation_job(program, i, settings)
         return
     ctx = multiprocessing.get_context("fork")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_ignore_sigint)
+    try:
         futures = [pool.submit(_animation_job, program, i, settings)
                    for i in range(program.frames)]
-        try:
-            for fut in futures:
-                yield fut.result()
-        except BaseException:
-            for fut in futures:
-                fut.cancel()
-            raise
+        for fut in futures:
+            yield fut.result()
+    finally:
+        # On Ctrl-C or an error, drop the frames not yet started; finished ones are complete
+        # files (atomic writes), so --resume can pick up from there.
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _ignore_sigint() -> None:
+    """Workers leave Ctrl-C to the parent, which stops the pool cleanly."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def render(program: ops.Program, settings: RenderSettings,
