@@ -7,7 +7,6 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
-from drawing import assert_guards_clean, guarded_canvas, lit, literal, picture
 from hypothesis import assume, given
 from hypothesis import strategies as st
 
@@ -15,6 +14,7 @@ from moviola.render.canvas import Canvas
 from moviola.render.lighting import LightingScene, shade
 from moviola.render.raster import fill_flat, fill_gouraud, fill_phong
 from naive import interpolate, is_degenerate, naive_fill, naive_pixels
+from render.drawing import assert_guards_clean, guarded_canvas, lit, literal, picture
 
 W, H = 23, 17
 

@@ -6,13 +6,13 @@ import math
 
 import numpy as np
 import pytest
-from drawing import assert_guards_clean, guarded_canvas, lit, literal, picture
 from hypothesis import given
 from hypothesis import strategies as st
 
 from moviola.render.canvas import Canvas
 from moviola.render.raster import draw_segments
 from naive import naive_line, naive_line_z
+from render.drawing import assert_guards_clean, guarded_canvas, lit, literal, picture
 
 W, H = 23, 17  # not square, so a swapped width/height shows
 
@@ -291,3 +291,19 @@ def test_batch_with_per_segment_colours() -> None:
     assert np.all(canvas.color[6] == [255, 0, 0])
     assert np.all(canvas.color[0] == [0, 0, 255])
     assert not canvas.color[1:6].any()
+
+
+def test_every_small_integer_segment_exhaustively() -> None:
+    """All segments with integer ends in [-4, 10]^2 on a 7x7 canvas: every clip start, on and
+    off ties (d == 0), in every octant, equals the naive line."""
+    canvas = Canvas(7, 7)
+    ends = range(-4, 11)
+    for x0 in ends:
+        for y0 in ends:
+            for x1 in ends:
+                for y1 in ends:
+                    canvas.clear()
+                    draw(canvas, (x0, y0, x1, y1))
+                    expected = {p for p in naive_line(x0, y0, x1, y1)
+                                if 0 <= p[0] < 7 and 0 <= p[1] < 7}
+                    assert lit(canvas) == expected, (x0, y0, x1, y1)
