@@ -47,35 +47,41 @@ void main() { frag = vec4(color, 1.0); }
 
 
 class GLReference:
-    """One EGL context, one mesh uploaded once; ``render(model)`` draws and reads back a frame."""
+    """One EGL context; meshes uploaded once; ``render(draws)`` draws a frame and reads it back."""
 
-    def __init__(self, vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray,
-                 width: int, height: int, material: np.ndarray, light_dir: np.ndarray,
-                 light_color: np.ndarray, ambient: np.ndarray) -> None:
+    def __init__(self, width: int, height: int, light_dir: np.ndarray, light_color: np.ndarray,
+                 ambient: np.ndarray) -> None:
         import moderngl
 
         self.ctx = moderngl.create_standalone_context(backend="egl")
         self.width, self.height = width, height
-        prog = self.ctx.program(vertex_shader=VERTEX_SHADER, fragment_shader=FRAGMENT_SHADER)
-        prog["canvas"].value = (float(width), float(height))
-        prog["light_dir"].value = tuple(float(v) for v in light_dir)
-        prog["light_color"].value = tuple(float(v) for v in light_color)
-        prog["ambient"].value = tuple(float(v) for v in ambient)
-        prog["material"].write(np.ascontiguousarray(material, dtype="f4").tobytes())
+        self.prog = self.ctx.program(vertex_shader=VERTEX_SHADER, fragment_shader=FRAGMENT_SHADER)
+        self.prog["canvas"].value = (float(width), float(height))
+        self.prog["light_dir"].value = tuple(float(v) for v in light_dir)
+        self.prog["light_color"].value = tuple(float(v) for v in light_color)
+        self.prog["ambient"].value = tuple(float(v) for v in ambient)
+        self.fbo = self.ctx.simple_framebuffer((width, height), components=3)
+        self.ctx.enable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+        self.meshes: list[object] = []
+
+    def add_mesh(self, vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray) -> int:
+        """Upload a mesh in object space once; returns its handle."""
         data = np.hstack([vertices, normals]).astype("f4")
         vbo = self.ctx.buffer(data.tobytes())
         ibo = self.ctx.buffer(np.ascontiguousarray(faces, dtype="i4").tobytes())
-        self.vao = self.ctx.vertex_array(prog, [(vbo, "3f 3f", "in_pos", "in_normal")], ibo)
-        self.prog = prog
-        self.fbo = self.ctx.simple_framebuffer((width, height), components=3)
-        self.ctx.enable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+        vao = self.ctx.vertex_array(self.prog, [(vbo, "3f 3f", "in_pos", "in_normal")], ibo)
+        self.meshes.append(vao)
+        return len(self.meshes) - 1
 
-    def render(self, model: np.ndarray) -> np.ndarray:
+    def render(self, draws: list[tuple[int, np.ndarray, np.ndarray]]) -> np.ndarray:
+        """Draw ``(mesh handle, model (4, 4), material (3, 3))`` calls; return the image."""
         self.fbo.use()
         self.fbo.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)
-        # GLSL matrices are column-major: pass the transpose of our row-major array.
-        self.prog["model"].write(np.ascontiguousarray(model.T, dtype="f4").tobytes())
-        self.vao.render()
+        for handle, model, material in draws:
+            # GLSL matrices are column-major: pass the transpose of our row-major arrays.
+            self.prog["model"].write(np.ascontiguousarray(model.T, dtype="f4").tobytes())
+            self.prog["material"].write(np.ascontiguousarray(material, dtype="f4").tobytes())
+            self.meshes[handle].render()  # type: ignore[attr-defined]
         raw = self.fbo.read(components=3, alignment=1)
         image = np.frombuffer(raw, dtype=np.uint8).reshape(self.height, self.width, 3)
         return image[::-1]  # GL's row 0 is the bottom row
