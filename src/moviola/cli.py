@@ -282,6 +282,11 @@ def cmd_render(args: argparse.Namespace, console: Console) -> int:
                       + (f": {exc.filename}" if exc.filename else ""))
         return EXIT_CANTCREAT
     _report_written(console, result.written, program.animated)
+    if result.dropped:
+        total = sum(result.dropped.values())
+        console.info(f"warning: {total} triangles or lines with infinite or NaN coordinates "
+                     f"were not drawn (in {len(result.dropped)} frame(s), first: frame "
+                     f"{min(result.dropped)})")
     if not result.written:
         console.info("nothing written: the script has no save or display")
     if program.warnings:

@@ -15,7 +15,7 @@ import os
 import signal
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -37,12 +37,14 @@ class FrameResult:
     index: int
     image: np.ndarray
     outputs: tuple[OutputRequest, ...]
+    dropped: int = 0  # triangles and segments not drawn: non-finite coordinates
 
 
 @dataclass
 class RenderResult:
     frames: list[np.ndarray] = field(default_factory=list)
     written: list[Path] = field(default_factory=list)
+    dropped: dict[int, int] = field(default_factory=dict)  # frame → primitives not drawn
 
 
 def canvas_size(program: ops.Program, settings: RenderSettings) -> tuple[int, int]:
@@ -60,8 +62,11 @@ def render_frame(program: ops.Program, index: int, settings: RenderSettings) -> 
     scene = lighting.scene_from(program.lights, program.ambient)
     renderer = Rasterizer(canvas, view, scene)
     interpreter = Interpreter(renderer, settings.steps, settings.limits.max_mesh_triangles)
-    outputs = interpreter.run(program, program.knobs.at(index))
-    return FrameResult(index, canvas.image(), tuple(outputs))
+    # Overflow to inf/NaN is expected from hostile transforms: such primitives are counted
+    # and skipped, so NumPy's warnings would only be noise.
+    with np.errstate(all="ignore"):
+        outputs = interpreter.run(program, program.knobs.at(index))
+    return FrameResult(index, canvas.image(), tuple(outputs), renderer.dropped)
 
 
 def frame_path(program: ops.Program, settings: RenderSettings, index: int) -> Path:
@@ -90,21 +95,29 @@ def _write_saves(program: ops.Program, settings: RenderSettings, result: FrameRe
     return written
 
 
-def _animation_job(program: ops.Program, index: int, settings: RenderSettings
-                   ) -> tuple[int, np.ndarray, list[Path], list[OutputRequest]]:
+@dataclass(frozen=True)
+class FrameDone:
+    """A finished frame as a worker hands it back: its result (displays only) and its files."""
+
+    result: FrameResult
+    written: tuple[Path, ...]
+
+
+def _animation_job(program: ops.Program, index: int, settings: RenderSettings) -> FrameDone:
     """Render (or, with resume, reload) one frame and write its files. Runs in a worker."""
     path = frame_path(program, settings, index)
     if settings.resume and path.exists():
         from PIL import Image
 
         with Image.open(path) as im:
-            return index, np.asarray(im.convert("RGB")), [], []
+            return FrameDone(FrameResult(index, np.asarray(im.convert("RGB")), ()), ())
     result = render_frame(program, index, settings)
     written = _write_saves(program, settings, result)
     if settings.write_files:
         written.append(images.write_image(result.image, path))
-    displays = [r for r in result.outputs if isinstance(r.op, ops.Display)]
-    return index, result.image, written, displays
+    # Saved images are on disk already; only displays travel back to the parent.
+    displays = tuple(r for r in result.outputs if isinstance(r.op, ops.Display))
+    return FrameDone(replace(result, outputs=displays), tuple(written))
 
 
 def _worker_count(settings: RenderSettings, frames: int) -> int:
@@ -113,8 +126,7 @@ def _worker_count(settings: RenderSettings, frames: int) -> int:
     return max(1, min(os.cpu_count() or 1, frames))
 
 
-def _frame_jobs(program: ops.Program, settings: RenderSettings
-                ) -> Iterator[tuple[int, np.ndarray, list[Path], list[OutputRequest]]]:
+def _frame_jobs(program: ops.Program, settings: RenderSettings) -> Iterator[FrameDone]:
     """Frames in order, rendered serially or on a process pool (same bytes either way)."""
     workers = _worker_count(settings, program.frames)
     if workers == 1:
@@ -139,42 +151,37 @@ def _ignore_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+def _collect(result: RenderResult, done: FrameDone,
+             show: Callable[[np.ndarray], Path | None] | None) -> None:
+    result.frames.append(done.result.image)
+    result.written.extend(done.written)
+    if done.result.dropped:
+        result.dropped[done.result.index] = done.result.dropped
+    for request in done.result.outputs:
+        if isinstance(request.op, ops.Display) and show is not None:
+            path = show(request.image)
+            if path is not None:
+                result.written.append(path)
+
+
 def render(program: ops.Program, settings: RenderSettings,
            show: Callable[[np.ndarray], Path | None] | None = None,
            progress: Callable[[int, int], None] | None = None) -> RenderResult:
     """Render every frame; write stills, frames and the animation as the settings say."""
-    if not program.animated:
-        return _render_still(program, settings, show)
     result = RenderResult()
-    for index, image, written, displays in _frame_jobs(program, settings):
-        result.frames.append(image)
-        result.written.extend(written)
-        for request in displays:
-            if show is not None:
-                _record(result, show(request.image))
+    if not program.animated:
+        frame = render_frame(program, 0, settings)
+        written = _write_saves(program, settings, frame) if settings.write_files else []
+        _collect(result, FrameDone(frame, tuple(written)), show)
+        return result
+    for done in _frame_jobs(program, settings):
+        _collect(result, done, show)
         if progress is not None:
-            progress(index + 1, program.frames)
+            progress(done.result.index + 1, program.frames)
     if settings.write_files and settings.format != "frames":
         name = (program.basename or "frame") + ANIMATION_SUFFIX[settings.format]
         result.written.append(images.write_animation(
             result.frames, settings.output_dir / name, settings.format, settings.fps))
-    return result
-
-
-def _record(result: RenderResult, path: Path | None) -> None:
-    if path is not None:
-        result.written.append(path)
-
-
-def _render_still(program: ops.Program, settings: RenderSettings,
-                  show: Callable[[np.ndarray], Path | None] | None) -> RenderResult:
-    frame = render_frame(program, 0, settings)
-    result = RenderResult(frames=[frame.image])
-    if settings.write_files:
-        result.written.extend(_write_saves(program, settings, frame))
-    for request in frame.outputs:
-        if isinstance(request.op, ops.Display) and show is not None:
-            _record(result, show(request.image))
     return result
 
 

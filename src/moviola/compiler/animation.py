@@ -1,10 +1,10 @@
 """Animation passes 1 and 2: the knob commands → a table of every knob's value at every frame.
 
-Input: the frame count (None when the script has no ``frames``), the knob commands in script
-order (``vary``, ``set``, ``setknobs``, ``save_knobs``, ``tween``) and the knobs that transforms use.
+Input: the frame count (None when the script has no ``frames``), the knob commands in
+script order (``vary``, ``set``, ``setknobs``, ``save_knobs``, ``tween``), the knobs transforms use.
 Knows: MDL's animation rules, stated in MDL terms —
-  * ``vary k F0 F1 V0 V1 [easing]``: k is V0 at F0 and V1 at F1; between, V0 + (V1 − V0)·e(t) with
-    t = (f − F0)/(F1 − F0) and e = linear t, ease_in t², ease_out 1 − (1 − t)², ease_in_out
+  * ``vary k F0 F1 V0 V1 [easing]``: k is V0 at F0 and V1 at F1; between, V0 + (V1 − V0)·e(t)
+    with t = (f − F0)/(F1 − F0) and e = linear t, ease_in t², ease_out 1 − (1 − t)², ease_in_out
     3t² − 2t³ (smoothstep). F0 = F1 sets V1 at that frame.
   * A varied knob holds its value outside its ranges: before its first range it is that range's
     V0; after a range it keeps that range's V1 until the next range starts. Where ranges of one

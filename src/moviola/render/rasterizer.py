@@ -43,6 +43,11 @@ def _front_facing(tris_screen: np.ndarray) -> np.ndarray:
         return cross_z > 0
 
 
+def _count_non_finite(items: np.ndarray) -> int:
+    """How many of ``items (n, k, 3)`` have a NaN or infinite coordinate (they are not drawn)."""
+    return int(len(items) - np.isfinite(items).all(axis=(1, 2)).sum())
+
+
 class Rasterizer:
     """Draws each call at once (the course's immediate mode) on ``canvas``."""
 
@@ -65,7 +70,8 @@ class Rasterizer:
         if self.view.perspective:
             tris_view, normals_view = self._clip_near(tris_view, normals_view)
         tris_screen = camera.view_to_screen(self.view, tris_view)
-        keep = _front_facing(tris_screen)
+        self.dropped += _count_non_finite(tris_screen)
+        keep = _front_facing(tris_screen)  # False for non-finite triangles
         tris_screen = tris_screen[keep]
         if len(tris_screen) == 0:
             return
@@ -114,4 +120,5 @@ class Rasterizer:
         if self.view.perspective:
             edges_view = camera.clip_segments_near(edges_view, NEAR)
         edges_screen = camera.view_to_screen(self.view, edges_view)
+        self.dropped += _count_non_finite(edges_screen)  # the kernel skips these
         raster.draw_segments(self.canvas, edges_screen, np.asarray(rgb, dtype=np.uint8))
