@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -239,14 +238,28 @@ grid = st.integers(-8, 120).map(lambda v: v / 4)  # exact in binary, so exact te
 grid_point = st.tuples(grid, grid)
 
 
-def orient(a: tuple[float, float], b: tuple[float, float], c: tuple[float, float]) -> Fraction:
-    (ax, ay), (bx, by), (cx, cy) = ([Fraction(v) for v in p] for p in (a, b, c))
-    return (bx - ax) * (cy - ay) - (cx - ax) * (by - ay)
+# Exact in float64: grid coordinates have 2 fractional bits and small magnitudes.
+CENTRES_X, CENTRES_Y = np.meshgrid(np.arange(W, dtype=float), np.arange(H - 1, -1, -1.0))
 
 
-def strictly_inside(tri: tuple[tuple[float, float], ...], p: tuple[float, float]) -> bool:
-    signs = [orient(tri[i], tri[(i + 1) % 3], p) for i in range(3)]
-    return all(s > 0 for s in signs) or all(s < 0 for s in signs)
+def orient(a: tuple[float, float], b: tuple[float, float],
+           c: tuple[float, float] | tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+    """Twice the signed area of (a, b, c); c may be arrays of points."""
+    return np.asarray((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]))
+
+
+def strictly_inside(tri: tuple[tuple[float, float], ...]) -> np.ndarray:
+    """(H, W) mask (array rows, top first) of pixel centres strictly inside the triangle."""
+    signs = [orient(tri[i], tri[(i + 1) % 3], (CENTRES_X, CENTRES_Y)) for i in range(3)]
+    return ((signs[0] > 0) & (signs[1] > 0) & (signs[2] > 0)) | (
+        (signs[0] < 0) & (signs[1] < 0) & (signs[2] < 0))
+
+
+def on_open_segment(a: tuple[float, float], c: tuple[float, float]) -> np.ndarray:
+    """(H, W) mask of pixel centres on the segment a-c, strictly between its ends."""
+    along = (CENTRES_X - a[0]) * (c[0] - a[0]) + (CENTRES_Y - a[1]) * (c[1] - a[1])
+    length2 = (c[0] - a[0]) ** 2 + (c[1] - a[1]) ** 2
+    return (orient(a, c, (CENTRES_X, CENTRES_Y)) == 0) & (along > 0) & (along < length2)
 
 
 def coverage(tris: list[Tri]) -> np.ndarray:
@@ -259,27 +272,6 @@ def coverage(tris: list[Tri]) -> np.ndarray:
     return count
 
 
-def check_partition(tris: list[Tri], must_cover: list[tuple[tuple[float, float], ...]]) -> None:
-    """Each pixel at most once; pixel centres strictly inside a piece (or strictly inside the
-    union, on a shared edge) exactly once — asserted for the strict interiors."""
-    count = coverage(tris)
-    assert count.max() <= 1
-    for row in range(H):
-        for x in range(W):
-            p = (float(x), float(H - 1 - row))
-            if any(strictly_inside(t, p) for t in must_cover):
-                assert count[row, x] == 1, p
-
-
-def on_open_segment(a: tuple[float, float], c: tuple[float, float],
-                    p: tuple[float, float]) -> bool:
-    """p lies on the segment a-c, strictly between its ends."""
-    along = sum((Fraction(p[k]) - Fraction(a[k])) * (Fraction(c[k]) - Fraction(a[k]))
-                for k in range(2))
-    length2 = sum((Fraction(c[k]) - Fraction(a[k])) ** 2 for k in range(2))
-    return orient(a, c, p) == 0 and 0 < along < length2
-
-
 @given(grid_point, grid_point, grid_point, grid_point)
 def test_quad_split_on_a_diagonal(a: tuple[float, float], b: tuple[float, float],
                                   c: tuple[float, float], d: tuple[float, float]) -> None:
@@ -287,12 +279,8 @@ def test_quad_split_on_a_diagonal(a: tuple[float, float], b: tuple[float, float]
     assume(orient(a, c, b) * orient(a, c, d) < 0)
     count = coverage([xy(a, b, c), xy(a, c, d)])
     assert count.max() <= 1, "double coverage"
-    for row in range(H):
-        for x in range(W):
-            p = (float(x), float(H - 1 - row))
-            if (strictly_inside((a, b, c), p) or strictly_inside((a, c, d), p)
-                    or on_open_segment(a, c, p)):
-                assert count[row, x] == 1, f"gap at {p}"
+    interior = strictly_inside((a, b, c)) | strictly_inside((a, c, d)) | on_open_segment(a, c)
+    assert np.all(count[interior] == 1), "gap"
 
 
 @given(grid_point, st.lists(st.floats(0, 2 * math.pi), min_size=3, max_size=9, unique=True),
@@ -308,7 +296,14 @@ def test_fan_around_a_point(centre: tuple[float, float], angles: list[float],
             for t, r in zip(angles, radii, strict=False)]
     pieces = [(centre, ring[i], ring[(i + 1) % len(ring)]) for i in range(len(ring))]
     assume(all(orient(*piece) > 0 for piece in pieces))
-    check_partition([xy(*piece) for piece in pieces], pieces)
+    count = coverage([xy(*piece) for piece in pieces])
+    assert count.max() <= 1, "double coverage"
+    # Pixel centres strictly inside a piece, or on an open spoke (the pieces on its two
+    # sides both have positive orientation, so the spoke is inside the fan).
+    interior = np.zeros((H, W), dtype=bool)
+    for piece in pieces:
+        interior |= strictly_inside(piece) | on_open_segment(centre, piece[1])
+    assert np.all(count[interior] == 1), "gap"
 
 
 @given(st.tuples(point, point, point), st.tuples(point, point, point), st.booleans())
