@@ -67,7 +67,14 @@ def _vec3(v: np.ndarray) -> Vec3:
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
-    unit: np.ndarray = v / np.linalg.norm(v)
+    with np.errstate(over="ignore", under="ignore"):
+        norm = np.linalg.norm(v)
+    if not (0 < norm < math.inf):
+        # |v| under- or overflowed (an eye 1e-300 from its aim, or 1e300 away): scale by a
+        # power of two first, which is exact, so the direction is still the right one.
+        v = np.ldexp(v, -int(np.frexp(np.max(np.abs(v)))[1]))
+        norm = np.linalg.norm(v)
+    unit: np.ndarray = v / norm
     return unit
 
 
@@ -78,7 +85,10 @@ def perspective(camera: ops.Camera, width: int, height: int) -> View:
     direction the viewer faced before tilting their head: −z when looking down, +z when up.
     """
     eye = np.asarray(camera.eye, dtype=np.float64)
-    forward = np.asarray(camera.aim, dtype=np.float64) - eye
+    aim = np.asarray(camera.aim, dtype=np.float64)
+    forward = aim - eye
+    if not np.all(np.isfinite(forward)):
+        forward = aim / 2 - eye / 2  # the same direction, without overflow for far-apart points
     if not np.all(np.isfinite(forward)) or not np.any(forward):
         raise ValueError("camera eye and aim must be distinct, finite points")
     if not (math.isfinite(camera.focal) and camera.focal > 0):
