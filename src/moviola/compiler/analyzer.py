@@ -279,6 +279,8 @@ class Analyzer:
         colour, direction = (first, second) if colour_first else (second, first)
         norm = math.sqrt(sum(v * v for v in direction))
         if norm == 0 or not math.isfinite(norm):
+            norm = math.hypot(*direction)  # the squares under- or overflowed (1e-200, 1e200)
+        if norm == 0:
             self.error("light direction is (0, 0, 0); a light needs a direction", c.span)
             return
         unit = (direction[0] / norm, direction[1] / norm, direction[2] / norm)
@@ -355,6 +357,9 @@ class Analyzer:
         if c.eye == c.aim:
             self.error("camera eye and aim are the same point; the view has no direction",
                        c.span)
+            return
+        if not math.isfinite(math.dist(c.eye, c.aim)):
+            self.error("camera eye and aim are too far apart: their distance overflows", c.span)
             return
         self.scene.eye_aim = (c.eye, c.aim)
 
