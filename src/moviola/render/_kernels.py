@@ -7,7 +7,8 @@ Knows: the conventions of ``canvas.py``; nothing about shapes, cameras or the op
 Output: pixels written where ``z >= zbuf`` (ties go to the later draw), clipped to the canvas.
 
 Rules every kernel keeps (Numba has no bounds checks): every write is clipped to the canvas;
-primitives with non-finite coordinates are skipped; loop ranges are clamped in float before
+primitives with non-finite coordinates, or beyond +-8e307 (where a difference of two would
+overflow), are skipped; loop ranges are clamped in float before
 any conversion to int, so coordinates like +-1e300 cost O(canvas), never O(1e300).
 Slow obvious twins of every kernel live in ``tests/naive.py``.
 
@@ -43,6 +44,8 @@ import numpy as np
 
 # Beyond this, segment endpoints are clipped in float first so that 2 * i * dy fits in int64.
 _COORD_LIMIT = float(2**28)
+# Coordinates beyond this are skipped like non-finite ones: differences of two would overflow.
+_MAX_COORD = 8e307
 # Triangles with an edge component this large are rescaled before their cross product.
 _SCALE_FROM = 2.0**500
 
@@ -161,11 +164,10 @@ def _run(color: np.ndarray, zbuf: np.ndarray, major0: int, minor0: int, z0: floa
 @numba.njit(cache=True)
 def _segment(color: np.ndarray, zbuf: np.ndarray, x0: float, y0: float, z0: float,
              x1: float, y1: float, z1: float, r: int, g: int, b: int) -> None:
-    """One segment: skip non-finite input, pre-clip absurd coordinates, round, run."""
-    if not (math.isfinite(x0) and math.isfinite(y0) and math.isfinite(z0)
-            and math.isfinite(x1) and math.isfinite(y1) and math.isfinite(z1)
-            and math.isfinite(x1 - x0) and math.isfinite(y1 - y0)):
-        return
+    """One segment: skip non-finite input, pre-clip far-out coordinates, round, run."""
+    if not (abs(x0) <= _MAX_COORD and abs(y0) <= _MAX_COORD and abs(z0) <= _MAX_COORD
+            and abs(x1) <= _MAX_COORD and abs(y1) <= _MAX_COORD and abs(z1) <= _MAX_COORD):
+        return  # NaN fails every comparison, so it is skipped too
     if max(abs(x0), abs(y0), abs(x1), abs(y1)) > _COORD_LIMIT:
         ok, x0, y0, z0, x1, y1, z1 = _preclip(x0, y0, z0, x1, y1, z1, _COORD_LIMIT)
         if not ok:
@@ -217,15 +219,13 @@ def _setup(tri: np.ndarray, h: int) -> tuple[int, int, int, int, int,
         b, m = m, b
     for v in range(3):
         for c in range(3):
-            if not math.isfinite(tri[v, c]):
+            if not abs(tri[v, c]) <= _MAX_COORD:  # also NaN
                 return 0, -1, b, m, t, 0.0, 0.0, 0.0, 0.0, 0.0
     ex1 = tri[m, 0] - tri[b, 0]
     ey1 = tri[m, 1] - tri[b, 1]
     ex2 = tri[t, 0] - tri[b, 0]
     ey2 = tri[t, 1] - tri[b, 1]
     s = max(abs(ex1), abs(ey1), abs(ex2), abs(ey2))
-    if not math.isfinite(s):
-        return 0, -1, b, m, t, 0.0, 0.0, 0.0, 0.0, 0.0
     # Only huge triangles are rescaled (by an exact power of two, so the zero test below is
     # unchanged); products of edges below 2**500 cannot overflow.
     sc = 1.0 if s < _SCALE_FROM else math.ldexp(1.0, -math.frexp(s)[1])
