@@ -8,8 +8,9 @@ Output: pixels written where ``z >= zbuf`` (ties go to the later draw), clipped 
 
 Rules every kernel keeps (Numba has no bounds checks): every write is clipped to the canvas;
 primitives with non-finite coordinates, or beyond +-8e307 (where a difference of two would
-overflow), are skipped; loop ranges are clamped in float before
-any conversion to int, so coordinates like +-1e300 cost O(canvas), never O(1e300).
+overflow), are skipped; loop ranges are clamped in float before any conversion to int, so
+coordinates like +-1e300 cost O(canvas), never O(1e300). No fastmath: results are
+deterministic and equal under NUMBA_DISABLE_JIT=1.
 Slow obvious twins of every kernel live in ``tests/naive.py``.
 
 Lines (the course's midpoint algorithm, integer decision variable ``d = 2A + B``):
@@ -18,12 +19,13 @@ Lines (the course's midpoint algorithm, integer decision variable ``d = 2A + B``
     so p0 -> p1 and p1 -> p0 draw the same pixels;
   * tie rule: when the midpoint is exactly on the line (d == 0) the minor coordinate does NOT
     step (the notes' ``if d > 0``), in every octant;
-  * z is linear along the major axis: ``z0 + i * (z1 - z0) / n`` at step i of n (one pixel:
-    the nearer of the two z);
+  * z is linear along the major axis: ``z0 + i * ((z1 - z0) / n)`` at step i of n (one
+    pixel: the nearer of the two z), evaluated per pixel, never accumulated;
   * clipping is exact: the loop starts at the first on-canvas step of the major axis with the
     minor coordinate and ``d`` computed in closed form, so the pixels drawn are exactly those of
     the unclipped algorithm. Endpoints beyond +-2**28 are first clipped in float to that square
-    (so integers fit in int64); only such absurd segments may differ from the unclipped ideal.
+    (so integers fit in int64; the bound that is hit is set exactly). Only such far-out
+    segments may differ from the ideal: float64 cannot place them to a pixel at, say, 1e300.
 
 Triangles (the notes' scanline conversion, sampled at pixel centres, half-open):
   * vertices sorted by y (stable) into B, M, T; rows j with ceil(yB) <= j <= ceil(yT) - 1;
@@ -32,7 +34,8 @@ Triangles (the notes' scanline conversion, sampled at pixel centres, half-open):
     its endpoints by y) — the same float in every triangle sharing the edge, so triangles that
     share an edge cover each pixel exactly once; columns ceil(xl) <= i <= ceil(xr) - 1;
   * degenerate triangles — ``(M - B) x (T - B) == 0`` in float64 — draw nothing;
-  * z, colours and normals are linear in screen space (plane through the three vertices).
+  * z, colours and normals are linear in screen space: ``a = a_B + da/dy (y - yB) + da/dx
+    (x - xB)``, gradients per triangle, evaluated per pixel (no accumulated drift).
 """
 
 from __future__ import annotations
