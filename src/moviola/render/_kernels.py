@@ -54,18 +54,6 @@ _SCALE_FROM = 2.0**500
 
 
 @numba.njit(cache=True)
-def _put(color: np.ndarray, zbuf: np.ndarray, x: int, y: int, z: float,
-         r: int, g: int, b: int) -> None:
-    """Z-tested write of on-canvas pixel (x, y) (world y up)."""
-    row = zbuf.shape[0] - 1 - y
-    if z >= zbuf[row, x]:
-        zbuf[row, x] = z
-        color[row, x, 0] = r
-        color[row, x, 1] = g
-        color[row, x, 2] = b
-
-
-@numba.njit(cache=True)
 def _byte(v: float) -> int:
     """Truncate a 0-255 float colour to int, clamped (NaN -> 0)."""
     if v >= 255.0:
@@ -149,19 +137,42 @@ def _run(color: np.ndarray, zbuf: np.ndarray, major0: int, minor0: int, z0: floa
     d = 2 * m * (i_lo + 1) - n * (2 * k + 1)
     dz = (z1 - z0) / n if n > 0 else 0.0
     zs = z0 if n > 0 else max(z0, z1)
-    for i in range(i_lo, i_hi + 1):
-        minor = minor0 + sign * k
-        if 0 <= minor < minor_size:
-            if steep:
-                _put(color, zbuf, minor, major0 + i, zs + dz * i, r, g, b)
-            else:
-                _put(color, zbuf, major0 + i, minor, zs + dz * i, r, g, b)
-        elif (sign > 0 and minor >= minor_size) or (sign < 0 and minor < 0):
-            return  # the minor coordinate only moves further off the canvas
-        if d > 0:
-            k += 1
-            d -= 2 * n
-        d += 2 * m
+    # Two copies of the loop so the steep/shallow choice is not made per pixel.
+    if steep:
+        for i in range(i_lo, i_hi + 1):
+            minor = minor0 + sign * k
+            if 0 <= minor < minor_size:
+                row = h - 1 - (major0 + i)
+                z = zs + dz * i
+                if z >= zbuf[row, minor]:
+                    zbuf[row, minor] = z
+                    color[row, minor, 0] = r
+                    color[row, minor, 1] = g
+                    color[row, minor, 2] = b
+            elif (sign > 0 and minor >= minor_size) or (sign < 0 and minor < 0):
+                return  # the minor coordinate only moves further off the canvas
+            if d > 0:
+                k += 1
+                d -= 2 * n
+            d += 2 * m
+    else:
+        for i in range(i_lo, i_hi + 1):
+            minor = minor0 + sign * k
+            if 0 <= minor < minor_size:
+                row = h - 1 - minor
+                x = major0 + i
+                z = zs + dz * i
+                if z >= zbuf[row, x]:
+                    zbuf[row, x] = z
+                    color[row, x, 0] = r
+                    color[row, x, 1] = g
+                    color[row, x, 2] = b
+            elif (sign > 0 and minor >= minor_size) or (sign < 0 and minor < 0):
+                return
+            if d > 0:
+                k += 1
+                d -= 2 * n
+            d += 2 * m
 
 
 @numba.njit(cache=True)
