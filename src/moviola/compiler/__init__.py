@@ -15,7 +15,7 @@ from moviola.compiler.analyzer import Places, analyze
 from moviola.compiler.ops import Program
 from moviola.compiler.parser import TokenInfo, format_tokens, parse
 from moviola.compiler.parser import tokenize as _tokenize
-from moviola.diagnostics import CompileError, Diagnostic, Severity
+from moviola.diagnostics import CompileError, Diagnostic, Severity, Span
 
 __all__ = ["CompileError", "TokenInfo", "compile_file", "compile_source", "format_tokens",
            "tokenize"]
@@ -50,11 +50,7 @@ def compile_file(path: str | Path, **kw: Any) -> Program:
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as err:
-        line = data.count(b"\n", 0, err.start) + 1
-        raise CompileError([Diagnostic(
-            Severity.ERROR, f"{path}:{line}: the file is not UTF-8 text (byte "
-            f"0x{data[err.start]:02x} at offset {err.start})",
-            hint="save the script as UTF-8")]) from err
+        raise CompileError([_not_utf8(path, data, err.start)]) from err
     kw.setdefault("script_dir", path.resolve().parent)
     return compile_source(text, str(path), **kw)
 
@@ -66,6 +62,16 @@ def tokenize(text: str, filename: str = "<string>") -> list[TokenInfo]:
 
 def _fields(program: Program) -> dict[str, Any]:
     return {name: getattr(program, name) for name in program.__dataclass_fields__}
+
+
+def _not_utf8(path: Path, data: bytes, offset: int) -> Diagnostic:
+    """The first byte that is not UTF-8, as file:line:col (the column counts characters)."""
+    line_start = data.rfind(b"\n", 0, offset) + 1
+    line = data.count(b"\n", 0, offset) + 1
+    col = len(data[line_start:offset].decode("utf-8", errors="replace")) + 1
+    span = Span(str(path), line, col, line, col + 1)
+    return Diagnostic(Severity.ERROR, f"the file is not UTF-8 text (byte 0x{data[offset]:02x} "
+                      f"at offset {offset})", span, hint="save the script as UTF-8")
 
 
 def _internal(filename: str, text: str, err: BaseException) -> CompileError:
