@@ -1,0 +1,74 @@
+"""The docs stay true: every MDL block compiles, every Python example runs, every picture exists."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+import moviola
+
+ROOT = Path(__file__).resolve().parent.parent
+DOCS = ROOT / "docs"
+PAGES = sorted(DOCS.glob("*.md"))
+FENCE = re.compile(r"^```(\w*)\n(.*?)^```\n", re.DOTALL | re.MULTILINE)
+IMAGE = re.compile(r"!\[[^\]]*\]\(([^)]+)\)")
+
+
+def blocks(language: str) -> list[tuple[str, str]]:
+    """``(id, code)`` of every fenced block in that language, in every page."""
+    found = []
+    for page in PAGES:
+        text = page.read_text(encoding="utf-8")
+        for m in FENCE.finditer(text):
+            if m.group(1) == language:
+                line = text.count("\n", 0, m.start()) + 1
+                found.append((f"{page.name}:{line}", m.group(2)))
+    return found
+
+
+MDL = blocks("mdl")
+PYTHON = [b for b in blocks("python") if b[0].startswith("api.md")]
+
+
+def test_the_pages_exist_and_have_examples() -> None:
+    assert {p.name for p in PAGES} >= {"mdl.md", "tutorial.md", "api.md"}
+    assert len(MDL) >= 35 and len(PYTHON) >= 8
+    assert not blocks(""), "every code block names its language"
+
+
+@pytest.mark.parametrize(("where", "code"), MDL, ids=[w for w, _ in MDL])
+def test_mdl_block_compiles(where: str, code: str) -> None:
+    # The docs' scripts run from the repository root (mesh paths are relative to it).
+    program = moviola.compile_source(code, where, cwd=ROOT)
+    assert program.ops or program.frames > 1 or "generate_rayfiles" in code
+
+
+@pytest.mark.parametrize(("where", "code"), PYTHON, ids=[w for w, _ in PYTHON])
+def test_python_block_runs(where: str, code: str, tmp_path: Path,
+                           monkeypatch: pytest.MonkeyPatch) -> None:
+    # A scratch folder that looks like the repository root, so examples/… resolves and the
+    # example's output stays out of the checkout.
+    (tmp_path / "examples").symlink_to(ROOT / "examples")
+    monkeypatch.chdir(tmp_path)
+    exec(compile(code, where, "exec"), {"__name__": "__docs__"})
+
+
+def test_every_picture_exists_and_the_folder_stays_small() -> None:
+    for page in [*PAGES, ROOT / "README.md"]:
+        for ref in IMAGE.findall(page.read_text(encoding="utf-8")):
+            assert (page.parent / ref).is_file(), f"{page.name}: missing picture {ref}"
+    pngs = list((DOCS / "images").glob("*.png"))
+    assert all(p.read_bytes().startswith(b"\x89PNG") for p in pngs)
+    assert sum(p.stat().st_size for p in pngs) < 1_500_000
+
+
+def test_every_drawing_command_has_a_picture_in_the_reference() -> None:
+    text = (DOCS / "mdl.md").read_text(encoding="utf-8")
+    for command in ("line", "circle", "hermite", "bezier", "qbezier", "box", "sphere",
+                    "torus", "cylinder", "cone", "pyramid", "mesh"):
+        section = text.split(f"\n### {command}\n", 1)
+        assert len(section) == 2, f"no section for {command}"
+        body = section[1].split("\n### ", 1)[0]
+        assert "```mdl" in body and "](images/" in body, f"{command} has no example picture"
