@@ -89,3 +89,19 @@ def test_animation_writes_frames_and_gif(tmp_path: Path) -> None:
     assert sorted(p.name for p in (tmp_path / "anim").iterdir()) == [
         "a000.png", "a001.png", "a002.png"]
     assert (tmp_path / "a.gif").exists()
+
+
+def test_100_frame_torus_animation_end_to_end(tmp_path: Path) -> None:
+    """The benchmark scene: 100 frames of a 20,000-triangle torus → 100 PNGs and a GIF."""
+    out = run("render", ROOT / "benchmarks" / "scenes" / "perf_torus.mdl", "-o", tmp_path)
+    assert out.returncode == 0, out.stderr
+    frames = sorted((tmp_path / "anim").glob("perf_torus*.png"))
+    assert [p.name for p in frames[:2]] == ["perf_torus000.png", "perf_torus001.png"]
+    assert len(frames) == 100
+    from PIL import Image
+
+    with Image.open(tmp_path / "perf_torus.gif") as gif:
+        assert gif.n_frames == 100
+        assert gif.info["duration"] == 20
+    with Image.open(frames[50]) as im:
+        assert im.size == (500, 500) and im.getbbox() is not None  # something was drawn
