@@ -37,13 +37,24 @@ def atomic_open(path: str | Path) -> Iterator[io.BufferedWriter]:
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
     try:
         with os.fdopen(fd, "wb") as fh:
+            os.fchmod(fh.fileno(), _new_file_mode())  # mkstemp makes 0600; outputs are not secret
             yield fh
             fh.flush()
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
+        if isinstance(exc, OSError):
+            # Name the file the user asked for, not the temporary one (which is gone).
+            raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from exc
         raise
+
+
+def _new_file_mode() -> int:
+    """The mode ``open()`` would give a new file: 0666 less the process umask."""
+    umask = os.umask(0o022)  # reading the umask means setting it; put it straight back
+    os.umask(umask)
+    return 0o666 & ~umask
 
 
 def _check_image(image: np.ndarray) -> np.ndarray:
@@ -216,6 +227,7 @@ def write_mp4(frames: Sequence[np.ndarray], path: Path, fps: float) -> Path:
     pad_h, pad_w = h % 2, w % 2
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".mp4", dir=path.parent)
+    os.fchmod(fd, _new_file_mode())
     os.close(fd)
     try:
         writer = imageio_ffmpeg.write_frames(
