@@ -36,6 +36,8 @@ from moviola.compiler.signatures import (
 from moviola.diagnostics import CompileError, Diagnostic, Severity, Span, closest
 
 MAX_ERRORS = 50
+# Editors on Windows start UTF-8 files with a byte-order mark; it is not part of the script.
+BOM = "\ufeff"
 
 @dataclass(frozen=True)
 class TokenInfo:
@@ -190,6 +192,8 @@ def _recover(run: _Run, tokens: list[Token], err: UnexpectedInput) -> int:
     bad: Token | None = err.token if isinstance(err, UnexpectedToken) else None
     if bad is not None and tokens and tokens[-1] is bad:
         tokens.pop()
+    if bad is not None and _dangling(tokens, bad):
+        return _recover_dangling(run, tokens, bad)
     # Ask the parse table, not the exception: a command may end here iff the end of file may.
     state = err.state
     at_end_ok = state is not None and "$END" in state.parse_conf.parse_table.states[state.position]
@@ -234,14 +238,78 @@ def _recover(run: _Run, tokens: list[Token], err: UnexpectedInput) -> int:
     return resume
 
 
+def _dangling(tokens: list[Token], bad: Token) -> bool:
+    """Is the last token a name that starts a line, taken as the optional trailing name (knob,
+    coordinate system) of the command before it, when it was really an unknown command?
+
+    ``rotate z -90`` then ``coil 1 2 3`` on the next line parses as ``rotate z -90 coil`` and
+    fails at ``1``; the error belongs to ``coil``, and ``rotate z -90`` is complete."""
+    if bad.type == "$END" or bad.type in COMMAND_TYPES or len(tokens) < 2:
+        return False
+    name, before = tokens[-1], tokens[-2]
+    if name.type != "NAME" or (name.line or 0) <= (before.end_line or before.line or 0):
+        return False
+    try:
+        return _tree_of(tokens[:-1]) is not None
+    except UnexpectedInput:
+        return False
+
+
+def _recover_dangling(run: _Run, tokens: list[Token], bad: Token) -> int:
+    """Keep the commands before the dangling name, report the name, skip past ``bad``."""
+    name = tokens.pop()
+    for tok in tokens:
+        run.keep(tok)
+    tree = _tree_of(tokens)
+    if tree is not None:
+        run.trees.append(tree)
+    run.keep(name)
+    run.keep(bad)
+    _explain_stray(run, tokens, name)
+    return _skip(run, bad.end_pos or 0)[1]
+
+
+def _misspelt_command(run: _Run, bad: Token) -> bool:
+    """A name close to a command word and followed by a number reads as a misspelt command
+    (``push sphre 1 2 3 4``) rather than as an extra argument of the command before it."""
+    if closest(str(bad), COMMANDS) is None:
+        return False
+    line = bad.end_line or bad.line or 1
+    line_start = run.text.rfind("\n", 0, bad.end_pos or 0) + 1
+    following = next(_scan(run.text, bad.end_pos or 0, line, line_start), None)
+    return following is not None and following[0] == "NUMBER"
+
+
+def _block_comment(run: _Run, value: str, span: Span) -> bool:
+    """C-style ``/* ... */`` comments are not MDL; say so instead of "unexpected '/*'"."""
+    if not value.startswith("/*"):
+        return False
+    run.error("'/*' block comments are not MDL", span,
+              "MDL comments start with // or # and run to the end of the line")
+    return True
+
+
 def _explain_stray(run: _Run, before: list[Token], bad: Token) -> None:
     """An error where a command should start."""
     span = token_span(run.filename, bad)
     value = str(bad)
+    last_cmd = next((t for t in reversed(before) if t.type in COMMAND_TYPES), None)
     if bad.type == "NAME" and len(before) >= 6 and before[-6].type == "VARY":
         hint = closest(value, EASINGS)
         run.error(f"unknown easing '{short(value)}'", span,
                   f"did you mean '{hint}'?" if hint else "easings: " + ", ".join(EASINGS))
+    elif _block_comment(run, value, span):
+        pass
+    elif (bad.type == "NAME" and last_cmd is not None and last_cmd.line == bad.line
+          and not _misspelt_command(run, bad)):
+        # Most likely an extra argument of the command on the same line (another engine's
+        # extension such as an easing on tween), not a new command.
+        cmd = last_cmd.lower()
+        near = closest(value, COMMANDS)
+        also = f"; if '{short(value)}' starts a new command, did you mean '{near}'?" if near else ""
+        run.error(f"unexpected {_describe(bad.type, value)} after a complete {cmd} command",
+                  span, f"{cmd} takes {SIGNATURES[cmd].usage[len(cmd):].strip() or 'nothing'}"
+                  + also)
     elif bad.type in ("NAME", "SHADING_MODE", "EASING"):
         near = closest(value, COMMANDS)
         hint_text = f"did you mean '{near}'?" if near else None
@@ -267,7 +335,8 @@ def _explain_command(run: _Run, broken: list[Token], bad: Token,
                  and not (k == "COLON" and cmd == "mesh")), None)
     count = args.count("NUMBER")
     if junk is not None and cmd != "texture":
-        run.error(f"unexpected '{short(junk[0])}' in {cmd}", junk[1], usage)
+        if not _block_comment(run, junk[0], junk[1]):
+            run.error(f"unexpected '{short(junk[0])}' in {cmd}", junk[1], usage)
     elif sig.counts and count not in sig.counts:
         run.error(_count_message(cmd, sig, count), kw_span, usage)
     elif cmd == "shading" and bad.type != "$END" and bad.type not in COMMAND_TYPES:
@@ -296,6 +365,7 @@ def _count_message(cmd: str, sig: Signature, count: int) -> str:
 
 def parse(text: str, filename: str = "<string>") -> nodes.Script:
     """Source text → Script. Raises CompileError with every syntax error of the file."""
+    text = text.removeprefix(BOM)
     run = _run(text, filename)
     builder = Builder(filename, run.diagnostics)
     commands: list[nodes.Command] = []
@@ -309,7 +379,7 @@ def parse(text: str, filename: str = "<string>") -> nodes.Script:
 
 def tokenize(text: str, filename: str = "<string>") -> list[TokenInfo]:
     """Every token of ``text`` in order, lexed as the parser lexes it (even around errors)."""
-    tokens = _run(text, filename, want_tokens=True).tokens
+    tokens = _run(text.removeprefix(BOM), filename, want_tokens=True).tokens
     return sorted(tokens, key=lambda t: (t.span.line, t.span.col))
 
 
