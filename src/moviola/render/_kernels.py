@@ -295,67 +295,138 @@ def _columns(tri: np.ndarray, b: int, m: int, t: int, s_bt: float, s_bm: float, 
 
 
 @numba.njit(cache=True)
+def _span(xa: float, xb: float, w: int) -> tuple[int, int]:
+    """On-canvas columns lo..hi between the span ends xa, xb (hi < lo: empty)."""
+    if xa > xb:
+        xa, xb = xb, xa
+    if not xa <= xb:  # NaN from a huge slope
+        return 0, -1
+    wf = float(w)
+    lo = max(int(math.ceil(_clampf(xa, -1.0, wf + 1.0))), 0)
+    hi = min(int(math.ceil(_clampf(xb, -1.0, wf + 1.0))) - 1, w - 1)
+    return lo, hi
+
+
+@numba.njit(cache=True)
+def _fill_flat_xyz(color: np.ndarray, zbuf: np.ndarray,
+                   x0: float, y0: float, z0: float, x1: float, y1: float, z1: float,
+                   x2: float, y2: float, z2: float, r: int, g: int, bl: int) -> None:
+    """One triangle in one colour, its corners as scalars (kept in registers: this is the
+    hot path of flat shading). The same operations as ``_setup``/``_slope``/``_columns``."""
+    h, w = zbuf.shape
+    # The stable 3-sort of ``_setup``, on values: (x0, y0, z0) = B, 1 = M, 2 = T.
+    if y1 < y0:
+        x0, y0, z0, x1, y1, z1 = x1, y1, z1, x0, y0, z0
+    if y2 < y1:
+        x1, y1, z1, x2, y2, z2 = x2, y2, z2, x1, y1, z1
+    if y1 < y0:
+        x0, y0, z0, x1, y1, z1 = x1, y1, z1, x0, y0, z0
+    if not (abs(x0) <= _MAX_COORD and abs(y0) <= _MAX_COORD and abs(z0) <= _MAX_COORD
+            and abs(x1) <= _MAX_COORD and abs(y1) <= _MAX_COORD and abs(z1) <= _MAX_COORD
+            and abs(x2) <= _MAX_COORD and abs(y2) <= _MAX_COORD and abs(z2) <= _MAX_COORD):
+        return  # also NaN
+    ex1, ey1, ex2, ey2 = x1 - x0, y1 - y0, x2 - x0, y2 - y0
+    s = max(abs(ex1), abs(ey1), abs(ex2), abs(ey2))
+    sc = 1.0 if s < _SCALE_FROM else math.ldexp(1.0, -math.frexp(s)[1])
+    ex1 *= sc
+    ey1 *= sc
+    ex2 *= sc
+    ey2 *= sc
+    det = ex1 * ey2 - ex2 * ey1
+    if det == 0.0:
+        return
+    hf = float(h)
+    row_lo = max(int(math.ceil(_clampf(y0, -1.0, hf + 1.0))), 0)
+    row_hi = min(int(math.ceil(_clampf(y2, -1.0, hf + 1.0))) - 1, h - 1)
+    if row_hi < row_lo:
+        return
+    dzdx, dzdy = _gradient(z0, z1, z2, ex1, ey1, ex2, ey2, det / sc)
+    dy_bt, dy_bm, dy_mt = y2 - y0, y1 - y0, y2 - y1
+    s_bt = (x2 - x0) / dy_bt if dy_bt > 0.0 else 0.0
+    s_bm = (x1 - x0) / dy_bm if dy_bm > 0.0 else 0.0
+    s_mt = (x2 - x1) / dy_mt if dy_mt > 0.0 else 0.0
+    # Rows below M end on B->M, the rest on M->T: j < y1 exactly when j < ceil(y1).
+    j_mid = min(max(int(math.ceil(_clampf(y1, -1.0, hf + 1.0))), row_lo), row_hi + 1)
+    for j in range(row_lo, j_mid):
+        y = float(j)
+        _flat_row(color, zbuf, h - 1 - j, x0 + (y - y0) * s_bt, x0 + (y - y0) * s_bm,
+                  z0 + dzdy * (y - y0), dzdx, x0, w, r, g, bl)
+    for j in range(j_mid, row_hi + 1):
+        y = float(j)
+        _flat_row(color, zbuf, h - 1 - j, x0 + (y - y0) * s_bt, x1 + (y - y1) * s_mt,
+                  z0 + dzdy * (y - y0), dzdx, x0, w, r, g, bl)
+
+
+@numba.njit(cache=True, inline="always")
+def _flat_row(color: np.ndarray, zbuf: np.ndarray, row: int, xa: float, xb: float,
+              z_row: float, dzdx: float, x0: float, w: int, r: int, g: int, bl: int) -> None:
+    """One span of a flat triangle: columns ceil(min) .. ceil(max) - 1 of array row ``row``."""
+    lo, hi = _span(xa, xb, w)
+    for i in range(lo, hi + 1):
+        z = z_row + dzdx * (i - x0)
+        if z >= zbuf[row, i]:
+            zbuf[row, i] = z
+            color[row, i, 0] = r
+            color[row, i, 1] = g
+            color[row, i, 2] = bl
+
+
+@numba.njit(cache=True)
+def _fill_flat(color: np.ndarray, zbuf: np.ndarray, tri: np.ndarray, r: int, g: int,
+               bl: int) -> None:
+    """One triangle ``tri (3, 3)`` in one colour."""
+    _fill_flat_xyz(color, zbuf, tri[0, 0], tri[0, 1], tri[0, 2], tri[1, 0], tri[1, 1],
+                   tri[1, 2], tri[2, 0], tri[2, 1], tri[2, 2], r, g, bl)
+
+
+@numba.njit(cache=True)
+def _fill_gouraud(color: np.ndarray, zbuf: np.ndarray, tri: np.ndarray,
+                  vc: np.ndarray) -> None:
+    """One triangle ``tri (3, 3)`` interpolating the vertex colours ``vc (3, 3)``."""
+    h, w = zbuf.shape
+    row_lo, row_hi, b, m, t, ex1, ey1, ex2, ey2, det = _setup(tri, h)
+    if row_hi < row_lo:
+        return
+    xb, yb = tri[b, 0], tri[b, 1]
+    dzdx, dzdy = _gradient(tri[b, 2], tri[m, 2], tri[t, 2], ex1, ey1, ex2, ey2, det)
+    drdx, drdy = _gradient(vc[b, 0], vc[m, 0], vc[t, 0], ex1, ey1, ex2, ey2, det)
+    dgdx, dgdy = _gradient(vc[b, 1], vc[m, 1], vc[t, 1], ex1, ey1, ex2, ey2, det)
+    dbdx, dbdy = _gradient(vc[b, 2], vc[m, 2], vc[t, 2], ex1, ey1, ex2, ey2, det)
+    s_bt, s_bm, s_mt = _slope(tri, b, t), _slope(tri, b, m), _slope(tri, m, t)
+    for j in range(row_lo, row_hi + 1):
+        y = float(j)
+        lo, hi = _columns(tri, b, m, t, s_bt, s_bm, s_mt, y, w)
+        dy = y - yb
+        z_row = tri[b, 2] + dzdy * dy
+        r_row = vc[b, 0] + drdy * dy
+        g_row = vc[b, 1] + dgdy * dy
+        b_row = vc[b, 2] + dbdy * dy
+        row = h - 1 - j
+        for i in range(lo, hi + 1):
+            dx = i - xb
+            z = z_row + dzdx * dx
+            if z >= zbuf[row, i]:
+                zbuf[row, i] = z
+                color[row, i, 0] = _byte(r_row + drdx * dx)
+                color[row, i, 1] = _byte(g_row + dgdx * dx)
+                color[row, i, 2] = _byte(b_row + dbdx * dx)
+
+
+@numba.njit(cache=True)
 def flat_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
                 colors: np.ndarray) -> None:
     """Fill ``tris: (n, 3, 3) float64``, one colour each (``colors: (n, 3) float64``)."""
-    h, w = zbuf.shape
     for f in range(tris.shape[0]):
-        tri = tris[f]
-        row_lo, row_hi, b, m, t, ex1, ey1, ex2, ey2, det = _setup(tri, h)
-        if row_hi < row_lo:
-            continue
-        xb, yb = tri[b, 0], tri[b, 1]
-        dzdx, dzdy = _gradient(tri[b, 2], tri[m, 2], tri[t, 2], ex1, ey1, ex2, ey2, det)
-        s_bt, s_bm, s_mt = _slope(tri, b, t), _slope(tri, b, m), _slope(tri, m, t)
-        r, g, bl = _byte(colors[f, 0]), _byte(colors[f, 1]), _byte(colors[f, 2])
-        for j in range(row_lo, row_hi + 1):
-            y = float(j)
-            lo, hi = _columns(tri, b, m, t, s_bt, s_bm, s_mt, y, w)
-            z_row = tri[b, 2] + dzdy * (y - yb)
-            row = h - 1 - j
-            for i in range(lo, hi + 1):
-                z = z_row + dzdx * (i - xb)
-                if z >= zbuf[row, i]:
-                    zbuf[row, i] = z
-                    color[row, i, 0] = r
-                    color[row, i, 1] = g
-                    color[row, i, 2] = bl
+        _fill_flat(color, zbuf, tris[f], _byte(colors[f, 0]), _byte(colors[f, 1]),
+                   _byte(colors[f, 2]))
 
 
 @numba.njit(cache=True)
 def gouraud_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
                    vertex_colors: np.ndarray) -> None:
     """Fill ``tris (n, 3, 3)`` interpolating ``vertex_colors: (n, 3, 3) float64`` (0-255)."""
-    h, w = zbuf.shape
     for f in range(tris.shape[0]):
-        tri = tris[f]
-        vc = vertex_colors[f]
-        row_lo, row_hi, b, m, t, ex1, ey1, ex2, ey2, det = _setup(tri, h)
-        if row_hi < row_lo:
-            continue
-        xb, yb = tri[b, 0], tri[b, 1]
-        dzdx, dzdy = _gradient(tri[b, 2], tri[m, 2], tri[t, 2], ex1, ey1, ex2, ey2, det)
-        drdx, drdy = _gradient(vc[b, 0], vc[m, 0], vc[t, 0], ex1, ey1, ex2, ey2, det)
-        dgdx, dgdy = _gradient(vc[b, 1], vc[m, 1], vc[t, 1], ex1, ey1, ex2, ey2, det)
-        dbdx, dbdy = _gradient(vc[b, 2], vc[m, 2], vc[t, 2], ex1, ey1, ex2, ey2, det)
-        s_bt, s_bm, s_mt = _slope(tri, b, t), _slope(tri, b, m), _slope(tri, m, t)
-        for j in range(row_lo, row_hi + 1):
-            y = float(j)
-            lo, hi = _columns(tri, b, m, t, s_bt, s_bm, s_mt, y, w)
-            dy = y - yb
-            z_row = tri[b, 2] + dzdy * dy
-            r_row = vc[b, 0] + drdy * dy
-            g_row = vc[b, 1] + dgdy * dy
-            b_row = vc[b, 2] + dbdy * dy
-            row = h - 1 - j
-            for i in range(lo, hi + 1):
-                dx = i - xb
-                z = z_row + dzdx * dx
-                if z >= zbuf[row, i]:
-                    zbuf[row, i] = z
-                    color[row, i, 0] = _byte(r_row + drdx * dx)
-                    color[row, i, 1] = _byte(g_row + dgdx * dx)
-                    color[row, i, 2] = _byte(b_row + dbdx * dx)
+        _fill_gouraud(color, zbuf, tris[f], vertex_colors[f])
 
 
 @numba.njit(cache=True)
@@ -388,6 +459,43 @@ def _phong(nx: float, ny: float, nz: float, ambient: np.ndarray, light_dirs: np.
 
 
 @numba.njit(cache=True)
+def _fill_phong(color: np.ndarray, zbuf: np.ndarray, tri: np.ndarray, vn: np.ndarray,
+                ambient: np.ndarray, light_dirs: np.ndarray, light_colors: np.ndarray,
+                material: np.ndarray) -> None:
+    """One triangle ``tri (3, 3)``, lighting each pixel from the normals ``vn (3, 3)``."""
+    h, w = zbuf.shape
+    row_lo, row_hi, b, m, t, ex1, ey1, ex2, ey2, det = _setup(tri, h)
+    if row_hi < row_lo:
+        return
+    xb, yb = tri[b, 0], tri[b, 1]
+    dzdx, dzdy = _gradient(tri[b, 2], tri[m, 2], tri[t, 2], ex1, ey1, ex2, ey2, det)
+    dxdx, dxdy = _gradient(vn[b, 0], vn[m, 0], vn[t, 0], ex1, ey1, ex2, ey2, det)
+    dydx, dydy = _gradient(vn[b, 1], vn[m, 1], vn[t, 1], ex1, ey1, ex2, ey2, det)
+    dzndx, dzndy = _gradient(vn[b, 2], vn[m, 2], vn[t, 2], ex1, ey1, ex2, ey2, det)
+    s_bt, s_bm, s_mt = _slope(tri, b, t), _slope(tri, b, m), _slope(tri, m, t)
+    for j in range(row_lo, row_hi + 1):
+        y = float(j)
+        lo, hi = _columns(tri, b, m, t, s_bt, s_bm, s_mt, y, w)
+        dy = y - yb
+        z_row = tri[b, 2] + dzdy * dy
+        nx_row = vn[b, 0] + dxdy * dy
+        ny_row = vn[b, 1] + dydy * dy
+        nz_row = vn[b, 2] + dzndy * dy
+        row = h - 1 - j
+        for i in range(lo, hi + 1):
+            dx = i - xb
+            z = z_row + dzdx * dx
+            if z >= zbuf[row, i]:
+                r, g, bl = _phong(nx_row + dxdx * dx, ny_row + dydx * dx,
+                                  nz_row + dzndx * dx, ambient, light_dirs,
+                                  light_colors, material)
+                zbuf[row, i] = z
+                color[row, i, 0] = _byte(r)
+                color[row, i, 1] = _byte(g)
+                color[row, i, 2] = _byte(bl)
+
+
+@numba.njit(cache=True)
 def phong_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
                  vertex_normals: np.ndarray, ambient: np.ndarray, light_dirs: np.ndarray,
                  light_colors: np.ndarray, material: np.ndarray) -> None:
@@ -396,36 +504,177 @@ def phong_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
     ``vertex_normals (n, 3, 3)``, ``ambient (3,)``, ``light_dirs (L, 3)`` unit,
     ``light_colors (L, 3)``, ``material (3, 3)`` rows ka, kd, ks; view vector (0, 0, 1).
     """
-    h, w = zbuf.shape
     for f in range(tris.shape[0]):
-        tri = tris[f]
-        vn = vertex_normals[f]
-        row_lo, row_hi, b, m, t, ex1, ey1, ex2, ey2, det = _setup(tri, h)
-        if row_hi < row_lo:
+        _fill_phong(color, zbuf, tris[f], vertex_normals[f], ambient, light_dirs,
+                    light_colors, material)
+
+
+# --- Indexed meshes ------------------------------------------------------------------------
+# One pass over ``faces (F, 3) int32`` into per-vertex arrays ``(V, 3)``: each face's corners
+# are gathered into a small scratch array, culled, lit and filled, so no (F, 3, 3) arrays are
+# built. A face with an index outside 0..V-1 is skipped (no out-of-bounds read). The result is
+# the same, pixel for pixel, as gathering ``points[faces]`` and calling the kernels above with
+# the front-facing triangles.
+
+
+@numba.njit(cache=True)
+def _gather(points: np.ndarray, faces: np.ndarray, f: int, out: np.ndarray) -> bool:
+    """Copy the three points of face ``f`` into ``out (3, 3)``; False for a bad index."""
+    n = points.shape[0]
+    for v in range(3):
+        k = faces[f, v]
+        if k < 0 or k >= n:
+            return False
+        out[v, 0] = points[k, 0]
+        out[v, 1] = points[k, 1]
+        out[v, 2] = points[k, 2]
+    return True
+
+
+@numba.njit(cache=True)
+def _finite(tri: np.ndarray) -> bool:
+    for v in range(3):
+        for c in range(3):
+            if not math.isfinite(tri[v, c]):
+                return False
+    return True
+
+
+@numba.njit(cache=True)
+def _front(tri: np.ndarray) -> bool:
+    """z of (p1 - p0) x (p2 - p0) > 0: counter-clockwise seen from +z (False for NaN)."""
+    ax = tri[1, 0] - tri[0, 0]
+    ay = tri[1, 1] - tri[0, 1]
+    bx = tri[2, 0] - tri[0, 0]
+    by = tri[2, 1] - tri[0, 1]
+    return ax * by - ay * bx > 0.0
+
+
+@numba.njit(cache=True)
+def _cross(t: np.ndarray) -> tuple[float, float, float]:
+    """(p1 - p0) x (p2 - p0) of ``t (3, 3)``, in ``np.cross``'s order of operations."""
+    a0, a1, a2 = t[1, 0] - t[0, 0], t[1, 1] - t[0, 1], t[1, 2] - t[0, 2]
+    b0, b1, b2 = t[2, 0] - t[0, 0], t[2, 1] - t[0, 1], t[2, 2] - t[0, 2]
+    return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+
+
+@numba.njit(cache=True)
+def mesh_flat_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
+                     view: np.ndarray, faces: np.ndarray, ambient: np.ndarray,
+                     light_dirs: np.ndarray, light_colors: np.ndarray,
+                     material: np.ndarray) -> int:
+    """Cull, light (face normal in ``view`` space) and fill each face; returns how many faces
+    have a non-finite screen coordinate (they are not drawn).
+
+    ``screen (V, 3)``, ``view (V, 3)`` the same vertices in screen and view space (may be the
+    same array), ``faces (F, 3) int32``; the lighting arguments as in ``phong_kernel``.
+    """
+    tri = np.empty((3, 3))
+    tv = np.empty((3, 3))
+    dropped = 0
+    for f in range(faces.shape[0]):
+        if not _gather(screen, faces, f, tri):
             continue
-        xb, yb = tri[b, 0], tri[b, 1]
-        dzdx, dzdy = _gradient(tri[b, 2], tri[m, 2], tri[t, 2], ex1, ey1, ex2, ey2, det)
-        dxdx, dxdy = _gradient(vn[b, 0], vn[m, 0], vn[t, 0], ex1, ey1, ex2, ey2, det)
-        dydx, dydy = _gradient(vn[b, 1], vn[m, 1], vn[t, 1], ex1, ey1, ex2, ey2, det)
-        dzndx, dzndy = _gradient(vn[b, 2], vn[m, 2], vn[t, 2], ex1, ey1, ex2, ey2, det)
-        s_bt, s_bm, s_mt = _slope(tri, b, t), _slope(tri, b, m), _slope(tri, m, t)
-        for j in range(row_lo, row_hi + 1):
-            y = float(j)
-            lo, hi = _columns(tri, b, m, t, s_bt, s_bm, s_mt, y, w)
-            dy = y - yb
-            z_row = tri[b, 2] + dzdy * dy
-            nx_row = vn[b, 0] + dxdy * dy
-            ny_row = vn[b, 1] + dydy * dy
-            nz_row = vn[b, 2] + dzndy * dy
-            row = h - 1 - j
-            for i in range(lo, hi + 1):
-                dx = i - xb
-                z = z_row + dzdx * dx
-                if z >= zbuf[row, i]:
-                    r, g, bl = _phong(nx_row + dxdx * dx, ny_row + dydx * dx,
-                                      nz_row + dzndx * dx, ambient, light_dirs,
-                                      light_colors, material)
-                    zbuf[row, i] = z
-                    color[row, i, 0] = _byte(r)
-                    color[row, i, 1] = _byte(g)
-                    color[row, i, 2] = _byte(bl)
+        if not _finite(tri):
+            dropped += 1
+        if not _front(tri):
+            continue
+        _gather(view, faces, f, tv)
+        nx, ny, nz = _cross(tv)
+        r, g, b = _phong(nx, ny, nz, ambient, light_dirs, light_colors, material)
+        _fill_flat(color, zbuf, tri, _byte(r), _byte(g), _byte(b))
+    return dropped
+
+
+@numba.njit(cache=True)
+def mesh_gouraud_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
+                        faces: np.ndarray, vertex_colors: np.ndarray) -> int:
+    """Cull and fill each face interpolating ``vertex_colors (V, 3)`` (0-255); returns the
+    count of faces with a non-finite screen coordinate."""
+    tri = np.empty((3, 3))
+    vc = np.empty((3, 3))
+    dropped = 0
+    for f in range(faces.shape[0]):
+        if not _gather(screen, faces, f, tri):
+            continue
+        if not _finite(tri):
+            dropped += 1
+        if not _front(tri) or not _gather(vertex_colors, faces, f, vc):
+            continue
+        _fill_gouraud(color, zbuf, tri, vc)
+    return dropped
+
+
+@numba.njit(cache=True)
+def mesh_phong_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
+                      faces: np.ndarray, vertex_normals: np.ndarray, ambient: np.ndarray,
+                      light_dirs: np.ndarray, light_colors: np.ndarray,
+                      material: np.ndarray) -> int:
+    """Cull and fill each face, lighting every pixel from ``vertex_normals (V, 3)``; returns
+    the count of faces with a non-finite screen coordinate."""
+    tri = np.empty((3, 3))
+    vn = np.empty((3, 3))
+    dropped = 0
+    for f in range(faces.shape[0]):
+        if not _gather(screen, faces, f, tri):
+            continue
+        if not _finite(tri):
+            dropped += 1
+        if not _front(tri) or not _gather(vertex_normals, faces, f, vn):
+            continue
+        _fill_phong(color, zbuf, tri, vn, ambient, light_dirs, light_colors, material)
+    return dropped
+
+
+@numba.njit(cache=True)
+def mesh_wire_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
+                     faces: np.ndarray, r: int, g: int, b: int) -> int:
+    """Draw the edges 0-1, 1-2, 2-0 of each front face; returns the count of faces with a
+    non-finite screen coordinate (their non-finite edges are skipped)."""
+    tri = np.empty((3, 3))
+    dropped = 0
+    for f in range(faces.shape[0]):
+        if not _gather(screen, faces, f, tri):
+            continue
+        if not _finite(tri):
+            dropped += 1
+        if not _front(tri):
+            continue
+        for e in range(3):
+            p, q = e, (e + 1) % 3
+            _segment(color, zbuf, tri[p, 0], tri[p, 1], tri[p, 2],
+                     tri[q, 0], tri[q, 1], tri[q, 2], r, g, b)
+    return dropped
+
+
+@numba.njit(cache=True)
+def vertex_normals_kernel(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """``(V, 3)`` unit normals: each vertex's normalised sum of its faces' (p1 - p0) x (p2 - p0)
+    ((0, 0, 1) for none, a zero or a non-finite sum). Sums run corner by corner, face by face
+    (the order of ``np.add.at`` per corner), so the bits match the NumPy formulation."""
+    nv = vertices.shape[0]
+    nf = faces.shape[0]
+    per_face = np.zeros((nf, 3))
+    ok = np.zeros(nf, dtype=np.bool_)
+    t = np.empty((3, 3))
+    for f in range(nf):
+        if _gather(vertices, faces, f, t):
+            ok[f] = True
+            per_face[f, 0], per_face[f, 1], per_face[f, 2] = _cross(t)
+    sums = np.zeros((nv, 3))
+    for corner in range(3):
+        for f in range(nf):
+            if ok[f]:
+                k = faces[f, corner]
+                sums[k, 0] += per_face[f, 0]
+                sums[k, 1] += per_face[f, 1]
+                sums[k, 2] += per_face[f, 2]
+    out = np.zeros((nv, 3))
+    for k in range(nv):
+        x, y, z = sums[k, 0], sums[k, 1], sums[k, 2]
+        length = math.sqrt(x * x + y * y + z * z)
+        if length > 0.0:
+            out[k, 0], out[k, 1], out[k, 2] = x / length, y / length, z / length
+        else:
+            out[k, 2] = 1.0
+    return out

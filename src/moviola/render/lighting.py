@@ -1,4 +1,4 @@
-"""The Phong reflection model of the course notes, vectorised over many normals (NumPy only).
+"""The Phong reflection model of the course notes, vectorised over many normals.
 
 Input: normals (per face or per vertex), the scene's lights and ambient colour, a material.
 Knows: the lighting equation, per colour channel c,
@@ -11,7 +11,8 @@ the specular term is taken as it falls out of the formula with R.V clamped at 0 
 A zero (or non-finite) normal is treated as (0, 0, 1).
 ``_kernels.phong_kernel`` evaluates the very same operations per pixel, in the same order, so a
 Phong pixel equals ``shade`` of its interpolated normal bit for bit.
-Output: colours ``(n, 3) float64`` in [0, 255]; face and vertex normals.
+Output: colours ``(n, 3) float64`` in [0, 255]; face and vertex normals (the vertex sums run in
+``_kernels.vertex_normals_kernel``: one pass, no ``np.add.at``).
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from moviola.compiler import ops
+from moviola.render import _kernels
 
 
 @dataclass(frozen=True, eq=False)
@@ -97,15 +99,9 @@ def vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     Each vertex gets the normalised sum of the un-normalised normals of its faces (so larger
     faces weigh more); a vertex with no faces or a zero sum gets (0, 0, 1).
     """
-    vertices = np.asarray(vertices, dtype=np.float64)
-    faces = np.asarray(faces, dtype=np.intp)
-    per_face = face_normals(vertices[faces])
-    sums = np.zeros_like(vertices)
-    for corner in range(3):
-        np.add.at(sums, faces[:, corner], per_face)
-    lengths = np.sqrt((sums * sums).sum(axis=1))
-    ok = lengths > 0.0
-    out = np.zeros_like(sums)
-    out[:, 2] = 1.0
-    out[ok] = sums[ok] / lengths[ok, None]
-    return out
+    vertices = np.ascontiguousarray(vertices, dtype=np.float64).reshape(-1, 3)
+    faces = np.ascontiguousarray(faces, dtype=np.int32).reshape(-1, 3)
+    if faces.size and (faces.min() < 0 or faces.max() >= len(vertices)):
+        raise IndexError("face index out of range of the vertices")
+    normals: np.ndarray = _kernels.vertex_normals_kernel(vertices, faces)
+    return normals

@@ -92,3 +92,86 @@ def fill_phong(canvas: Canvas, tris_screen: np.ndarray, vertex_normals: np.ndarr
     light_colors = _per_item("scene.light_colors", scene.light_colors, dirs.shape[0], (3,))
     _kernels.phong_kernel(canvas.color, canvas.zbuf, tris, normals, ambient, dirs,
                           light_colors, mat)
+
+
+# --- Indexed meshes: one pass over the faces, culling and lighting inside the kernel ----------
+
+
+def _points(name: str, array: np.ndarray) -> np.ndarray:
+    """``array`` as C-contiguous ``(V, 3) float64``, or a ValueError."""
+    out = np.ascontiguousarray(array, dtype=np.float64)
+    if out.ndim != 2 or out.shape[1] != 3:
+        raise ValueError(f"{name} must have shape (V, 3), got {out.shape}")
+    return out
+
+
+def _faces(faces: np.ndarray) -> np.ndarray:
+    out = np.ascontiguousarray(faces, dtype=np.int32)
+    if out.ndim != 2 or out.shape[1] != 3:
+        raise ValueError(f"faces must have shape (F, 3), got {out.shape}")
+    return out
+
+
+def _lights(scene: LightingScene, material: np.ndarray
+            ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    mat = np.ascontiguousarray(material, dtype=np.float64)
+    if mat.shape != (3, 3):
+        raise ValueError(f"material must have shape (3, 3), got {mat.shape}")
+    ambient = np.ascontiguousarray(scene.ambient, dtype=np.float64).reshape(3)
+    dirs = _batch("scene.light_dirs", scene.light_dirs, (3,))
+    light_colors = _per_item("scene.light_colors", scene.light_colors, dirs.shape[0], (3,))
+    return ambient, dirs, light_colors, mat
+
+
+def mesh_flat(canvas: Canvas, screen: np.ndarray, view: np.ndarray, faces: np.ndarray,
+              scene: LightingScene, material: np.ndarray) -> int:
+    """Draw the front faces of a mesh, each lit by its face normal.
+
+    ``screen (V, 3)`` and ``view (V, 3)`` are the vertices in screen space (where culling and
+    filling happen) and view space (where the normal is taken; the same array for the
+    orthographic view); ``faces (F, 3)`` index them (a face with a bad index is skipped).
+    Returns the number of faces with a non-finite screen coordinate (not drawn).
+    """
+    pts = _points("screen", screen)
+    v = pts if view is screen else _points("view", view)
+    if v.shape != pts.shape:
+        raise ValueError(f"view has {v.shape[0]} vertices, screen {pts.shape[0]}")
+    ambient, dirs, light_colors, mat = _lights(scene, material)
+    return int(_kernels.mesh_flat_kernel(canvas.color, canvas.zbuf, pts, v, _faces(faces),
+                                         ambient, dirs, light_colors, mat))
+
+
+def mesh_gouraud(canvas: Canvas, screen: np.ndarray, faces: np.ndarray,
+                 vertex_colors: np.ndarray) -> int:
+    """Draw the front faces interpolating ``vertex_colors (V, 3)`` (0-255); returns the count
+    of faces with a non-finite screen coordinate."""
+    pts = _points("screen", screen)
+    colors = _points("vertex_colors", vertex_colors)
+    if colors.shape != pts.shape:
+        raise ValueError(f"vertex_colors has {colors.shape[0]} rows for {pts.shape[0]} vertices")
+    return int(_kernels.mesh_gouraud_kernel(canvas.color, canvas.zbuf, pts, _faces(faces),
+                                            colors))
+
+
+def mesh_phong(canvas: Canvas, screen: np.ndarray, faces: np.ndarray,
+               vertex_normals: np.ndarray, scene: LightingScene, material: np.ndarray) -> int:
+    """Draw the front faces lighting every pixel from ``vertex_normals (V, 3)`` (view space);
+    returns the count of faces with a non-finite screen coordinate."""
+    pts = _points("screen", screen)
+    normals = _points("vertex_normals", vertex_normals)
+    if normals.shape != pts.shape:
+        raise ValueError(f"vertex_normals has {normals.shape[0]} rows for {pts.shape[0]} "
+                         "vertices")
+    ambient, dirs, light_colors, mat = _lights(scene, material)
+    return int(_kernels.mesh_phong_kernel(canvas.color, canvas.zbuf, pts, _faces(faces),
+                                          normals, ambient, dirs, light_colors, mat))
+
+
+def mesh_wireframe(canvas: Canvas, screen: np.ndarray, faces: np.ndarray,
+                   rgb: np.ndarray) -> int:
+    """Draw the edges of the front faces in one colour ``rgb (3,) uint8``; returns the count
+    of faces with a non-finite screen coordinate."""
+    pts = _points("screen", screen)
+    r, g, b = (int(c) for c in np.asarray(rgb, dtype=np.uint8).reshape(3))
+    return int(_kernels.mesh_wire_kernel(canvas.color, canvas.zbuf, pts, _faces(faces),
+                                         r, g, b))

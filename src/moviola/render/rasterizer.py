@@ -61,14 +61,41 @@ class Rasterizer:
                   shading: ShadingMode) -> None:
         if len(faces) == 0:
             return
-        vertices_view = camera.to_view(self.view, vertices_world)
+        if self.view.perspective:
+            vertices_view = camera.to_view(self.view, vertices_world)
+            if not np.all(-vertices_view[:, 2] >= NEAR):  # also NaN depths
+                self._draw_clipped(vertices_view, faces, material, shading)
+                return
+            screen = camera.view_to_screen(self.view, vertices_view)
+        else:
+            # Orthographic: view space and screen space are world space; no copies needed.
+            vertices_view = screen = np.ascontiguousarray(vertices_world, dtype=np.float64)
+        self.dropped += self._draw_indexed(screen, vertices_view, faces, material, shading)
+
+    def _draw_indexed(self, screen: np.ndarray, vertices_view: np.ndarray, faces: np.ndarray,
+                      material: Material, shading: ShadingMode) -> int:
+        """One kernel pass over the faces (cull, light, fill) with per-vertex arrays;
+        returns the faces dropped for non-finite coordinates."""
+        mat = lighting.material_array(material)
+        if shading == "wireframe":
+            return raster.mesh_wireframe(self.canvas, screen, faces, WHITE)
+        if shading == "flat":
+            return raster.mesh_flat(self.canvas, screen, vertices_view, faces, self.scene, mat)
+        normals = lighting.vertex_normals(vertices_view, faces)
+        if shading == "gouraud":
+            colors = lighting.shade(normals, self.scene, mat)
+            return raster.mesh_gouraud(self.canvas, screen, faces, colors)
+        return raster.mesh_phong(self.canvas, screen, faces, normals, self.scene, mat)
+
+    def _draw_clipped(self, vertices_view: np.ndarray, faces: np.ndarray, material: Material,
+                      shading: ShadingMode) -> None:
+        """A perspective mesh reaching behind the near plane: clip per triangle, then draw."""
         tris_view = vertices_view[faces]
         if shading in ("gouraud", "phong"):
             normals_view = lighting.vertex_normals(vertices_view, faces)[faces]
         else:
             normals_view = None
-        if self.view.perspective:
-            tris_view, normals_view = self._clip_near(tris_view, normals_view)
+        tris_view, normals_view = self._clip_near(tris_view, normals_view)
         tris_screen = camera.view_to_screen(self.view, tris_view)
         self.dropped += _count_non_finite(tris_screen)
         keep = _front_facing(tris_screen)  # False for non-finite triangles
