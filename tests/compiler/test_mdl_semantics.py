@@ -117,6 +117,27 @@ def test_lights() -> None:
     assert not program.warnings
 
 
+
+@pytest.mark.parametrize(("line", "color", "direction"), [
+    # Named, colour first, the second triple a position no colour can be (1000 > 255, −50 < 0).
+    ("light lamp 255 255 255 125 1000 1000", (255, 255, 255), (125, 1000, 1000)),
+    ("light lamp 245 245 240 250 400 -50", (245, 245, 240), (250, 400, -50)),
+    ("light l1 100 25 25 -100 -100 -100", (100, 25, 25), (-100, -100, -100)),
+    # Both triples could be colours: the named form's own order stands.
+    ("light l1 0 255 255 250 50 51", (250, 50, 51), (0, 255, 255)),
+    # A first triple that is no colour (600 > 255) stays a direction.
+    ("light red 250 600 0 255 0 0", (255, 0, 0), (250, 600, 0)),
+    # Unnamed, direction first: the first triple cannot be a colour, the second can.
+    ("light 250 600 -10 255 0 0", (255, 0, 0), (250, 600, -10)),
+    ("light 0 200 0 -100 0 1", (0, 200, 0), (-100, 0, 1)),
+])
+def test_light_triples_read_by_what_they_can_be(line: str, color: tuple[float, ...],
+                                                direction: tuple[float, ...]) -> None:
+    (light,) = compile_source(line).lights
+    norm = math.sqrt(sum(v * v for v in direction))
+    assert light.color == color
+    assert light.direction == pytest.approx(tuple(v / norm for v in direction))
+
 def test_scene_fields_and_camera() -> None:
     program = compile_source("screen 320 200\nambient 1 2 3\ncamera 0 0 500 0 0 100\n"
                              "frames 3\nbasename spin\nsphere 0 0 0 1\nsave a\ndisplay")
