@@ -7,6 +7,7 @@ run is ``python benchmarks/fuzz.py --cases N --seconds S``.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -16,8 +17,11 @@ from reliability.mutations import SEEDS, check_pipeline, fuzz_folder, scripts
 
 
 @pytest.fixture(scope="module")
-def folder(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return fuzz_folder(tmp_path_factory.mktemp("fuzz"))
+def folder(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
+    folder = fuzz_folder(tmp_path_factory.mktemp("fuzz"))
+    with pytest.MonkeyPatch.context() as patch:
+        patch.chdir(folder)  # whatever a mutant writes lands here, not in the checkout
+        yield folder
 
 
 @pytest.mark.parametrize("index", range(len(SEEDS)))

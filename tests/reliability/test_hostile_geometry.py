@@ -11,6 +11,7 @@ also the proof that no write left the canvas.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,6 +20,7 @@ from hypothesis import strategies as st
 
 import moviola
 from moviola import CompileError
+from reliability.subprocesses import run_cli
 
 SMALL = (32, 24)
 MODES = ("wireframe", "flat", "gouraud", "phong")
@@ -152,3 +154,18 @@ def test_light_direction_with_huge_or_tiny_numbers_is_still_a_direction() -> Non
         v = f"{scale!r} " * 3
         assert np.array_equal(image(f"light l {v}255 255 255 " + scene), want), scale
     assert math.isfinite(1e-320)  # a denormal literal, still a number the lexer accepts
+
+
+def test_the_cli_says_how_much_geometry_it_dropped(tmp_path: Path) -> None:
+    """Non-finite primitives are counted and reported once, with no NumPy warning noise."""
+    script = tmp_path / "inf.mdl"
+    script.write_text("screen 32 24 " + REFERENCE + " scale 1e300 1e300 1e300 "
+                      "scale 1e300 1e300 1e300 sphere 10 10 0 5 line 0 0 0 9 9 9 save out.png")
+    out = run_cli("render", script, "-o", tmp_path, "--steps", "8")
+    assert out.returncode == 0, out.stderr
+    assert "were not drawn" in out.stderr and "Warning" not in out.stderr, out.stderr
+    fine = tmp_path / "fine.mdl"
+    fine.write_text("screen 32 24 " + REFERENCE + " save fine.png")
+    out = run_cli("render", fine, "-o", tmp_path, "--steps", "8")
+    assert "were not drawn" not in out.stderr
+    assert (tmp_path / "out.png").read_bytes() == (tmp_path / "fine.png").read_bytes()
