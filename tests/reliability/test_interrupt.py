@@ -17,8 +17,8 @@ from PIL import Image
 from reliability.subprocesses import cli_env, moviola_command, run_cli
 
 SCRIPT = Path(__file__).parent / "scripts" / "lit_spin.mdl"
-# Heavy enough (~50 ms a frame) that the SIGINT lands long before the 40th frame.
-FLAGS = ("--workers", "2", "--steps", "150", "-q")
+# Heavy enough (~80 ms a frame) that the SIGINT lands long before the 40th frame.
+FLAGS = ("--workers", "2", "--steps", "200", "-q")
 
 
 def _files(folder: Path) -> dict[str, bytes]:
@@ -46,14 +46,14 @@ def test_ctrl_c_stops_cleanly_and_resume_gives_identical_bytes(tmp_path: Path) -
     interrupted, reference = tmp_path / "interrupted", tmp_path / "reference"
     # The uninterrupted render first: it also fills the Numba cache the others then load.
     assert run_cli("render", SCRIPT, "-o", reference, *FLAGS).returncode == 0
-    ended = _interrupt_after_frames(interrupted, 2)
+    ended = _interrupt_after_frames(interrupted, 1)
 
     assert ended.returncode == 130, ended.stderr
     assert ended.stderr.strip() == "error: interrupted", ended.stderr  # one line, no traceback
     assert not list(interrupted.rglob("*.part"))
     assert not (interrupted / "spin.gif").exists()  # the animation needs every frame
     done = sorted((interrupted / "anim").glob("*.png"))
-    assert 2 <= len(done) < 40
+    assert 1 <= len(done) < 40
     for path in done:
         with Image.open(path) as im:
             im.load()  # decodes every row: a truncated file raises here
