@@ -11,7 +11,11 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
+import pytest
+
 from moviola import cli
+from moviola.geometry import meshes
 from moviola.settings import Limits
 from reliability.subprocesses import assert_clean_failure, cli_env, run_cli
 
@@ -105,3 +109,44 @@ def test_mesh_triangle_limit(tmp_path: Path) -> None:
     assert "2 triangles is more than the limit of 1" in out.stderr
     assert not (tmp_path / "out.png").exists()
     assert run_cli("render", path, "-o", tmp_path).returncode == 0  # the default allows it
+
+
+def _mesh_files(folder: Path, faces: int) -> list[Path]:
+    """The same ``faces``-triangle strip as OBJ, ASCII and binary STL, PLY and OFF."""
+    verts = [(float(i), float(i % 2), 0.0) for i in range(faces + 2)]
+    tris = [(i, i + 1, i + 2) if i % 2 == 0 else (i + 1, i, i + 2) for i in range(faces)]
+    obj = folder / "m.obj"
+    obj.write_text("".join(f"v {x} {y} {z}\n" for x, y, z in verts)
+                   + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in tris))
+    facets = "".join("facet normal 0 0 1\nouter loop\n"
+                     + "".join(f"vertex {' '.join(map(str, verts[v]))}\n" for v in t)
+                     + "endloop\nendfacet\n" for t in tris)
+    ascii_stl = folder / "ascii.stl"
+    ascii_stl.write_text(f"solid m\n{facets}endsolid m\n")
+    binary_stl = folder / "binary.stl"
+    header = b"solid, but binary".ljust(80) + faces.to_bytes(4, "little")
+    binary_stl.write_bytes(header + b"".join(
+        np.array([0, 0, 1, *(c for v in t for c in verts[v])], "<f4").tobytes() + b"\0\0"
+        for t in tris))
+    ply = folder / "m.ply"
+    ply.write_text(f"ply\nformat ascii 1.0\nelement vertex {len(verts)}\nproperty float x\n"
+                   "property float y\nproperty float z\n"
+                   f"element face {faces}\nproperty list uchar int vertex_indices\nend_header\n"
+                   + "".join(f"{x} {y} {z}\n" for x, y, z in verts)
+                   + "".join(f"3 {a} {b} {c}\n" for a, b, c in tris))
+    off = folder / "m.off"
+    off.write_text(f"OFF\n# a strip\n{len(verts)} {faces} 0\n"
+                   + "".join(f"{x} {y} {z}\n" for x, y, z in verts)
+                   + "".join(f"3 {a} {b} {c}\n" for a, b, c in tris))
+    return [obj, ascii_stl, binary_stl, ply, off]
+
+
+def test_mesh_limit_is_checked_before_the_file_is_parsed(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    files = _mesh_files(tmp_path, 12)
+    for path in files:
+        assert len(meshes.load_mesh(path, max_triangles=12).faces) == 12, path
+    monkeypatch.setattr(meshes, "_parse", lambda *a: pytest.fail("parsed a file over the limit"))
+    for path in files:
+        with pytest.raises(meshes.MeshError, match="12 faces is more than the limit of 11"):
+            meshes.load_mesh(path, max_triangles=11)

@@ -49,6 +49,32 @@ def _parse(path: Path, file_type: str) -> tuple[np.ndarray, np.ndarray]:
                         ) from None
 
 
+def _declared_faces(path: Path, suffix: str) -> int:
+    """How many faces the file says it has, read without parsing it (0 if it does not say).
+
+    A lower bound on its triangles (fanning only adds), so a file over the limit is refused
+    before trimesh reads — and allocates for — all of it. Streams the file: O(1) memory.
+    """
+    with path.open("rb") as handle:
+        if suffix == ".obj":
+            return sum(1 for line in handle if line.lstrip()[:2] in (b"f ", b"f\t"))
+        head = handle.read(4096)
+    if suffix == ".stl":
+        if len(head) >= 84 and path.stat().st_size == 84 + 50 * int.from_bytes(head[80:84],
+                                                                            "little"):
+            return int.from_bytes(head[80:84], "little")  # binary STL: the count is in the header
+        with path.open("rb") as handle:
+            return sum(1 for line in handle if line.lstrip().startswith(b"facet"))
+    words = [line.split(b"#")[0].split() for line in head.splitlines()]
+    words = [w for w in words if w]
+    if suffix == ".ply":
+        counts = [w[2] for w in words if len(w) == 3 and w[:2] == [b"element", b"face"]]
+    else:  # OFF: "OFF" then "vertices faces edges" (the counts may share the first line)
+        flat = [x for w in words for x in w]
+        counts = flat[2:3] if flat[:1] and flat[0].endswith(b"OFF") else flat[1:2]
+    return int(counts[0]) if counts and counts[0].isdigit() else 0
+
+
 def _weld(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Merge vertices with identical coordinates, keeping first-occurrence order and winding."""
     unique, first, inverse = np.unique(vertices, axis=0, return_index=True, return_inverse=True)
@@ -73,6 +99,14 @@ def load_mesh(path: str | Path, max_triangles: int | None = None) -> TriMesh:
     if not path.is_file():
         what = "is a folder, not a file" if path.is_dir() else "file not found"
         raise MeshError(f"{path}: {what}")
+    if max_triangles is not None:
+        try:
+            declared = _declared_faces(path, suffix)
+        except OSError as exc:
+            raise MeshError(f"{path}: cannot read the file: {exc.strerror or exc}") from None
+        if declared > max_triangles:
+            raise MeshError(f"{path}: {declared:,} faces is more than the limit of "
+                            f"{max_triangles:,} triangles")
     vertices, faces = _parse(path, suffix[1:])
     if faces.ndim != 2 or faces.shape[1] != 3 or len(faces) == 0:
         raise MeshError(f"{path}: the mesh is empty (no triangles could be read)")
