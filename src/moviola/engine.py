@@ -10,11 +10,9 @@ Output: a ``RenderResult``: the frames as ``(H, W, 3) uint8`` arrays and the pat
 from __future__ import annotations
 
 import contextlib
-import multiprocessing
 import os
-import signal
 from collections.abc import Callable, Iterator
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -51,10 +49,20 @@ def canvas_size(program: ops.Program, settings: RenderSettings) -> tuple[int, in
     return settings.size if settings.size is not None else (program.width, program.height)
 
 
-def render_frame(program: ops.Program, index: int, settings: RenderSettings) -> FrameResult:
-    """Run every op once for frame ``index`` on a fresh canvas, stack and z-buffer."""
+def render_frame(program: ops.Program, index: int, settings: RenderSettings,
+                 canvas: Canvas | None = None) -> FrameResult:
+    """Run every op once for frame ``index`` on a fresh canvas, stack and z-buffer.
+
+    Given a ``canvas`` of the right size, it is cleared and drawn on instead of a new one
+    (the frame loops reuse one: allocating and page-faulting a 2 MB z-buffer per frame costs
+    a fifth of the render); the image returned is then that canvas's array, valid until the
+    canvas is drawn on again.
+    """
     width, height = canvas_size(program, settings)
-    canvas = Canvas(width, height)
+    if canvas is None or (canvas.width, canvas.height) != (width, height):
+        canvas = Canvas(width, height)
+    else:
+        canvas.clear()
     if program.camera is None:
         view = camera.orthographic(width, height)
     else:
@@ -97,27 +105,57 @@ def _write_saves(program: ops.Program, settings: RenderSettings, result: FrameRe
 
 @dataclass(frozen=True)
 class FrameDone:
-    """A finished frame as a worker hands it back: its result (displays only) and its files."""
+    """A finished frame as a worker hands it back: its result (displays only), its files and,
+    once the animation's palette is known, its GIF frame block."""
 
     result: FrameResult
     written: tuple[Path, ...]
+    gif: bytes | None = None
+    palette: bytes | None = None  # the palette ``gif`` indexes
 
 
-def _animation_job(program: ops.Program, index: int, settings: RenderSettings) -> FrameDone:
-    """Render (or, with resume, reload) one frame and write its files. Runs in a worker."""
+def _animation_chunk(program: ops.Program, indices: list[int], settings: RenderSettings,
+                     palette: bytes | None = None) -> list[FrameDone]:
+    """Frames ``indices`` on one reused canvas: render (or, with resume, reload), write the
+    files and, given the palette, encode the GIF blocks. Runs on a worker thread."""
+    canvas = Canvas(*canvas_size(program, settings))
+    out = []
+    for index in indices:
+        done = _render_job(program, index, settings, canvas)
+        image = done.result.image.copy()  # the canvas is drawn on again
+        gif = None if palette is None else images.gif_frame(image, palette, settings.fps)
+        out.append(replace(done, result=replace(done.result, image=image), gif=gif,
+                           palette=palette))
+    return out
+
+
+def _render_job(program: ops.Program, index: int, settings: RenderSettings,
+                canvas: Canvas) -> FrameDone:
     path = frame_path(program, settings, index)
     if settings.resume and path.exists():
-        from PIL import Image
-
-        with Image.open(path) as im:
-            return FrameDone(FrameResult(index, np.asarray(im.convert("RGB")), ()), ())
-    result = render_frame(program, index, settings)
-    written = _write_saves(program, settings, result)
+        image = _reload(path, canvas_size(program, settings))
+        if image is not None:
+            return FrameDone(FrameResult(index, image, ()), ())
+    result = render_frame(program, index, settings, canvas)
+    written = _write_saves(program, settings, result) if settings.write_files else []
     if settings.write_files:
         written.append(images.write_image(result.image, path))
     # Saved images are on disk already; only displays travel back to the parent.
     displays = tuple(r for r in result.outputs if isinstance(r.op, ops.Display))
     return FrameDone(replace(result, outputs=displays), tuple(written))
+
+
+def _reload(path: Path, size: tuple[int, int]) -> np.ndarray | None:
+    """A frame written by an earlier run, or None if it does not decode or has another size
+    (then it is rendered again)."""
+    from PIL import Image
+
+    try:
+        with Image.open(path) as im:
+            image = np.asarray(im.convert("RGB"))
+    except (OSError, SyntaxError, ValueError):  # Pillow's errors for broken files
+        return None
+    return image if image.shape[:2] == (size[1], size[0]) else None
 
 
 def _worker_count(settings: RenderSettings, frames: int) -> int:
@@ -126,29 +164,70 @@ def _worker_count(settings: RenderSettings, frames: int) -> int:
     return max(1, min(os.cpu_count() or 1, frames))
 
 
+def _wants_gif(settings: RenderSettings) -> bool:
+    return settings.write_files and settings.format == "gif"
+
+
+def _chunks(indices: list[int], workers: int) -> list[list[int]]:
+    """Runs of a few frames per job: each reuses one canvas, and small runs keep the workers
+    evenly busy to the end."""
+    size = max(1, min(4, len(indices) // (4 * workers)))
+    return [indices[i:i + size] for i in range(0, len(indices), size)]
+
+
 def _frame_jobs(program: ops.Program, settings: RenderSettings) -> Iterator[FrameDone]:
-    """Frames in order, rendered serially or on a process pool (same bytes either way)."""
+    """Frames in order, rendered serially or on worker threads (same bytes either way).
+
+    Threads, not processes: the kernels, zlib and Pillow release the GIL for nearly all of
+    a frame, and threads share memory, so a finished frame costs nothing to hand back (a
+    process pool pickled 750 kB per frame, and forking made every worker page-fault its
+    copy-on-write heap). On the pool, for a GIF, the frames the palette is built from
+    render first; then the workers quantize and encode the other frames as they render
+    them (the parent those few), so no GIF work is left for the end.
+    """
     workers = _worker_count(settings, program.frames)
     if workers == 1:
-        for i in range(program.frames):
-            yield _animation_job(program, i, settings)
+        yield from _animation_chunk(program, list(range(program.frames)), settings)
         return
-    ctx = multiprocessing.get_context("fork")
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_ignore_sigint)
+    # Frame 0 first, alone: it loads the compiled kernels (and the GIF encoder) once.
+    (first,) = _animation_chunk(program, [0], settings)
+    pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="moviola-frame")
     try:
-        futures = [pool.submit(_animation_job, program, i, settings)
-                   for i in range(program.frames)]
-        for fut in futures:
-            yield fut.result()
+        jobs: dict[int, Future[list[FrameDone]]] = {}
+
+        def submit(indices: list[int], palette: bytes | None) -> None:
+            for chunk in _chunks(indices, workers):
+                future = pool.submit(_animation_chunk, program, chunk, settings, palette)
+                jobs.update({i: future for i in chunk})
+
+        sample = list(images.palette_indices(program.frames)) if _wants_gif(settings) else []
+        rest = sorted(set(range(1, program.frames)) - set(sample))
+        # Enough frames without the palette to keep the workers busy while it is computed;
+        # the parent encodes their GIF blocks itself.
+        early = len(rest) if not sample else 8 * workers
+        submit([i for i in sample if i] + rest[:early], None)
+        palette = None
+        if sample:
+            palette = images.shared_palette([_done(first, jobs, i).result.image
+                                             for i in sample])
+        submit(rest[early:], palette)
+        for i in range(program.frames):
+            done = _done(first, jobs, i)
+            if palette is not None and done.gif is None:
+                done = replace(done, gif=images.gif_frame(done.result.image, palette,
+                                                          settings.fps), palette=palette)
+            yield done
     finally:
-        # On Ctrl-C or an error, drop the frames not yet started; finished ones are complete
-        # files (atomic writes), so --resume can pick up from there.
+        # On Ctrl-C or an error, drop the frames not yet started and let the running ones
+        # finish: finished frames are complete files (atomic writes) for --resume.
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _ignore_sigint() -> None:
-    """Workers leave Ctrl-C to the parent, which stops the pool cleanly."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+def _done(first: FrameDone, jobs: dict[int, Future[list[FrameDone]]], i: int) -> FrameDone:
+    """Frame ``i``'s result: frame 0 rendered first, the others from their job's list."""
+    if i == 0:
+        return first
+    return next(d for d in jobs[i].result() if d.result.index == i)
 
 
 def _collect(result: RenderResult, done: FrameDone,
@@ -174,14 +253,25 @@ def render(program: ops.Program, settings: RenderSettings,
         written = _write_saves(program, settings, frame) if settings.write_files else []
         _collect(result, FrameDone(frame, tuple(written)), show)
         return result
+    gif_frames: list[bytes] = []
+    palette = b""
     for done in _frame_jobs(program, settings):
         _collect(result, done, show)
+        if done.gif is not None and done.palette is not None:
+            gif_frames.append(done.gif)
+            palette = done.palette
         if progress is not None:
             progress(done.result.index + 1, program.frames)
     if settings.write_files and settings.format != "frames":
         name = (program.basename or "frame") + ANIMATION_SUFFIX[settings.format]
-        result.written.append(images.write_animation(
-            result.frames, settings.output_dir / name, settings.format, settings.fps))
+        if len(gif_frames) == program.frames:  # encoded on the pool: only join them
+            h, w, _ = result.frames[0].shape
+            with images.atomic_open(settings.output_dir / name) as fh:
+                fh.write(images.gif_file(gif_frames, palette, w, h))
+            result.written.append(settings.output_dir / name)
+        else:
+            result.written.append(images.write_animation(
+                result.frames, settings.output_dir / name, settings.format, settings.fps))
     return result
 
 

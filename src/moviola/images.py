@@ -12,6 +12,7 @@ import contextlib
 import io
 import os
 import tempfile
+import zlib
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 
@@ -133,22 +134,44 @@ def read_ppm(path: str | Path) -> np.ndarray:
     return decode_ppm(Path(path).read_bytes())
 
 
+def _png_chunk(tag: bytes, data: bytes) -> bytes:
+    return (len(data).to_bytes(4, "big") + tag + data
+            + zlib.crc32(data, zlib.crc32(tag)).to_bytes(4, "big"))
+
+
+def encode_png(image: np.ndarray) -> bytes:
+    """PNG bytes: 8-bit RGB, no row filter, zlib level 1.
+
+    Written here rather than by Pillow because it is the per-frame cost of an animation:
+    Pillow tries every row filter; unfiltered rows are as small for rendered images (large
+    flat areas) and encode twice as fast. Lossless either way.
+    """
+    image = _check_image(image)
+    h, w, _ = image.shape
+    rows = np.empty((h, 3 * w + 1), dtype=np.uint8)
+    rows[:, 0] = 0  # filter type None
+    rows[:, 1:] = image.reshape(h, 3 * w)
+    header = w.to_bytes(4, "big") + h.to_bytes(4, "big") + bytes([8, 2, 0, 0, 0])
+    return (b"\x89PNG\r\n\x1a\n" + _png_chunk(b"IHDR", header)
+            + _png_chunk(b"IDAT", zlib.compress(rows.data, 1)) + _png_chunk(b"IEND", b""))
+
+
 def encode_still(image: np.ndarray, suffix: str) -> bytes:
     """The bytes of ``image`` in the format named by ``suffix`` (``.png``, ``.ppm``, …)."""
-    from PIL import Image
-
     image = _check_image(image)
     suffix = suffix.lower()
     if suffix == ".ppm":
         return encode_ppm(image)
+    if suffix == ".png":
+        return encode_png(image)
+    from PIL import Image
+
     if suffix not in _PILLOW_NAMES:
         raise ValueError(f"unsupported image format {suffix!r}; use one of {STILL_FORMATS}")
     buf = io.BytesIO()
     pil = Image.fromarray(image, "RGB")
     options: dict[str, object] = {}
-    if suffix == ".png":
-        options["compress_level"] = 1  # fast; PNG stays lossless
-    elif suffix in (".jpg", ".jpeg"):
+    if suffix in (".jpg", ".jpeg"):
         options["quality"] = 92
     elif suffix == ".webp":
         options["lossless"] = True
@@ -167,14 +190,57 @@ def write_image(image: np.ndarray, path: str | Path) -> Path:
     return path
 
 
-def shared_palette(frames: Sequence[np.ndarray], colors: int = 256) -> object:
-    """One palette for a whole animation (so colours do not flicker between frames)."""
+def palette_indices(frames: int) -> range:
+    """The frames the shared GIF palette is built from: about 16, spread over the animation."""
+    return range(0, frames, max(1, frames // 16))
+
+
+def shared_palette(frames: Sequence[np.ndarray], colors: int = 256) -> bytes:
+    """One palette for a whole animation (so colours do not flicker between frames): median
+    cut over ``frames`` (the ones ``palette_indices`` picks), as ``RGBRGB…`` bytes."""
     from PIL import Image
 
-    step = max(1, len(frames) // 16)
-    sample = [f[::2, ::2] for f in frames[::step]]
+    sample = [f[::2, ::2] for f in frames]
     mosaic = Image.fromarray(np.ascontiguousarray(np.concatenate(sample, axis=0)), "RGB")
-    return mosaic.quantize(colors=colors, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+    quantized = mosaic.quantize(colors=colors, method=Image.Quantize.MEDIANCUT,
+                                dither=Image.Dither.NONE)
+    return bytes(quantized.getpalette() or [0, 0, 0])
+
+
+def _gif_delay_cs(fps: float) -> int:
+    """GIF delays are in hundredths of a second; at least 0.1 s, as browsers enforce."""
+    duration_ms = 1000.0 / fps
+    return max(10, round(duration_ms / 10) * 10) // 10
+
+
+def gif_frame(image: np.ndarray, palette: bytes, fps: float) -> bytes:
+    """One whole frame of a GIF that uses ``palette`` as its global colour table: the graphic
+    control block (delay, disposal "leave in place"), image descriptor and LZW data.
+
+    Frames are independent of each other, so workers can encode them in parallel and
+    ``gif_file`` only concatenates.
+    """
+    from PIL import GifImagePlugin, Image
+
+    pal = Image.new("P", (1, 1))
+    pal.putpalette(palette)
+    frame = Image.fromarray(_check_image(image), "RGB").quantize(
+        palette=pal, dither=Image.Dither.NONE)
+    chunks = GifImagePlugin.getdata(frame, (0, 0), duration=_gif_delay_cs(fps) * 10,
+                                    disposal=1)
+    return b"".join(chunks)
+
+
+def gif_file(frames: Sequence[bytes], palette: bytes, width: int, height: int) -> bytes:
+    """A looping GIF89a: header, ``palette`` as the global colour table, ``frames`` (from
+    ``gif_frame``) and the trailer."""
+    entries = max(2, len(palette) // 3)
+    bits = max(1, (entries - 1).bit_length())  # the table holds 2**bits colours
+    table = palette[: 3 * entries].ljust(3 * (1 << bits), b"\0")
+    header = (b"GIF89a" + width.to_bytes(2, "little") + height.to_bytes(2, "little")
+              + bytes([0x80 | (bits - 1), 0, 0]) + table
+              + b"!\xff\x0bNETSCAPE2.0\x03\x01\x00\x00\x00")  # loop forever
+    return header + b"".join(frames) + b";"
 
 
 def encode_animation(frames: Sequence[np.ndarray], fmt: str, fps: float) -> bytes:
@@ -186,17 +252,10 @@ def encode_animation(frames: Sequence[np.ndarray], fmt: str, fps: float) -> byte
     duration_ms = 1000.0 / fps
     buf = io.BytesIO()
     if fmt == "gif":
-        palette = shared_palette(frames)
-        pils = [
-            Image.fromarray(_check_image(f), "RGB").quantize(
-                palette=palette, dither=Image.Dither.NONE)  # type: ignore[arg-type]
-            for f in frames
-        ]
-        # GIF delays are in hundredths of a second.
-        delay = max(10, round(duration_ms / 10) * 10)
-        pils[0].save(buf, "GIF", save_all=True, append_images=pils[1:], duration=delay,
-                     loop=0, optimize=False, disposal=1)
-    elif fmt in ("apng", "webp"):
+        palette = shared_palette([frames[i] for i in palette_indices(len(frames))])
+        h, w, _ = _check_image(frames[0]).shape
+        return gif_file([gif_frame(f, palette, fps) for f in frames], palette, w, h)
+    if fmt in ("apng", "webp"):
         pils = [Image.fromarray(_check_image(f), "RGB") for f in frames]
         name = "PNG" if fmt == "apng" else "WEBP"
         extra: dict[str, object] = {"compress_level": 1} if fmt == "apng" else {"lossless": True}
