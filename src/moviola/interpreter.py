@@ -126,20 +126,36 @@ class Interpreter:
 
     def _object_mesh(self, op: Any) -> solids.TriMesh:
         """The solid of ``op`` in object space (before the stack top is applied)."""
-        steps = self.steps
-        if isinstance(op, ops.Sphere):
-            return solids.sphere(op.center, op.radius, steps)
-        if isinstance(op, ops.Torus):
-            return solids.torus(op.center, op.tube, op.ring, steps)
-        if isinstance(op, ops.Box):
-            return solids.box(op.corner, op.size)
-        if isinstance(op, ops.Cylinder):
-            return solids.cylinder(op.base, op.radius, op.height, steps)
-        if isinstance(op, ops.Cone):
-            return solids.cone(op.base, op.radius, op.height, steps)
-        if isinstance(op, ops.Pyramid):
-            return solids.pyramid(op.base, op.side, op.height)
-        return mesh_file(op.path, self.max_mesh_triangles)
+        if isinstance(op, ops.Mesh):
+            return mesh_file(op.path, self.max_mesh_triangles)
+        return solid_mesh(op, self.steps)
+
+
+@functools.lru_cache(maxsize=64)
+def solid_mesh(op: Any, steps: int) -> solids.TriMesh:
+    """The solid of ``op`` in object space, made once per process, not once per frame (an
+    animation draws the same solids every frame; only the matrices change). The mesh is
+    shared, so its arrays are read-only."""
+    mesh = _make_solid(op, steps)
+    mesh.vertices.flags.writeable = False
+    return mesh
+
+
+def _make_solid(op: Any, steps: int) -> solids.TriMesh:
+    """A new mesh of the solid op ``op``."""
+    if isinstance(op, ops.Sphere):
+        return solids.sphere(op.center, op.radius, steps)
+    if isinstance(op, ops.Torus):
+        return solids.torus(op.center, op.tube, op.ring, steps)
+    if isinstance(op, ops.Box):
+        return solids.box(op.corner, op.size)
+    if isinstance(op, ops.Cylinder):
+        return solids.cylinder(op.base, op.radius, op.height, steps)
+    if isinstance(op, ops.Cone):
+        return solids.cone(op.base, op.radius, op.height, steps)
+    if isinstance(op, ops.Pyramid):
+        return solids.pyramid(op.base, op.side, op.height)
+    raise TypeError(f"not a solid: {type(op).__name__}")
 
 
 @functools.lru_cache(maxsize=32)
