@@ -41,9 +41,34 @@ Triangles (the notes' scanline conversion, sampled at pixel centres, half-open):
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import Any, Literal, TypeVar, cast
 
 import numba
 import numpy as np
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+def _jit(fn: F) -> F:
+    """Compile ``fn`` with Numba: no Python objects, so the GIL is released (frames render on
+    threads); cached on disk where Numba can write (beside this file, else its user cache dir).
+    With neither writable (a read-only install and home) Numba refuses ``cache=True``, so the
+    kernels compile in every process instead of failing the import."""
+    return _compile(fn, "never")
+
+
+def _jit_inline(fn: F) -> F:
+    """``_jit`` for a small helper of the hottest loop, inlined into its caller by Numba."""
+    return _compile(fn, "always")
+
+
+def _compile(fn: F, inline: Literal["never", "always"]) -> F:
+    try:
+        return cast(F, numba.njit(cache=True, nogil=True, inline=inline)(fn))
+    except RuntimeError:  # "cannot cache function ...: no locator available"
+        return cast(F, numba.njit(nogil=True, inline=inline)(fn))
+
 
 # Beyond this, segment endpoints are clipped in float first so that 2 * i * dy fits in int64.
 _COORD_LIMIT = float(2**28)
@@ -53,7 +78,7 @@ _MAX_COORD = 8e307
 _SCALE_FROM = 2.0**500
 
 
-@numba.njit(cache=True, nogil=True)
+@_jit
 def _byte(v: float) -> int:
     """Truncate a 0-255 float colour to int, clamped (NaN -> 0)."""
     if v >= 255.0:
@@ -63,7 +88,7 @@ def _byte(v: float) -> int:
     return 0
 
 
-@numba.njit(cache=True, nogil=True)
+@_jit
 def _clampf(v: float, lo: float, hi: float) -> float:
     """Clamp in float (NaN -> lo) so that the later int conversion cannot overflow."""
     if v >= lo:
@@ -74,7 +99,7 @@ def _clampf(v: float, lo: float, hi: float) -> float:
 # --- Lines ---------------------------------------------------------------------------------
 
 
-@numba.njit(cache=True, nogil=True)
+@_jit
 def _enter(xa: float, ya: float, za: float, xb: float, yb: float, zb: float,
            lim: float) -> tuple[float, float, float]:
     """Slide endpoint a towards b to where the line enters the square |x|, |y| <= lim.
@@ -99,7 +124,7 @@ def _enter(xa: float, ya: float, za: float, xb: float, yb: float, zb: float,
     return xa + fy * (xb - xa), (lim if ya > lim else -lim), za + fy * (zb - za)
 
 
-@numba.njit(cache=True, nogil=True)
+@_jit
 def _preclip(x0: float, y0: float, z0: float, x1: float, y1: float, z1: float,
              lim: float) -> tuple[bool, float, float, float, float, float, float]:
     """The part of the segment inside the square |x|, |y| <= lim (z follows); ok=False: none."""
@@ -115,7 +140,7 @@ def _preclip(x0: float, y0: float, z0: float, x1: float, y1: float, z1: float,
             _clampf(bx, -lim, lim), _clampf(by, -lim, lim), bz)
 
 
-@numba.njit(cache=True, nogil=True)
+@_jit
 def _run(color: np.ndarray, zbuf: np.ndarray, major0: int, minor0: int, z0: float,
          n: int, dminor: int, z1: float, steep: bool, r: int, g: int, b: int) -> None:
     """Midpoint steps i = 0..n along the major axis (x, or y when ``steep``), clipped exactly.
@@ -175,7 +200,7 @@ def _run(color: np.ndarray, zbuf: np.ndarray, major0: int, minor0: int, z0: floa
             d += 2 * m
 
 
-@numba.njit(cache=True, nogil=True)
+@_jit
 def _segment(color: np.ndarray, zbuf: np.ndarray, x0: float, y0: float, z0: float,
              x1: float, y1: float, z1: float, r: int, g: int, b: int) -> None:
     """One segment: skip non-finite input, pre-clip far-out coordinates, round, run."""
@@ -200,7 +225,7 @@ def _segment(color: np.ndarray, zbuf: np.ndarray, x0: float, y0: float, z0: floa
         _run(color, zbuf, iy0, ix0, z0, iy1 - iy0, ix1 - ix0, z1, True, r, g, b)
 
 
-@numba.njit(cache=True, nogil=True)
+@_jit
 def segments_kernel(color: np.ndarray, zbuf: np.ndarray, edges: np.ndarray,
                     colors: np.ndarray) -> None:
     """Draw ``edges: (n, 2, 3) float64`` with ``colors: (n, 3) uint8``."""
@@ -213,7 +238,7 @@ def segments_kernel(color: np.ndarray, zbuf: np.ndarray, edges: np.ndarray,
 # --- Triangles -----------------------------------------------------------------------------
 
 
-@numba.njit(cache=True, nogil=True)
+@_jit
 def _setup(tri: np.ndarray, h: int) -> tuple[int, int, int, int, int,
                                               float, float, float, float, float]:
     """Per-triangle setup: ``(row_lo, row_hi, b, m, t, ex1, ey1, ex2, ey2, det)``.
@@ -256,7 +281,7 @@ def _setup(tri: np.ndarray, h: int) -> tuple[int, int, int, int, int,
     return row_lo, row_hi, b, m, t, ex1, ey1, ex2, ey2, det / sc
 
 
-@numba.njit(cache=True, nogil=True)
+@_jit
 def _gradient(a_b: float, a_m: float, a_t: float, ex1: float, ey1: float, ex2: float,
               ey2: float, det: float) -> tuple[float, float]:
     """(d/dx, d/dy) of the attribute that is a_b, a_m, a_t at B, M, T (plane through them).
@@ -270,14 +295,14 @@ def _gradient(a_b: float, a_m: float, a_t: float, ex1: float, ey1: float, ex2: f
     return (da1 * ey2 - da2 * ey1) / det, (da2 * ex1 - da1 * ex2) / det
 
 
-@numba.njit(cache=True, nogil=True)
+@_jit
 def _slope(tri: np.ndarray, lo: int, hi: int) -> float:
     """dx/dy of the edge lo -> hi (lo below hi); 0 for a horizontal edge, which is never used."""
     dy = tri[hi, 1] - tri[lo, 1]
     return (tri[hi, 0] - tri[lo, 0]) / dy if dy > 0.0 else 0.0
 
 
-@numba.njit(cache=True, nogil=True)
+@_jit
 def _columns(tri: np.ndarray, b: int, m: int, t: int, s_bt: float, s_bm: float, s_mt: float,
              y: float, w: int) -> tuple[int, int]:
     """On-canvas columns lo..hi of the span at row y (hi < lo: empty)."""
@@ -294,7 +319,7 @@ def _columns(tri: np.ndarray, b: int, m: int, t: int, s_bt: float, s_bm: float, 
     return lo, hi
 
 
-@numba.njit(cache=True, nogil=True)
+@_jit
 def _span(xa: float, xb: float, w: int) -> tuple[int, int]:
     """On-canvas columns lo..hi between the span ends xa, xb (hi < lo: empty)."""
     if xa > xb:
@@ -307,7 +332,7 @@ def _span(xa: float, xb: float, w: int) -> tuple[int, int]:
     return lo, hi
 
 
-@numba.njit(cache=True, nogil=True)
+@_jit
 def _fill_flat_xyz(color: np.ndarray, zbuf: np.ndarray,
                    x0: float, y0: float, z0: float, x1: float, y1: float, z1: float,
                    x2: float, y2: float, z2: float, r: int, g: int, bl: int) -> None:
@@ -357,7 +382,7 @@ def _fill_flat_xyz(color: np.ndarray, zbuf: np.ndarray,
                   z0 + dzdy * (y - y0), dzdx, x0, w, r, g, bl)
 
 
-@numba.njit(cache=True, inline="always")
+@_jit_inline
 def _flat_row(color: np.ndarray, zbuf: np.ndarray, row: int, xa: float, xb: float,
               z_row: float, dzdx: float, x0: float, w: int, r: int, g: int, bl: int) -> None:
     """One span of a flat triangle: columns ceil(min) .. ceil(max) - 1 of array row ``row``."""
@@ -371,7 +396,7 @@ def _flat_row(color: np.ndarray, zbuf: np.ndarray, row: int, xa: float, xb: floa
             color[row, i, 2] = bl
 
 
-@numba.njit(cache=True, nogil=True)
+@_jit
 def _fill_flat(color: np.ndarray, zbuf: np.ndarray, tri: np.ndarray, r: int, g: int,
                bl: int) -> None:
     """One triangle ``tri (3, 3)`` in one colour."""
@@ -379,7 +404,7 @@ def _fill_flat(color: np.ndarray, zbuf: np.ndarray, tri: np.ndarray, r: int, g: 
                    tri[1, 2], tri[2, 0], tri[2, 1], tri[2, 2], r, g, bl)
 
 
-@numba.njit(cache=True, nogil=True)
+@_jit
 def _fill_gouraud(color: np.ndarray, zbuf: np.ndarray, tri: np.ndarray,
                   vc: np.ndarray) -> None:
     """One triangle ``tri (3, 3)`` interpolating the vertex colours ``vc (3, 3)``."""
@@ -412,7 +437,7 @@ def _fill_gouraud(color: np.ndarray, zbuf: np.ndarray, tri: np.ndarray,
                 color[row, i, 2] = _byte(b_row + dbdx * dx)
 
 
-@numba.njit(cache=True, nogil=True)
+@_jit
 def flat_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
                 colors: np.ndarray) -> None:
     """Fill ``tris: (n, 3, 3) float64``, one colour each (``colors: (n, 3) float64``)."""
@@ -421,7 +446,7 @@ def flat_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
                    _byte(colors[f, 2]))
 
 
-@numba.njit(cache=True, nogil=True)
+@_jit
 def gouraud_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
                    vertex_colors: np.ndarray) -> None:
     """Fill ``tris (n, 3, 3)`` interpolating ``vertex_colors: (n, 3, 3) float64`` (0-255)."""
@@ -429,7 +454,7 @@ def gouraud_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
         _fill_gouraud(color, zbuf, tris[f], vertex_colors[f])
 
 
-@numba.njit(cache=True, nogil=True)
+@_jit
 def _phong(nx: float, ny: float, nz: float, ambient: np.ndarray, light_dirs: np.ndarray,
            light_colors: np.ndarray, material: np.ndarray) -> tuple[float, float, float]:
     """The lighting equation of ``lighting.shade`` for one normal, operation for operation."""
@@ -458,7 +483,7 @@ def _phong(nx: float, ny: float, nz: float, ambient: np.ndarray, light_dirs: np.
     return r, g, b
 
 
-@numba.njit(cache=True, nogil=True)
+@_jit
 def _fill_phong(color: np.ndarray, zbuf: np.ndarray, tri: np.ndarray, vn: np.ndarray,
                 ambient: np.ndarray, light_dirs: np.ndarray, light_colors: np.ndarray,
                 material: np.ndarray) -> None:
@@ -495,7 +520,7 @@ def _fill_phong(color: np.ndarray, zbuf: np.ndarray, tri: np.ndarray, vn: np.nda
                 color[row, i, 2] = _byte(bl)
 
 
-@numba.njit(cache=True, nogil=True)
+@_jit
 def phong_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
                  vertex_normals: np.ndarray, ambient: np.ndarray, light_dirs: np.ndarray,
                  light_colors: np.ndarray, material: np.ndarray) -> None:
@@ -517,7 +542,7 @@ def phong_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
 # the front-facing triangles.
 
 
-@numba.njit(cache=True, nogil=True)
+@_jit
 def _gather(points: np.ndarray, faces: np.ndarray, f: int, out: np.ndarray) -> bool:
     """Copy the three points of face ``f`` into ``out (3, 3)``; False for a bad index."""
     n = points.shape[0]
@@ -531,7 +556,7 @@ def _gather(points: np.ndarray, faces: np.ndarray, f: int, out: np.ndarray) -> b
     return True
 
 
-@numba.njit(cache=True, nogil=True)
+@_jit
 def _finite(tri: np.ndarray) -> bool:
     for v in range(3):
         for c in range(3):
@@ -540,7 +565,7 @@ def _finite(tri: np.ndarray) -> bool:
     return True
 
 
-@numba.njit(cache=True, nogil=True)
+@_jit
 def _front(tri: np.ndarray) -> bool:
     """z of (p1 - p0) x (p2 - p0) > 0: counter-clockwise seen from +z (False for NaN)."""
     ax = tri[1, 0] - tri[0, 0]
@@ -550,7 +575,7 @@ def _front(tri: np.ndarray) -> bool:
     return ax * by - ay * bx > 0.0
 
 
-@numba.njit(cache=True, nogil=True)
+@_jit
 def _cross(t: np.ndarray) -> tuple[float, float, float]:
     """(p1 - p0) x (p2 - p0) of ``t (3, 3)``, in ``np.cross``'s order of operations."""
     a0, a1, a2 = t[1, 0] - t[0, 0], t[1, 1] - t[0, 1], t[1, 2] - t[0, 2]
@@ -558,7 +583,7 @@ def _cross(t: np.ndarray) -> tuple[float, float, float]:
     return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
 
 
-@numba.njit(cache=True, nogil=True)
+@_jit
 def mesh_flat_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
                      view: np.ndarray, faces: np.ndarray, ambient: np.ndarray,
                      light_dirs: np.ndarray, light_colors: np.ndarray,
@@ -586,7 +611,7 @@ def mesh_flat_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
     return dropped
 
 
-@numba.njit(cache=True, nogil=True)
+@_jit
 def mesh_gouraud_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
                         faces: np.ndarray, vertex_colors: np.ndarray) -> int:
     """Cull and fill each face interpolating ``vertex_colors (V, 3)`` (0-255); returns the
@@ -605,7 +630,7 @@ def mesh_gouraud_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
     return dropped
 
 
-@numba.njit(cache=True, nogil=True)
+@_jit
 def mesh_phong_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
                       faces: np.ndarray, vertex_normals: np.ndarray, ambient: np.ndarray,
                       light_dirs: np.ndarray, light_colors: np.ndarray,
@@ -626,7 +651,7 @@ def mesh_phong_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
     return dropped
 
 
-@numba.njit(cache=True, nogil=True)
+@_jit
 def mesh_wire_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
                      faces: np.ndarray, r: int, g: int, b: int) -> int:
     """Draw the edges 0-1, 1-2, 2-0 of each front face; returns the count of faces with a
@@ -647,7 +672,7 @@ def mesh_wire_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
     return dropped
 
 
-@numba.njit(cache=True, nogil=True)
+@_jit
 def vertex_normals_kernel(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """``(V, 3)`` unit normals: each vertex's normalised sum of its faces' (p1 - p0) x (p2 - p0)
     ((0, 0, 1) for none, a zero or a non-finite sum). Sums run corner by corner, face by face
