@@ -1,0 +1,60 @@
+"""The per-frame encoders the renderer's pipeline uses: the direct PNG writer and GIF blocks.
+
+PNG must decode (with Pillow) to exactly the frame; GIF blocks encoded one frame at a time
+(as worker threads do) must join into the same file ``encode_animation`` writes, whose frames
+decode to the frames quantized with the one shared palette.
+"""
+
+from __future__ import annotations
+
+import io
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+from PIL import Image
+
+from moviola import images
+
+
+@settings(max_examples=40, deadline=None)
+@given(arrays(np.uint8, st.tuples(st.integers(1, 40), st.integers(1, 40), st.just(3))))
+def test_png_decodes_to_the_frame(frame: np.ndarray) -> None:
+    data = images.encode_still(frame, ".png")
+    with Image.open(io.BytesIO(data)) as im:
+        assert im.format == "PNG" and im.mode == "RGB"
+        np.testing.assert_array_equal(np.asarray(im), frame)
+
+
+def test_png_of_a_view_is_the_view() -> None:
+    frame = np.arange(6 * 8 * 3, dtype=np.uint8).reshape(6, 8, 3)
+    view = frame[::2, 1::3]
+    with Image.open(io.BytesIO(images.encode_png(view))) as im:
+        np.testing.assert_array_equal(np.asarray(im), view)
+
+
+def _frames() -> list[np.ndarray]:
+    rng = np.random.default_rng(7)
+    base = rng.integers(0, 256, (5, 3), dtype=np.uint8)  # few colours, like flat shading
+    return [base[rng.integers(0, 5, (9, 11))] for _ in range(6)]
+
+
+def test_gif_blocks_join_into_the_animation_file() -> None:
+    frames = _frames()
+    palette = images.shared_palette([frames[i] for i in images.palette_indices(len(frames))])
+    blocks = [images.gif_frame(f, palette, 50) for f in frames]
+    joined = images.gif_file(blocks, palette, 11, 9)
+    assert joined == images.encode_animation(frames, "gif", 50)
+    with Image.open(io.BytesIO(joined)) as im:
+        assert getattr(im, "n_frames", 1) == 6
+        assert (im.size, im.info["loop"], im.info["duration"]) == ((11, 9), 0, 20)
+        for i, frame in enumerate(frames):
+            im.seek(i)
+            np.testing.assert_array_equal(np.asarray(im.convert("RGB")), frame)
+
+
+def test_palette_samples_spread_over_the_animation() -> None:
+    assert list(images.palette_indices(5)) == [0, 1, 2, 3, 4]
+    picked = list(images.palette_indices(100))
+    assert picked[0] == 0 and picked[-1] >= 90 and 16 <= len(picked) <= 17
