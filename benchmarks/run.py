@@ -28,6 +28,7 @@ from moviola import engine, images
 from moviola.compiler import compile_source, ops
 from moviola.interpreter import FrameState, Interpreter
 from moviola.render import lighting
+from moviola.render.canvas import Canvas
 from moviola.settings import RenderSettings
 
 HERE = Path(__file__).resolve().parent
@@ -78,11 +79,14 @@ def time_per_frame(fn: object, frames: range) -> float:
 
 def moviola_times(program: ops.Program, settings: RenderSettings, frames: range
                   ) -> tuple[float, float]:
-    """(render only, render + PNG encode) ms per frame, one process."""
-    engine.render_frame(program, 0, settings)  # JIT warm-up, tessellation cache
-    render = time_per_frame(lambda i: engine.render_frame(program, i, settings), frames)
+    """(render only, render + PNG encode) ms per frame, one thread, drawing on one canvas
+    cleared per frame as the engine's frame loop does."""
+    canvas = Canvas(*engine.canvas_size(program, settings))
+    engine.render_frame(program, 0, settings, canvas)  # JIT warm-up, tessellation cache
+    render = time_per_frame(lambda i: engine.render_frame(program, i, settings, canvas), frames)
     encode = time_per_frame(
-        lambda i: images.encode_still(engine.render_frame(program, i, settings).image, ".png"),
+        lambda i: images.encode_still(engine.render_frame(program, i, settings, canvas).image,
+                                      ".png"),
         frames)
     return render, encode
 
@@ -169,7 +173,7 @@ def main() -> None:
         print(f"{case.name:<16}{triangles(program, case.steps):>8}"
               f"{program.width * program.height:>9}{render:>9.2f}{encode:>9.2f}"
               f"{pipe1:>9.2f}{pipe2:>9.2f}{gl:>10.2f}{ratio:>7.2f}")
-    print("\nms per frame; render = Moviola render only (1 process); +encode = with PNG encoding;")
+    print("\nms per frame; render = Moviola render only (1 thread); +encode = with PNG encoding;")
     print("pipe = whole `moviola render` pipeline incl. PNG files and GIF on 1 / 2 workers;")
     print(f"llvmpipe = {renderer}: same triangles, depth test, per-vertex lighting, read-back;")
     print("ratio = render / llvmpipe (below 1: Moviola is faster).")

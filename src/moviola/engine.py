@@ -114,19 +114,33 @@ class FrameDone:
     palette: bytes | None = None  # the palette ``gif`` indexes
 
 
-def _animation_chunk(program: ops.Program, indices: list[int], settings: RenderSettings,
-                     palette: bytes | None = None) -> list[FrameDone]:
-    """Frames ``indices`` on one reused canvas: render (or, with resume, reload), write the
-    files and, given the palette, encode the GIF blocks. Runs on a worker thread."""
+def _animation_chunk(program: ops.Program, indices: list[int], settings: RenderSettings
+                     ) -> list[FrameDone]:
+    """Frames ``indices`` on one reused canvas: render (or, with resume, reload) and write
+    the files. Runs on a worker thread."""
     canvas = Canvas(*canvas_size(program, settings))
     out = []
     for index in indices:
         done = _render_job(program, index, settings, canvas)
         image = done.result.image.copy()  # the canvas is drawn on again
-        gif = None if palette is None else images.gif_frame(image, palette, settings.fps)
-        out.append(replace(done, result=replace(done.result, image=image), gif=gif,
-                           palette=palette))
+        out.append(replace(done, result=replace(done.result, image=image)))
     return out
+
+
+def _gif_chunk(rendered: list[Future[list[FrameDone]]], indices: list[int], palette: bytes,
+               fps: float) -> list[bytes]:
+    """The GIF blocks of frames ``indices`` once ``rendered`` (their render jobs) are done.
+
+    Runs on the pool after every render job was submitted: those have all started by the
+    time this one does (the queue is first in, first out), so waiting on them cannot
+    deadlock.
+    """
+    return [images.gif_frame(_find(future, i).result.image, palette, fps)
+            for future, i in zip(rendered, indices, strict=True)]
+
+
+def _find(future: Future[list[FrameDone]], index: int) -> FrameDone:
+    return next(d for d in future.result() if d.result.index == index)
 
 
 def _render_job(program: ops.Program, index: int, settings: RenderSettings,
@@ -181,53 +195,42 @@ def _frame_jobs(program: ops.Program, settings: RenderSettings) -> Iterator[Fram
     Threads, not processes: the kernels, zlib and Pillow release the GIL for nearly all of
     a frame, and threads share memory, so a finished frame costs nothing to hand back (a
     process pool pickled 750 kB per frame, and forking made every worker page-fault its
-    copy-on-write heap). On the pool, for a GIF, the frames the palette is built from
-    render first; then the workers quantize and encode the other frames as they render
-    them (the parent those few), so no GIF work is left for the end.
+    copy-on-write heap). For a GIF the frames its palette is built from render first; while
+    the others render, the palette is computed, then the GIF blocks are encoded on the pool
+    too, so the parent only joins them.
     """
-    workers = _worker_count(settings, program.frames)
+    frames = program.frames
+    workers = _worker_count(settings, frames)
     if workers == 1:
-        yield from _animation_chunk(program, list(range(program.frames)), settings)
+        yield from _animation_chunk(program, list(range(frames)), settings)
         return
-    # Frame 0 first, alone: it loads the compiled kernels (and the GIF encoder) once.
-    (first,) = _animation_chunk(program, [0], settings)
+    sample = list(images.palette_indices(frames)) if _wants_gif(settings) else []
+    order = sample + sorted(set(range(frames)) - set(sample))
     pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="moviola-frame")
     try:
-        jobs: dict[int, Future[list[FrameDone]]] = {}
-
-        def submit(indices: list[int], palette: bytes | None) -> None:
-            for chunk in _chunks(indices, workers):
-                future = pool.submit(_animation_chunk, program, chunk, settings, palette)
-                jobs.update({i: future for i in chunk})
-
-        sample = list(images.palette_indices(program.frames)) if _wants_gif(settings) else []
-        rest = sorted(set(range(1, program.frames)) - set(sample))
-        # Enough frames without the palette to keep the workers busy while it is computed;
-        # the parent encodes their GIF blocks itself.
-        early = len(rest) if not sample else 8 * workers
-        submit([i for i in sample if i] + rest[:early], None)
+        rendered: dict[int, Future[list[FrameDone]]] = {}
+        for chunk in _chunks(order, workers):
+            future = pool.submit(_animation_chunk, program, chunk, settings)
+            rendered.update({i: future for i in chunk})
+        blocks: dict[int, tuple[Future[list[bytes]], int]] = {}
         palette = None
         if sample:
-            palette = images.shared_palette([_done(first, jobs, i).result.image
+            palette = images.shared_palette([_find(rendered[i], i).result.image
                                              for i in sample])
-        submit(rest[early:], palette)
-        for i in range(program.frames):
-            done = _done(first, jobs, i)
-            if palette is not None and done.gif is None:
-                done = replace(done, gif=images.gif_frame(done.result.image, palette,
-                                                          settings.fps), palette=palette)
+            for chunk in _chunks(list(range(frames)), workers):
+                future_gif = pool.submit(_gif_chunk, [rendered[i] for i in chunk], chunk,
+                                         palette, settings.fps)
+                blocks.update({i: (future_gif, k) for k, i in enumerate(chunk)})
+        for i in range(frames):
+            done = _find(rendered[i], i)
+            if palette is not None:
+                future_gif, k = blocks[i]
+                done = replace(done, gif=future_gif.result()[k], palette=palette)
             yield done
     finally:
         # On Ctrl-C or an error, drop the frames not yet started and let the running ones
         # finish: finished frames are complete files (atomic writes) for --resume.
         pool.shutdown(wait=True, cancel_futures=True)
-
-
-def _done(first: FrameDone, jobs: dict[int, Future[list[FrameDone]]], i: int) -> FrameDone:
-    """Frame ``i``'s result: frame 0 rendered first, the others from their job's list."""
-    if i == 0:
-        return first
-    return next(d for d in jobs[i].result() if d.result.index == i)
 
 
 def _collect(result: RenderResult, done: FrameDone,
