@@ -12,9 +12,9 @@ from __future__ import annotations
 import contextlib
 import os
 from collections.abc import Callable, Iterator
-from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -26,6 +26,9 @@ from moviola.render import camera, lighting
 from moviola.render.canvas import Canvas
 from moviola.render.rasterizer import Rasterizer
 from moviola.settings import RenderSettings
+
+if TYPE_CHECKING:
+    from concurrent.futures import Future
 
 ANIMATION_SUFFIX = {"gif": ".gif", "apng": ".png", "webp": ".webp", "mp4": ".mp4"}
 
@@ -127,16 +130,20 @@ def _animation_chunk(program: ops.Program, indices: list[int], settings: RenderS
     return out
 
 
-def _gif_chunk(rendered: list[Future[list[FrameDone]]], indices: list[int], palette: bytes,
-               fps: float) -> list[bytes]:
-    """The GIF blocks of frames ``indices`` once ``rendered`` (their render jobs) are done.
+def _gif_chunk(rendered: dict[int, Future[list[FrameDone]]], indices: list[int],
+               palette: bytes, fps: float) -> list[bytes]:
+    """The GIF blocks of frames ``indices`` (each against the frame before it) once their
+    render jobs in ``rendered`` are done.
 
     Runs on the pool after every render job was submitted: those have all started by the
     time this one does (the queue is first in, first out), so waiting on them cannot
     deadlock.
     """
-    return [images.gif_frame(_find(future, i).result.image, palette, fps)
-            for future, i in zip(rendered, indices, strict=True)]
+    def image(i: int) -> np.ndarray:
+        return _find(rendered[i], i).result.image
+
+    return [images.gif_frame(image(i), palette, fps, image(i - 1) if i else None)
+            for i in indices]
 
 
 def _find(future: Future[list[FrameDone]], index: int) -> FrameDone:
@@ -204,6 +211,8 @@ def _frame_jobs(program: ops.Program, settings: RenderSettings) -> Iterator[Fram
     if workers == 1:
         yield from _animation_chunk(program, list(range(frames)), settings)
         return
+    from concurrent.futures import ThreadPoolExecutor  # not imported for stills
+
     sample = list(images.palette_indices(frames)) if _wants_gif(settings) else []
     order = sample + sorted(set(range(frames)) - set(sample))
     pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="moviola-frame")
@@ -218,8 +227,7 @@ def _frame_jobs(program: ops.Program, settings: RenderSettings) -> Iterator[Fram
             palette = images.shared_palette([_find(rendered[i], i).result.image
                                              for i in sample])
             for chunk in _chunks(list(range(frames)), workers):
-                future_gif = pool.submit(_gif_chunk, [rendered[i] for i in chunk], chunk,
-                                         palette, settings.fps)
+                future_gif = pool.submit(_gif_chunk, rendered, chunk, palette, settings.fps)
                 blocks.update({i: (future_gif, k) for k, i in enumerate(chunk)})
         for i in range(frames):
             done = _find(rendered[i], i)

@@ -213,21 +213,36 @@ def _gif_delay_cs(fps: float) -> int:
     return max(10, round(duration_ms / 10) * 10) // 10
 
 
-def gif_frame(image: np.ndarray, palette: bytes, fps: float) -> bytes:
-    """One whole frame of a GIF that uses ``palette`` as its global colour table: the graphic
-    control block (delay, disposal "leave in place"), image descriptor and LZW data.
+def gif_frame(image: np.ndarray, palette: bytes, fps: float,
+              previous: np.ndarray | None = None) -> bytes:
+    """One frame of a GIF that uses ``palette`` as its global colour table: the graphic
+    control block (delay; disposal "leave in place"), image descriptor and LZW data.
 
-    Frames are independent of each other, so workers can encode them in parallel and
-    ``gif_file`` only concatenates.
+    With the ``previous`` frame, only the rectangle where the two differ is encoded (the
+    rest stays on screen from before): smaller files, and less to quantize and compress.
+    Frames depend on nothing else, so threads can encode them in any order and
+    ``gif_file`` only joins them.
     """
     from PIL import GifImagePlugin, Image
 
+    image = _check_image(image)
+    top, left, bottom, right = 0, 0, image.shape[0], image.shape[1]
+    if previous is not None and previous.shape == image.shape:
+        # Bytes compared row by row (a reduction over the last axis of 3 is 20x slower).
+        h, w, _ = image.shape
+        changed = image.reshape(h, 3 * w) != previous.reshape(h, 3 * w)
+        rows = np.flatnonzero(changed.any(axis=1))
+        if rows.size:
+            cols = np.flatnonzero(changed[rows[0]:rows[-1] + 1].any(axis=0)) // 3
+            top, bottom, left, right = rows[0], rows[-1] + 1, cols[0], cols[-1] + 1
+        else:
+            bottom, right = 1, 1  # nothing changed: one pixel, so the frame keeps its delay
     pal = Image.new("P", (1, 1))
     pal.putpalette(palette)
-    frame = Image.fromarray(_check_image(image), "RGB").quantize(
-        palette=pal, dither=Image.Dither.NONE)
-    chunks = GifImagePlugin.getdata(frame, (0, 0), duration=_gif_delay_cs(fps) * 10,
-                                    disposal=1)
+    region = np.ascontiguousarray(image[top:bottom, left:right])
+    frame = Image.fromarray(region, "RGB").quantize(palette=pal, dither=Image.Dither.NONE)
+    chunks = GifImagePlugin.getdata(frame, (int(left), int(top)),
+                                    duration=_gif_delay_cs(fps) * 10, disposal=1)
     return b"".join(chunks)
 
 
@@ -254,7 +269,9 @@ def encode_animation(frames: Sequence[np.ndarray], fmt: str, fps: float) -> byte
     if fmt == "gif":
         palette = shared_palette([frames[i] for i in palette_indices(len(frames))])
         h, w, _ = _check_image(frames[0]).shape
-        return gif_file([gif_frame(f, palette, fps) for f in frames], palette, w, h)
+        blocks = [gif_frame(f, palette, fps, frames[i - 1] if i else None)
+                  for i, f in enumerate(frames)]
+        return gif_file(blocks, palette, w, h)
     if fmt in ("apng", "webp"):
         pils = [Image.fromarray(_check_image(f), "RGB") for f in frames]
         name = "PNG" if fmt == "apng" else "WEBP"

@@ -58,3 +58,20 @@ def test_palette_samples_spread_over_the_animation() -> None:
     assert list(images.palette_indices(5)) == [0, 1, 2, 3, 4]
     picked = list(images.palette_indices(100))
     assert picked[0] == 0 and picked[-1] >= 90 and 16 <= len(picked) <= 17
+
+
+def test_gif_frames_encode_only_what_changed_and_still_decode_exactly() -> None:
+    still = np.zeros((30, 40, 3), np.uint8)
+    moved = still.copy()
+    moved[5:9, 30:33] = (200, 10, 10)  # a small change far from the origin
+    frames = [still, moved, moved.copy(), still]  # frame 2 repeats frame 1
+    data = images.encode_animation(frames, "gif", 50)
+    palette = images.shared_palette(frames)
+    assert len(images.gif_frame(moved, palette, 50, still)) < len(
+        images.gif_frame(moved, palette, 50)) / 2
+    with Image.open(io.BytesIO(data)) as im:
+        assert getattr(im, "n_frames", 1) == 4
+        for i, frame in enumerate(frames):
+            im.seek(i)
+            assert im.info["duration"] == 20
+            np.testing.assert_array_equal(np.asarray(im.convert("RGB")), frame)
