@@ -42,7 +42,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import Any, Literal, TypeVar, cast
+from typing import Any, TypeVar, cast
 
 import numba
 import numpy as np
@@ -50,24 +50,27 @@ import numpy as np
 F = TypeVar("F", bound=Callable[..., Any])
 
 
+def _kernel(fn: F) -> F:
+    """Compile an entry point (called from Python) with Numba: no Python objects, so the GIL
+    is released (frames render on threads); cached on disk where Numba can write (beside this
+    file, else its user cache dir). A cached kernel holds the helpers it calls, so only the
+    kernels a script uses are loaded. With no writable place (a read-only install and home)
+    Numba refuses ``cache=True``; the kernels then compile in every process instead of failing
+    the import."""
+    try:
+        return cast(F, numba.njit(cache=True, nogil=True)(fn))
+    except RuntimeError:  # "cannot cache function ...: no locator available"
+        return cast(F, numba.njit(nogil=True)(fn))
+
+
 def _jit(fn: F) -> F:
-    """Compile ``fn`` with Numba: no Python objects, so the GIL is released (frames render on
-    threads); cached on disk where Numba can write (beside this file, else its user cache dir).
-    With neither writable (a read-only install and home) Numba refuses ``cache=True``, so the
-    kernels compile in every process instead of failing the import."""
-    return _compile(fn, "never")
+    """A helper of the kernels: compiled into the kernels that call it (no cache of its own)."""
+    return cast(F, numba.njit(nogil=True)(fn))
 
 
 def _jit_inline(fn: F) -> F:
-    """``_jit`` for a small helper of the hottest loop, inlined into its caller by Numba."""
-    return _compile(fn, "always")
-
-
-def _compile(fn: F, inline: Literal["never", "always"]) -> F:
-    try:
-        return cast(F, numba.njit(cache=True, nogil=True, inline=inline)(fn))
-    except RuntimeError:  # "cannot cache function ...: no locator available"
-        return cast(F, numba.njit(nogil=True, inline=inline)(fn))
+    """A helper of the hottest loop, inlined into its caller by Numba."""
+    return cast(F, numba.njit(nogil=True, inline="always")(fn))
 
 
 # Beyond this, segment endpoints are clipped in float first so that 2 * i * dy fits in int64.
@@ -225,7 +228,7 @@ def _segment(color: np.ndarray, zbuf: np.ndarray, x0: float, y0: float, z0: floa
         _run(color, zbuf, iy0, ix0, z0, iy1 - iy0, ix1 - ix0, z1, True, r, g, b)
 
 
-@_jit
+@_kernel
 def segments_kernel(color: np.ndarray, zbuf: np.ndarray, edges: np.ndarray,
                     colors: np.ndarray) -> None:
     """Draw ``edges: (n, 2, 3) float64`` with ``colors: (n, 3) uint8``."""
@@ -437,7 +440,7 @@ def _fill_gouraud(color: np.ndarray, zbuf: np.ndarray, tri: np.ndarray,
                 color[row, i, 2] = _byte(b_row + dbdx * dx)
 
 
-@_jit
+@_kernel
 def flat_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
                 colors: np.ndarray) -> None:
     """Fill ``tris: (n, 3, 3) float64``, one colour each (``colors: (n, 3) float64``)."""
@@ -446,7 +449,7 @@ def flat_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
                    _byte(colors[f, 2]))
 
 
-@_jit
+@_kernel
 def gouraud_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
                    vertex_colors: np.ndarray) -> None:
     """Fill ``tris (n, 3, 3)`` interpolating ``vertex_colors: (n, 3, 3) float64`` (0-255)."""
@@ -520,7 +523,7 @@ def _fill_phong(color: np.ndarray, zbuf: np.ndarray, tri: np.ndarray, vn: np.nda
                 color[row, i, 2] = _byte(bl)
 
 
-@_jit
+@_kernel
 def phong_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
                  vertex_normals: np.ndarray, ambient: np.ndarray, light_dirs: np.ndarray,
                  light_colors: np.ndarray, material: np.ndarray) -> None:
@@ -583,7 +586,7 @@ def _cross(t: np.ndarray) -> tuple[float, float, float]:
     return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
 
 
-@_jit
+@_kernel
 def mesh_flat_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
                      view: np.ndarray, faces: np.ndarray, ambient: np.ndarray,
                      light_dirs: np.ndarray, light_colors: np.ndarray,
@@ -611,7 +614,7 @@ def mesh_flat_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
     return dropped
 
 
-@_jit
+@_kernel
 def mesh_gouraud_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
                         faces: np.ndarray, vertex_colors: np.ndarray) -> int:
     """Cull and fill each face interpolating ``vertex_colors (V, 3)`` (0-255); returns the
@@ -630,7 +633,7 @@ def mesh_gouraud_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
     return dropped
 
 
-@_jit
+@_kernel
 def mesh_phong_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
                       faces: np.ndarray, vertex_normals: np.ndarray, ambient: np.ndarray,
                       light_dirs: np.ndarray, light_colors: np.ndarray,
@@ -651,7 +654,7 @@ def mesh_phong_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
     return dropped
 
 
-@_jit
+@_kernel
 def mesh_wire_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
                      faces: np.ndarray, r: int, g: int, b: int) -> int:
     """Draw the edges 0-1, 1-2, 2-0 of each front face; returns the count of faces with a
@@ -672,7 +675,7 @@ def mesh_wire_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
     return dropped
 
 
-@_jit
+@_kernel
 def vertex_normals_kernel(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """``(V, 3)`` unit normals: each vertex's normalised sum of its faces' (p1 - p0) x (p2 - p0)
     ((0, 0, 1) for none, a zero or a non-finite sum). Sums run corner by corner, face by face
