@@ -18,6 +18,7 @@ from pathlib import Path
 import pytest
 from PIL import Image
 
+import moviola
 from moviola import cli, images
 from reliability.subprocesses import assert_clean_failure, run_cli
 
@@ -185,3 +186,11 @@ def test_outputs_are_ordinary_files(tmp_path: Path) -> None:
     finally:
         os.umask(old)
     assert path.stat().st_mode & 0o777 == 0o644
+
+
+def test_the_api_without_an_output_folder_writes_nothing(tmp_path: Path,
+                                                         monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    moviola.render_source(ANIMATION + " display", steps=8)
+    moviola.render_source(STILL, steps=8)
+    assert list(tmp_path.iterdir()) == []

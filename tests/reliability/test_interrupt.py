@@ -12,6 +12,7 @@ import subprocess
 import time
 from pathlib import Path
 
+import pytest
 from PIL import Image
 
 from reliability.subprocesses import cli_env, moviola_command, run_cli
@@ -64,3 +65,57 @@ def test_ctrl_c_stops_cleanly_and_resume_gives_identical_bytes(tmp_path: Path) -
     got, want = _files(interrupted), _files(reference)
     assert sorted(got) == sorted(want) and len(want) == 41
     assert [name for name in want if got[name] != want[name]] == []
+
+
+ANIM = "screen 20 20 frames 4 basename a vary k 0 3 0 1 move 5 5 0 k sphere 5 5 0 4"
+
+
+def test_resume_re_renders_frames_that_do_not_decode(tmp_path: Path) -> None:
+    script = tmp_path / "a.mdl"
+    script.write_text(ANIM)
+    assert run_cli("render", script, "-o", tmp_path / "ref", "-q").returncode == 0
+    assert run_cli("render", script, "-o", tmp_path / "out", "-q").returncode == 0
+    anim = tmp_path / "out" / "anim"
+    (anim / "a000.png").write_bytes(b"")
+    (anim / "a001.png").write_bytes(b"garbage")
+    (anim / "a002.png").write_bytes((anim / "a002.png").read_bytes()[:100])  # truncated
+    out = run_cli("render", script, "-o", tmp_path / "out", "--resume", "--workers", "1")
+    assert out.returncode == 0, out.stderr
+    assert _files(tmp_path / "out") == _files(tmp_path / "ref")
+
+
+def test_resume_with_another_size_renders_those_frames_again(tmp_path: Path) -> None:
+    script = tmp_path / "a.mdl"
+    script.write_text(ANIM)
+    assert run_cli("render", script, "-o", tmp_path, "-q").returncode == 0
+    (tmp_path / "anim" / "a003.png").unlink()
+    out = run_cli("render", script, "-o", tmp_path, "--resume", "--size", "30x30")
+    assert out.returncode == 0, out.stderr
+    with Image.open(tmp_path / "a.gif") as gif:
+        assert gif.size == (30, 30)
+    for frame in sorted((tmp_path / "anim").glob("*.png")):
+        with Image.open(frame) as im:
+            assert im.size == (30, 30)
+
+
+def test_a_second_ctrl_c_still_stops_the_render(tmp_path: Path) -> None:
+    script = tmp_path / "slow.mdl"
+    script.write_text("screen 300 300 frames 30 basename s vary k 0 29 0 1 shading phong "
+                      "rotate y 360 k torus 150 150 0 30 100 sphere 150 150 0 80")
+    proc = subprocess.Popen(moviola_command("render", script, "-o", tmp_path, "--workers", "2",
+                                            "--steps", "300"),
+                            stderr=subprocess.PIPE, text=True, env=cli_env())
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not list(tmp_path.glob("anim/*.png")):
+        time.sleep(0.01)
+    proc.send_signal(signal.SIGINT)
+    time.sleep(0.02)  # the second one lands while the running frames finish
+    proc.send_signal(signal.SIGINT)
+    try:
+        _, stderr = proc.communicate(timeout=30)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.communicate()
+        pytest.fail("the render hung after a second Ctrl-C")
+    assert proc.returncode == 130 and "Traceback" not in stderr, stderr
+    assert not list(tmp_path.rglob("*.part"))
