@@ -26,6 +26,7 @@ import numpy as np
 
 from moviola import engine, images
 from moviola.compiler import compile_source, ops
+from moviola.geometry.solids import TriMesh
 from moviola.interpreter import FrameState, Interpreter
 from moviola.render import lighting
 from moviola.render.canvas import Canvas
@@ -48,7 +49,7 @@ class Recorder(Interpreter):
 
     def __init__(self, steps: int) -> None:
         super().__init__(renderer=None, steps=steps)  # type: ignore[arg-type]
-        self.calls: list[tuple[object, np.ndarray, ops.Material]] = []
+        self.calls: list[tuple[TriMesh, np.ndarray, ops.Material]] = []
 
     def _solid(self, op: object, state: FrameState) -> None:
         matrix = self._matrix(op.coords, state).copy()  # type: ignore[attr-defined]
@@ -67,7 +68,7 @@ def scaled(source: str, factor: int) -> str:
 def triangles(program: ops.Program, steps: int) -> int:
     rec = Recorder(steps)
     rec.run(program, program.knobs.at(0))
-    return sum(len(mesh.faces) for mesh, _, _ in rec.calls)  # type: ignore[attr-defined]
+    return sum(len(mesh.faces) for mesh, _, _ in rec.calls)
 
 
 def time_per_frame(fn: object, frames: range) -> float:
@@ -114,10 +115,10 @@ def gl_time(program: ops.Program, steps: int, frames: range) -> tuple[float, str
         rec.run(program, program.knobs.at(i))
         out = []
         for mesh, matrix, material in rec.calls:
-            key = hash(mesh.vertices.tobytes())  # type: ignore[attr-defined]
+            key = hash(mesh.vertices.tobytes())
             if key not in handles:
-                normals = lighting.vertex_normals(mesh.vertices, mesh.faces)  # type: ignore[attr-defined]
-                handles[key] = gl.add_mesh(mesh.vertices, mesh.faces, normals)  # type: ignore[attr-defined]
+                normals = lighting.vertex_normals(mesh.vertices, mesh.faces)
+                handles[key] = gl.add_mesh(mesh.vertices, mesh.faces, normals)
             out.append((handles[key], matrix, lighting.material_array(material)))
         return out
 
