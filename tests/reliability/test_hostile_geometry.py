@@ -169,3 +169,25 @@ def test_the_cli_says_how_much_geometry_it_dropped(tmp_path: Path) -> None:
     out = run_cli("render", fine, "-o", tmp_path, "--steps", "8")
     assert "were not drawn" not in out.stderr
     assert (tmp_path / "out.png").read_bytes() == (tmp_path / "fine.png").read_bytes()
+
+
+finite = st.floats(allow_nan=False, allow_infinity=False)
+transform = st.one_of(
+    st.tuples(st.sampled_from(["move", "scale"]), finite, finite, finite).map(
+        lambda t: f"{t[0]} {t[1]!r} {t[2]!r} {t[3]!r}"),
+    st.tuples(st.sampled_from("xyz"), finite).map(lambda t: f"rotate {t[0]} {t[1]!r}"),
+    st.sampled_from(["push", "pop", "push scale 1e300 1e300 1e300", "scale 0 0 0"]),
+)
+
+
+@settings(max_examples=60, deadline=None)
+@given(transforms=st.lists(transform, max_size=6), mode=st.sampled_from(MODES),
+       view=st.sampled_from(["", "camera 16 12 60 16 12 0 "]))
+def test_any_finite_transforms_render_without_error(transforms: list[str], mode: str,
+                                                    view: str) -> None:
+    """Whatever the numbers, a script compiles (or is diagnosed) and renders on the canvas."""
+    script = f"{view}shading {mode} " + " ".join(transforms) + " " + SHAPES
+    try:
+        image(script)
+    except CompileError as err:  # e.g. pop on the last matrix
+        assert all(d.span is not None for d in err.diagnostics if d.is_error)
