@@ -28,6 +28,7 @@ class Rendering:
     written: list[Path] = field(default_factory=list)
     warnings: tuple[Diagnostic, ...] = ()
     fps: float = 50.0
+    dropped: dict[int, int] = field(default_factory=dict)  # frame → primitives not drawn
 
     @property
     def image(self) -> np.ndarray:
@@ -75,7 +76,8 @@ def render_program(program: Program, output_dir: str | Path | None = None,
             show = Displayer(settings.output_dir, allow_viewer=False)
     engine.preflight(program, settings)
     result = engine.render(program, settings, show)
-    return Rendering(result.frames, result.written, program.warnings, settings.fps)
+    return Rendering(result.frames, result.written, program.warnings, settings.fps,
+                     result.dropped)
 
 
 def render_source(text: str, output_dir: str | Path | None = None, *,

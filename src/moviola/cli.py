@@ -109,6 +109,9 @@ def _add_render_flags(render: argparse.ArgumentParser) -> None:
                         metavar="N", help=f"refuse more frames (default {Limits.max_frames})")
     render.add_argument("--max-pixels", type=_positive_int, default=Limits.max_pixels,
                         metavar="N", help="refuse larger canvases (default 8192x8192)")
+    render.add_argument("--max-mesh-triangles", type=_positive_int,
+                        default=Limits.max_mesh_triangles, metavar="N",
+                        help=f"refuse bigger mesh files (default {Limits.max_mesh_triangles})")
     render.add_argument("-q", "--quiet", action="store_true", help="print only errors")
     render.add_argument("--no-color", action="store_true", help=argparse.SUPPRESS)
 
@@ -181,13 +184,17 @@ def _read_script(path: Path, console: Console) -> str | None:
         return None
 
 
+def _why_unreadable(path: Path) -> str:
+    return "is a folder, not a script" if path.is_dir() else "no such file"
+
+
 def cmd_check(args: argparse.Namespace, console: Console) -> int:
     from moviola.compiler import compile_file
 
     worst = EXIT_OK
     for path in args.scripts:
         if not path.is_file():
-            console.error(f"cannot read {path}: no such file")
+            console.error(f"cannot read {path}: {_why_unreadable(path)}")
             worst = max(worst, EXIT_NOINPUT)
             continue
         try:
@@ -219,7 +226,8 @@ def cmd_tokens(args: argparse.Namespace, console: Console) -> int:
 
 
 def settings_from(args: argparse.Namespace) -> RenderSettings:
-    limits = replace(Limits(), max_frames=args.max_frames, max_pixels=args.max_pixels)
+    limits = replace(Limits(), max_frames=args.max_frames, max_pixels=args.max_pixels,
+                     max_mesh_triangles=args.max_mesh_triangles)
     return RenderSettings(
         output_dir=args.output, steps=args.steps, workers=args.workers, fps=args.fps,
         format=args.format, size=args.size, resume=args.resume, quiet=args.quiet,
@@ -253,7 +261,7 @@ def cmd_render(args: argparse.Namespace, console: Console) -> int:
     from moviola.geometry.meshes import MeshError
 
     if not args.script.is_file():
-        console.error(f"cannot read {args.script}: no such file")
+        console.error(f"cannot read {args.script}: {_why_unreadable(args.script)}")
         return EXIT_NOINPUT
     settings = settings_from(args)
     try:

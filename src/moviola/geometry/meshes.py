@@ -106,13 +106,13 @@ def load_mesh(path: str | Path, max_triangles: int | None = None) -> TriMesh:
             raise MeshError(f"{path}: cannot read the file: {exc.strerror or exc}") from None
         if declared > max_triangles:
             raise MeshError(f"{path}: {declared:,} faces is more than the limit of "
-                            f"{max_triangles:,} triangles")
+                            f"{max_triangles:,} triangles (raise it with --max-mesh-triangles)")
     vertices, faces = _parse(path, suffix[1:])
     if faces.ndim != 2 or faces.shape[1] != 3 or len(faces) == 0:
         raise MeshError(f"{path}: the mesh is empty (no triangles could be read)")
     if max_triangles is not None and len(faces) > max_triangles:
         raise MeshError(f"{path}: {len(faces):,} triangles is more than the limit of "
-                        f"{max_triangles:,}")
+                        f"{max_triangles:,} (raise it with --max-mesh-triangles)")
     if vertices.ndim != 2 or vertices.shape[1] != 3 or not np.all(np.isfinite(vertices)):
         raise MeshError(f"{path}: vertex coordinates must be finite 3-D numbers")
     if faces.min() < 0 or faces.max() >= len(vertices):
