@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import threading
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -117,11 +118,13 @@ class FrameDone:
     palette: bytes | None = None  # the palette ``gif`` indexes
 
 
-def _animation_chunk(program: ops.Program, indices: list[int], settings: RenderSettings
-                     ) -> list[FrameDone]:
-    """Frames ``indices`` on one reused canvas: render (or, with resume, reload) and write
-    the files. Runs on a worker thread."""
-    canvas = Canvas(*canvas_size(program, settings))
+def _animation_chunk(program: ops.Program, indices: list[int], settings: RenderSettings,
+                     canvases: threading.local | None = None) -> list[FrameDone]:
+    """Frames ``indices`` on one reused canvas (``canvases.canvas``, one per worker thread
+    for the whole run): render (or, with resume, reload) and write the files."""
+    canvas = getattr(canvases, "canvas", None) or Canvas(*canvas_size(program, settings))
+    if canvases is not None:
+        canvases.canvas = canvas
     out = []
     for index in indices:
         done = _render_job(program, index, settings, canvas)
@@ -218,8 +221,9 @@ def _frame_jobs(program: ops.Program, settings: RenderSettings) -> Iterator[Fram
     pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="moviola-frame")
     try:
         rendered: dict[int, Future[list[FrameDone]]] = {}
+        canvases = threading.local()  # a canvas per worker thread, for this run only
         for chunk in _chunks(order, workers):
-            future = pool.submit(_animation_chunk, program, chunk, settings)
+            future = pool.submit(_animation_chunk, program, chunk, settings, canvases)
             rendered.update({i: future for i in chunk})
         blocks: dict[int, tuple[Future[list[bytes]], int]] = {}
         palette = None
