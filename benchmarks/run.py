@@ -19,6 +19,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -71,14 +72,14 @@ def triangles(program: ops.Program, steps: int) -> int:
     return sum(len(mesh.faces) for mesh, _, _ in rec.calls)
 
 
-def time_per_frame(fn: object, frames: range) -> float:
+def time_per_frame(fn: object, frames: Sequence[int]) -> float:
     start = time.perf_counter()
     for i in frames:
         fn(i)  # type: ignore[operator]
     return (time.perf_counter() - start) * 1000 / len(frames)
 
 
-def moviola_times(program: ops.Program, settings: RenderSettings, frames: range
+def moviola_times(program: ops.Program, settings: RenderSettings, frames: Sequence[int]
                   ) -> tuple[float, float]:
     """(render only, render + PNG encode) ms per frame, one thread, drawing on one canvas
     cleared per frame as the engine's frame loop does."""
@@ -101,7 +102,7 @@ def pipeline_time(program: ops.Program, settings: RenderSettings, workers: int) 
         return (time.perf_counter() - start) * 1000 / program.frames
 
 
-def gl_time(program: ops.Program, steps: int, frames: range) -> tuple[float, str]:
+def gl_time(program: ops.Program, steps: int, frames: Sequence[int]) -> tuple[float, str]:
     """llvmpipe ms per frame for the same solids, matrices, lights and canvas."""
     from gl_reference import GLReference
 
@@ -164,12 +165,14 @@ def main() -> None:
         frames = range(min(case.frames or program.frames, program.frames))
         if case.frames is not None and case.frames < program.frames:
             program = replace(program, frames=len(frames))
-        render, encode = moviola_times(program, settings, frames)
+        # A still is timed over 20 renders of its frame (one is too noisy to compare).
+        timed = list(frames) * max(1, 20 // len(frames))
+        render, encode = moviola_times(program, settings, timed)
         pipe1 = pipeline_time(program, settings, 1)
         pipe2 = pipeline_time(program, settings, 2) if program.frames > 1 else pipe1
         gl, ratio = float("nan"), float("nan")
         if not args.no_gl:
-            gl, renderer = gl_time(program, case.steps, frames)
+            gl, renderer = gl_time(program, case.steps, timed)
             ratio = render / gl
         print(f"{case.name:<16}{triangles(program, case.steps):>8}"
               f"{program.width * program.height:>9}{render:>9.2f}{encode:>9.2f}"
