@@ -112,6 +112,10 @@ def _add_render_flags(render: argparse.ArgumentParser) -> None:
     render.add_argument("--max-mesh-triangles", type=_positive_int,
                         default=Limits.max_mesh_triangles, metavar="N",
                         help=f"refuse bigger mesh files (default {Limits.max_mesh_triangles})")
+    render.add_argument("--max-animation-gib", type=_positive_float,
+                        default=Limits.max_animation_gib, metavar="GIB",
+                        help="refuse animations whose frames need more memory "
+                             f"(default {Limits.max_animation_gib:g})")
     render.add_argument("-q", "--quiet", action="store_true", help="print only errors")
     render.add_argument("--no-color", action="store_true", help=argparse.SUPPRESS)
 
@@ -227,7 +231,8 @@ def cmd_tokens(args: argparse.Namespace, console: Console) -> int:
 
 def settings_from(args: argparse.Namespace) -> RenderSettings:
     limits = replace(Limits(), max_frames=args.max_frames, max_pixels=args.max_pixels,
-                     max_mesh_triangles=args.max_mesh_triangles)
+                     max_mesh_triangles=args.max_mesh_triangles,
+                     max_animation_gib=args.max_animation_gib)
     return RenderSettings(
         output_dir=args.output, steps=args.steps, workers=args.workers, fps=args.fps,
         format=args.format, size=args.size, resume=args.resume, quiet=args.quiet,

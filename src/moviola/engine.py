@@ -292,7 +292,8 @@ def render(program: ops.Program, settings: RenderSettings,
 
 def preflight(program: ops.Program, settings: RenderSettings) -> None:
     """Check what only the engine can check before anything is drawn: mesh files load, the
-    canvas size override is within limits. Raises ``CompileError`` pointing at the script."""
+    canvas size override and the animation's memory are within limits. Raises
+    ``CompileError`` pointing at the script."""
     from moviola.geometry.meshes import MeshError
 
     diags: list[Diagnostic] = []
@@ -301,6 +302,13 @@ def preflight(program: ops.Program, settings: RenderSettings) -> None:
         diags.append(Diagnostic(Severity.ERROR, f"canvas {width}x{height} is larger than the "
                                 f"limit of {settings.limits.max_pixels} pixels",
                                 hint="raise it with --max-pixels"))
+    gib = program.frames * width * height * 3 / 2**30
+    if program.animated and gib > settings.limits.max_animation_gib:
+        diags.append(Diagnostic(
+            Severity.ERROR, f"{program.frames} frames of {width}x{height} need {gib:.1f} GiB "
+            f"of memory, more than the limit of {settings.limits.max_animation_gib:g} GiB",
+            hint="render fewer frames or a smaller canvas, or raise it with "
+                 "--max-animation-gib"))
     for op in program.ops:
         if isinstance(op, ops.Mesh):
             try:

@@ -13,12 +13,14 @@ from pathlib import Path
 
 @dataclass(frozen=True)
 class Limits:
-    """Sane maximums, checked before anything is allocated; ``--unsafe-limits`` lifts them."""
+    """Sane maximums, checked before anything is allocated; each has a CLI flag to raise it."""
 
     max_frames: int = 10_000
     max_pixels: int = 8192 * 8192
     max_steps: int = 2_000
     max_mesh_triangles: int = 5_000_000
+    # An animation keeps every frame for the GIF/APNG/WebP/MP4 encoder.
+    max_animation_gib: float = 8.0
 
 
 @dataclass(frozen=True)
