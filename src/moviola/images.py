@@ -216,14 +216,17 @@ def _gif_delay_cs(fps: float) -> int:
 def gif_frame(image: np.ndarray, palette: bytes, fps: float,
               previous: np.ndarray | None = None) -> bytes:
     """One frame of a GIF that uses ``palette`` as its global colour table: the graphic
-    control block (delay; disposal "leave in place"), image descriptor and LZW data.
+    control block (delay; disposal 1, "leave in place"), image descriptor (no local colour
+    table) and LZW data in sub-blocks.
 
     With the ``previous`` frame, only the rectangle where the two differ is encoded (the
     rest stays on screen from before): smaller files, and less to quantize and compress.
     Frames depend on nothing else, so threads can encode them in any order and
     ``gif_file`` only joins them.
     """
-    from PIL import GifImagePlugin, Image
+    from PIL import Image
+
+    from moviola.render import _kernels  # the LZW loop; Pillow's holds the GIL throughout
 
     image = _check_image(image)
     top, left, bottom, right = 0, 0, image.shape[0], image.shape[1]
@@ -240,10 +243,15 @@ def gif_frame(image: np.ndarray, palette: bytes, fps: float,
     pal = Image.new("P", (1, 1))
     pal.putpalette(palette)
     region = np.ascontiguousarray(image[top:bottom, left:right])
-    frame = Image.fromarray(region, "RGB").quantize(palette=pal, dither=Image.Dither.NONE)
-    chunks = GifImagePlugin.getdata(frame, (int(left), int(top)),
-                                    duration=_gif_delay_cs(fps) * 10, disposal=1)
-    return b"".join(chunks)
+    indices = np.asarray(Image.fromarray(region, "RGB").quantize(
+        palette=pal, dither=Image.Dither.NONE), dtype=np.uint8)
+    lzw = _kernels.gif_lzw_kernel(indices.ravel()).tobytes()
+    blocks = b"".join(bytes([len(lzw[i:i + 255])]) + lzw[i:i + 255]
+                      for i in range(0, len(lzw), 255))
+    control = b"!\xf9\x04\x04" + _gif_delay_cs(fps).to_bytes(2, "little") + b"\x00\x00"
+    descriptor = b"," + b"".join(int(v).to_bytes(2, "little") for v in
+                                 (left, top, right - left, bottom - top)) + b"\x00"
+    return control + descriptor + b"\x08" + blocks + b"\x00"
 
 
 def gif_file(frames: Sequence[bytes], palette: bytes, width: int, height: int) -> bytes:

@@ -75,3 +75,21 @@ def test_gif_frames_encode_only_what_changed_and_still_decode_exactly() -> None:
             im.seek(i)
             assert im.info["duration"] == 20
             np.testing.assert_array_equal(np.asarray(im.convert("RGB")), frame)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(1, 90), st.integers(1, 90), st.integers(1, 256), st.integers(0, 2**32 - 1))
+def test_gif_lzw_round_trips_any_indices(h: int, w: int, colours: int, seed: int) -> None:
+    """The decoded palette indices are the quantized ones. Noise over up to 256 colours makes
+    the code width grow to 12 bits and the table fill (a clear code mid-frame); few colours
+    make long runs."""
+    rng = np.random.default_rng(seed)
+    table = rng.integers(0, 256, (256, 3), dtype=np.uint8)
+    frame = table[rng.integers(0, colours, (h, w))]
+    pal = Image.new("P", (1, 1))
+    pal.putpalette(table.tobytes())
+    expected = np.asarray(Image.fromarray(frame, "RGB").quantize(palette=pal,
+                                                                dither=Image.Dither.NONE))
+    data = images.gif_file([images.gif_frame(frame, table.tobytes(), 50)], table.tobytes(), w, h)
+    with Image.open(io.BytesIO(data)) as im:
+        np.testing.assert_array_equal(np.asarray(im), expected)

@@ -706,3 +706,73 @@ def vertex_normals_kernel(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray
         else:
             out[k, 2] = 1.0
     return out
+
+
+# --- GIF LZW ---------------------------------------------------------------------------------
+# Here because it is a per-frame hot loop of the animation pipeline: Pillow's GIF encoder holds
+# the GIL while it compresses, which serialised the worker threads.
+
+_LZW_HASH = 8192  # open-addressing table; at most 4096 - 258 entries between clear codes
+
+
+@_jit_inline
+def _emit(out: np.ndarray, pos: int, acc: int, nacc: int, code: int, bits: int
+          ) -> tuple[int, int, int]:
+    """Append ``code`` (``bits`` wide) to the pending bits; write the whole bytes."""
+    acc |= code << nacc
+    nacc += bits
+    while nacc >= 8:
+        out[pos] = acc & 255
+        pos += 1
+        acc >>= 8
+        nacc -= 8
+    return pos, acc, nacc
+
+
+@_kernel
+def gif_lzw_kernel(pixels: np.ndarray) -> np.ndarray:
+    """GIF LZW data (code size 8, before splitting into sub-blocks) of ``pixels`` (n,) uint8.
+
+    The same code sequence as giflib's encoder: a clear code first; after each code is
+    written, the code width grows when the next free code no longer fits; a clear code when
+    the table reaches 4095 entries; the end code last; bits packed least significant first.
+    """
+    n = pixels.shape[0]
+    out = np.empty(2 * n + 16, dtype=np.uint8)
+    keys = np.full(_LZW_HASH, -1, dtype=np.int64)  # prefix code << 8 | pixel, or -1
+    codes = np.zeros(_LZW_HASH, dtype=np.int64)
+    clear, end = 256, 257
+    bits, limit, running = 9, 512, 258
+    pos, acc, nacc = _emit(out, 0, 0, 0, clear, bits)
+    cur = -1 if n == 0 else int(pixels[0])
+    for k in range(1, n):
+        p = int(pixels[k])
+        key = (cur << 8) | p
+        h = ((key >> 12) ^ key) & (_LZW_HASH - 1)
+        while keys[h] != -1 and keys[h] != key:
+            h = (h + 1) & (_LZW_HASH - 1)
+        if keys[h] == key:
+            cur = codes[h]
+            continue
+        pos, acc, nacc = _emit(out, pos, acc, nacc, cur, bits)
+        if running >= limit and bits < 12:
+            bits += 1
+            limit = 1 << bits
+        cur = p
+        if running >= 4095:
+            pos, acc, nacc = _emit(out, pos, acc, nacc, clear, bits)
+            bits, limit, running = 9, 512, 258
+            keys[:] = -1
+        else:
+            keys[h] = key
+            codes[h] = running
+            running += 1
+    if cur >= 0:
+        pos, acc, nacc = _emit(out, pos, acc, nacc, cur, bits)
+        if running >= limit and bits < 12:
+            bits += 1
+    pos, acc, nacc = _emit(out, pos, acc, nacc, end, bits)
+    if nacc > 0:
+        out[pos] = acc & 255
+        pos += 1
+    return out[:pos]
