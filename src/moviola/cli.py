@@ -9,6 +9,7 @@ Output: files rendered, messages on stderr, an exit code.
 from __future__ import annotations
 
 import argparse
+import gc
 import os
 import sys
 from collections.abc import Sequence
@@ -151,6 +152,14 @@ def _console(args: argparse.Namespace) -> Console:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    code = _main(argv)
+    # Nothing is left to free that matters: skipping the final collection of every object the
+    # render made shortens a short command's exit by about a tenth of a second.
+    gc.freeze()
+    return code
+
+
+def _main(argv: Sequence[str] | None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     console = _console(args)
