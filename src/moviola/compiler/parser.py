@@ -210,6 +210,8 @@ def _recover(run: _Run, tokens: list[Token], err: UnexpectedInput) -> int:
     tree = _tree_of(complete)
     if tree is not None:
         run.trees.append(tree)
+    if broken and bad is not None and _next_command_misspelt(run, broken, bad):
+        return _recover_short_command(run, broken, bad)
 
     if bad is None:  # a character no terminal starts with
         assert isinstance(err, UnexpectedCharacters)
@@ -266,6 +268,24 @@ def _recover_dangling(run: _Run, tokens: list[Token], bad: Token) -> int:
     run.keep(name)
     run.keep(bad)
     _explain_stray(run, tokens, name)
+    return _skip(run, bad.end_pos or 0)[1]
+
+
+def _next_command_misspelt(run: _Run, broken: list[Token], bad: Token) -> bool:
+    """Does an incomplete command end at a line that starts with a misspelt command?
+
+    ``torus 0 0 0 20`` then ``boxx 0 0 0 10 10 10``: torus is one number short, and boxx is
+    the next command, not more of torus's arguments."""
+    last = broken[-1]
+    return (bad.type == "NAME" and (bad.line or 0) > (last.end_line or last.line or 0)
+            and _misspelt_command(run, bad))
+
+
+def _recover_short_command(run: _Run, broken: list[Token], bad: Token) -> int:
+    """Report the short command by its own tokens, then the misspelt one; skip its arguments."""
+    _explain_command(run, broken, Token("$END", ""), [])
+    run.keep(bad)
+    _explain_stray(run, [], bad)
     return _skip(run, bad.end_pos or 0)[1]
 
 
