@@ -69,7 +69,8 @@ def _jit(fn: F) -> F:
 
 
 def _jit_inline(fn: F) -> F:
-    """A helper of the hottest loop, inlined into its caller by Numba."""
+    """A helper inlined into its caller by Numba itself. Measured: left to LLVM, the per-face
+    ``_setup`` and ``_face`` and the per-pixel ``_phong`` stayed calls (10-50% slower)."""
     return cast(F, numba.njit(nogil=True, inline="always")(fn))
 
 
@@ -165,42 +166,23 @@ def _run(color: np.ndarray, zbuf: np.ndarray, major0: int, minor0: int, z0: floa
     d = 2 * m * (i_lo + 1) - n * (2 * k + 1)
     dz = (z1 - z0) / n if n > 0 else 0.0
     zs = z0 if n > 0 else max(z0, z1)
-    # Two copies of the loop so the steep/shallow choice is not made per pixel.
-    if steep:
-        for i in range(i_lo, i_hi + 1):
-            minor = minor0 + sign * k
-            if 0 <= minor < minor_size:
-                row = h - 1 - (major0 + i)
-                z = zs + dz * i
-                if z >= zbuf[row, minor]:
-                    zbuf[row, minor] = z
-                    color[row, minor, 0] = r
-                    color[row, minor, 1] = g
-                    color[row, minor, 2] = b
-            elif (sign > 0 and minor >= minor_size) or (sign < 0 and minor < 0):
-                return  # the minor coordinate only moves further off the canvas
-            if d > 0:
-                k += 1
-                d -= 2 * n
-            d += 2 * m
-    else:
-        for i in range(i_lo, i_hi + 1):
-            minor = minor0 + sign * k
-            if 0 <= minor < minor_size:
-                row = h - 1 - minor
-                x = major0 + i
-                z = zs + dz * i
-                if z >= zbuf[row, x]:
-                    zbuf[row, x] = z
-                    color[row, x, 0] = r
-                    color[row, x, 1] = g
-                    color[row, x, 2] = b
-            elif (sign > 0 and minor >= minor_size) or (sign < 0 and minor < 0):
-                return
-            if d > 0:
-                k += 1
-                d -= 2 * n
-            d += 2 * m
+    for i in range(i_lo, i_hi + 1):
+        minor = minor0 + sign * k
+        if 0 <= minor < minor_size:
+            row = h - 1 - (major0 + i if steep else minor)
+            col = minor if steep else major0 + i
+            z = zs + dz * i
+            if z >= zbuf[row, col]:
+                zbuf[row, col] = z
+                color[row, col, 0] = r
+                color[row, col, 1] = g
+                color[row, col, 2] = b
+        elif (sign > 0 and minor >= minor_size) or (sign < 0 and minor < 0):
+            return  # the minor coordinate only moves further off the canvas
+        if d > 0:
+            k += 1
+            d -= 2 * n
+        d += 2 * m
 
 
 @_jit
@@ -239,34 +221,41 @@ def segments_kernel(color: np.ndarray, zbuf: np.ndarray, edges: np.ndarray,
 
 
 # --- Triangles -----------------------------------------------------------------------------
+# One fill per kind of pixel, for one triangle ``tri (3, 3)``: ``_fill_flat`` (one colour) and
+# those of ``_smooth`` (three values interpolated per vertex: colours, or normals lit per
+# pixel). The batched kernels and the indexed mesh kernels only loop over them.
 
 
-@_jit
-def _setup(tri: np.ndarray, h: int) -> tuple[int, int, int, int, int,
-                                              float, float, float, float, float]:
-    """Per-triangle setup: ``(row_lo, row_hi, b, m, t, ex1, ey1, ex2, ey2, det)``.
+@_jit_inline
+def _setup(tri: np.ndarray, h: int
+           ) -> tuple[int, int, int, int, int, tuple[float, float, float, float, float, float,
+                                                     float],
+                      tuple[float, float, float, float, float], tuple[float, float, float]]:
+    """Per-triangle setup: ``(row_lo, row_hi, b, m, t, span, e, (zB, dz/dx, dz/dy))``.
 
-    b, m, t index the vertices sorted by y (a stable 3-sort). Rows row_lo..row_hi are on the
-    canvas and inside the triangle (row_hi < row_lo: nothing to draw). e1 = M - B and
-    e2 = T - B, scaled by sc (an exact power of two, 1 unless the triangle is huge, so that
-    products cannot overflow), and ``det / sc`` (det of the scaled edges), which is what
-    ``_gradient`` divides by.
+    b, m, t index the vertices sorted by y (a stable 3-sort, on values in registers). Rows
+    row_lo..row_hi are on the canvas and inside the triangle (row_hi < row_lo: nothing to
+    draw). ``span = (xB, yB, xM, yM, dx/dy of B->T, B->M, M->T)`` (a slope 0 for a horizontal
+    edge, which is never used) for ``_span``; ``e = (ex1, ey1, ex2, ey2, det / sc)`` for
+    ``_gradient``: e1 = M - B and e2 = T - B scaled by sc (an exact power of two, 1 unless the
+    triangle is huge, so that products cannot overflow), det that of the scaled edges.
     """
-    b, m, t = 0, 1, 2
-    if tri[m, 1] < tri[b, 1]:
-        b, m = m, b
-    if tri[t, 1] < tri[m, 1]:
-        m, t = t, m
-    if tri[m, 1] < tri[b, 1]:
-        b, m = m, b
-    for v in range(3):
-        for c in range(3):
-            if not abs(tri[v, c]) <= _MAX_COORD:  # also NaN
-                return 0, -1, b, m, t, 0.0, 0.0, 0.0, 0.0, 0.0
-    ex1 = tri[m, 0] - tri[b, 0]
-    ey1 = tri[m, 1] - tri[b, 1]
-    ex2 = tri[t, 0] - tri[b, 0]
-    ey2 = tri[t, 1] - tri[b, 1]
+    xb, yb, zb, b = tri[0, 0], tri[0, 1], tri[0, 2], 0
+    xm, ym, zm, m = tri[1, 0], tri[1, 1], tri[1, 2], 1
+    xt, yt, zt, t = tri[2, 0], tri[2, 1], tri[2, 2], 2
+    if ym < yb:
+        xb, yb, zb, b, xm, ym, zm, m = xm, ym, zm, m, xb, yb, zb, b
+    if yt < ym:
+        xm, ym, zm, m, xt, yt, zt, t = xt, yt, zt, t, xm, ym, zm, m
+    if ym < yb:
+        xb, yb, zb, b, xm, ym, zm, m = xm, ym, zm, m, xb, yb, zb, b
+    span = (xb, yb, xm, ym, 0.0, 0.0, 0.0)
+    e = (0.0, 0.0, 0.0, 0.0, 0.0)
+    if not (abs(xb) <= _MAX_COORD and abs(yb) <= _MAX_COORD and abs(zb) <= _MAX_COORD
+            and abs(xm) <= _MAX_COORD and abs(ym) <= _MAX_COORD and abs(zm) <= _MAX_COORD
+            and abs(xt) <= _MAX_COORD and abs(yt) <= _MAX_COORD and abs(zt) <= _MAX_COORD):
+        return 0, -1, b, m, t, span, e, (0.0, 0.0, 0.0)  # also NaN
+    ex1, ey1, ex2, ey2 = xm - xb, ym - yb, xt - xb, yt - yb
     s = max(abs(ex1), abs(ey1), abs(ex2), abs(ey2))
     # Only huge triangles are rescaled (by an exact power of two, so the zero test below is
     # unchanged); products of edges below 2**500 cannot overflow.
@@ -277,187 +266,75 @@ def _setup(tri: np.ndarray, h: int) -> tuple[int, int, int, int, int,
     ey2 *= sc
     det = ex1 * ey2 - ex2 * ey1
     if det == 0.0:
-        return 0, -1, b, m, t, 0.0, 0.0, 0.0, 0.0, 0.0
+        return 0, -1, b, m, t, span, e, (0.0, 0.0, 0.0)
     hf = float(h)
-    row_lo = max(int(math.ceil(_clampf(tri[b, 1], -1.0, hf + 1.0))), 0)
-    row_hi = min(int(math.ceil(_clampf(tri[t, 1], -1.0, hf + 1.0))) - 1, h - 1)
-    return row_lo, row_hi, b, m, t, ex1, ey1, ex2, ey2, det / sc
+    row_lo = max(int(math.ceil(_clampf(yb, -1.0, hf + 1.0))), 0)
+    row_hi = min(int(math.ceil(_clampf(yt, -1.0, hf + 1.0))) - 1, h - 1)
+    dy_bt, dy_bm, dy_mt = yt - yb, ym - yb, yt - ym
+    span = (xb, yb, xm, ym, (xt - xb) / dy_bt if dy_bt > 0.0 else 0.0,
+            (xm - xb) / dy_bm if dy_bm > 0.0 else 0.0, (xt - xm) / dy_mt if dy_mt > 0.0 else 0.0)
+    e = (ex1, ey1, ex2, ey2, det / sc)
+    dzdx, dzdy = _gradient(zb, zm, zt, e)
+    return row_lo, row_hi, b, m, t, span, e, (zb, dzdx, dzdy)
 
 
 @_jit
-def _gradient(a_b: float, a_m: float, a_t: float, ex1: float, ey1: float, ex2: float,
-              ey2: float, det: float) -> tuple[float, float]:
+def _gradient(a_b: float, a_m: float, a_t: float,
+              e: tuple[float, float, float, float, float]) -> tuple[float, float]:
     """(d/dx, d/dy) of the attribute that is a_b, a_m, a_t at B, M, T (plane through them).
 
     Cramer's rule on e1 . grad = a_m - a_b, e2 . grad = a_t - a_b. A division, not a
     multiplication by 1/det, so that a constant attribute has gradient exactly 0 even for
     a sliver whose 1/det overflows.
     """
+    ex1, ey1, ex2, ey2, det = e
     da1 = a_m - a_b
     da2 = a_t - a_b
     return (da1 * ey2 - da2 * ey1) / det, (da2 * ex1 - da1 * ex2) / det
 
 
-@_jit
-def _slope(tri: np.ndarray, lo: int, hi: int) -> float:
-    """dx/dy of the edge lo -> hi (lo below hi); 0 for a horizontal edge, which is never used."""
-    dy = tri[hi, 1] - tri[lo, 1]
-    return (tri[hi, 0] - tri[lo, 0]) / dy if dy > 0.0 else 0.0
-
-
-@_jit
-def _columns(tri: np.ndarray, b: int, m: int, t: int, s_bt: float, s_bm: float, s_mt: float,
-             y: float, w: int) -> tuple[int, int]:
-    """On-canvas columns lo..hi of the span at row y (hi < lo: empty)."""
-    xa = tri[b, 0] + (y - tri[b, 1]) * s_bt
-    lower = y < tri[m, 1]  # rows below M end on B->M, the rest on M->T
-    xb = tri[b, 0] + (y - tri[b, 1]) * s_bm if lower else tri[m, 0] + (y - tri[m, 1]) * s_mt
-    if xa > xb:
-        xa, xb = xb, xa
-    if not xa <= xb:  # NaN from a huge slope
-        return 0, -1
-    wf = float(w)
-    lo = max(int(math.ceil(_clampf(xa, -1.0, wf + 1.0))), 0)
-    hi = min(int(math.ceil(_clampf(xb, -1.0, wf + 1.0))) - 1, w - 1)
-    return lo, hi
-
-
-@_jit
-def _span(xa: float, xb: float, w: int) -> tuple[int, int]:
-    """On-canvas columns lo..hi between the span ends xa, xb (hi < lo: empty)."""
-    if xa > xb:
-        xa, xb = xb, xa
-    if not xa <= xb:  # NaN from a huge slope
-        return 0, -1
-    wf = float(w)
-    lo = max(int(math.ceil(_clampf(xa, -1.0, wf + 1.0))), 0)
-    hi = min(int(math.ceil(_clampf(xb, -1.0, wf + 1.0))) - 1, w - 1)
-    return lo, hi
-
-
-@_jit
-def _fill_flat_xyz(color: np.ndarray, zbuf: np.ndarray,
-                   x0: float, y0: float, z0: float, x1: float, y1: float, z1: float,
-                   x2: float, y2: float, z2: float, r: int, g: int, bl: int) -> None:
-    """One triangle in one colour, its corners as scalars (kept in registers: this is the
-    hot path of flat shading). The same operations as ``_setup``/``_slope``/``_columns``."""
-    h, w = zbuf.shape
-    # The stable 3-sort of ``_setup``, on values: (x0, y0, z0) = B, 1 = M, 2 = T.
-    if y1 < y0:
-        x0, y0, z0, x1, y1, z1 = x1, y1, z1, x0, y0, z0
-    if y2 < y1:
-        x1, y1, z1, x2, y2, z2 = x2, y2, z2, x1, y1, z1
-    if y1 < y0:
-        x0, y0, z0, x1, y1, z1 = x1, y1, z1, x0, y0, z0
-    if not (abs(x0) <= _MAX_COORD and abs(y0) <= _MAX_COORD and abs(z0) <= _MAX_COORD
-            and abs(x1) <= _MAX_COORD and abs(y1) <= _MAX_COORD and abs(z1) <= _MAX_COORD
-            and abs(x2) <= _MAX_COORD and abs(y2) <= _MAX_COORD and abs(z2) <= _MAX_COORD):
-        return  # also NaN
-    ex1, ey1, ex2, ey2 = x1 - x0, y1 - y0, x2 - x0, y2 - y0
-    s = max(abs(ex1), abs(ey1), abs(ex2), abs(ey2))
-    sc = 1.0 if s < _SCALE_FROM else math.ldexp(1.0, -math.frexp(s)[1])
-    ex1 *= sc
-    ey1 *= sc
-    ex2 *= sc
-    ey2 *= sc
-    det = ex1 * ey2 - ex2 * ey1
-    if det == 0.0:
-        return
-    hf = float(h)
-    row_lo = max(int(math.ceil(_clampf(y0, -1.0, hf + 1.0))), 0)
-    row_hi = min(int(math.ceil(_clampf(y2, -1.0, hf + 1.0))) - 1, h - 1)
-    if row_hi < row_lo:
-        return
-    dzdx, dzdy = _gradient(z0, z1, z2, ex1, ey1, ex2, ey2, det / sc)
-    dy_bt, dy_bm, dy_mt = y2 - y0, y1 - y0, y2 - y1
-    s_bt = (x2 - x0) / dy_bt if dy_bt > 0.0 else 0.0
-    s_bm = (x1 - x0) / dy_bm if dy_bm > 0.0 else 0.0
-    s_mt = (x2 - x1) / dy_mt if dy_mt > 0.0 else 0.0
-    # Rows below M end on B->M, the rest on M->T: j < y1 exactly when j < ceil(y1).
-    j_mid = min(max(int(math.ceil(_clampf(y1, -1.0, hf + 1.0))), row_lo), row_hi + 1)
-    for j in range(row_lo, j_mid):
-        y = float(j)
-        _flat_row(color, zbuf, h - 1 - j, x0 + (y - y0) * s_bt, x0 + (y - y0) * s_bm,
-                  z0 + dzdy * (y - y0), dzdx, x0, w, r, g, bl)
-    for j in range(j_mid, row_hi + 1):
-        y = float(j)
-        _flat_row(color, zbuf, h - 1 - j, x0 + (y - y0) * s_bt, x1 + (y - y1) * s_mt,
-                  z0 + dzdy * (y - y0), dzdx, x0, w, r, g, bl)
-
-
 @_jit_inline
-def _flat_row(color: np.ndarray, zbuf: np.ndarray, row: int, xa: float, xb: float,
-              z_row: float, dzdx: float, x0: float, w: int, r: int, g: int, bl: int) -> None:
-    """One span of a flat triangle: columns ceil(min) .. ceil(max) - 1 of array row ``row``."""
-    lo, hi = _span(xa, xb, w)
-    for i in range(lo, hi + 1):
-        z = z_row + dzdx * (i - x0)
-        if z >= zbuf[row, i]:
-            zbuf[row, i] = z
-            color[row, i, 0] = r
-            color[row, i, 1] = g
-            color[row, i, 2] = bl
+def _span(y: float, span: tuple[float, float, float, float, float, float, float],
+          w: int) -> tuple[int, int]:
+    """On-canvas columns lo..hi of the span at row y (hi < lo: empty)."""
+    xb, yb, xm, ym, s_bt, s_bm, s_mt = span
+    xa = xb + (y - yb) * s_bt
+    # Rows below M end on B->M, the rest on M->T.
+    xe = xb + (y - yb) * s_bm if y < ym else xm + (y - ym) * s_mt
+    if xa > xe:
+        xa, xe = xe, xa
+    if not xa <= xe:  # NaN from a huge slope
+        return 0, -1
+    wf = float(w)
+    lo = max(int(math.ceil(_clampf(xa, -1.0, wf + 1.0))), 0)
+    hi = min(int(math.ceil(_clampf(xe, -1.0, wf + 1.0))) - 1, w - 1)
+    return lo, hi
 
 
 @_jit
 def _fill_flat(color: np.ndarray, zbuf: np.ndarray, tri: np.ndarray, r: int, g: int,
                bl: int) -> None:
     """One triangle ``tri (3, 3)`` in one colour."""
-    _fill_flat_xyz(color, zbuf, tri[0, 0], tri[0, 1], tri[0, 2], tri[1, 0], tri[1, 1],
-                   tri[1, 2], tri[2, 0], tri[2, 1], tri[2, 2], r, g, bl)
-
-
-@_jit
-def _fill_gouraud(color: np.ndarray, zbuf: np.ndarray, tri: np.ndarray,
-                  vc: np.ndarray) -> None:
-    """One triangle ``tri (3, 3)`` interpolating the vertex colours ``vc (3, 3)``."""
     h, w = zbuf.shape
-    row_lo, row_hi, b, m, t, ex1, ey1, ex2, ey2, det = _setup(tri, h)
+    row_lo, row_hi, _, _, _, span, _, (zb, dzdx, dzdy) = _setup(tri, h)
     if row_hi < row_lo:
         return
-    xb, yb = tri[b, 0], tri[b, 1]
-    dzdx, dzdy = _gradient(tri[b, 2], tri[m, 2], tri[t, 2], ex1, ey1, ex2, ey2, det)
-    drdx, drdy = _gradient(vc[b, 0], vc[m, 0], vc[t, 0], ex1, ey1, ex2, ey2, det)
-    dgdx, dgdy = _gradient(vc[b, 1], vc[m, 1], vc[t, 1], ex1, ey1, ex2, ey2, det)
-    dbdx, dbdy = _gradient(vc[b, 2], vc[m, 2], vc[t, 2], ex1, ey1, ex2, ey2, det)
-    s_bt, s_bm, s_mt = _slope(tri, b, t), _slope(tri, b, m), _slope(tri, m, t)
+    xb, yb = span[0], span[1]
     for j in range(row_lo, row_hi + 1):
         y = float(j)
-        lo, hi = _columns(tri, b, m, t, s_bt, s_bm, s_mt, y, w)
-        dy = y - yb
-        z_row = tri[b, 2] + dzdy * dy
-        r_row = vc[b, 0] + drdy * dy
-        g_row = vc[b, 1] + dgdy * dy
-        b_row = vc[b, 2] + dbdy * dy
+        lo, hi = _span(y, span, w)
+        z_row = zb + dzdy * (y - yb)
         row = h - 1 - j
         for i in range(lo, hi + 1):
-            dx = i - xb
-            z = z_row + dzdx * dx
+            z = z_row + dzdx * (i - xb)
             if z >= zbuf[row, i]:
                 zbuf[row, i] = z
-                color[row, i, 0] = _byte(r_row + drdx * dx)
-                color[row, i, 1] = _byte(g_row + dgdx * dx)
-                color[row, i, 2] = _byte(b_row + dbdx * dx)
+                color[row, i, 0] = r
+                color[row, i, 1] = g
+                color[row, i, 2] = bl
 
 
-@_kernel
-def flat_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
-                colors: np.ndarray) -> None:
-    """Fill ``tris: (n, 3, 3) float64``, one colour each (``colors: (n, 3) float64``)."""
-    for f in range(tris.shape[0]):
-        _fill_flat(color, zbuf, tris[f], _byte(colors[f, 0]), _byte(colors[f, 1]),
-                   _byte(colors[f, 2]))
-
-
-@_kernel
-def gouraud_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
-                   vertex_colors: np.ndarray) -> None:
-    """Fill ``tris (n, 3, 3)`` interpolating ``vertex_colors: (n, 3, 3) float64`` (0-255)."""
-    for f in range(tris.shape[0]):
-        _fill_gouraud(color, zbuf, tris[f], vertex_colors[f])
-
-
-@_jit
+@_jit_inline
 def _phong(nx: float, ny: float, nz: float, ambient: np.ndarray, light_dirs: np.ndarray,
            light_colors: np.ndarray, material: np.ndarray) -> tuple[float, float, float]:
     """The lighting equation of ``lighting.shade`` for one normal, operation for operation."""
@@ -486,63 +363,19 @@ def _phong(nx: float, ny: float, nz: float, ambient: np.ndarray, light_dirs: np.
     return r, g, b
 
 
-@_jit
-def _fill_phong(color: np.ndarray, zbuf: np.ndarray, tri: np.ndarray, vn: np.ndarray,
-                ambient: np.ndarray, light_dirs: np.ndarray, light_colors: np.ndarray,
-                material: np.ndarray) -> None:
-    """One triangle ``tri (3, 3)``, lighting each pixel from the normals ``vn (3, 3)``."""
-    h, w = zbuf.shape
-    row_lo, row_hi, b, m, t, ex1, ey1, ex2, ey2, det = _setup(tri, h)
-    if row_hi < row_lo:
-        return
-    xb, yb = tri[b, 0], tri[b, 1]
-    dzdx, dzdy = _gradient(tri[b, 2], tri[m, 2], tri[t, 2], ex1, ey1, ex2, ey2, det)
-    dxdx, dxdy = _gradient(vn[b, 0], vn[m, 0], vn[t, 0], ex1, ey1, ex2, ey2, det)
-    dydx, dydy = _gradient(vn[b, 1], vn[m, 1], vn[t, 1], ex1, ey1, ex2, ey2, det)
-    dzndx, dzndy = _gradient(vn[b, 2], vn[m, 2], vn[t, 2], ex1, ey1, ex2, ey2, det)
-    s_bt, s_bm, s_mt = _slope(tri, b, t), _slope(tri, b, m), _slope(tri, m, t)
-    for j in range(row_lo, row_hi + 1):
-        y = float(j)
-        lo, hi = _columns(tri, b, m, t, s_bt, s_bm, s_mt, y, w)
-        dy = y - yb
-        z_row = tri[b, 2] + dzdy * dy
-        nx_row = vn[b, 0] + dxdy * dy
-        ny_row = vn[b, 1] + dydy * dy
-        nz_row = vn[b, 2] + dzndy * dy
-        row = h - 1 - j
-        for i in range(lo, hi + 1):
-            dx = i - xb
-            z = z_row + dzdx * dx
-            if z >= zbuf[row, i]:
-                r, g, bl = _phong(nx_row + dxdx * dx, ny_row + dydx * dx,
-                                  nz_row + dzndx * dx, ambient, light_dirs,
-                                  light_colors, material)
-                zbuf[row, i] = z
-                color[row, i, 0] = _byte(r)
-                color[row, i, 1] = _byte(g)
-                color[row, i, 2] = _byte(bl)
-
-
-@_kernel
-def phong_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
-                 vertex_normals: np.ndarray, ambient: np.ndarray, light_dirs: np.ndarray,
-                 light_colors: np.ndarray, material: np.ndarray) -> None:
-    """Fill ``tris (n, 3, 3)``, lighting each pixel with the interpolated, renormalised normal.
-
-    ``vertex_normals (n, 3, 3)``, ``ambient (3,)``, ``light_dirs (L, 3)`` unit,
-    ``light_colors (L, 3)``, ``material (3, 3)`` rows ka, kd, ks; view vector (0, 0, 1).
-    """
-    for f in range(tris.shape[0]):
-        _fill_phong(color, zbuf, tris[f], vertex_normals[f], ambient, light_dirs,
-                    light_colors, material)
+@_jit_inline
+def _unlit(c0: float, c1: float, c2: float, ambient: np.ndarray, light_dirs: np.ndarray,
+           light_colors: np.ndarray, material: np.ndarray) -> tuple[float, float, float]:
+    """Gouraud's pixel: the interpolated colour as it is."""
+    return c0, c1, c2
 
 
 # --- Indexed meshes ------------------------------------------------------------------------
 # One pass over ``faces (F, 3) int32`` into per-vertex arrays ``(V, 3)``: each face's corners
 # are gathered into a small scratch array, culled, lit and filled, so no (F, 3, 3) arrays are
 # built. A face with an index outside 0..V-1 is skipped (no out-of-bounds read). The result is
-# the same, pixel for pixel, as gathering ``points[faces]`` and calling the kernels above with
-# the front-facing triangles.
+# the same, pixel for pixel, as gathering ``points[faces]`` and calling the batched kernels
+# with the front-facing triangles.
 
 
 @_jit
@@ -560,30 +393,122 @@ def _gather(points: np.ndarray, faces: np.ndarray, f: int, out: np.ndarray) -> b
 
 
 @_jit
-def _finite(tri: np.ndarray) -> bool:
-    for v in range(3):
-        for c in range(3):
-            if not math.isfinite(tri[v, c]):
-                return False
-    return True
-
-
-@_jit
-def _front(tri: np.ndarray) -> bool:
-    """z of (p1 - p0) x (p2 - p0) > 0: counter-clockwise seen from +z (False for NaN)."""
-    ax = tri[1, 0] - tri[0, 0]
-    ay = tri[1, 1] - tri[0, 1]
-    bx = tri[2, 0] - tri[0, 0]
-    by = tri[2, 1] - tri[0, 1]
-    return ax * by - ay * bx > 0.0
-
-
-@_jit
 def _cross(t: np.ndarray) -> tuple[float, float, float]:
     """(p1 - p0) x (p2 - p0) of ``t (3, 3)``, in ``np.cross``'s order of operations."""
     a0, a1, a2 = t[1, 0] - t[0, 0], t[1, 1] - t[0, 1], t[1, 2] - t[0, 2]
     b0, b1, b2 = t[2, 0] - t[0, 0], t[2, 1] - t[0, 1], t[2, 2] - t[0, 2]
     return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+
+
+@_jit_inline
+def _face(screen: np.ndarray, faces: np.ndarray, f: int, tri: np.ndarray) -> tuple[bool, int]:
+    """Gather face ``f`` into ``tri``: (drawn?, 1 if it has a non-finite coordinate else 0).
+
+    Drawn: its indices are good and it is counter-clockwise seen from +z (z of
+    (p1 - p0) x (p2 - p0) > 0, False for NaN).
+    """
+    if not _gather(screen, faces, f, tri):
+        return False, 0
+    for v in range(3):
+        for c in range(3):
+            if not math.isfinite(tri[v, c]):
+                return _cross(tri)[2] > 0.0, 1
+    return _cross(tri)[2] > 0.0, 0
+
+
+def _smooth(shade: Callable[..., tuple[float, float, float]]
+            ) -> tuple[Callable[..., None], Callable[..., int]]:
+    """Fills interpolating three values per vertex, each pixel's colour ``shade`` of its three
+    values (and of the lighting arguments): (one triangle, a mesh's front faces).
+
+    ``shade`` is a constant of the compiled fills (a closure, not an argument: Numba would not
+    cache the kernels), so it is inlined: no per-pixel test of the shading model.
+    """
+
+    @_jit
+    def fill(color: np.ndarray, zbuf: np.ndarray, tri: np.ndarray, va: np.ndarray,
+             ambient: np.ndarray, light_dirs: np.ndarray, light_colors: np.ndarray,
+             material: np.ndarray) -> None:
+        h, w = zbuf.shape
+        row_lo, row_hi, b, m, t, span, e, (zb, dzdx, dzdy) = _setup(tri, h)
+        if row_hi < row_lo:
+            return
+        xb, yb = span[0], span[1]
+        d0dx, d0dy = _gradient(va[b, 0], va[m, 0], va[t, 0], e)
+        d1dx, d1dy = _gradient(va[b, 1], va[m, 1], va[t, 1], e)
+        d2dx, d2dy = _gradient(va[b, 2], va[m, 2], va[t, 2], e)
+        for j in range(row_lo, row_hi + 1):
+            y = float(j)
+            lo, hi = _span(y, span, w)
+            dy = y - yb
+            z_row = zb + dzdy * dy
+            a0, a1, a2 = va[b, 0] + d0dy * dy, va[b, 1] + d1dy * dy, va[b, 2] + d2dy * dy
+            row = h - 1 - j
+            for i in range(lo, hi + 1):
+                dx = i - xb
+                z = z_row + dzdx * dx
+                if z >= zbuf[row, i]:
+                    zbuf[row, i] = z
+                    c0, c1, c2 = shade(a0 + d0dx * dx, a1 + d1dx * dx, a2 + d2dx * dx,
+                                       ambient, light_dirs, light_colors, material)
+                    color[row, i, 0] = _byte(c0)
+                    color[row, i, 1] = _byte(c1)
+                    color[row, i, 2] = _byte(c2)
+
+    @_jit
+    def fill_faces(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray, faces: np.ndarray,
+                   va: np.ndarray, ambient: np.ndarray, light_dirs: np.ndarray,
+                   light_colors: np.ndarray, material: np.ndarray) -> int:
+        tri = np.empty((3, 3))
+        vt = np.empty((3, 3))
+        dropped = 0
+        for f in range(faces.shape[0]):
+            drawn, bad = _face(screen, faces, f, tri)
+            dropped += bad
+            if drawn and _gather(va, faces, f, vt):
+                fill(color, zbuf, tri, vt, ambient, light_dirs, light_colors, material)
+        return dropped
+
+    return fill, fill_faces
+
+
+_fill_gouraud, _gouraud_faces = _smooth(_unlit)
+_fill_phong, _phong_faces = _smooth(_phong)
+
+
+# --- The fill kernels: batched ``tris (n, 3, 3)``, then indexed meshes ---------------------
+
+
+@_kernel
+def flat_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
+                colors: np.ndarray) -> None:
+    """Fill ``tris: (n, 3, 3) float64``, one colour each (``colors: (n, 3) float64``)."""
+    for f in range(tris.shape[0]):
+        _fill_flat(color, zbuf, tris[f], _byte(colors[f, 0]), _byte(colors[f, 1]),
+                   _byte(colors[f, 2]))
+
+
+@_kernel
+def gouraud_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
+                   vertex_colors: np.ndarray) -> None:
+    """Fill ``tris (n, 3, 3)`` interpolating ``vertex_colors: (n, 3, 3) float64`` (0-255)."""
+    ambient, unread = np.zeros(3), np.zeros((0, 3))
+    for f in range(tris.shape[0]):
+        _fill_gouraud(color, zbuf, tris[f], vertex_colors[f], ambient, unread, unread, unread)
+
+
+@_kernel
+def phong_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
+                 vertex_normals: np.ndarray, ambient: np.ndarray, light_dirs: np.ndarray,
+                 light_colors: np.ndarray, material: np.ndarray) -> None:
+    """Fill ``tris (n, 3, 3)``, lighting each pixel with the interpolated, renormalised normal.
+
+    ``vertex_normals (n, 3, 3)``, ``ambient (3,)``, ``light_dirs (L, 3)`` unit,
+    ``light_colors (L, 3)``, ``material (3, 3)`` rows ka, kd, ks; view vector (0, 0, 1).
+    """
+    for f in range(tris.shape[0]):
+        _fill_phong(color, zbuf, tris[f], vertex_normals[f], ambient, light_dirs,
+                    light_colors, material)
 
 
 @_kernel
@@ -601,16 +526,13 @@ def mesh_flat_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
     tv = np.empty((3, 3))
     dropped = 0
     for f in range(faces.shape[0]):
-        if not _gather(screen, faces, f, tri):
-            continue
-        if not _finite(tri):
-            dropped += 1
-        if not _front(tri):
-            continue
-        _gather(view, faces, f, tv)
-        nx, ny, nz = _cross(tv)
-        r, g, b = _phong(nx, ny, nz, ambient, light_dirs, light_colors, material)
-        _fill_flat(color, zbuf, tri, _byte(r), _byte(g), _byte(b))
+        drawn, bad = _face(screen, faces, f, tri)
+        dropped += bad
+        if drawn:
+            _gather(view, faces, f, tv)
+            nx, ny, nz = _cross(tv)
+            r, g, b = _phong(nx, ny, nz, ambient, light_dirs, light_colors, material)
+            _fill_flat(color, zbuf, tri, _byte(r), _byte(g), _byte(b))
     return dropped
 
 
@@ -619,18 +541,9 @@ def mesh_gouraud_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
                         faces: np.ndarray, vertex_colors: np.ndarray) -> int:
     """Cull and fill each face interpolating ``vertex_colors (V, 3)`` (0-255); returns the
     count of faces with a non-finite screen coordinate."""
-    tri = np.empty((3, 3))
-    vc = np.empty((3, 3))
-    dropped = 0
-    for f in range(faces.shape[0]):
-        if not _gather(screen, faces, f, tri):
-            continue
-        if not _finite(tri):
-            dropped += 1
-        if not _front(tri) or not _gather(vertex_colors, faces, f, vc):
-            continue
-        _fill_gouraud(color, zbuf, tri, vc)
-    return dropped
+    unread = np.zeros((0, 3))
+    return _gouraud_faces(color, zbuf, screen, faces, vertex_colors, np.zeros(3), unread,
+                          unread, unread)
 
 
 @_kernel
@@ -640,18 +553,8 @@ def mesh_phong_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
                       material: np.ndarray) -> int:
     """Cull and fill each face, lighting every pixel from ``vertex_normals (V, 3)``; returns
     the count of faces with a non-finite screen coordinate."""
-    tri = np.empty((3, 3))
-    vn = np.empty((3, 3))
-    dropped = 0
-    for f in range(faces.shape[0]):
-        if not _gather(screen, faces, f, tri):
-            continue
-        if not _finite(tri):
-            dropped += 1
-        if not _front(tri) or not _gather(vertex_normals, faces, f, vn):
-            continue
-        _fill_phong(color, zbuf, tri, vn, ambient, light_dirs, light_colors, material)
-    return dropped
+    return _phong_faces(color, zbuf, screen, faces, vertex_normals, ambient, light_dirs,
+                        light_colors, material)
 
 
 @_kernel
@@ -662,16 +565,13 @@ def mesh_wire_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
     tri = np.empty((3, 3))
     dropped = 0
     for f in range(faces.shape[0]):
-        if not _gather(screen, faces, f, tri):
-            continue
-        if not _finite(tri):
-            dropped += 1
-        if not _front(tri):
-            continue
-        for e in range(3):
-            p, q = e, (e + 1) % 3
-            _segment(color, zbuf, tri[p, 0], tri[p, 1], tri[p, 2],
-                     tri[q, 0], tri[q, 1], tri[q, 2], r, g, b)
+        drawn, bad = _face(screen, faces, f, tri)
+        dropped += bad
+        if drawn:
+            for e in range(3):
+                p, q = e, (e + 1) % 3
+                _segment(color, zbuf, tri[p, 0], tri[p, 1], tri[p, 2],
+                         tri[q, 0], tri[q, 1], tri[q, 2], r, g, b)
     return dropped
 
 
