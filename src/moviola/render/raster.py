@@ -84,14 +84,7 @@ def fill_phong(canvas: Canvas, tris_screen: np.ndarray, vertex_normals: np.ndarr
     if tris.shape[0] == 0:
         return
     normals = _per_item("vertex_normals", vertex_normals, tris.shape[0], (3, 3))
-    mat = np.ascontiguousarray(material, dtype=np.float64)
-    if mat.shape != (3, 3):
-        raise ValueError(f"material must have shape (3, 3), got {mat.shape}")
-    ambient = np.ascontiguousarray(scene.ambient, dtype=np.float64).reshape(3)
-    dirs = _batch("scene.light_dirs", scene.light_dirs, (3,))
-    light_colors = _per_item("scene.light_colors", scene.light_colors, dirs.shape[0], (3,))
-    _kernels.phong_kernel(canvas.color, canvas.zbuf, tris, normals, ambient, dirs,
-                          light_colors, mat)
+    _kernels.phong_kernel(canvas.color, canvas.zbuf, tris, normals, *_lights(scene, material))
 
 
 # --- Indexed meshes: one pass over the faces, culling and lighting inside the kernel ----------
@@ -114,6 +107,8 @@ def _faces(faces: np.ndarray) -> np.ndarray:
 
 def _lights(scene: LightingScene, material: np.ndarray
             ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The kernels' lighting arguments: ``ambient (3,)``, ``light_dirs (L, 3)``,
+    ``light_colors (L, 3)``, ``material (3, 3)`` as float64, or a ValueError."""
     mat = np.ascontiguousarray(material, dtype=np.float64)
     if mat.shape != (3, 3):
         raise ValueError(f"material must have shape (3, 3), got {mat.shape}")
