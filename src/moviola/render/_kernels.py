@@ -1,10 +1,16 @@
 """The hot loops: Bresenham lines with z, and scanline fill (flat, Gouraud, Phong) with a z-buffer.
 
 Input: a canvas's ``color: (H, W, 3) uint8`` and ``zbuf: (H, W) float64`` arrays (written in
-place) and whole batches of primitives in screen space: ``edges (n, 2, 3)``, ``tris (n, 3, 3)``
+place) and whole batches of primitives in screen space: ``edges (n, 2, 3)``, ``tris (n, 3, 3)``,
+or indexed meshes ``(V, 3)`` points + ``faces (F, 3) int32`` (culled in the kernel)
 (x = column, y up, z larger = nearer; pixel centres at integer coordinates).
 Knows: the conventions of ``canvas.py``; nothing about shapes, cameras or the operation list.
 Output: pixels written where ``z >= zbuf`` (ties go to the later draw), clipped to the canvas.
+Also here, being hot loops too: per-vertex normals of a mesh and the GIF LZW encoder.
+
+Layout: each idea once — one triangle setup (``_setup``), one span (``_span``), one fill per
+kind of pixel (``_fill_flat``; ``_smooth`` makes Gouraud's and Phong's), one lighting of a
+normal (``_phong``), one face gather-and-cull (``_face``); the kernels only loop over them.
 
 Rules every kernel keeps (Numba has no bounds checks): every write is clipped to the canvas;
 primitives with non-finite coordinates, or beyond +-8e307 (where a difference of two would
