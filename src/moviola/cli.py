@@ -97,7 +97,7 @@ def _add_render_flags(render: argparse.ArgumentParser) -> None:
                         help="output folder (default: the current folder)")
     render.add_argument("--size", type=_size, metavar="WxH", help="override the canvas size")
     render.add_argument("--workers", type=_positive_int, metavar="N",
-                        help="processes for animation frames (default: all cores)")
+                        help="worker threads for animation frames (default: all cores)")
     render.add_argument("--fps", type=_positive_float, default=50.0,
                         help="animation frame rate (default 50: 2/100 s a frame)")
     render.add_argument("--format", choices=["gif", "apng", "webp", "mp4", "frames"],
