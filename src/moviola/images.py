@@ -208,7 +208,7 @@ def shared_palette(frames: Sequence[np.ndarray], colors: int = 256) -> bytes:
 
 
 def _gif_delay_cs(fps: float) -> int:
-    """GIF delays are in hundredths of a second; at least 0.1 s, as browsers enforce."""
+    """GIF delays are in hundredths of a second: the frame time rounded to one, at least 1."""
     duration_ms = 1000.0 / fps
     return max(10, round(duration_ms / 10) * 10) // 10
 
