@@ -93,13 +93,20 @@ def moviola_times(program: ops.Program, settings: RenderSettings, frames: Sequen
     return render, encode
 
 
-def pipeline_time(program: ops.Program, settings: RenderSettings, workers: int) -> float:
-    """The whole pipeline, ms per frame: frames on ``workers`` processes, PNG files, GIF."""
-    with tempfile.TemporaryDirectory() as out:
-        s = replace(settings, output_dir=Path(out), workers=workers, write_files=True)
-        start = time.perf_counter()
-        engine.render(program, s)
-        return (time.perf_counter() - start) * 1000 / program.frames
+def pipeline_time(program: ops.Program, settings: RenderSettings, workers: int,
+                  repeats: int = 3) -> float:
+    """The whole pipeline, ms per frame: frames on ``workers`` threads, PNG files, GIF.
+
+    The best of ``repeats`` runs: on a shared 2-core machine one run measures the neighbours
+    as much as Moviola."""
+    best = float("inf")
+    for _ in range(repeats):
+        with tempfile.TemporaryDirectory() as out:
+            s = replace(settings, output_dir=Path(out), workers=workers, write_files=True)
+            start = time.perf_counter()
+            engine.render(program, s)
+            best = min(best, (time.perf_counter() - start) * 1000 / program.frames)
+    return best
 
 
 def gl_time(program: ops.Program, steps: int, frames: Sequence[int]) -> tuple[float, str]:
@@ -131,14 +138,18 @@ def gl_time(program: ops.Program, steps: int, frames: Sequence[int]) -> tuple[fl
     return (time.perf_counter() - start) * 1000 / len(frames), gl.renderer_name()
 
 
-def cold_still_seconds(script: Path) -> float:
-    """A whole ``moviola render`` of a still in a new process (the JIT cache already warm)."""
+def cold_still_seconds(script: Path, repeats: int = 3) -> float:
+    """A whole ``moviola render`` of a still in a new process (the JIT cache already warm),
+    the best of ``repeats``."""
     with tempfile.TemporaryDirectory() as out:
         cmd = [sys.executable, "-m", "moviola", "render", str(script), "-o", out, "-q"]
         subprocess.run(cmd, check=True)  # warm the cache
-        start = time.perf_counter()
-        subprocess.run(cmd, check=True)
-        return time.perf_counter() - start
+        best = float("inf")
+        for _ in range(repeats):
+            start = time.perf_counter()
+            subprocess.run(cmd, check=True)
+            best = min(best, time.perf_counter() - start)
+        return best
 
 
 def main() -> None:
@@ -178,11 +189,12 @@ def main() -> None:
               f"{program.width * program.height:>9}{render:>9.2f}{encode:>9.2f}"
               f"{pipe1:>9.2f}{pipe2:>9.2f}{gl:>10.2f}{ratio:>7.2f}")
     print("\nms per frame; render = Moviola render only (1 thread); +encode = with PNG encoding;")
-    print("pipe = whole `moviola render` pipeline incl. PNG files and GIF on 1 / 2 workers;")
+    print("pipe = whole `moviola render` pipeline incl. PNG files and GIF on 1 / 2 workers "
+          "(best of 3 runs);")
     print(f"llvmpipe = {renderer}: same triangles, depth test, per-vertex lighting, read-back;")
     print("ratio = render / llvmpipe (below 1: Moviola is faster).")
     cold = cold_still_seconds(SCENES / "perf_still.mdl")
-    print(f"cold `moviola render` of the still: {cold:.2f} s")
+    print(f"cold `moviola render` of the still (best of 3): {cold:.2f} s")
 
 
 if __name__ == "__main__":
