@@ -1,8 +1,8 @@
 """The MDL parser: source text → ``Script`` (AST) or every syntax error at once.
 
 Input: the text of a script and its file name (for spans).
-Knows: the grammar (``mdl.lark``, the single source of the syntax), a signature table per command
-for friendly messages, and how to resynchronise after an error: skip to the next command keyword.
+Knows: how to drive the grammar (``grammar``) over a whole file and when to stop; the AST is
+built by ``builder``, errors are explained by ``recovery``.
 Output: ``Script``; or ``CompileError`` holding every syntax error of the file. ``tokenize`` gives
 the token stream for ``moviola tokens``.
 
@@ -13,144 +13,40 @@ broken command is explained from its tokens; parsing resumes at the next command
 
 from __future__ import annotations
 
-import functools
-import re
-from collections.abc import Iterator
-from dataclasses import dataclass
-from importlib import resources
-
-from lark import Lark, Token, Tree
-from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
-from lark.utils import TextSlice
+from lark.exceptions import UnexpectedCharacters, UnexpectedToken
 
 from moviola.compiler import nodes
-from moviola.compiler.builder import Builder, short, token_span
-from moviola.compiler.signatures import (
-    COMMAND_TYPES,
-    COMMANDS,
-    EASINGS,
-    SHADING_MODES,
-    SIGNATURES,
-    Signature,
-)
-from moviola.diagnostics import CompileError, Diagnostic, Severity, Span, closest
+from moviola.compiler.builder import Builder, short
+from moviola.compiler.grammar import lark_parser, parse_from
+from moviola.compiler.recovery import Run, TokenInfo, recover
+from moviola.compiler.signatures import COMMANDS
+from moviola.diagnostics import CompileError, Diagnostic, Severity
+
+__all__ = ["COMMANDS", "TokenInfo", "format_tokens", "parse", "tokenize"]
 
 MAX_ERRORS = 50
 # Editors on Windows start UTF-8 files with a byte-order mark; it is not part of the script.
 BOM = "\ufeff"
 
-@dataclass(frozen=True)
-class TokenInfo:
-    """One token for ``moviola tokens``: Lark's terminal name, the text, where it is."""
 
-    type: str
-    text: str
-    span: Span
-
-
-@functools.lru_cache(maxsize=1)
-def _lark() -> Lark:
-    """The parser, built once per process (construction is tens of milliseconds)."""
-    grammar = resources.files("moviola.compiler").joinpath("mdl.lark").read_text("utf-8")
-    return Lark(grammar, parser="lalr", lexer="contextual", maybe_placeholders=True)
-
-
-# A crude scanner used only while skipping a broken command: it needs to find the next command
-# keyword and to count the numbers on the way, never to parse. Keep its patterns in step with
-# the terminals of mdl.lark.
-_SCAN = re.compile(
-    r"(?P<ws>\s+)|(?P<comment>(?://|\#)[^\n]*)"
-    r"|(?P<NUMBER>[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?(?![A-Za-z0-9_.]))"
-    r"|(?P<NAME>[A-Za-z_.][A-Za-z0-9_.]*)|(?P<OTHER>\S+?(?=[\s]|$))|(?P<CHAR>\S)"
-)
-
-
-def _scan(text: str, pos: int, line: int,
-          line_start: int) -> Iterator[tuple[str, str, int, int, int]]:
-    """Yield (type, text, char_pos, line, col) from ``pos`` on; keywords typed as in the grammar."""
-    for m in _SCAN.finditer(text, pos):
-        kind = m.lastgroup or "CHAR"
-        value = m.group()
-        if kind in ("ws", "comment"):
-            newlines = value.count("\n")
-            if newlines:
-                line += newlines
-                line_start = m.start() + value.rindex("\n") + 1
-            continue
-        if kind == "NAME" and value.lower() in COMMANDS:
-            kind = value.upper()
-        yield kind, value, m.start(), line, m.start() - line_start + 1
-
-
-# --- parsing with recovery ---------------------------------------------------------------------
-
-
-@dataclass
-class _Run:
-    """The working state of one parse (one per call; nothing here outlives it)."""
-
-    text: str
-    filename: str
-    diagnostics: list[Diagnostic]
-    trees: list[Tree[Token]]
-    tokens: list[TokenInfo]
-    want_tokens: bool = False  # only ``tokenize`` needs them; parse skips the bookkeeping
-    errors: int = 0
-
-    def error(self, message: str, span: Span, hint: str | None = None) -> None:
-        self.errors += 1
-        self.diagnostics.append(Diagnostic(Severity.ERROR, message, span, hint))
-
-    def span_at(self, line: int, col: int, length: int = 1) -> Span:
-        return Span(self.filename, line, col, line, col + max(length, 1))
-
-    def keep(self, tok: Token) -> None:
-        if self.want_tokens:
-            self.tokens.append(TokenInfo(tok.type, str(tok), token_span(self.filename, tok)))
-
-
-def _parse_from(text: str, pos: int) -> tuple[list[Token], Tree[Token] | None,
-                                               UnexpectedInput | None]:
-    """Parse from ``pos`` to the end or to the first error; the tokens seen on the way."""
-    interactive = _lark().parse_interactive(TextSlice(text, pos, len(text)))
-    tokens: list[Token] = []
-    try:
-        for tok in interactive.iter_parse():
-            tokens.append(tok)
-        return tokens, interactive.feed_eof(tokens[-1] if tokens else None), None
-    except (UnexpectedToken, UnexpectedCharacters) as err:
-        return tokens, None, err
-
-
-def _tree_of(tokens: list[Token]) -> Tree[Token] | None:
-    """The tree of complete commands, from tokens already lexed (no text is read again)."""
-    if not tokens:
-        return None
-    interactive = _lark().parse_interactive("")
-    for tok in tokens:
-        interactive.feed_token(tok)
-    result: Tree[Token] = interactive.feed_eof(tokens[-1])
-    return result
-
-
-def _run(text: str, filename: str, want_tokens: bool = False) -> _Run:
-    run = _Run(text, filename, [], [], [], want_tokens)
+def _run(text: str, filename: str, want_tokens: bool = False) -> Run:
+    run = Run(text, filename, [], [], [], want_tokens)
     if not want_tokens:
         try:  # the fast path: a script without syntax errors is parsed in one go
-            run.trees.append(_lark().parse(text))
+            run.trees.append(lark_parser().parse(text))
             return run
         except (UnexpectedToken, UnexpectedCharacters):
             pass
     pos = 0
     while True:
-        tokens, tree, err = _parse_from(text, pos)
+        tokens, tree, err = parse_from(text, pos)
         if err is None:
             for tok in tokens:
                 run.keep(tok)
             if tree is not None:
                 run.trees.append(tree)
             return run
-        resume = _recover(run, tokens, err)
+        resume = recover(run, tokens, err)
         if run.errors >= MAX_ERRORS:
             run.diagnostics.append(Diagnostic(
                 Severity.NOTE, f"stopped after {run.errors} errors; fix these and run again"))
@@ -158,226 +54,6 @@ def _run(text: str, filename: str, want_tokens: bool = False) -> _Run:
         if resume >= len(text):
             return run
         pos = max(resume, pos + 1)
-
-
-def _describe(kind: str, value: str) -> str:
-    if kind == "NUMBER":
-        return f"number '{short(value)}'"
-    if kind == "NAME":
-        return f"name '{short(value)}'"
-    if kind == "$END":
-        return "end of file"
-    return f"'{short(value)}'"
-
-
-def _skip(run: _Run, start: int) -> tuple[list[tuple[str, str, Span]], int]:
-    """From ``start`` to the next command keyword: (the tokens skipped, where to resume)."""
-    text = run.text
-    line = text.count("\n", 0, start) + 1
-    line_start = text.rfind("\n", 0, start) + 1
-    skipped: list[tuple[str, str, Span]] = []
-    for kind, value, at, ln, col in _scan(text, start, line, line_start):
-        if kind in COMMAND_TYPES:
-            return skipped, at
-        span = run.span_at(ln, col, len(value))
-        skipped.append((kind, value, span))
-        if run.want_tokens:
-            run.tokens.append(TokenInfo("UNKNOWN" if kind in ("OTHER", "CHAR") else kind,
-                                        value, span))
-    return skipped, len(text)
-
-
-def _recover(run: _Run, tokens: list[Token], err: UnexpectedInput) -> int:
-    """Report the error ``err`` met after ``tokens``; keep complete commands; where to resume."""
-    bad: Token | None = err.token if isinstance(err, UnexpectedToken) else None
-    if bad is not None and tokens and tokens[-1] is bad:
-        tokens.pop()
-    if bad is not None and _dangling(tokens, bad):
-        return _recover_dangling(run, tokens, bad)
-    # Ask the parse table, not the exception: a command may end here iff the end of file may.
-    state = err.state
-    at_end_ok = state is not None and "$END" in state.parse_conf.parse_table.states[state.position]
-    cmd_idx = next((i for i in range(len(tokens) - 1, -1, -1)
-                    if tokens[i].type in COMMAND_TYPES), None)
-    at_boundary = at_end_ok or cmd_idx is None
-    if at_boundary and not (bad is not None and bad.type == "NUMBER" and cmd_idx is not None):
-        complete, broken = tokens, []
-    else:
-        assert cmd_idx is not None
-        complete, broken = tokens[:cmd_idx], tokens[cmd_idx:]
-    for tok in tokens:
-        run.keep(tok)
-    tree = _tree_of(complete)
-    if tree is not None:
-        run.trees.append(tree)
-    if broken and bad is not None and _next_command_misspelt(run, broken, bad):
-        return _recover_short_command(run, broken, bad)
-
-    if bad is None:  # a character no terminal starts with
-        assert isinstance(err, UnexpectedCharacters)
-        at = err.pos_in_stream or 0
-        char = run.text[at:at + 1]
-        span = run.span_at(err.line, err.column)
-        if run.want_tokens:
-            run.tokens.append(TokenInfo("ERROR", char, span))
-        where = f" in {broken[0].lower()}" if broken else ""
-        run.error(f"unexpected character '{short(char)}'{where}", span)
-        return _skip(run, at + 1)[1]
-    if bad.type in COMMAND_TYPES:
-        rest: list[tuple[str, str, Span]] = []
-        resume = bad.start_pos or 0
-    elif bad.type == "$END":
-        rest, resume = [], len(run.text)
-    else:
-        run.keep(bad)
-        bad_span = token_span(run.filename, bad)
-        rest, resume = _skip(run, bad.end_pos or 0)
-        rest.insert(0, (bad.type, str(bad), bad_span))
-    if broken:
-        _explain_command(run, broken, bad, rest)
-    else:
-        _explain_stray(run, tokens, bad)
-    return resume
-
-
-def _dangling(tokens: list[Token], bad: Token) -> bool:
-    """Is the last token a name that starts a line, taken as the optional trailing name (knob,
-    coordinate system) of the command before it, when it was really an unknown command?
-
-    ``rotate z -90`` then ``coil 1 2 3`` on the next line parses as ``rotate z -90 coil`` and
-    fails at ``1``; the error belongs to ``coil``, and ``rotate z -90`` is complete."""
-    if bad.type == "$END" or bad.type in COMMAND_TYPES or len(tokens) < 2:
-        return False
-    name, before = tokens[-1], tokens[-2]
-    if name.type != "NAME" or (name.line or 0) <= (before.end_line or before.line or 0):
-        return False
-    try:
-        return _tree_of(tokens[:-1]) is not None
-    except UnexpectedInput:
-        return False
-
-
-def _recover_dangling(run: _Run, tokens: list[Token], bad: Token) -> int:
-    """Keep the commands before the dangling name, report the name, skip past ``bad``."""
-    name = tokens.pop()
-    for tok in tokens:
-        run.keep(tok)
-    tree = _tree_of(tokens)
-    if tree is not None:
-        run.trees.append(tree)
-    run.keep(name)
-    run.keep(bad)
-    _explain_stray(run, tokens, name)
-    return _skip(run, bad.end_pos or 0)[1]
-
-
-def _next_command_misspelt(run: _Run, broken: list[Token], bad: Token) -> bool:
-    """Does an incomplete command end at a line that starts with a misspelt command?
-
-    ``torus 0 0 0 20`` then ``boxx 0 0 0 10 10 10``: torus is one number short, and boxx is
-    the next command, not more of torus's arguments."""
-    last = broken[-1]
-    return (bad.type == "NAME" and (bad.line or 0) > (last.end_line or last.line or 0)
-            and _misspelt_command(run, bad))
-
-
-def _recover_short_command(run: _Run, broken: list[Token], bad: Token) -> int:
-    """Report the short command by its own tokens, then the misspelt one; skip its arguments."""
-    _explain_command(run, broken, Token("$END", ""), [])
-    run.keep(bad)
-    _explain_stray(run, [], bad)
-    return _skip(run, bad.end_pos or 0)[1]
-
-
-def _misspelt_command(run: _Run, bad: Token) -> bool:
-    """A name close to a command word and followed by a number reads as a misspelt command
-    (``push sphre 1 2 3 4``) rather than as an extra argument of the command before it."""
-    if closest(str(bad), COMMANDS) is None:
-        return False
-    line = bad.end_line or bad.line or 1
-    line_start = run.text.rfind("\n", 0, bad.end_pos or 0) + 1
-    following = next(_scan(run.text, bad.end_pos or 0, line, line_start), None)
-    return following is not None and following[0] == "NUMBER"
-
-
-def _block_comment(run: _Run, value: str, span: Span) -> bool:
-    """C-style ``/* ... */`` comments are not MDL; say so instead of "unexpected '/*'"."""
-    if not value.startswith("/*"):
-        return False
-    run.error("'/*' block comments are not MDL", span,
-              "MDL comments start with // or # and run to the end of the line")
-    return True
-
-
-def _explain_stray(run: _Run, before: list[Token], bad: Token) -> None:
-    """An error where a command should start."""
-    span = token_span(run.filename, bad)
-    value = str(bad)
-    last_cmd = next((t for t in reversed(before) if t.type in COMMAND_TYPES), None)
-    if bad.type == "NAME" and len(before) >= 6 and before[-6].type == "VARY":
-        hint = closest(value, EASINGS)
-        run.error(f"unknown easing '{short(value)}'", span,
-                  f"did you mean '{hint}'?" if hint else "easings: " + ", ".join(EASINGS))
-    elif _block_comment(run, value, span):
-        pass
-    elif (bad.type == "NAME" and last_cmd is not None and last_cmd.line == bad.line
-          and not _misspelt_command(run, bad)):
-        # Most likely an extra argument of the command on the same line (another engine's
-        # extension such as an easing on tween), not a new command.
-        cmd = last_cmd.lower()
-        near = closest(value, COMMANDS)
-        also = f"; if '{short(value)}' starts a new command, did you mean '{near}'?" if near else ""
-        run.error(f"unexpected {_describe(bad.type, value)} after a complete {cmd} command",
-                  span, f"{cmd} takes {SIGNATURES[cmd].usage[len(cmd):].strip() or 'nothing'}"
-                  + also)
-    elif bad.type in ("NAME", "SHADING_MODE", "EASING"):
-        near = closest(value, COMMANDS)
-        hint_text = f"did you mean '{near}'?" if near else None
-        if bad.type == "SHADING_MODE":
-            hint_text = f"did you mean 'shading {value.lower()}'?"
-        run.error(f"unknown command '{short(value)}'", span, hint_text)
-    elif bad.type == "NUMBER":
-        run.error(f"expected a command, got number '{short(value)}'", span)
-    else:
-        run.error(f"unexpected {_describe(bad.type, value)}", span)
-
-
-def _explain_command(run: _Run, broken: list[Token], bad: Token,
-                     rest: list[tuple[str, str, Span]]) -> None:
-    """An error inside the command whose tokens are ``broken`` (keyword first)."""
-    keyword = broken[0]
-    cmd = keyword.lower()
-    sig = SIGNATURES[cmd]
-    kw_span = token_span(run.filename, keyword)
-    usage = f"{cmd} takes {sig.usage[len(cmd):].strip() or 'nothing'}"
-    args = [t.type for t in broken[1:]] + [kind for kind, _, _ in rest]
-    junk = next(((v, s) for k, v, s in rest if k in ("FILENAME", "OTHER", "CHAR", "COLON")
-                 and not (k == "COLON" and cmd == "mesh")), None)
-    count = args.count("NUMBER")
-    if junk is not None and cmd != "texture":
-        if not _block_comment(run, junk[0], junk[1]):
-            run.error(f"unexpected '{short(junk[0])}' in {cmd}", junk[1], usage)
-    elif sig.counts and count not in sig.counts:
-        run.error(_count_message(cmd, sig, count), kw_span, usage)
-    elif cmd == "shading" and bad.type != "$END" and bad.type not in COMMAND_TYPES:
-        hint = closest(str(bad), SHADING_MODES)
-        run.error(f"unknown shading mode '{short(str(bad))}'", token_span(run.filename, bad),
-                  f"did you mean '{hint}'?" if hint else usage)
-    elif bad.type == "$END" or bad.type in COMMAND_TYPES or (sig.needs and len(broken) == 1):
-        got = "" if bad.type == "$END" or bad.type in COMMAND_TYPES else \
-            f", got {_describe(bad.type, str(bad))}"
-        run.error(f"{cmd} expects {sig.needs or sig.usage}{got}", kw_span, usage)
-    else:
-        run.error(f"unexpected {_describe(bad.type, str(bad))} in {cmd}",
-                  token_span(run.filename, bad), usage)
-
-
-def _count_message(cmd: str, sig: Signature, count: int) -> str:
-    if sig.counts == (0,):
-        return f"{cmd} takes no numbers, got {count}"
-    allowed = " or ".join(str(n) for n in sig.counts)
-    plural = "s" if sig.counts[-1] != 1 else ""
-    return f"{cmd} expects {allowed} number{plural} ({sig.numbers}), got {count}"
 
 
 # --- public -------------------------------------------------------------------------------
