@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from moviola.compiler import nodes, ops
+from moviola.compiler import light_forms, nodes, ops
 from moviola.compiler.animation import KnobCommand, knob_table
 from moviola.compiler.symbols import Definition, SymbolTable
 from moviola.diagnostics import CompileError, Diagnostic, Severity, Span
@@ -265,23 +265,11 @@ class Analyzer:
 
     # -- lighting ------------------------------------------------------------------------------
     def _colour_first(self, c: nodes.Light) -> bool:
-        """Which triple of a light is its colour. The named form is direction first, the unnamed
-        one colour first, unless the numbers say otherwise: a triple that looks like a colour
-        (0–255, some value above 1) before one that is a unit vector or cannot be a colour
-        (a value below 0 or above 255), as in ``light lamp 245 245 240 250 400 -50``."""
-        first, second = c.numbers[:3], c.numbers[3:]
-        if c.name is not None:
-            if _colour_like(first) and (_unit_like(second) or _not_colour(second)):
-                self.warn(f"light '{c.name.text}' reads as colour first (r g b x y z)", c.span,
-                          "the named form is light NAME x y z r g b")
-                return True
-            return False
-        if ((_unit_like(first) and any(v > 1 for v in second))
-                or (_not_colour(first) and _colour_like(second))):
-            self.warn("unnamed light reads as direction first (x y z r g b)", c.span,
-                      "the unnamed form is light r g b x y z")
-            return False
-        return True
+        colour_first, warning = light_forms.reads_colour_first(
+            c.name.text if c.name else None, c.numbers)
+        if warning is not None:
+            self.warn(warning[0], c.span, warning[1])
+        return colour_first
 
     def _light(self, c: nodes.Light) -> None:
         n = c.numbers
@@ -397,14 +385,3 @@ def analyze(script: nodes.Script, places: Places) -> ops.Program:
     """Check ``script`` and emit its Program; raises CompileError with every error."""
     return Analyzer(script, places).run()
 
-
-def _colour_like(t: tuple[float, ...]) -> bool:
-    return all(0 <= v <= 255 for v in t) and any(v > 1 for v in t)
-
-
-def _unit_like(t: tuple[float, ...]) -> bool:
-    return all(-1 <= v <= 1 for v in t)
-
-
-def _not_colour(t: tuple[float, ...]) -> bool:
-    return any(v < 0 or v > 255 for v in t)
