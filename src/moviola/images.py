@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import math
 import os
 import tempfile
 import zlib
@@ -190,6 +191,9 @@ def write_image(image: np.ndarray, path: str | Path) -> Path:
     return path
 
 
+_PALETTE_SAMPLE_PIXELS = 1 << 20
+
+
 def palette_indices(frames: int) -> range:
     """The frames the shared GIF palette is built from: about 16, spread over the animation."""
     return range(0, frames, max(1, frames // 16))
@@ -197,10 +201,16 @@ def palette_indices(frames: int) -> range:
 
 def shared_palette(frames: Sequence[np.ndarray], colors: int = 256) -> bytes:
     """One palette for a whole animation (so colours do not flicker between frames): median
-    cut over ``frames`` (the ones ``palette_indices`` picks), as ``RGBRGB…`` bytes."""
+    cut over ``frames`` (the ones ``palette_indices`` picks), as ``RGBRGB…`` bytes.
+
+    Every 2nd pixel of every 2nd row, or sparser so that about a million pixels are sampled
+    (the median cut's time grows with them: 0.23 s for 17 frames of 1000x1000 at step 2).
+    """
     from PIL import Image
 
-    sample = [f[::2, ::2] for f in frames]
+    total = sum(f.shape[0] * f.shape[1] for f in frames)
+    step = max(2, round(math.sqrt(total / _PALETTE_SAMPLE_PIXELS)))
+    sample = [f[::step, ::step] for f in frames]
     mosaic = Image.fromarray(np.ascontiguousarray(np.concatenate(sample, axis=0)), "RGB")
     quantized = mosaic.quantize(colors=colors, method=Image.Quantize.MEDIANCUT,
                                 dither=Image.Dither.NONE)
@@ -245,13 +255,11 @@ def gif_frame(image: np.ndarray, palette: bytes, fps: float,
     region = np.ascontiguousarray(image[top:bottom, left:right])
     indices = np.asarray(Image.fromarray(region, "RGB").quantize(
         palette=pal, dither=Image.Dither.NONE), dtype=np.uint8)
-    lzw = _kernels.gif_lzw_kernel(indices.ravel()).tobytes()
-    blocks = b"".join(bytes([len(lzw[i:i + 255])]) + lzw[i:i + 255]
-                      for i in range(0, len(lzw), 255))
+    blocks = _kernels.gif_lzw_kernel(indices.ravel()).tobytes()
     control = b"!\xf9\x04\x04" + _gif_delay_cs(fps).to_bytes(2, "little") + b"\x00\x00"
     descriptor = b"," + b"".join(int(v).to_bytes(2, "little") for v in
                                  (left, top, right - left, bottom - top)) + b"\x00"
-    return control + descriptor + b"\x08" + blocks + b"\x00"
+    return control + descriptor + b"\x08" + blocks
 
 
 def gif_file(frames: Sequence[bytes], palette: bytes, width: int, height: int) -> bytes:
