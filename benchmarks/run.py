@@ -93,20 +93,24 @@ def moviola_times(program: ops.Program, settings: RenderSettings, frames: Sequen
     return render, encode
 
 
-def pipeline_time(program: ops.Program, settings: RenderSettings, workers: int,
-                  repeats: int = 3) -> float:
-    """The whole pipeline, ms per frame: frames on ``workers`` threads, PNG files, GIF.
+def pipeline_times(program: ops.Program, settings: RenderSettings, repeats: int = 5
+                   ) -> tuple[float, float]:
+    """The whole pipeline on 1 and on 2 worker threads, ms per frame: PNG files, GIF.
 
-    The best of ``repeats`` runs: on a shared 2-core machine one run measures the neighbours
-    as much as Moviola."""
-    best = float("inf")
+    Runs alternate (1, 2, 1, 2, …) and each count keeps its best: on a shared 2-core VM the
+    speed of the machine drifts by tens of percent over a minute, so timing the counts one
+    after the other measured the drift as much as the scaling."""
+    best = {1: float("inf"), 2: float("inf")}
+    counts = (1, 2) if program.frames > 1 else (1,)
     for _ in range(repeats):
-        with tempfile.TemporaryDirectory() as out:
-            s = replace(settings, output_dir=Path(out), workers=workers, write_files=True)
-            start = time.perf_counter()
-            engine.render(program, s)
-            best = min(best, (time.perf_counter() - start) * 1000 / program.frames)
-    return best
+        for workers in counts:
+            with tempfile.TemporaryDirectory() as out:
+                s = replace(settings, output_dir=Path(out), workers=workers, write_files=True)
+                start = time.perf_counter()
+                engine.render(program, s)
+                ms = (time.perf_counter() - start) * 1000 / program.frames
+                best[workers] = min(best[workers], ms)
+    return best[1], best[2] if program.frames > 1 else best[1]
 
 
 def gl_time(program: ops.Program, steps: int, frames: Sequence[int]) -> tuple[float, str]:
@@ -166,7 +170,7 @@ def main() -> None:
              Case("torus steps 50", torus, steps=50, frames=n),
              Case("torus steps 200", torus, steps=200, frames=n)]
     header = (f"{'scene':<16}{'tris':>8}{'pixels':>9}{'render':>9}{'+encode':>9}"
-              f"{'pipe 1w':>9}{'pipe 2w':>9}{'llvmpipe':>10}{'ratio':>7}")
+              f"{'pipe 1w':>9}{'pipe 2w':>9}{'2w/1w':>7}{'llvmpipe':>10}{'ratio':>7}")
     print(header)
     print("-" * len(header))
     renderer = "—"
@@ -179,18 +183,19 @@ def main() -> None:
         # A still is timed over 20 renders of its frame (one is too noisy to compare).
         timed = list(frames) * max(1, 20 // len(frames))
         render, encode = moviola_times(program, settings, timed)
-        pipe1 = pipeline_time(program, settings, 1)
-        pipe2 = pipeline_time(program, settings, 2) if program.frames > 1 else pipe1
+        pipe1, pipe2 = pipeline_times(program, settings)
+        gain = f"{pipe1 / pipe2:>7.2f}" if program.frames > 1 else f"{'—':>7}"
         gl, ratio = float("nan"), float("nan")
         if not args.no_gl:
             gl, renderer = gl_time(program, case.steps, timed)
             ratio = render / gl
         print(f"{case.name:<16}{triangles(program, case.steps):>8}"
               f"{program.width * program.height:>9}{render:>9.2f}{encode:>9.2f}"
-              f"{pipe1:>9.2f}{pipe2:>9.2f}{gl:>10.2f}{ratio:>7.2f}")
+              f"{pipe1:>9.2f}{pipe2:>9.2f}{gain}{gl:>10.2f}{ratio:>7.2f}")
     print("\nms per frame; render = Moviola render only (1 thread); +encode = with PNG encoding;")
     print("pipe = whole `moviola render` pipeline incl. PNG files and GIF on 1 / 2 workers "
-          "(best of 3 runs);")
+          "(best of 5 alternating runs);")
+    print("2w/1w = pipe 1w / pipe 2w, the speed-up from a second core;")
     print(f"llvmpipe = {renderer}: same triangles, depth test, per-vertex lighting, read-back;")
     print("ratio = render / llvmpipe (below 1: Moviola is faster).")
     cold = cold_still_seconds(SCENES / "perf_still.mdl")
