@@ -191,25 +191,29 @@ def write_image(image: np.ndarray, path: str | Path) -> Path:
     return path
 
 
-_PALETTE_SAMPLE_PIXELS = 1 << 20
+_PALETTE_SAMPLE_PIXELS = 1 << 18
 
 
 def palette_indices(frames: int) -> range:
-    """The frames the shared GIF palette is built from: about 16, spread over the animation."""
-    return range(0, frames, max(1, frames // 16))
+    """The frames the shared GIF palette is built from: about 16, spread over the animation,
+    and from 8 frames on at most every other one, so that workers have frames left to render
+    while the palette is computed."""
+    return range(0, frames, max(1 if frames < 8 else 2, frames // 16))
 
 
 def shared_palette(frames: Sequence[np.ndarray], colors: int = 256) -> bytes:
     """One palette for a whole animation (so colours do not flicker between frames): median
     cut over ``frames`` (the ones ``palette_indices`` picks), as ``RGBRGB…`` bytes.
 
-    Every 2nd pixel of every 2nd row, or sparser so that about a million pixels are sampled
-    (the median cut's time grows with them: 0.23 s for 17 frames of 1000x1000 at step 2).
+    Every pixel of small frames; of larger ones every n-th pixel of every n-th row, so that
+    about 260,000 are sampled: the median cut's time grows with them (17 frames of 500x500:
+    58 ms at n = 2, 19 ms at n = 4) while the palette's mean error over the animation stayed
+    within 0.01 of 255 (measured on the torus benchmark and examples/07_animation.mdl).
     """
     from PIL import Image
 
     total = sum(f.shape[0] * f.shape[1] for f in frames)
-    step = max(2, round(math.sqrt(total / _PALETTE_SAMPLE_PIXELS)))
+    step = max(1, round(math.sqrt(total / _PALETTE_SAMPLE_PIXELS)))
     sample = [f[::step, ::step] for f in frames]
     mosaic = Image.fromarray(np.ascontiguousarray(np.concatenate(sample, axis=0)), "RGB")
     quantized = mosaic.quantize(colors=colors, method=Image.Quantize.MEDIANCUT,
