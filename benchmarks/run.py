@@ -23,15 +23,19 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-import numpy as np
+# Before Numba is imported (it reads the variable once): the kernels' cache, shared with the
+# cold-start subprocess.
+os.environ.setdefault("NUMBA_CACHE_DIR", str(Path(tempfile.gettempdir()) / "moviola-numba"))
 
-from moviola import engine, images
-from moviola.compiler import compile_source, ops
-from moviola.geometry.solids import TriMesh
-from moviola.interpreter import FrameState, Interpreter
-from moviola.render import lighting
-from moviola.render.canvas import Canvas
-from moviola.settings import RenderSettings
+import numpy as np  # noqa: E402
+
+from moviola import engine, images  # noqa: E402
+from moviola.compiler import compile_source, ops  # noqa: E402
+from moviola.geometry.solids import TriMesh  # noqa: E402
+from moviola.interpreter import FrameState, Interpreter  # noqa: E402
+from moviola.render import lighting  # noqa: E402
+from moviola.render.canvas import Canvas  # noqa: E402
+from moviola.settings import RenderSettings  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 SCENES = HERE / "scenes"
@@ -161,7 +165,6 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="20 frames instead of 100")
     parser.add_argument("--no-gl", action="store_true", help="skip the llvmpipe reference")
     args = parser.parse_args()
-    os.environ.setdefault("NUMBA_CACHE_DIR", str(Path(tempfile.gettempdir()) / "moviola-numba"))
     torus = (SCENES / "perf_torus.mdl").read_text()
     still = (SCENES / "perf_still.mdl").read_text()
     n = 20 if args.quick else None
