@@ -97,7 +97,7 @@ def moviola_times(program: ops.Program, settings: RenderSettings, frames: Sequen
     return render, encode
 
 
-def pipeline_times(program: ops.Program, settings: RenderSettings, repeats: int = 5
+def pipeline_times(program: ops.Program, settings: RenderSettings, repeats: int = 7
                    ) -> tuple[float, float]:
     """The whole pipeline on 1 and on 2 worker threads, ms per frame: PNG files, GIF.
 
@@ -197,7 +197,7 @@ def main() -> None:
               f"{pipe1:>9.2f}{pipe2:>9.2f}{gain}{gl:>10.2f}{ratio:>7.2f}")
     print("\nms per frame; render = Moviola render only (1 thread); +encode = with PNG encoding;")
     print("pipe = whole `moviola render` pipeline incl. PNG files and GIF on 1 / 2 workers "
-          "(best of 5 alternating runs);")
+          "(best of 7 alternating runs);")
     print("2w/1w = pipe 1w / pipe 2w, the speed-up from a second core;")
     print(f"llvmpipe = {renderer}: same triangles, depth test, per-vertex lighting, read-back;")
     print("ratio = render / llvmpipe (below 1: Moviola is faster).")
