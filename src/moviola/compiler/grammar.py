@@ -1,25 +1,82 @@
 """The grammar, loaded: the Lark parser built from ``mdl.lark`` and two ways to drive it.
 
 Input: script text, or tokens already lexed.
-Knows: ``mdl.lark`` (the single source of the syntax), LALR with the contextual lexer.
+Knows: ``mdl.lark`` (the single source of the syntax), LALR with the contextual lexer, and
+where the built parser is cached between processes.
 Output: parse trees, or the first ``UnexpectedInput`` and the tokens met before it.
 """
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import hashlib
+import os
+import sys
+import tempfile
 from importlib import resources
+from pathlib import Path
 
+import lark
 from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 from lark.utils import TextSlice
 
+_OPTIONS = {"parser": "lalr", "lexer": "contextual", "maybe_placeholders": True}
+
 
 @functools.lru_cache(maxsize=1)
 def lark_parser() -> Lark:
-    """The parser, built once per process (construction is tens of milliseconds)."""
+    """The parser, once per process: loaded from the cache (~15 ms) or built (~50-100 ms,
+    a tenth of a cold ``moviola render``) and then cached."""
     grammar = resources.files("moviola.compiler").joinpath("mdl.lark").read_text("utf-8")
-    return Lark(grammar, parser="lalr", lexer="contextual", maybe_placeholders=True)
+    return cached_parser(grammar, cache_dirs())
+
+
+def cache_dirs() -> list[Path]:
+    """Where the built parser may be kept, in order: beside the package's bytecode (as
+    Python keeps ``.pyc`` files), else the user's cache folder."""
+    user = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "moviola"
+    return [Path(__file__).resolve().parent / "__pycache__", user]
+
+
+def cached_parser(grammar: str, dirs: list[Path]) -> Lark:
+    """The parser of ``grammar``: the first cache in ``dirs`` made from the same grammar,
+    options and Lark, else a new one, saved to the first folder that takes it.
+
+    The cache is a pickle, so it is only read from folders as trusted as the code itself
+    (the package's own, or one made private to the user); a cache that fails to load is
+    ignored and rewritten. Writes are atomic: a concurrent run sees a whole file or none.
+    """
+    made_by = f"{_OPTIONS}{lark.__version__}{sys.version_info[:2]}"
+    key = hashlib.sha256((grammar + made_by).encode()).hexdigest()
+    name = f"mdl-{key[:20]}.lark-cache"
+    for folder in dirs:
+        # Missing, unreadable or corrupt: any failure means "build it".
+        with contextlib.suppress(Exception), open(folder / name, "rb") as fh:
+            return Lark.load(fh)
+    parser = Lark(grammar, **_OPTIONS)
+    for folder in dirs:
+        if _save(parser, folder, name):
+            break
+    return parser
+
+
+def _save(parser: Lark, folder: Path, name: str) -> bool:
+    try:
+        folder.mkdir(mode=0o700, parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{name}.", dir=folder)
+    except OSError:
+        return False
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            parser.save(fh)
+        os.replace(tmp, folder / name)
+        return True
+    except OSError:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        return False
 
 
 def parse_from(text: str, pos: int) -> tuple[list[Token], Tree[Token] | None,
