@@ -105,3 +105,20 @@ def test_100_frame_torus_animation_end_to_end(tmp_path: Path) -> None:
         assert gif.info["duration"] == 20
     with Image.open(frames[50]) as im:
         assert im.size == (500, 500) and im.getbbox() is not None  # something was drawn
+
+
+def test_a_render_does_not_import_scipy_linalg(tmp_path: Path) -> None:
+    """Numba probes SciPy's BLAS when it first loads a kernel (0.2 s of a cold still where
+    SciPy is installed); the command lets the probe fail. Here a stand-in SciPy whose
+    ``scipy.linalg`` refuses to be imported is first on the path."""
+    fake = tmp_path / "site" / "scipy"
+    (fake / "linalg").mkdir(parents=True)
+    (fake / "__init__.py").write_text('__version__ = "1.14.0"\n')
+    (fake / "linalg" / "__init__.py").write_text('raise RuntimeError("scipy.linalg imported")\n')
+    env = dict(os.environ, NO_COLOR="1",
+               PYTHONPATH=os.pathsep.join([str(tmp_path / "site"), str(ROOT / "src")]))
+    out = subprocess.run([sys.executable, "-m", "moviola", "render",
+                          ROOT / "examples" / "03_solids.mdl", "-o", tmp_path / "out"],
+                         capture_output=True, text=True, env=env, timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert (tmp_path / "out" / "03_solids.png").is_file()
