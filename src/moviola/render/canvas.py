@@ -8,7 +8,7 @@ Knows: the screen conventions every drawing routine shares —
   * a pixel is written when ``z >= zbuf`` (a tie goes to the later draw); the z-buffer starts at
     ``-inf`` so the first draw always wins; the background is black.
 Output: ``color: (H, W, 3) uint8`` and ``zbuf: (H, W) float64``, written in place by the kernels
-in ``_kernels.py`` (through ``raster.py``) and by ``plot``.
+in ``_kernels`` (through ``raster.py``) and by ``plot``.
 """
 
 from __future__ import annotations

@@ -1,10 +1,10 @@
-"""Public drawing calls: thin validating wrappers over the compiled kernels in ``_kernels.py``.
+"""Public drawing calls: thin validating wrappers over the compiled kernels in ``_kernels``.
 
 Input: a ``Canvas`` and whole batches of screen-space primitives (x = column, y up, z larger =
 nearer, pixel centres at integer coordinates): ``edges_screen (n, 2, 3)``,
 ``tris_screen (n, 3, 3)``, with per-primitive or per-vertex colours / normals.
 Knows: the shapes and dtypes each kernel expects; the drawing rules are documented in
-``_kernels.py`` (Bresenham with z, half-open scanline fill, z-test ``z >= zbuf``).
+``_kernels`` (Bresenham with z, half-open scanline fill, z-test ``z >= zbuf``).
 Output: the canvas's ``color`` and ``zbuf`` written in place. One kernel call per batch.
 """
 

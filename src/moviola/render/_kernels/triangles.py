@@ -1,0 +1,320 @@
+"""Triangles (the notes' scanline conversion, sampled at pixel centres, half-open):
+  * vertices sorted by y (stable) into B, M, T; rows j with ceil(yB) <= j <= ceil(yT) - 1;
+    rows j < yM use edge B->M, the others M->T, the other span end is on B->T;
+  * an edge's x at row j is ``x_lo + (j - y_lo) * ((x_hi - x_lo) / (y_hi - y_lo))`` (lo/hi:
+    its endpoints by y) — the same float in every triangle sharing the edge, so triangles that
+    share an edge cover each pixel exactly once; columns ceil(xl) <= i <= ceil(xr) - 1;
+  * degenerate triangles — ``(M - B) x (T - B) == 0`` in float64 — draw nothing;
+  * z, colours and normals are linear in screen space: ``a = a_B + da/dy (y - yB) + da/dx
+    (x - xB)``, gradients per triangle, evaluated per pixel (no accumulated drift).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from moviola.render._kernels.jit import (
+    _MAX_COORD,
+    _SCALE_FROM,
+    _byte,
+    _clampf,
+    _jit,
+    _jit_inline,
+    _kernel,
+)
+from moviola.render._kernels.meshes import _cross, _face, _gather
+
+# --- Triangles -----------------------------------------------------------------------------
+# One fill per kind of pixel, for one triangle ``tri (3, 3)``: ``_fill_flat`` (one colour) and
+# those of ``_smooth`` (three values interpolated per vertex: colours, or normals lit per
+# pixel). The batched kernels and the indexed mesh kernels only loop over them.
+
+
+@_jit_inline
+def _setup(tri: np.ndarray, h: int
+           ) -> tuple[int, int, int, int, int, tuple[float, float, float, float, float, float,
+                                                     float],
+                      tuple[float, float, float, float, float], tuple[float, float, float]]:
+    """Per-triangle setup: ``(row_lo, row_hi, b, m, t, span, e, (zB, dz/dx, dz/dy))``.
+
+    b, m, t index the vertices sorted by y (a stable 3-sort, on values in registers). Rows
+    row_lo..row_hi are on the canvas and inside the triangle (row_hi < row_lo: nothing to
+    draw). ``span = (xB, yB, xM, yM, dx/dy of B->T, B->M, M->T)`` (a slope 0 for a horizontal
+    edge, which is never used) for ``_span``; ``e = (ex1, ey1, ex2, ey2, det / sc)`` for
+    ``_gradient``: e1 = M - B and e2 = T - B scaled by sc (an exact power of two, 1 unless the
+    triangle is huge, so that products cannot overflow), det that of the scaled edges.
+    """
+    xb, yb, zb, b = tri[0, 0], tri[0, 1], tri[0, 2], 0
+    xm, ym, zm, m = tri[1, 0], tri[1, 1], tri[1, 2], 1
+    xt, yt, zt, t = tri[2, 0], tri[2, 1], tri[2, 2], 2
+    if ym < yb:
+        xb, yb, zb, b, xm, ym, zm, m = xm, ym, zm, m, xb, yb, zb, b
+    if yt < ym:
+        xm, ym, zm, m, xt, yt, zt, t = xt, yt, zt, t, xm, ym, zm, m
+    if ym < yb:
+        xb, yb, zb, b, xm, ym, zm, m = xm, ym, zm, m, xb, yb, zb, b
+    span = (xb, yb, xm, ym, 0.0, 0.0, 0.0)
+    e = (0.0, 0.0, 0.0, 0.0, 0.0)
+    if not (abs(xb) <= _MAX_COORD and abs(yb) <= _MAX_COORD and abs(zb) <= _MAX_COORD
+            and abs(xm) <= _MAX_COORD and abs(ym) <= _MAX_COORD and abs(zm) <= _MAX_COORD
+            and abs(xt) <= _MAX_COORD and abs(yt) <= _MAX_COORD and abs(zt) <= _MAX_COORD):
+        return 0, -1, b, m, t, span, e, (0.0, 0.0, 0.0)  # also NaN
+    ex1, ey1, ex2, ey2 = xm - xb, ym - yb, xt - xb, yt - yb
+    s = max(abs(ex1), abs(ey1), abs(ex2), abs(ey2))
+    # Only huge triangles are rescaled (by an exact power of two, so the zero test below is
+    # unchanged); products of edges below 2**500 cannot overflow.
+    sc = 1.0 if s < _SCALE_FROM else math.ldexp(1.0, -math.frexp(s)[1])
+    ex1 *= sc
+    ey1 *= sc
+    ex2 *= sc
+    ey2 *= sc
+    det = ex1 * ey2 - ex2 * ey1
+    if det == 0.0:
+        return 0, -1, b, m, t, span, e, (0.0, 0.0, 0.0)
+    hf = float(h)
+    row_lo = max(int(math.ceil(_clampf(yb, -1.0, hf + 1.0))), 0)
+    row_hi = min(int(math.ceil(_clampf(yt, -1.0, hf + 1.0))) - 1, h - 1)
+    dy_bt, dy_bm, dy_mt = yt - yb, ym - yb, yt - ym
+    span = (xb, yb, xm, ym, (xt - xb) / dy_bt if dy_bt > 0.0 else 0.0,
+            (xm - xb) / dy_bm if dy_bm > 0.0 else 0.0, (xt - xm) / dy_mt if dy_mt > 0.0 else 0.0)
+    e = (ex1, ey1, ex2, ey2, det / sc)
+    dzdx, dzdy = _gradient(zb, zm, zt, e)
+    return row_lo, row_hi, b, m, t, span, e, (zb, dzdx, dzdy)
+
+
+@_jit
+def _gradient(a_b: float, a_m: float, a_t: float,
+              e: tuple[float, float, float, float, float]) -> tuple[float, float]:
+    """(d/dx, d/dy) of the attribute that is a_b, a_m, a_t at B, M, T (plane through them).
+
+    Cramer's rule on e1 . grad = a_m - a_b, e2 . grad = a_t - a_b. A division, not a
+    multiplication by 1/det, so that a constant attribute has gradient exactly 0 even for
+    a sliver whose 1/det overflows.
+    """
+    ex1, ey1, ex2, ey2, det = e
+    da1 = a_m - a_b
+    da2 = a_t - a_b
+    return (da1 * ey2 - da2 * ey1) / det, (da2 * ex1 - da1 * ex2) / det
+
+
+@_jit_inline
+def _span(y: float, span: tuple[float, float, float, float, float, float, float],
+          w: int) -> tuple[int, int]:
+    """On-canvas columns lo..hi of the span at row y (hi < lo: empty)."""
+    xb, yb, xm, ym, s_bt, s_bm, s_mt = span
+    xa = xb + (y - yb) * s_bt
+    # Rows below M end on B->M, the rest on M->T.
+    xe = xb + (y - yb) * s_bm if y < ym else xm + (y - ym) * s_mt
+    if xa > xe:
+        xa, xe = xe, xa
+    if not xa <= xe:  # NaN from a huge slope
+        return 0, -1
+    wf = float(w)
+    lo = max(int(math.ceil(_clampf(xa, -1.0, wf + 1.0))), 0)
+    hi = min(int(math.ceil(_clampf(xe, -1.0, wf + 1.0))) - 1, w - 1)
+    return lo, hi
+
+
+@_jit
+def _fill_flat(color: np.ndarray, zbuf: np.ndarray, tri: np.ndarray, r: int, g: int,
+               bl: int) -> None:
+    """One triangle ``tri (3, 3)`` in one colour."""
+    h, w = zbuf.shape
+    row_lo, row_hi, _, _, _, span, _, (zb, dzdx, dzdy) = _setup(tri, h)
+    if row_hi < row_lo:
+        return
+    xb, yb = span[0], span[1]
+    for j in range(row_lo, row_hi + 1):
+        y = float(j)
+        lo, hi = _span(y, span, w)
+        z_row = zb + dzdy * (y - yb)
+        row = h - 1 - j
+        for i in range(lo, hi + 1):
+            z = z_row + dzdx * (i - xb)
+            if z >= zbuf[row, i]:
+                zbuf[row, i] = z
+                color[row, i, 0] = r
+                color[row, i, 1] = g
+                color[row, i, 2] = bl
+
+
+@_jit_inline
+def _phong(nx: float, ny: float, nz: float, ambient: np.ndarray, light_dirs: np.ndarray,
+           light_colors: np.ndarray, material: np.ndarray) -> tuple[float, float, float]:
+    """The lighting equation of ``lighting.shade`` for one normal, operation for operation."""
+    length = math.sqrt(nx * nx + ny * ny + nz * nz)
+    if length > 0.0:
+        nx, ny, nz = nx / length, ny / length, nz / length
+    else:
+        nx, ny, nz = 0.0, 0.0, 1.0
+    r = ambient[0] * material[0, 0]
+    g = ambient[1] * material[0, 1]
+    b = ambient[2] * material[0, 2]
+    for k in range(light_dirs.shape[0]):
+        lx, ly, lz = light_dirs[k, 0], light_dirs[k, 1], light_dirs[k, 2]
+        ndl = nx * lx + ny * ly + nz * lz
+        rv = 2.0 * ndl * nz - lz  # R.V with R = 2(N.L)N - L and V = (0, 0, 1)
+        diffuse = ndl if ndl > 0.0 else 0.0
+        t = rv if rv > 0.0 else 0.0
+        t2 = t * t
+        spec = t2 * t2
+        r = r + light_colors[k, 0] * material[1, 0] * diffuse
+        r = r + light_colors[k, 0] * material[2, 0] * spec
+        g = g + light_colors[k, 1] * material[1, 1] * diffuse
+        g = g + light_colors[k, 1] * material[2, 1] * spec
+        b = b + light_colors[k, 2] * material[1, 2] * diffuse
+        b = b + light_colors[k, 2] * material[2, 2] * spec
+    return r, g, b
+
+
+@_jit_inline
+def _unlit(c0: float, c1: float, c2: float, ambient: np.ndarray, light_dirs: np.ndarray,
+           light_colors: np.ndarray, material: np.ndarray) -> tuple[float, float, float]:
+    """Gouraud's pixel: the interpolated colour as it is."""
+    return c0, c1, c2
+
+
+
+def _smooth(shade: Callable[..., tuple[float, float, float]]
+            ) -> tuple[Callable[..., None], Callable[..., int]]:
+    """Fills interpolating three values per vertex, each pixel's colour ``shade`` of its three
+    values (and of the lighting arguments): (one triangle, a mesh's front faces).
+
+    ``shade`` is a constant of the compiled fills (a closure, not an argument: Numba would not
+    cache the kernels), so it is inlined: no per-pixel test of the shading model.
+    """
+
+    @_jit
+    def fill(color: np.ndarray, zbuf: np.ndarray, tri: np.ndarray, va: np.ndarray,
+             ambient: np.ndarray, light_dirs: np.ndarray, light_colors: np.ndarray,
+             material: np.ndarray) -> None:
+        h, w = zbuf.shape
+        row_lo, row_hi, b, m, t, span, e, (zb, dzdx, dzdy) = _setup(tri, h)
+        if row_hi < row_lo:
+            return
+        xb, yb = span[0], span[1]
+        d0dx, d0dy = _gradient(va[b, 0], va[m, 0], va[t, 0], e)
+        d1dx, d1dy = _gradient(va[b, 1], va[m, 1], va[t, 1], e)
+        d2dx, d2dy = _gradient(va[b, 2], va[m, 2], va[t, 2], e)
+        for j in range(row_lo, row_hi + 1):
+            y = float(j)
+            lo, hi = _span(y, span, w)
+            dy = y - yb
+            z_row = zb + dzdy * dy
+            a0, a1, a2 = va[b, 0] + d0dy * dy, va[b, 1] + d1dy * dy, va[b, 2] + d2dy * dy
+            row = h - 1 - j
+            for i in range(lo, hi + 1):
+                dx = i - xb
+                z = z_row + dzdx * dx
+                if z >= zbuf[row, i]:
+                    zbuf[row, i] = z
+                    c0, c1, c2 = shade(a0 + d0dx * dx, a1 + d1dx * dx, a2 + d2dx * dx,
+                                       ambient, light_dirs, light_colors, material)
+                    color[row, i, 0] = _byte(c0)
+                    color[row, i, 1] = _byte(c1)
+                    color[row, i, 2] = _byte(c2)
+
+    @_jit
+    def fill_faces(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray, faces: np.ndarray,
+                   va: np.ndarray, ambient: np.ndarray, light_dirs: np.ndarray,
+                   light_colors: np.ndarray, material: np.ndarray) -> int:
+        tri = np.empty((3, 3))
+        vt = np.empty((3, 3))
+        dropped = 0
+        for f in range(faces.shape[0]):
+            drawn, bad = _face(screen, faces, f, tri)
+            dropped += bad
+            if drawn and _gather(va, faces, f, vt):
+                fill(color, zbuf, tri, vt, ambient, light_dirs, light_colors, material)
+        return dropped
+
+    return fill, fill_faces
+
+
+_fill_gouraud, _gouraud_faces = _smooth(_unlit)
+_fill_phong, _phong_faces = _smooth(_phong)
+
+
+# --- The fill kernels: batched ``tris (n, 3, 3)``, then indexed meshes ---------------------
+
+
+@_kernel
+def flat_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
+                colors: np.ndarray) -> None:
+    """Fill ``tris: (n, 3, 3) float64``, one colour each (``colors: (n, 3) float64``)."""
+    for f in range(tris.shape[0]):
+        _fill_flat(color, zbuf, tris[f], _byte(colors[f, 0]), _byte(colors[f, 1]),
+                   _byte(colors[f, 2]))
+
+
+@_kernel
+def gouraud_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
+                   vertex_colors: np.ndarray) -> None:
+    """Fill ``tris (n, 3, 3)`` interpolating ``vertex_colors: (n, 3, 3) float64`` (0-255)."""
+    ambient, unread = np.zeros(3), np.zeros((0, 3))
+    for f in range(tris.shape[0]):
+        _fill_gouraud(color, zbuf, tris[f], vertex_colors[f], ambient, unread, unread, unread)
+
+
+@_kernel
+def phong_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
+                 vertex_normals: np.ndarray, ambient: np.ndarray, light_dirs: np.ndarray,
+                 light_colors: np.ndarray, material: np.ndarray) -> None:
+    """Fill ``tris (n, 3, 3)``, lighting each pixel with the interpolated, renormalised normal.
+
+    ``vertex_normals (n, 3, 3)``, ``ambient (3,)``, ``light_dirs (L, 3)`` unit,
+    ``light_colors (L, 3)``, ``material (3, 3)`` rows ka, kd, ks; view vector (0, 0, 1).
+    """
+    for f in range(tris.shape[0]):
+        _fill_phong(color, zbuf, tris[f], vertex_normals[f], ambient, light_dirs,
+                    light_colors, material)
+
+
+@_kernel
+def mesh_flat_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
+                     view: np.ndarray, faces: np.ndarray, ambient: np.ndarray,
+                     light_dirs: np.ndarray, light_colors: np.ndarray,
+                     material: np.ndarray) -> int:
+    """Cull, light (face normal in ``view`` space) and fill each face; returns how many faces
+    have a non-finite screen coordinate (they are not drawn).
+
+    ``screen (V, 3)``, ``view (V, 3)`` the same vertices in screen and view space (may be the
+    same array), ``faces (F, 3) int32``; the lighting arguments as in ``phong_kernel``.
+    """
+    tri = np.empty((3, 3))
+    tv = np.empty((3, 3))
+    dropped = 0
+    for f in range(faces.shape[0]):
+        drawn, bad = _face(screen, faces, f, tri)
+        dropped += bad
+        if drawn:
+            _gather(view, faces, f, tv)
+            nx, ny, nz = _cross(tv)
+            r, g, b = _phong(nx, ny, nz, ambient, light_dirs, light_colors, material)
+            _fill_flat(color, zbuf, tri, _byte(r), _byte(g), _byte(b))
+    return dropped
+
+
+@_kernel
+def mesh_gouraud_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
+                        faces: np.ndarray, vertex_colors: np.ndarray) -> int:
+    """Cull and fill each face interpolating ``vertex_colors (V, 3)`` (0-255); returns the
+    count of faces with a non-finite screen coordinate."""
+    unread = np.zeros((0, 3))
+    return _gouraud_faces(color, zbuf, screen, faces, vertex_colors, np.zeros(3), unread,
+                          unread, unread)
+
+
+@_kernel
+def mesh_phong_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
+                      faces: np.ndarray, vertex_normals: np.ndarray, ambient: np.ndarray,
+                      light_dirs: np.ndarray, light_colors: np.ndarray,
+                      material: np.ndarray) -> int:
+    """Cull and fill each face, lighting every pixel from ``vertex_normals (V, 3)``; returns
+    the count of faces with a non-finite screen coordinate."""
+    return _phong_faces(color, zbuf, screen, faces, vertex_normals, ambient, light_dirs,
+                        light_colors, material)
+
