@@ -30,9 +30,10 @@ os.environ.setdefault("NUMBA_CACHE_DIR", str(Path(tempfile.gettempdir()) / "movi
 import numpy as np  # noqa: E402
 
 from moviola import engine, images  # noqa: E402
-from moviola.compiler import compile_source, ops  # noqa: E402
+from moviola.compiler import compile_source  # noqa: E402
 from moviola.geometry.solids import TriMesh  # noqa: E402
 from moviola.interpreter import FrameState, Interpreter  # noqa: E402
+from moviola.program import ops  # noqa: E402
 from moviola.render import lighting  # noqa: E402
 from moviola.render.canvas import Canvas  # noqa: E402
 from moviola.settings import RenderSettings  # noqa: E402

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from PIL import Image
 
 import moviola
-from moviola.compiler import ops
+from moviola.program import ops
 
 MODELS = Path(__file__).resolve().parent.parent / "examples" / "models"
 

@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from moviola.compiler.ops import Program
 from moviola.diagnostics import Diagnostic
+from moviola.program.ops import Program
 from moviola.settings import Limits, RenderSettings
 
 

@@ -20,9 +20,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from moviola import images
-from moviola.compiler import ops
 from moviola.diagnostics import CompileError, Diagnostic, Severity
 from moviola.interpreter import Interpreter, OutputRequest, mesh_file
+from moviola.program import ops
 from moviola.render import camera, lighting
 from moviola.render.canvas import Canvas
 from moviola.render.rasterizer import Rasterizer

@@ -15,8 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from moviola.compiler import ops
 from moviola.geometry import curves, meshes, solids, transforms
+from moviola.program import ops
 from moviola.render.rasterizer import Renderer
 
 WHITE = np.array([255, 255, 255], dtype=np.uint8)

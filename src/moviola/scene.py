@@ -2,7 +2,7 @@
 
 Input: method calls in MDL's order and vocabulary (``push``, ``move``, ``sphere``, …), with the
 numbers of each MDL command as positional arguments.
-Knows: how each call becomes one op of a ``moviola.compiler.ops.Program`` (the compiler's output
+Knows: how each call becomes one op of a ``moviola.program.ops.Program`` (the compiler's output
 format), the argument checks the MDL analyzer would make, and the coordinate stack as a
 ``with`` block. It draws nothing itself: ``image()`` renders the program with
 ``moviola.api.render_program``, so a ``Scene`` and the equivalent MDL script give the same bytes.
@@ -26,9 +26,9 @@ from types import TracebackType
 
 import numpy as np
 
-from moviola.compiler import ops
 from moviola.compiler.analyzer import MESH_EXTENSIONS, SHADING
 from moviola.geometry import transforms
+from moviola.program import ops
 from moviola.settings import Limits
 
 AXES = ("x", "y", "z")

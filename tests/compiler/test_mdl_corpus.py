@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from moviola.compiler import compile_file
-from moviola.compiler.ops import Program
+from moviola.program.ops import Program
 
 HERE = Path(__file__).parent
 CORPUS = sorted((HERE / "corpus").glob("*.mdl"))

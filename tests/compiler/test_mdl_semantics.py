@@ -10,8 +10,9 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from moviola.compiler import CompileError, compile_file, compile_source, ops
+from moviola.compiler import CompileError, compile_file, compile_source
 from moviola.compiler.animation import Segment, ease, segment_values
+from moviola.program import ops
 
 
 def test_notes_worked_table() -> None:

@@ -8,7 +8,7 @@ from hypothesis import assume, given
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from moviola.compiler.ops import Camera
+from moviola.program.ops import Camera
 from moviola.render.camera import (
     clip_near,
     clip_segments_near,

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from moviola.compiler import ops
+from moviola.program import ops
 from moviola.render.canvas import Canvas
 from moviola.render.lighting import (
     LightingScene,

@@ -12,10 +12,10 @@ from pathlib import Path
 from typing import Any
 
 from moviola.compiler.analyzer import Places, analyze
-from moviola.compiler.ops import Program
 from moviola.compiler.parser import TokenInfo, format_tokens, parse
 from moviola.compiler.parser import tokenize as _tokenize
 from moviola.diagnostics import CompileError, Diagnostic, Severity, Span
+from moviola.program.ops import Program
 
 __all__ = ["CompileError", "TokenInfo", "compile_file", "compile_source", "format_tokens",
            "tokenize"]

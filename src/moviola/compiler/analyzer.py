@@ -15,10 +15,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from moviola.compiler import light_forms, nodes, ops
+from moviola.compiler import light_forms, nodes
 from moviola.compiler.animation import KnobCommand, knob_table
 from moviola.compiler.symbols import Definition, SymbolTable
 from moviola.diagnostics import CompileError, Diagnostic, Severity, Span
+from moviola.program import ops
 
 IMAGE_EXTENSIONS = (".png", ".ppm", ".gif", ".jpg", ".jpeg", ".bmp", ".tga", ".webp")
 MESH_EXTENSIONS = (".obj", ".stl", ".ply", ".off")

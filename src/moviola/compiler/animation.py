@@ -25,8 +25,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from moviola.compiler import nodes
-from moviola.compiler.ops import KnobTable
 from moviola.diagnostics import Diagnostic, Severity, Span, closest
+from moviola.program.ops import KnobTable
 
 KnobCommand = nodes.Vary | nodes.SetKnob | nodes.SetKnobs | nodes.SaveKnobs | nodes.Tween
 

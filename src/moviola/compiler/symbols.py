@@ -12,8 +12,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from moviola.compiler.nodes import Name
-from moviola.compiler.ops import Light, Material
 from moviola.diagnostics import Diagnostic, Severity, Span, closest
+from moviola.program.ops import Light, Material
 
 
 @dataclass(frozen=True)

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from moviola.compiler import ops
+from moviola.program import ops
 
 Vec3 = tuple[float, float, float]
 

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from moviola.compiler import ops
+from moviola.program import ops
 from moviola.render import _kernels
 
 

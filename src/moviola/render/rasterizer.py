@@ -13,7 +13,7 @@ from typing import Protocol
 
 import numpy as np
 
-from moviola.compiler.ops import Material, ShadingMode
+from moviola.program.ops import Material, ShadingMode
 from moviola.render import camera, lighting, raster
 from moviola.render.canvas import Canvas
 
