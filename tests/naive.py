@@ -129,3 +129,32 @@ def naive_fill(tri: Sequence[Point]) -> dict[tuple[int, int], float]:
     """Pixel -> z for the filled triangle (z linear in screen space)."""
     return {(x, y): interpolate(tri, [[p[2]] for p in tri], x, y)[0]
             for x, y in naive_pixels(tri)}
+
+
+# --- transformation matrices (notes §4.4 and §5), 4x4 nested lists on column points ---------
+
+Matrix = list[list[float]]
+
+
+def naive_matrix(kind: str, *args: float | str) -> Matrix:
+    """``move x y z``, ``scale x y z`` or ``rotate axis degrees`` as a 4x4 matrix, written out
+    from MDL.md's formulas (rotations: x, y and z as the course's engines turn them)."""
+    m = [[1.0 if i == j else 0.0 for j in range(4)] for i in range(4)]
+    if kind == "move":
+        for i in range(3):
+            m[i][3] = float(args[i])
+    elif kind == "scale":
+        for i in range(3):
+            m[i][i] = float(args[i])
+    else:
+        axis, theta = str(args[0]), math.radians(float(args[1]))
+        c, s = math.cos(theta), math.sin(theta)
+        a, b = {"x": (1, 2), "y": (2, 0), "z": (0, 1)}[axis]  # the plane turned, in order
+        m[a][a], m[a][b], m[b][a], m[b][b] = c, -s, s, c
+    return m
+
+
+def naive_transform(m: Matrix, p: Sequence[float]) -> list[float]:
+    """M · [x, y, z, 1], one row at a time; the first three coordinates."""
+    column = [p[0], p[1], p[2], 1.0]
+    return [sum(m[i][k] * column[k] for k in range(4)) for i in range(3)]

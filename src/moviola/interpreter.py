@@ -2,7 +2,9 @@
 
 Input: a ``Program``, the frame's knob values, a ``Renderer``, the tessellation step count.
 Knows: the coordinate stack, saved coordinate systems, the current shading mode, how each op
-becomes world-space geometry (generate in object space, multiply by the stack top).
+becomes world-space geometry (generate in object space, multiply by the stack top). A legacy
+program (the earlier assignments' one global matrix) sends transforms and shapes to a
+``legacy.Picture`` instead, which draws its list at ``save``/``display`` and at the end.
 Output: calls on the renderer, and the list of outputs (save/display) the frame asked for.
 """
 
@@ -15,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from moviola import legacy
 from moviola.geometry import curves, meshes, solids, transforms
 from moviola.program import ops
 from moviola.render.rasterizer import Renderer
@@ -39,6 +42,7 @@ class FrameState:
     coord_systems: dict[str, np.ndarray] = field(default_factory=dict)
     shading: ops.ShadingMode = "flat"
     outputs: list[OutputRequest] = field(default_factory=list)
+    picture: legacy.Picture | None = None  # a legacy program's matrix and list
 
 
 class Interpreter:
@@ -59,6 +63,9 @@ class Interpreter:
             ops.SetShading: self._set_shading,
             ops.Save: self._output,
             ops.Display: self._output,
+            ops.Ident: self._ident,
+            ops.Apply: self._apply,
+            ops.Clear: self._clear,
             ops.Line: self._line,
             ops.Circle: self._curve,
             ops.Hermite: self._curve,
@@ -69,9 +76,11 @@ class Interpreter:
             self._dispatch[solid] = self._solid
 
     def run(self, program: ops.Program, knobs: dict[str, float]) -> list[OutputRequest]:
-        state = FrameState(knobs=knobs)
+        state = FrameState(knobs=knobs, picture=legacy.Picture() if program.legacy else None)
         for op in program.ops:
             self._dispatch[type(op)](op, state)
+        if state.picture is not None:  # the frame's image is the list as it ends
+            state.picture.draw_on(self.renderer)
         return state.outputs
 
     # --- transforms ---------------------------------------------------------------------------
@@ -80,22 +89,48 @@ class Interpreter:
     def _factor(knob: str | None, state: FrameState) -> float:
         return 1.0 if knob is None else state.knobs.get(knob, 0.0)
 
+    @staticmethod
+    def _transform(matrix: np.ndarray, state: FrameState) -> None:
+        if state.picture is not None:
+            state.picture.compose(matrix)  # T ← M·T
+        else:
+            state.stack.apply(matrix)  # top ← top·M
+
     def _move(self, op: ops.Move, state: FrameState) -> None:
         k = self._factor(op.knob, state)
-        state.stack.apply(transforms.translate(*(k * v for v in op.offset)))
+        self._transform(transforms.translate(*(k * v for v in op.offset)), state)
 
     def _scale(self, op: ops.Scale, state: FrameState) -> None:
         k = self._factor(op.knob, state)
-        state.stack.apply(transforms.scale(*(k * v for v in op.factors)))
+        self._transform(transforms.scale(*(k * v for v in op.factors)), state)
 
     def _rotate(self, op: ops.Rotate, state: FrameState) -> None:
         k = self._factor(op.knob, state)
-        state.stack.apply(transforms.rotate(op.axis, k * op.degrees))
+        self._transform(transforms.rotate(op.axis, k * op.degrees), state)
+
+    # Ident and Apply only occur in legacy programs (the analyzer's rule); elsewhere no-ops.
+    @staticmethod
+    def _ident(op: ops.Ident, state: FrameState) -> None:
+        if state.picture is not None:
+            state.picture.ident()
+
+    @staticmethod
+    def _apply(op: ops.Apply, state: FrameState) -> None:
+        if state.picture is not None:
+            state.picture.apply()
+
+    def _clear(self, op: ops.Clear, state: FrameState) -> None:
+        if state.picture is not None:
+            state.picture.clear()
+        else:
+            self.renderer.clear()
 
     def _save_coords(self, op: ops.SaveCoordSystem, state: FrameState) -> None:
         state.coord_systems[op.name] = state.stack.top.copy()
 
     def _output(self, op: ops.Save | ops.Display, state: FrameState) -> None:
+        if state.picture is not None:
+            state.picture.draw_on(self.renderer)
         state.outputs.append(OutputRequest(op, self.renderer.snapshot()))
 
     def _set_shading(self, op: ops.SetShading, state: FrameState) -> None:
@@ -108,21 +143,26 @@ class Interpreter:
 
     # --- drawing ------------------------------------------------------------------------------
 
+    def _target(self, state: FrameState) -> Renderer | legacy.Picture:
+        """Where shapes go: drawn at once, or listed by a legacy program (its stack top stays
+        the identity, so they are listed in world coordinates as written)."""
+        return self.renderer if state.picture is None else state.picture
+
     def _solid(self, op: Any, state: FrameState) -> None:
         mesh = self._object_mesh(op)
         matrix = self._matrix(op.coords, state)
         vertices_world = transforms.apply(matrix, mesh.vertices)
-        self.renderer.draw_mesh(vertices_world, mesh.faces, op.material, state.shading)
+        self._target(state).draw_mesh(vertices_world, mesh.faces, op.material, state.shading)
 
     def _line(self, op: ops.Line, state: FrameState) -> None:
         start = transforms.apply(self._matrix(op.start_coords, state), np.array([op.start]))
         end = transforms.apply(self._matrix(op.end_coords, state), np.array([op.end]))
-        self.renderer.draw_edges(np.stack([start, end], axis=1), WHITE)
+        self._target(state).draw_edges(np.stack([start, end], axis=1), WHITE)
 
     def _curve(self, op: ops.Circle | ops.Hermite | ops.Bezier | ops.QBezier,
                state: FrameState) -> None:
         edges_object = _curve_edges(op, self.steps)
-        self.renderer.draw_edges(transforms.apply(state.stack.top, edges_object), WHITE)
+        self._target(state).draw_edges(transforms.apply(state.stack.top, edges_object), WHITE)
 
     def _object_mesh(self, op: Any) -> solids.TriMesh:
         """The solid of ``op`` in object space (before the stack top is applied)."""

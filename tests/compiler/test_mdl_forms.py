@@ -43,6 +43,7 @@ FORMS: list[tuple[str, type]] = [
     ("screen 640 480", nodes.Screen), ("camera 0 0 500 0 0 0", nodes.Camera),
     ("focal 300", nodes.Focal), ("generate_rayfiles", nodes.NoEffect), ("web", nodes.NoEffect),
     ("texture", nodes.NoEffect), ("texture wood 1 2 .5 grain", nodes.NoEffect),
+    ("ident", nodes.Ident), ("apply", nodes.Apply), ("clear", nodes.Clear),
 ]
 
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from moviola.compiler import light_forms, nodes
+from moviola.compiler import legacy, light_forms, nodes
 from moviola.compiler.animation import KnobCommand, knob_table
 from moviola.compiler.symbols import Definition, SymbolTable
 from moviola.diagnostics import CompileError, Diagnostic, Severity, Span
@@ -83,7 +83,11 @@ class Analyzer:
             nodes.Display: lambda c: self.ops.append(ops.Display(c.span)),
             nodes.Screen: self._screen, nodes.Camera: self._camera, nodes.Focal: self._focal,
             nodes.NoEffect: self._no_effect,
+            nodes.Ident: lambda c: self.ops.append(ops.Ident(c.span)),
+            nodes.Apply: lambda c: self.ops.append(ops.Apply(c.span)),
+            nodes.Clear: lambda c: self.ops.append(ops.Clear(c.span)),
         }
+        self.legacy = False  # set by run(): the earlier assignments' form (compiler/legacy.py)
 
     # -- reporting -----------------------------------------------------------------------------
     def error(self, message: str, span: Span | None, hint: str | None = None) -> None:
@@ -100,6 +104,12 @@ class Analyzer:
 
     # -- the walk ------------------------------------------------------------------------------
     def run(self) -> ops.Program:
+        first_use = legacy.first_use(self.script.commands)
+        if first_use is not None:
+            self.legacy = True
+            for kind in legacy.STACK_ONLY:
+                self.handlers[kind] = lambda c: self.diagnostics.append(
+                    legacy.no_stack(c, first_use))
         for i, cmd in enumerate(self.script.commands):
             if isinstance(cmd, nodes.Constants):
                 self.symbols.define_material(_material(cmd), Definition(i, cmd.name.span))
@@ -134,7 +144,7 @@ class Analyzer:
             ops=tuple(self.ops), width=scene.width, height=scene.height,
             frames=scene.frames or 1, basename=basename, knobs=table,
             lights=tuple(scene.lights) or (ops.DEFAULT_LIGHT,), ambient=scene.ambient,
-            camera=camera, source_path=None, warnings=tuple(ordered))
+            camera=camera, source_path=None, warnings=tuple(ordered), legacy=self.legacy)
 
     # -- resolution helpers --------------------------------------------------------------------
     def material(self, name: nodes.Name | None) -> ops.Material:
@@ -153,7 +163,7 @@ class Analyzer:
         if isinstance(found, Diagnostic):
             self.diagnostics.append(found)
             return None
-        return found
+        return None if self.legacy else found  # no stack: save_coord_system has no effect
 
     def knob(self, name: nodes.Name | None) -> str | None:
         return None if name is None else self.symbols.use_knob(name)

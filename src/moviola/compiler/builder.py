@@ -227,3 +227,12 @@ class Builder(Transformer[Token, list[nodes.Command]]):
         return nodes.NoEffect(str(c[0]).lower(), args, self._span(c[0]))
 
     generate_rayfiles = web = texture = _no_effect
+
+    def ident(self, c: list) -> nodes.Ident:
+        return nodes.Ident(self._span(c[0]))
+
+    def apply(self, c: list) -> nodes.Apply:
+        return nodes.Apply(self._span(c[0]))
+
+    def clear(self, c: list) -> nodes.Clear:
+        return nodes.Clear(self._span(c[0]))

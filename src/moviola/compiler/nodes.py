@@ -311,6 +311,25 @@ class NoEffect:
     span: Span
 
 
+
+# --- earlier assignments (before the stack): one global matrix, an edge/polygon list ----------
+
+
+@dataclass(frozen=True)
+class Ident:
+    span: Span
+
+
+@dataclass(frozen=True)
+class Apply:
+    span: Span
+
+
+@dataclass(frozen=True)
+class Clear:
+    span: Span
+
+
 Command = (
     Push | Pop | Move | Scale | Rotate | SaveCoordSystem
     | Sphere | Torus | Box | Cylinder | Cone | Pyramid | Line | Mesh
@@ -318,6 +337,7 @@ Command = (
     | Light | Ambient | Constants | Shading
     | Frames | Basename | Vary | SetKnob | SetKnobs | SaveKnobs | Tween
     | Save | Display | Screen | Camera | Focal | NoEffect
+    | Ident | Apply | Clear
 )
 
 DRAWING = (Sphere, Torus, Box, Cylinder, Cone, Pyramid, Line, Mesh,

@@ -16,6 +16,7 @@ COMMANDS: tuple[str, ...] = (
     "cylinder", "cone", "pyramid", "light", "ambient", "constants", "shading",
     "frames", "basename", "vary", "set", "setknobs", "save_knobs", "tween",
     "save", "display", "screen", "camera", "focal", "generate_rayfiles", "web", "texture",
+    "ident", "apply", "clear",
 )
 COMMAND_TYPES = frozenset(c.upper() for c in COMMANDS)
 SHADING_MODES = ("wireframe", "flat", "gouraud", "goroud", "phong", "raytrace")
@@ -80,4 +81,7 @@ SIGNATURES: dict[str, Signature] = {
     "generate_rayfiles": Signature((0,), "", "generate_rayfiles"),
     "web": Signature((0,), "", "web"),
     "texture": Signature((), "", "texture [names and numbers]"),
+    "ident": Signature((0,), "", "ident"),
+    "apply": Signature((0,), "", "apply"),
+    "clear": Signature((0,), "", "clear"),
 }

@@ -258,11 +258,37 @@ class Display:
     span: Span | None = field(default=None, compare=False)
 
 
+
+# --- Earlier assignments: one global matrix T and an edge/polygon list (``Program.legacy``) ---
+
+
+@dataclass(frozen=True)
+class Ident:
+    """T becomes the identity."""
+
+    span: Span | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class Apply:
+    """Everything in the list is transformed by T (T itself is kept)."""
+
+    span: Span | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class Clear:
+    """A legacy script empties its list; a stack script wipes the canvas and z-buffer."""
+
+    span: Span | None = field(default=None, compare=False)
+
+
 Op = (
     Push | Pop | Move | Scale | Rotate | SaveCoordSystem
     | Sphere | Torus | Box | Cylinder | Cone | Pyramid | Mesh
     | Line | Circle | Hermite | Bezier | QBezier
     | SetShading | Save | Display
+    | Ident | Apply | Clear
 )
 
 SOLIDS = (Sphere, Torus, Box, Cylinder, Cone, Pyramid, Mesh)
@@ -301,6 +327,10 @@ class Program:
     camera: Camera | None = None
     source_path: str | None = None
     warnings: tuple[Diagnostic, ...] = ()
+    # The earlier assignments' form (the script uses ident or apply): move, scale and rotate
+    # left-multiply one global matrix, shapes collect in a list that apply transforms and
+    # save/display draw on a fresh canvas. Otherwise: the coordinate stack.
+    legacy: bool = False
 
     @property
     def animated(self) -> bool:

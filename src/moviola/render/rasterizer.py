@@ -33,6 +33,10 @@ class Renderer(Protocol):
         """The image drawn so far: ``(H, W, 3) uint8``, row 0 the top row (a copy)."""
         ...
 
+    def clear(self) -> None:
+        """Back to a black image and an empty z-buffer (MDL's ``clear``)."""
+        ...
+
 
 def _front_facing(tris_screen: np.ndarray) -> np.ndarray:
     """(n, 3, 3) → (n,) bool: z of (p1 − p0) × (p2 − p0) > 0, counter-clockwise seen from +z."""
@@ -139,6 +143,9 @@ class Rasterizer:
 
     def snapshot(self) -> np.ndarray:
         return self.canvas.image().copy()
+
+    def clear(self) -> None:
+        self.canvas.clear()
 
     def draw_edges(self, edges_world: np.ndarray, rgb: np.ndarray) -> None:
         if len(edges_world) == 0:

@@ -1,0 +1,33 @@
+"""Scripts of the earlier assignments (before the coordinate stack, the notes' §5.1).
+
+Input: a parsed script's commands.
+Knows: MDL.md's rule for telling them apart — a script that uses ``ident`` or ``apply`` keeps one
+global matrix (transforms left-multiply it, shapes collect in a list that ``apply`` transforms),
+so the stack commands ``push``, ``pop`` and ``save_coord_system`` mean nothing in it.
+Output: where the script first uses the form, and the warning for a stack command in it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from moviola.compiler import nodes
+from moviola.diagnostics import Diagnostic, Severity, Span
+
+STACK_ONLY: dict[type, str] = {
+    nodes.Push: "push", nodes.Pop: "pop", nodes.SaveCoordSystem: "save_coord_system"}
+
+
+def first_use(commands: Sequence[nodes.Command]) -> Span | None:
+    """The span of the first ``ident`` or ``apply``, or None for a coordinate-stack script."""
+    return next((c.span for c in commands if isinstance(c, nodes.Ident | nodes.Apply)), None)
+
+
+def no_stack(command: nodes.Push | nodes.Pop | nodes.SaveCoordSystem, first: Span
+             ) -> Diagnostic:
+    """A stack command in a one-matrix script: skipped, with a warning."""
+    word = STACK_ONLY[type(command)]
+    return Diagnostic(
+        Severity.WARNING, f"{word} has no effect: this script uses ident/apply (one global "
+        "matrix, no coordinate stack)", command.span,
+        f"the script is in the earlier assignments' form from line {first.line} on")
