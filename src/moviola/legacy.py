@@ -72,11 +72,6 @@ class Picture:
     def clear(self) -> None:
         self._items.clear()
 
-    def edges(self) -> np.ndarray:
-        """Every listed edge, ``(n, 2, 3)`` in world space (meshes not included)."""
-        parts = [i.edges_world for i in self._items if isinstance(i, _Edges)]
-        return np.concatenate(parts) if parts else np.zeros((0, 2, 3))
-
     def draw_on(self, renderer: Renderer) -> None:
         """Wipe the renderer's canvas, then draw the list on it."""
         renderer.clear()

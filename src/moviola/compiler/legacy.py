@@ -12,22 +12,23 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from moviola.compiler import nodes
-from moviola.diagnostics import Diagnostic, Severity, Span
+from moviola.diagnostics import Diagnostic, Severity
 
 STACK_ONLY: dict[type, str] = {
     nodes.Push: "push", nodes.Pop: "pop", nodes.SaveCoordSystem: "save_coord_system"}
 
 
-def first_use(commands: Sequence[nodes.Command]) -> Span | None:
-    """The span of the first ``ident`` or ``apply``, or None for a coordinate-stack script."""
-    return next((c.span for c in commands if isinstance(c, nodes.Ident | nodes.Apply)), None)
+def first_use(commands: Sequence[nodes.Command]) -> nodes.Ident | nodes.Apply | None:
+    """The first ``ident`` or ``apply``, or None for a coordinate-stack script."""
+    return next((c for c in commands if isinstance(c, nodes.Ident | nodes.Apply)), None)
 
 
-def no_stack(command: nodes.Push | nodes.Pop | nodes.SaveCoordSystem, first: Span
-             ) -> Diagnostic:
+def no_stack(command: nodes.Push | nodes.Pop | nodes.SaveCoordSystem,
+             first: nodes.Ident | nodes.Apply) -> Diagnostic:
     """A stack command in a one-matrix script: skipped, with a warning."""
     word = STACK_ONLY[type(command)]
     return Diagnostic(
         Severity.WARNING, f"{word} has no effect: this script uses ident/apply (one global "
         "matrix, no coordinate stack)", command.span,
-        f"the script is in the earlier assignments' form from line {first.line} on")
+        f"the {type(first).__name__.lower()} on line {first.span.line} puts the whole script "
+        "in the earlier assignments' form")
