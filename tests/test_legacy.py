@@ -15,7 +15,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from moviola import engine
-from moviola.compiler import compile_source
+from moviola.compiler import CompileError, compile_source
 from moviola.diagnostics import Severity
 from moviola.interpreter import Interpreter
 from moviola.program import Material, ops
@@ -190,7 +190,7 @@ def test_stack_commands_have_no_effect_in_a_legacy_script() -> None:
 
 def test_the_keywords_are_case_insensitive_and_reserved() -> None:
     assert compile_source("IDENT Apply CLEAR").ops == (ops.Ident(), ops.Apply(), ops.Clear())
-    with pytest.raises(Exception, match="command name"):
+    with pytest.raises(CompileError, match="command name"):
         compile_source("set clear 1")
 
 
