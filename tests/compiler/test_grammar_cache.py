@@ -3,7 +3,6 @@ and a cache that is corrupt, stale or unwritable never stops the compiler."""
 
 from __future__ import annotations
 
-from importlib import resources
 from pathlib import Path
 
 import pytest
@@ -18,7 +17,7 @@ SCRIPTS = sorted((ROOT / "examples").glob("*.mdl")) + sorted(
 
 @pytest.fixture(scope="module")
 def text() -> str:
-    return resources.files("moviola.compiler").joinpath("mdl.lark").read_text("utf-8")
+    return grammar.grammar_text()
 
 
 def _cache_files(folder: Path) -> list[Path]:

@@ -5,22 +5,31 @@ Set ``MOVIOLA_UPDATE_GOLDEN=1`` to rewrite the golden files after an intended ch
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from pathlib import Path
 
 import pytest
 
 from moviola.compiler import compile_file
-from moviola.program.ops import Program
+from moviola.program.ops import Op, Program
 
 HERE = Path(__file__).parent
 CORPUS = sorted((HERE / "corpus").glob("*.mdl"))
 GOLDEN = ("robot", "face", "solar_system", "tween_poses", "lights", "coordinate_systems")
 
 
+def op_line(op: Op) -> str:
+    """``LINE: Op(fields)``: where an op came from by line only, so moving a token along its
+    line (a column shift) leaves the dump alone."""
+    where = op.span.line if op.span is not None else "-"
+    fields = repr(dataclasses.replace(op, span=None)).replace(", span=None", "")
+    return f"{where}: " + fields.replace("(span=None)", "()").replace(str(HERE), "<tests>")
+
+
 def dump(program: Program) -> str:
     """A stable text form of a Program: one op a line, then the scene-wide fields."""
-    lines = [repr(op).replace(str(HERE), "<tests>") for op in program.ops]
+    lines = [op_line(op) for op in program.ops]
     lines += [f"size {program.width}x{program.height}", f"frames {program.frames}",
               f"basename {program.basename}", f"ambient {program.ambient}",
               f"camera {program.camera}"]
@@ -50,3 +59,11 @@ def test_golden(name: str) -> None:
         golden.write_text(text)
     assert golden.exists(), "run with MOVIOLA_UPDATE_GOLDEN=1 to create the golden file"
     assert text == golden.read_text()
+
+
+def test_a_column_shift_leaves_the_dump_alone(tmp_path: Path) -> None:
+    source = (HERE / "corpus" / "robot.mdl").read_text()
+    shifted = tmp_path / "robot.mdl"
+    shifted.write_text("".join("   " + line for line in source.splitlines(keepends=True)))
+    original = dump(compile_file(HERE / "corpus" / "robot.mdl", cwd=HERE / "corpus"))
+    assert dump(compile_file(shifted, cwd=HERE / "corpus")) == original

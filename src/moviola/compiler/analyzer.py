@@ -17,6 +17,7 @@ from typing import Any
 
 from moviola.compiler import light_forms, nodes
 from moviola.compiler.animation import KnobCommand, knob_table
+from moviola.compiler.commands import TABLE
 from moviola.compiler.symbols import Definition, SymbolTable
 from moviola.diagnostics import CompileError, Diagnostic, Severity, Span
 from moviola.program import ops
@@ -66,24 +67,9 @@ class Analyzer:
         self.depth = 1
         self.first_drawing: Span | None = None
         self.index = 0
+        # The command table names each node's method; two commands may share one (curves).
         self.handlers: dict[type, Callable[[Any], None]] = {
-            nodes.Push: self._push, nodes.Pop: self._pop, nodes.Move: self._move,
-            nodes.Scale: self._scale, nodes.Rotate: self._rotate,
-            nodes.SaveCoordSystem: self._save_coord_system,
-            nodes.Sphere: self._sphere, nodes.Torus: self._torus, nodes.Box: self._box,
-            nodes.Cylinder: self._cylinder, nodes.Cone: self._cone,
-            nodes.Pyramid: self._pyramid, nodes.Line: self._line, nodes.Mesh: self._mesh,
-            nodes.Circle: self._curve, nodes.Hermite: self._curve, nodes.Bezier: self._curve,
-            nodes.QBezier: self._curve, nodes.Light: self._light, nodes.Ambient: self._ambient,
-            nodes.Constants: lambda c: None, nodes.Shading: self._shading,
-            nodes.Frames: self._frames, nodes.Basename: self._basename,
-            nodes.Vary: self.knob_cmds.append, nodes.SetKnob: self.knob_cmds.append,
-            nodes.SetKnobs: self.knob_cmds.append, nodes.SaveKnobs: self.knob_cmds.append,
-            nodes.Tween: self.knob_cmds.append, nodes.Save: self._save,
-            nodes.Display: lambda c: self.ops.append(ops.Display(c.span)),
-            nodes.Screen: self._screen, nodes.Camera: self._camera, nodes.Focal: self._focal,
-            nodes.NoEffect: self._no_effect,
-        }
+            c.node: getattr(self, c.handler) for c in TABLE}
 
     # -- reporting -----------------------------------------------------------------------------
     def error(self, message: str, span: Span | None, hint: str | None = None) -> None:
@@ -162,6 +148,15 @@ class Analyzer:
         if self.first_drawing is None:
             self.first_drawing = span
         self.ops.append(op)
+
+    def _constants(self, c: nodes.Constants) -> None:
+        """Materials are defined in the first walk (``run``), before any shape uses them."""
+
+    def _knob_command(self, c: KnobCommand) -> None:
+        self.knob_cmds.append(c)
+
+    def _display(self, c: nodes.Display) -> None:
+        self.ops.append(ops.Display(c.span))
 
     # -- the coordinate stack ------------------------------------------------------------------
     def _push(self, c: nodes.Push) -> None:

@@ -1,21 +1,29 @@
 """The AST builder: Lark's parse tree → ``nodes`` (frozen dataclasses with spans).
 
 Input: a parse tree of complete commands (from ``parser``) and the file name.
-Knows: which node each grammar rule makes, and what the grammar cannot check: finite numbers,
-rotation axes, names that are reserved words.
+Knows: the command table's ``syntax`` of each command, which says which children of its rule
+fill which field of its node (the node is made by field name, never by a hand-kept position);
+and what the grammar cannot check: finite numbers, rotation axes, names that are reserved words.
 Output: a list of ``nodes.Command``; errors appended to the caller's diagnostics list.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
+from collections.abc import Callable
 from typing import Any
 
-from lark import Token, Transformer
+from lark import Token, Tree
 
 from moviola.compiler import nodes
-from moviola.compiler.signatures import RESERVED, SHADING_MODES, SIGNATURES
+from moviola.compiler.commands import BY_NAME, RESERVED, SHADING_MODES, SIGNATURES, args_of
 from moviola.diagnostics import Diagnostic, Severity, Span
+
+# (field, first child, number of children, kind, optional default, as a tuple, the field that
+# gets the token's span or "")
+Slot = tuple[str, int, int, str, Any, bool, str]
 
 
 def token_span(filename: str, tok: Token) -> Span:
@@ -28,15 +36,33 @@ def short(text: str, limit: int = 40) -> str:
     return cut.encode("unicode_escape").decode("ascii") if not cut.isprintable() else cut
 
 
-class Builder(Transformer[Token, list[nodes.Command]]):
+@functools.cache
+def layout(command: str) -> tuple[type, tuple[Slot, ...], bool]:
+    """Where each field of ``command``'s node is among its rule's children (the keyword is
+    child 0; ``maybe_placeholders`` keeps absent optionals as None, so positions are fixed),
+    and whether the node records the command's name."""
+    entry = BY_NAME[command]
+    fields = {f.name for f in dataclasses.fields(entry.node)}
+    slots: list[Slot] = []
+    at = 1
+    for arg in args_of(entry.syntax):
+        if arg.field:
+            span_field = arg.field + "_span" if arg.field + "_span" in fields else ""
+            slots.append((arg.field, at, arg.count, arg.kind, arg.default, arg.as_tuple,
+                          span_field))
+        at += arg.count
+    return entry.node, tuple(slots), "command" in fields
+
+
+class Builder:
     """Lark tree → nodes; checks what the grammar cannot (finite numbers, axes, reserved names)."""
 
     def __init__(self, filename: str, diagnostics: list[Diagnostic]) -> None:
-        # Terminals are converted by ``_args`` inside each rule: cheaper than Lark's per-token
-        # callback dispatch, which dominated the time of big scripts.
-        super().__init__(visit_tokens=False)
         self.filename = filename
         self.diagnostics = diagnostics
+        self.convert: dict[str, Callable[[Token], Any]] = {
+            "NUMBER": self.number, "NAME": self.name, "AXIS": self.axis, "FILENAME": str,
+            "MODE": _lower, "EASING": _lower}
 
     def _span(self, tok: Token) -> Span:
         return token_span(self.filename, tok)
@@ -44,20 +70,40 @@ class Builder(Transformer[Token, list[nodes.Command]]):
     def _error(self, message: str, span: Span, hint: str | None = None) -> None:
         self.diagnostics.append(Diagnostic(Severity.ERROR, message, span, hint))
 
-    def _args(self, children: list[Token | None]) -> list[Any]:
-        """Children of a rule: NUMBER → float, NAME → Name, keywords and the rest as Tokens."""
-        out: list[Any] = []
-        for tok in children:
-            if tok is None:
-                out.append(None)
-            elif tok.type == "NUMBER":
-                out.append(self.number(tok))
-            elif tok.type == "NAME":
-                out.append(self.name(tok))
-            else:
-                out.append(tok)
+    def transform(self, tree: Tree[Token]) -> list[nodes.Command]:
+        """The commands of a ``start`` tree (``?command`` is inlined: its children are the
+        commands' own trees)."""
+        out = []
+        for sub in tree.children:
+            assert isinstance(sub, Tree)
+            out.append(self.command(str(sub.data), sub.children))  # type: ignore[arg-type]
         return out
 
+    def command(self, name: str, children: list[Token | None]) -> Any:
+        node, slots, named = layout(name)
+        keyword = children[0]
+        assert keyword is not None
+        values: dict[str, Any] = {"span": self._span(keyword)}
+        if named:
+            values["command"] = name
+        for field, at, count, kind, default, as_tuple, span_field in slots:
+            if kind == "ANY":
+                values[field] = tuple(self.word(t) for t in children[at:] if t is not None)
+                continue
+            first = children[at]
+            if first is None:
+                values[field] = default
+            elif as_tuple:
+                convert = self.convert[kind]
+                values[field] = tuple(convert(t) for t in children[at:at + count]
+                                      if t is not None)
+            else:
+                values[field] = self.convert[kind](first)
+                if span_field:
+                    values[span_field] = self._span(first)
+        return node(**values)
+
+    # -- tokens --------------------------------------------------------------------------------
     def number(self, tok: Token) -> float:
         value = float(tok)
         if not math.isfinite(value):
@@ -72,158 +118,17 @@ class Builder(Transformer[Token, list[nodes.Command]]):
             self._error(f"'{tok}' is {what} and cannot be used as a name", self._span(tok))
         return nodes.Name(str(tok), self._span(tok))
 
-    def start(self, c: list[nodes.Command]) -> list[nodes.Command]:
-        return c
-
-    # -- commands; every rule's first child is its keyword token ---------------------------
-    def push(self, c: list) -> nodes.Push:
-        c = self._args(c)
-        return nodes.Push(self._span(c[0]))
-
-    def pop(self, c: list) -> nodes.Pop:
-        c = self._args(c)
-        return nodes.Pop(self._span(c[0]))
-
-    def move(self, c: list) -> nodes.Move:
-        c = self._args(c)
-        return nodes.Move((c[1], c[2], c[3]), c[4], self._span(c[0]))
-
-    def scale(self, c: list) -> nodes.Scale:
-        c = self._args(c)
-        return nodes.Scale((c[1], c[2], c[3]), c[4], self._span(c[0]))
-
-    def rotate(self, c: list) -> nodes.Rotate:
-        c = self._args(c)
-        axis: nodes.Name = c[1]
+    def axis(self, tok: Token) -> nodes.Name:
+        axis = self.name(tok)
         if axis.text.lower() not in ("x", "y", "z"):
             self._error(f"rotate axis must be x, y or z, got '{axis.text}'", axis.span,
                         "usage: " + SIGNATURES["rotate"].usage)
-        return nodes.Rotate(nodes.Name(axis.text.lower(), axis.span), c[2], c[3],
-                            self._span(c[0]))
+        return nodes.Name(axis.text.lower(), axis.span)
 
-    def save_coord_system(self, c: list) -> nodes.SaveCoordSystem:
-        c = self._args(c)
-        return nodes.SaveCoordSystem(c[1], self._span(c[0]))
+    def word(self, tok: Token) -> str | float:
+        """An argument of ``texture``: a number or a name's text."""
+        return self.number(tok) if tok.type == "NUMBER" else self.name(tok).text
 
-    def sphere(self, c: list) -> nodes.Sphere:
-        c = self._args(c)
-        return nodes.Sphere(c[1], (c[2], c[3], c[4]), c[5], c[6], self._span(c[0]))
 
-    def torus(self, c: list) -> nodes.Torus:
-        c = self._args(c)
-        return nodes.Torus(c[1], (c[2], c[3], c[4]), c[5], c[6], c[7], self._span(c[0]))
-
-    def box(self, c: list) -> nodes.Box:
-        c = self._args(c)
-        return nodes.Box(c[1], (c[2], c[3], c[4]), (c[5], c[6], c[7]), c[8], self._span(c[0]))
-
-    def cylinder(self, c: list) -> nodes.Cylinder:
-        c = self._args(c)
-        return nodes.Cylinder(c[1], (c[2], c[3], c[4]), c[5], c[6], c[7], self._span(c[0]))
-
-    def cone(self, c: list) -> nodes.Cone:
-        c = self._args(c)
-        return nodes.Cone(c[1], (c[2], c[3], c[4]), c[5], c[6], c[7], self._span(c[0]))
-
-    def pyramid(self, c: list) -> nodes.Pyramid:
-        c = self._args(c)
-        return nodes.Pyramid(c[1], (c[2], c[3], c[4]), c[5], c[6], c[7], self._span(c[0]))
-
-    def line(self, c: list) -> nodes.Line:
-        c = self._args(c)
-        return nodes.Line(c[1], (c[2], c[3], c[4]), c[5], (c[6], c[7], c[8]), c[9],
-                          self._span(c[0]))
-
-    def mesh(self, c: list) -> nodes.Mesh:
-        c = self._args(c)
-        path: Token = c[3]
-        return nodes.Mesh(c[1], str(path), self._span(path), c[4], self._span(c[0]))
-
-    def circle(self, c: list) -> nodes.Circle:
-        c = self._args(c)
-        return nodes.Circle((c[1], c[2], c[3]), c[4], self._span(c[0]))
-
-    def hermite(self, c: list) -> nodes.Hermite:
-        c = self._args(c)
-        return nodes.Hermite(tuple(c[1:]), self._span(c[0]))
-
-    def bezier(self, c: list) -> nodes.Bezier:
-        c = self._args(c)
-        return nodes.Bezier(tuple(c[1:]), self._span(c[0]))
-
-    def qbezier(self, c: list) -> nodes.QBezier:
-        c = self._args(c)
-        return nodes.QBezier(tuple(c[1:]), self._span(c[0]))
-
-    def light(self, c: list) -> nodes.Light:
-        c = self._args(c)
-        return nodes.Light(c[1], tuple(c[2:8]), self._span(c[0]))
-
-    def ambient(self, c: list) -> nodes.Ambient:
-        c = self._args(c)
-        return nodes.Ambient((c[1], c[2], c[3]), self._span(c[0]))
-
-    def constants(self, c: list) -> nodes.Constants:
-        c = self._args(c)
-        extra = None if c[11] is None else (c[11], c[12], c[13])
-        return nodes.Constants(c[1], tuple(c[2:11]), extra, self._span(c[0]))
-
-    def shading(self, c: list) -> nodes.Shading:
-        c = self._args(c)
-        return nodes.Shading(str(c[1]).lower(), self._span(c[0]))
-
-    def frames(self, c: list) -> nodes.Frames:
-        c = self._args(c)
-        return nodes.Frames(c[1], self._span(c[0]))
-
-    def basename(self, c: list) -> nodes.Basename:
-        c = self._args(c)
-        return nodes.Basename(str(c[1]), self._span(c[0]))
-
-    def vary(self, c: list) -> nodes.Vary:
-        c = self._args(c)
-        easing = "linear" if c[6] is None else str(c[6]).lower()
-        return nodes.Vary(c[1], c[2], c[3], c[4], c[5], easing, self._span(c[0]))
-
-    def set(self, c: list) -> nodes.SetKnob:
-        c = self._args(c)
-        return nodes.SetKnob(c[1], c[2], self._span(c[0]))
-
-    def setknobs(self, c: list) -> nodes.SetKnobs:
-        c = self._args(c)
-        return nodes.SetKnobs(c[1], self._span(c[0]))
-
-    def save_knobs(self, c: list) -> nodes.SaveKnobs:
-        c = self._args(c)
-        return nodes.SaveKnobs(c[1], self._span(c[0]))
-
-    def tween(self, c: list) -> nodes.Tween:
-        c = self._args(c)
-        return nodes.Tween(c[1], c[2], c[3], c[4], self._span(c[0]))
-
-    def save(self, c: list) -> nodes.Save:
-        c = self._args(c)
-        return nodes.Save(str(c[1]), self._span(c[0]))
-
-    def display(self, c: list) -> nodes.Display:
-        c = self._args(c)
-        return nodes.Display(self._span(c[0]))
-
-    def screen(self, c: list) -> nodes.Screen:
-        c = self._args(c)
-        return nodes.Screen(c[1], c[2], self._span(c[0]))
-
-    def camera(self, c: list) -> nodes.Camera:
-        c = self._args(c)
-        return nodes.Camera((c[1], c[2], c[3]), (c[4], c[5], c[6]), self._span(c[0]))
-
-    def focal(self, c: list) -> nodes.Focal:
-        c = self._args(c)
-        return nodes.Focal(c[1], self._span(c[0]))
-
-    def _no_effect(self, c: list) -> nodes.NoEffect:
-        c = self._args(c)
-        args = tuple(a.text if isinstance(a, nodes.Name) else a for a in c[1:])
-        return nodes.NoEffect(str(c[0]).lower(), args, self._span(c[0]))
-
-    generate_rayfiles = web = texture = _no_effect
+def _lower(tok: Token) -> str:
+    return str(tok).lower()

@@ -1,8 +1,8 @@
 """The grammar, loaded: the Lark parser built from ``mdl.lark`` and two ways to drive it.
 
 Input: script text, or tokens already lexed.
-Knows: ``mdl.lark`` (the single source of the syntax), LALR with the contextual lexer, and
-where the built parser is cached between processes.
+Knows: ``mdl.lark`` (the lexical structure) and the command table's rules (``commands``),
+LALR with the contextual lexer, and where the built parser is cached between processes.
 Output: parse trees, or the first ``UnexpectedInput`` and the tokens met before it.
 """
 
@@ -22,6 +22,8 @@ from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 from lark.utils import TextSlice
 
+from moviola.compiler.commands import grammar_rules
+
 _OPTIONS = {"parser": "lalr", "lexer": "contextual", "maybe_placeholders": True}
 
 
@@ -29,8 +31,13 @@ _OPTIONS = {"parser": "lalr", "lexer": "contextual", "maybe_placeholders": True}
 def lark_parser() -> Lark:
     """The parser, once per process: loaded from the cache (~15 ms) or built (~50-100 ms,
     a tenth of a cold ``moviola render``) and then cached."""
-    grammar = resources.files("moviola.compiler").joinpath("mdl.lark").read_text("utf-8")
-    return cached_parser(grammar, cache_dirs())
+    return cached_parser(grammar_text(), cache_dirs())
+
+
+def grammar_text() -> str:
+    """The whole grammar: ``mdl.lark`` and the rules made from the command table."""
+    lexical = resources.files("moviola.compiler").joinpath("mdl.lark").read_text("utf-8")
+    return lexical + "\n// --- made from the command table (commands.py) ---\n" + grammar_rules()
 
 
 def cache_dirs() -> list[Path]:

@@ -1,6 +1,7 @@
 """The MDL syntax tree: one frozen dataclass per command.
 
-Input: built by ``parser.py`` from Lark's parse tree.
+Input: built by ``builder.py`` from Lark's parse tree, field by field as the command table's
+``syntax`` names them (``commands.py``).
 Knows: what each command wrote, as written — numbers are floats, names carry their own spans,
 optional parts are None. Nothing is resolved or defaulted here (that is ``analyzer.py``'s job).
 Output: ``Script`` — the commands in source order.
@@ -307,8 +308,8 @@ class NoEffect:
     """``generate_rayfiles``, ``web``, ``texture …``: accepted, warned about, not executed."""
 
     command: str
-    args: tuple[str | float, ...]
     span: Span
+    args: tuple[str | float, ...] = ()
 
 
 Command = (

@@ -17,9 +17,9 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedToken
 
 from moviola.compiler import nodes
 from moviola.compiler.builder import Builder, short
+from moviola.compiler.commands import COMMANDS
 from moviola.compiler.grammar import lark_parser, parse_from
 from moviola.compiler.recovery import Run, TokenInfo, recover
-from moviola.compiler.signatures import COMMANDS
 from moviola.diagnostics import CompileError, Diagnostic, Severity
 
 __all__ = ["COMMANDS", "TokenInfo", "format_tokens", "parse", "tokenize"]

@@ -1,7 +1,7 @@
 """Syntax-error recovery: explain what is wrong with a broken command and where to resume.
 
 Input: the tokens Lark saw before an error, the error, the script text.
-Knows: the command table (``signatures``) for counts and usage lines, how scripts of the course
+Knows: the command table (``commands``) for counts and usage lines, how scripts of the course
 go wrong (a short command, a misspelt one, an extra word, a block comment), and how to skip to
 the next command keyword with a crude scanner.
 Output: diagnostics appended to the run, complete commands' trees kept, the resume position.
@@ -17,8 +17,7 @@ from lark import Token, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 
 from moviola.compiler.builder import short, token_span
-from moviola.compiler.grammar import tree_of
-from moviola.compiler.signatures import (
+from moviola.compiler.commands import (
     COMMAND_TYPES,
     COMMANDS,
     EASINGS,
@@ -26,6 +25,7 @@ from moviola.compiler.signatures import (
     SIGNATURES,
     Signature,
 )
+from moviola.compiler.grammar import tree_of
 from moviola.diagnostics import Diagnostic, Severity, Span, closest
 
 

@@ -1,0 +1,241 @@
+"""The MDL command table: every command declared once.
+
+Input: nothing (plain data).
+Knows: for each command its keyword, its arguments (``syntax``, below), the node it becomes,
+the analyzer method that gives it meaning, its usage line for messages and a one-line doc.
+Output: ``TABLE`` and what is derived from it — ``COMMANDS`` (the keywords, in order),
+``SIGNATURES`` (counts of numbers and usage lines for the parser's messages), ``RESERVED``,
+``grammar_rules()`` (the command rules and keyword terminals appended to ``mdl.lark``) and
+``layout()`` (which children of a rule fill which field of the node, for ``builder``).
+
+``syntax`` is a space-separated list of the arguments after the keyword:
+
+- ``field:KIND`` — one token into the node's ``field``. KIND is a terminal of ``mdl.lark``:
+  ``NUMBER`` (a float), ``NAME`` (a ``nodes.Name``), ``FILENAME`` (the text; a node field
+  ``<field>_span`` gets its span), ``AXIS`` (a NAME that must be x, y or z), ``MODE`` (a
+  shading mode, lower-cased), ``EASING`` (lower-cased text); ``ANY`` takes every NAME and
+  NUMBER to the next command (``texture``).
+- ``field:NUMBER*3`` — three tokens into one tuple.
+- a trailing ``?`` makes the argument optional (None when absent); ``?=text`` gives a default.
+- ``":"`` — a colon that must be written and is not kept.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+from moviola.compiler import nodes
+
+
+@dataclass(frozen=True)
+class Signature:
+    """What a command takes: allowed counts of numbers, their names, and a usage line."""
+
+    counts: tuple[int, ...]
+    numbers: str
+    usage: str
+    needs: str = ""  # the non-number part, for "X expects ..." when the numbers are right
+
+
+@dataclass(frozen=True)
+class Command:
+    """One MDL command: keyword, arguments, node, meaning (an ``Analyzer`` method), messages."""
+
+    name: str
+    syntax: str
+    node: type
+    handler: str
+    numbers: str
+    usage: str
+    doc: str
+    needs: str = ""
+
+
+_SHAPE = "[constants] {} [coord_system]"
+_NO_NUMBERS = ""
+
+TABLE: tuple[Command, ...] = (
+    # --- the coordinate stack
+    Command("push", "", nodes.Push, "_push", _NO_NUMBERS, "push",
+            "copy the top of the coordinate stack"),
+    Command("pop", "", nodes.Pop, "_pop", _NO_NUMBERS, "pop",
+            "remove the top of the coordinate stack"),
+    Command("move", "offset:NUMBER*3 knob:NAME?", nodes.Move, "_move", "x y z",
+            "move x y z [knob]", "translate the top by (x, y, z), times the knob"),
+    Command("scale", "factors:NUMBER*3 knob:NAME?", nodes.Scale, "_scale", "x y z",
+            "scale x y z [knob]", "scale the top by (x, y, z), times the knob"),
+    Command("rotate", "axis:AXIS degrees:NUMBER knob:NAME?", nodes.Rotate, "_rotate",
+            "degrees", "rotate x|y|z degrees [knob]", "rotate the top about an axis",
+            "an axis (x, y or z)"),
+    Command("save_coord_system", "name:NAME", nodes.SaveCoordSystem, "_save_coord_system",
+            _NO_NUMBERS, "save_coord_system name", "remember the top under a name", "a name"),
+    # --- shapes
+    Command("sphere", "material:NAME? center:NUMBER*3 radius:NUMBER coords:NAME?",
+            nodes.Sphere, "_sphere", "x y z r", "sphere " + _SHAPE.format("x y z r"),
+            "a sphere of radius r about (x, y, z)"),
+    Command("torus", "material:NAME? center:NUMBER*3 tube:NUMBER ring:NUMBER coords:NAME?",
+            nodes.Torus, "_torus", "x y z r0 r1", "torus " + _SHAPE.format("x y z r0 r1"),
+            "a torus of tube radius r0 and ring radius r1 about (x, y, z)"),
+    Command("box", "material:NAME? corner:NUMBER*3 size:NUMBER*3 coords:NAME?",
+            nodes.Box, "_box", "x y z w h d", "box " + _SHAPE.format("x y z w h d"),
+            "a box from its left-top-front corner, w wide, h high, d deep"),
+    Command("line", "material:NAME? start:NUMBER*3 start_coords:NAME? end:NUMBER*3 "
+            "end_coords:NAME?", nodes.Line, "_line", "x0 y0 z0 x1 y1 z1",
+            "line [constants] x0 y0 z0 [coord_system] x1 y1 z1 [coord_system]",
+            "a line segment; each end may use its own coordinate system"),
+    Command("mesh", 'material:NAME? ":" path:FILENAME coords:NAME?', nodes.Mesh, "_mesh",
+            _NO_NUMBERS, "mesh [constants] :file [coord_system]",
+            "a triangle mesh file (OBJ, STL, PLY, OFF)", "':' and a file name"),
+    Command("circle", "center:NUMBER*3 radius:NUMBER", nodes.Circle, "_curve", "x y z r",
+            "circle x y z r", "a circle in the x-y plane"),
+    Command("hermite", "numbers:NUMBER*8", nodes.Hermite, "_curve",
+            "x0 y0 x1 y1 rx0 ry0 rx1 ry1", "hermite x0 y0 x1 y1 rx0 ry0 rx1 ry1",
+            "a Hermite curve: endpoints, then rates"),
+    Command("bezier", "numbers:NUMBER*8", nodes.Bezier, "_curve", "x0 y0 x1 y1 x2 y2 x3 y3",
+            "bezier x0 y0 x1 y1 x2 y2 x3 y3", "a cubic Bezier curve"),
+    Command("qbezier", "numbers:NUMBER*6", nodes.QBezier, "_curve", "x0 y0 x1 y1 x2 y2",
+            "qbezier x0 y0 x1 y1 x2 y2", "a quadratic Bezier curve"),
+    Command("cylinder", "material:NAME? base:NUMBER*3 radius:NUMBER height:NUMBER coords:NAME?",
+            nodes.Cylinder, "_cylinder", "x y z r h", "cylinder " + _SHAPE.format("x y z r h"),
+            "a cylinder from the centre of its base, the axis +y"),
+    Command("cone", "material:NAME? base:NUMBER*3 radius:NUMBER height:NUMBER coords:NAME?",
+            nodes.Cone, "_cone", "x y z r h", "cone " + _SHAPE.format("x y z r h"),
+            "a cone from the centre of its base, the apex +y"),
+    Command("pyramid", "material:NAME? base:NUMBER*3 side:NUMBER height:NUMBER coords:NAME?",
+            nodes.Pyramid, "_pyramid", "x y z s h", "pyramid " + _SHAPE.format("x y z s h"),
+            "a square pyramid from the centre of its base, the apex +y"),
+    # --- lighting and materials
+    Command("light", "name:NAME? numbers:NUMBER*6", nodes.Light, "_light", "x y z r g b",
+            "light [name] x y z r g b (or, unnamed, light r g b x y z)",
+            "a directional light"),
+    Command("ambient", "color:NUMBER*3", nodes.Ambient, "_ambient", "r g b", "ambient r g b",
+            "the ambient light"),
+    Command("constants", "name:NAME numbers:NUMBER*9 extra:NUMBER*3?", nodes.Constants,
+            "_constants", "kar kdr ksr kag kdg ksg kab kdb ksb [r g b]",
+            "constants name kar kdr ksr kag kdg ksg kab kdb ksb [r g b]",
+            "a material: reflection coefficients by channel", "a name"),
+    Command("shading", "mode:MODE", nodes.Shading, "_shading", _NO_NUMBERS,
+            "shading wireframe|flat|gouraud|phong|raytrace", "the shading mode from here on",
+            "a shading mode (wireframe, flat, gouraud, phong or raytrace)"),
+    # --- animation
+    Command("frames", "count:NUMBER", nodes.Frames, "_frames", "count", "frames count",
+            "the number of frames"),
+    Command("basename", "name:FILENAME", nodes.Basename, "_basename", _NO_NUMBERS,
+            "basename name", "the name of the animation's files", "a name"),
+    Command("vary", "knob:NAME start_frame:NUMBER end_frame:NUMBER start_value:NUMBER "
+            "end_value:NUMBER easing:EASING?=linear", nodes.Vary, "_knob_command",
+            "f0 f1 v0 v1", "vary knob f0 f1 v0 v1 [linear|ease_in|ease_out|ease_in_out]",
+            "a knob goes from v0 to v1 over frames f0 to f1", "a knob name"),
+    Command("set", "knob:NAME value:NUMBER", nodes.SetKnob, "_knob_command", "value",
+            "set knob value", "the value of a knob no vary drives", "a knob name"),
+    Command("setknobs", "value:NUMBER", nodes.SetKnobs, "_knob_command", "value",
+            "setknobs value", "the value of every knob"),
+    Command("save_knobs", "name:NAME", nodes.SaveKnobs, "_knob_command", _NO_NUMBERS,
+            "save_knobs list", "remember every knob's value under a name", "a knob list name"),
+    Command("tween", "start_frame:NUMBER end_frame:NUMBER start_list:NAME end_list:NAME",
+            nodes.Tween, "_knob_command", "f0 f1", "tween f0 f1 list0 list1",
+            "every knob goes from one saved list to another", "two knob list names"),
+    # --- output, view and the rest
+    Command("save", "path:FILENAME", nodes.Save, "_save", _NO_NUMBERS, "save file",
+            "write the image", "a file name"),
+    Command("display", "", nodes.Display, "_display", _NO_NUMBERS, "display",
+            "show the image"),
+    Command("screen", "width:NUMBER height:NUMBER", nodes.Screen, "_screen", "width height",
+            "screen width height", "the canvas size"),
+    Command("camera", "eye:NUMBER*3 aim:NUMBER*3", nodes.Camera, "_camera",
+            "ex ey ez ax ay az", "camera ex ey ez ax ay az", "a perspective view"),
+    Command("focal", "length:NUMBER", nodes.Focal, "_focal", "length", "focal length",
+            "the camera's focal length"),
+    Command("generate_rayfiles", "", nodes.NoEffect, "_no_effect", _NO_NUMBERS,
+            "generate_rayfiles", "accepted, no effect yet"),
+    Command("web", "", nodes.NoEffect, "_no_effect", _NO_NUMBERS, "web",
+            "accepted, no effect"),
+    Command("texture", "args:ANY", nodes.NoEffect, "_no_effect", _NO_NUMBERS,
+            "texture [names and numbers]", "accepted, no effect"),
+)
+
+BY_NAME: dict[str, Command] = {c.name: c for c in TABLE}
+COMMANDS: tuple[str, ...] = tuple(BY_NAME)
+COMMAND_TYPES = frozenset(c.upper() for c in COMMANDS)
+SHADING_MODES = ("wireframe", "flat", "gouraud", "goroud", "phong", "raytrace")
+EASINGS = ("linear", "ease_in", "ease_out", "ease_in_out")
+RESERVED = frozenset(COMMANDS) | frozenset(SHADING_MODES)
+
+
+# --- what is derived -----------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Arg:
+    """One argument of ``syntax``: the node field, the kind, how many tokens, optional."""
+
+    field: str
+    kind: str
+    count: int = 1
+    optional: bool = False
+    default: str | None = None
+    as_tuple: bool = False
+
+
+def args_of(syntax: str) -> tuple[Arg, ...]:
+    """``syntax`` read into ``Arg``s (a colon is an ``Arg`` with no field)."""
+    out = []
+    for item in syntax.split():
+        if item == '":"':
+            out.append(Arg("", "COLON"))
+            continue
+        field, _, kind = item.partition(":")
+        kind, _, default = kind.partition("?=")
+        optional = item.endswith("?") or bool(default)
+        kind = kind.rstrip("?")
+        kind, star, count = kind.partition("*")
+        out.append(Arg(field, kind, int(count) if star else 1, optional, default or None,
+                       bool(star)))
+    return tuple(out)
+
+
+_WORD_END = "(?![A-Za-z0-9_.])"
+_TERMINAL = {"NUMBER": "NUMBER", "NAME": "NAME", "FILENAME": "FILENAME", "AXIS": "NAME",
+             "MODE": "SHADING_MODE", "EASING": "EASING", "COLON": "COLON"}
+
+
+def _rule_body(arg: Arg) -> str:
+    if arg.kind == "ANY":
+        return "(NAME | NUMBER)*"
+    tokens = " ".join([_TERMINAL[arg.kind]] * arg.count)
+    return f"[{tokens}]" if arg.optional else tokens
+
+
+def grammar_rules() -> str:
+    """The Lark text of every command: ``?command``, one rule each, the keyword terminals.
+
+    Keywords are case-insensitive regexes that end at a word boundary (so ``spheres`` is a
+    name): Lark's own ``"sphere"i`` would lex ``spheres`` as ``sphere`` + ``s`` in the parser
+    states that accept a keyword but no name. Priority 2 makes a keyword win over NAME."""
+    lines = ["?command: " + " | ".join(COMMANDS)]
+    for cmd in TABLE:
+        body = " ".join(_rule_body(a) for a in args_of(cmd.syntax))
+        lines.append(f"{cmd.name}: {cmd.name.upper()} {body}".rstrip())
+    for name in COMMANDS:
+        lines.append(f"{name.upper()}.2: /{name}{_WORD_END}/i")
+    # Longest first: `ease_in_out` must not lex as `ease_in` + `_out`.
+    for terminal, words in (("SHADING_MODE", SHADING_MODES), ("EASING", EASINGS)):
+        alternatives = "|".join(sorted(words, key=len, reverse=True))
+        lines.append(f"{terminal}.2: /({alternatives}){_WORD_END}/i")
+    return "\n".join(lines) + "\n"
+
+
+def _counts(args: tuple[Arg, ...]) -> tuple[int, ...]:
+    if any(a.kind == "ANY" for a in args):
+        return ()
+    numbers = [a for a in args if a.kind == "NUMBER"]
+    fixed = sum(a.count for a in numbers if not a.optional)
+    extras = [a.count for a in numbers if a.optional]
+    sums = {fixed + sum(pick) for n in range(len(extras) + 1)
+            for pick in itertools.combinations(extras, n)}
+    return tuple(sorted(sums))
+
+
+SIGNATURES: dict[str, Signature] = {
+    c.name: Signature(_counts(args_of(c.syntax)), c.numbers, c.usage, c.needs) for c in TABLE}

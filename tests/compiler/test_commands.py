@@ -1,0 +1,108 @@
+"""The command table is the one place a command is declared: the grammar, the builder, the
+analyzer's dispatch, the messages and the reference page all follow it."""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+import typing
+from pathlib import Path
+
+import pytest
+from lark import Lark
+
+from moviola.compiler import nodes
+from moviola.compiler.analyzer import Analyzer
+from moviola.compiler.builder import layout
+from moviola.compiler.commands import COMMANDS, RESERVED, SIGNATURES, TABLE, args_of
+from moviola.compiler.grammar import grammar_text
+from moviola.compiler.parser import parse, tokenize
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def grammar() -> Lark:
+    return Lark(grammar_text(), parser="lalr", lexer="contextual", maybe_placeholders=True)
+
+
+def test_each_command_once() -> None:
+    assert len(COMMANDS) == len(TABLE) == len(set(COMMANDS))
+    assert set(COMMANDS) <= RESERVED
+
+
+def test_the_grammar_has_a_rule_and_a_keyword_for_each_command_and_no_other(
+        grammar: Lark) -> None:
+    origins = {str(r.origin.name) for r in grammar.rules}
+    command_rules = origins - {"start", "command", "__start_star_0", "__texture_star_1"}
+    assert {o for o in command_rules if not o.startswith("__")} == set(COMMANDS)
+    alternatives = {str(r.expansion[0].name) for r in grammar.rules if r.origin.name == "command"}
+    assert alternatives == set(COMMANDS)
+    keywords = {t.name for t in grammar.terminals if t.priority == 2} - {"SHADING_MODE", "EASING"}
+    assert keywords == {c.upper() for c in COMMANDS}
+
+
+@pytest.mark.parametrize("cmd", TABLE, ids=[c.name for c in TABLE])
+def test_the_syntax_names_every_field_of_the_node(cmd: typing.Any) -> None:
+    node, slots, _ = layout(cmd.name)
+    named = {s[0] for s in slots} | {s[6] for s in slots if s[6]} | {"span"}
+    required = {f.name for f in dataclasses.fields(node)
+                if f.default is dataclasses.MISSING and f.name != "command"}
+    assert required <= named, f"{cmd.name}: no argument fills {required - named}"
+    assert named <= {f.name for f in dataclasses.fields(node)}
+
+
+@pytest.mark.parametrize("cmd", TABLE, ids=[c.name for c in TABLE])
+def test_the_analyzer_has_the_handler(cmd: typing.Any) -> None:
+    assert callable(getattr(Analyzer, cmd.handler, None)), cmd.handler
+
+
+def test_every_node_is_made_by_some_command() -> None:
+    assert {c.node for c in TABLE} == set(typing.get_args(nodes.Command))
+
+
+def test_counts_of_numbers_come_from_the_syntax() -> None:
+    assert SIGNATURES["constants"].counts == (9, 12)
+    assert SIGNATURES["sphere"].counts == (4,)
+    assert SIGNATURES["texture"].counts == ()
+    assert SIGNATURES["mesh"].counts == (0,)
+    for cmd in TABLE:
+        numbers = sum(a.count for a in args_of(cmd.syntax) if a.kind == "NUMBER")
+        assert max(SIGNATURES[cmd.name].counts, default=numbers) == numbers
+
+
+def test_a_keyword_ends_at_a_word_boundary() -> None:
+    # `spheres` is a name even where a keyword is accepted and a name is not (after `push`).
+    assert [t.type for t in tokenize("push spheres")] == ["PUSH", "NAME"]
+    types = [t.type for t in tokenize("PUSH Sphere 1 2 3 4 sphere.x")]
+    assert types == ["PUSH", "SPHERE", *["NUMBER"] * 4, "NAME"]
+
+
+def test_nodes_are_built_field_by_field() -> None:
+    (line,) = parse("line c 1 2 3 a 4 5 6 b").commands
+    assert isinstance(line, nodes.Line)
+    assert (line.material and line.material.text, line.start, line.start_coords
+            and line.start_coords.text, line.end, line.end_coords and line.end_coords.text) == (
+        "c", (1.0, 2.0, 3.0), "a", (4.0, 5.0, 6.0), "b")
+    (constants,) = parse("constants c 1 2 3 4 5 6 7 8 9 10 11 12").commands
+    assert isinstance(constants, nodes.Constants)
+    assert constants.numbers == tuple(float(i) for i in range(1, 10))
+    assert constants.extra == (10.0, 11.0, 12.0)
+    (vary,) = parse("frames 2 vary k 0 1 0 1").commands[1:]
+    assert isinstance(vary, nodes.Vary) and vary.easing == "linear"
+    (mesh,) = parse("mesh : a.obj").commands
+    assert isinstance(mesh, nodes.Mesh) and (mesh.path, mesh.path_span.col) == ("a.obj", 8)
+
+
+def _documented(text: str) -> set[str]:
+    contents = text.split("**Contents**", 1)[1].split("\n## ", 1)[0]
+    return set(re.findall(r"`([a-z_]+)`", contents))
+
+
+def test_the_reference_documents_exactly_the_commands() -> None:
+    text = (ROOT / "docs" / "mdl.md").read_text(encoding="utf-8")
+    assert _documented(text) == set(COMMANDS)
+    headings = " ".join(re.findall(r"^##+ (.*)$", text, re.MULTILINE))
+    no_effect = text.split("\n## Accepted without effect\n", 1)[1].split("\n## ", 1)[0]
+    for cmd in COMMANDS:
+        assert re.search(rf"\b{cmd}\b", headings) or f"`{cmd}" in no_effect, cmd
