@@ -1,6 +1,7 @@
-"""Slow, obviously-correct twins of the render kernels, for property tests.
+"""Slow, obviously-correct twins of the render kernels (and of rotation), for property tests.
 
-Input: one primitive at a time in screen space (x = column, y up, z larger = nearer).
+Input: one primitive at a time in screen space (x = column, y up, z larger = nearer); for
+:func:`naive_rotate`, one point in object space.
 Knows: the course notes' algorithms written as directly as possible, in pure Python integers
 and floats, sharing no code with ``moviola.render._kernels``.
 Output: the pixels (and z / interpolated values) the kernels must produce, ignoring the canvas
@@ -129,3 +130,18 @@ def naive_fill(tri: Sequence[Point]) -> dict[tuple[int, int], float]:
     """Pixel -> z for the filled triangle (z linear in screen space)."""
     return {(x, y): interpolate(tri, [[p[2]] for p in tri], x, y)[0]
             for x, y in naive_pixels(tri)}
+
+
+def naive_rotate(axis: str, degrees: float, point: Point) -> tuple[float, float, float]:
+    """One point turned about ``axis`` by ``degrees``: MDL.md's three formulas, written out.
+
+    x: (x, y cosθ − z sinθ, y sinθ + z cosθ); y: (x cosθ + z sinθ, y, −x sinθ + z cosθ);
+    z: (x cosθ − y sinθ, x sinθ + y cosθ, z). Positive y turns +z towards +x.
+    """
+    x, y, z = (float(v) for v in point)
+    c, s = math.cos(math.radians(degrees)), math.sin(math.radians(degrees))
+    if axis.lower() == "x":
+        return x, y * c - z * s, y * s + z * c
+    if axis.lower() == "y":
+        return x * c + z * s, y, -x * s + z * c
+    return x * c - y * s, x * s + y * c, z

@@ -19,6 +19,7 @@ from moviola.geometry.transforms import (
     scale,
     translate,
 )
+from naive import naive_rotate
 
 coord = st.floats(-1e3, 1e3, allow_nan=False)
 angle = st.floats(-720, 720, allow_nan=False)
@@ -41,14 +42,29 @@ def test_rotate_x_90_maps_y_to_z() -> None:
     assert apply(rotate("x", 90), np.array([0.0, 1.0, 0.0])).tolist() == [0.0, 0.0, 1.0]
 
 
-def test_rotate_y_is_the_notes_matrix() -> None:
-    # The notes: x' = x cos - z sin, z' = x sin + z cos, so at 90° x → +z and z → −x.
+def test_rotate_y_90_turns_z_towards_x() -> None:
+    # MDL.md: positive rotate y turns +z towards +x (the course engines' y, not the notes' print).
     m = rotate("y", 90)
-    assert apply(m, np.array([1.0, 0.0, 0.0])).tolist() == [0.0, 0.0, 1.0]
-    assert apply(m, np.array([0.0, 0.0, 1.0])).tolist() == [-1.0, 0.0, 0.0]
+    assert apply(m, np.array([0.0, 0.0, 1.0])).tolist() == [1.0, 0.0, 0.0]
+    assert apply(m, np.array([1.0, 0.0, 0.0])).tolist() == [0.0, 0.0, -1.0]
     c, s = math.cos(math.radians(30)), math.sin(math.radians(30))
-    expected = np.array([[c, 0, -s, 0], [0, 1, 0, 0], [s, 0, c, 0], [0, 0, 0, 1]])
+    expected = np.array([[c, 0, s, 0], [0, 1, 0, 0], [-s, 0, c, 0], [0, 0, 0, 1]])
     np.testing.assert_allclose(rotate("Y", 30), expected, rtol=0, atol=1e-15)
+
+
+def test_rotations_are_right_handed_cyclically() -> None:
+    # x turns y to z, y turns z to x, z turns x to y: the same rule for every axis.
+    unit = {"x": [1.0, 0.0, 0.0], "y": [0.0, 1.0, 0.0], "z": [0.0, 0.0, 1.0]}
+    for axis, a, b in [("x", "y", "z"), ("y", "z", "x"), ("z", "x", "y")]:
+        turned = apply(rotate(axis, 90), np.array(unit[a]))  # type: ignore[arg-type]
+        assert turned.tolist() == unit[b]
+
+
+@given(points, axes, angle)
+def test_rotate_matches_the_mdl_formulas(pts: np.ndarray, axis: str, deg: float) -> None:
+    expected = np.array([naive_rotate(axis, deg, p) for p in pts])
+    turned = apply(rotate(axis, deg), pts)  # type: ignore[arg-type]
+    np.testing.assert_allclose(turned, expected, rtol=1e-12, atol=1e-9)
 
 
 def test_rotate_rejects_unknown_axis() -> None:

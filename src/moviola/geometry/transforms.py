@@ -11,11 +11,13 @@ Conventions (the whole engine relies on them):
 - Arrays of points are rows ``(..., 3)``; applying M is ``pts @ M[:3, :3].T + M[:3, 3]``, which
   :func:`apply` does for any leading shape (points ``(N, 3)``, tris ``(n, 3, 3)``, edges
   ``(n, 2, 3)``).
-- Rotations are the notes' matrices, angles in degrees:
+- Rotations, angles in degrees, exactly as the course's engines compute them (MDL.md):
   x: y' = y cosθ − z sinθ, z' = y sinθ + z cosθ;
-  y: x' = x cosθ − z sinθ, z' = x sinθ + z cosθ (the notes' ``[[c, 0, −s], [0, 1, 0], [s, 0, c]]``,
-  kept exactly as printed so course scripts look the way their authors saw them);
+  y: x' = x cosθ + z sinθ, z' = −x sinθ + z cosθ, so positive ``rotate y`` turns +z towards +x
+  (the notes print this matrix with the signs of sinθ swapped, but the course's engines store
+  matrices column by column and turn the other way; every reference render was made with them);
   z: x' = x cosθ − y sinθ, y' = x sinθ + y cosθ.
+  All three are right-handed: positive x turns +y towards +z, positive z turns +x towards +y.
 - The coordinate stack post-multiplies: ``top = top @ M``, so the transform applied LAST in the
   script acts FIRST on the geometry.
 """
@@ -64,7 +66,7 @@ def _cos_sin(degrees: float) -> tuple[float, float]:
 def rotate(axis: Axis, degrees: float) -> np.ndarray:
     """``(4, 4)`` rotation about ``axis`` ("x", "y" or "z", any case) by ``degrees``.
 
-    The matrices are exactly the course notes' (see the module docstring).
+    The matrices are exactly the course engines' (see the module docstring).
     """
     c, s = _cos_sin(degrees)
     m = identity()
@@ -72,7 +74,7 @@ def rotate(axis: Axis, degrees: float) -> np.ndarray:
     if key == "x":
         m[1:3, 1:3] = [[c, -s], [s, c]]
     elif key == "y":
-        m[0, 0], m[0, 2], m[2, 0], m[2, 2] = c, -s, s, c
+        m[0, 0], m[0, 2], m[2, 0], m[2, 2] = c, s, -s, c
     elif key == "z":
         m[0:2, 0:2] = [[c, -s], [s, c]]
     else:
