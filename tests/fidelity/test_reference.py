@@ -1,8 +1,9 @@
 """Moviola draws what the course's reference engine draws, by the two measures of its README.
 
-The scripts and pictures are copied into ``tests/fidelity/reference/`` (so CI needs nothing
-outside the repository); scripts dropped into the shared ``../shared/reference/`` beside the
-repository are tested too when that folder exists (a name already copied here is not repeated).
+The scripts and pictures are copied into ``tests/fidelity/reference/``, so CI needs nothing
+outside the repository. When the shared ``../shared/reference/`` beside the repository exists,
+its scripts are tested too, each name once: the shared copy wins, so a script dropped or
+updated there is what gets tested, and the bundled copy is the fallback.
 The measures themselves are tested on tiny literal images first, so they can be trusted to fail.
 """
 
@@ -27,7 +28,7 @@ from fidelity.measures import (
 ROOT = Path(__file__).resolve().parents[2]
 BUNDLED = Path(__file__).resolve().parent / "reference"
 SHARED = ROOT.parent / "shared" / "reference"
-SCRIPTS = reference_scripts([BUNDLED, SHARED])
+SCRIPTS = reference_scripts([SHARED, BUNDLED])
 
 
 def _load(path: Path) -> np.ndarray:
