@@ -142,15 +142,25 @@ def box_face_problems(scene: Scene, image: np.ndarray, min_faces: int = 1) -> li
     return problems
 
 
-def hole_problems(scene: Scene, image: np.ndarray) -> list[str]:
-    """A torus shows its hole at its centre exactly when R |axis_z| > r (its axis is unit)."""
-    problems = []
+def holes(scene: Scene) -> list[tuple[Torus, tuple[Op, ...], float]]:
+    """Each unscaled torus with R |axis_z| − r: positive when its hole shows at its centre.
+
+    A ray along z through the centre, at angle α to the unit axis, passes the ring's circle at
+    distance R |cos α| at the nearest: it misses the tube iff R |cos α| > r.
+    """
+    found = []
     for shape, chain in placed(scene):
-        if not isinstance(shape, Torus) or any(op[0] == "scale" for op in chain):
-            continue
-        axis = linear(chain) @ np.array([0.0, 1.0, 0.0])
-        # A ray along z through the centre misses the tube iff R |cos(axis, z)| > r.
-        seen_through = shape.ring * abs(axis[2]) / np.linalg.norm(axis) - shape.tube
+        if isinstance(shape, Torus) and not any(op[0] == "scale" for op in chain):
+            axis = linear(chain) @ np.array([0.0, 1.0, 0.0])
+            found.append((shape, chain, shape.ring * abs(axis[2]) / np.linalg.norm(axis)
+                          - shape.tube))
+    return found
+
+
+def hole_problems(scene: Scene, image: np.ndarray) -> list[str]:
+    """A torus shows its hole at its centre exactly when ``holes`` says so."""
+    problems = []
+    for shape, chain, seen_through in holes(scene):
         if abs(seen_through) < MARGIN:
             problems.append(f"{_label(shape, chain)}: too close to the limit to judge")
             continue

@@ -172,8 +172,8 @@ def test_wireframe_spheres_show_the_pole_their_turn_brings_forward(
 def test_tori_show_their_holes_where_their_axes_face_the_viewer(
     pictures: dict[str, np.ndarray]
 ) -> None:
-    seen = [checks.linear(c) @ [0, 1, 0] for s, c in checks.placed(TORUS_TURNS)]
-    assert any(abs(a[2]) > 0.5 for a in seen) and any(abs(a[2]) < 0.1 for a in seen)
+    seen_through = [margin > 0 for _, _, margin in checks.holes(TORUS_TURNS)]
+    assert seen_through.count(True) >= 3 and seen_through.count(False) >= 2
     assert not checks.hole_problems(TORUS_TURNS, pictures["torus_turns"])
 
 
