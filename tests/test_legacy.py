@@ -197,9 +197,7 @@ def test_the_keywords_are_case_insensitive_and_reserved() -> None:
 TRANSFORM = st.one_of(
     st.tuples(st.just("move"), *[st.floats(-200, 200, allow_nan=False)] * 3),
     st.tuples(st.just("scale"), *[st.floats(-3, 3, allow_nan=False)] * 3),
-    # y is left out: geometry.transforms still turns y as the notes print it, MDL.md the
-    # other way (the course engines'); the y matrix is settled in tests/geometry.
-    st.tuples(st.just("rotate"), st.sampled_from(["x", "z"]),
+    st.tuples(st.just("rotate"), st.sampled_from(["x", "y", "z"]),
               st.floats(-720, 720, allow_nan=False)),
 )
 POINT = st.tuples(*[st.floats(-300, 300, allow_nan=False)] * 3)
