@@ -10,7 +10,7 @@ Output: the pixels (and z / interpolated values) the kernels must produce, ignor
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 Point = Sequence[float]
 
@@ -129,3 +129,79 @@ def naive_fill(tri: Sequence[Point]) -> dict[tuple[int, int], float]:
     """Pixel -> z for the filled triangle (z linear in screen space)."""
     return {(x, y): interpolate(tri, [[p[2]] for p in tri], x, y)[0]
             for x, y in naive_pixels(tri)}
+
+
+# --- easings: the formulas of easings.net (Robert Penner's equations), one scalar at a time ---
+
+def _bounce_out(t: float) -> float:
+    n1, d1 = 7.5625, 2.75
+    if t < 1 / d1:
+        return n1 * t * t
+    if t < 2 / d1:
+        t -= 1.5 / d1
+        return n1 * t * t + 0.75
+    if t < 2.5 / d1:
+        t -= 2.25 / d1
+        return n1 * t * t + 0.9375
+    t -= 2.625 / d1
+    return n1 * t * t + 0.984375
+
+
+def _elastic_in_out(t: float) -> float:
+    c5 = (2 * math.pi) / 4.5
+    if t in (0.0, 1.0):
+        return t
+    if t < 0.5:
+        return -(2 ** (20 * t - 10) * math.sin((20 * t - 11.125) * c5)) / 2
+    return (2 ** (-20 * t + 10) * math.sin((20 * t - 11.125) * c5)) / 2 + 1
+
+
+_C1 = 1.70158
+_C2 = _C1 * 1.525
+_C3 = _C1 + 1
+_C4 = (2 * math.pi) / 3
+
+NAIVE_EASINGS: dict[str, Callable[[float], float]] = {
+    "linear": lambda t: t,
+    "quad_in": lambda t: t * t,
+    "quad_out": lambda t: 1 - (1 - t) * (1 - t),
+    "quad_in_out": lambda t: 2 * t * t if t < 0.5 else 1 - (-2 * t + 2) ** 2 / 2,
+    "cubic_in": lambda t: t * t * t,
+    "cubic_out": lambda t: 1 - (1 - t) ** 3,
+    "cubic_in_out": lambda t: 4 * t * t * t if t < 0.5 else 1 - (-2 * t + 2) ** 3 / 2,
+    "quart_in": lambda t: t ** 4,
+    "quart_out": lambda t: 1 - (1 - t) ** 4,
+    "quart_in_out": lambda t: 8 * t ** 4 if t < 0.5 else 1 - (-2 * t + 2) ** 4 / 2,
+    "quint_in": lambda t: t ** 5,
+    "quint_out": lambda t: 1 - (1 - t) ** 5,
+    "quint_in_out": lambda t: 16 * t ** 5 if t < 0.5 else 1 - (-2 * t + 2) ** 5 / 2,
+    "sine_in": lambda t: 1 - math.cos((t * math.pi) / 2),
+    "sine_out": lambda t: math.sin((t * math.pi) / 2),
+    "sine_in_out": lambda t: -(math.cos(math.pi * t) - 1) / 2,
+    "expo_in": lambda t: 0.0 if t == 0 else 2 ** (10 * t - 10),
+    "expo_out": lambda t: 1.0 if t == 1 else 1 - 2 ** (-10 * t),
+    "expo_in_out": lambda t: (t if t in (0.0, 1.0) else 2 ** (20 * t - 10) / 2 if t < 0.5
+                              else (2 - 2 ** (-20 * t + 10)) / 2),
+    "circ_in": lambda t: 1 - math.sqrt(1 - t * t),
+    "circ_out": lambda t: math.sqrt(1 - (t - 1) ** 2),
+    "circ_in_out": lambda t: ((1 - math.sqrt(1 - (2 * t) ** 2)) / 2 if t < 0.5
+                              else (math.sqrt(1 - (-2 * t + 2) ** 2) + 1) / 2),
+    "back_in": lambda t: _C3 * t ** 3 - _C1 * t * t,
+    "back_out": lambda t: 1 + _C3 * (t - 1) ** 3 + _C1 * (t - 1) ** 2,
+    "back_in_out": lambda t: (((2 * t) ** 2 * ((_C2 + 1) * 2 * t - _C2)) / 2 if t < 0.5
+                              else ((2 * t - 2) ** 2 * ((_C2 + 1) * (t * 2 - 2) + _C2) + 2) / 2),
+    "elastic_in": lambda t: (t if t in (0.0, 1.0)
+                             else -(2 ** (10 * t - 10)) * math.sin((t * 10 - 10.75) * _C4)),
+    "elastic_out": lambda t: (t if t in (0.0, 1.0)
+                              else 2 ** (-10 * t) * math.sin((t * 10 - 0.75) * _C4) + 1),
+    "elastic_in_out": _elastic_in_out,
+    "bounce_in": lambda t: 1 - _bounce_out(1 - t),
+    "bounce_out": _bounce_out,
+    "bounce_in_out": lambda t: ((1 - _bounce_out(1 - 2 * t)) / 2 if t < 0.5
+                                else (1 + _bounce_out(2 * t - 1)) / 2),
+}
+
+
+def naive_ease(name: str, t: float) -> float:
+    """e(t) of the canonical easing ``name`` for one t in [0, 1]."""
+    return float(NAIVE_EASINGS[name](t))

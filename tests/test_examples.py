@@ -53,7 +53,7 @@ def _compare(name: str, image: np.ndarray) -> None:
 def test_example_matches_golden(script: Path, tmp_path: Path) -> None:
     result = moviola.render_file(script, tmp_path, workers=1)
     assert result.written, "every example writes something"
-    assert not [w for w in result.warnings if w.is_error]
+    assert not result.warnings, [w.message for w in result.warnings]  # examples are clean
     if len(result.frames) == 1:
         _compare(script.stem, result.image)
     else:

@@ -10,6 +10,7 @@ warnings; it shows itself inline in a notebook (a still as PNG, an animation as 
 from __future__ import annotations
 
 import base64
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -81,16 +82,20 @@ def render_program(program: Program, output_dir: str | Path | None = None,
 
 
 def render_source(text: str, output_dir: str | Path | None = None, *,
-                  filename: str = "<string>", **options: object) -> Rendering:
-    """Compile and render MDL text. Raises ``CompileError`` with every diagnostic."""
+                  filename: str = "<string>", mesh_path: Iterable[str | Path] = (),
+                  **options: object) -> Rendering:
+    """Compile and render MDL text. Raises ``CompileError`` with every diagnostic.
+    ``mesh_path``: more folders where mesh files are looked up."""
     from moviola.compiler import compile_source
 
-    return render_program(compile_source(text, filename), output_dir, **options)
+    return render_program(compile_source(text, filename, mesh_path=mesh_path), output_dir,
+                          **options)
 
 
-def render_file(path: str | Path, output_dir: str | Path | None = None,
-                **options: object) -> Rendering:
-    """Compile and render an MDL file (mesh paths are looked up beside it)."""
+def render_file(path: str | Path, output_dir: str | Path | None = None, *,
+                mesh_path: Iterable[str | Path] = (), **options: object) -> Rendering:
+    """Compile and render an MDL file (mesh paths are looked up beside it, in the current
+    folder, their model subfolders, then the ``mesh_path`` folders)."""
     from moviola.compiler import compile_file
 
-    return render_program(compile_file(path), output_dir, **options)
+    return render_program(compile_file(path, mesh_path=mesh_path), output_dir, **options)

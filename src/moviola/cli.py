@@ -118,8 +118,20 @@ def _add_render_flags(render: argparse.ArgumentParser) -> None:
                         default=Limits.max_animation_gib, metavar="GIB",
                         help="refuse animations whose frames need more memory "
                              f"(default {Limits.max_animation_gib:g})")
+    _add_mesh_path(render)
     render.add_argument("-q", "--quiet", action="store_true", help="print only errors")
     render.add_argument("--no-color", action="store_true", help=argparse.SUPPRESS)
+
+
+def _add_mesh_path(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--mesh-path", action="append", default=[], metavar="DIRS",
+                        help="more folders to look for mesh files in (repeatable, or "
+                             f"several joined by '{os.pathsep}')")
+
+
+def mesh_folders(args: argparse.Namespace) -> list[Path]:
+    """The --mesh-path folders in order, each flag split on os.pathsep."""
+    return [Path(d) for flag in args.mesh_path for d in flag.split(os.pathsep) if d]
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -139,6 +151,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     check = sub.add_parser("check", help="compile only and report every diagnostic")
     check.add_argument("scripts", type=Path, nargs="+", metavar="script")
+    _add_mesh_path(check)
     check.add_argument("--no-color", action="store_true", help=argparse.SUPPRESS)
 
     tokens = sub.add_parser("tokens", help="print the token stream of a script")
@@ -235,7 +248,7 @@ def cmd_check(args: argparse.Namespace, console: Console) -> int:
             worst = max(worst, EXIT_NOINPUT)
             continue
         try:
-            program = compile_file(path)
+            program = compile_file(path, mesh_path=mesh_folders(args))
         except CompileError as err:
             console.diagnostics(err.diagnostics, err.sources)
             console.info(f"{path}: {summary(err.diagnostics)}")
@@ -304,7 +317,8 @@ def cmd_render(args: argparse.Namespace, console: Console) -> int:
     settings = settings_from(args)
     try:
         program = compile_file(args.script, max_frames=settings.limits.max_frames,
-                               max_pixels=settings.limits.max_pixels)
+                               max_pixels=settings.limits.max_pixels,
+                               mesh_path=mesh_folders(args))
         engine.preflight(program, settings)
     except CompileError as err:
         console.diagnostics(err.diagnostics, err.sources)

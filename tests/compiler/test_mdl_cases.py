@@ -1,6 +1,7 @@
 """Each ``cases/*.mdl`` carries its expected diagnostics in comments at its end:
 ``// error: LINE:COL substring``, ``// warning: LINE:COL substring`` or ``// ok``.
-Errors must match exactly (no more, no fewer); listed warnings must be present."""
+Errors and warnings must match exactly (no more, no fewer): a case that stops at an error
+cannot hide a warning it means to check, nor a warning appear that no case states."""
 
 from __future__ import annotations
 
@@ -53,6 +54,6 @@ def test_case(path: Path) -> None:
             f"missing {sev.value} {line}:{col} {needle!r}; got:\n"
             + "\n".join(f"  {d.severity.value} {d.span and d.span.location()} {d.message}"
                         for d in diags))
-    errors = [d for d in diags if d.is_error]
-    expected_errors = [e for e in expected if e[0] is Severity.ERROR]
-    assert len(errors) == len(expected_errors), [d.message for d in errors]
+    for sev in (Severity.ERROR, Severity.WARNING):
+        got = [d for d in diags if d.severity is sev]
+        assert len(got) == sum(e[0] is sev for e in expected), [d.message for d in got]

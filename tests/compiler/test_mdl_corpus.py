@@ -1,11 +1,15 @@
 """The corpus: realistic course-style scripts that must all compile; golden dumps for a few.
 
+A script states each warning it is expected to give in a comment, ``// warning: TEXT``, in
+order; any other warning fails its test.
+
 Set ``MOVIOLA_UPDATE_GOLDEN=1`` to rewrite the golden files after an intended change.
 """
 
 from __future__ import annotations
 
 import os
+import re
 from pathlib import Path
 
 import pytest
@@ -39,7 +43,9 @@ def test_corpus_is_big_enough() -> None:
 def test_corpus_compiles(path: Path) -> None:
     program = compile_file(path, cwd=path.parent)
     assert program.ops
-    assert not any(w.is_error for w in program.warnings)
+    stated = re.findall(r"//\s*warning:\s*(.*?)\s*$", path.read_text(), re.MULTILINE)
+    got = [w.message for w in program.warnings]
+    assert len(got) == len(stated) and all(s in m for s, m in zip(stated, got, strict=True)), got
 
 
 @pytest.mark.parametrize("name", GOLDEN)

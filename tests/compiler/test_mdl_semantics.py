@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -11,8 +12,9 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from moviola.compiler import CompileError, compile_file, compile_source
-from moviola.compiler.animation import Segment, ease, segment_values
+from moviola.compiler.animation import EASINGS, Segment, ease, resolve_easing, segment_values
 from moviola.program import ops
+from naive import NAIVE_EASINGS, naive_ease
 
 
 def test_notes_worked_table() -> None:
@@ -30,12 +32,79 @@ def test_hold_between_ranges_and_later_line_wins() -> None:
     assert k.tolist() == [5, 5, 5, 9, 9, 9, 0, 1, 1, 1]
 
 
-def test_easings() -> None:
-    t = np.array([0.0, 0.5, 1.0])
-    assert ease("ease_in", t).tolist() == [0, 0.25, 1]
-    assert ease("ease_out", t).tolist() == [0, 0.75, 1]
-    assert ease("ease_in_out", t).tolist() == [0, 0.5, 1]
-    assert ease("linear", t).tolist() == [0, 0.5, 1]
+def test_easings_at_known_values() -> None:
+    t = np.array([0.0, 0.25, 0.5, 1.0])
+    # MDL.md: ease_in, ease_out, ease_in_out are the cubic ones.
+    assert ease("cubic_in", t).tolist() == [0, 1 / 64, 0.125, 1]
+    assert ease("cubic_out", t).tolist() == [0, 37 / 64, 0.875, 1]
+    assert ease("cubic_in_out", t).tolist() == [0, 1 / 16, 0.5, 1]
+    assert ease("quad_in_out", t).tolist() == [0, 0.125, 0.5, 1]
+    assert ease("linear", t).tolist() == [0, 0.25, 0.5, 1]
+    assert ease("sine_out", np.array([1 / 3]))[0] == pytest.approx(0.5)
+    assert ease("expo_in", np.array([0.5]))[0] == pytest.approx(1 / 32)
+    assert ease("circ_out", np.array([0.4]))[0] == pytest.approx(0.8)
+    # bounce_out's parabolas meet at 1/2.75, 2/2.75, 2.5/2.75 with the values 1, 0.75, 0.9375.
+    knots = np.array([1 / 2.75, 2 / 2.75, 2.5 / 2.75, 1.5 / 2.75, 2.25 / 2.75, 2.625 / 2.75])
+    assert ease("bounce_out", knots) == pytest.approx([1, 1, 1, 0.75, 0.9375, 0.984375])
+    # back overshoots: below 0 early for back_in, above 1 late for back_out (by ~10%).
+    assert ease("back_in", np.array([0.3]))[0] < 0 < 1 < ease("back_out", np.array([0.7]))[0]
+    assert ease("back_out", np.linspace(0, 1, 1001)).max() == pytest.approx(1.1, abs=0.005)
+    assert ease("elastic_out", np.linspace(0, 1, 1001)).max() > 1
+
+
+@pytest.mark.parametrize("name", sorted(EASINGS))
+def test_every_easing_starts_at_0_ends_at_1_and_mirrors(name: str) -> None:
+    assert ease(name, np.array([0.0, 1.0])) == pytest.approx([0, 1], abs=1e-12)
+    if name.endswith("_in_out"):
+        assert ease(name, np.array([0.5]))[0] == pytest.approx(0.5, abs=1e-12)
+    if name.endswith("_in") and not name.endswith("_in_out"):
+        t = np.linspace(0, 1, 101)
+        out = ease(name.removesuffix("_in") + "_out", t)
+        assert out == pytest.approx(1 - ease(name, 1 - t), abs=1e-12)
+
+
+@given(st.sampled_from(sorted(NAIVE_EASINGS)), st.lists(st.floats(0, 1), min_size=1))
+def test_easings_match_their_scalar_twins(name: str, ts: list[float]) -> None:
+    got = ease(name, np.array(ts))
+    assert got.tolist() == pytest.approx([naive_ease(name, t) for t in ts], abs=1e-12)
+
+
+def test_the_twins_cover_every_easing() -> None:
+    assert set(NAIVE_EASINGS) == set(EASINGS)
+    assert len(EASINGS) == 31  # linear and ten families times in, out, in_out
+
+
+@pytest.mark.parametrize(("written", "canonical"), [
+    ("linear", "linear"), ("LINEAR", "linear"),
+    ("ease_in", "cubic_in"), ("ease_out", "cubic_out"), ("ease_in_out", "cubic_in_out"),
+    ("EASE_IN", "cubic_in"), ("easein", "cubic_in"), ("ease-in-out", "cubic_in_out"),
+    ("easeInOut", "cubic_in_out"), ("ease", "cubic_in_out"),
+    ("quad_in", "quad_in"), ("quadratic", "quad_in_out"), ("quadratic_out", "quad_out"),
+    ("sine", "sine_in_out"), ("sin", "sine_in_out"), ("sinusoidal_in", "sine_in"),
+    ("sin_out", "sine_out"), ("exponential", "expo_in_out"), ("expo_in", "expo_in"),
+    ("circular_out", "circ_out"), ("elastic", "elastic_in_out"), ("Bounce_Out", "bounce_out"),
+    ("easeInOutSine", "sine_in_out"), ("easeOutBack", "back_out"), ("in_quart", "quart_in"),
+    ("quintic-in-out", "quint_in_out"), ("cubic", "cubic_in_out"),
+    ("ease_", "cubic_in_out"), ("smoth", None), ("bounce_ot", None), ("in_sideways", None),
+    ("", None),
+])
+def test_resolve_easing(written: str, canonical: str | None) -> None:
+    assert resolve_easing(written) == canonical
+
+
+def test_every_canonical_name_resolves_to_itself() -> None:
+    assert all(resolve_easing(name) == name for name in EASINGS)
+
+
+def test_vary_uses_the_written_easing() -> None:
+    program = compile_source("frames 5 basename a\nvary k 0 4 0 1 QUADRATIC\n"
+                             "vary j 0 4 0 1 ease_in\nvary i 0 4 0 1 wobbly")
+    values = {n: program.knobs.values[:, i] for i, n in enumerate(program.knobs.names)}
+    assert values["k"].tolist() == [0, 0.125, 0.5, 0.875, 1]
+    assert values["j"].tolist() == [0, 1 / 64, 0.125, 27 / 64, 1]
+    assert values["i"].tolist() == [0, 0.25, 0.5, 0.75, 1]  # unknown: linear, with a warning
+    (warning,) = program.warnings
+    assert "unknown easing 'wobbly'" in warning.message and not warning.is_error
 
 
 def naive_value(segments: list[Segment], frame: int) -> float:
@@ -45,7 +114,8 @@ def naive_value(segments: list[Segment], frame: int) -> float:
         s = covering[-1]
         if s.start == s.end:
             return s.v1
-        return s.v0 + (s.v1 - s.v0) * (frame - s.start) / (s.end - s.start)
+        t = (frame - s.start) / (s.end - s.start)
+        return s.v0 + (s.v1 - s.v0) * naive_ease(s.easing, t)
     ended = [s for s in segments if s.end < frame]
     if ended:
         return max(ended, key=lambda s: s.end).v1  # max keeps the earlier line on ties
@@ -57,9 +127,10 @@ def segment_lists(draw: st.DrawFn) -> tuple[int, list[Segment]]:
     frames = draw(st.integers(1, 30))
     segs = []
     for _ in range(draw(st.integers(1, 5))):
-        a, b = sorted(draw(st.lists(st.integers(0, frames - 1), min_size=2, max_size=2)))
+        # Ranges may reach outside 0..frames-1 (MDL.md: a warning; the frames outside drop).
+        a, b = sorted(draw(st.lists(st.integers(-10, frames + 10), min_size=2, max_size=2)))
         v = draw(st.lists(st.floats(-100, 100), min_size=2, max_size=2))
-        segs.append(Segment(a, b, v[0], v[1]))
+        segs.append(Segment(a, b, v[0], v[1], draw(st.sampled_from(sorted(EASINGS)))))
     return frames, segs
 
 
@@ -169,11 +240,71 @@ def test_mesh_paths(tmp_path: Path) -> None:
     assert paths == [str((tmp_path / "scripts" / "local.obj").resolve()),
                      str((tmp_path / "shared.stl").resolve()),
                      str((tmp_path / "shared.stl").resolve())]
-    script.write_text("mesh :gone\n")
+
+
+def test_mesh_lookup_order_and_the_places_tried(tmp_path: Path) -> None:
+    script_dir, cwd, extra = tmp_path / "s", tmp_path / "c", tmp_path / "lib"
+    order = [script_dir, cwd, *(script_dir / sub for sub in ("obj", "objs", "models",
+                                                              "meshes", "mesh")),
+             *(cwd / sub for sub in ("obj", "objs", "models", "meshes", "mesh")), extra]
+    script = script_dir / "scene.mdl"
+    for folder in order:
+        folder.mkdir(parents=True, exist_ok=True)
+    script.write_text("mesh :teapot\n")
     with pytest.raises(CompileError) as err:
-        compile_file(script, cwd=tmp_path)
-    hint = err.value.diagnostics[0].hint or ""
-    assert str(tmp_path / "scripts" / "gone.obj") in hint and str(tmp_path / "gone.obj") in hint
+        compile_file(script, cwd=cwd, mesh_path=[extra])
+    (diag,) = err.value.diagnostics
+    tried = (diag.hint or "").removeprefix("tried: ").split(", ")
+    assert tried == [str(folder / "teapot.obj") for folder in order]
+    # Each place wins over every later one: fill them from the last to the first.
+    for folder in reversed(order):
+        (folder / "teapot.obj").write_text("v 0 0 0\n")
+        (mesh,) = compile_file(script, cwd=cwd, mesh_path=[extra]).ops
+        assert isinstance(mesh, ops.Mesh)
+        assert mesh.path == str((folder / "teapot.obj").resolve())
+
+
+def test_undefined_names_are_warnings_with_defaults() -> None:
+    program = compile_source("save_coord_system base\nbox white 0 0 0 1 1 1 bse\n"
+                             "sphere white 0 0 0 1 nowhere\nline red 0 0 0 1 1 1\n")
+    box, sphere, line = program.ops[1:]
+    assert isinstance(box, ops.Box) and isinstance(sphere, ops.Sphere)
+    assert isinstance(line, ops.Line)
+    assert box.material == sphere.material == ops.DEFAULT_MATERIAL
+    assert box.coords is None and sphere.coords is None  # the stack top
+    messages = [(w.span.line if w.span else 0, w.message, w.hint) for w in program.warnings]
+    assert messages == [  # one warning a name, at its first use
+        (2, "undefined constants 'white'; the default material is used", None),
+        (2, "undefined coordinate system 'bse'; the stack top is used", "did you mean 'base'?"),
+        (3, "undefined coordinate system 'nowhere'; the stack top is used", None),
+        (4, "undefined constants 'red'; the default material is used", None)]
+
+
+def test_save_with_no_image_extension_writes_png() -> None:
+    program = compile_source("save face.mdl save face save face.PPM")
+    assert [op.path for op in program.ops if isinstance(op, ops.Save)] == [
+        "face.mdl.png", "face.png", "face.PPM"]
+    (warning,) = program.warnings
+    assert warning.message == "'.mdl' is no image format; writing a PNG, 'face.mdl.png'"
+
+
+def test_ranges_past_the_frames_are_cut_not_refused() -> None:
+    program = compile_source("frames 50 basename a\nvary k 0 50 0 1\nvary j -5 4 0 9\n"
+                             "vary i 9 3 5 6\nmove 1 1 1 i")
+    values = {n: program.knobs.values[:, c] for c, n in enumerate(program.knobs.names)}
+    assert values["k"] == pytest.approx(np.arange(50) / 50)  # the 0..50 ramp, frames 0..49
+    assert values["j"][:6] == pytest.approx([5, 6, 7, 8, 9, 9])
+    assert values["i"].tolist() == [0] * 50  # backwards: no effect
+    assert [w.span.line for w in program.warnings if w.span] == [2, 3, 4]
+    assert not any(w.is_error for w in program.warnings)
+
+
+def test_tween_with_missing_lists_has_no_effect() -> None:
+    program = compile_source("frames 3 basename a\nset k 2\nsave_knobs p\n"
+                             "tween 0 2 p q\ntween 0 2 r p\nmove 1 1 1 k")
+    assert program.knobs.values[:, 0].tolist() == [2, 2, 2]
+    assert [w.message.split(";")[0] for w in program.warnings] == [
+        "undefined knob list 'q'", "undefined knob list 'r'"]
 
 
 def test_compile_file_errors(tmp_path: Path) -> None:
@@ -201,3 +332,22 @@ def test_frame_limit_is_configurable() -> None:
         compile_source("frames 21 basename a", max_frames=20)
     with pytest.raises(CompileError):
         compile_source("screen 100 100", max_pixels=9999)
+
+
+def test_mesh_path_flag_and_keyword(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from moviola import cli, render_file
+
+    first, second, third = (tmp_path / name for name in ("a", "b", "c"))
+    for folder in (first, second, third):
+        folder.mkdir()
+    (third / "tri.obj").write_text("v 0 0 0\nv 100 0 0\nv 0 100 0\nf 1 2 3\n")
+    script = tmp_path / "s" / "scene.mdl"
+    script.parent.mkdir()
+    script.write_text("screen 120 120 mesh :tri\n")
+    assert cli.main(["check", str(script)]) == cli.EXIT_DATAERR
+    assert f"{third / 'tri.obj'}" not in capsys.readouterr().err
+    joined = f"{first}{os.pathsep}{second}"
+    assert cli.main(["check", str(script), "--mesh-path", joined,
+                     "--mesh-path", str(third)]) == cli.EXIT_OK
+    image = render_file(script, mesh_path=[first, third]).image
+    assert image[109, 10].any() and not image[10, 109].any()  # row 0 is the top row

@@ -8,6 +8,7 @@ Output: ``Program`` with its warnings; ``tokenize``/``format_tokens`` for ``movi
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
@@ -23,12 +24,14 @@ __all__ = ["CompileError", "TokenInfo", "compile_file", "compile_source", "forma
 
 def compile_source(text: str, filename: str = "<string>", *, script_dir: Path | None = None,
                    cwd: Path | None = None, max_frames: int = 10_000,
-                   max_pixels: int = 8192 * 8192) -> Program:
-    """Compile MDL ``text``; raises CompileError carrying every error (and warning)."""
+                   max_pixels: int = 8192 * 8192,
+                   mesh_path: Iterable[str | Path] = ()) -> Program:
+    """Compile MDL ``text``; raises CompileError carrying every error (and warning).
+    ``mesh_path``: more folders where mesh files are looked up (after the usual places)."""
     try:
         script = parse(text, filename)
         places = Places(script_dir, cwd if cwd is not None else Path.cwd(), max_frames,
-                        max_pixels)
+                        max_pixels, tuple(Path(p) for p in mesh_path))
         program = analyze(script, places)
     except CompileError as err:
         err.sources.setdefault(filename, text)

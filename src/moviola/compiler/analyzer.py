@@ -23,6 +23,8 @@ from moviola.program import ops
 
 IMAGE_EXTENSIONS = (".png", ".ppm", ".gif", ".jpg", ".jpeg", ".bmp", ".tga", ".webp")
 MESH_EXTENSIONS = (".obj", ".stl", ".ply", ".off")
+# Where students keep their models, beside the script or the current folder.
+MESH_SUBFOLDERS = ("obj", "objs", "models", "meshes", "mesh")
 SHADING: dict[str, ops.ShadingMode] = {
     "wireframe": "wireframe", "flat": "flat", "gouraud": "gouraud", "phong": "phong",
     "goroud": "gouraud", "raytrace": "phong"}
@@ -30,12 +32,20 @@ SHADING: dict[str, ops.ShadingMode] = {
 
 @dataclass(frozen=True)
 class Places:
-    """Where relative mesh paths are looked up, in order, and the limits to enforce."""
+    """Where relative mesh paths are looked up, and the limits to enforce."""
 
     script_dir: Path | None
     cwd: Path
     max_frames: int = 10_000
     max_pixels: int = 8192 * 8192
+    mesh_path: tuple[Path, ...] = ()  # --mesh-path folders, searched last
+
+    def mesh_folders(self) -> list[Path]:
+        """In order: the script's folder, the current folder, their model subfolders, the
+        ``--mesh-path`` folders (each once)."""
+        bases = [b for b in (self.script_dir, self.cwd) if b is not None]
+        subs = [base / sub for base in bases for sub in MESH_SUBFOLDERS]
+        return list(dict.fromkeys([*bases, *subs, *self.mesh_path]))
 
 
 @dataclass
@@ -140,19 +150,17 @@ class Analyzer:
     def material(self, name: nodes.Name | None) -> ops.Material:
         if name is None:
             return ops.DEFAULT_MATERIAL
-        found = self.symbols.material(name, self.index)
-        if isinstance(found, Diagnostic):
-            self.diagnostics.append(found)
-            return ops.DEFAULT_MATERIAL
+        found, warning = self.symbols.material(name, self.index)
+        if warning is not None:
+            self.diagnostics.append(warning)
         return found
 
     def coords(self, name: nodes.Name | None) -> str | None:
         if name is None:
             return None
-        found = self.symbols.coord_system(name, self.index)
-        if isinstance(found, Diagnostic):
-            self.diagnostics.append(found)
-            return None
+        found, warning = self.symbols.coord_system(name, self.index)
+        if warning is not None:
+            self.diagnostics.append(warning)
         return found
 
     def knob(self, name: nodes.Name | None) -> str | None:
@@ -237,8 +245,7 @@ class Analyzer:
         if path.is_absolute():
             candidates = [path]
         else:
-            bases = [b for b in (self.places.script_dir, self.places.cwd) if b is not None]
-            candidates = list(dict.fromkeys(base / path for base in bases))
+            candidates = [folder / path for folder in self.places.mesh_folders()]
         for candidate in candidates:
             try:
                 if candidate.is_file():
@@ -326,13 +333,13 @@ class Analyzer:
 
     def _save(self, c: nodes.Save) -> None:
         suffix = Path(c.path).suffix.lower()
-        if not suffix:
-            self.ops.append(ops.Save(c.path + ".png", c.span))
-        elif suffix not in IMAGE_EXTENSIONS:
-            self.error(f"cannot save images as '{suffix}'", c.span,
-                       "supported: " + " ".join(IMAGE_EXTENSIONS))
-        else:
-            self.ops.append(ops.Save(c.path, c.span))
+        path = c.path
+        if suffix not in IMAGE_EXTENSIONS:
+            path = c.path + ".png"
+            if suffix:  # `save face.mdl`: course engines wrote something; we write a PNG
+                self.warn(f"'{suffix}' is no image format; writing a PNG, '{path}'", c.span,
+                          "image formats: " + " ".join(IMAGE_EXTENSIONS))
+        self.ops.append(ops.Save(path, c.span))
 
     def _screen(self, c: nodes.Screen) -> None:
         if self.first_drawing is not None:

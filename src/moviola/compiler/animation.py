@@ -19,7 +19,7 @@ Output: ``(KnobTable, diagnostics)``; the table has ``frames`` rows and one colu
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -28,6 +28,7 @@ from moviola.compiler import nodes
 from moviola.diagnostics import Diagnostic, Severity, Span, closest
 from moviola.program.ops import KnobTable
 
+Curve = Callable[[np.ndarray], np.ndarray]
 KnobCommand = nodes.Vary | nodes.SetKnob | nodes.SetKnobs | nodes.SaveKnobs | nodes.Tween
 
 
@@ -42,31 +43,165 @@ class Segment:
     easing: str = "linear"
 
 
+# The standard easing family (Robert Penner's equations as easings.net writes them). Each
+# maps t: (n,) float64 in [0, 1] to (n,) float64 with e(0) = 0 and e(1) = 1; ``_out`` is the
+# mirror of ``_in`` (e_out(t) = 1 − e_in(1 − t)) and ``_in_out`` runs ``_in`` then ``_out``.
+_BACK = 1.70158
+_BACK_IN_OUT = _BACK * 1.525
+
+
+def _power(n: int) -> tuple[Curve, Curve, Curve]:
+    half = float(2 ** (n - 1))
+    return (lambda t: t ** n, lambda t: 1.0 - (1.0 - t) ** n,
+            lambda t: np.where(t < 0.5, half * t ** n, 1.0 - (2.0 - 2.0 * t) ** n / 2.0))
+
+
+def _expo_in_out(t: np.ndarray) -> np.ndarray:
+    low = np.exp2(20.0 * t - 10.0) / 2.0
+    high = (2.0 - np.exp2(10.0 - 20.0 * t)) / 2.0
+    return np.where(t <= 0.0, 0.0, np.where(t >= 1.0, 1.0, np.where(t < 0.5, low, high)))
+
+
+def _circ_in_out(t: np.ndarray) -> np.ndarray:
+    low = (1.0 - np.sqrt(np.clip(1.0 - (2.0 * t) ** 2, 0.0, None))) / 2.0
+    high = (np.sqrt(np.clip(1.0 - (2.0 - 2.0 * t) ** 2, 0.0, None)) + 1.0) / 2.0
+    return np.where(t < 0.5, low, high)
+
+
+def _back_in_out(t: np.ndarray) -> np.ndarray:
+    c = _BACK_IN_OUT
+    low = (2.0 * t) ** 2 * ((c + 1.0) * 2.0 * t - c) / 2.0
+    high = ((2.0 * t - 2.0) ** 2 * ((c + 1.0) * (2.0 * t - 2.0) + c) + 2.0) / 2.0
+    return np.where(t < 0.5, low, high)
+
+
+def _elastic_in(t: np.ndarray) -> np.ndarray:
+    wave = -np.exp2(10.0 * t - 10.0) * np.sin((10.0 * t - 10.75) * (2.0 * np.pi / 3.0))
+    return np.where(t <= 0.0, 0.0, np.where(t >= 1.0, 1.0, wave))
+
+
+def _elastic_in_out(t: np.ndarray) -> np.ndarray:
+    sine = np.sin((20.0 * t - 11.125) * (2.0 * np.pi / 4.5))
+    low = -np.exp2(20.0 * t - 10.0) * sine / 2.0
+    high = np.exp2(10.0 - 20.0 * t) * sine / 2.0 + 1.0
+    return np.where(t <= 0.0, 0.0, np.where(t >= 1.0, 1.0, np.where(t < 0.5, low, high)))
+
+
+def _bounce_out(t: np.ndarray) -> np.ndarray:
+    n, d = 7.5625, 2.75
+    return np.select(
+        [t < 1.0 / d, t < 2.0 / d, t < 2.5 / d],
+        [n * t * t, n * (t - 1.5 / d) ** 2 + 0.75, n * (t - 2.25 / d) ** 2 + 0.9375],
+        n * (t - 2.625 / d) ** 2 + 0.984375)
+
+
+def _mirror(curve: Curve) -> Curve:
+    return lambda t: 1.0 - curve(1.0 - t)
+
+
+def _halves(curve_in: Curve) -> Curve:
+    """in_out from in: in(2t)/2 on the first half, its mirror on the second."""
+    return lambda t: np.where(t < 0.5, curve_in(2.0 * t) / 2.0,
+                              1.0 - curve_in(2.0 - 2.0 * t) / 2.0)
+
+
+def _sine_in(t: np.ndarray) -> np.ndarray:
+    return 1.0 - np.cos(t * np.pi / 2.0)
+
+
+def _expo_in(t: np.ndarray) -> np.ndarray:
+    return np.where(t <= 0.0, 0.0, np.exp2(10.0 * t - 10.0))
+
+
+def _circ_in(t: np.ndarray) -> np.ndarray:
+    return 1.0 - np.sqrt(np.clip(1.0 - t * t, 0.0, None))
+
+
+def _back_in(t: np.ndarray) -> np.ndarray:
+    return (_BACK + 1.0) * t ** 3 - _BACK * t * t
+
+
+def _bounce_in(t: np.ndarray) -> np.ndarray:
+    return 1.0 - _bounce_out(1.0 - t)
+
+
+def _family() -> dict[str, Curve]:
+    curves: dict[str, Curve] = {"linear": lambda t: t}
+    for name, n in (("quad", 2), ("cubic", 3), ("quart", 4), ("quint", 5)):
+        curves[f"{name}_in"], curves[f"{name}_out"], curves[f"{name}_in_out"] = _power(n)
+    for name, curve_in, in_out in (
+            ("sine", _sine_in, lambda t: (1.0 - np.cos(np.pi * t)) / 2.0),
+            ("expo", _expo_in, _expo_in_out), ("circ", _circ_in, _circ_in_out),
+            ("back", _back_in, _back_in_out), ("elastic", _elastic_in, _elastic_in_out),
+            ("bounce", _bounce_in, _halves(_bounce_in))):
+        curves[f"{name}_in"], curves[f"{name}_out"] = curve_in, _mirror(curve_in)
+        curves[f"{name}_in_out"] = in_out
+    return curves
+
+
+EASINGS: Mapping[str, Curve] = _family()
+FAMILIES = ("quad", "cubic", "quart", "quint", "sine", "expo", "circ", "back", "elastic", "bounce")
+# The spellings scripts (and other animation tools) use for the family names.
+_FAMILY_SPELLINGS = {
+    "quad": "quad", "quadratic": "quad", "cubic": "cubic", "quart": "quart", "quartic": "quart",
+    "quint": "quint", "quintic": "quint", "sine": "sine", "sin": "sine", "sinusoidal": "sine",
+    "expo": "expo", "exponential": "expo", "exp": "expo", "circ": "circ", "circular": "circ",
+    "back": "back", "elastic": "elastic", "bounce": "bounce"}
+_DIRECTIONS = {"inout": "in_out", "in": "in", "out": "out"}  # "inout" is tried first
+# What "did you mean" offers for an unknown easing: the canonical names and the short ones.
+SUGGESTIONS = ("linear", "ease_in", "ease_out", "ease_in_out", *EASINGS, *_FAMILY_SPELLINGS)
+
+
+def resolve_easing(text: str) -> str | None:
+    """The canonical easing (a key of ``EASINGS``) a script's word means, or None if unknown.
+
+    Case, ``_``, ``-`` and a leading ``ease`` are ignored, and the direction may come first or
+    last: ``Quad_In``, ``quadIn``, ``in-quad``, ``easeInQuad`` are all ``quad_in``. ``ease_in``,
+    ``ease_out``, ``ease_in_out`` (and a bare ``ease``) are the cubic ones; a bare family name
+    (``sine``, ``quadratic``) is its ``_in_out``.
+    """
+    word = text.lower().replace("_", "").replace("-", "")
+    if word in ("linear", "ease"):
+        return "linear" if word == "linear" else "cubic_in_out"
+    word = word.removeprefix("ease")
+    if word in _DIRECTIONS:
+        return f"cubic_{_DIRECTIONS[word]}"
+    if word in _FAMILY_SPELLINGS:
+        return f"{_FAMILY_SPELLINGS[word]}_in_out"
+    for written, direction in _DIRECTIONS.items():
+        for family in (word.removesuffix(written), word.removeprefix(written)):
+            if family != word and family in _FAMILY_SPELLINGS:
+                return f"{_FAMILY_SPELLINGS[family]}_{direction}"
+    return None
+
+
 def ease(easing: str, t: np.ndarray) -> np.ndarray:
-    """The easing curve e(t) on t in [0, 1]: ``t: (n,) float64`` → ``(n,) float64``."""
-    if easing == "ease_in":
-        return t * t
-    if easing == "ease_out":
-        return 1.0 - (1.0 - t) ** 2
-    if easing == "ease_in_out":
-        return t * t * (3.0 - 2.0 * t)
-    return t
+    """The easing curve e(t) of a canonical easing on t in [0, 1]: ``t: (n,) float64`` →
+    ``(n,) float64``."""
+    return np.asarray(EASINGS[easing](np.asarray(t, dtype=np.float64)), dtype=np.float64)
 
 
 def segment_values(segments: Sequence[Segment], frames: int) -> np.ndarray:
-    """One knob's value at every frame from its ranges in script order: ``(frames,) float64``."""
+    """One knob's value at every frame from its ranges in script order: ``(frames,) float64``.
+
+    A range may reach outside 0..frames−1 (a warning in pass 1): it is computed over the frames
+    written and only frames 0..frames−1 are kept, so ``vary k 0 50 0 1`` in 50 frames gives
+    frame 49 the value 0.98."""
     first = min(segments, key=lambda s: s.start)  # min keeps the earlier line on ties
     values = np.full(frames, first.v0, dtype=np.float64)
     # Hold: after each range its V1, so a frame gets the V1 of the latest range ended before it.
     for seg in sorted(segments, key=lambda s: s.end):
-        values[seg.end + 1:] = seg.v1
+        values[max(seg.end + 1, 0):] = seg.v1
     for seg in segments:  # paint ranges in script order: the later line wins
+        lo, hi = max(seg.start, 0), min(seg.end, frames - 1)
+        if lo > hi:
+            continue
         if seg.end == seg.start:
             values[seg.start] = seg.v1
             continue
-        f = np.arange(seg.start, seg.end + 1, dtype=np.float64)
+        f = np.arange(lo, hi + 1, dtype=np.float64)
         t = (f - seg.start) / (seg.end - seg.start)
-        values[seg.start:seg.end + 1] = seg.v0 + (seg.v1 - seg.v0) * ease(seg.easing, t)
+        values[lo:hi + 1] = seg.v0 + (seg.v1 - seg.v0) * ease(seg.easing, t)
     return values
 
 
@@ -88,7 +223,8 @@ class _Pass:
         self.diagnostics.append(Diagnostic(Severity.WARNING, message, span, hint))
 
     def frame_range(self, cmd: str, f0: float, f1: float, span: Span) -> tuple[int, int] | None:
-        """Pass 1's checks of ``F0 F1``; the integers, or None after reporting the error."""
+        """Pass 1's checks of ``F0 F1``: the integers, or None when the command has no effect
+        (after an error, or a warning for a backwards range)."""
         if self.frames is None:
             self.error(f"{cmd} without frames: the script has no 'frames N' command", span,
                        "add 'frames N' (the number of frames) to the script")
@@ -98,21 +234,29 @@ class _Pass:
         if not (f0.is_integer() and f1.is_integer()):
             self.error(f"{cmd} frame numbers must be integers, got {f0:g} and {f1:g}", span, valid)
             return None
-        if f0 < 0 or f1 > last:
-            self.error(f"{cmd} range {f0:g}..{f1:g} is outside the frames 0..{last}", span, valid)
-            return None
         if f1 < f0:
-            self.error(f"{cmd} range ends before it starts ({f0:g} > {f1:g})", span,
-                       "write the start frame first")
+            self.warn(f"{cmd} range ends before it starts ({f0:g} > {f1:g}); it has no effect",
+                      span, "write the start frame first")
             return None
+        if f0 < 0 or f1 > last:
+            self.warn(f"{cmd} range {f0:g}..{f1:g} reaches outside the frames 0..{last}; "
+                      "the frames outside are dropped", span, valid)
         return int(f0), int(f1)
 
 
 def _drive(p: _Pass, cmd: nodes.Vary) -> None:
     p.order.setdefault(cmd.knob.text)
     rng = p.frame_range("vary", cmd.start_frame, cmd.end_frame, cmd.span)
+    easing = resolve_easing(cmd.easing)
+    if easing is None:
+        near = closest(cmd.easing, SUGGESTIONS)
+        p.warn(f"unknown easing '{cmd.easing}'; the range runs linear", cmd.span,
+               f"did you mean '{near}'?" if near else "easings: linear, ease_in, ease_out, "
+               "ease_in_out, and quad|cubic|quart|quint|sine|expo|circ|back|elastic|bounce "
+               "with _in, _out or _in_out")
+        easing = "linear"
     if rng is not None:
-        seg = Segment(rng[0], rng[1], cmd.start_value, cmd.end_value, cmd.easing)
+        seg = Segment(rng[0], rng[1], cmd.start_value, cmd.end_value, easing)
         p.segments.setdefault(cmd.knob.text, []).append(seg)
 
 
@@ -123,12 +267,13 @@ def _tween(p: _Pass, cmd: nodes.Tween, saved_later: Mapping[str, Span]) -> None:
         if ref.text in p.lists:
             lists.append(p.lists[ref.text][0])
         elif ref.text in saved_later:
-            p.error(f"knob list '{ref.text}' is used before save_knobs saves it", ref.span,
-                    f"save_knobs {ref.text} is on line {saved_later[ref.text].line}")
+            p.warn(f"knob list '{ref.text}' is used before save_knobs saves it; the tween has "
+                   "no effect", ref.span,
+                   f"save_knobs {ref.text} is on line {saved_later[ref.text].line}")
         else:
             near = closest(ref.text, list(p.lists) + list(saved_later))
-            p.error(f"undefined knob list '{ref.text}'", ref.span,
-                    f"did you mean '{near}'?" if near else "save one first with save_knobs")
+            p.warn(f"undefined knob list '{ref.text}'; the tween has no effect", ref.span,
+                   f"did you mean '{near}'?" if near else "save one first with save_knobs")
     if rng is None or len(lists) != 2:
         return
     start, end = lists
@@ -172,7 +317,8 @@ def knob_table(frames: int | None, cmds: Sequence[KnobCommand],
     for cmd in cmds:
         if isinstance(cmd, nodes.Vary):
             _drive(p, cmd)
-    driven = {c.knob.text for c in cmds if isinstance(c, nodes.Vary)}
+    driven = set(p.segments)  # a vary with no effect (a backwards range) drives nothing
+    varied = {c.knob.text for c in cmds if isinstance(c, nodes.Vary)}
     _assign(p, cmds, driven)
     n = frames or 1
     names = tuple(dict.fromkeys([*p.order, *p.segments]))
@@ -182,7 +328,7 @@ def knob_table(frames: int | None, cmds: Sequence[KnobCommand],
             values[:, col] = segment_values(p.segments[knob], n)
         elif knob in p.current:
             values[:, col] = p.current[knob]
-        elif knob in used and knob not in driven:
+        elif knob in used and knob not in varied:  # a vary's own diagnostic said why
             p.warn(f"knob '{knob}' is never set or varied; its value is 0", used[knob],
                    "give it a value with 'set', 'setknobs' or 'vary'")
     return KnobTable(names, values), p.diagnostics

@@ -4,7 +4,8 @@ Input: definitions and uses reported by the analyzer as it walks the script.
 Knows: materials (``constants``), lights, coordinate systems (``save_coord_system``), knobs and
 knob lists; the command index of each definition, so order rules can be checked; near misses
 for "did you mean".
-Output: resolved values, or a Diagnostic saying what is undefined and what was probably meant.
+Output: resolved values, and a warning when a name is undefined (course scripts run with such
+names: the default stands in, and the warning says what was probably meant).
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from dataclasses import dataclass, field
 
 from moviola.compiler.nodes import Name
 from moviola.diagnostics import Diagnostic, Severity, Span, closest
-from moviola.program.ops import Light, Material
+from moviola.program.ops import DEFAULT_MATERIAL, Light, Material
 
 
 @dataclass(frozen=True)
@@ -24,10 +25,11 @@ class Definition:
     span: Span
 
 
-def _undefined(kind: str, name: Name, known: list[str]) -> Diagnostic:
+def _undefined(kind: str, name: Name, known: list[str], default: str) -> Diagnostic:
     near = closest(name.text, known)
     hint = f"did you mean '{near}'?" if near else None
-    return Diagnostic(Severity.ERROR, f"undefined {kind} '{name.text}'", name.span, hint)
+    return Diagnostic(Severity.WARNING, f"undefined {kind} '{name.text}'; {default}",
+                      name.span, hint)
 
 
 @dataclass
@@ -39,32 +41,45 @@ class SymbolTable:
     lights: dict[str, tuple[Definition, Light]] = field(default_factory=dict)
     coord_systems: dict[str, list[Definition]] = field(default_factory=dict)
     knobs: dict[str, Span] = field(default_factory=dict)  # first use by a transform
+    warned: set[tuple[str, str]] = field(default_factory=set)  # (kind, name): warn once each
+
+    def _once(self, kind: str, name: Name, diagnostic: Diagnostic) -> Diagnostic | None:
+        """A name's first undefined use warns; its other uses stay quiet (one line a name)."""
+        if (kind, name.text) in self.warned:
+            return None
+        self.warned.add((kind, name.text))
+        return diagnostic
 
     def define_material(self, material: Material, where: Definition) -> None:
         self.materials.setdefault(material.name, []).append((where, material))
 
-    def material(self, name: Name, index: int) -> Material | Diagnostic:
+    def material(self, name: Name, index: int) -> tuple[Material, Diagnostic | None]:
         """The definition in effect at command ``index``: the latest one above it, or, when
-        the name is only defined further down, the first of those."""
+        the name is only defined further down, the first of those; never defined, the default
+        material and a warning."""
         defs = self.materials.get(name.text)
         if not defs:
-            return _undefined("constants", name, list(self.materials))
+            return DEFAULT_MATERIAL, self._once("constants", name, _undefined(
+                "constants", name, list(self.materials), "the default material is used"))
         above = [m for d, m in defs if d.index < index]
-        return above[-1] if above else defs[0][1]
+        return (above[-1] if above else defs[0][1]), None
 
     def define_coord_system(self, name: Name, index: int) -> None:
         self.coord_systems.setdefault(name.text, []).append(Definition(index, name.span))
 
-    def coord_system(self, name: Name, index: int) -> str | Diagnostic:
+    def coord_system(self, name: Name, index: int) -> tuple[str | None, Diagnostic | None]:
+        """The name when it is saved above command ``index``; else None (the stack top is
+        used) and a warning."""
         defs = self.coord_systems.get(name.text)
         if not defs:
-            return _undefined("coordinate system", name, list(self.coord_systems))
+            return None, self._once("coordinate system", name, _undefined(
+                "coordinate system", name, list(self.coord_systems), "the stack top is used"))
         if all(d.index > index for d in defs):
-            return Diagnostic(
-                Severity.ERROR,
-                f"coordinate system '{name.text}' is used before save_coord_system defines it",
-                name.span, f"save_coord_system {name.text} is on line {defs[0].span.line}")
-        return name.text
+            return None, self._once("coordinate system", name, Diagnostic(
+                Severity.WARNING, f"coordinate system '{name.text}' is used before "
+                "save_coord_system defines it; the stack top is used", name.span,
+                f"save_coord_system {name.text} is on line {defs[0].span.line}"))
+        return name.text, None
 
     def define_light(self, light: Light, where: Definition) -> Diagnostic | None:
         """Add a light; a warning when a named light replaces an earlier one."""
