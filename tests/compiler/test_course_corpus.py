@@ -116,3 +116,16 @@ def test_a_very_long_script(tmp_path: Path) -> None:
     assert "undefined constants 'glass'" in warning.message
     result = render_program(program, steps=4, workers=1)
     assert len(result.frames) == 3 and all(f.any() for f in result.frames)
+
+
+def test_the_cli_renders_a_script_with_warnings_and_exits_0(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from moviola import cli
+
+    script = HERE / "face_save_mdl.mdl"
+    code = cli.main(["--no-color", "render", str(script), "-o", str(tmp_path), "--steps", "8"])
+    err = capsys.readouterr().err
+    assert code == cli.EXIT_OK
+    assert (tmp_path / "face.mdl.png").is_file() and not (tmp_path / "face.mdl").exists()
+    location = f"{script}:9:1: warning: '.mdl' is no image format; writing a PNG, 'face.mdl.png'"
+    assert location in err and "\n    9 | save face.mdl\n      | ^~~~" in err

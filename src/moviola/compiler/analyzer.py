@@ -1,9 +1,11 @@
 """Semantic analysis: Script (AST) → Program (operation list with every default filled in).
 
 Input: a parsed ``Script``, the script's folder and the current folder (for mesh files), limits.
-Knows: MDL's meaning — names resolve through the symbol table, defaults (material, lights,
-ambient, focal length, save extension, basename), order rules (pop on the last matrix, screen
-after drawing, coordinate systems before use) and limits (frames, pixels).
+Knows: MDL's meaning — names resolve through the symbol table (an undefined one is a warning
+and its default: the default material, the stack top), defaults (material, lights, ambient,
+focal length, save extension — a PNG for ``save face.mdl`` —, basename), where mesh files are
+looked up, order rules (pop on the last matrix, screen after drawing) and limits (frames,
+pixels).
 Output: ``Program``; or ``CompileError`` carrying every error (and warning) at once.
 """
 

@@ -4,8 +4,14 @@ Input: the frame count (None when the script has no ``frames``), the knob comman
 script order (``vary``, ``set``, ``setknobs``, ``save_knobs``, ``tween``), the knobs transforms use.
 Knows: MDL's animation rules, stated in MDL terms —
   * ``vary k F0 F1 V0 V1 [easing]``: k is V0 at F0 and V1 at F1; between, V0 + (V1 − V0)·e(t)
-    with t = (f − F0)/(F1 − F0) and e = linear t, ease_in t², ease_out 1 − (1 − t)², ease_in_out
-    3t² − 2t³ (smoothstep). F0 = F1 sets V1 at that frame.
+    with t = (f − F0)/(F1 − F0) and e one of ``EASINGS`` (linear; quad, cubic, quart, quint,
+    sine, expo, circ, back, elastic, bounce × in, out, in_out), named as ``resolve_easing``
+    reads a script's word (``ease_in`` is cubic_in). F0 = F1 sets V1 at that frame.
+  * Leniency (what course engines ran): a range past the last frame or before frame 0 is
+    computed as written and cut to the frames, with a warning; a backwards range, an unknown
+    knob list in ``tween``, or one saved only below it, has no effect, with a warning; an
+    unknown easing runs linear, with a warning. ``vary``/``tween`` without ``frames`` and
+    fractional frame numbers are errors.
   * A varied knob holds its value outside its ranges: before its first range it is that range's
     V0; after a range it keeps that range's V1 until the next range starts. Where ranges of one
     knob overlap, the later line wins.
