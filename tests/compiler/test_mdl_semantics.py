@@ -351,3 +351,14 @@ def test_mesh_path_flag_and_keyword(tmp_path: Path, capsys: pytest.CaptureFixtur
                      "--mesh-path", str(third)]) == cli.EXIT_OK
     image = render_file(script, mesh_path=[first, third]).image
     assert image[109, 10].any() and not image[10, 109].any()  # row 0 is the top row
+
+
+def test_tween_ranges_follow_the_vary_rules() -> None:
+    program = compile_source("frames 4 basename a\nset k 0 save_knobs p\nset k 8 save_knobs q\n"
+                             "tween 0 8 p q\nmove 1 1 1 k")
+    assert program.knobs.values[:, 0].tolist() == [0, 1, 2, 3]  # the 0..8 ramp, cut to 0..3
+    (warning,) = program.warnings
+    assert warning.message.startswith("tween range 0..8 reaches outside the frames 0..3")
+    with pytest.raises(CompileError) as err:
+        compile_source("set k 0 save_knobs p\ntween 0 3 p p")
+    assert [d.message.split(":")[0] for d in err.value.diagnostics] == ["tween without frames"]
