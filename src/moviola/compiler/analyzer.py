@@ -19,35 +19,16 @@ from typing import Any
 
 from moviola.compiler import light_forms, nodes
 from moviola.compiler.animation import KnobCommand, knob_table
+from moviola.compiler.places import MESH_EXTENSIONS as MESH_EXTENSIONS  # scene.py uses it
+from moviola.compiler.places import Places
 from moviola.compiler.symbols import Definition, SymbolTable
 from moviola.diagnostics import CompileError, Diagnostic, Severity, Span
 from moviola.program import ops
 
 IMAGE_EXTENSIONS = (".png", ".ppm", ".gif", ".jpg", ".jpeg", ".bmp", ".tga", ".webp")
-MESH_EXTENSIONS = (".obj", ".stl", ".ply", ".off")
-# Where students keep their models, beside the script or the current folder.
-MESH_SUBFOLDERS = ("obj", "objs", "models", "meshes", "mesh")
 SHADING: dict[str, ops.ShadingMode] = {
     "wireframe": "wireframe", "flat": "flat", "gouraud": "gouraud", "phong": "phong",
     "goroud": "gouraud", "raytrace": "phong"}
-
-
-@dataclass(frozen=True)
-class Places:
-    """Where relative mesh paths are looked up, and the limits to enforce."""
-
-    script_dir: Path | None
-    cwd: Path
-    max_frames: int = 10_000
-    max_pixels: int = 8192 * 8192
-    mesh_path: tuple[Path, ...] = ()  # --mesh-path folders, searched last
-
-    def mesh_folders(self) -> list[Path]:
-        """In order: the script's folder, the current folder, their model subfolders, the
-        ``--mesh-path`` folders (each once)."""
-        bases = [b for b in (self.script_dir, self.cwd) if b is not None]
-        subs = [base / sub for base in bases for sub in MESH_SUBFOLDERS]
-        return list(dict.fromkeys([*bases, *subs, *self.mesh_path]))
 
 
 @dataclass
@@ -231,32 +212,11 @@ class Analyzer:
 
     def _mesh(self, c: nodes.Mesh) -> None:
         material, coords = self.material(c.material), self.coords(c.coords)
-        path = self.mesh_path(c.path, c.path_span)
-        if path is not None:
-            self.drawing(ops.Mesh(material, path, coords, c.span), c.span)
-
-    def mesh_path(self, written: str, span: Span) -> str | None:
-        """The existing file a ``mesh :FILE`` means, as an absolute path (or None + error)."""
-        path = Path(written)
-        if not path.suffix:
-            path = path.with_name(path.name + ".obj") if path.name else path
-        if path.suffix.lower() not in MESH_EXTENSIONS:
-            self.error(f"unsupported mesh file type '{path.suffix}'", span,
-                       "mesh files are " + ", ".join(MESH_EXTENSIONS))
-            return None
-        if path.is_absolute():
-            candidates = [path]
+        path = self.places.find_mesh(c.path, c.path_span)
+        if isinstance(path, Diagnostic):
+            self.diagnostics.append(path)
         else:
-            candidates = [folder / path for folder in self.places.mesh_folders()]
-        for candidate in candidates:
-            try:
-                if candidate.is_file():
-                    return str(candidate.resolve())
-            except (OSError, ValueError):  # names too long, NUL bytes: not a file we can read
-                continue
-        tried = ", ".join(str(p) for p in candidates)
-        self.error(f"mesh file '{written}' not found", span, f"tried: {tried}")
-        return None
+            self.drawing(ops.Mesh(material, path, coords, c.span), c.span)
 
     def _curve(self, c: nodes.Circle | nodes.Hermite | nodes.Bezier | nodes.QBezier) -> None:
         op: ops.Op
