@@ -92,6 +92,28 @@ def test_resolve_easing(written: str, canonical: str | None) -> None:
     assert resolve_easing(written) == canonical
 
 
+FAMILY_WORDS = {"quad": ["quad", "quadratic"], "cubic": ["cubic"], "quart": ["quart", "quartic"],
+                "quint": ["quint", "quintic"], "sine": ["sine", "sin", "sinusoidal"],
+                "expo": ["expo", "exponential"], "circ": ["circ", "circular"], "back": ["back"],
+                "elastic": ["elastic"], "bounce": ["bounce"]}
+
+
+@given(st.sampled_from(sorted(FAMILY_WORDS)), st.sampled_from(["in", "out", "in_out"]),
+       st.data())
+def test_every_spelling_of_an_easing_resolves_to_it(family: str, direction: str,
+                                                    data: st.DataObject) -> None:
+    sep = data.draw(st.sampled_from(["_", "-", ""]))
+    word = data.draw(st.sampled_from(FAMILY_WORDS[family]))
+    parts = [word, *direction.split("_")]
+    if data.draw(st.booleans()):  # the direction first, as easings.net names them
+        parts = [*direction.split("_"), word]
+    if data.draw(st.booleans()):
+        parts = ["ease", *parts]
+    text = sep.join(parts)
+    text = "".join(data.draw(st.sampled_from([c.lower(), c.upper()])) for c in text)
+    assert resolve_easing(text) == f"{family}_{direction}"
+
+
 def test_every_canonical_name_resolves_to_itself() -> None:
     assert all(resolve_easing(name) == name for name in EASINGS)
 
