@@ -1,5 +1,8 @@
 """The corpus: realistic course-style scripts that must all compile; golden dumps for a few.
 
+A script states each warning it is expected to give in a comment, ``// warning: TEXT``, in
+order; any other warning fails its test.
+
 Set ``MOVIOLA_UPDATE_GOLDEN=1`` to rewrite the golden files after an intended change.
 """
 
@@ -7,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import re
 from pathlib import Path
 
 import pytest
@@ -48,7 +52,9 @@ def test_corpus_is_big_enough() -> None:
 def test_corpus_compiles(path: Path) -> None:
     program = compile_file(path, cwd=path.parent)
     assert program.ops
-    assert not any(w.is_error for w in program.warnings)
+    stated = re.findall(r"//\s*warning:\s*(.*?)\s*$", path.read_text(), re.MULTILINE)
+    got = [w.message for w in program.warnings]
+    assert len(got) == len(stated) and all(s in m for s, m in zip(stated, got, strict=True)), got
 
 
 @pytest.mark.parametrize("name", GOLDEN)

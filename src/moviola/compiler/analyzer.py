@@ -1,9 +1,11 @@
 """Semantic analysis: Script (AST) → Program (operation list with every default filled in).
 
 Input: a parsed ``Script``, the script's folder and the current folder (for mesh files), limits.
-Knows: MDL's meaning — names resolve through the symbol table, defaults (material, lights,
-ambient, focal length, save extension, basename), order rules (pop on the last matrix, screen
-after drawing, coordinate systems before use) and limits (frames, pixels).
+Knows: MDL's meaning — names resolve through the symbol table (an undefined one is a warning
+and its default: the default material, the stack top), defaults (material, lights, ambient,
+focal length, save extension — a PNG for ``save face.mdl`` —, basename), where mesh files are
+looked up, order rules (pop on the last matrix, screen after drawing) and limits (frames,
+pixels).
 Output: ``Program``; or ``CompileError`` carrying every error (and warning) at once.
 """
 
@@ -18,25 +20,16 @@ from typing import Any
 from moviola.compiler import legacy, light_forms, nodes
 from moviola.compiler.animation import KnobCommand, knob_table
 from moviola.compiler.commands import TABLE
+from moviola.compiler.places import MESH_EXTENSIONS as MESH_EXTENSIONS  # scene.py uses it
+from moviola.compiler.places import Places
 from moviola.compiler.symbols import Definition, SymbolTable
 from moviola.diagnostics import CompileError, Diagnostic, Severity, Span
 from moviola.program import ops
 
 IMAGE_EXTENSIONS = (".png", ".ppm", ".gif", ".jpg", ".jpeg", ".bmp", ".tga", ".webp")
-MESH_EXTENSIONS = (".obj", ".stl", ".ply", ".off")
 SHADING: dict[str, ops.ShadingMode] = {
     "wireframe": "wireframe", "flat": "flat", "gouraud": "gouraud", "phong": "phong",
     "goroud": "gouraud", "raytrace": "phong"}
-
-
-@dataclass(frozen=True)
-class Places:
-    """Where relative mesh paths are looked up, in order, and the limits to enforce."""
-
-    script_dir: Path | None
-    cwd: Path
-    max_frames: int = 10_000
-    max_pixels: int = 8192 * 8192
 
 
 @dataclass
@@ -133,19 +126,17 @@ class Analyzer:
     def material(self, name: nodes.Name | None) -> ops.Material:
         if name is None:
             return ops.DEFAULT_MATERIAL
-        found = self.symbols.material(name, self.index)
-        if isinstance(found, Diagnostic):
-            self.diagnostics.append(found)
-            return ops.DEFAULT_MATERIAL
+        found, warning = self.symbols.material(name, self.index)
+        if warning is not None:
+            self.diagnostics.append(warning)
         return found
 
     def coords(self, name: nodes.Name | None) -> str | None:
         if name is None:
             return None
-        found = self.symbols.coord_system(name, self.index)
-        if isinstance(found, Diagnostic):
-            self.diagnostics.append(found)
-            return None
+        found, warning = self.symbols.coord_system(name, self.index)
+        if warning is not None:
+            self.diagnostics.append(warning)
         return None if self.legacy else found  # no stack: save_coord_system has no effect
 
     def knob(self, name: nodes.Name | None) -> str | None:
@@ -232,33 +223,11 @@ class Analyzer:
 
     def _mesh(self, c: nodes.Mesh) -> None:
         material, coords = self.material(c.material), self.coords(c.coords)
-        path = self.mesh_path(c.path, c.path_span)
-        if path is not None:
-            self.drawing(ops.Mesh(material, path, coords, c.span), c.span)
-
-    def mesh_path(self, written: str, span: Span) -> str | None:
-        """The existing file a ``mesh :FILE`` means, as an absolute path (or None + error)."""
-        path = Path(written)
-        if not path.suffix:
-            path = path.with_name(path.name + ".obj") if path.name else path
-        if path.suffix.lower() not in MESH_EXTENSIONS:
-            self.error(f"unsupported mesh file type '{path.suffix}'", span,
-                       "mesh files are " + ", ".join(MESH_EXTENSIONS))
-            return None
-        if path.is_absolute():
-            candidates = [path]
+        path = self.places.find_mesh(c.path, c.path_span)
+        if isinstance(path, Diagnostic):
+            self.diagnostics.append(path)
         else:
-            bases = [b for b in (self.places.script_dir, self.places.cwd) if b is not None]
-            candidates = list(dict.fromkeys(base / path for base in bases))
-        for candidate in candidates:
-            try:
-                if candidate.is_file():
-                    return str(candidate.resolve())
-            except (OSError, ValueError):  # names too long, NUL bytes: not a file we can read
-                continue
-        tried = ", ".join(str(p) for p in candidates)
-        self.error(f"mesh file '{written}' not found", span, f"tried: {tried}")
-        return None
+            self.drawing(ops.Mesh(material, path, coords, c.span), c.span)
 
     def _curve(self, c: nodes.Circle | nodes.Hermite | nodes.Bezier | nodes.QBezier) -> None:
         op: ops.Op
@@ -337,13 +306,13 @@ class Analyzer:
 
     def _save(self, c: nodes.Save) -> None:
         suffix = Path(c.path).suffix.lower()
-        if not suffix:
-            self.ops.append(ops.Save(c.path + ".png", c.span))
-        elif suffix not in IMAGE_EXTENSIONS:
-            self.error(f"cannot save images as '{suffix}'", c.span,
-                       "supported: " + " ".join(IMAGE_EXTENSIONS))
-        else:
-            self.ops.append(ops.Save(c.path, c.span))
+        path = c.path
+        if suffix not in IMAGE_EXTENSIONS:
+            path = c.path + ".png"
+            if suffix:  # `save face.mdl`: course engines wrote something; we write a PNG
+                self.warn(f"'{suffix}' is no image format; writing a PNG, '{path}'", c.span,
+                          "image formats: " + " ".join(IMAGE_EXTENSIONS))
+        self.ops.append(ops.Save(path, c.span))
 
     def _screen(self, c: nodes.Screen) -> None:
         if self.first_drawing is not None:

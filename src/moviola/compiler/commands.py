@@ -125,7 +125,7 @@ TABLE: tuple[Command, ...] = (
             "basename name", "the name of the animation's files", "a name"),
     Command("vary", "knob:NAME start_frame:NUMBER end_frame:NUMBER start_value:NUMBER "
             "end_value:NUMBER easing:EASING?=linear", nodes.Vary, "_knob_command",
-            "f0 f1 v0 v1", "vary knob f0 f1 v0 v1 [linear|ease_in|ease_out|ease_in_out]",
+            "f0 f1 v0 v1", "vary knob f0 f1 v0 v1 [easing]",
             "a knob goes from v0 to v1 over frames f0 to f1", "a knob name"),
     Command("set", "knob:NAME value:NUMBER", nodes.SetKnob, "_knob_command", "value",
             "set knob value", "the value of a knob no vary drives", "a knob name"),
@@ -166,7 +166,6 @@ BY_NAME: dict[str, Command] = {c.name: c for c in TABLE}
 COMMANDS: tuple[str, ...] = tuple(BY_NAME)
 COMMAND_TYPES = frozenset(c.upper() for c in COMMANDS)
 SHADING_MODES = ("wireframe", "flat", "gouraud", "goroud", "phong", "raytrace")
-EASINGS = ("linear", "ease_in", "ease_out", "ease_in_out")
 RESERVED = frozenset(COMMANDS) | frozenset(SHADING_MODES)
 
 
@@ -227,9 +226,11 @@ def grammar_rules() -> str:
     for name in COMMANDS:
         lines.append(f"{name.upper()}.2: /{name}{_WORD_END}/i")
     # Longest first: `ease_in_out` must not lex as `ease_in` + `_out`.
-    for terminal, words in (("SHADING_MODE", SHADING_MODES), ("EASING", EASINGS)):
-        alternatives = "|".join(sorted(words, key=len, reverse=True))
-        lines.append(f"{terminal}.2: /({alternatives}){_WORD_END}/i")
+    alternatives = "|".join(sorted(SHADING_MODES, key=len, reverse=True))
+    lines.append(f"SHADING_MODE.2: /({alternatives}){_WORD_END}/i")
+    # Any word after vary's numbers: the animation pass resolves it (unknown: a warning).
+    # Its pattern is shorter than NAME's, so elsewhere a word still lexes as NAME.
+    lines.append("EASING: /[A-Za-z_][A-Za-z0-9_-]*/")
     return "\n".join(lines) + "\n"
 
 

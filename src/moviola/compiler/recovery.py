@@ -20,7 +20,6 @@ from moviola.compiler.builder import short, token_span
 from moviola.compiler.commands import (
     COMMAND_TYPES,
     COMMANDS,
-    EASINGS,
     SHADING_MODES,
     SIGNATURES,
     Signature,
@@ -243,11 +242,7 @@ def _explain_stray(run: Run, before: list[Token], bad: Token) -> None:
     span = token_span(run.filename, bad)
     value = str(bad)
     last_cmd = next((t for t in reversed(before) if t.type in COMMAND_TYPES), None)
-    if bad.type == "NAME" and len(before) >= 6 and before[-6].type == "VARY":
-        hint = closest(value, EASINGS)
-        run.error(f"unknown easing '{short(value)}'", span,
-                  f"did you mean '{hint}'?" if hint else "easings: " + ", ".join(EASINGS))
-    elif _block_comment(run, value, span):
+    if _block_comment(run, value, span):
         pass
     elif (bad.type == "NAME" and last_cmd is not None and last_cmd.line == bad.line
           and not _misspelt_command(run, bad)):
