@@ -1,8 +1,9 @@
 """Slow, obviously-correct twins of the render kernels, for property tests.
 
-Input: one primitive at a time in screen space (x = column, y up, z larger = nearer).
+Input: one primitive at a time in screen space (x = column, y up, z larger = nearer); meshes
+as lists of points and faces; view-space triangles for near-plane clipping.
 Knows: the course notes' algorithms written as directly as possible, in pure Python integers
-and floats, sharing no code with ``moviola.render._kernels``.
+and floats, sharing no code with ``moviola.render`` (its kernels, or its clipping).
 Output: the pixels (and z / interpolated values) the kernels must produce, ignoring the canvas
 (callers intersect with it).
 """
@@ -129,3 +130,55 @@ def naive_fill(tri: Sequence[Point]) -> dict[tuple[int, int], float]:
     """Pixel -> z for the filled triangle (z linear in screen space)."""
     return {(x, y): interpolate(tri, [[p[2]] for p in tri], x, y)[0]
             for x, y in naive_pixels(tri)}
+
+
+def is_front(tri: Sequence[Point]) -> bool:
+    """The culling rule: z of (p1 - p0) x (p2 - p0) > 0 (counter-clockwise seen from +z)."""
+    a0, a1 = tri[1][0] - tri[0][0], tri[1][1] - tri[0][1]
+    b0, b1 = tri[2][0] - tri[0][0], tri[2][1] - tri[0][1]
+    return a0 * b1 - a1 * b0 > 0
+
+
+def naive_mesh(points: Sequence[Point], faces: Sequence[Sequence[int]]
+               ) -> dict[tuple[int, int], list[tuple[float, int]]]:
+    """Pixel -> [(z, face index), ...] of every finite front face of an indexed mesh covering it,
+    in face order (the fill keeps the largest z; on a tie, the later face)."""
+    out: dict[tuple[int, int], list[tuple[float, int]]] = {}
+    for f, face in enumerate(faces):
+        tri = [points[i] for i in face]
+        if not all(math.isfinite(c) for p in tri for c in p) or not is_front(tri):
+            continue
+        for pixel, z in naive_fill(tri).items():
+            out.setdefault(pixel, []).append((z, f))
+    return out
+
+
+def _plane_point(p: Point, q: Point, near: float) -> tuple[float, float, float]:
+    """Where the edge p -> q meets the plane d = -z = near, walking from p (z set exactly)."""
+    dp, dq = -p[2], -q[2]
+    t = (near - dp) / (dq - dp)
+    return (p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1]), -near)
+
+
+def naive_clip_near(tri: Sequence[Point], near: float) -> list[list[Point]]:
+    """Sutherland–Hodgman of one view-space triangle against d = -z >= near, fanned.
+
+    The polygon walk starts at the odd vertex out (the one vertex in front, or the one
+    behind), keeping each vertex in front and adding a point where an edge crosses the plane;
+    the clipped polygon is then fanned from its first vertex. A NaN depth counts as behind.
+    """
+    inside = [-p[2] >= near for p in tri]
+    if not any(inside):
+        return []
+    if all(inside):
+        return [list(tri)]
+    odd = inside.index(True) if sum(inside) == 1 else inside.index(False)
+    poly = [tri[(odd + k) % 3] for k in range(3)]
+    out: list[Point] = []
+    for k in range(3):
+        p, q = poly[k], poly[(k + 1) % 3]
+        if -p[2] >= near:
+            out.append(p)
+        if (-p[2] >= near) != (-q[2] >= near):
+            out.append(_plane_point(p, q, near))
+    return [[out[0], out[i], out[i + 1]] for i in range(1, len(out) - 1)]

@@ -36,6 +36,15 @@ def tri_area(tris: np.ndarray) -> float:
     return float(0.5 * np.linalg.norm(tri_normal(tris), axis=-1).sum())
 
 
+def clip_soup(tris_view: np.ndarray, near: float) -> np.ndarray:
+    """``clip_near`` of triangles ``(n, 3, 3)`` as a mesh of their own: pieces ``(m, 3, 3)``."""
+    tris = np.asarray(tris_view, dtype=np.float64).reshape(-1, 3, 3)
+    faces = np.arange(3 * len(tris), dtype=np.int32).reshape(-1, 3)
+    clip = clip_near(tris.reshape(-1, 3), faces, near)
+    pieces: np.ndarray = clip.vertices_view[clip.faces]
+    return pieces
+
+
 def naive_clip_area(tri: np.ndarray, near: float) -> float:
     """Textbook Sutherland–Hodgman on one polygon, then the area of the fanned result."""
     out: list[np.ndarray] = []
@@ -146,7 +155,7 @@ def test_triangle_behind_the_eye_is_removed() -> None:
     view = perspective(make_camera((0, 0, 100), (0, 0, 0)), 100, 100)
     tris_world = np.array([[[0.0, 0, 200], [10, 0, 200], [0, 10, 200]],  # behind the eye
                            [[0.0, 0, 0], [10, 0, 0], [0, 10, 0]]])  # in front
-    clipped = clip_near(to_view(view, tris_world), NEAR)
+    clipped = clip_soup(to_view(view, tris_world), NEAR)
     assert clipped.shape == (1, 3, 3)
     np.testing.assert_array_equal(clipped[0], to_view(view, tris_world[1]))
     edges = clip_segments_near(to_view(view, tris_world[:, :2]), NEAR)
@@ -155,11 +164,11 @@ def test_triangle_behind_the_eye_is_removed() -> None:
 
 def test_clip_literal_one_and_two_vertices_in_front() -> None:
     one_in = np.array([[[0.0, 0, -3], [4, 0, 1], [0, 4, 1]]])  # d = 3, −1, −1
-    out = clip_near(one_in, NEAR)
+    out = clip_soup(one_in, NEAR)
     assert out.shape == (1, 3, 3)
     np.testing.assert_allclose(out[0], [[0, 0, -3], [2, 0, -1], [0, 2, -1]])
     two_in = np.array([[[0.0, 0, 1], [4, 0, -3], [0, 4, -3]]])  # d = −1, 3, 3
-    out = clip_near(two_in, NEAR)
+    out = clip_soup(two_in, NEAR)
     assert out.shape == (2, 3, 3)
     assert np.all(-out[..., 2] >= NEAR)
     assert tri_area(out) == pytest.approx(tri_area(two_in[0]) * (1 - 0.25), rel=1e-12)
@@ -173,14 +182,16 @@ triangles = arrays(np.float64, st.tuples(st.integers(1, 8), st.just(3), st.just(
 @given(triangles, st.floats(0.1, 10))
 def test_clip_near_properties(tris_view: np.ndarray, near: float) -> None:
     normals = tri_normal(tris_view)
-    out = clip_near(tris_view, near)
+    out = clip_soup(tris_view, near)
     assert out.ndim == 3 and out.shape[1:] == (3, 3)
     assert np.all(-out[..., 2] >= near)
     expected = sum(naive_clip_area(t, near) for t in tris_view)
     assert tri_area(out) == pytest.approx(expected, rel=1e-7, abs=1e-7)
-    # Pieces come in input order, lie in their triangle's plane and keep its winding.
+    # The triangles wholly in front come first, then the pieces of those crossing the plane,
+    # in input order; pieces lie in their triangle's plane and keep its winding.
     counts = [(-t[:, 2] >= near).sum() for t in tris_view]
-    source = np.repeat(np.arange(len(tris_view)), [{0: 0, 1: 1, 2: 2, 3: 1}[c] for c in counts])
+    source = [k for k, c in enumerate(counts) if c == 3] + [
+        k for k, c in enumerate(counts) if c in (1, 2) for _ in range(c)]
     assert len(source) == len(out)
     for piece, k in zip(out, source, strict=True):
         if np.linalg.norm(normals[k]) < 1e-3:

@@ -1,4 +1,7 @@
-"""Scanline fill with a z-buffer: pictures, and the kernels against the naive half-open twin."""
+"""Scanline fill with a z-buffer: pictures, and the fills against the naive half-open twin.
+
+Triangles go in as one-face meshes turned counter-clockwise (``ccw_mesh``): the fills cull.
+"""
 
 from __future__ import annotations
 
@@ -10,19 +13,45 @@ from hypothesis import assume, given
 from hypothesis import strategies as st
 
 from moviola.render.canvas import Canvas
-from moviola.render.lighting import LightingScene, shade
+from moviola.render.lighting import scene_of, shade
 from moviola.render.raster import fill_flat, fill_gouraud, fill_phong
 from naive import interpolate, is_degenerate, naive_fill, naive_pixels
-from render.drawing import assert_guards_clean, guarded_canvas, lit, literal, picture
+from render.drawing import (
+    assert_guards_clean,
+    ccw_mesh,
+    guarded_canvas,
+    lit,
+    literal,
+    picture,
+    tolerance,
+)
 
 W, H = 23, 17
 
 Tri = tuple[tuple[float, float, float], ...]
+SCENE = scene_of([50.0, 40.0, 30.0], [[0.0, 0.0, 1.0], [0.6, 0.0, 0.8]],
+                 [[200.0, 180.0, 160.0], [0.0, 90.0, 255.0]])
+MATERIAL = np.array([[0.2, 0.3, 0.4], [0.5, 0.6, 0.7], [0.8, 0.5, 0.2]])
 
 
-def flat(canvas: Canvas, *tris: Tri, rgb: tuple[float, float, float] = (200, 100, 50)) -> None:
-    fill_flat(canvas, np.array(tris, dtype=np.float64).reshape(-1, 3, 3),
-              np.tile(np.array(rgb, dtype=np.float64), (len(tris), 1)))
+UNLIT = np.array([[1.0, 1.0, 1.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]])  # colour = ambient
+
+
+def flat(canvas: Canvas, *tris: Tri, rgb: tuple[float, float, float] = (200, 100, 50)) -> int:
+    """Fill ``tris`` in the colour ``rgb`` (the ambient light of a scene without lights, on a
+    material with ka = 1); returns the faces dropped for non-finite coordinates."""
+    points, faces = ccw_mesh(np.array(tris, dtype=np.float64))
+    return fill_flat(canvas, points, points, faces, scene_of(rgb, [], []), UNLIT)
+
+
+def gouraud(canvas: Canvas, tri: Tri, colors: np.ndarray) -> None:
+    points, faces, vertex_colors = ccw_mesh(np.array([tri]), np.asarray(colors))
+    fill_gouraud(canvas, points, faces, vertex_colors)
+
+
+def phong(canvas: Canvas, tri: Tri, normals: np.ndarray) -> None:
+    points, faces, vertex_normals = ccw_mesh(np.array([tri]), np.asarray(normals))
+    fill_phong(canvas, points, faces, vertex_normals, SCENE, MATERIAL)
 
 
 def xy(*points: tuple[float, float]) -> Tri:
@@ -76,10 +105,20 @@ PICTURES = {
 @pytest.mark.parametrize("name", PICTURES)
 def test_literal_picture(name: str) -> None:
     tri, expected = PICTURES[name]
-    for order in [(0, 1, 2), (2, 0, 1), (1, 0, 2)]:  # vertex order and winding do not matter
+    for order in [(0, 1, 2), (2, 0, 1), (1, 0, 2)]:  # vertex order does not matter
         canvas = Canvas(7, 7)
         flat(canvas, tuple(tri[i] for i in order))
         assert picture(canvas) == literal(expected)
+
+
+def test_clockwise_faces_are_culled() -> None:
+    canvas = Canvas(7, 7)
+    points = np.array(xy((0, 0), (0, 6), (6, 0)))  # clockwise seen from +z
+    faces = np.array([[0, 1, 2]], dtype=np.int32)
+    fill_flat(canvas, points, points, faces, scene_of((9, 9, 9), [], []), UNLIT)
+    assert not lit(canvas)
+    fill_flat(canvas, points, points, faces[:, ::-1], scene_of((9, 9, 9), [], []), UNLIT)
+    assert lit(canvas) == set(naive_pixels(points))
 
 
 def test_a_square_split_on_its_diagonal_is_covered_once() -> None:
@@ -138,16 +177,6 @@ def axis_edge(draw: st.DrawFn) -> Tri:
 triangle = st.one_of(st.tuples(point, point, point), sliver(), axis_edge())
 
 
-def tolerance(tri: Tri, values: list[float]) -> float:
-    """1e-9 relative, where screen-linear interpolation of ``values`` (at the vertices) is
-    ill-conditioned for slivers: scaled by extent^2 / |2 area|."""
-    xs, ys = [p[0] for p in tri], [p[1] for p in tri]
-    extent = max(max(xs) - min(xs), max(ys) - min(ys))
-    det = abs((xs[1] - xs[0]) * (ys[2] - ys[0]) - (xs[2] - xs[0]) * (ys[1] - ys[0]))
-    spread = max(values) - min(values)
-    return 1e-9 * (1.0 + max(map(abs, values)) + spread * extent * extent / det)
-
-
 def on_canvas(pixels: dict[tuple[int, int], float]) -> dict[tuple[int, int], float]:
     return {p: v for p, v in pixels.items() if 0 <= p[0] < W and 0 <= p[1] < H}
 
@@ -173,7 +202,7 @@ vertex_rgb = st.tuples(channel, channel, channel)
 @given(triangle, st.tuples(vertex_rgb, vertex_rgb, vertex_rgb))
 def test_gouraud_equals_naive(tri: Tri, colors: tuple[tuple[float, ...], ...]) -> None:
     canvas = Canvas(W, H)
-    fill_gouraud(canvas, np.array([tri]), np.array([colors]))
+    gouraud(canvas, tri, np.array(colors))
     expected = on_canvas(naive_fill(tri))
     assert lit(canvas) == set(expected)
     if not expected:
@@ -189,15 +218,11 @@ def test_gouraud_equals_naive(tri: Tri, colors: tuple[tuple[float, ...], ...]) -
 def test_gouraud_constant_colour_is_exact() -> None:
     canvas = Canvas(W, H)
     tri = ((1.3, 0.2, 0.0), (20.7, 5.5, 3.0), (7.1, 16.2, -2.0))
-    fill_gouraud(canvas, np.array([tri]), np.full((1, 3, 3), 99.99))
+    gouraud(canvas, tri, np.full((3, 3), 99.99))
     assert np.all(canvas.color[canvas.zbuf != -np.inf] == 99)
     assert lit(canvas) == set(naive_pixels(tri))
 
 
-SCENE = LightingScene(ambient=np.array([50.0, 40.0, 30.0]),
-                      light_dirs=np.array([[0.0, 0.0, 1.0], [0.6, 0.0, 0.8]]),
-                      light_colors=np.array([[200.0, 180.0, 160.0], [0.0, 90.0, 255.0]]))
-MATERIAL = np.array([[0.2, 0.3, 0.4], [0.5, 0.6, 0.7], [0.8, 0.5, 0.2]])
 unit_component = st.floats(-1, 1)
 normal = st.tuples(unit_component, unit_component, unit_component).filter(
     lambda n: sum(v * v for v in n) > 1e-6)
@@ -207,7 +232,7 @@ normal = st.tuples(unit_component, unit_component, unit_component).filter(
 def test_phong_equals_shade_of_the_interpolated_normal(
         tri: Tri, normals: tuple[tuple[float, ...], ...]) -> None:
     canvas = Canvas(W, H)
-    fill_phong(canvas, np.array([tri]), np.array([normals]), SCENE, MATERIAL)
+    phong(canvas, tri, np.array(normals))
     expected = on_canvas(naive_fill(tri))
     assert lit(canvas) == set(expected)
     if not expected:
@@ -225,7 +250,7 @@ def test_phong_with_equal_vertex_normals_is_exactly_shade() -> None:
     canvas = Canvas(W, H)
     tri = ((1.3, 0.2, 0.0), (20.7, 5.5, 3.0), (7.1, 16.2, -2.0))
     n = np.array([0.3, -0.4, 0.8])
-    fill_phong(canvas, np.array([tri]), np.tile(n, (1, 3, 1)), SCENE, MATERIAL)
+    phong(canvas, tri, np.tile(n, (3, 1)))
     want = np.floor(shade(n[None], SCENE, MATERIAL))[0]
     written = canvas.color[canvas.zbuf != -np.inf]
     assert len(written) == len(naive_pixels(tri)) > 0
@@ -329,10 +354,10 @@ def test_equal_depth_goes_to_the_later_draw() -> None:
     assert np.all(canvas.color[canvas.zbuf != -np.inf] == [0, 255, 0])
 
 
-def test_batch_draws_every_triangle() -> None:
+def test_a_mesh_draws_every_face() -> None:
     canvas = Canvas(W, H)
-    tris = np.array([xy((0, 0), (5, 0), (0, 5)), xy((10, 10), (15, 10), (10, 15))])
-    fill_flat(canvas, tris, np.array([[255.0, 0, 0], [0, 255.0, 0]]))
+    tris = [xy((0, 0), (5, 0), (0, 5)), xy((10, 10), (15, 10), (10, 15))]
+    flat(canvas, *tris)
     assert lit(canvas) == set(naive_pixels(tris[0])) | set(naive_pixels(tris[1]))
 
 
@@ -351,7 +376,9 @@ def test_non_finite_triangles_are_skipped(bad: float, slot: int) -> None:
     coords = [1.0, 1.0, 0.0, 15.0, 2.0, 0.0, 5.0, 12.0, 0.0]
     coords[slot] = bad
     canvas, color_big, zbuf_big = guarded_canvas(W, H)
-    fill_flat(canvas, np.array(coords).reshape(1, 3, 3), np.array([[255.0, 255, 255]]))
+    points = np.array(coords).reshape(3, 3)
+    faces = np.array([[0, 1, 2]], dtype=np.int32)
+    assert fill_flat(canvas, points, points, faces, SCENE, MATERIAL) == 1
     assert not lit(canvas)
     assert_guards_clean(color_big, zbuf_big)
 
@@ -368,21 +395,16 @@ HUGE = [xy((-1e300, -1e300), (1e300, -1e300), (0, 1e300)),
 @pytest.mark.parametrize("tri", HUGE)
 def test_huge_coordinates_stay_on_canvas_and_finish(tri: Tri) -> None:
     canvas, color_big, zbuf_big = guarded_canvas(W, H)
-    for fill in range(3):
-        tris = np.array([tri])
-        if fill == 0:
-            fill_flat(canvas, tris, np.array([[1.0, 2.0, 3.0]]))
-        elif fill == 1:
-            fill_gouraud(canvas, tris, np.full((1, 3, 3), 7.0))
-        else:
-            fill_phong(canvas, tris, np.tile([0.0, 0.0, 1.0], (1, 3, 1)), SCENE, MATERIAL)
+    flat(canvas, tri, rgb=(1.0, 2.0, 3.0))
+    gouraud(canvas, tri, np.full((3, 3), 7.0))
+    phong(canvas, tri, np.tile([0.0, 0.0, 1.0], (3, 1)))
     assert_guards_clean(color_big, zbuf_big)
 
 
 def test_huge_triangle_covering_the_canvas_fills_it() -> None:
     canvas = Canvas(W, H)
     tri = ((-1e300, -1e300, 5.0), (1e300, -1e300, 5.0), (0.0, 1e300, 5.0))
-    fill_flat(canvas, np.array([tri]), np.array([[9.0, 9.0, 9.0]]))
+    flat(canvas, tri, rgb=(9.0, 9.0, 9.0))
     assert np.all(canvas.zbuf == 5.0)
     half = xy((-1e300, 8.5), (1e300, 8.5), (3, 1e300))
     canvas = Canvas(W, H)

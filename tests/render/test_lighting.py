@@ -13,13 +13,13 @@ from moviola.program import ops
 from moviola.render.canvas import Canvas
 from moviola.render.lighting import (
     LightingScene,
-    face_normals,
     material_array,
     scene_from,
     shade,
     vertex_normals,
 )
 from moviola.render.raster import fill_phong
+from render.drawing import face_normals
 
 MATERIAL = np.array([[0.1, 0.2, 0.3],   # ka
                      [0.5, 0.5, 0.5],   # kd
@@ -92,6 +92,8 @@ def test_scene_from_normalises_and_packs() -> None:
     assert scene.light_dirs.tolist() == [[0.0, 0.6, 0.8], [1.0, 0.0, 0.0]]
     assert scene.light_colors.tolist() == [[1, 2, 3], [4, 5, 6]]
     assert scene.ambient.tolist() == [7, 8, 9]
+    assert scene.lights.tolist() == [[0.0, 0.6, 0.8, 1, 2, 3], [1.0, 0.0, 0.0, 4, 5, 6]]
+    assert scene.lights.flags.c_contiguous and scene.lights.dtype == np.float64
     assert scene_from([], (1, 1, 1)).light_dirs.shape == (0, 3)
     assert scene_from([ops.DEFAULT_LIGHT], ops.DEFAULT_AMBIENT).light_dirs[0] == pytest.approx(
         ops.DEFAULT_LIGHT.direction)
@@ -127,18 +129,13 @@ def test_shade_matches_the_equation_per_normal(normals: list[tuple[float, float,
 def test_phong_pixel_is_shade_of_its_normal() -> None:
     scene = one_light((0.6, 0.0, 0.8), (100.0, 200.0, 0.0))
     canvas = Canvas(9, 9)
-    tri = np.array([[[0, 0, 0], [8, 0, 0], [0, 8, 0]]], dtype=np.float64)
-    fill_phong(canvas, tri, np.tile([0.0, 0.0, 3.0], (1, 3, 1)), scene, MATERIAL)
+    points = np.array([[0, 0, 0], [8, 0, 0], [0, 8, 0]], dtype=np.float64)
+    faces = np.array([[0, 1, 2]], dtype=np.int32)
+    fill_phong(canvas, points, faces, np.tile([0.0, 0.0, 3.0], (3, 1)), scene, MATERIAL)
     assert canvas.color[8, 0].tolist() == [81, 124, 9]  # floor(81.96), floor(124.96), 9
 
 
 # --- Normals -------------------------------------------------------------------------------
-
-
-def test_face_normals_are_cross_products() -> None:
-    tris = np.array([[[0, 0, 0], [2, 0, 0], [0, 3, 0]], [[0, 0, 0], [0, 3, 0], [2, 0, 0]]],
-                    dtype=np.float64)
-    assert face_normals(tris).tolist() == [[0, 0, 6], [0, 0, -6]]
 
 
 def cube() -> tuple[np.ndarray, np.ndarray]:

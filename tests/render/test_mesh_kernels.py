@@ -1,9 +1,11 @@
-"""The indexed-mesh kernels (one pass over faces: cull, light, fill) against the batched path.
+"""The fills of indexed meshes (one pass over the faces: cull, light, fill) against the twins.
 
-The reference is what the rasterizer did before: gather ``points[faces]`` into ``(F, 3, 3)``,
-keep the counter-clockwise triangles, light them in NumPy (``lighting.shade``) and fill them
-with the batched kernels. Both must give the same bytes in every pixel and the same count of
-faces dropped for non-finite coordinates, including for hostile coordinates.
+Finite meshes: every pixel written is one the naive half-open fill gives some front face
+(``naive.naive_mesh``), with the largest z; flat colours are ``lighting.shade`` of the winning
+face's normal. Hostile coordinates (NaN, infinities, 1e300): the count of dropped faces, no
+write off the canvas, and a mesh drawn at once equals its faces drawn one by one. Wireframes
+equal the segments kernel on the front faces' edges (that kernel is tested against the naive
+line in ``test_lines``).
 """
 
 from __future__ import annotations
@@ -15,60 +17,33 @@ from hypothesis import strategies as st
 
 from moviola.render import _kernels, lighting, raster
 from moviola.render.canvas import Canvas
+from naive import naive_mesh
+from render.drawing import assert_guards_clean, face_normals, guarded_canvas, lit, tolerance
 
-SCENE = lighting.scene_from([], [40, 50, 60])
-SCENE = lighting.LightingScene(SCENE.ambient, np.array([[0.48, 0.6, 0.64], [-0.6, 0.0, 0.8]]),
-                               np.array([[255.0, 200, 180], [40.0, 80, 120]]))
+SCENE = lighting.scene_of([40, 50, 60], [[0.48, 0.6, 0.64], [-0.6, 0.0, 0.8]],
+                          [[255.0, 200, 180], [40.0, 80, 120]])
 MATERIAL = np.array([[0.2, 0.3, 0.4], [0.5, 0.6, 0.4], [0.7, 0.3, 0.5]])
 W, H = 24, 20
+MODES = ["wireframe", "flat", "gouraud", "phong"]
 
 
-def _front(tris: np.ndarray) -> np.ndarray:
-    a, b = tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]
-    with np.errstate(invalid="ignore", over="ignore"):
-        return a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0] > 0
-
-
-def _reference(mode: str, points: np.ndarray, faces: np.ndarray) -> tuple[Canvas, int]:
-    canvas = Canvas(W, H)
-    tris = points[faces]
-    dropped = int(len(tris) - np.isfinite(tris).all(axis=(1, 2)).sum())
-    keep = _front(tris)
+def draw(canvas: Canvas, mode: str, points: np.ndarray, faces: np.ndarray) -> int:
+    """The mesh in ``mode``, normals as the rasterizer takes them; returns the dropped faces."""
     with np.errstate(all="ignore"):
         if mode == "wireframe":
-            edges = tris[keep][:, [[0, 1], [1, 2], [2, 0]]].reshape(-1, 2, 3)
-            raster.draw_segments(canvas, edges, np.array([255, 255, 255], np.uint8))
-        elif mode == "flat":
-            colors = lighting.shade(lighting.face_normals(tris[keep]), SCENE, MATERIAL)
-            raster.fill_flat(canvas, tris[keep], colors)
-        else:
-            normals = _numpy_vertex_normals(points, faces)[faces][keep]
-            if mode == "gouraud":
-                colors = lighting.shade(normals.reshape(-1, 3), SCENE, MATERIAL)
-                raster.fill_gouraud(canvas, tris[keep], colors.reshape(normals.shape))
-            else:
-                raster.fill_phong(canvas, tris[keep], normals, SCENE, MATERIAL)
-    return canvas, dropped
-
-
-def _indexed(mode: str, points: np.ndarray, faces: np.ndarray) -> tuple[Canvas, int]:
-    canvas = Canvas(W, H)
-    with np.errstate(all="ignore"):
-        if mode == "wireframe":
-            return canvas, raster.mesh_wireframe(canvas, points, faces,
-                                                 np.array([255, 255, 255], np.uint8))
+            return raster.draw_wireframe(canvas, points, faces, np.array([255, 255, 255]))
         if mode == "flat":
-            return canvas, raster.mesh_flat(canvas, points, points, faces, SCENE, MATERIAL)
+            return raster.fill_flat(canvas, points, points, faces, SCENE, MATERIAL)
         normals = lighting.vertex_normals(points, faces)
         if mode == "gouraud":
             colors = lighting.shade(normals, SCENE, MATERIAL)
-            return canvas, raster.mesh_gouraud(canvas, points, faces, colors)
-        return canvas, raster.mesh_phong(canvas, points, faces, normals, SCENE, MATERIAL)
+            return raster.fill_gouraud(canvas, points, faces, colors)
+        return raster.fill_phong(canvas, points, faces, normals, SCENE, MATERIAL)
 
 
 def _numpy_vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """The NumPy formulation the kernel replaces (np.add.at per corner)."""
-    per_face = lighting.face_normals(vertices[faces])
+    per_face = face_normals(vertices[faces])
     sums = np.zeros_like(vertices)
     for corner in range(3):
         np.add.at(sums, faces[:, corner], per_face)
@@ -80,12 +55,17 @@ def _numpy_vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray
     return out
 
 
-coordinate = st.one_of(st.floats(-8, 32, allow_nan=False), st.integers(-4, 30).map(float),
-                       st.sampled_from([np.nan, np.inf, -np.inf, 1e300, -1e300, 0.5]))
+# Finite coordinates on a 2**-20 grid: no subnormal-sized slivers whose slopes overflow (there
+# the naive twin, in Python floats, has no answer to compare with).
+finite = st.one_of(st.floats(-8, 32).map(lambda v: round(v * 2**20) / 2**20),
+                   st.integers(-4, 30).map(float))
+hostile = st.one_of(st.floats(-8, 32), st.integers(-4, 30).map(float),
+                    st.sampled_from([np.nan, np.inf, -np.inf, 1e300, -1e300, 0.5]))
 
 
 @st.composite
-def meshes(draw: st.DrawFn) -> tuple[np.ndarray, np.ndarray]:
+def meshes(draw: st.DrawFn, coordinate: st.SearchStrategy[float] = hostile
+           ) -> tuple[np.ndarray, np.ndarray]:
     n = draw(st.integers(3, 9))
     points = np.array(draw(st.lists(st.tuples(coordinate, coordinate, coordinate),
                                     min_size=n, max_size=n)), dtype=np.float64)
@@ -94,17 +74,71 @@ def meshes(draw: st.DrawFn) -> tuple[np.ndarray, np.ndarray]:
     return points, faces
 
 
-@pytest.mark.parametrize("mode", ["wireframe", "flat", "gouraud", "phong"])
+@pytest.mark.parametrize("mode", ["flat", "gouraud", "phong"])
+@settings(max_examples=60, deadline=None)
+@given(mesh=meshes(finite))
+def test_fills_match_the_naive_mesh(mode: str, mesh: tuple[np.ndarray, np.ndarray]) -> None:
+    points, faces = mesh
+    canvas = Canvas(W, H)
+    assert draw(canvas, mode, points, faces) == 0
+    covering = {p: zs for p, zs in naive_mesh(points.tolist(), faces.tolist()).items()
+                if 0 <= p[0] < W and 0 <= p[1] < H}
+    assert lit(canvas) == set(covering)
+    colors = lighting.shade(face_normals(points[faces]), SCENE, MATERIAL)
+    for (x, y), zs in covering.items():
+        tols = [tolerance(points[faces[f]].tolist(), points[faces[f], 2].tolist()) for _, f in zs]
+        (z, f), tol = max(zip(zs, tols, strict=True), key=lambda item: item[0][0])
+        got = canvas.zbuf[H - 1 - y, x]
+        assert abs(got - z) <= tol
+        unambiguous = all(z - other > tol + t for (other, g), t in zip(zs, tols, strict=True)
+                          if g != f)
+        if mode == "flat" and unambiguous:
+            assert canvas.color[H - 1 - y, x].tolist() == colors[f].astype(np.uint8).tolist()
+
+
+@pytest.mark.parametrize("mode", MODES)
 @settings(max_examples=60, deadline=None)
 @given(mesh=meshes())
-def test_indexed_kernels_match_the_batched_path(mode: str,
-                                                mesh: tuple[np.ndarray, np.ndarray]) -> None:
+def test_hostile_meshes_draw_face_by_face_and_count_what_they_drop(
+        mode: str, mesh: tuple[np.ndarray, np.ndarray]) -> None:
     points, faces = mesh
-    ref, ref_dropped = _reference(mode, points, faces)
-    got, got_dropped = _indexed(mode, points, faces)
-    assert got_dropped == ref_dropped
-    np.testing.assert_array_equal(got.color, ref.color)
-    np.testing.assert_array_equal(got.zbuf, ref.zbuf)
+    canvas, color_big, zbuf_big = guarded_canvas(W, H)
+    dropped = draw(canvas, mode, points, faces)
+    assert_guards_clean(color_big, zbuf_big)
+    assert dropped == int((~np.isfinite(points[faces]).all(axis=(1, 2))).sum())
+    one_by_one = Canvas(W, H)
+    with np.errstate(all="ignore"):
+        normals = lighting.vertex_normals(points, faces)
+        colors = lighting.shade(normals, SCENE, MATERIAL)
+    for face in faces:
+        single = face[None]
+        if mode == "gouraud":  # the vertex normals of the whole mesh, not of the one face
+            raster.fill_gouraud(one_by_one, points, single, colors)
+        elif mode == "phong":
+            raster.fill_phong(one_by_one, points, single, normals, SCENE, MATERIAL)
+        else:
+            draw(one_by_one, mode, points, single)
+    np.testing.assert_array_equal(canvas.color, one_by_one.color)
+    np.testing.assert_array_equal(canvas.zbuf, one_by_one.zbuf)
+
+
+def _front(tris: np.ndarray) -> np.ndarray:
+    with np.errstate(invalid="ignore", over="ignore"):
+        a, b = tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]
+        return a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0] > 0
+
+
+@settings(max_examples=60, deadline=None)
+@given(mesh=meshes())
+def test_wireframe_is_the_edges_of_the_front_faces(mesh: tuple[np.ndarray, np.ndarray]) -> None:
+    points, faces = mesh
+    got, want = Canvas(W, H), Canvas(W, H)
+    draw(got, "wireframe", points, faces)
+    tris = points[faces]
+    edges = tris[_front(tris)][:, [[0, 1], [1, 2], [2, 0]]].reshape(-1, 2, 3)
+    raster.draw_segments(want, edges, np.array([255, 255, 255], np.uint8))
+    np.testing.assert_array_equal(got.color, want.color)
+    np.testing.assert_array_equal(got.zbuf, want.zbuf)
 
 
 @settings(max_examples=60, deadline=None)
@@ -124,45 +158,41 @@ def test_flat_normal_is_taken_in_view_space_not_screen_space() -> None:
     view[:, 2] = [0.0, 0.0, 10.0]  # tilted in view space: lit differently
     faces = np.array([[0, 1, 2]], dtype=np.int32)
     flat, tilted = Canvas(W, H), Canvas(W, H)
-    raster.mesh_flat(flat, screen, screen, faces, SCENE, MATERIAL)
-    raster.mesh_flat(tilted, screen, view, faces, SCENE, MATERIAL)
-    expected = lighting.shade(lighting.face_normals(view[faces]), SCENE, MATERIAL)
+    raster.fill_flat(flat, screen, screen, faces, SCENE, MATERIAL)
+    raster.fill_flat(tilted, screen, view, faces, SCENE, MATERIAL)
+    expected = lighting.shade(face_normals(view[faces]), SCENE, MATERIAL)
     assert tilted.color[H - 1 - 3, 3].tolist() == expected.astype(np.uint8)[0].tolist()
     assert flat.color[H - 1 - 3, 3].tolist() != tilted.color[H - 1 - 3, 3].tolist()
 
 
-def test_faces_with_bad_indices_are_skipped_not_read() -> None:
+@pytest.mark.parametrize("mode", MODES)
+def test_faces_with_bad_indices_are_skipped_not_read(mode: str) -> None:
     points = np.array([[0.0, 0, 0], [10, 0, 0], [0, 10, 0]])
     faces = np.array([[0, 1, 2], [0, 1, 3], [-1, 1, 2], [0, 2**30, 1]], dtype=np.int32)
-    canvas = Canvas(W, H)
-    assert raster.mesh_flat(canvas, points, points, faces, SCENE, MATERIAL) == 0
-    only_good = Canvas(W, H)
-    raster.mesh_flat(only_good, points, points, faces[:1], SCENE, MATERIAL)
+    canvas, only_good = Canvas(W, H), Canvas(W, H)
+    colors = np.full((3, 3), 99.0)
+    if mode == "wireframe":  # straight to the kernels: the wrappers leave indices to them
+        assert _kernels.wireframe_kernel(canvas.color, canvas.zbuf, points, faces,
+                                         np.array([1, 2, 3], np.uint8)) == 0
+    elif mode == "flat":
+        assert _kernels.flat_kernel(canvas.color, canvas.zbuf, points, points, faces,
+                                    SCENE.ambient, SCENE.lights, MATERIAL) == 0
+    elif mode == "gouraud":
+        assert _kernels.gouraud_kernel(canvas.color, canvas.zbuf, points, faces, colors) == 0
+    else:
+        assert _kernels.phong_kernel(canvas.color, canvas.zbuf, points, faces, points,
+                                     SCENE.ambient, SCENE.lights, MATERIAL) == 0
+    if mode == "gouraud":
+        raster.fill_gouraud(only_good, points, faces[:1], colors)
+    elif mode == "phong":
+        raster.fill_phong(only_good, points, faces[:1], points, SCENE, MATERIAL)
+    elif mode == "wireframe":
+        raster.draw_wireframe(only_good, points, faces[:1], np.array([1, 2, 3]))
+    else:
+        draw(only_good, mode, points, faces[:1])
     np.testing.assert_array_equal(canvas.color, only_good.color)
-    for kernel_call in (
-        lambda c: _kernels.mesh_gouraud_kernel(c.color, c.zbuf, points, faces, points),
-        lambda c: _kernels.mesh_phong_kernel(c.color, c.zbuf, points, faces, points,
-                                             SCENE.ambient, SCENE.light_dirs,
-                                             SCENE.light_colors, MATERIAL),
-        lambda c: _kernels.mesh_wire_kernel(c.color, c.zbuf, points, faces, 1, 2, 3),
-    ):
-        kernel_call(Canvas(W, H))  # must not crash or read out of bounds
 
 
 def test_vertex_normals_reject_bad_indices() -> None:
     with pytest.raises(IndexError):
         lighting.vertex_normals(np.zeros((3, 3)), np.array([[0, 1, 3]]))
-
-
-@pytest.mark.parametrize("call", [
-    lambda c: raster.mesh_flat(c, np.zeros((3, 2)), np.zeros((3, 2)), np.zeros((1, 3), int),
-                               SCENE, MATERIAL),
-    lambda c: raster.mesh_flat(c, np.zeros((3, 3)), np.zeros((4, 3)), np.zeros((1, 3), int),
-                               SCENE, MATERIAL),
-    lambda c: raster.mesh_gouraud(c, np.zeros((3, 3)), np.zeros((1, 3), int), np.zeros((2, 3))),
-    lambda c: raster.mesh_phong(c, np.zeros((3, 3)), np.zeros((1, 2), int), np.zeros((3, 3)),
-                                SCENE, MATERIAL),
-])
-def test_mesh_shapes_are_checked(call: object) -> None:
-    with pytest.raises(ValueError):
-        call(Canvas(4, 4))  # type: ignore[operator]

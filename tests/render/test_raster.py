@@ -6,22 +6,31 @@ import numpy as np
 import pytest
 
 from moviola.render.canvas import Canvas
-from moviola.render.lighting import LightingScene
-from moviola.render.raster import draw_segments, fill_flat, fill_gouraud, fill_phong
+from moviola.render.lighting import LightingScene, scene_of
+from moviola.render.raster import (
+    draw_segments,
+    draw_wireframe,
+    fill_flat,
+    fill_gouraud,
+    fill_phong,
+)
 
-SCENE = LightingScene(np.array([50.0, 50, 50]), np.array([[0.0, 0, 1]]),
-                      np.array([[255.0, 255, 255]]))
+SCENE = scene_of([50.0, 50, 50], [[0.0, 0, 1]], [[255.0, 255, 255]])
 MATERIAL = np.array([[0.2] * 3, [0.5] * 3, [0.5] * 3])
-TRI = np.array([[[0, 0, 0], [6, 0, 0], [0, 6, 0]]], dtype=np.float64)
+POINTS = np.array([[0, 0, 0], [6, 0, 0], [0, 6, 0]], dtype=np.float64)
+FACES = np.array([[0, 1, 2]], dtype=np.int32)
+NO_FACES = np.zeros((0, 3), dtype=np.int32)
 
 
 def test_empty_batches_draw_nothing() -> None:
     canvas = Canvas(4, 4)
     draw_segments(canvas, np.zeros((0, 2, 3)), np.zeros((0, 3), dtype=np.uint8))
     draw_segments(canvas, np.zeros((0, 2, 3)), np.array([1, 2, 3]))
-    fill_flat(canvas, np.zeros((0, 3, 3)), np.zeros((0, 3)))
-    fill_gouraud(canvas, np.zeros((0, 3, 3)), np.zeros((0, 3, 3)))
-    fill_phong(canvas, [], [], SCENE, MATERIAL)  # type: ignore[arg-type]
+    empty = np.zeros((0, 3))
+    assert fill_flat(canvas, empty, empty, NO_FACES, SCENE, MATERIAL) == 0
+    assert fill_gouraud(canvas, POINTS, NO_FACES, POINTS) == 0
+    assert fill_phong(canvas, empty, [], empty, SCENE, MATERIAL) == 0  # type: ignore[arg-type]
+    assert draw_wireframe(canvas, POINTS, NO_FACES, np.array([1, 2, 3])) == 0
     assert np.all(canvas.zbuf == -np.inf)
 
 
@@ -39,10 +48,14 @@ def test_float_segment_colours_are_clipped_and_truncated() -> None:
     assert canvas.color[0, 0].tolist() == [255, 0, 99]
 
 
-def test_integer_triangles_are_converted() -> None:
+def test_integer_meshes_are_converted() -> None:
     canvas = Canvas(7, 7)
-    fill_flat(canvas, TRI.astype(np.int64), np.array([[1, 2, 3]]))
+    points, faces = POINTS.astype(np.int64), FACES.astype(np.int64)
+    fill_gouraud(canvas, points, faces, np.tile([1, 2, 3], (3, 1)))
     assert canvas.color[6, 0].tolist() == [1, 2, 3]
+    wire = Canvas(7, 7)
+    draw_wireframe(wire, points.tolist(), faces.tolist(), [4, 5, 6])  # type: ignore[arg-type]
+    assert wire.color[6, 0].tolist() == [4, 5, 6]
 
 
 @pytest.mark.parametrize("edges, colors", [
@@ -56,25 +69,33 @@ def test_segment_shapes_are_checked(edges: np.ndarray, colors: np.ndarray) -> No
         draw_segments(Canvas(4, 4), edges, colors)
 
 
-def test_fill_shapes_are_checked() -> None:
-    canvas = Canvas(4, 4)
+@pytest.mark.parametrize("call", [
+    lambda c: fill_flat(c, np.zeros((3, 2)), np.zeros((3, 2)), FACES, SCENE, MATERIAL),
+    lambda c: fill_flat(c, POINTS, np.zeros((4, 3)), FACES, SCENE, MATERIAL),
+    lambda c: fill_flat(c, POINTS, POINTS, FACES, SCENE, np.zeros((3, 2))),
+    lambda c: fill_flat(c, POINTS, POINTS, FACES,
+                        LightingScene(SCENE.ambient, np.zeros((1, 3))), MATERIAL),
+    lambda c: fill_gouraud(c, POINTS, FACES, np.zeros((2, 3))),
+    lambda c: fill_gouraud(c, POINTS, np.zeros((1, 2), int), POINTS),
+    lambda c: fill_phong(c, POINTS, FACES, np.zeros((3, 2)), SCENE, MATERIAL),
+    lambda c: fill_phong(c, POINTS, np.zeros(3, int), POINTS, SCENE, MATERIAL),
+    lambda c: draw_wireframe(c, np.zeros(3), FACES, np.zeros(3)),
+    lambda c: draw_wireframe(c, POINTS, FACES, np.zeros(4)),
+])
+def test_mesh_shapes_are_checked(call: object) -> None:
     with pytest.raises(ValueError):
-        fill_flat(canvas, np.zeros((1, 2, 3)), np.zeros((1, 3)))
+        call(Canvas(4, 4))  # type: ignore[operator]
+
+
+def test_scene_shapes_are_checked() -> None:
     with pytest.raises(ValueError):
-        fill_flat(canvas, TRI, np.zeros((2, 3)))
+        scene_of([1, 2, 3], [[0, 0, 1]], [[1, 2, 3], [4, 5, 6]])
     with pytest.raises(ValueError):
-        fill_gouraud(canvas, TRI, np.zeros((1, 3)))
-    with pytest.raises(ValueError):
-        fill_phong(canvas, TRI, np.zeros((1, 3, 3)), SCENE, np.zeros((3, 2)))
-    with pytest.raises(ValueError):
-        fill_phong(canvas, TRI, np.zeros((1, 2, 3)), SCENE, MATERIAL)
-    bad_scene = LightingScene(SCENE.ambient, SCENE.light_dirs, np.zeros((2, 3)))
-    with pytest.raises(ValueError):
-        fill_phong(canvas, TRI, np.zeros((1, 3, 3)), bad_scene, MATERIAL)
+        scene_of([1, 2], [], [])
 
 
 def test_phong_without_lights_is_ambient_only() -> None:
     canvas = Canvas(7, 7)
-    scene = LightingScene(np.array([100.0, 50, 10]), np.zeros((0, 3)), np.zeros((0, 3)))
-    fill_phong(canvas, TRI, np.tile([0.0, 0, 1], (1, 3, 1)), scene, MATERIAL)
+    scene = scene_of([100.0, 50, 10], [], [])
+    fill_phong(canvas, POINTS, FACES, np.tile([0.0, 0, 1], (3, 1)), scene, MATERIAL)
     assert canvas.color[6, 0].tolist() == [20, 10, 2]

@@ -1,7 +1,7 @@
 """World space → view space → screen space, and clipping against the near plane.
 
 Input: the program's ``ops.Camera`` (or none) and the canvas size; world-space point arrays
-``(..., 3)``, triangles ``(n, 3, 3)`` and edges ``(n, 2, 3)``.
+``(..., 3)``, indexed meshes (``(V, 3)`` points, ``(F, 3)`` faces) and edges ``(n, 2, 3)``.
 Knows: the default orthographic 1:1 view and the MDL.md perspective camera.
 Output: ``View`` and arrays in view or screen space.
 
@@ -121,11 +121,12 @@ def view_to_screen(view: View, pts_view: np.ndarray) -> np.ndarray:
     pts_view = np.asarray(pts_view, dtype=np.float64)
     if not view.perspective:
         return pts_view.copy()
-    with np.errstate(divide="ignore", invalid="ignore"):
-        inv_depth = -1.0 / pts_view[..., 2]
     pts_screen = np.empty_like(pts_view)
-    pts_screen[..., 0] = view.width / 2 + view.focal * pts_view[..., 0] * inv_depth
-    pts_screen[..., 1] = view.height / 2 + view.focal * pts_view[..., 1] * inv_depth
+    # A clipped mesh still holds its vertices behind the plane (no face uses them): 0 * inf.
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        inv_depth = -1.0 / pts_view[..., 2]
+        pts_screen[..., 0] = view.width / 2 + view.focal * pts_view[..., 0] * inv_depth
+        pts_screen[..., 1] = view.height / 2 + view.focal * pts_view[..., 1] * inv_depth
     pts_screen[..., 2] = inv_depth
     return pts_screen
 
@@ -135,42 +136,76 @@ def to_screen(view: View, pts_world: np.ndarray) -> np.ndarray:
     return view_to_screen(view, to_view(view, pts_world))
 
 
-def _cross_plane(a: np.ndarray, b: np.ndarray, near: float) -> np.ndarray:
-    """Points ``(n, 3)`` where segments a → b meet the plane d = near (one end each side)."""
+def _cross_plane(a: np.ndarray, b: np.ndarray, near: float) -> tuple[np.ndarray, np.ndarray]:
+    """Points ``(n, 3)`` where segments a → b meet the plane d = near (one end each side), and
+    the fractions ``t (n,)`` of the way from a to b."""
     da, db = -a[:, 2], -b[:, 2]
     t = (near - da) / (db - da)
     p = a + t[:, None] * (b - a)
     p[:, 2] = -near  # exactly on the plane, so rounding never puts it behind
-    return p
+    return p, t
 
 
-def clip_near(tris_view: np.ndarray, near: float) -> np.ndarray:
-    """Sutherland–Hodgman clip of ``tris_view: (n, 3, 3)`` to depth d = −z ≥ ``near``.
+@dataclass(frozen=True, eq=False)
+class NearClip:
+    """An indexed mesh cut at the near plane (see :func:`clip_near`).
 
-    Returns ``(m, 3, 3)`` in input order: a triangle wholly in front is kept as is, one wholly
-    behind is dropped, one with one vertex in front becomes one triangle, one with two becomes
-    two (the clipped quad, fanned). Every piece keeps the original winding.
+    ``vertices_view (V + k, 3)``: the mesh's V vertices, then k new ones on the plane, new
+    vertex i on the edge ``edge_from[i] → edge_to[i]`` (indices of old vertices) at fraction
+    ``t[i] (k,)`` of the way; ``faces (F', 3) int32`` index them.
     """
-    tris = np.asarray(tris_view, dtype=np.float64).reshape(-1, 3, 3)
-    inside = -tris[..., 2] >= near  # (n, 3); NaN depths count as behind
+
+    vertices_view: np.ndarray
+    faces: np.ndarray
+    edge_from: np.ndarray
+    edge_to: np.ndarray
+    t: np.ndarray
+
+    def extend(self, per_vertex: np.ndarray) -> np.ndarray:
+        """A per-vertex attribute ``(V, c)`` of the mesh → ``(V + k, c)``: the new vertices
+        interpolate it linearly along their edge (e.g. normals for Gouraud and Phong)."""
+        a, b = per_vertex[self.edge_from], per_vertex[self.edge_to]
+        with np.errstate(invalid="ignore", over="ignore"):
+            extra = a + self.t[:, None] * (b - a)
+        return np.concatenate([per_vertex, extra], axis=0)
+
+
+def clip_near(vertices_view: np.ndarray, faces: np.ndarray, near: float) -> NearClip:
+    """Sutherland–Hodgman clip of the mesh ``vertices_view (V, 3)``, ``faces (F, 3)`` to depth
+    d = −z ≥ ``near``, vectorised over the faces.
+
+    A face wholly in front is kept as it is and one wholly behind is dropped (the kept faces
+    first, in their order); a face crossing the plane becomes, after them, one triangle (one
+    vertex in front) or two (two in front: the clipped quad, fanned), keeping its winding. Its
+    vertices are turned cyclically so that vertex 0 is the odd one out, and its two new vertices
+    are where the edges 0 → 1 and 2 → 0 meet the plane (computed along those directions, as
+    the textbook walk from vertex 0 does); the pieces are (v0, i01, i20), or (i01, v1, v2) and
+    (i01, v2, i20). NaN depths count as behind.
+    """
+    pts = np.asarray(vertices_view, dtype=np.float64).reshape(-1, 3)
+    faces = np.asarray(faces, dtype=np.int32).reshape(-1, 3)
+    inside = (-pts[:, 2] >= near)[faces]  # (F, 3)
     count = inside.sum(axis=1)
-    # Rotate each triangle's vertices cyclically (winding unchanged) so vertex 0 is the odd one
-    # out: the lone vertex in front (count 1) or the lone vertex behind (count 2).
+    kept = faces[count == 3]
+    crossing = (count == 1) | (count == 2)
+    tris, inside, count = faces[crossing], inside[crossing], count[crossing]
     lone = np.where(count == 1, np.argmax(inside, axis=1), np.argmin(inside, axis=1))
     order = (lone[:, None] + np.arange(3)) % 3
-    v = tris[np.arange(len(tris))[:, None], order]  # (n, 3, 3)
-    v0, v1, v2 = v[:, 0], v[:, 1], v[:, 2]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        i01, i20 = _cross_plane(v0, v1, near), _cross_plane(v2, v0, near)
-    one_in = np.stack([v0, i01, i20], axis=1)  # lone vertex in front
-    quad_a = np.stack([i01, v1, v2], axis=1)  # lone vertex behind: the quad i01, v1, v2, i20
-    quad_b = np.stack([i01, v2, i20], axis=1)
-    first = np.where((count == 3)[:, None, None], tris,
-                     np.where((count == 1)[:, None, None], one_in, quad_a))
-    pieces = np.stack([first, quad_b], axis=1)  # (n, 2, 3, 3)
-    keep = np.stack([count >= 1, count == 2], axis=1)
-    clipped: np.ndarray = pieces[keep]
-    return clipped
+    v0, v1, v2 = np.take_along_axis(tris, order, axis=1).T  # (c,) each
+    edge_from = np.stack([v0, v2], axis=1).ravel()  # new vertex 2i on 0 → 1, 2i + 1 on 2 → 0
+    edge_to = np.stack([v1, v0], axis=1).ravel()
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        new, t = _cross_plane(pts[edge_from], pts[edge_to], near)
+    i01 = (len(pts) + 2 * np.arange(len(tris))).astype(np.int32)
+    i20 = i01 + 1
+    one_in = np.stack([v0, i01, i20], axis=1)
+    first = np.where((count == 1)[:, None], one_in, np.stack([i01, v1, v2], axis=1))
+    pieces = np.stack([first, np.stack([i01, v2, i20], axis=1)], axis=1)  # (c, 2, 3)
+    keep = np.stack([np.ones(len(tris), dtype=bool), count == 2], axis=1)
+    return NearClip(np.concatenate([pts, new], axis=0),
+                    np.ascontiguousarray(np.concatenate([kept, pieces[keep]], axis=0),
+                                         dtype=np.int32),
+                    edge_from, edge_to, t)
 
 
 def clip_segments_near(edges_view: np.ndarray, near: float) -> np.ndarray:
@@ -187,7 +222,7 @@ def clip_segments_near(edges_view: np.ndarray, near: float) -> np.ndarray:
     if crossing.any():
         a, b = edges[crossing, 0], edges[crossing, 1]
         with np.errstate(divide="ignore", invalid="ignore"):
-            p = _cross_plane(a, b, near)
+            p, _ = _cross_plane(a, b, near)
         start_out = ~inside[crossing, 0]
         a[start_out], b[~start_out] = p[start_out], p[~start_out]
         edges[crossing, 0], edges[crossing, 1] = a, b

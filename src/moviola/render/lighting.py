@@ -9,9 +9,10 @@ with N, L, V unit vectors, R = 2 (N.L) N - L and the view vector V = (0, 0, 1); 
 clamped to [0, 255]. Choice for lights behind the surface (N.L <= 0): the diffuse term is 0 and
 the specular term is taken as it falls out of the formula with R.V clamped at 0 (no extra cut).
 A zero (or non-finite) normal is treated as (0, 0, 1).
-``_kernels.phong_kernel`` evaluates the very same operations per pixel, in the same order, so a
-Phong pixel equals ``shade`` of its interpolated normal bit for bit.
-Output: colours ``(n, 3) float64`` in [0, 255]; face and vertex normals (the vertex sums run in
+``_kernels.triangles._phong`` evaluates the very same operations per pixel, in the same order, so
+a Phong pixel equals ``shade`` of its interpolated normal bit for bit.
+Output: colours ``(n, 3) float64`` in [0, 255]; the scene packed for the kernels
+(``LightingScene``: lights as one ``(L, 6)`` array); vertex normals (the sums run in
 ``_kernels.vertex_normals_kernel``: one pass, no ``np.add.at``).
 """
 
@@ -28,12 +29,33 @@ from moviola.render import _kernels
 
 @dataclass(frozen=True, eq=False)
 class LightingScene:
-    """``ambient (3,)``, ``light_dirs (L, 3)`` unit vectors towards the lights, ``light_colors
-    (L, 3)``; all float64 and C-contiguous so they go straight into the kernels."""
+    """``ambient (3,)`` and ``lights (L, 6)``: per light the unit vector towards it, then its
+    colour; float64 and C-contiguous, so they go straight into the kernels."""
 
     ambient: np.ndarray
-    light_dirs: np.ndarray
-    light_colors: np.ndarray
+    lights: np.ndarray
+
+    @property
+    def light_dirs(self) -> np.ndarray:
+        """``(L, 3)`` unit vectors towards the lights."""
+        return self.lights[:, :3]
+
+    @property
+    def light_colors(self) -> np.ndarray:
+        """``(L, 3)`` the lights' colours."""
+        return self.lights[:, 3:]
+
+
+def scene_of(ambient: Sequence[float] | np.ndarray, light_dirs: Sequence[Sequence[float]] |
+             np.ndarray, light_colors: Sequence[Sequence[float]] | np.ndarray) -> LightingScene:
+    """A scene from ``ambient (3,)``, unit ``light_dirs (L, 3)`` and ``light_colors (L, 3)``
+    as they are (no normalising), or a ValueError."""
+    dirs = np.asarray(light_dirs, dtype=np.float64).reshape(-1, 3)
+    colors = np.asarray(light_colors, dtype=np.float64).reshape(-1, 3)
+    if dirs.shape != colors.shape:
+        raise ValueError(f"{len(dirs)} light directions for {len(colors)} colours")
+    return LightingScene(np.ascontiguousarray(np.asarray(ambient, dtype=np.float64).reshape(3)),
+                         np.ascontiguousarray(np.concatenate([dirs, colors], axis=1)))
 
 
 def material_array(material: ops.Material) -> np.ndarray:
@@ -47,11 +69,7 @@ def scene_from(lights: Sequence[ops.Light], ambient: Sequence[float]) -> Lightin
     colors = np.array([light.color for light in lights], dtype=np.float64).reshape(-1, 3)
     lengths = np.sqrt((dirs * dirs).sum(axis=1))
     keep = lengths > 0
-    return LightingScene(
-        ambient=np.ascontiguousarray(np.asarray(ambient, dtype=np.float64).reshape(3)),
-        light_dirs=np.ascontiguousarray(dirs[keep] / lengths[keep, None]),
-        light_colors=np.ascontiguousarray(colors[keep]),
-    )
+    return scene_of(ambient, dirs[keep] / lengths[keep, None], colors[keep])
 
 
 def _unit(normals: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -75,7 +93,7 @@ def shade(normals: np.ndarray, scene: LightingScene, material: np.ndarray) -> np
     ka, kd, ks = material[0], material[1], material[2]
     out = np.empty((normals.shape[0], 3), dtype=np.float64)
     out[:] = scene.ambient * ka
-    for (lx, ly, lz), lc in zip(scene.light_dirs, scene.light_colors, strict=True):
+    for lx, ly, lz, *lc in scene.lights:
         ndl = nx * lx + ny * ly + nz * lz
         rv = 2.0 * ndl * nz - lz  # R.V with R = 2(N.L)N - L, V = (0, 0, 1)
         diffuse = np.where(ndl > 0.0, ndl, 0.0)
@@ -86,11 +104,6 @@ def shade(normals: np.ndarray, scene: LightingScene, material: np.ndarray) -> np
             out[:, c] = out[:, c] + lc[c] * kd[c] * diffuse
             out[:, c] = out[:, c] + lc[c] * ks[c] * spec
     return np.clip(out, 0.0, 255.0)
-
-
-def face_normals(tris: np.ndarray) -> np.ndarray:
-    """``tris (n, 3, 3)`` -> ``(n, 3)``: (p1 - p0) x (p2 - p0), un-normalised (length = 2 area)."""
-    return np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
 
 
 def vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:

@@ -1,11 +1,14 @@
 """Public drawing calls: thin validating wrappers over the compiled kernels in ``_kernels``.
 
 Input: a ``Canvas`` and whole batches of screen-space primitives (x = column, y up, z larger =
-nearer, pixel centres at integer coordinates): ``edges_screen (n, 2, 3)``,
-``tris_screen (n, 3, 3)``, with per-primitive or per-vertex colours / normals.
+nearer, pixel centres at integer coordinates): ``edges_screen (n, 2, 3)`` with colours, or
+indexed meshes ``screen (V, 3)`` + ``faces (F, 3)`` with per-vertex colours or normals, already
+clipped to the near plane (a perspective screen position is only meaningful in front of it).
 Knows: the shapes and dtypes each kernel expects; the drawing rules are documented in
-``_kernels`` (Bresenham with z, half-open scanline fill, z-test ``z >= zbuf``).
-Output: the canvas's ``color`` and ``zbuf`` written in place. One kernel call per batch.
+``_kernels`` (Bresenham with z, half-open scanline fill, z-test ``z >= zbuf``, back faces
+culled: a face is drawn when counter-clockwise seen from +z).
+Output: the canvas's ``color`` and ``zbuf`` written in place, one kernel call per batch; the
+mesh calls return how many faces had a non-finite screen coordinate (not drawn).
 """
 
 from __future__ import annotations
@@ -28,14 +31,6 @@ def _batch(name: str, array: np.ndarray, tail: tuple[int, ...]) -> np.ndarray:
     return out
 
 
-def _per_item(name: str, array: np.ndarray, n: int, tail: tuple[int, ...]) -> np.ndarray:
-    """Per-primitive data of shape ``(n, *tail)`` (float64, C-contiguous), or a ValueError."""
-    out = _batch(name, array, tail)
-    if out.shape[0] != n:
-        raise ValueError(f"{name} has {out.shape[0]} rows for {n} primitives")
-    return out
-
-
 def draw_segments(canvas: Canvas, edges_screen: np.ndarray, colors: np.ndarray) -> None:
     """Draw ``edges_screen (n, 2, 3) float64`` with ``colors (n, 3)`` or one ``(3,)`` colour.
 
@@ -55,118 +50,74 @@ def draw_segments(canvas: Canvas, edges_screen: np.ndarray, colors: np.ndarray) 
     _kernels.segments_kernel(canvas.color, canvas.zbuf, edges, np.ascontiguousarray(rgb))
 
 
-def fill_flat(canvas: Canvas, tris_screen: np.ndarray, colors: np.ndarray) -> None:
-    """Fill ``tris_screen (n, 3, 3)`` with one colour each, ``colors (n, 3) float64`` 0-255."""
-    tris = _batch("tris_screen", tris_screen, (3, 3))
-    if tris.shape[0] == 0:
-        return
-    rgb = _per_item("colors", colors, tris.shape[0], (3,))
-    _kernels.flat_kernel(canvas.color, canvas.zbuf, tris, rgb)
-
-
-def fill_gouraud(canvas: Canvas, tris_screen: np.ndarray, vertex_colors: np.ndarray) -> None:
-    """Fill ``tris_screen (n, 3, 3)`` interpolating ``vertex_colors (n, 3, 3)`` (0-255)."""
-    tris = _batch("tris_screen", tris_screen, (3, 3))
-    if tris.shape[0] == 0:
-        return
-    rgb = _per_item("vertex_colors", vertex_colors, tris.shape[0], (3, 3))
-    _kernels.gouraud_kernel(canvas.color, canvas.zbuf, tris, rgb)
-
-
-def fill_phong(canvas: Canvas, tris_screen: np.ndarray, vertex_normals: np.ndarray,
-               scene: LightingScene, material: np.ndarray) -> None:
-    """Fill ``tris_screen (n, 3, 3)``, lighting every pixel from the interpolated normal.
-
-    ``vertex_normals (n, 3, 3)`` (screen-space directions, any length; V = (0, 0, 1)),
-    ``material (3, 3)`` rows ka, kd, ks (see ``lighting.material_array``).
-    """
-    tris = _batch("tris_screen", tris_screen, (3, 3))
-    if tris.shape[0] == 0:
-        return
-    normals = _per_item("vertex_normals", vertex_normals, tris.shape[0], (3, 3))
-    _kernels.phong_kernel(canvas.color, canvas.zbuf, tris, normals, *_lights(scene, material))
-
-
-# --- Indexed meshes: one pass over the faces, culling and lighting inside the kernel ----------
-
-
-def _points(name: str, array: np.ndarray) -> np.ndarray:
-    """``array`` as C-contiguous ``(V, 3) float64``, or a ValueError."""
-    out = np.ascontiguousarray(array, dtype=np.float64)
-    if out.ndim != 2 or out.shape[1] != 3:
-        raise ValueError(f"{name} must have shape (V, 3), got {out.shape}")
+def _points(name: str, array: np.ndarray, n: int | None = None) -> np.ndarray:
+    """``array`` as C-contiguous ``(V, 3) float64`` (V = ``n`` if given), or a ValueError."""
+    out = _batch(name, array, (3,))
+    if n is not None and out.shape[0] != n:
+        raise ValueError(f"{name} has {out.shape[0]} rows for {n} vertices")
     return out
 
 
 def _faces(faces: np.ndarray) -> np.ndarray:
+    """``faces`` as C-contiguous ``(F, 3) int32``, or a ValueError (indices are the kernels'
+    to check: a face with one outside the vertices is skipped)."""
     out = np.ascontiguousarray(faces, dtype=np.int32)
+    if out.size == 0:
+        return out.reshape(0, 3)
     if out.ndim != 2 or out.shape[1] != 3:
         raise ValueError(f"faces must have shape (F, 3), got {out.shape}")
     return out
 
 
 def _lights(scene: LightingScene, material: np.ndarray
-            ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The kernels' lighting arguments: ``ambient (3,)``, ``light_dirs (L, 3)``,
-    ``light_colors (L, 3)``, ``material (3, 3)`` as float64, or a ValueError."""
+            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The kernels' lighting arguments ``ambient (3,)``, ``lights (L, 6)``, ``material (3, 3)``
+    as float64, or a ValueError."""
     mat = np.ascontiguousarray(material, dtype=np.float64)
     if mat.shape != (3, 3):
         raise ValueError(f"material must have shape (3, 3), got {mat.shape}")
     ambient = np.ascontiguousarray(scene.ambient, dtype=np.float64).reshape(3)
-    dirs = _batch("scene.light_dirs", scene.light_dirs, (3,))
-    light_colors = _per_item("scene.light_colors", scene.light_colors, dirs.shape[0], (3,))
-    return ambient, dirs, light_colors, mat
+    lights = _batch("scene.lights", scene.lights, (6,))
+    return ambient, lights, mat
 
 
-def mesh_flat(canvas: Canvas, screen: np.ndarray, view: np.ndarray, faces: np.ndarray,
+def fill_flat(canvas: Canvas, screen: np.ndarray, view: np.ndarray, faces: np.ndarray,
               scene: LightingScene, material: np.ndarray) -> int:
-    """Draw the front faces of a mesh, each lit by its face normal.
+    """Fill the front faces of a mesh, each in one colour: lit by its face normal.
 
     ``screen (V, 3)`` and ``view (V, 3)`` are the vertices in screen space (where culling and
     filling happen) and view space (where the normal is taken; the same array for the
-    orthographic view); ``faces (F, 3)`` index them (a face with a bad index is skipped).
-    Returns the number of faces with a non-finite screen coordinate (not drawn).
+    orthographic view); ``faces (F, 3)`` index them (a face with a bad index is skipped);
+    ``material (3, 3)`` rows ka, kd, ks (see ``lighting.material_array``).
     """
     pts = _points("screen", screen)
-    v = pts if view is screen else _points("view", view)
-    if v.shape != pts.shape:
-        raise ValueError(f"view has {v.shape[0]} vertices, screen {pts.shape[0]}")
-    ambient, dirs, light_colors, mat = _lights(scene, material)
-    return int(_kernels.mesh_flat_kernel(canvas.color, canvas.zbuf, pts, v, _faces(faces),
-                                         ambient, dirs, light_colors, mat))
+    v = pts if view is screen else _points("view", view, len(pts))
+    return int(_kernels.flat_kernel(canvas.color, canvas.zbuf, pts, v, _faces(faces),
+                                    *_lights(scene, material)))
 
 
-def mesh_gouraud(canvas: Canvas, screen: np.ndarray, faces: np.ndarray,
+def fill_gouraud(canvas: Canvas, screen: np.ndarray, faces: np.ndarray,
                  vertex_colors: np.ndarray) -> int:
-    """Draw the front faces interpolating ``vertex_colors (V, 3)`` (0-255); returns the count
-    of faces with a non-finite screen coordinate."""
+    """Fill the front faces interpolating ``vertex_colors (V, 3)`` (0-255; the fill truncates
+    and clamps each pixel's colour)."""
     pts = _points("screen", screen)
-    colors = _points("vertex_colors", vertex_colors)
-    if colors.shape != pts.shape:
-        raise ValueError(f"vertex_colors has {colors.shape[0]} rows for {pts.shape[0]} vertices")
-    return int(_kernels.mesh_gouraud_kernel(canvas.color, canvas.zbuf, pts, _faces(faces),
-                                            colors))
+    colors = _points("vertex_colors", vertex_colors, len(pts))
+    return int(_kernels.gouraud_kernel(canvas.color, canvas.zbuf, pts, _faces(faces), colors))
 
 
-def mesh_phong(canvas: Canvas, screen: np.ndarray, faces: np.ndarray,
+def fill_phong(canvas: Canvas, screen: np.ndarray, faces: np.ndarray,
                vertex_normals: np.ndarray, scene: LightingScene, material: np.ndarray) -> int:
-    """Draw the front faces lighting every pixel from ``vertex_normals (V, 3)`` (view space);
-    returns the count of faces with a non-finite screen coordinate."""
+    """Fill the front faces lighting every pixel from its interpolated, renormalised normal,
+    ``vertex_normals (V, 3)`` (view-space directions, any length; V = (0, 0, 1))."""
     pts = _points("screen", screen)
-    normals = _points("vertex_normals", vertex_normals)
-    if normals.shape != pts.shape:
-        raise ValueError(f"vertex_normals has {normals.shape[0]} rows for {pts.shape[0]} "
-                         "vertices")
-    ambient, dirs, light_colors, mat = _lights(scene, material)
-    return int(_kernels.mesh_phong_kernel(canvas.color, canvas.zbuf, pts, _faces(faces),
-                                          normals, ambient, dirs, light_colors, mat))
+    normals = _points("vertex_normals", vertex_normals, len(pts))
+    return int(_kernels.phong_kernel(canvas.color, canvas.zbuf, pts, _faces(faces), normals,
+                                     *_lights(scene, material)))
 
 
-def mesh_wireframe(canvas: Canvas, screen: np.ndarray, faces: np.ndarray,
+def draw_wireframe(canvas: Canvas, screen: np.ndarray, faces: np.ndarray,
                    rgb: np.ndarray) -> int:
-    """Draw the edges of the front faces in one colour ``rgb (3,) uint8``; returns the count
-    of faces with a non-finite screen coordinate."""
+    """Draw the edges of the front faces in one colour ``rgb (3,)`` (0-255)."""
     pts = _points("screen", screen)
-    r, g, b = (int(c) for c in np.asarray(rgb, dtype=np.uint8).reshape(3))
-    return int(_kernels.mesh_wire_kernel(canvas.color, canvas.zbuf, pts, _faces(faces),
-                                         r, g, b))
+    color = np.ascontiguousarray(np.asarray(rgb, dtype=np.uint8).reshape(3))
+    return int(_kernels.wireframe_kernel(canvas.color, canvas.zbuf, pts, _faces(faces), color))

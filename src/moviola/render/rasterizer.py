@@ -2,13 +2,19 @@
 
 Input: meshes ``vertices (V, 3) float64`` + ``faces (F, 3) int32`` and edges ``(n, 2, 3)`` in world
 space, a material and a shading mode per call.
-Knows: the view (world → view → screen), near-plane clipping, backface culling, which normals each
-shading model needs and how to light them, and which kernel fills what.
+Knows: the view (world → view → screen), near-plane clipping, which normals each shading model
+needs and how to light them, and which fill draws each model (the ``FILLS`` table).
 Output: pixels and depths written into the ``Canvas``, one batched kernel call per shape.
+
+Every mesh takes the same path: to view space; in a perspective view, clipped at the near plane
+(crossing faces become new faces with new vertices, ``camera.clip_near``); to screen space; then
+the one indexed fill of its shading model (back faces are culled inside the kernels).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
@@ -34,18 +40,60 @@ class Renderer(Protocol):
         ...
 
 
-def _front_facing(tris_screen: np.ndarray) -> np.ndarray:
-    """(n, 3, 3) → (n,) bool: z of (p1 − p0) × (p2 − p0) > 0, counter-clockwise seen from +z."""
-    a = tris_screen[:, 1] - tris_screen[:, 0]
-    b = tris_screen[:, 2] - tris_screen[:, 0]
-    cross_z = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    with np.errstate(invalid="ignore"):
-        return cross_z > 0
-
-
 def _count_non_finite(items: np.ndarray) -> int:
     """How many of ``items (n, k, 3)`` have a NaN or infinite coordinate (they are not drawn)."""
     return int(len(items) - np.isfinite(items).all(axis=(1, 2)).sum())
+
+
+@dataclass(frozen=True, eq=False)
+class ViewMesh:
+    """A mesh ready to fill: ``screen (V', 3)`` and ``view (V', 3)`` (the same vertices in both
+    spaces; one array for the orthographic view) and ``faces (F', 3) int32``, all in front of
+    the near plane. ``source_view (V, 3)`` + ``source_faces (F, 3)`` are the mesh before
+    clipping (its normals are taken there); ``clip`` made the first from the second, if any."""
+
+    screen: np.ndarray
+    view: np.ndarray
+    faces: np.ndarray
+    source_view: np.ndarray
+    source_faces: np.ndarray
+    clip: camera.NearClip | None
+
+    def vertex_normals(self) -> np.ndarray:
+        """``(V', 3)`` view-space vertex normals; new vertices on the near plane interpolate
+        those of the edge they cut."""
+        normals = lighting.vertex_normals(self.source_view, self.source_faces)
+        return normals if self.clip is None else self.clip.extend(normals)
+
+
+Fill = Callable[[Canvas, ViewMesh, lighting.LightingScene, np.ndarray], int]
+
+
+def _wireframe(canvas: Canvas, mesh: ViewMesh, scene: lighting.LightingScene,
+               material: np.ndarray) -> int:
+    return raster.draw_wireframe(canvas, mesh.screen, mesh.faces, WHITE)
+
+
+def _flat(canvas: Canvas, mesh: ViewMesh, scene: lighting.LightingScene,
+          material: np.ndarray) -> int:
+    return raster.fill_flat(canvas, mesh.screen, mesh.view, mesh.faces, scene, material)
+
+
+def _gouraud(canvas: Canvas, mesh: ViewMesh, scene: lighting.LightingScene,
+             material: np.ndarray) -> int:
+    colors = lighting.shade(mesh.vertex_normals(), scene, material)
+    return raster.fill_gouraud(canvas, mesh.screen, mesh.faces, colors)
+
+
+def _phong(canvas: Canvas, mesh: ViewMesh, scene: lighting.LightingScene,
+           material: np.ndarray) -> int:
+    return raster.fill_phong(canvas, mesh.screen, mesh.faces, mesh.vertex_normals(), scene,
+                             material)
+
+
+# The one place a shading mode is looked at: each fill returns the faces it dropped.
+FILLS: dict[ShadingMode, Fill] = {"wireframe": _wireframe, "flat": _flat,
+                                  "gouraud": _gouraud, "phong": _phong}
 
 
 class Rasterizer:
@@ -61,81 +109,24 @@ class Rasterizer:
                   shading: ShadingMode) -> None:
         if len(faces) == 0:
             return
-        if self.view.perspective:
-            vertices_view = camera.to_view(self.view, vertices_world)
-            if not np.all(-vertices_view[:, 2] >= NEAR):  # also NaN depths
-                self._draw_clipped(vertices_view, faces, material, shading)
-                return
-            screen = camera.view_to_screen(self.view, vertices_view)
-        else:
+        fill = FILLS[shading]
+        mesh = self._to_screen(vertices_world, faces)
+        self.dropped += fill(self.canvas, mesh, self.scene, lighting.material_array(material))
+
+    def _to_screen(self, vertices_world: np.ndarray, faces: np.ndarray) -> ViewMesh:
+        """The mesh in view and screen space, clipped at the near plane where it reaches it."""
+        if not self.view.perspective:
             # Orthographic: view space and screen space are world space; no copies needed.
-            vertices_view = screen = np.ascontiguousarray(vertices_world, dtype=np.float64)
-        self.dropped += self._draw_indexed(screen, vertices_view, faces, material, shading)
-
-    def _draw_indexed(self, screen: np.ndarray, vertices_view: np.ndarray, faces: np.ndarray,
-                      material: Material, shading: ShadingMode) -> int:
-        """One kernel pass over the faces (cull, light, fill) with per-vertex arrays;
-        returns the faces dropped for non-finite coordinates."""
-        mat = lighting.material_array(material)
-        if shading == "wireframe":
-            return raster.mesh_wireframe(self.canvas, screen, faces, WHITE)
-        if shading == "flat":
-            return raster.mesh_flat(self.canvas, screen, vertices_view, faces, self.scene, mat)
-        normals = lighting.vertex_normals(vertices_view, faces)
-        if shading == "gouraud":
-            colors = lighting.shade(normals, self.scene, mat)
-            return raster.mesh_gouraud(self.canvas, screen, faces, colors)
-        return raster.mesh_phong(self.canvas, screen, faces, normals, self.scene, mat)
-
-    def _draw_clipped(self, vertices_view: np.ndarray, faces: np.ndarray, material: Material,
-                      shading: ShadingMode) -> None:
-        """A perspective mesh reaching behind the near plane: clip per triangle, then draw."""
-        tris_view = vertices_view[faces]
-        if shading in ("gouraud", "phong"):
-            normals_view = lighting.vertex_normals(vertices_view, faces)[faces]
-        else:
-            normals_view = None
-        tris_view, normals_view = self._clip_near(tris_view, normals_view)
-        tris_screen = camera.view_to_screen(self.view, tris_view)
-        self.dropped += _count_non_finite(tris_screen)
-        keep = _front_facing(tris_screen)  # False for non-finite triangles
-        tris_screen = tris_screen[keep]
-        if len(tris_screen) == 0:
-            return
-        mat = lighting.material_array(material)
-        if shading == "wireframe":
-            edges = tris_screen[:, [[0, 1], [1, 2], [2, 0]]].reshape(-1, 2, 3)
-            raster.draw_segments(self.canvas, edges, WHITE)
-        elif shading == "flat":
-            normals = lighting.face_normals(tris_view[keep])
-            raster.fill_flat(self.canvas, tris_screen, lighting.shade(normals, self.scene, mat))
-        elif shading == "gouraud":
-            assert normals_view is not None
-            n = normals_view[keep]
-            colors = lighting.shade(n.reshape(-1, 3), self.scene, mat).reshape(n.shape)
-            raster.fill_gouraud(self.canvas, tris_screen, colors)
-        else:
-            assert normals_view is not None
-            raster.fill_phong(self.canvas, tris_screen, normals_view[keep], self.scene, mat)
-
-    def _clip_near(self, tris_view: np.ndarray, normals_view: np.ndarray | None
-                   ) -> tuple[np.ndarray, np.ndarray | None]:
-        """Drop what lies behind the near plane; split triangles that cross it."""
-        depth = -tris_view[..., 2]
-        inside = np.all(depth >= NEAR, axis=1)
-        if inside.all():
-            return tris_view, normals_view
-        crossing = ~inside & np.any(depth >= NEAR, axis=1)
-        parts = [tris_view[inside]]
-        if crossing.any():
-            parts.append(camera.clip_near(tris_view[crossing], NEAR))
-        clipped = np.concatenate(parts, axis=0)
-        if normals_view is None:
-            return clipped, None
-        # Clipped pieces take the face normal: their vertices are new points on the plane.
-        extra = clipped[len(parts[0]):]
-        face_n = lighting.face_normals(extra)[:, None, :].repeat(3, axis=1)
-        return clipped, np.concatenate([normals_view[inside], face_n], axis=0)
+            pts = np.ascontiguousarray(vertices_world, dtype=np.float64)
+            return ViewMesh(pts, pts, faces, pts, faces, None)
+        vertices_view = camera.to_view(self.view, vertices_world)
+        clip = None
+        view, clipped_faces = vertices_view, faces
+        if not np.all(-vertices_view[:, 2] >= NEAR):  # also NaN depths
+            clip = camera.clip_near(vertices_view, faces, NEAR)
+            view, clipped_faces = clip.vertices_view, clip.faces
+        screen = camera.view_to_screen(self.view, view)
+        return ViewMesh(screen, view, clipped_faces, vertices_view, faces, clip)
 
     def snapshot(self) -> np.ndarray:
         return self.canvas.image().copy()

@@ -1,20 +1,22 @@
 """The hot loops, compiled by Numba: the only place in Moviola that imports it.
 
 Input: a canvas's ``color: (H, W, 3) uint8`` and ``zbuf: (H, W) float64`` arrays (written in
-place) and whole batches of primitives in screen space: ``edges (n, 2, 3)``, ``tris (n, 3, 3)``,
-or indexed meshes ``(V, 3)`` points + ``faces (F, 3) int32`` (culled in the kernel)
-(x = column, y up, z larger = nearer; pixel centres at integer coordinates).
+place) and whole batches of primitives in screen space: ``edges (n, 2, 3)``, or indexed meshes
+``(V, 3)`` points + ``faces (F, 3) int32`` (culled in the kernel) (x = column, y up, z larger =
+nearer; pixel centres at integer coordinates). Meshes reach the kernels already clipped to the
+near plane.
 Knows: the conventions of ``canvas.py``; nothing about shapes, cameras or the operation list.
 Output: pixels written where ``z >= zbuf`` (ties go to the later draw), clipped to the canvas.
 
-One module per loop: ``lines`` (Bresenham with z), ``triangles`` (scanline fill, flat,
-Gouraud and Phong, batched and indexed), ``meshes`` (the faces of an indexed mesh: gather
-and cull, wireframe, vertex normals), ``gif`` (the GIF LZW encoder, a hot loop of the
+One module per loop: ``lines`` (Bresenham with z), ``triangles`` (scanline fill of a mesh's
+faces: one kernel each for flat, Gouraud and Phong), ``meshes`` (the faces of an indexed mesh:
+gather and cull, wireframe, vertex normals), ``gif`` (the GIF LZW encoder, a hot loop of the
 animation pipeline), and ``jit`` (how they are compiled and cached).
 
 Layout: each idea once — one triangle setup (``_setup``), one span (``_span``), one fill per
-kind of pixel (``_fill_flat``; ``_smooth`` makes Gouraud's and Phong's), one lighting of a
-normal (``_phong``), one face gather-and-cull (``_face``); the kernels only loop over them.
+kind of pixel (``_fill_flat``, ``_fill_gouraud``, ``_fill_phong``), one lighting of a normal
+(``_phong``, lights packed as ``(L, 6)``: direction, colour), one face gather-and-cull
+(``_face``); the kernels only loop over them.
 
 Rules every kernel keeps (Numba has no bounds checks): every write is clipped to the canvas;
 primitives with non-finite coordinates, or beyond +-8e307 (where a difference of two would
@@ -26,16 +28,8 @@ Slow obvious twins of every kernel live in ``tests/naive.py``.
 
 from moviola.render._kernels.gif import gif_lzw_kernel
 from moviola.render._kernels.lines import segments_kernel
-from moviola.render._kernels.meshes import mesh_wire_kernel, vertex_normals_kernel
-from moviola.render._kernels.triangles import (
-                                               flat_kernel,
-                                               gouraud_kernel,
-                                               mesh_flat_kernel,
-                                               mesh_gouraud_kernel,
-                                               mesh_phong_kernel,
-                                               phong_kernel,
-)
+from moviola.render._kernels.meshes import vertex_normals_kernel, wireframe_kernel
+from moviola.render._kernels.triangles import flat_kernel, gouraud_kernel, phong_kernel
 
-__all__ = ["flat_kernel", "gif_lzw_kernel", "gouraud_kernel", "mesh_flat_kernel",
-           "mesh_gouraud_kernel", "mesh_phong_kernel", "mesh_wire_kernel", "phong_kernel",
-           "segments_kernel", "vertex_normals_kernel"]
+__all__ = ["flat_kernel", "gif_lzw_kernel", "gouraud_kernel", "phong_kernel", "segments_kernel",
+           "vertex_normals_kernel", "wireframe_kernel"]

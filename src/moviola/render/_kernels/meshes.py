@@ -14,9 +14,7 @@ from moviola.render._kernels.lines import _segment
 # --- Indexed meshes ------------------------------------------------------------------------
 # One pass over ``faces (F, 3) int32`` into per-vertex arrays ``(V, 3)``: each face's corners
 # are gathered into a small scratch array, culled, lit and filled, so no (F, 3, 3) arrays are
-# built. A face with an index outside 0..V-1 is skipped (no out-of-bounds read). The result is
-# the same, pixel for pixel, as gathering ``points[faces]`` and calling the batched kernels
-# with the front-facing triangles.
+# built. A face with an index outside 0..V-1 is skipped (no out-of-bounds read).
 
 
 @_jit
@@ -57,13 +55,13 @@ def _face(screen: np.ndarray, faces: np.ndarray, f: int, tri: np.ndarray) -> tup
     return _cross(tri)[2] > 0.0, 0
 
 
-
 @_kernel
-def mesh_wire_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
-                     faces: np.ndarray, r: int, g: int, b: int) -> int:
-    """Draw the edges 0-1, 1-2, 2-0 of each front face; returns the count of faces with a
-    non-finite screen coordinate (their non-finite edges are skipped)."""
+def wireframe_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
+                     faces: np.ndarray, rgb: np.ndarray) -> int:
+    """Draw the edges 0-1, 1-2, 2-0 of each front face in ``rgb (3,) uint8``; returns the
+    count of faces with a non-finite screen coordinate (their non-finite edges are skipped)."""
     tri = np.empty((3, 3))
+    r, g, b = rgb[0], rgb[1], rgb[2]
     dropped = 0
     for f in range(faces.shape[0]):
         drawn, bad = _face(screen, faces, f, tri)

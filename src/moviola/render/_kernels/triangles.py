@@ -12,7 +12,6 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 
 import numpy as np
 
@@ -28,9 +27,9 @@ from moviola.render._kernels.jit import (
 from moviola.render._kernels.meshes import _cross, _face, _gather
 
 # --- Triangles -----------------------------------------------------------------------------
-# One fill per kind of pixel, for one triangle ``tri (3, 3)``: ``_fill_flat`` (one colour) and
-# those of ``_smooth`` (three values interpolated per vertex: colours, or normals lit per
-# pixel). The batched kernels and the indexed mesh kernels only loop over them.
+# One fill per kind of pixel, for one triangle ``tri (3, 3)``: ``_fill_flat`` (one colour),
+# ``_fill_gouraud`` (colours interpolated) and ``_fill_phong`` (normals interpolated and lit per
+# pixel). The kernels at the end loop over a mesh's faces and call them.
 
 
 @_jit_inline
@@ -142,9 +141,11 @@ def _fill_flat(color: np.ndarray, zbuf: np.ndarray, tri: np.ndarray, r: int, g: 
 
 
 @_jit_inline
-def _phong(nx: float, ny: float, nz: float, ambient: np.ndarray, light_dirs: np.ndarray,
-           light_colors: np.ndarray, material: np.ndarray) -> tuple[float, float, float]:
-    """The lighting equation of ``lighting.shade`` for one normal, operation for operation."""
+def _phong(nx: float, ny: float, nz: float, ambient: np.ndarray, lights: np.ndarray,
+           material: np.ndarray) -> tuple[float, float, float]:
+    """The lighting equation of ``lighting.shade`` for one normal, operation for operation.
+
+    ``lights (L, 6)``: per light the unit direction towards it, then its colour."""
     length = math.sqrt(nx * nx + ny * ny + nz * nz)
     if length > 0.0:
         nx, ny, nz = nx / length, ny / length, nz / length
@@ -153,137 +154,107 @@ def _phong(nx: float, ny: float, nz: float, ambient: np.ndarray, light_dirs: np.
     r = ambient[0] * material[0, 0]
     g = ambient[1] * material[0, 1]
     b = ambient[2] * material[0, 2]
-    for k in range(light_dirs.shape[0]):
-        lx, ly, lz = light_dirs[k, 0], light_dirs[k, 1], light_dirs[k, 2]
+    for k in range(lights.shape[0]):
+        lx, ly, lz = lights[k, 0], lights[k, 1], lights[k, 2]
         ndl = nx * lx + ny * ly + nz * lz
         rv = 2.0 * ndl * nz - lz  # R.V with R = 2(N.L)N - L and V = (0, 0, 1)
         diffuse = ndl if ndl > 0.0 else 0.0
         t = rv if rv > 0.0 else 0.0
         t2 = t * t
         spec = t2 * t2
-        r = r + light_colors[k, 0] * material[1, 0] * diffuse
-        r = r + light_colors[k, 0] * material[2, 0] * spec
-        g = g + light_colors[k, 1] * material[1, 1] * diffuse
-        g = g + light_colors[k, 1] * material[2, 1] * spec
-        b = b + light_colors[k, 2] * material[1, 2] * diffuse
-        b = b + light_colors[k, 2] * material[2, 2] * spec
+        r = r + lights[k, 3] * material[1, 0] * diffuse
+        r = r + lights[k, 3] * material[2, 0] * spec
+        g = g + lights[k, 4] * material[1, 1] * diffuse
+        g = g + lights[k, 4] * material[2, 1] * spec
+        b = b + lights[k, 5] * material[1, 2] * diffuse
+        b = b + lights[k, 5] * material[2, 2] * spec
     return r, g, b
 
 
 @_jit_inline
-def _unlit(c0: float, c1: float, c2: float, ambient: np.ndarray, light_dirs: np.ndarray,
-           light_colors: np.ndarray, material: np.ndarray) -> tuple[float, float, float]:
-    """Gouraud's pixel: the interpolated colour as it is."""
-    return c0, c1, c2
+def _planes(va: np.ndarray, b: int, m: int, t: int,
+            e: tuple[float, float, float, float, float]
+            ) -> tuple[float, float, float, float, float, float]:
+    """(d/dx, d/dy) of each of the three values per vertex ``va (3, 3)`` (rows: vertices)."""
+    d0dx, d0dy = _gradient(va[b, 0], va[m, 0], va[t, 0], e)
+    d1dx, d1dy = _gradient(va[b, 1], va[m, 1], va[t, 1], e)
+    d2dx, d2dy = _gradient(va[b, 2], va[m, 2], va[t, 2], e)
+    return d0dx, d0dy, d1dx, d1dy, d2dx, d2dy
 
 
-
-def _smooth(shade: Callable[..., tuple[float, float, float]]
-            ) -> tuple[Callable[..., None], Callable[..., int]]:
-    """Fills interpolating three values per vertex, each pixel's colour ``shade`` of its three
-    values (and of the lighting arguments): (one triangle, a mesh's front faces).
-
-    ``shade`` is a constant of the compiled fills (a closure, not an argument: Numba would not
-    cache the kernels), so it is inlined: no per-pixel test of the shading model.
-    """
-
-    @_jit
-    def fill(color: np.ndarray, zbuf: np.ndarray, tri: np.ndarray, va: np.ndarray,
-             ambient: np.ndarray, light_dirs: np.ndarray, light_colors: np.ndarray,
-             material: np.ndarray) -> None:
-        h, w = zbuf.shape
-        row_lo, row_hi, b, m, t, span, e, (zb, dzdx, dzdy) = _setup(tri, h)
-        if row_hi < row_lo:
-            return
-        xb, yb = span[0], span[1]
-        d0dx, d0dy = _gradient(va[b, 0], va[m, 0], va[t, 0], e)
-        d1dx, d1dy = _gradient(va[b, 1], va[m, 1], va[t, 1], e)
-        d2dx, d2dy = _gradient(va[b, 2], va[m, 2], va[t, 2], e)
-        for j in range(row_lo, row_hi + 1):
-            y = float(j)
-            lo, hi = _span(y, span, w)
-            dy = y - yb
-            z_row = zb + dzdy * dy
-            a0, a1, a2 = va[b, 0] + d0dy * dy, va[b, 1] + d1dy * dy, va[b, 2] + d2dy * dy
-            row = h - 1 - j
-            for i in range(lo, hi + 1):
-                dx = i - xb
-                z = z_row + dzdx * dx
-                if z >= zbuf[row, i]:
-                    zbuf[row, i] = z
-                    c0, c1, c2 = shade(a0 + d0dx * dx, a1 + d1dx * dx, a2 + d2dx * dx,
-                                       ambient, light_dirs, light_colors, material)
-                    color[row, i, 0] = _byte(c0)
-                    color[row, i, 1] = _byte(c1)
-                    color[row, i, 2] = _byte(c2)
-
-    @_jit
-    def fill_faces(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray, faces: np.ndarray,
-                   va: np.ndarray, ambient: np.ndarray, light_dirs: np.ndarray,
-                   light_colors: np.ndarray, material: np.ndarray) -> int:
-        tri = np.empty((3, 3))
-        vt = np.empty((3, 3))
-        dropped = 0
-        for f in range(faces.shape[0]):
-            drawn, bad = _face(screen, faces, f, tri)
-            dropped += bad
-            if drawn and _gather(va, faces, f, vt):
-                fill(color, zbuf, tri, vt, ambient, light_dirs, light_colors, material)
-        return dropped
-
-    return fill, fill_faces
+@_jit
+def _fill_gouraud(color: np.ndarray, zbuf: np.ndarray, tri: np.ndarray,
+                  vertex_colors: np.ndarray) -> None:
+    """One triangle ``tri (3, 3)`` interpolating ``vertex_colors (3, 3)`` (0-255)."""
+    h, w = zbuf.shape
+    row_lo, row_hi, b, m, t, span, e, (zb, dzdx, dzdy) = _setup(tri, h)
+    if row_hi < row_lo:
+        return
+    xb, yb = span[0], span[1]
+    va = vertex_colors
+    d0dx, d0dy, d1dx, d1dy, d2dx, d2dy = _planes(va, b, m, t, e)
+    for j in range(row_lo, row_hi + 1):
+        y = float(j)
+        lo, hi = _span(y, span, w)
+        dy = y - yb
+        z_row = zb + dzdy * dy
+        a0, a1, a2 = va[b, 0] + d0dy * dy, va[b, 1] + d1dy * dy, va[b, 2] + d2dy * dy
+        row = h - 1 - j
+        for i in range(lo, hi + 1):
+            dx = i - xb
+            z = z_row + dzdx * dx
+            if z >= zbuf[row, i]:
+                zbuf[row, i] = z
+                color[row, i, 0] = _byte(a0 + d0dx * dx)
+                color[row, i, 1] = _byte(a1 + d1dx * dx)
+                color[row, i, 2] = _byte(a2 + d2dx * dx)
 
 
-_fill_gouraud, _gouraud_faces = _smooth(_unlit)
-_fill_phong, _phong_faces = _smooth(_phong)
+@_jit
+def _fill_phong(color: np.ndarray, zbuf: np.ndarray, tri: np.ndarray,
+                vertex_normals: np.ndarray, ambient: np.ndarray, lights: np.ndarray,
+                material: np.ndarray) -> None:
+    """One triangle ``tri (3, 3)``, each pixel lit from the interpolated ``vertex_normals``."""
+    h, w = zbuf.shape
+    row_lo, row_hi, b, m, t, span, e, (zb, dzdx, dzdy) = _setup(tri, h)
+    if row_hi < row_lo:
+        return
+    xb, yb = span[0], span[1]
+    va = vertex_normals
+    d0dx, d0dy, d1dx, d1dy, d2dx, d2dy = _planes(va, b, m, t, e)
+    for j in range(row_lo, row_hi + 1):
+        y = float(j)
+        lo, hi = _span(y, span, w)
+        dy = y - yb
+        z_row = zb + dzdy * dy
+        a0, a1, a2 = va[b, 0] + d0dy * dy, va[b, 1] + d1dy * dy, va[b, 2] + d2dy * dy
+        row = h - 1 - j
+        for i in range(lo, hi + 1):
+            dx = i - xb
+            z = z_row + dzdx * dx
+            if z >= zbuf[row, i]:
+                zbuf[row, i] = z
+                c0, c1, c2 = _phong(a0 + d0dx * dx, a1 + d1dx * dx, a2 + d2dx * dx,
+                                    ambient, lights, material)
+                color[row, i, 0] = _byte(c0)
+                color[row, i, 1] = _byte(c1)
+                color[row, i, 2] = _byte(c2)
 
 
-# --- The fill kernels: batched ``tris (n, 3, 3)``, then indexed meshes ---------------------
-
-
-@_kernel
-def flat_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
-                colors: np.ndarray) -> None:
-    """Fill ``tris: (n, 3, 3) float64``, one colour each (``colors: (n, 3) float64``)."""
-    for f in range(tris.shape[0]):
-        _fill_flat(color, zbuf, tris[f], _byte(colors[f, 0]), _byte(colors[f, 1]),
-                   _byte(colors[f, 2]))
-
-
-@_kernel
-def gouraud_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
-                   vertex_colors: np.ndarray) -> None:
-    """Fill ``tris (n, 3, 3)`` interpolating ``vertex_colors: (n, 3, 3) float64`` (0-255)."""
-    ambient, unread = np.zeros(3), np.zeros((0, 3))
-    for f in range(tris.shape[0]):
-        _fill_gouraud(color, zbuf, tris[f], vertex_colors[f], ambient, unread, unread, unread)
+# --- The fill kernels: one per shading model, over the faces of an indexed mesh ------------
+# ``screen (V, 3)`` points, ``faces (F, 3) int32``; each face is gathered, culled (kept if
+# counter-clockwise seen from +z) and filled. Each returns how many faces have a non-finite
+# screen coordinate (they are not drawn). Lighting arguments: ``ambient (3,)``,
+# ``lights (L, 6)`` (unit direction towards the light, colour), ``material (3, 3)`` rows ka,
+# kd, ks; the view vector is (0, 0, 1).
 
 
 @_kernel
-def phong_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray,
-                 vertex_normals: np.ndarray, ambient: np.ndarray, light_dirs: np.ndarray,
-                 light_colors: np.ndarray, material: np.ndarray) -> None:
-    """Fill ``tris (n, 3, 3)``, lighting each pixel with the interpolated, renormalised normal.
-
-    ``vertex_normals (n, 3, 3)``, ``ambient (3,)``, ``light_dirs (L, 3)`` unit,
-    ``light_colors (L, 3)``, ``material (3, 3)`` rows ka, kd, ks; view vector (0, 0, 1).
-    """
-    for f in range(tris.shape[0]):
-        _fill_phong(color, zbuf, tris[f], vertex_normals[f], ambient, light_dirs,
-                    light_colors, material)
-
-
-@_kernel
-def mesh_flat_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
-                     view: np.ndarray, faces: np.ndarray, ambient: np.ndarray,
-                     light_dirs: np.ndarray, light_colors: np.ndarray,
-                     material: np.ndarray) -> int:
-    """Cull, light (face normal in ``view`` space) and fill each face; returns how many faces
-    have a non-finite screen coordinate (they are not drawn).
-
-    ``screen (V, 3)``, ``view (V, 3)`` the same vertices in screen and view space (may be the
-    same array), ``faces (F, 3) int32``; the lighting arguments as in ``phong_kernel``.
-    """
+def flat_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray, view: np.ndarray,
+                faces: np.ndarray, ambient: np.ndarray, lights: np.ndarray,
+                material: np.ndarray) -> int:
+    """Each front face in one colour, lit by its normal taken in ``view (V, 3)`` space (the
+    same vertices as ``screen``; may be the same array)."""
     tri = np.empty((3, 3))
     tv = np.empty((3, 3))
     dropped = 0
@@ -293,28 +264,37 @@ def mesh_flat_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
         if drawn:
             _gather(view, faces, f, tv)
             nx, ny, nz = _cross(tv)
-            r, g, b = _phong(nx, ny, nz, ambient, light_dirs, light_colors, material)
+            r, g, b = _phong(nx, ny, nz, ambient, lights, material)
             _fill_flat(color, zbuf, tri, _byte(r), _byte(g), _byte(b))
     return dropped
 
 
 @_kernel
-def mesh_gouraud_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
-                        faces: np.ndarray, vertex_colors: np.ndarray) -> int:
-    """Cull and fill each face interpolating ``vertex_colors (V, 3)`` (0-255); returns the
-    count of faces with a non-finite screen coordinate."""
-    unread = np.zeros((0, 3))
-    return _gouraud_faces(color, zbuf, screen, faces, vertex_colors, np.zeros(3), unread,
-                          unread, unread)
+def gouraud_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
+                   faces: np.ndarray, vertex_colors: np.ndarray) -> int:
+    """Each front face interpolating ``vertex_colors (V, 3)`` (0-255)."""
+    tri = np.empty((3, 3))
+    vt = np.empty((3, 3))
+    dropped = 0
+    for f in range(faces.shape[0]):
+        drawn, bad = _face(screen, faces, f, tri)
+        dropped += bad
+        if drawn and _gather(vertex_colors, faces, f, vt):
+            _fill_gouraud(color, zbuf, tri, vt)
+    return dropped
 
 
 @_kernel
-def mesh_phong_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
-                      faces: np.ndarray, vertex_normals: np.ndarray, ambient: np.ndarray,
-                      light_dirs: np.ndarray, light_colors: np.ndarray,
-                      material: np.ndarray) -> int:
-    """Cull and fill each face, lighting every pixel from ``vertex_normals (V, 3)``; returns
-    the count of faces with a non-finite screen coordinate."""
-    return _phong_faces(color, zbuf, screen, faces, vertex_normals, ambient, light_dirs,
-                        light_colors, material)
-
+def phong_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray, faces: np.ndarray,
+                 vertex_normals: np.ndarray, ambient: np.ndarray, lights: np.ndarray,
+                 material: np.ndarray) -> int:
+    """Each front face lit per pixel from the interpolated ``vertex_normals (V, 3)``."""
+    tri = np.empty((3, 3))
+    vt = np.empty((3, 3))
+    dropped = 0
+    for f in range(faces.shape[0]):
+        drawn, bad = _face(screen, faces, f, tri)
+        dropped += bad
+        if drawn and _gather(vertex_normals, faces, f, vt):
+            _fill_phong(color, zbuf, tri, vt, ambient, lights, material)
+    return dropped
