@@ -122,3 +122,22 @@ def test_a_render_does_not_import_scipy_linalg(tmp_path: Path) -> None:
                          capture_output=True, text=True, env=env, timeout=300)
     assert out.returncode == 0, out.stderr
     assert (tmp_path / "out" / "03_solids.png").is_file()
+
+
+def test_a_misspelt_subcommand_gets_a_suggestion(tmp_path: Path) -> None:
+    out = run("rendr", tmp_path / "x.mdl")
+    assert out.returncode == 2
+    assert "did you mean 'render'?" in out.stderr
+
+
+def test_skip_unknown_turns_a_student_command_into_a_warning(tmp_path: Path) -> None:
+    script = tmp_path / "own.mdl"
+    script.write_text("push\ntetra 1 2 3\nsphere 250 250 0 100\npop\nsave out.png\n")
+    strict = run("check", script)
+    assert strict.returncode == 65 and f"{script}:2:1: error: unknown command" in strict.stderr
+    lenient = run("check", "--skip-unknown", script)
+    assert lenient.returncode == 0, lenient.stderr
+    assert f"{script}:2:1: warning: unknown command 'tetra' skipped" in lenient.stderr
+    rendered = run("render", "--skip-unknown", script, "-o", tmp_path)
+    assert rendered.returncode == 0, rendered.stderr
+    assert (tmp_path / "out.png").read_bytes().startswith(b"\x89PNG")

@@ -81,16 +81,20 @@ def render_program(program: Program, output_dir: str | Path | None = None,
 
 
 def render_source(text: str, output_dir: str | Path | None = None, *,
-                  filename: str = "<string>", **options: object) -> Rendering:
-    """Compile and render MDL text. Raises ``CompileError`` with every diagnostic."""
+                  filename: str = "<string>", skip_unknown: bool = False,
+                  **options: object) -> Rendering:
+    """Compile and render MDL text. Raises ``CompileError`` with every diagnostic.
+    ``skip_unknown``: an unknown command is a warning and is skipped with its arguments."""
     from moviola.compiler import compile_source
 
-    return render_program(compile_source(text, filename), output_dir, **options)
+    program = compile_source(text, filename, skip_unknown=skip_unknown)
+    return render_program(program, output_dir, **options)
 
 
-def render_file(path: str | Path, output_dir: str | Path | None = None,
-                **options: object) -> Rendering:
-    """Compile and render an MDL file (mesh paths are looked up beside it)."""
+def render_file(path: str | Path, output_dir: str | Path | None = None, *,
+                skip_unknown: bool = False, **options: object) -> Rendering:
+    """Compile and render an MDL file (mesh paths are looked up beside it).
+    ``skip_unknown``: an unknown command is a warning and is skipped with its arguments."""
     from moviola.compiler import compile_file
 
-    return render_program(compile_file(path), output_dir, **options)
+    return render_program(compile_file(path, skip_unknown=skip_unknown), output_dir, **options)

@@ -12,13 +12,15 @@ import argparse
 import contextlib
 import gc
 import os
+import re
 import sys
+import typing
 from collections.abc import Iterator, Sequence
 from dataclasses import replace
 from pathlib import Path
 
 from moviola import __version__
-from moviola.diagnostics import CompileError, Diagnostic, render_all, summary
+from moviola.diagnostics import CompileError, Diagnostic, closest, render_all, summary
 from moviola.settings import Limits, RenderSettings
 
 # Exit codes (sysexits.h where one fits).
@@ -92,6 +94,12 @@ def _positive_float(text: str) -> float:
     return value
 
 
+def _add_skip_unknown(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--skip-unknown", action="store_true",
+                        help="an unknown command is a warning and is skipped with its "
+                        "arguments (for running a class's scripts in bulk)")
+
+
 def _add_render_flags(render: argparse.ArgumentParser) -> None:
     render.add_argument("script", type=Path, help="the .mdl script")
     render.add_argument("-o", "--output", type=Path, default=Path("."), metavar="DIR",
@@ -118,12 +126,22 @@ def _add_render_flags(render: argparse.ArgumentParser) -> None:
                         default=Limits.max_animation_gib, metavar="GIB",
                         help="refuse animations whose frames need more memory "
                              f"(default {Limits.max_animation_gib:g})")
+    _add_skip_unknown(render)
     render.add_argument("-q", "--quiet", action="store_true", help="print only errors")
     render.add_argument("--no-color", action="store_true", help=argparse.SUPPRESS)
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse, with "did you mean" for a misspelt choice (``moviola rendr x.mdl``)."""
+
+    def error(self, message: str) -> typing.NoReturn:
+        m = re.search(r"invalid choice: '([^']*)' \(choose from (.*)\)", message)
+        near = m and closest(m.group(1), re.findall(r"'([^']*)'", m.group(2)))
+        super().error(f"{message}; did you mean '{near}'?" if near else message)
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="moviola", description="Compile and render MDL scene and animation scripts.",
         epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"moviola {__version__}")
@@ -140,6 +158,7 @@ def build_parser() -> argparse.ArgumentParser:
     check = sub.add_parser("check", help="compile only and report every diagnostic")
     check.add_argument("scripts", type=Path, nargs="+", metavar="script")
     check.add_argument("--no-color", action="store_true", help=argparse.SUPPRESS)
+    _add_skip_unknown(check)
 
     tokens = sub.add_parser("tokens", help="print the token stream of a script")
     tokens.add_argument("script", type=Path)
@@ -235,7 +254,7 @@ def cmd_check(args: argparse.Namespace, console: Console) -> int:
             worst = max(worst, EXIT_NOINPUT)
             continue
         try:
-            program = compile_file(path)
+            program = compile_file(path, skip_unknown=args.skip_unknown)
         except CompileError as err:
             console.diagnostics(err.diagnostics, err.sources)
             console.info(f"{path}: {summary(err.diagnostics)}")
@@ -304,7 +323,8 @@ def cmd_render(args: argparse.Namespace, console: Console) -> int:
     settings = settings_from(args)
     try:
         program = compile_file(args.script, max_frames=settings.limits.max_frames,
-                               max_pixels=settings.limits.max_pixels)
+                               max_pixels=settings.limits.max_pixels,
+                               skip_unknown=getattr(args, "skip_unknown", False))
         engine.preflight(program, settings)
     except CompileError as err:
         console.diagnostics(err.diagnostics, err.sources)

@@ -13,7 +13,7 @@ from lark import Lark
 
 from moviola.compiler import nodes
 from moviola.compiler.analyzer import Analyzer
-from moviola.compiler.builder import layout
+from moviola.compiler.builder import Builder, layout
 from moviola.compiler.commands import COMMANDS, RESERVED, SIGNATURES, TABLE, args_of
 from moviola.compiler.grammar import grammar_text
 from moviola.compiler.parser import parse, tokenize
@@ -34,16 +34,19 @@ def test_each_command_once() -> None:
 def test_the_grammar_has_a_rule_and_a_keyword_for_each_command_and_no_other(
         grammar: Lark) -> None:
     origins = {str(r.origin.name) for r in grammar.rules}
-    command_rules = origins - {"start", "command", "__start_star_0", "__texture_star_1"}
+    command_rules = origins - {"start", "command", "stop"}
     assert {o for o in command_rules if not o.startswith("__")} == set(COMMANDS)
     alternatives = {str(r.expansion[0].name) for r in grammar.rules if r.origin.name == "command"}
     assert alternatives == set(COMMANDS)
-    keywords = {t.name for t in grammar.terminals if t.priority == 2} - {"SHADING_MODE", "EASING"}
+    keywords = {t.name for t in grammar.terminals if t.priority == 2} - {"SHADING_MODE", "STOP"}
     assert keywords == {c.upper() for c in COMMANDS}
 
 
 @pytest.mark.parametrize("cmd", TABLE, ids=[c.name for c in TABLE])
 def test_the_syntax_names_every_field_of_the_node(cmd: typing.Any) -> None:
+    if cmd.build:  # made by its own builder method from its own rule
+        assert callable(getattr(Builder, cmd.build, None)) and cmd.rule
+        return
     node, slots, _ = layout(cmd.name)
     named = {s[0] for s in slots} | {s[6] for s in slots if s[6]} | {"span"}
     required = {f.name for f in dataclasses.fields(node)

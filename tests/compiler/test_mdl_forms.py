@@ -25,6 +25,7 @@ FORMS: list[tuple[str, type]] = [
     ("line c 1 2 3 a 4 5 6 b", nodes.Line),
     ("mesh :teapot", nodes.Mesh), ("mesh : ../m/teapot.obj", nodes.Mesh),
     ("mesh c :cube.stl", nodes.Mesh), ("mesh shiny :cube.stl cs", nodes.Mesh),
+    ("mesh teapot.obj", nodes.Mesh), ("mesh ../m/teapot.obj cs", nodes.Mesh),
     ("circle 1 2 3 4", nodes.Circle), ("hermite 1 2 3 4 5 6 7 8", nodes.Hermite),
     ("bezier 1 2 3 4 5 6 7 8", nodes.Bezier), ("qbezier 1 2 3 4 5 6", nodes.QBezier),
     ("light 255 255 255 0.5 0.75 1", nodes.Light), ("light l 0.5 0.75 1 255 0 0", nodes.Light),
@@ -36,7 +37,7 @@ FORMS: list[tuple[str, type]] = [
     ("frames 10", nodes.Frames), ("basename out/anim", nodes.Basename),
     ("vary k 0 9 0 1", nodes.Vary),
     *((f"vary k 0 9 0 1 {e}", nodes.Vary)
-      for e in ("linear", "ease_in", "ease_out", "ease_in_out")),
+      for e in ("linear", "ease_in", "ease_out", "ease_in_out", "sine_in_out", "bounce")),
     ("set k 3", nodes.SetKnob), ("setknobs 1", nodes.SetKnobs),
     ("save_knobs pose", nodes.SaveKnobs), ("tween 0 9 a b", nodes.Tween),
     ("save out/face.png", nodes.Save), ("save face", nodes.Save), ("display", nodes.Display),
@@ -95,5 +96,5 @@ def test_names_with_dots_and_knob_x() -> None:
 def test_tokens_listing() -> None:
     listing = format_tokens(tokenize("push\nmesh shiny :a/b.obj // c\nsave x.png"))
     assert listing.splitlines() == [
-        "1:1  PUSH  'push'", "2:1  MESH  'mesh'", "2:6  NAME  'shiny'", "2:12  COLON  ':'",
+        "1:1  PUSH  'push'", "2:1  MESH  'mesh'", "2:6  MESH_WORD  'shiny'", "2:12  COLON  ':'",
         "2:13  FILENAME  'a/b.obj'", "3:1  SAVE  'save'", "3:6  FILENAME  'x.png'"]

@@ -8,11 +8,13 @@ Output: ``Program`` with its warnings; ``tokenize``/``format_tokens`` for ``movi
 
 from __future__ import annotations
 
+import bisect
 from pathlib import Path
 from typing import Any
 
 from moviola.compiler.analyzer import Places, analyze
-from moviola.compiler.parser import TokenInfo, format_tokens, parse
+from moviola.compiler.commands import TABLE
+from moviola.compiler.parser import BOM, Parsed, TokenInfo, format_tokens, parse_all
 from moviola.compiler.parser import tokenize as _tokenize
 from moviola.diagnostics import CompileError, Diagnostic, Severity, Span
 from moviola.program.ops import Program
@@ -23,20 +25,54 @@ __all__ = ["CompileError", "TokenInfo", "compile_file", "compile_source", "forma
 
 def compile_source(text: str, filename: str = "<string>", *, script_dir: Path | None = None,
                    cwd: Path | None = None, max_frames: int = 10_000,
-                   max_pixels: int = 8192 * 8192) -> Program:
-    """Compile MDL ``text``; raises CompileError carrying every error (and warning)."""
+                   max_pixels: int = 8192 * 8192, skip_unknown: bool = False) -> Program:
+    """Compile MDL ``text``; raises CompileError carrying every error (and warning).
+
+    Syntax and semantic errors come together: the commands that parsed are analyzed even when
+    others did not, and what the analyzer says only because a broken command is missing is
+    left out. ``skip_unknown``: an unknown command is a warning and is skipped."""
+    text = text.removeprefix(BOM)
+    places = Places(script_dir, cwd if cwd is not None else Path.cwd(), max_frames, max_pixels)
     try:
-        script = parse(text, filename)
-        places = Places(script_dir, cwd if cwd is not None else Path.cwd(), max_frames,
-                        max_pixels)
-        program = analyze(script, places)
-    except CompileError as err:
-        err.sources.setdefault(filename, text)
-        raise
+        parsed = parse_all(text, filename, skip_unknown=skip_unknown)
+        program: Program | None = None
+        try:
+            program = analyze(parsed.script, places)
+            semantic = list(program.warnings)
+        except CompileError as err:
+            semantic = err.diagnostics
     except RecursionError as err:  # belt and braces: no stage recurses on input size
         raise _internal(filename, text, err) from err
+    diagnostics = sorted(parsed.diagnostics + _not_caused(semantic, parsed), key=_order)
+    if program is None or any(d.is_error for d in diagnostics):
+        # CRLF files: the source lines shown under a message end without a stray \r.
+        raise CompileError(diagnostics, {filename: text.replace("\r\n", "\n")})
     source_path = None if filename == "<string>" else filename
-    return Program(**{**_fields(program), "source_path": source_path})
+    return Program(**{**_fields(program), "source_path": source_path,
+                      "warnings": tuple(diagnostics)})
+
+
+def _not_caused(semantic: list[Diagnostic], parsed: Parsed) -> list[Diagnostic]:
+    """The analyzer's findings less those a syntax error may have caused: a finding about a
+    command whose table entry lists, in ``after``, a command that a syntax error broke (a
+    ``pop`` once a misspelt ``push`` is missing, a ``vary`` once ``frames`` is)."""
+    broken = {name for name, _ in parsed.broken if name is not None}
+    if not broken:
+        return semantic
+    starts = [(c.span.line, c.span.col) for c in parsed.script.commands]
+    kept = []
+    for diag in semantic:
+        if diag.span is not None:
+            at = bisect.bisect_right(starts, (diag.span.line, diag.span.col)) - 1
+            if at >= 0 and broken & set(
+                    BY_NODE[type(parsed.script.commands[at])].after):
+                continue
+        kept.append(diag)
+    return kept
+
+
+def _order(d: Diagnostic) -> tuple[int, int]:
+    return (d.span.line, d.span.col) if d.span else (1 << 30, 0)
 
 
 def compile_file(path: str | Path, **kw: Any) -> Program:
@@ -53,6 +89,10 @@ def compile_file(path: str | Path, **kw: Any) -> Program:
         raise CompileError([_not_utf8(path, data, err.start)]) from err
     kw.setdefault("script_dir", path.resolve().parent)
     return compile_source(text, str(path), **kw)
+
+
+# Commands that share a node (generate_rayfiles, web, texture) share what they depend on.
+BY_NODE = {c.node: c for c in reversed(TABLE)}
 
 
 def tokenize(text: str, filename: str = "<string>") -> list[TokenInfo]:

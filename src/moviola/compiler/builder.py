@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import re
 from collections.abc import Callable
 from typing import Any
 
@@ -34,6 +35,9 @@ def short(text: str, limit: int = 40) -> str:
     """Text for a message: long runs are cut, control characters escaped."""
     cut = text if len(text) <= limit else text[:limit] + "…"
     return cut.encode("unicode_escape").decode("ascii") if not cut.isprintable() else cut
+
+
+NAME = re.compile(r"[A-Za-z_.][A-Za-z0-9_.]*")
 
 
 @functools.cache
@@ -62,7 +66,7 @@ class Builder:
         self.diagnostics = diagnostics
         self.convert: dict[str, Callable[[Token], Any]] = {
             "NUMBER": self.number, "NAME": self.name, "AXIS": self.axis, "FILENAME": str,
-            "MODE": _lower, "EASING": _lower}
+            "MODE": _lower, "WORD": _lower}
 
     def _span(self, tok: Token) -> Span:
         return token_span(self.filename, tok)
@@ -72,17 +76,53 @@ class Builder:
 
     def transform(self, tree: Tree[Token]) -> list[nodes.Command]:
         """The commands of a ``start`` tree (``?command`` is inlined: its children are the
-        commands' own trees)."""
+        commands' own trees; the last may be ``stop``, or None)."""
         out = []
         for sub in tree.children:
-            assert isinstance(sub, Tree)
-            out.append(self.command(str(sub.data), sub.children))  # type: ignore[arg-type]
+            if not isinstance(sub, Tree):
+                continue
+            if sub.data == "stop":
+                self.stop(sub.children)  # type: ignore[arg-type]
+                continue
+            node = self.command(str(sub.data), sub.children)  # type: ignore[arg-type]
+            if node is not None:
+                out.append(node)
         return out
 
+    def stop(self, children: list[Token | None]) -> None:
+        """``quit`` or ``end``: one warning if anything but comments follows it."""
+        keyword, rest = children
+        if rest is not None:
+            assert keyword is not None
+            word = str(rest).split(None, 1)[0]
+            line, col = rest.line or 1, rest.column or 1
+            self.diagnostics.append(Diagnostic(
+                Severity.WARNING, f"everything after '{keyword}' is ignored",
+                Span(self.filename, line, col, line, col + len(word)),
+                f"'{keyword.lower()}' ends the script"))
+
+    def mesh(self, children: list[Token | None], span: Span) -> nodes.Mesh:
+        """``mesh FILE``, ``mesh :FILE``, ``mesh C :FILE``, each with an optional ``CS``: the
+        two alternatives of the rule, told apart by their number of children."""
+        if len(children) == 5:  # MESH MESH_WORD [COLON FILENAME] [NAME]
+            _, word, _, file, coords = children
+        else:  # MESH COLON FILENAME [NAME]
+            (_, _, file, coords), word = children, None
+        assert (word or file) is not None
+        material = None if word is None or file is None else self.name_of_word(word)
+        path = file if file is not None else word
+        assert path is not None
+        return nodes.Mesh(material, str(path), self._span(path),
+                          None if coords is None else self.name(coords), span)
+
     def command(self, name: str, children: list[Token | None]) -> Any:
-        node, slots, named = layout(name)
+        """The node of one command, or None when it is broken (its error is reported)."""
         keyword = children[0]
         assert keyword is not None
+        build = BY_NAME[name].build
+        if build:
+            return getattr(self, build)(children, self._span(keyword))
+        node, slots, named = layout(name)
         values: dict[str, Any] = {"span": self._span(keyword)}
         if named:
             values["command"] = name
@@ -117,6 +157,13 @@ class Builder:
             what = "a shading mode" if tok.lower() in SHADING_MODES else "a command name"
             self._error(f"'{tok}' is {what} and cannot be used as a name", self._span(tok))
         return nodes.Name(str(tok), self._span(tok))
+
+    def name_of_word(self, tok: Token) -> nodes.Name:
+        """A word lexed before it was known to be a name (``mesh WORD :FILE``)."""
+        if not NAME.fullmatch(tok):
+            self._error(f"'{short(tok)}' is not a constants name", self._span(tok),
+                        "a name is a letter, '_' or '.', then letters, digits, '_' and '.'")
+        return self.name(tok)
 
     def axis(self, tok: Token) -> nodes.Name:
         axis = self.name(tok)

@@ -13,11 +13,10 @@ Output: ``TABLE`` and what is derived from it — ``COMMANDS`` (the keywords, in
 - ``field:KIND`` — one token into the node's ``field``. KIND is a terminal of ``mdl.lark``:
   ``NUMBER`` (a float), ``NAME`` (a ``nodes.Name``), ``FILENAME`` (the text; a node field
   ``<field>_span`` gets its span), ``AXIS`` (a NAME that must be x, y or z), ``MODE`` (a
-  shading mode, lower-cased), ``EASING`` (lower-cased text); ``ANY`` takes every NAME and
-  NUMBER to the next command (``texture``).
+  shading mode, lower-cased), ``WORD`` (a NAME as lower-cased text, for the analyzer to
+  resolve: an easing); ``ANY`` takes every NAME and NUMBER to the next command (``texture``).
 - ``field:NUMBER*3`` — three tokens into one tuple.
 - a trailing ``?`` makes the argument optional (None when absent); ``?=text`` gives a default.
-- ``":"`` — a colon that must be written and is not kept.
 """
 
 from __future__ import annotations
@@ -50,9 +49,16 @@ class Command:
     usage: str
     doc: str
     needs: str = ""
+    # The commands whose absence (broken by a syntax error) can change what the analyzer says
+    # about this one: such findings are dropped while that syntax error stands.
+    after: tuple[str, ...] = ()
+    rule: str = ""  # the Lark rule, where ``syntax`` cannot say it (keyword included)
+    build: str = ""  # the ``Builder`` method that makes the node from such a rule
 
 
 _SHAPE = "[constants] {} [coord_system]"
+_NAMES = ("constants", "save_coord_system")  # a shape names them
+_KNOBS = ("vary", "set", "setknobs", "tween", "frames")  # a transform's knob gets its values
 _NO_NUMBERS = ""
 
 TABLE: tuple[Command, ...] = (
@@ -60,33 +66,37 @@ TABLE: tuple[Command, ...] = (
     Command("push", "", nodes.Push, "_push", _NO_NUMBERS, "push",
             "copy the top of the coordinate stack"),
     Command("pop", "", nodes.Pop, "_pop", _NO_NUMBERS, "pop",
-            "remove the top of the coordinate stack"),
+            "remove the top of the coordinate stack", after=("push",)),
     Command("move", "offset:NUMBER*3 knob:NAME?", nodes.Move, "_move", "x y z",
-            "move x y z [knob]", "translate the top by (x, y, z), times the knob"),
+            "move x y z [knob]", "translate the top by (x, y, z), times the knob", after=_KNOBS),
     Command("scale", "factors:NUMBER*3 knob:NAME?", nodes.Scale, "_scale", "x y z",
-            "scale x y z [knob]", "scale the top by (x, y, z), times the knob"),
+            "scale x y z [knob]", "scale the top by (x, y, z), times the knob", after=_KNOBS),
     Command("rotate", "axis:AXIS degrees:NUMBER knob:NAME?", nodes.Rotate, "_rotate",
             "degrees", "rotate x|y|z degrees [knob]", "rotate the top about an axis",
-            "an axis (x, y or z)"),
+            "an axis (x, y or z)", after=_KNOBS),
     Command("save_coord_system", "name:NAME", nodes.SaveCoordSystem, "_save_coord_system",
             _NO_NUMBERS, "save_coord_system name", "remember the top under a name", "a name"),
     # --- shapes
     Command("sphere", "material:NAME? center:NUMBER*3 radius:NUMBER coords:NAME?",
             nodes.Sphere, "_sphere", "x y z r", "sphere " + _SHAPE.format("x y z r"),
-            "a sphere of radius r about (x, y, z)"),
+            "a sphere of radius r about (x, y, z)", after=_NAMES),
     Command("torus", "material:NAME? center:NUMBER*3 tube:NUMBER ring:NUMBER coords:NAME?",
             nodes.Torus, "_torus", "x y z r0 r1", "torus " + _SHAPE.format("x y z r0 r1"),
-            "a torus of tube radius r0 and ring radius r1 about (x, y, z)"),
+            "a torus of tube radius r0 and ring radius r1 about (x, y, z)", after=_NAMES),
     Command("box", "material:NAME? corner:NUMBER*3 size:NUMBER*3 coords:NAME?",
             nodes.Box, "_box", "x y z w h d", "box " + _SHAPE.format("x y z w h d"),
-            "a box from its left-top-front corner, w wide, h high, d deep"),
+            "a box from its left-top-front corner, w wide, h high, d deep", after=_NAMES),
     Command("line", "material:NAME? start:NUMBER*3 start_coords:NAME? end:NUMBER*3 "
             "end_coords:NAME?", nodes.Line, "_line", "x0 y0 z0 x1 y1 z1",
             "line [constants] x0 y0 z0 [coord_system] x1 y1 z1 [coord_system]",
-            "a line segment; each end may use its own coordinate system"),
-    Command("mesh", 'material:NAME? ":" path:FILENAME coords:NAME?', nodes.Mesh, "_mesh",
-            _NO_NUMBERS, "mesh [constants] :file [coord_system]",
-            "a triangle mesh file (OBJ, STL, PLY, OFF)", "':' and a file name"),
+            "a line segment; each end may use its own coordinate system", after=_NAMES),
+    # `mesh FILE`, `mesh :FILE` and `mesh C :FILE`, each with an optional coordinate system:
+    # a word, then maybe `:FILE`. Which is the file is the builder's call (``Builder.mesh``).
+    Command("mesh", "", nodes.Mesh, "_mesh", _NO_NUMBERS,
+            "mesh [constants] :file [coord_system] (or mesh file [coord_system])",
+            "a triangle mesh file (OBJ, STL, PLY, OFF)", "a file name",
+            rule="MESH MESH_WORD [COLON FILENAME] [NAME] | MESH COLON FILENAME [NAME]",
+            build="mesh", after=_NAMES),
     Command("circle", "center:NUMBER*3 radius:NUMBER", nodes.Circle, "_curve", "x y z r",
             "circle x y z r", "a circle in the x-y plane"),
     Command("hermite", "numbers:NUMBER*8", nodes.Hermite, "_curve",
@@ -98,13 +108,13 @@ TABLE: tuple[Command, ...] = (
             "qbezier x0 y0 x1 y1 x2 y2", "a quadratic Bezier curve"),
     Command("cylinder", "material:NAME? base:NUMBER*3 radius:NUMBER height:NUMBER coords:NAME?",
             nodes.Cylinder, "_cylinder", "x y z r h", "cylinder " + _SHAPE.format("x y z r h"),
-            "a cylinder from the centre of its base, the axis +y"),
+            "a cylinder from the centre of its base, the axis +y", after=_NAMES),
     Command("cone", "material:NAME? base:NUMBER*3 radius:NUMBER height:NUMBER coords:NAME?",
             nodes.Cone, "_cone", "x y z r h", "cone " + _SHAPE.format("x y z r h"),
-            "a cone from the centre of its base, the apex +y"),
+            "a cone from the centre of its base, the apex +y", after=_NAMES),
     Command("pyramid", "material:NAME? base:NUMBER*3 side:NUMBER height:NUMBER coords:NAME?",
             nodes.Pyramid, "_pyramid", "x y z s h", "pyramid " + _SHAPE.format("x y z s h"),
-            "a square pyramid from the centre of its base, the apex +y"),
+            "a square pyramid from the centre of its base, the apex +y", after=_NAMES),
     # --- lighting and materials
     Command("light", "name:NAME? numbers:NUMBER*6", nodes.Light, "_light", "x y z r g b",
             "light [name] x y z r g b (or, unnamed, light r g b x y z)",
@@ -120,22 +130,24 @@ TABLE: tuple[Command, ...] = (
             "a shading mode (wireframe, flat, gouraud, phong or raytrace)"),
     # --- animation
     Command("frames", "count:NUMBER", nodes.Frames, "_frames", "count", "frames count",
-            "the number of frames"),
+            "the number of frames", after=("basename",)),
     Command("basename", "name:FILENAME", nodes.Basename, "_basename", _NO_NUMBERS,
             "basename name", "the name of the animation's files", "a name"),
     Command("vary", "knob:NAME start_frame:NUMBER end_frame:NUMBER start_value:NUMBER "
-            "end_value:NUMBER easing:EASING?=linear", nodes.Vary, "_knob_command",
-            "f0 f1 v0 v1", "vary knob f0 f1 v0 v1 [linear|ease_in|ease_out|ease_in_out]",
-            "a knob goes from v0 to v1 over frames f0 to f1", "a knob name"),
+            "end_value:NUMBER easing:WORD?=linear", nodes.Vary, "_knob_command",
+            "f0 f1 v0 v1", "vary knob f0 f1 v0 v1 [easing]",
+            "a knob goes from v0 to v1 over frames f0 to f1", "a knob name", after=("frames",)),
     Command("set", "knob:NAME value:NUMBER", nodes.SetKnob, "_knob_command", "value",
-            "set knob value", "the value of a knob no vary drives", "a knob name"),
+            "set knob value", "the value of a knob no vary drives", "a knob name",
+            after=("frames", "vary")),
     Command("setknobs", "value:NUMBER", nodes.SetKnobs, "_knob_command", "value",
             "setknobs value", "the value of every knob"),
     Command("save_knobs", "name:NAME", nodes.SaveKnobs, "_knob_command", _NO_NUMBERS,
             "save_knobs list", "remember every knob's value under a name", "a knob list name"),
     Command("tween", "start_frame:NUMBER end_frame:NUMBER start_list:NAME end_list:NAME",
             nodes.Tween, "_knob_command", "f0 f1", "tween f0 f1 list0 list1",
-            "every knob goes from one saved list to another", "two knob list names"),
+            "every knob goes from one saved list to another", "two knob list names",
+            after=("frames", "save_knobs")),
     # --- output, view and the rest
     Command("save", "path:FILENAME", nodes.Save, "_save", _NO_NUMBERS, "save file",
             "write the image", "a file name"),
@@ -146,7 +158,7 @@ TABLE: tuple[Command, ...] = (
     Command("camera", "eye:NUMBER*3 aim:NUMBER*3", nodes.Camera, "_camera",
             "ex ey ez ax ay az", "camera ex ey ez ax ay az", "a perspective view"),
     Command("focal", "length:NUMBER", nodes.Focal, "_focal", "length", "focal length",
-            "the camera's focal length"),
+            "the camera's focal length", after=("camera",)),
     Command("generate_rayfiles", "", nodes.NoEffect, "_no_effect", _NO_NUMBERS,
             "generate_rayfiles", "accepted, no effect yet"),
     Command("web", "", nodes.NoEffect, "_no_effect", _NO_NUMBERS, "web",
@@ -159,8 +171,9 @@ BY_NAME: dict[str, Command] = {c.name: c for c in TABLE}
 COMMANDS: tuple[str, ...] = tuple(BY_NAME)
 COMMAND_TYPES = frozenset(c.upper() for c in COMMANDS)
 SHADING_MODES = ("wireframe", "flat", "gouraud", "goroud", "phong", "raytrace")
-EASINGS = ("linear", "ease_in", "ease_out", "ease_in_out")
 RESERVED = frozenset(COMMANDS) | frozenset(SHADING_MODES)
+# `quit` and `end` end a script (mdl.lark's STOP); not reserved: `tween 0 9 start end` is fine.
+STOP_WORDS = ("quit", "end")
 
 
 # --- what is derived -----------------------------------------------------------------------
@@ -179,12 +192,9 @@ class Arg:
 
 
 def args_of(syntax: str) -> tuple[Arg, ...]:
-    """``syntax`` read into ``Arg``s (a colon is an ``Arg`` with no field)."""
+    """``syntax`` read into ``Arg``s."""
     out = []
     for item in syntax.split():
-        if item == '":"':
-            out.append(Arg("", "COLON"))
-            continue
         field, _, kind = item.partition(":")
         kind, _, default = kind.partition("?=")
         optional = item.endswith("?") or bool(default)
@@ -197,7 +207,7 @@ def args_of(syntax: str) -> tuple[Arg, ...]:
 
 _WORD_END = "(?![A-Za-z0-9_.])"
 _TERMINAL = {"NUMBER": "NUMBER", "NAME": "NAME", "FILENAME": "FILENAME", "AXIS": "NAME",
-             "MODE": "SHADING_MODE", "EASING": "EASING", "COLON": "COLON"}
+             "MODE": "SHADING_MODE", "WORD": "NAME"}
 
 
 def _rule_body(arg: Arg) -> str:
@@ -216,13 +226,17 @@ def grammar_rules() -> str:
     lines = ["?command: " + " | ".join(COMMANDS)]
     for cmd in TABLE:
         body = " ".join(_rule_body(a) for a in args_of(cmd.syntax))
-        lines.append(f"{cmd.name}: {cmd.name.upper()} {body}".rstrip())
+        lines.append(f"{cmd.name}: " + (cmd.rule or f"{cmd.name.upper()} {body}".rstrip()))
     for name in COMMANDS:
         lines.append(f"{name.upper()}.2: /{name}{_WORD_END}/i")
-    # Longest first: `ease_in_out` must not lex as `ease_in` + `_out`.
-    for terminal, words in (("SHADING_MODE", SHADING_MODES), ("EASING", EASINGS)):
-        alternatives = "|".join(sorted(words, key=len, reverse=True))
-        lines.append(f"{terminal}.2: /({alternatives}){_WORD_END}/i")
+    # The word after `mesh` (a file, or the constants before `:FILE`): any run of non-blank
+    # characters but `:` that is not a keyword (`mesh` then `sphere …` is a mesh with no file).
+    # Accepted only right after `mesh`; the low priority keeps it out of the tokens Lark's
+    # fallback lexer makes for an error message (there FILENAME, the same run, wins).
+    keywords = "|".join((*COMMANDS, *STOP_WORDS))
+    lines.append(f"MESH_WORD.-2: /(?!(?:{keywords}){_WORD_END})[^\\s:]+/i")
+    alternatives = "|".join(sorted(SHADING_MODES, key=len, reverse=True))
+    lines.append(f"SHADING_MODE.2: /({alternatives}){_WORD_END}/i")
     return "\n".join(lines) + "\n"
 
 

@@ -237,8 +237,9 @@ class Vary:
     end_frame: float
     start_value: float
     end_value: float
-    easing: str  # lower-cased; "linear" when not written
+    easing: str  # lower-cased as written, any name (the analyzer resolves it); "linear" if none
     span: Span
+    easing_span: Span | None = None  # where the easing was written (None when it was not)
 
 
 @dataclass(frozen=True)

@@ -13,6 +13,8 @@ broken command is explained from its tokens; parsing resumes at the next command
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from lark.exceptions import UnexpectedCharacters, UnexpectedToken
 
 from moviola.compiler import nodes
@@ -20,17 +22,18 @@ from moviola.compiler.builder import Builder, short
 from moviola.compiler.commands import COMMANDS
 from moviola.compiler.grammar import lark_parser, parse_from
 from moviola.compiler.recovery import Run, TokenInfo, recover
-from moviola.diagnostics import CompileError, Diagnostic, Severity
+from moviola.diagnostics import CompileError, Diagnostic, Severity, Span
 
-__all__ = ["COMMANDS", "TokenInfo", "format_tokens", "parse", "tokenize"]
+__all__ = ["COMMANDS", "Parsed", "TokenInfo", "format_tokens", "parse", "parse_all", "tokenize"]
 
 MAX_ERRORS = 50
 # Editors on Windows start UTF-8 files with a byte-order mark; it is not part of the script.
 BOM = "\ufeff"
 
 
-def _run(text: str, filename: str, want_tokens: bool = False) -> Run:
-    run = Run(text, filename, [], [], [], want_tokens)
+def _run(text: str, filename: str, want_tokens: bool = False,
+         skip_unknown: bool = False) -> Run:
+    run = Run(text, filename, [], [], [], want_tokens, skip_unknown)
     if not want_tokens:
         try:  # the fast path: a script without syntax errors is parsed in one go
             run.trees.append(lark_parser().parse(text))
@@ -59,18 +62,35 @@ def _run(text: str, filename: str, want_tokens: bool = False) -> Run:
 # --- public -------------------------------------------------------------------------------
 
 
-def parse(text: str, filename: str = "<string>") -> nodes.Script:
-    """Source text → Script. Raises CompileError with every syntax error of the file."""
-    text = text.removeprefix(BOM)
-    run = _run(text, filename)
+@dataclass(frozen=True)
+class Parsed:
+    """What parsing gives even when there are syntax errors: the commands that parsed, every
+    diagnostic (in source order), and the commands the errors broke (see ``Run.broken``)."""
+
+    script: nodes.Script
+    diagnostics: list[Diagnostic]
+    broken: list[tuple[str | None, Span]]
+
+
+def parse_all(text: str, filename: str = "<string>", *,
+              skip_unknown: bool = False) -> Parsed:
+    """Source text → the commands that parsed and every syntax diagnostic; never raises
+    CompileError (so the analyzer can check the rest in the same run)."""
+    run = _run(text.removeprefix(BOM), filename, skip_unknown=skip_unknown)
     builder = Builder(filename, run.diagnostics)
     commands: list[nodes.Command] = []
     for tree in run.trees:
         commands.extend(builder.transform(tree))
-    if any(d.is_error for d in run.diagnostics):
-        errors = sorted(run.diagnostics, key=_order)
-        raise CompileError(errors, {filename: text})
-    return nodes.Script(filename, tuple(commands))
+    return Parsed(nodes.Script(filename, tuple(commands)),
+                  sorted(run.diagnostics, key=_order), run.broken)
+
+
+def parse(text: str, filename: str = "<string>", *, skip_unknown: bool = False) -> nodes.Script:
+    """Source text → Script. Raises CompileError with every syntax error of the file."""
+    parsed = parse_all(text, filename, skip_unknown=skip_unknown)
+    if any(d.is_error for d in parsed.diagnostics):
+        raise CompileError(parsed.diagnostics, {filename: text.removeprefix(BOM)})
+    return parsed.script
 
 
 def tokenize(text: str, filename: str = "<string>") -> list[TokenInfo]:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from lark import Token, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
@@ -20,9 +20,9 @@ from moviola.compiler.builder import short, token_span
 from moviola.compiler.commands import (
     COMMAND_TYPES,
     COMMANDS,
-    EASINGS,
     SHADING_MODES,
     SIGNATURES,
+    STOP_WORDS,
     Signature,
 )
 from moviola.compiler.grammar import tree_of
@@ -42,7 +42,7 @@ class TokenInfo:
 # keyword and to count the numbers on the way, never to parse. Keep its patterns in step with
 # the terminals of mdl.lark.
 _SCAN = re.compile(
-    r"(?P<ws>\s+)|(?P<comment>(?://|\#)[^\n]*)"
+    r"(?P<ws>\s+)|(?P<comment>(?://|\#)[^\n]*|/\*[\s\S]*?\*/)|(?P<open_comment>/\*)"
     r"|(?P<NUMBER>[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?(?![A-Za-z0-9_.]))"
     r"|(?P<NAME>[A-Za-z_.][A-Za-z0-9_.]*)|(?P<OTHER>\S+?(?=[\s]|$))|(?P<CHAR>\S)"
 )
@@ -62,7 +62,13 @@ def _scan(text: str, pos: int, line: int,
             continue
         if kind == "NAME" and value.lower() in COMMANDS:
             kind = value.upper()
+        elif kind == "NAME" and value.lower() in STOP_WORDS:
+            kind = "STOP"
         yield kind, value, m.start(), line, m.start() - line_start + 1
+
+
+# Where a command may start: what skipping a broken command stops at.
+BOUNDARY = COMMAND_TYPES | {"STOP"}
 
 
 @dataclass
@@ -75,11 +81,27 @@ class Run:
     trees: list[Tree[Token]]
     tokens: list[TokenInfo]
     want_tokens: bool = False  # only ``tokenize`` needs them; parse skips the bookkeeping
+    skip_unknown: bool = False  # an unknown command is a warning and is skipped
     errors: int = 0
+    # The command each syntax error broke (a keyword, or the one an unknown word is closest
+    # to, or None), where: the analyzer's findings that its absence could cause are dropped.
+    broken: list[tuple[str | None, Span]] = field(default_factory=list)
 
     def error(self, message: str, span: Span, hint: str | None = None) -> None:
         self.errors += 1
         self.diagnostics.append(Diagnostic(Severity.ERROR, message, span, hint))
+
+    def unknown(self, word: str, span: Span, near: str | None, message: str,
+                hint: str | None) -> None:
+        """A word in command position that is no command: an error, or with
+        ``skip_unknown`` a warning (and the caller skips its arguments)."""
+        if self.skip_unknown:
+            self.diagnostics.append(Diagnostic(
+                Severity.WARNING, f"unknown command '{short(word)}' skipped with its arguments",
+                span, hint))
+            return
+        self.broken.append((near, span))
+        self.error(message, span, hint)
 
     def span_at(self, line: int, col: int, length: int = 1) -> Span:
         return Span(self.filename, line, col, line, col + max(length, 1))
@@ -105,10 +127,15 @@ def _skip(run: Run, start: int) -> tuple[list[tuple[str, str, Span]], int]:
     line = text.count("\n", 0, start) + 1
     line_start = text.rfind("\n", 0, start) + 1
     skipped: list[tuple[str, str, Span]] = []
+    last_line = line
     for kind, value, at, ln, col in _scan(text, start, line, line_start):
-        if kind in COMMAND_TYPES:
+        if kind in BOUNDARY or (ln > last_line and _starts_misspelt(run, kind, value, at)):
             return skipped, at
+        last_line = ln
         span = run.span_at(ln, col, len(value))
+        if kind == "open_comment":
+            _unterminated(run, span)
+            return skipped, len(text)
         skipped.append((kind, value, span))
         if run.want_tokens:
             run.tokens.append(TokenInfo("UNKNOWN" if kind in ("OTHER", "CHAR") else kind,
@@ -139,6 +166,12 @@ def recover(run: Run, tokens: list[Token], err: UnexpectedInput) -> int:
     tree = tree_of(complete)
     if tree is not None:
         run.trees.append(tree)
+    opening = err.pos_in_stream if bad is None else bad.start_pos
+    if opening is not None and run.text.startswith("/*", opening):
+        # The command it interrupts is not reported: its missing part is inside the comment.
+        line, col = (err.line, err.column) if bad is None else (bad.line, bad.column)
+        _unterminated(run, run.span_at(line or 1, col or 1, 2))
+        return len(run.text)
     if broken and bad is not None and _next_command_misspelt(run, broken, bad):
         return _recover_short_command(run, broken, bad)
 
@@ -152,7 +185,7 @@ def recover(run: Run, tokens: list[Token], err: UnexpectedInput) -> int:
         where = f" in {broken[0].lower()}" if broken else ""
         run.error(f"unexpected character '{short(char)}'{where}", span)
         return _skip(run, at + 1)[1]
-    if bad.type in COMMAND_TYPES:
+    if bad.type in BOUNDARY:
         rest: list[tuple[str, str, Span]] = []
         resume = bad.start_pos or 0
     elif bad.type == "$END":
@@ -175,7 +208,7 @@ def _dangling(tokens: list[Token], bad: Token) -> bool:
 
     ``rotate z -90`` then ``coil 1 2 3`` on the next line parses as ``rotate z -90 coil`` and
     fails at ``1``; the error belongs to ``coil``, and ``rotate z -90`` is complete."""
-    if bad.type == "$END" or bad.type in COMMAND_TYPES or len(tokens) < 2:
+    if bad.type == "$END" or bad.type in BOUNDARY or len(tokens) < 2:
         return False
     name, before = tokens[-1], tokens[-2]
     if name.type != "NAME" or (name.line or 0) <= (before.end_line or before.line or 0):
@@ -218,6 +251,13 @@ def _recover_short_command(run: Run, broken: list[Token], bad: Token) -> int:
     return _skip(run, bad.end_pos or 0)[1]
 
 
+def _starts_misspelt(run: Run, kind: str, value: str, at: int) -> bool:
+    """Is a name that starts a line a misspelt command (``frmes 10``)? Skipping stops there,
+    so it is reported on its own rather than taken as arguments of the broken command."""
+    return kind == "NAME" and _misspelt_command(
+        run, Token("NAME", value, start_pos=at, end_pos=at + len(value)))
+
+
 def _misspelt_command(run: Run, bad: Token) -> bool:
     """A name close to a command word and followed by a number reads as a misspelt command
     (``push sphre 1 2 3 4``) rather than as an extra argument of the command before it."""
@@ -229,13 +269,11 @@ def _misspelt_command(run: Run, bad: Token) -> bool:
     return following is not None and following[0] == "NUMBER"
 
 
-def _block_comment(run: Run, value: str, span: Span) -> bool:
-    """C-style ``/* ... */`` comments are not MDL; say so instead of "unexpected '/*'"."""
-    if not value.startswith("/*"):
-        return False
-    run.error("'/*' block comments are not MDL", span,
-              "MDL comments start with // or # and run to the end of the line")
-    return True
+def _unterminated(run: Run, span: Span) -> None:
+    """A ``/*`` with no ``*/`` after it: the rest of the file would be a comment."""
+    run.error("unterminated comment: '/*' has no '*/'", Span(span.file, span.line, span.col,
+                                                            span.line, span.col + 2),
+              "everything after it is ignored; close it with */")
 
 
 def _explain_stray(run: Run, before: list[Token], bad: Token) -> None:
@@ -243,28 +281,23 @@ def _explain_stray(run: Run, before: list[Token], bad: Token) -> None:
     span = token_span(run.filename, bad)
     value = str(bad)
     last_cmd = next((t for t in reversed(before) if t.type in COMMAND_TYPES), None)
-    if bad.type == "NAME" and len(before) >= 6 and before[-6].type == "VARY":
-        hint = closest(value, EASINGS)
-        run.error(f"unknown easing '{short(value)}'", span,
-                  f"did you mean '{hint}'?" if hint else "easings: " + ", ".join(EASINGS))
-    elif _block_comment(run, value, span):
-        pass
-    elif (bad.type == "NAME" and last_cmd is not None and last_cmd.line == bad.line
+    if (bad.type == "NAME" and last_cmd is not None and last_cmd.line == bad.line
           and not _misspelt_command(run, bad)):
         # Most likely an extra argument of the command on the same line (another engine's
         # extension such as an easing on tween), not a new command.
         cmd = last_cmd.lower()
         near = closest(value, COMMANDS)
         also = f"; if '{short(value)}' starts a new command, did you mean '{near}'?" if near else ""
-        run.error(f"unexpected {_describe(bad.type, value)} after a complete {cmd} command",
-                  span, f"{cmd} takes {SIGNATURES[cmd].usage[len(cmd):].strip() or 'nothing'}"
-                  + also)
-    elif bad.type in ("NAME", "SHADING_MODE", "EASING"):
+        run.unknown(value, span, near,
+                    f"unexpected {_describe(bad.type, value)} after a complete {cmd} command",
+                    f"{cmd} takes {SIGNATURES[cmd].usage[len(cmd):].strip() or 'nothing'}"
+                    + also)
+    elif bad.type in ("NAME", "SHADING_MODE"):
         near = closest(value, COMMANDS)
         hint_text = f"did you mean '{near}'?" if near else None
         if bad.type == "SHADING_MODE":
-            hint_text = f"did you mean 'shading {value.lower()}'?"
-        run.error(f"unknown command '{short(value)}'", span, hint_text)
+            near, hint_text = "shading", f"did you mean 'shading {value.lower()}'?"
+        run.unknown(value, span, near, f"unknown command '{short(value)}'", hint_text)
     elif bad.type == "NUMBER":
         run.error(f"expected a command, got number '{short(value)}'", span)
     else:
@@ -278,22 +311,32 @@ def _explain_command(run: Run, broken: list[Token], bad: Token,
     cmd = keyword.lower()
     sig = SIGNATURES[cmd]
     kw_span = token_span(run.filename, keyword)
+    run.broken.append((cmd, kw_span))
     usage = f"{cmd} takes {sig.usage[len(cmd):].strip() or 'nothing'}"
-    args = [t.type for t in broken[1:]] + [kind for kind, _, _ in rest]
+    spans = [(t.type, token_span(run.filename, t)) for t in broken[1:]] + \
+        [(kind, span) for kind, _, span in rest]
+    args = [kind for kind, _ in spans]
     junk = next(((v, s) for k, v, s in rest if k in ("FILENAME", "OTHER", "CHAR", "COLON")
                  and not (k == "COLON" and cmd == "mesh")), None)
     count = args.count("NUMBER")
     if junk is not None and cmd != "texture":
-        if not _block_comment(run, junk[0], junk[1]):
-            run.error(f"unexpected '{short(junk[0])}' in {cmd}", junk[1], usage)
+        run.error(f"unexpected '{short(junk[0])}' in {cmd}", junk[1], usage)
     elif sig.counts and count not in sig.counts:
-        run.error(_count_message(cmd, sig, count), kw_span, usage)
-    elif cmd == "shading" and bad.type != "$END" and bad.type not in COMMAND_TYPES:
+        numbers = [span for kind, span in spans if kind == "NUMBER"]
+        fewer = [n for n in sig.counts if n < count]
+        if fewer:  # the caret under the first number too many
+            run.error(_count_message(cmd, sig, count), numbers[max(fewer)], usage)
+        elif bad.type not in BOUNDARY and bad.type != "$END" and bad.line == keyword.line:
+            run.error(f"expected a number in {cmd}, got {_describe(bad.type, str(bad))}",
+                      token_span(run.filename, bad), usage)
+        else:
+            run.error(_count_message(cmd, sig, count), kw_span, usage)
+    elif cmd == "shading" and bad.type != "$END" and bad.type not in BOUNDARY:
         hint = closest(str(bad), SHADING_MODES)
         run.error(f"unknown shading mode '{short(str(bad))}'", token_span(run.filename, bad),
                   f"did you mean '{hint}'?" if hint else usage)
-    elif bad.type == "$END" or bad.type in COMMAND_TYPES or (sig.needs and len(broken) == 1):
-        got = "" if bad.type == "$END" or bad.type in COMMAND_TYPES else \
+    elif bad.type == "$END" or bad.type in BOUNDARY or (sig.needs and len(broken) == 1):
+        got = "" if bad.type == "$END" or bad.type in BOUNDARY else \
             f", got {_describe(bad.type, str(bad))}"
         run.error(f"{cmd} expects {sig.needs or sig.usage}{got}", kw_span, usage)
     else:
