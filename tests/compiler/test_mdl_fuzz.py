@@ -13,22 +13,25 @@ from moviola.compiler.parser import COMMANDS
 CORPUS = [p.read_text() for p in sorted((Path(__file__).parent / "corpus").glob("*.mdl"))]
 WORDS = [*COMMANDS, "x", "y", "z", "k", "shiny", "flat", "phong", "ease_in", ":", ":teapot",
          "1", "-2.5", ".5", "4.", "+3", "1e-3", "1e999", "-1e400", "9" * 400, "nan", "inf",
-         "//", "#", "\n", "@", "\x00", "out/a.png", "1.2.3", "3x", "é", "\t", "\r\n"]
+         "//", "#", "\n", "@", "\x00", "out/a.png", "1.2.3", "3x", "é", "\t", "\r\n",
+         "/*", "*/", "end", "quit", "mesh teapot", "tetra", "sine_in_out"]
 
 
 def check(text: str) -> None:
-    try:
-        compile_source(text, "f.mdl")
-    except CompileError as err:
-        assert err.diagnostics
-        assert any(d.is_error for d in err.diagnostics)
+    for skip_unknown in (False, True):
+        try:
+            diagnostics = list(compile_source(text, "f.mdl", skip_unknown=skip_unknown).warnings)
+            assert not any(d.is_error for d in diagnostics)
+        except CompileError as err:
+            assert any(d.is_error for d in err.diagnostics)
+            str(err)  # rendering never fails either
+            diagnostics = err.diagnostics
         lines = text.split("\n")
-        for d in err.diagnostics:
+        for d in diagnostics:
             if d.span is None:
                 continue
             assert 1 <= d.span.line <= len(lines), d
             assert 1 <= d.span.col <= len(lines[d.span.line - 1]) + 1, d
-        str(err)  # rendering never fails either
 
 
 @given(st.lists(st.sampled_from(WORDS), max_size=60).map(" ".join))

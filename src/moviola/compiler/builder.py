@@ -61,9 +61,11 @@ def layout(command: str) -> tuple[type, tuple[Slot, ...], bool]:
 class Builder:
     """Lark tree → nodes; checks what the grammar cannot (finite numbers, axes, reserved names)."""
 
-    def __init__(self, filename: str, diagnostics: list[Diagnostic]) -> None:
+    def __init__(self, filename: str, diagnostics: list[Diagnostic],
+                 broken: list[tuple[str | None, Span]] | None = None) -> None:
         self.filename = filename
         self.diagnostics = diagnostics
+        self.broken = broken if broken is not None else []  # see ``recovery.Run.broken``
         self.convert: dict[str, Callable[[Token], Any]] = {
             "NUMBER": self.number, "NAME": self.name, "AXIS": self.axis, "FILENAME": str,
             "MODE": _lower, "WORD": _lower}
@@ -84,9 +86,12 @@ class Builder:
             if sub.data == "stop":
                 self.stop(sub.children)  # type: ignore[arg-type]
                 continue
+            errors = len(self.diagnostics)
             node = self.command(str(sub.data), sub.children)  # type: ignore[arg-type]
-            if node is not None:
+            if len(self.diagnostics) == errors:
                 out.append(node)
+            else:  # a command with an error is left out, as a broken one is
+                self.broken.append((str(sub.data), node.span))
         return out
 
     def stop(self, children: list[Token | None]) -> None:
@@ -116,7 +121,7 @@ class Builder:
                           None if coords is None else self.name(coords), span)
 
     def command(self, name: str, children: list[Token | None]) -> Any:
-        """The node of one command, or None when it is broken (its error is reported)."""
+        """The node of one command (errors found on the way are appended to diagnostics)."""
         keyword = children[0]
         assert keyword is not None
         build = BY_NAME[name].build
