@@ -2,11 +2,13 @@
 
 Input: nothing (plain data).
 Knows: for each command its keyword, its arguments (``syntax``, below), the node it becomes,
-the analyzer method that gives it meaning, its usage line for messages and a one-line doc.
+the analyzer method that gives it meaning, its usage line for messages, a one-line doc, and
+the commands whose absence changes what the analyzer says about it (``after``).
 Output: ``TABLE`` and what is derived from it — ``COMMANDS`` (the keywords, in order),
 ``SIGNATURES`` (counts of numbers and usage lines for the parser's messages), ``RESERVED``,
 ``grammar_rules()`` (the command rules and keyword terminals appended to ``mdl.lark``) and
-``layout()`` (which children of a rule fill which field of the node, for ``builder``).
+``args_of()`` (the arguments, from which ``builder.layout`` knows which children of a rule
+fill which field of the node).
 
 ``syntax`` is a space-separated list of the arguments after the keyword:
 
@@ -17,6 +19,9 @@ Output: ``TABLE`` and what is derived from it — ``COMMANDS`` (the keywords, in
   resolve: an easing); ``ANY`` takes every NAME and NUMBER to the next command (``texture``).
 - ``field:NUMBER*3`` — three tokens into one tuple.
 - a trailing ``?`` makes the argument optional (None when absent); ``?=text`` gives a default.
+
+A command that ``syntax`` cannot say (``mesh``: a word, then maybe ``:FILE``) gives its Lark
+``rule`` and the ``Builder`` method that makes its node (``build``).
 """
 
 from __future__ import annotations
