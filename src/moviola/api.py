@@ -83,19 +83,23 @@ def render_program(program: Program, output_dir: str | Path | None = None,
 
 def render_source(text: str, output_dir: str | Path | None = None, *,
                   filename: str = "<string>", mesh_path: Iterable[str | Path] = (),
-                  **options: object) -> Rendering:
+                  skip_unknown: bool = False, **options: object) -> Rendering:
     """Compile and render MDL text. Raises ``CompileError`` with every diagnostic.
-    ``mesh_path``: more folders where mesh files are looked up."""
+    ``mesh_path``: more folders where mesh files are looked up. ``skip_unknown``: an unknown
+    command is a warning and is skipped with its arguments."""
     from moviola.compiler import compile_source
 
-    return render_program(compile_source(text, filename, mesh_path=mesh_path), output_dir,
-                          **options)
+    program = compile_source(text, filename, mesh_path=mesh_path, skip_unknown=skip_unknown)
+    return render_program(program, output_dir, **options)
 
 
 def render_file(path: str | Path, output_dir: str | Path | None = None, *,
-                mesh_path: Iterable[str | Path] = (), **options: object) -> Rendering:
+                mesh_path: Iterable[str | Path] = (), skip_unknown: bool = False,
+                **options: object) -> Rendering:
     """Compile and render an MDL file (mesh paths are looked up beside it, in the current
-    folder, their model subfolders, then the ``mesh_path`` folders)."""
+    folder, their model subfolders, then the ``mesh_path`` folders). ``skip_unknown``: an
+    unknown command is a warning and is skipped with its arguments."""
     from moviola.compiler import compile_file
 
-    return render_program(compile_file(path, mesh_path=mesh_path), output_dir, **options)
+    program = compile_file(path, mesh_path=mesh_path, skip_unknown=skip_unknown)
+    return render_program(program, output_dir, **options)

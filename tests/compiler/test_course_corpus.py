@@ -25,7 +25,7 @@ from moviola.compiler import CompileError, compile_file, compile_source
 
 HERE = Path(__file__).parent / "course_corpus"
 SCRIPTS = sorted(HERE.glob("*.mdl"))
-NEEDS_PARSER = {"block_comments", "quit_at_end", "teapot_no_colon"}
+NEEDS_PARSER: set[str] = set()
 PAST_END = "vary range 0..50 reaches outside the frames 0..49"
 # (line, text in the message) of every warning a script gives, in order.
 WARNINGS: dict[str, list[tuple[int, str]]] = {
@@ -37,7 +37,7 @@ WARNINGS: dict[str, list[tuple[int, str]]] = {
     "sunset_backwards": [(3, "vary range ends before it starts (19 > 0)")],
     "earth_moon_past_end": [(10, "vary range 0..30 reaches outside the frames 0..29")],
     "solar_system": [(32, PAST_END), (33, PAST_END), (34, PAST_END), (35, PAST_END)],
-    "quit_at_end": [(4, "quit")],
+    "quit_at_end": [(5, "everything after 'quit' is ignored")],
 }
 # Files a script must write (beyond its frames), relative to the output folder.
 OUTPUTS = {"face_save_mdl": "face.mdl.png", "clock": "clock.ppm", "solar_system": "solar.gif",
