@@ -129,6 +129,26 @@ def test_vary_uses_the_written_easing() -> None:
     assert "unknown easing 'wobbly'" in warning.message and not warning.is_error
 
 
+def test_an_easing_may_be_two_words_and_tweens_ease_too() -> None:
+    program = compile_source("frames 5 basename a\nvary k 0 4 0 1 quad   in\n"
+                             "vary j 0 4 0 1 Bounce OUT\nset q 0 save_knobs lo set q 1\n"
+                             "save_knobs hi tween 0 4 lo hi quadratic in\n"
+                             "vary w 0 4 0 1 wobbly out")
+    values = {n: program.knobs.values[:, i] for i, n in enumerate(program.knobs.names)}
+    t = np.linspace(0, 1, 5)
+    assert np.allclose(values["k"], t * t)
+    assert np.allclose(values["j"], ease("bounce_out", t))
+    assert np.allclose(values["q"], t * t)
+    (warning,) = program.warnings
+    assert "unknown easing 'wobbly out'" in warning.message
+    assert warning.span is not None and (warning.span.line, warning.span.col) == (6, 16)
+
+
+def test_a_direction_word_on_the_next_line_is_not_an_easing() -> None:
+    with pytest.raises(CompileError, match="3:1: error: unknown command 'inout'"):
+        compile_source("frames 5 basename a\nvary k 0 4 0 1 sine\ninout")
+
+
 def naive_value(segments: list[Segment], frame: int) -> float:
     """The rule as MDL.md states it, one frame at a time."""
     covering = [s for s in segments if s.start <= frame <= s.end]

@@ -162,11 +162,12 @@ def resolve_easing(text: str) -> str | None:
     """The canonical easing (a key of ``EASINGS``) a script's word means, or None if unknown.
 
     Case, ``_``, ``-`` and a leading ``ease`` are ignored, and the direction may come first or
-    last: ``Quad_In``, ``quadIn``, ``in-quad``, ``easeInQuad`` are all ``quad_in``. ``ease_in``,
+    last, as one word or two: ``Quad_In``, ``quadIn``, ``in-quad``, ``easeInQuad``, ``quad in``
+    are all ``quad_in``. ``ease_in``,
     ``ease_out``, ``ease_in_out`` (and a bare ``ease``) are the cubic ones; a bare family name
     (``sine``, ``quadratic``) is its ``_in_out``.
     """
-    word = text.lower().replace("_", "").replace("-", "")
+    word = "".join(text.lower().split()).replace("_", "").replace("-", "")
     if word in ("linear", "ease"):
         return "linear" if word == "linear" else "cubic_in_out"
     word = word.removeprefix("ease")
@@ -253,17 +254,23 @@ class _Pass:
 def _drive(p: _Pass, cmd: nodes.Vary) -> None:
     p.order.setdefault(cmd.knob.text)
     rng = p.frame_range("vary", cmd.start_frame, cmd.end_frame, cmd.span)
-    easing = resolve_easing(cmd.easing)
-    if easing is None:
-        near = closest(cmd.easing, SUGGESTIONS)
-        p.warn(f"unknown easing '{cmd.easing}'; the range runs linear", cmd.span,
-               f"did you mean '{near}'?" if near else "easings: linear, ease_in, ease_out, "
-               "ease_in_out, and quad|cubic|quart|quint|sine|expo|circ|back|elastic|bounce "
-               "with _in, _out or _in_out")
-        easing = "linear"
+    easing = _easing(p, cmd)
     if rng is not None:
         seg = Segment(rng[0], rng[1], cmd.start_value, cmd.end_value, easing)
         p.segments.setdefault(cmd.knob.text, []).append(seg)
+
+
+def _easing(p: _Pass, cmd: nodes.Vary | nodes.Tween) -> str:
+    """The canonical easing ``cmd`` names; an unknown one warns and runs linear."""
+    easing = resolve_easing(cmd.easing)
+    if easing is None:
+        near = closest(cmd.easing, SUGGESTIONS)
+        p.warn(f"unknown easing '{cmd.easing}'; the range runs linear",
+               cmd.easing_span or cmd.span,
+               f"did you mean '{near}'?" if near else "easings: linear, ease_in, ease_out, "
+               "ease_in_out, and quad|cubic|quart|quint|sine|expo|circ|back|elastic|bounce "
+               "with _in, _out or _in_out")
+    return easing or "linear"
 
 
 def _tween(p: _Pass, cmd: nodes.Tween, saved_later: Mapping[str, Span]) -> None:
@@ -283,9 +290,10 @@ def _tween(p: _Pass, cmd: nodes.Tween, saved_later: Mapping[str, Span]) -> None:
     if rng is None or len(lists) != 2:
         return
     start, end = lists
+    easing = _easing(p, cmd)
     for knob in dict.fromkeys([*start, *end]):
         v0, v1 = start.get(knob, end.get(knob, 0.0)), end.get(knob, start.get(knob, 0.0))
-        p.segments.setdefault(knob, []).append(Segment(rng[0], rng[1], v0, v1))
+        p.segments.setdefault(knob, []).append(Segment(rng[0], rng[1], v0, v1, easing))
 
 
 def _assign(p: _Pass, cmds: Sequence[KnobCommand], driven: set[str]) -> None:

@@ -149,8 +149,9 @@ TABLE: tuple[Command, ...] = (
             "setknobs value", "the value of every knob"),
     Command("save_knobs", "name:NAME", nodes.SaveKnobs, "_knob_command", _NO_NUMBERS,
             "save_knobs list", "remember every knob's value under a name", "a knob list name"),
-    Command("tween", "start_frame:NUMBER end_frame:NUMBER start_list:NAME end_list:NAME",
-            nodes.Tween, "_knob_command", "f0 f1", "tween f0 f1 list0 list1",
+    Command("tween", "start_frame:NUMBER end_frame:NUMBER start_list:NAME end_list:NAME "
+            "easing:EASING?=linear",
+            nodes.Tween, "_knob_command", "f0 f1", "tween f0 f1 list0 list1 [easing]",
             "every knob goes from one saved list to another", "two knob list names",
             after=("frames", "save_knobs")),
     # --- the earlier assignments' form (one global matrix and an edge/polygon list)
@@ -252,7 +253,10 @@ def grammar_rules() -> str:
     lines.append(f"SHADING_MODE.2: /({alternatives}){_WORD_END}/i")
     # Any word after vary's numbers: the animation pass resolves it (unknown: a warning).
     # Its pattern is shorter than NAME's, so elsewhere a word still lexes as NAME.
-    lines.append("EASING: /[A-Za-z_][A-Za-z0-9_-]*/")
+    # A direction may follow as a second word on the same line (`sine inout`, `bounce out`).
+    # Priority -1: where a NAME could stand too (the lexer recovery uses), the word is a NAME.
+    lines.append("EASING.-1: /[A-Za-z_][A-Za-z0-9_-]*"
+                 f"([ \\t]+(in_out|in-out|inout|in|out){_WORD_END})?/i")
     return "\n".join(lines) + "\n"
 
 

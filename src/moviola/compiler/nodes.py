@@ -267,7 +267,9 @@ class Tween:
     end_frame: float
     start_list: Name
     end_list: Name
+    easing: str  # as on Vary: any name, "linear" if none (course scripts ease tweens too)
     span: Span
+    easing_span: Span | None = None
 
 
 # --- output, view and the rest ---------------------------------------------------------------
