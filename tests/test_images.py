@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from PIL import Image
 
-from moviola import images
+from moviola import files, images
 
 small_images = st.tuples(st.integers(1, 9), st.integers(1, 9)).flatmap(
     lambda hw: arrays(np.uint8, (hw[0], hw[1], 3)))
@@ -73,7 +73,7 @@ def test_no_extension_gets_png(tmp_path: Path) -> None:
 def test_failed_write_leaves_nothing(tmp_path: Path) -> None:
     target = tmp_path / "out.png"
     target.write_bytes(b"old")
-    with pytest.raises(RuntimeError), images.atomic_open(target) as fh:
+    with pytest.raises(RuntimeError), files.atomic_open(target) as fh:
         fh.write(b"half")
         raise RuntimeError("disk full")
     assert target.read_bytes() == b"old"

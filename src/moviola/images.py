@@ -1,26 +1,24 @@
 """Image files: PPM (P3/P6) read and write, PNG and the other still formats, animations.
 
 Input: images as ``(H, W, 3) uint8`` arrays, row 0 the top row; paths.
-Knows: the file formats, and that a write must be atomic (temp file + rename in the same folder),
-so an interrupted or failed save never leaves a truncated file behind.
+Knows: the file formats (encoders give bytes); every write goes through ``moviola.files``, so
+an interrupted or failed save never leaves a truncated file behind.
 Output: files on disk; arrays read back from PPM files.
 """
 
 from __future__ import annotations
 
-import contextlib
 import io
 import math
-import os
-import tempfile
 import zlib
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 
 import numpy as np
 
-STILL_FORMATS = (".png", ".ppm", ".gif", ".jpg", ".jpeg", ".bmp", ".tga", ".webp")
-ANIMATION_FORMATS = ("gif", "apng", "webp", "mp4", "frames")
+from moviola.files import atomic_path, write_atomic
+from moviola.settings import STILL_FORMATS
+
 _PILLOW_NAMES = {
     ".png": "PNG", ".gif": "GIF", ".jpg": "JPEG", ".jpeg": "JPEG",
     ".bmp": "BMP", ".tga": "TGA", ".webp": "WEBP",
@@ -29,34 +27,6 @@ _PILLOW_NAMES = {
 
 class ImageFormatError(ValueError):
     """A file is not a readable image of the expected format."""
-
-
-@contextlib.contextmanager
-def atomic_open(path: str | Path) -> Iterator[io.BufferedWriter]:
-    """Open a temporary file beside ``path``; rename it over ``path`` only if the block succeeds."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            os.fchmod(fh.fileno(), _new_file_mode())  # mkstemp makes 0600; outputs are not secret
-            yield fh
-            fh.flush()
-        os.replace(tmp, path)
-    except BaseException as exc:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        if isinstance(exc, OSError):
-            # Name the file the user asked for, not the temporary one (which is gone).
-            raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from exc
-        raise
-
-
-def _new_file_mode() -> int:
-    """The mode ``open()`` would give a new file: 0666 less the process umask."""
-    umask = os.umask(0o022)  # reading the umask means setting it; put it straight back
-    os.umask(umask)
-    return 0o666 & ~umask
 
 
 def _check_image(image: np.ndarray) -> np.ndarray:
@@ -185,10 +155,7 @@ def write_image(image: np.ndarray, path: str | Path) -> Path:
     path = Path(path)
     if not path.suffix:
         path = path.with_suffix(".png")
-    data = encode_still(image, path.suffix)
-    with atomic_open(path) as fh:
-        fh.write(data)
-    return path
+    return write_atomic(path, encode_still(image, path.suffix))
 
 
 _PALETTE_SAMPLE_PIXELS = 1 << 18
@@ -278,6 +245,12 @@ def gif_file(frames: Sequence[bytes], palette: bytes, width: int, height: int) -
     return header + b"".join(frames) + b";"
 
 
+def write_gif(frames: Sequence[bytes], palette: bytes, width: int, height: int,
+              path: Path) -> Path:
+    """Join GIF frame blocks (``gif_frame``) into the file ``path``."""
+    return write_atomic(path, gif_file(frames, palette, width, height))
+
+
 def encode_animation(frames: Sequence[np.ndarray], fmt: str, fps: float) -> bytes:
     """GIF (one shared palette), APNG or WebP bytes of ``frames``, looping forever."""
     from PIL import Image
@@ -307,36 +280,32 @@ def write_animation(frames: Sequence[np.ndarray], path: str | Path, fmt: str, fp
     path = Path(path)
     if fmt == "mp4":
         return write_mp4(frames, path, fps)
-    data = encode_animation(frames, fmt, fps)
-    with atomic_open(path) as fh:
-        fh.write(data)
-    return path
+    return write_atomic(path, encode_animation(frames, fmt, fps))
 
 
-def write_mp4(frames: Sequence[np.ndarray], path: Path, fps: float) -> Path:
-    """MP4 (H.264) through imageio-ffmpeg, padded to even sizes; needs the ``mp4`` extra."""
+def write_mp4(frames: Iterable[np.ndarray], path: Path, fps: float) -> Path:
+    """MP4 (H.264) through imageio-ffmpeg, padded to even sizes; needs the ``mp4`` extra.
+    ``frames`` may be a generator: each is sent to ffmpeg as it comes."""
     try:
         import imageio_ffmpeg
     except ImportError as exc:
         raise RuntimeError("MP4 output needs the mp4 extra: pip install 'moviola[mp4]'") from exc
-    h, w, _ = frames[0].shape
-    pad_h, pad_w = h % 2, w % 2
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".mp4", dir=path.parent)
-    os.fchmod(fd, _new_file_mode())
-    os.close(fd)
-    try:
-        writer = imageio_ffmpeg.write_frames(
-            tmp, (w + pad_w, h + pad_h), fps=fps, codec="libx264", pix_fmt_out="yuv420p",
-            macro_block_size=1, ffmpeg_log_level="error")
-        writer.send(None)
-        for frame in frames:
-            padded = np.pad(frame, ((0, pad_h), (0, pad_w), (0, 0)))
-            writer.send(np.ascontiguousarray(padded))
-        writer.close()
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
+    with atomic_path(path, suffix=".mp4") as tmp:  # ffmpeg picks the format by it
+        writer = None
+        try:
+            for frame in frames:
+                h, w, _ = frame.shape
+                pad_h, pad_w = h % 2, w % 2
+                if writer is None:
+                    writer = imageio_ffmpeg.write_frames(
+                        str(tmp), (w + pad_w, h + pad_h), fps=fps, codec="libx264",
+                        pix_fmt_out="yuv420p", macro_block_size=1, ffmpeg_log_level="error")
+                    writer.send(None)
+                padded = np.pad(frame, ((0, pad_h), (0, pad_w), (0, 0)))
+                writer.send(np.ascontiguousarray(padded))
+        finally:
+            if writer is not None:
+                writer.close()
+        if writer is None:
+            raise ValueError("an animation needs at least one frame")
     return path

@@ -1,14 +1,35 @@
-"""RenderSettings: every tunable of a render in one frozen dataclass.
+"""Every default and tunable of Moviola, stated once; RenderSettings carries them to a render.
 
 Input: values from the CLI or the Python API.
-Knows: the defaults and the safety limits.
+Knows: the defaults (canvas size, frame rate, tessellation steps, animation format), the file
+formats and their suffixes, and the safety limits. The CLI, the API, ``Scene``, the program
+(``Program``'s canvas size) and the compiler read them from here.
 Output: one immutable settings object passed explicitly to the engine.
+
+Standard library only: ``moviola.program`` imports it, and the program loads no more than
+NumPy (tests/test_boundaries.py).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+
+DEFAULT_WIDTH = 500  # the course's canvas when a script has no ``screen``
+DEFAULT_HEIGHT = 500
+DEFAULT_FPS = 50.0  # 2/100 s per frame, the course's GIF delay
+DEFAULT_STEPS = 100  # tessellation steps of spheres, tori and curves
+MIN_STEPS = 3
+
+# Stills: what ``save`` may write, by suffix (``.png`` when a path has none).
+STILL_FORMATS = (".png", ".ppm", ".gif", ".jpg", ".jpeg", ".bmp", ".tga", ".webp")
+DEFAULT_STILL_SUFFIX = ".png"
+MESH_FORMATS = (".obj", ".stl", ".ply", ".off")
+# Animations: the format names of ``--format`` and the suffix of the file each writes
+# (``frames``: only the frame files, no animation file).
+ANIMATION_SUFFIX = {"gif": ".gif", "apng": ".png", "webp": ".webp", "mp4": ".mp4"}
+ANIMATION_FORMATS = (*ANIMATION_SUFFIX, "frames")
+DEFAULT_ANIMATION_FORMAT = "gif"
 
 
 @dataclass(frozen=True)
@@ -26,10 +47,10 @@ class Limits:
 @dataclass(frozen=True)
 class RenderSettings:
     output_dir: Path = Path(".")
-    steps: int = 100
+    steps: int = DEFAULT_STEPS
     workers: int | None = None  # None: all cores for animations, 1 for stills
-    fps: float = 50.0  # 2/100 s per frame, the course's GIF delay
-    format: str = "gif"  # gif | apng | webp | mp4 | frames
+    fps: float = DEFAULT_FPS
+    format: str = DEFAULT_ANIMATION_FORMAT  # one of ANIMATION_FORMATS
     size: tuple[int, int] | None = None  # overrides the script's canvas size
     write_files: bool = True
     resume: bool = False

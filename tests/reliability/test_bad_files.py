@@ -19,7 +19,7 @@ import pytest
 from PIL import Image
 
 import moviola
-from moviola import cli, images
+from moviola import cli, files, images
 from reliability.subprocesses import assert_clean_failure, run_cli
 
 DATA = Path(__file__).resolve().parent.parent / "data"
@@ -132,14 +132,14 @@ def full_disk(monkeypatch: pytest.MonkeyPatch) -> None:
         handle = real_fdopen(fd, mode, *args, **kw)  # type: ignore[call-overload]
         return FullDisk(handle, 100) if "w" in mode else handle
 
-    monkeypatch.setattr(images.os, "fdopen", fdopen)
+    monkeypatch.setattr(files.os, "fdopen", fdopen)
 
 
 @pytest.mark.usefixtures("full_disk")
 def test_disk_full_mid_write_keeps_the_old_file_and_leaves_no_temp(tmp_path: Path) -> None:
     target = tmp_path / "out.png"
     target.write_bytes(b"the previous render")
-    with pytest.raises(OSError) as caught, images.atomic_open(target) as fh:
+    with pytest.raises(OSError) as caught, files.atomic_open(target) as fh:
         fh.write(b"x" * 1000)
     assert caught.value.errno == errno.ENOSPC and caught.value.filename == str(target)
     assert target.read_bytes() == b"the previous render"
@@ -159,14 +159,14 @@ def test_disk_full_through_the_cli(tmp_path: Path, capsys: pytest.CaptureFixture
 
 def test_disk_full_on_the_gif_keeps_every_frame(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
                                                 capsys: pytest.CaptureFixture[str]) -> None:
-    real = images.atomic_open
+    real = files.atomic_open
 
-    def gif_fails(path: str | Path) -> object:
+    def gif_fails(path: str | Path, *args: int) -> object:
         if str(path).endswith(".gif"):
             raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
-        return real(path)
+        return real(path, *args)
 
-    monkeypatch.setattr(images, "atomic_open", gif_fails)
+    monkeypatch.setattr(files, "atomic_open", gif_fails)
     path = script(tmp_path, ANIMATION)
     code = cli.main(["render", str(path), "-o", str(tmp_path), "--workers", "1", "--no-color"])
     assert code == cli.EXIT_CANTCREAT, capsys.readouterr().err

@@ -13,7 +13,6 @@ import functools
 import hashlib
 import os
 import sys
-import tempfile
 from importlib import resources
 from pathlib import Path
 
@@ -21,6 +20,8 @@ import lark
 from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 from lark.utils import TextSlice
+
+from moviola.files import atomic_open
 
 _OPTIONS = {"parser": "lalr", "lexer": "contextual", "maybe_placeholders": True}
 
@@ -65,17 +66,10 @@ def cached_parser(grammar: str, dirs: list[Path]) -> Lark:
 def _save(parser: Lark, folder: Path, name: str) -> bool:
     try:
         folder.mkdir(mode=0o700, parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{name}.", dir=folder)
-    except OSError:
-        return False
-    try:
-        with os.fdopen(fd, "wb") as fh:
+        with atomic_open(folder / name, mode=0o600) as fh:  # a pickle: the user's alone
             parser.save(fh)
-        os.replace(tmp, folder / name)
         return True
     except OSError:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
         return False
 
 

@@ -1,0 +1,78 @@
+"""Atomic file writes: a file is replaced whole or not at all.
+
+Input: the path to write, and bytes (or a block that writes them, or an outside program that
+writes to a path it is given).
+Knows: that a write must go to a temporary file beside the target and be renamed over it only
+when it succeeded, so an interrupted or failed write never leaves a truncated file behind; and
+that the new file gets the mode ``open()`` would give it. The temporary file is created with
+``os.open(..., O_CREAT | O_EXCL, mode)``, so the kernel applies the umask itself: the umask is
+never read (reading it means setting it, a race between threads).
+Output: the file at ``path``. Standard library only: the compiler uses it for its cache.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import os
+from collections.abc import Iterator
+from pathlib import Path
+
+# Outputs are not secret: the mode open() gives a new file, 0666 less the umask.
+FILE_MODE = 0o666
+
+
+@contextlib.contextmanager
+def atomic_path(path: str | Path, mode: int = FILE_MODE, suffix: str = ".part"
+                ) -> Iterator[Path]:
+    """An empty temporary file beside ``path`` for an outside program to write (by name;
+    ``suffix`` ends the name, for programs that choose the format by it); renamed over
+    ``path`` only if the block succeeds, else removed."""
+    path = Path(path)
+    tmp = _create_temp(path, mode, suffix)
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    except BaseException as exc:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        if isinstance(exc, OSError):
+            # Name the file the user asked for, not the temporary one (which is gone).
+            raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from exc
+        raise
+
+
+@contextlib.contextmanager
+def atomic_open(path: str | Path, mode: int = FILE_MODE) -> Iterator[io.BufferedWriter]:
+    """A binary file to write ``path``'s new contents to; they replace ``path`` only if the
+    block succeeds."""
+    with atomic_path(path, mode) as tmp:
+        fd = os.open(tmp, os.O_WRONLY | getattr(os, "O_BINARY", 0))
+        with os.fdopen(fd, "wb") as fh:
+            yield fh
+            fh.flush()
+
+
+def write_atomic(path: str | Path, data: bytes, mode: int = FILE_MODE) -> Path:
+    """Replace ``path`` with ``data`` atomically; returns the path."""
+    with atomic_open(path, mode) as fh:
+        fh.write(data)
+    return Path(path)
+
+
+def _create_temp(path: Path, mode: int, suffix: str) -> Path:
+    """A new empty file ``.NAME.XXXXXXXX.part`` (``suffix`` last) beside ``path``, its folder
+    made if missing, created exclusively with ``mode`` less the umask."""
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        for _ in range(100):
+            tmp = path.parent / f".{path.name}.{os.urandom(4).hex()}{suffix}"
+            try:
+                fd = os.open(tmp, os.O_CREAT | os.O_EXCL | os.O_WRONLY, mode)
+            except FileExistsError:
+                continue
+            os.close(fd)
+            return tmp
+    except OSError as exc:
+        raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from exc
+    raise FileExistsError(f"no free temporary name beside {path}")
