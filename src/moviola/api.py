@@ -17,7 +17,7 @@ import numpy as np
 
 from moviola.diagnostics import Diagnostic
 from moviola.program.ops import Program
-from moviola.settings import Limits, RenderSettings
+from moviola.settings import DEFAULT_FPS, Limits, RenderSettings
 
 
 @dataclass
@@ -27,7 +27,7 @@ class Rendering:
     frames: list[np.ndarray]
     written: list[Path] = field(default_factory=list)
     warnings: tuple[Diagnostic, ...] = ()
-    fps: float = 50.0
+    fps: float = DEFAULT_FPS
     dropped: dict[int, int] = field(default_factory=dict)  # frame → primitives not drawn
 
     @property

@@ -18,6 +18,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from moviola import __version__
+from moviola import settings as defaults
 from moviola.diagnostics import CompileError, Diagnostic, render_all, summary
 from moviola.settings import Limits, RenderSettings
 
@@ -58,8 +59,8 @@ def _size(text: str) -> tuple[int, int]:
     try:
         w, h = (int(v) for v in text.lower().split("x"))
     except ValueError as exc:
-        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT such as 500x500, got {text!r}"
-                                         ) from exc
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT such as {defaults.DEFAULT_WIDTH}x"
+                                         f"{defaults.DEFAULT_HEIGHT}, got {text!r}") from exc
     if w <= 0 or h <= 0:
         raise argparse.ArgumentTypeError("width and height must be positive")
     return w, h
@@ -77,8 +78,9 @@ def _positive_int(text: str) -> int:
 
 def _steps(text: str) -> int:
     value = _positive_int(text)
-    if not 3 <= value <= Limits.max_steps:
-        raise argparse.ArgumentTypeError(f"must be between 3 and {Limits.max_steps}")
+    if not defaults.MIN_STEPS <= value <= Limits.max_steps:
+        raise argparse.ArgumentTypeError(
+            f"must be between {defaults.MIN_STEPS} and {Limits.max_steps}")
     return value
 
 
@@ -99,18 +101,22 @@ def _add_render_flags(render: argparse.ArgumentParser) -> None:
     render.add_argument("--size", type=_size, metavar="WxH", help="override the canvas size")
     render.add_argument("--workers", type=_positive_int, metavar="N",
                         help="worker threads for animation frames (default: all cores)")
-    render.add_argument("--fps", type=_positive_float, default=50.0,
-                        help="animation frame rate (default 50: 2/100 s a frame)")
-    render.add_argument("--format", choices=["gif", "apng", "webp", "mp4", "frames"],
-                        default="gif", help="animation format (default gif)")
-    render.add_argument("--steps", type=_steps, default=100,
-                        help="tessellation steps for spheres, tori, curves (default 100)")
+    render.add_argument("--fps", type=_positive_float, default=defaults.DEFAULT_FPS,
+                        help=f"animation frame rate (default {defaults.DEFAULT_FPS:g}: "
+                             f"{100 / defaults.DEFAULT_FPS:g}/100 s a frame)")
+    render.add_argument("--format", choices=defaults.ANIMATION_FORMATS,
+                        default=defaults.DEFAULT_ANIMATION_FORMAT,
+                        help=f"animation format (default {defaults.DEFAULT_ANIMATION_FORMAT})")
+    render.add_argument("--steps", type=_steps, default=defaults.DEFAULT_STEPS,
+                        help="tessellation steps for spheres, tori, curves "
+                             f"(default {defaults.DEFAULT_STEPS})")
     render.add_argument("--resume", action="store_true",
                         help="keep animation frames already written, render the rest")
     render.add_argument("--max-frames", type=_positive_int, default=Limits.max_frames,
                         metavar="N", help=f"refuse more frames (default {Limits.max_frames})")
     render.add_argument("--max-pixels", type=_positive_int, default=Limits.max_pixels,
-                        metavar="N", help="refuse larger canvases (default 8192x8192)")
+                        metavar="N",
+                        help=f"refuse larger canvases (default {Limits.max_pixels} pixels)")
     render.add_argument("--max-mesh-triangles", type=_positive_int,
                         default=Limits.max_mesh_triangles, metavar="N",
                         help=f"refuse bigger mesh files (default {Limits.max_mesh_triangles})")

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from moviola.files import atomic_path, write_atomic
-from moviola.settings import STILL_FORMATS
+from moviola.settings import DEFAULT_STILL_SUFFIX, STILL_FORMATS
 
 _PILLOW_NAMES = {
     ".png": "PNG", ".gif": "GIF", ".jpg": "JPEG", ".jpeg": "JPEG",
@@ -154,7 +154,7 @@ def write_image(image: np.ndarray, path: str | Path) -> Path:
     """Write a still atomically; the format follows the extension (``.png`` if there is none)."""
     path = Path(path)
     if not path.suffix:
-        path = path.with_suffix(".png")
+        path = path.with_suffix(DEFAULT_STILL_SUFFIX)
     return write_atomic(path, encode_still(image, path.suffix))
 
 

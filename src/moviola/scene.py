@@ -26,10 +26,18 @@ from types import TracebackType
 
 import numpy as np
 
-from moviola.compiler.analyzer import MESH_EXTENSIONS, SHADING
+from moviola.compiler.analyzer import SHADING
 from moviola.geometry import transforms
 from moviola.program import ops
-from moviola.settings import Limits
+from moviola.settings import (
+    DEFAULT_HEIGHT,
+    DEFAULT_STEPS,
+    DEFAULT_STILL_SUFFIX,
+    DEFAULT_WIDTH,
+    MESH_FORMATS,
+    MIN_STEPS,
+    Limits,
+)
 
 AXES = ("x", "y", "z")
 MaterialRef = ops.Material | str | None
@@ -78,15 +86,15 @@ class Scene:
     (MDL ``shading``), ``steps`` the tessellation of spheres, tori and curves (``--steps``).
     """
 
-    def __init__(self, width: int = 500, height: int = 500, *, shading: str = "flat",
-                 steps: int = 100) -> None:
+    def __init__(self, width: int = DEFAULT_WIDTH, height: int = DEFAULT_HEIGHT, *,
+                 shading: str = "flat", steps: int = DEFAULT_STEPS) -> None:
         limits = Limits()
         self.width = _integer(width, "width", 1, limits.max_pixels)
         self.height = _integer(height, "height", 1, limits.max_pixels)
         if self.width * self.height > limits.max_pixels:
             raise ValueError(f"canvas {self.width}x{self.height} is larger than the limit of "
                              f"{limits.max_pixels} pixels")
-        self.steps = _integer(steps, "steps", 3, limits.max_steps)
+        self.steps = _integer(steps, "steps", MIN_STEPS, limits.max_steps)
         self._ops: list[ops.Op] = []
         self._materials: dict[str, ops.Material] = {}
         self._lights: dict[str, ops.Light] = {}
@@ -264,9 +272,9 @@ class Scene:
         file = Path(path)
         if not file.suffix:
             file = file.with_name(file.name + ".obj")
-        if file.suffix.lower() not in MESH_EXTENSIONS:
+        if file.suffix.lower() not in MESH_FORMATS:
             raise ValueError(f"unsupported mesh file type {file.suffix!r}; use one of "
-                             + ", ".join(MESH_EXTENSIONS))
+                             + ", ".join(MESH_FORMATS))
         if not file.is_file():
             raise ValueError(f"mesh file {str(file)!r} not found")
         self._append(ops.Mesh(self._material(material), str(file.resolve()),
@@ -330,7 +338,7 @@ class Scene:
     def _repr_png_(self) -> bytes:
         from moviola.images import encode_still
 
-        return encode_still(self.image(), ".png")
+        return encode_still(self.image(), DEFAULT_STILL_SUFFIX)
 
     # --- helpers ------------------------------------------------------------------------------
 

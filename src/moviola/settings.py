@@ -57,3 +57,8 @@ class RenderSettings:
     quiet: bool = False
     color: bool = False
     limits: Limits = Limits()
+
+    def __post_init__(self) -> None:
+        if self.format not in ANIMATION_FORMATS:
+            raise ValueError(f"unknown animation format {self.format!r}; use one of "
+                             + ", ".join(ANIMATION_FORMATS))

@@ -16,14 +16,15 @@ from moviola.compiler.parser import TokenInfo, format_tokens, parse
 from moviola.compiler.parser import tokenize as _tokenize
 from moviola.diagnostics import CompileError, Diagnostic, Severity, Span
 from moviola.program.ops import Program
+from moviola.settings import Limits
 
 __all__ = ["CompileError", "TokenInfo", "compile_file", "compile_source", "format_tokens",
            "tokenize"]
 
 
 def compile_source(text: str, filename: str = "<string>", *, script_dir: Path | None = None,
-                   cwd: Path | None = None, max_frames: int = 10_000,
-                   max_pixels: int = 8192 * 8192) -> Program:
+                   cwd: Path | None = None, max_frames: int = Limits.max_frames,
+                   max_pixels: int = Limits.max_pixels) -> Program:
     """Compile MDL ``text``; raises CompileError carrying every error (and warning)."""
     try:
         script = parse(text, filename)

@@ -15,14 +15,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from moviola import settings
 from moviola.compiler import light_forms, nodes
 from moviola.compiler.animation import KnobCommand, knob_table
 from moviola.compiler.symbols import Definition, SymbolTable
 from moviola.diagnostics import CompileError, Diagnostic, Severity, Span
 from moviola.program import ops
 
-IMAGE_EXTENSIONS = (".png", ".ppm", ".gif", ".jpg", ".jpeg", ".bmp", ".tga", ".webp")
-MESH_EXTENSIONS = (".obj", ".stl", ".ply", ".off")
+IMAGE_EXTENSIONS = settings.STILL_FORMATS
+MESH_EXTENSIONS = settings.MESH_FORMATS
 SHADING: dict[str, ops.ShadingMode] = {
     "wireframe": "wireframe", "flat": "flat", "gouraud": "gouraud", "phong": "phong",
     "goroud": "gouraud", "raytrace": "phong"}
@@ -34,16 +35,16 @@ class Places:
 
     script_dir: Path | None
     cwd: Path
-    max_frames: int = 10_000
-    max_pixels: int = 8192 * 8192
+    max_frames: int = settings.Limits.max_frames
+    max_pixels: int = settings.Limits.max_pixels
 
 
 @dataclass
 class _Scene:
     """Scene-wide settings gathered while walking; they become Program fields."""
 
-    width: int = 500
-    height: int = 500
+    width: int = settings.DEFAULT_WIDTH
+    height: int = settings.DEFAULT_HEIGHT
     frames: int | None = None
     basename: str | None = None
     ambient: ops.Vec3 = ops.DEFAULT_AMBIENT
@@ -327,7 +328,7 @@ class Analyzer:
     def _save(self, c: nodes.Save) -> None:
         suffix = Path(c.path).suffix.lower()
         if not suffix:
-            self.ops.append(ops.Save(c.path + ".png", c.span))
+            self.ops.append(ops.Save(c.path + settings.DEFAULT_STILL_SUFFIX, c.span))
         elif suffix not in IMAGE_EXTENSIONS:
             self.error(f"cannot save images as '{suffix}'", c.span,
                        "supported: " + " ".join(IMAGE_EXTENSIONS))

@@ -17,6 +17,7 @@ from typing import Literal
 
 import numpy as np
 
+from moviola import settings
 from moviola.diagnostics import Diagnostic, Span
 
 Vec3 = tuple[float, float, float]
@@ -290,8 +291,8 @@ class Program:
     """A compiled script: everything the engine needs, nothing it must look up in the source."""
 
     ops: tuple[Op, ...]
-    width: int = 500
-    height: int = 500
+    width: int = settings.DEFAULT_WIDTH
+    height: int = settings.DEFAULT_HEIGHT
     frames: int = 1
     basename: str | None = None
     knobs: KnobTable = field(
