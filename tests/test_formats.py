@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -48,8 +49,12 @@ def test_mp4_even_size_and_frame_rate(tmp_path: Path) -> None:
 
     out = render(tmp_path, "--format", "mp4", "--fps", "25")
     assert out.returncode == 0, out.stderr
-    reader = imageio_ffmpeg.read_frames(str(tmp_path / "f.mp4"))
-    meta = next(reader)
-    assert meta["size"] == (42, 42)  # padded to even sizes for yuv420p
-    assert meta["fps"] == 25
-    assert sum(1 for _ in reader) == 4
+    movie = str(tmp_path / "f.mp4")
+    # ffmpeg's own description of the stream (imageio_ffmpeg.read_frames leaves the pipes of
+    # an ffmpeg that has ended open: a ResourceWarning).
+    probe = subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-hide_banner", "-i", movie],
+                           capture_output=True, text=True, timeout=60).stderr
+    (stream,) = [line for line in probe.splitlines() if "Video:" in line]
+    assert re.search(r"\b42x42\b", stream), stream  # padded to even sizes for yuv420p
+    assert re.search(r"\b25 fps\b", stream), stream
+    assert imageio_ffmpeg.count_frames_and_secs(movie)[0] == 4

@@ -83,6 +83,8 @@ def watcher(tmp_path: Path):  # type: ignore[no-untyped-def]
         except subprocess.TimeoutExpired:
             proc.kill()
             proc.wait(timeout=20)
+        lines.thread.join(timeout=20)  # the pipe's end: then it may be closed
+        proc.stderr.close()  # type: ignore[union-attr]
 
 
 def test_watch_renders_every_save_and_survives_a_bad_one(watcher) -> None:  # type: ignore[no-untyped-def]

@@ -214,3 +214,12 @@ def test_view_to_screen_of_view_points_matches_to_screen() -> None:
     view = perspective(make_camera((10, 20, 300), (0, 0, 0)), 320, 240)
     pts = np.array([[1.0, 2, 3], [-5, 7, 11]])
     np.testing.assert_allclose(view_to_screen(view, to_view(view, pts)), to_screen(view, pts))
+
+
+def test_clipping_huge_coordinates_warns_nothing() -> None:
+    """Overflow there is expected (ends near ±1e308) and handled (a non-finite point is
+    dropped by the rasterizer); NumPy must not warn (the suite turns warnings into errors)."""
+    tris = np.array([[[0.0, 0.0, -1e308], [0.0, 0.0, 1e308], [1.0, 0.0, -1.0]]])
+    out = clip_near(tris, 1.0)
+    depth = -out[..., 2]
+    assert out.shape[1:] == (3, 3) and np.all(depth[np.isfinite(depth)] >= 1.0)

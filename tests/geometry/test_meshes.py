@@ -62,8 +62,11 @@ def test_quad_and_pentagon_are_fanned() -> None:
     assert len(mesh.faces) == 2 + 3
     n = normals(mesh)
     assert np.all(n[:, 2] > 0) and np.allclose(n[:, :2], 0)  # winding of the polygons kept
-    pentagon_area = 0.5 * abs(np.cross([2, 0], [3, 1]) + np.cross([3, 1], [1, 2])
-                              + np.cross([1, 2], [-1, 1]))
+    def cross(u: tuple[int, int], v: tuple[int, int]) -> int:  # z of the 2-D cross product
+        return u[0] * v[1] - u[1] * v[0]
+
+    pentagon_area = 0.5 * abs(cross((2, 0), (3, 1)) + cross((3, 1), (1, 2))
+                              + cross((1, 2), (-1, 1)))
     assert 0.5 * n[:, 2].sum() == pytest.approx(1 + pentagon_area)
     assert set(mesh.faces[:2].ravel().tolist()) == {0, 1, 2, 3}
 

@@ -24,8 +24,8 @@ W, H = 24, 20
 
 
 def _front(tris: np.ndarray) -> np.ndarray:
-    a, b = tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]
-    with np.errstate(invalid="ignore", over="ignore"):
+    with np.errstate(invalid="ignore", over="ignore"):  # hostile coordinates: inf - inf
+        a, b = tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]
         return a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0] > 0
 
 

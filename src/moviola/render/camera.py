@@ -138,8 +138,11 @@ def to_screen(view: View, pts_world: np.ndarray) -> np.ndarray:
 def _cross_plane(a: np.ndarray, b: np.ndarray, near: float) -> np.ndarray:
     """Points ``(n, 3)`` where segments a → b meet the plane d = near (one end each side)."""
     da, db = -a[:, 2], -b[:, 2]
-    t = (near - da) / (db - da)
-    p = a + t[:, None] * (b - a)
+    # Ends near ±1e308 overflow here, to inf/NaN: the point is then still put on the plane
+    # or comes out non-finite, and the rasterizer drops (and counts) non-finite primitives.
+    with np.errstate(over="ignore", invalid="ignore"):
+        t = (near - da) / (db - da)
+        p = a + t[:, None] * (b - a)
     p[:, 2] = -near  # exactly on the plane, so rounding never puts it behind
     return p
 
