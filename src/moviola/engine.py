@@ -53,7 +53,14 @@ def canvas_size(program: ops.Program, settings: RenderSettings) -> tuple[int, in
 
 def render_frame(program: ops.Program, index: int, settings: RenderSettings,
                  canvas: Canvas | None = None) -> FrameResult:
-    """Run every op once for frame ``index`` on a fresh canvas, stack and z-buffer.
+    """Frame ``index``: ``draw`` with that frame's knob values (see there for ``canvas``)."""
+    return draw(program, index, program.knobs.at(index), settings, canvas)
+
+
+def draw(program: ops.Program, index: int, knobs: dict[str, float], settings: RenderSettings,
+         canvas: Canvas | None = None) -> FrameResult:
+    """Run every op once with the ``knobs`` values on a fresh canvas, stack and z-buffer
+    (a frame is a pure function of them: what a frame cache or a cluster keys on).
 
     Given a ``canvas`` of the right size, it is cleared and drawn on instead of a new one
     (the frame loops reuse one: allocating and page-faulting a 2 MB z-buffer per frame costs
@@ -75,7 +82,7 @@ def render_frame(program: ops.Program, index: int, settings: RenderSettings,
     # Overflow to inf/NaN is expected from hostile transforms: such primitives are counted
     # and skipped, so NumPy's warnings would only be noise.
     with np.errstate(all="ignore"):
-        outputs = interpreter.run(program, program.knobs.at(index))
+        outputs = interpreter.run(program, knobs)
     return FrameResult(index, canvas.image(), tuple(outputs), renderer.dropped)
 
 
