@@ -14,6 +14,7 @@ import pytest
 from PIL import Image
 
 import moviola
+import ppm
 
 ANIMATION = """screen 60 40
 frames 5 basename spin
@@ -49,7 +50,7 @@ def test_render_file_writes_into_the_output_folder(tmp_path: Path) -> None:
     script.write_text("screen 20 20 box 2 18 0 16 16 16 save pics/b.ppm")
     result = moviola.render_file(script, tmp_path / "out")
     assert result.written == [tmp_path / "out" / "pics" / "b.ppm"]
-    assert np.array_equal(moviola.images.read_ppm(result.written[0]), result.image)
+    assert np.array_equal(ppm.read_ppm(result.written[0]), result.image)
 
 
 def test_compile_error_carries_every_diagnostic() -> None:

@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from PIL import Image
 
+import ppm
 from moviola import files, images
 
 small_images = st.tuples(st.integers(1, 9), st.integers(1, 9)).flatmap(
@@ -19,20 +20,20 @@ small_images = st.tuples(st.integers(1, 9), st.integers(1, 9)).flatmap(
 
 @given(small_images, st.booleans())
 def test_ppm_round_trip(image: np.ndarray, binary: bool) -> None:
-    assert np.array_equal(images.decode_ppm(images.encode_ppm(image, binary)), image)
+    assert np.array_equal(ppm.decode_ppm(images.encode_ppm(image, binary)), image)
 
 
 def test_notes_yellow_sample_reads() -> None:
     row = "255 255 0 " * 5
     text = "P3\n5 5\n255\n" + "\n".join([row] * 5) + "\n"
-    image = images.decode_ppm(text.encode())
+    image = ppm.decode_ppm(text.encode())
     assert image.shape == (5, 5, 3)
     assert (image == [255, 255, 0]).all()
 
 
 def test_p3_with_odd_whitespace_and_comments() -> None:
     text = b"P3 # magic\n# a comment line\n 2\t1 # size\n255\n1 2 3\t\t4\n5 # mid\n   6\n"
-    image = images.decode_ppm(text)
+    image = ppm.decode_ppm(text)
     assert image.tolist() == [[[1, 2, 3], [4, 5, 6]]]
 
 
@@ -42,14 +43,14 @@ def test_p3_plain_output_is_course_format() -> None:
 
 
 def test_p3_rescales_other_maximum() -> None:
-    assert images.decode_ppm(b"P3 1 1 15 15 0 7").tolist() == [[[255, 0, 119]]]
+    assert ppm.decode_ppm(b"P3 1 1 15 15 0 7").tolist() == [[[255, 0, 119]]]
 
 
 @pytest.mark.parametrize("data", [b"P3 2 2 255 1 2 3", b"P5 1 1 255 0", b"P6 2 2 255 ab",
                                   b"P3 x 1 255 0 0 0", b"", b"P3 0 0 255"])
 def test_bad_ppm_is_rejected(data: bytes) -> None:
-    with pytest.raises(images.ImageFormatError):
-        images.decode_ppm(data)
+    with pytest.raises(ppm.ImageFormatError):
+        ppm.decode_ppm(data)
 
 
 @pytest.mark.parametrize("suffix", [".png", ".bmp", ".tga", ".webp", ".ppm"])
@@ -57,7 +58,7 @@ def test_lossless_stills_round_trip(tmp_path: Path, suffix: str) -> None:
     image = np.random.default_rng(1).integers(0, 256, (6, 4, 3), dtype=np.uint8)
     path = images.write_image(image, tmp_path / f"pic{suffix}")
     if suffix == ".ppm":
-        back = images.read_ppm(path)
+        back = ppm.read_ppm(path)
     else:
         with Image.open(path) as im:
             back = np.asarray(im.convert("RGB"))

@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from PIL import Image
 
 import moviola
+import ppm
 from moviola.program import ops
 
 MODELS = Path(__file__).resolve().parent.parent / "examples" / "models"
@@ -147,9 +148,9 @@ def test_save_writes_the_format_of_the_extension(tmp_path: Path) -> None:
     s = moviola.Scene(40, 30, steps=12)
     s.box(5, 25, 0, 20, 20, 20)
     assert s.save(tmp_path / "a").name == "a.png"
-    ppm = s.save(tmp_path / "sub" / "b.ppm")
-    assert ppm.read_bytes().startswith(b"P3")
-    assert np.array_equal(moviola.images.read_ppm(ppm), s.image())
+    path = s.save(tmp_path / "sub" / "b.ppm")
+    assert path.read_bytes().startswith(b"P3")
+    assert np.array_equal(ppm.read_ppm(path), s.image())
 
 
 def test_image_follows_later_changes() -> None:

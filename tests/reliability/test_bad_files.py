@@ -15,6 +15,7 @@ import os
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 from PIL import Image
 
@@ -182,7 +183,7 @@ def test_outputs_are_ordinary_files(tmp_path: Path) -> None:
     """mkstemp makes 0600 files; a render's outputs get the mode open() would give them."""
     old = os.umask(0o022)
     try:
-        path = images.write_image(images.decode_ppm(b"P3 1 1 255 1 2 3"), tmp_path / "a.png")
+        path = images.write_image(np.array([[[1, 2, 3]]], np.uint8), tmp_path / "a.png")
     finally:
         os.umask(old)
     assert path.stat().st_mode & 0o777 == 0o644
