@@ -89,3 +89,22 @@ def test_a_reused_frame_has_its_files_already(tmp_path: Path) -> None:
         by_frame, _ = writer.close()
     assert by_frame == {3: (tmp_path / "still003.png", tmp_path / "anim" / "spin003.png")}
     assert _files(tmp_path).keys() == before.keys() | {"anim/spin003.png"}
+
+
+def test_serial_frames_stream_one_at_a_time(tmp_path: Path,
+                                            monkeypatch: pytest.MonkeyPatch) -> None:
+    """On one worker a frame is handed on before the next is drawn, so the writer has its
+    files on disk as the render goes (what ``--resume`` picks up after a Ctrl-C)."""
+    program = compile_source("screen 40 40\n" + SPIN)
+    drawn: list[int] = []
+    real = engine.render_frame
+
+    def counting(program, index, settings, canvas=None):  # type: ignore[no-untyped-def]
+        drawn.append(index)
+        return real(program, index, settings, canvas)
+
+    monkeypatch.setattr(engine, "render_frame", counting)
+    stream = engine.frames(program, _settings(tmp_path, workers=1))
+    first = next(stream)
+    assert first.index == 0 and drawn == [0]
+    stream.close()

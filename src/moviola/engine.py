@@ -14,7 +14,7 @@ from __future__ import annotations
 import contextlib
 import os
 import threading
-from collections.abc import Callable, Generator, Sequence
+from collections.abc import Callable, Generator, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -112,13 +112,12 @@ def _reload(path: Path, size: tuple[int, int]) -> np.ndarray | None:
 
 def _frames_on(program: ops.Program, indices: Sequence[int], settings: RenderSettings,
                canvases: threading.local, canvas_reused_after: bool = True
-               ) -> list[FrameResult]:
+               ) -> Iterator[FrameResult]:
     """Frames ``indices``, reused or rendered on one canvas (``canvases.canvas``, one per
     thread for the whole run). Images drawn on it are copies, as it is drawn on again;
     the last one is not if ``canvas_reused_after`` is false."""
     canvas = getattr(canvases, "canvas", None) or Canvas(*canvas_size(program, settings))
     canvases.canvas = canvas
-    out = []
     for k, index in enumerate(indices):
         frame = reused_frame(program, settings, index)
         if frame is None:
@@ -126,8 +125,12 @@ def _frames_on(program: ops.Program, indices: Sequence[int], settings: RenderSet
             if canvas_reused_after or k + 1 < len(indices):
                 frame = FrameResult(frame.index, frame.image.copy(), frame.outputs,
                                     frame.dropped)
-        out.append(frame)
-    return out
+        yield frame
+
+
+def _chunk_job(program: ops.Program, indices: Sequence[int], settings: RenderSettings,
+               canvases: threading.local) -> list[FrameResult]:
+    return list(_frames_on(program, indices, settings, canvases))
 
 
 def _worker_count(settings: RenderSettings, frames: int) -> int:
@@ -165,7 +168,7 @@ def frames(program: ops.Program, settings: RenderSettings,
     pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="moviola-frame")
     try:
         canvases = threading.local()  # a canvas per worker thread, for this run only
-        jobs = [pool.submit(_frames_on, program, chunk, settings, canvases)
+        jobs = [pool.submit(_chunk_job, program, chunk, settings, canvases)
                 for chunk in _chunks(order, workers)]
         for job in jobs:
             yield from job.result()
