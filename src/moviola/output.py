@@ -77,7 +77,7 @@ class Writer:
             from concurrent.futures import ThreadPoolExecutor  # not imported for stills
 
             self._pool = ThreadPoolExecutor(workers, thread_name_prefix="moviola-write")
-        self._jobs: deque[Future[Any] | _Done] = deque()  # unfinished, oldest first
+        self._jobs: deque[Future[Any]] = deque()  # on the pool, oldest first
         self._files: dict[int, Future[Any] | _Done] = {}
         self._images: dict[int, np.ndarray] = {}
         self._gif = _Gif(program.frames, settings.fps) if settings.format == "gif" else None
@@ -106,7 +106,7 @@ class Writer:
             self._images[frame.index] = frame.image
             if self._gif is not None:
                 self._gif.start(self._images, self._run)
-        while self._jobs and getattr(self._jobs[0], "done", lambda: True)():
+        while self._jobs and self._jobs[0].done():
             self._jobs.popleft().result()  # a failed write stops the render now
 
     def close(self) -> tuple[dict[int, tuple[Path, ...]], Path | None]:
