@@ -28,10 +28,27 @@ def atomic_path(path: str | Path, mode: int = FILE_MODE, suffix: str = ".part"
     """An empty temporary file beside ``path`` for an outside program to write (by name;
     ``suffix`` ends the name, for programs that choose the format by it); renamed over
     ``path`` only if the block succeeds, else removed."""
-    path = Path(path)
-    tmp = _create_temp(path, mode, suffix)
-    try:
+    with _replacing(Path(path), mode, suffix) as (fd, tmp):
+        os.close(fd)
         yield tmp
+
+
+@contextlib.contextmanager
+def atomic_open(path: str | Path, mode: int = FILE_MODE) -> Iterator[io.BufferedWriter]:
+    """A binary file to write ``path``'s new contents to; they replace ``path`` only if the
+    block succeeds."""
+    with _replacing(Path(path), mode, ".part") as (fd, _tmp), os.fdopen(fd, "wb") as fh:
+        yield fh
+        fh.flush()
+
+
+@contextlib.contextmanager
+def _replacing(path: Path, mode: int, suffix: str) -> Iterator[tuple[int, Path]]:
+    """A new temporary file (descriptor, path) that replaces ``path`` if the block succeeds
+    and is removed if it fails; errors name ``path``, not the temporary file."""
+    fd, tmp = _create_temp(path, mode, suffix)
+    try:
+        yield fd, tmp
         os.replace(tmp, path)
     except BaseException as exc:
         with contextlib.suppress(OSError):
@@ -42,17 +59,6 @@ def atomic_path(path: str | Path, mode: int = FILE_MODE, suffix: str = ".part"
         raise
 
 
-@contextlib.contextmanager
-def atomic_open(path: str | Path, mode: int = FILE_MODE) -> Iterator[io.BufferedWriter]:
-    """A binary file to write ``path``'s new contents to; they replace ``path`` only if the
-    block succeeds."""
-    with atomic_path(path, mode) as tmp:
-        fd = os.open(tmp, os.O_WRONLY | getattr(os, "O_BINARY", 0))
-        with os.fdopen(fd, "wb") as fh:
-            yield fh
-            fh.flush()
-
-
 def write_atomic(path: str | Path, data: bytes, mode: int = FILE_MODE) -> Path:
     """Replace ``path`` with ``data`` atomically; returns the path."""
     with atomic_open(path, mode) as fh:
@@ -60,9 +66,9 @@ def write_atomic(path: str | Path, data: bytes, mode: int = FILE_MODE) -> Path:
     return Path(path)
 
 
-def _create_temp(path: Path, mode: int, suffix: str) -> Path:
-    """A new empty file ``.NAME.XXXXXXXX.part`` (``suffix`` last) beside ``path``, its folder
-    made if missing, created exclusively with ``mode`` less the umask."""
+def _create_temp(path: Path, mode: int, suffix: str) -> tuple[int, Path]:
+    """A new empty file ``.NAME.XXXXXXXX.part`` (``suffix`` last) beside ``path``, open for
+    writing, its folder made if missing, created exclusively with ``mode`` less the umask."""
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         for _ in range(100):
@@ -71,8 +77,7 @@ def _create_temp(path: Path, mode: int, suffix: str) -> Path:
                 fd = os.open(tmp, os.O_CREAT | os.O_EXCL | os.O_WRONLY, mode)
             except FileExistsError:
                 continue
-            os.close(fd)
-            return tmp
+            return fd, tmp
     except OSError as exc:
         raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from exc
     raise FileExistsError(f"no free temporary name beside {path}")
