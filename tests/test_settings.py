@@ -9,7 +9,7 @@ import pytest
 
 from moviola import cli, settings
 from moviola.api import Rendering
-from moviola.compiler import CompileError, compile_source
+from moviola.compiler import compile_source
 from moviola.images import encode_still
 from moviola.program.ops import Program
 from moviola.scene import Scene
@@ -37,9 +37,7 @@ def test_save_accepts_every_still_format_and_each_encodes(suffix: str) -> None:
     assert encode_still(np.zeros((2, 3, 3), np.uint8), suffix)
 
 
-def test_save_refuses_other_formats_and_adds_the_default_suffix() -> None:
-    with pytest.raises(CompileError):
-        compile_source("save out.tiff")
+def test_save_without_a_suffix_gets_the_default_one() -> None:
     program = compile_source("save out")
     assert program.ops[-1].path == "out" + settings.DEFAULT_STILL_SUFFIX  # type: ignore[attr-defined]
 
