@@ -104,7 +104,9 @@ class Writer:
             self._files[frame.index] = self._run(self._frame_files, frame)
         if self.animation is not None:
             self._images[frame.index] = frame.image
-            if self._gif is not None:
+            if self._gif is not None and self._pool is not None:
+                # On threads, while the engine renders; on one thread, all at the end (the
+                # render's and the encoder's loops each stay warm in the caches).
                 self._gif.start(self._images, self._run)
         while self._jobs and self._jobs[0].done():
             self._jobs.popleft().result()  # a failed write stops the render now
@@ -117,6 +119,7 @@ class Writer:
             return written, None
         frames = [self._images[i] for i in range(self.program.frames)]
         if self._gif is not None:
+            self._gif.start(self._images, self._run)
             h, w, _ = frames[0].shape
             images.write_gif(self._gif.blocks(), self._gif.palette, w, h, self.animation)
         elif self.settings.format == "mp4":
