@@ -11,7 +11,8 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from PIL import Image
 
-from moviola import images
+import ppm
+from moviola import files, images
 
 small_images = st.tuples(st.integers(1, 9), st.integers(1, 9)).flatmap(
     lambda hw: arrays(np.uint8, (hw[0], hw[1], 3)))
@@ -19,20 +20,20 @@ small_images = st.tuples(st.integers(1, 9), st.integers(1, 9)).flatmap(
 
 @given(small_images, st.booleans())
 def test_ppm_round_trip(image: np.ndarray, binary: bool) -> None:
-    assert np.array_equal(images.decode_ppm(images.encode_ppm(image, binary)), image)
+    assert np.array_equal(ppm.decode_ppm(images.encode_ppm(image, binary)), image)
 
 
 def test_notes_yellow_sample_reads() -> None:
     row = "255 255 0 " * 5
     text = "P3\n5 5\n255\n" + "\n".join([row] * 5) + "\n"
-    image = images.decode_ppm(text.encode())
+    image = ppm.decode_ppm(text.encode())
     assert image.shape == (5, 5, 3)
     assert (image == [255, 255, 0]).all()
 
 
 def test_p3_with_odd_whitespace_and_comments() -> None:
     text = b"P3 # magic\n# a comment line\n 2\t1 # size\n255\n1 2 3\t\t4\n5 # mid\n   6\n"
-    image = images.decode_ppm(text)
+    image = ppm.decode_ppm(text)
     assert image.tolist() == [[[1, 2, 3], [4, 5, 6]]]
 
 
@@ -42,14 +43,14 @@ def test_p3_plain_output_is_course_format() -> None:
 
 
 def test_p3_rescales_other_maximum() -> None:
-    assert images.decode_ppm(b"P3 1 1 15 15 0 7").tolist() == [[[255, 0, 119]]]
+    assert ppm.decode_ppm(b"P3 1 1 15 15 0 7").tolist() == [[[255, 0, 119]]]
 
 
 @pytest.mark.parametrize("data", [b"P3 2 2 255 1 2 3", b"P5 1 1 255 0", b"P6 2 2 255 ab",
                                   b"P3 x 1 255 0 0 0", b"", b"P3 0 0 255"])
 def test_bad_ppm_is_rejected(data: bytes) -> None:
-    with pytest.raises(images.ImageFormatError):
-        images.decode_ppm(data)
+    with pytest.raises(ppm.ImageFormatError):
+        ppm.decode_ppm(data)
 
 
 @pytest.mark.parametrize("suffix", [".png", ".bmp", ".tga", ".webp", ".ppm"])
@@ -57,7 +58,7 @@ def test_lossless_stills_round_trip(tmp_path: Path, suffix: str) -> None:
     image = np.random.default_rng(1).integers(0, 256, (6, 4, 3), dtype=np.uint8)
     path = images.write_image(image, tmp_path / f"pic{suffix}")
     if suffix == ".ppm":
-        back = images.read_ppm(path)
+        back = ppm.read_ppm(path)
     else:
         with Image.open(path) as im:
             back = np.asarray(im.convert("RGB"))
@@ -73,7 +74,7 @@ def test_no_extension_gets_png(tmp_path: Path) -> None:
 def test_failed_write_leaves_nothing(tmp_path: Path) -> None:
     target = tmp_path / "out.png"
     target.write_bytes(b"old")
-    with pytest.raises(RuntimeError), images.atomic_open(target) as fh:
+    with pytest.raises(RuntimeError), files.atomic_open(target) as fh:
         fh.write(b"half")
         raise RuntimeError("disk full")
     assert target.read_bytes() == b"old"

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from moviola import settings
 from moviola.compiler import legacy, light_forms, nodes
 from moviola.compiler.animation import KnobCommand, knob_table
 from moviola.compiler.commands import TABLE
@@ -26,7 +27,7 @@ from moviola.compiler.symbols import Definition, SymbolTable
 from moviola.diagnostics import CompileError, Diagnostic, Severity, Span
 from moviola.program import ops
 
-IMAGE_EXTENSIONS = (".png", ".ppm", ".gif", ".jpg", ".jpeg", ".bmp", ".tga", ".webp")
+IMAGE_EXTENSIONS = settings.STILL_FORMATS
 SHADING: dict[str, ops.ShadingMode] = {
     "wireframe": "wireframe", "flat": "flat", "gouraud": "gouraud", "phong": "phong",
     "goroud": "gouraud", "raytrace": "phong"}
@@ -36,8 +37,8 @@ SHADING: dict[str, ops.ShadingMode] = {
 class _Scene:
     """Scene-wide settings gathered while walking; they become Program fields."""
 
-    width: int = 500
-    height: int = 500
+    width: int = settings.DEFAULT_WIDTH
+    height: int = settings.DEFAULT_HEIGHT
     frames: int | None = None
     basename: str | None = None
     ambient: ops.Vec3 = ops.DEFAULT_AMBIENT
@@ -308,7 +309,7 @@ class Analyzer:
         suffix = Path(c.path).suffix.lower()
         path = c.path
         if suffix not in IMAGE_EXTENSIONS:
-            path = c.path + ".png"
+            path = c.path + settings.DEFAULT_STILL_SUFFIX
             if suffix:  # `save face.mdl`: course engines wrote something; we write a PNG
                 self.warn(f"'{suffix}' is no image format; writing a PNG, '{path}'", c.span,
                           "image formats: " + " ".join(IMAGE_EXTENSIONS))

@@ -15,9 +15,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from moviola import settings
 from moviola.diagnostics import Diagnostic, Severity, Span
 
-MESH_EXTENSIONS = (".obj", ".stl", ".ply", ".off")
+MESH_EXTENSIONS = settings.MESH_FORMATS
 MESH_SUBFOLDERS = ("obj", "objs", "models", "meshes", "mesh")
 
 
@@ -27,8 +28,8 @@ class Places:
 
     script_dir: Path | None
     cwd: Path
-    max_frames: int = 10_000
-    max_pixels: int = 8192 * 8192
+    max_frames: int = settings.Limits.max_frames
+    max_pixels: int = settings.Limits.max_pixels
     mesh_path: tuple[Path, ...] = ()  # --mesh-path folders, searched last
 
     def mesh_folders(self) -> list[Path]:
