@@ -284,6 +284,31 @@ def test_mesh_paths(tmp_path: Path) -> None:
                      str((tmp_path / "shared.stl").resolve())]
 
 
+def test_a_mesh_name_in_another_case_is_found_with_a_warning(tmp_path: Path) -> None:
+    (tmp_path / "obj").mkdir()
+    (tmp_path / "obj" / "legkirby.obj").write_text("v 0 0 0\n")
+    (tmp_path / "Twin.obj").write_text("v 0 0 0\n")
+    (tmp_path / "TWIN.obj").write_text("v 0 0 0\n")
+    script = tmp_path / "s.mdl"
+    script.write_text("mesh :legKirby.obj\nmesh :legkirby\n")
+    program = compile_file(script, cwd=tmp_path)
+    paths = [op.path for op in program.ops if isinstance(op, ops.Mesh)]
+    assert paths == [str((tmp_path / "obj" / "legkirby.obj").resolve())] * 2
+    (warning,) = program.warnings  # only the first name needed the other case
+    assert warning.span is not None and warning.span.line == 1
+    assert "found as 'legkirby.obj'" in warning.message
+    script.write_text("mesh :twin\n")  # two files differ only in case: which one is meant?
+    with pytest.raises(CompileError, match="mesh file 'twin' not found"):
+        compile_file(script, cwd=tmp_path)
+
+
+def test_a_light_without_direction_is_left_out_with_a_warning() -> None:
+    program = compile_source("light dead 0 0 0 255 0 0 light lamp 0 1 0 0 255 0")
+    assert [light.name for light in program.lights] == ["lamp"]
+    (warning,) = program.warnings
+    assert "light direction is (0, 0, 0)" in warning.message and not warning.is_error
+
+
 def test_mesh_lookup_order_and_the_places_tried(tmp_path: Path) -> None:
     script_dir, cwd, extra = tmp_path / "s", tmp_path / "c", tmp_path / "lib"
     order = [script_dir, cwd, *(script_dir / sub for sub in ("obj", "objs", "models",

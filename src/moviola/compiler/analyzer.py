@@ -224,10 +224,10 @@ class Analyzer:
 
     def _mesh(self, c: nodes.Mesh) -> None:
         material, coords = self.material(c.material), self.coords(c.coords)
-        path = self.places.find_mesh(c.path, c.path_span)
-        if isinstance(path, Diagnostic):
-            self.diagnostics.append(path)
-        else:
+        path, note = self.places.find_mesh(c.path, c.path_span)
+        if note is not None:
+            self.diagnostics.append(note)
+        if path is not None:
             self.drawing(ops.Mesh(material, path, coords, c.span), c.span)
 
     def _curve(self, c: nodes.Circle | nodes.Hermite | nodes.Bezier | nodes.QBezier) -> None:
@@ -260,8 +260,9 @@ class Analyzer:
         norm = math.sqrt(sum(v * v for v in direction))
         if norm == 0 or not math.isfinite(norm):
             norm = math.hypot(*direction)  # the squares under- or overflowed (1e-200, 1e200)
-        if norm == 0:
-            self.error("light direction is (0, 0, 0); a light needs a direction", c.span)
+        if norm == 0:  # course engines ran such scripts: the light is dropped, not refused
+            self.warn("light direction is (0, 0, 0), so the light shines nowhere; it is left out",
+                      c.span, "give the light a direction, e.g. 0.5 0.75 1")
             return
         unit = (direction[0] / norm, direction[1] / norm, direction[2] / norm)
         name = c.name.text if c.name else f"light{len(self.scene.lights) + 1}"

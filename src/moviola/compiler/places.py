@@ -5,9 +5,10 @@ name as written.
 Knows: MDL's lookup (MDL.md, Leniency): a name with no extension gets ``.obj``; a relative path
 is tried in the script's folder, the current folder, their subfolders ``obj``, ``objs``,
 ``models``, ``meshes``, ``mesh`` (where students keep their models), then the ``--mesh-path``
-folders, and the first existing file wins.
-Output: the file's absolute path, or a Diagnostic (unsupported type; not found, listing every
-place tried).
+folders, and the first existing file wins; failing that, a file whose name differs only in
+case (with a warning).
+Output: the file's absolute path and a Diagnostic (unsupported type; not found, listing every
+place tried; found by its name's other case).
 """
 
 from __future__ import annotations
@@ -39,24 +40,47 @@ class Places:
         subs = [base / sub for base in bases for sub in MESH_SUBFOLDERS]
         return list(dict.fromkeys([*bases, *subs, *self.mesh_path]))
 
-    def find_mesh(self, written: str, span: Span) -> str | Diagnostic:
-        """The existing file a ``mesh :FILE`` means, as an absolute path, or the error."""
+    def find_mesh(self, written: str, span: Span) -> tuple[str | None, Diagnostic | None]:
+        """The existing file a ``mesh :FILE`` means, as an absolute path, and what to say:
+        the error (no path), or a warning when the file was found only by ignoring the case
+        of its name (it worked on the student's Windows or macOS disk)."""
         path = Path(written)
         if not path.suffix:
             path = path.with_name(path.name + ".obj") if path.name else path
         if path.suffix.lower() not in MESH_EXTENSIONS:
-            return Diagnostic(Severity.ERROR, f"unsupported mesh file type '{path.suffix}'",
-                              span, "mesh files are " + ", ".join(MESH_EXTENSIONS))
+            return None, Diagnostic(Severity.ERROR, f"unsupported mesh file type "
+                                    f"'{path.suffix}'", span,
+                                    "mesh files are " + ", ".join(MESH_EXTENSIONS))
         if path.is_absolute():
             candidates = [path]
         else:
             candidates = [folder / path for folder in self.mesh_folders()]
         for candidate in candidates:
-            try:
-                if candidate.is_file():
-                    return str(candidate.resolve())
-            except (OSError, ValueError):  # names too long, NUL bytes: not a file we can read
-                continue
+            if _is_file(candidate):
+                return str(candidate.resolve()), None
+        for candidate in candidates:
+            other = _other_case(candidate)
+            if other is not None:
+                return str(other.resolve()), Diagnostic(
+                    Severity.WARNING, f"mesh file '{written}' found as '{other.name}' (the case "
+                    "of the name differs)", span, f"write :{other.name}")
         tried = ", ".join(str(p) for p in candidates)
-        return Diagnostic(Severity.ERROR, f"mesh file '{written}' not found", span,
-                          f"tried: {tried}")
+        return None, Diagnostic(Severity.ERROR, f"mesh file '{written}' not found", span,
+                                f"tried: {tried}")
+
+
+def _is_file(path: Path) -> bool:
+    try:
+        return path.is_file()
+    except (OSError, ValueError):  # names too long, NUL bytes: not a file we can read
+        return False
+
+
+def _other_case(path: Path) -> Path | None:
+    """The one file in ``path``'s folder whose name is ``path``'s but for case, if any."""
+    try:
+        matches = [p for p in path.parent.iterdir()
+                   if p.name.lower() == path.name.lower() and _is_file(p)]
+    except (OSError, ValueError):
+        return None
+    return matches[0] if len(matches) == 1 else None
