@@ -10,16 +10,29 @@ from hypothesis.extra.numpy import arrays
 
 from moviola.program.ops import Camera
 from moviola.render.camera import (
+    View,
     clip_near,
     clip_segments_near,
     orthographic,
     perspective,
-    to_screen,
     to_view,
     view_to_screen,
 )
 
 num = st.floats(-1e3, 1e3, allow_nan=False)
+
+
+def to_screen(view: View, pts_world: np.ndarray) -> np.ndarray:
+    """World → screen space, as the rasterizer composes the two steps."""
+    return view_to_screen(view, to_view(view, pts_world))
+
+
+def world_to_view(view: View) -> np.ndarray:
+    """The view as a ``(4, 4)`` matrix on column points, written from its basis."""
+    m = np.eye(4)
+    rotation = np.array([view.right, view.up, view.back])
+    m[:3, :3], m[:3, 3] = rotation, -rotation @ np.asarray(view.eye)
+    return m
 vec3 = st.tuples(num, num, num)
 NEAR = 1.0
 
@@ -115,7 +128,7 @@ def test_perspective_properties(eye: tuple[float, float, float], aim: tuple[floa
     np.testing.assert_allclose(np.cross(view.right, view.up), view.back, atol=1e-12)
     assert view.right[1] == pytest.approx(0, abs=1e-12)  # no roll: "up +y"
     p = np.array([[1.0, 2.0, 3.0]])
-    m = view.world_to_view
+    m = world_to_view(view)
     np.testing.assert_allclose(to_view(view, p)[0], (m @ [1, 2, 3, 1])[:3], atol=1e-9)
 
 

@@ -47,14 +47,6 @@ class View:
     back: Vec3 = (0.0, 0.0, 1.0)
     focal: float = 1.0
 
-    @property
-    def world_to_view(self) -> np.ndarray:
-        """``(4, 4)`` matrix (column vectors, as in ``transforms``): p_view = M @ [p_world, 1]."""
-        m = np.eye(4, dtype=np.float64)
-        rotation = np.array([self.right, self.up, self.back], dtype=np.float64)
-        m[:3, :3] = rotation
-        m[:3, 3] = -rotation @ np.asarray(self.eye, dtype=np.float64)
-        return m
 
 
 def orthographic(width: int, height: int) -> View:
@@ -129,11 +121,6 @@ def view_to_screen(view: View, pts_view: np.ndarray) -> np.ndarray:
         pts_screen[..., 1] = view.height / 2 + view.focal * pts_view[..., 1] * inv_depth
     pts_screen[..., 2] = inv_depth
     return pts_screen
-
-
-def to_screen(view: View, pts_world: np.ndarray) -> np.ndarray:
-    """World → screen space, ``(..., 3) → (..., 3)`` (the identity for the orthographic view)."""
-    return view_to_screen(view, to_view(view, pts_world))
 
 
 def _cross_plane(a: np.ndarray, b: np.ndarray, near: float) -> tuple[np.ndarray, np.ndarray]:
