@@ -48,7 +48,6 @@ class View:
     focal: float = 1.0
 
 
-
 def orthographic(width: int, height: int) -> View:
     """The default view: screen = world (1 unit = 1 pixel, viewer looking down −z)."""
     return View(width, height)
