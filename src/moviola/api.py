@@ -83,23 +83,28 @@ def render_program(program: Program, output_dir: str | Path | None = None,
 
 def render_source(text: str, output_dir: str | Path | None = None, *,
                   filename: str = "<string>", mesh_path: Iterable[str | Path] = (),
-                  skip_unknown: bool = False, **options: object) -> Rendering:
+                  skip_unknown: bool = False, allow_anywhere: bool = False,
+                  **options: object) -> Rendering:
     """Compile and render MDL text. Raises ``CompileError`` with every diagnostic.
     ``mesh_path``: more folders where mesh files are looked up. ``skip_unknown``: an unknown
-    command is a warning and is skipped with its arguments."""
+    command is a warning and is skipped with its arguments. ``allow_anywhere``: the script may
+    write outside ``output_dir`` and read meshes from any folder."""
     from moviola.compiler import compile_source
 
-    program = compile_source(text, filename, mesh_path=mesh_path, skip_unknown=skip_unknown)
-    return render_program(program, output_dir, **options)
+    program = compile_source(text, filename, mesh_path=mesh_path, skip_unknown=skip_unknown,
+                             allow_anywhere=allow_anywhere)
+    return render_program(program, output_dir, allow_anywhere=allow_anywhere, **options)
 
 
 def render_file(path: str | Path, output_dir: str | Path | None = None, *,
                 mesh_path: Iterable[str | Path] = (), skip_unknown: bool = False,
-                **options: object) -> Rendering:
+                allow_anywhere: bool = False, **options: object) -> Rendering:
     """Compile and render an MDL file (mesh paths are looked up beside it, in the current
     folder, their model subfolders, then the ``mesh_path`` folders). ``skip_unknown``: an
-    unknown command is a warning and is skipped with its arguments."""
+    unknown command is a warning and is skipped with its arguments. ``allow_anywhere``: as for
+    ``render_source``."""
     from moviola.compiler import compile_file
 
-    program = compile_file(path, mesh_path=mesh_path, skip_unknown=skip_unknown)
-    return render_program(program, output_dir, **options)
+    program = compile_file(path, mesh_path=mesh_path, skip_unknown=skip_unknown,
+                           allow_anywhere=allow_anywhere)
+    return render_program(program, output_dir, allow_anywhere=allow_anywhere, **options)

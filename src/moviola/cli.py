@@ -100,6 +100,9 @@ def _add_skip_unknown(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--skip-unknown", action="store_true",
                         help="an unknown command is a warning and is skipped with its "
                         "arguments (for running a class's scripts in bulk)")
+    parser.add_argument("--allow-anywhere", action="store_true",
+                        help="let the script write outside the output folder and read meshes "
+                        "from any folder (by default it may not, as POV-Ray restricts I/O)")
 
 
 def _add_render_flags(render: argparse.ArgumentParser) -> None:
@@ -274,7 +277,8 @@ def cmd_check(args: argparse.Namespace, console: Console) -> int:
             continue
         try:
             program = compile_file(path, mesh_path=mesh_folders(args),
-                                   skip_unknown=args.skip_unknown)
+                                   skip_unknown=args.skip_unknown,
+                                   allow_anywhere=args.allow_anywhere)
         except CompileError as err:
             console.diagnostics(err.diagnostics, err.sources)
             console.info(f"{path}: {summary(err.diagnostics)}")
@@ -308,7 +312,7 @@ def settings_from(args: argparse.Namespace) -> RenderSettings:
     return RenderSettings(
         output_dir=args.output, steps=args.steps, workers=args.workers, fps=args.fps,
         format=args.format, size=args.size, resume=args.resume, quiet=args.quiet,
-        limits=limits)
+        limits=limits, allow_anywhere=getattr(args, "allow_anywhere", False))
 
 
 def _progress(console: Console, frames: int) -> tuple[object, object]:
@@ -345,7 +349,8 @@ def cmd_render(args: argparse.Namespace, console: Console) -> int:
         program = compile_file(args.script, max_frames=settings.limits.max_frames,
                                max_pixels=settings.limits.max_pixels,
                                mesh_path=mesh_folders(args),
-                               skip_unknown=getattr(args, "skip_unknown", False))
+                               skip_unknown=getattr(args, "skip_unknown", False),
+                               allow_anywhere=settings.allow_anywhere)
         engine.preflight(program, settings)
     except CompileError as err:
         console.diagnostics(err.diagnostics, err.sources)

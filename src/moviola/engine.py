@@ -20,8 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from moviola import output
-from moviola.diagnostics import CompileError, Diagnostic, Severity
+from moviola import files, output
+from moviola.diagnostics import CompileError, Diagnostic, Severity, Span
 from moviola.interpreter import Interpreter, OutputRequest, mesh_file
 from moviola.output import frame_path
 from moviola.program import ops
@@ -222,6 +222,29 @@ def _collect(result: RenderResult, frame: FrameResult,
     return written
 
 
+def _escapes(program: ops.Program, settings: RenderSettings) -> list[Diagnostic]:
+    """The output paths that would leave the output folder through a symbolic link, or
+    replace a link (the compiler refused ``..`` and absolute paths already)."""
+    paths: list[tuple[Path, Span | None]] = []
+    for op in program.ops:
+        if isinstance(op, ops.Save):
+            rel = output.numbered(op.path, 0, program.frames) if program.animated else op.path
+            paths.append((settings.output_dir / rel, op.span))
+    if program.animated:
+        paths.append((frame_path(program, settings, 0), None))
+        animation = output.animation_path(program, settings)
+        if animation is not None:
+            paths.append((animation, None))
+    out = []
+    for path, span in paths:
+        try:
+            files.confined(settings.output_dir, path)
+        except files.EscapeError as exc:
+            out.append(Diagnostic(Severity.ERROR, str(exc), span,
+                                  "--allow-anywhere lifts this"))
+    return out
+
+
 def preflight(program: ops.Program, settings: RenderSettings) -> None:
     """Check what only the engine can check before anything is drawn: mesh files load, the
     canvas size override and the animation's memory are within limits. Raises
@@ -247,6 +270,8 @@ def preflight(program: ops.Program, settings: RenderSettings) -> None:
                 mesh_file(op.path, settings.limits.max_mesh_triangles)
             except MeshError as exc:
                 diags.append(Diagnostic(Severity.ERROR, str(exc), op.span))
+    if settings.write_files and not settings.allow_anywhere:
+        diags.extend(_escapes(program, settings))
     if diags:
         sources = {}
         if program.source_path is not None:

@@ -8,6 +8,8 @@ that the new file gets the mode ``open()`` would give it. The temporary file is 
 ``os.open(..., O_CREAT | O_EXCL, mode)``, so the kernel applies the umask itself: the umask is
 never read (reading it means setting it, a race between threads).
 Output: the file at ``path``. Standard library only: the compiler uses it for its cache.
+Also the confinement checks of output paths (``leaves``, ``confined``): a script writes only
+inside its output folder unless ``--allow-anywhere``.
 """
 
 from __future__ import annotations
@@ -81,3 +83,27 @@ def _create_temp(path: Path, mode: int, suffix: str) -> tuple[int, Path]:
     except OSError as exc:
         raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from exc
     raise FileExistsError(f"no free temporary name beside {path}")
+
+
+class EscapeError(PermissionError):
+    """A path that would leave the folder it must stay in (MDL.md: output paths)."""
+
+
+def leaves(written: str) -> bool:
+    """Whether a path as a script writes it leaves the folder it is relative to on its face:
+    absolute, or with a ``..`` part (symbolic links are checked where the file is made)."""
+    path = Path(written)
+    return path.is_absolute() or path.drive != "" or ".." in path.parts
+
+
+def confined(root: Path, path: Path) -> Path:
+    """``path``, checked to be inside ``root`` once symbolic links are resolved, and not itself
+    a symbolic link (a write would replace the link, a read would follow it); else
+    ``EscapeError``. The checks run just before the file is made; a folder swapped for a link
+    in between is not caught (nothing here holds a directory descriptor)."""
+    root_real = root.resolve()
+    if not path.parent.resolve().is_relative_to(root_real):
+        raise EscapeError(f"{path} would leave {root} (through '..' or a symbolic link)")
+    if path.is_symlink():
+        raise EscapeError(f"{path} is a symbolic link; Moviola does not write through links")
+    return path

@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from moviola import images
+from moviola import files, images
 from moviola.program import ops
 from moviola.settings import ANIMATION_SUFFIX, RenderSettings
 
@@ -118,6 +118,7 @@ class Writer:
         if self.animation is None:
             return written, None
         frames = [self._images[i] for i in range(self.program.frames)]
+        self._place(self.animation)
         if self._gif is not None:
             self._gif.start(self._images, self._run)
             h, w, _ = frames[0].shape
@@ -144,11 +145,19 @@ class Writer:
                 rel = request.op.path
                 if self.program.animated:
                     rel = numbered(rel, frame.index, self.program.frames)
-                written.append(images.write_image(request.image, self.settings.output_dir / rel))
+                path = self._place(self.settings.output_dir / rel)
+                written.append(images.write_image(request.image, path))
         if self.program.animated:
-            path = frame_path(self.program, self.settings, frame.index)
+            path = self._place(frame_path(self.program, self.settings, frame.index))
             written.append(images.write_image(frame.image, path))
         return tuple(written)
+
+    def _place(self, path: Path) -> Path:
+        """``path``, checked to stay in the output folder (links resolved) unless the settings
+        allow anywhere; preflight checked it before rendering, this is the last look."""
+        if self.settings.allow_anywhere:
+            return path
+        return files.confined(self.settings.output_dir, path)
 
 
 class _Gif:

@@ -57,6 +57,9 @@ class RenderSettings:
     quiet: bool = False
     color: bool = False
     limits: Limits = Limits()
+    # Files only inside output_dir, meshes only from the script's folders (MDL.md; like
+    # POV-Ray's I/O restrictions); True lifts it (--allow-anywhere).
+    allow_anywhere: bool = False
 
     def __post_init__(self) -> None:
         if self.format not in ANIMATION_FORMATS:

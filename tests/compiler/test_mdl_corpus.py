@@ -50,7 +50,7 @@ def test_corpus_is_big_enough() -> None:
 
 @pytest.mark.parametrize("path", CORPUS, ids=[p.stem for p in CORPUS])
 def test_corpus_compiles(path: Path) -> None:
-    program = compile_file(path, cwd=path.parent)
+    program = compile_file(path, cwd=path.parent.parent)  # run from tests/compiler
     assert program.ops
     stated = re.findall(r"//\s*warning:\s*(.*?)\s*$", path.read_text(), re.MULTILINE)
     got = [w.message for w in program.warnings]

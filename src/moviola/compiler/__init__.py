@@ -28,16 +28,17 @@ __all__ = ["CompileError", "TokenInfo", "compile_file", "compile_source", "forma
 def compile_source(text: str, filename: str = "<string>", *, script_dir: Path | None = None,
                    cwd: Path | None = None, max_frames: int = Limits.max_frames,
                    max_pixels: int = Limits.max_pixels, mesh_path: Iterable[str | Path] = (),
-                   skip_unknown: bool = False) -> Program:
+                   skip_unknown: bool = False, allow_anywhere: bool = False) -> Program:
     """Compile MDL ``text``; raises CompileError carrying every error (and warning).
 
     Syntax and semantic errors come together: the commands that parsed are analyzed even when
     others did not, and what the analyzer says only because a broken command is missing is
     left out. ``skip_unknown``: an unknown command is a warning and is skipped.
-    ``mesh_path``: more folders where mesh files are looked up (after the usual places)."""
+    ``mesh_path``: more folders where mesh files are looked up (after the usual places).
+    ``allow_anywhere``: outputs may leave the output folder and meshes come from anywhere."""
     text = text.removeprefix(BOM)
     places = Places(script_dir, cwd if cwd is not None else Path.cwd(), max_frames, max_pixels,
-                    tuple(Path(p) for p in mesh_path))
+                    tuple(Path(p) for p in mesh_path), allow_anywhere)
     try:
         parsed = parse_all(text, filename, skip_unknown=skip_unknown)
         program: Program | None = None

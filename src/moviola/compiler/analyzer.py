@@ -17,9 +17,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from moviola import settings
+from moviola import files, settings
 from moviola.compiler import legacy, light_forms, nodes
 from moviola.compiler.animation import KnobCommand, knob_table
+from moviola.compiler.builder import short
 from moviola.compiler.commands import TABLE
 from moviola.compiler.places import MESH_EXTENSIONS as MESH_EXTENSIONS  # scene.py uses it
 from moviola.compiler.places import Places
@@ -301,12 +302,26 @@ class Analyzer:
             self.scene.frames = count
 
     def _basename(self, c: nodes.Basename) -> None:
+        if self._leaves(c.name, "basename", c.span):
+            return
         if self.scene.basename is not None:
             self.warn(f"basename is given again; '{c.name}' replaces '{self.scene.basename}'",
                       c.span)
         self.scene.basename = c.name
 
+    def _leaves(self, written: str, command: str, span: Span) -> bool:
+        """An output path that leaves the output folder on its face is an error (MDL.md),
+        unless ``--allow-anywhere``; links are checked when the files are made."""
+        if self.places.allow_anywhere or not files.leaves(written):
+            return False
+        self.error(f"{command} '{short(written)}' would write outside the output folder", span,
+                   "output paths are relative to the output folder (-o) and stay inside it; "
+                   "--allow-anywhere lifts this")
+        return True
+
     def _save(self, c: nodes.Save) -> None:
+        if self._leaves(c.path, "save", c.span):
+            return
         suffix = Path(c.path).suffix.lower()
         path = c.path
         if suffix not in IMAGE_EXTENSIONS:

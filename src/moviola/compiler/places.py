@@ -32,6 +32,7 @@ class Places:
     max_frames: int = settings.Limits.max_frames
     max_pixels: int = settings.Limits.max_pixels
     mesh_path: tuple[Path, ...] = ()  # --mesh-path folders, searched last
+    allow_anywhere: bool = False  # --allow-anywhere: files from any folder, outputs anywhere
 
     def mesh_folders(self) -> list[Path]:
         """In order: the script's folder, the current folder, their model subfolders, the
@@ -55,18 +56,39 @@ class Places:
             candidates = [path]
         else:
             candidates = [folder / path for folder in self.mesh_folders()]
+        found, note = self._first(candidates, written, span)
+        if found is None:
+            tried = ", ".join(str(p) for p in candidates)
+            return None, Diagnostic(Severity.ERROR, f"mesh file '{written}' not found", span,
+                                    f"tried: {tried}")
+        if not self._may_read(found):
+            return None, Diagnostic(
+                Severity.ERROR, f"mesh file '{written}' is outside the folders a script may "
+                f"read ({found})", span, "scripts read meshes from their own folder, the current "
+                "folder and --mesh-path folders; --allow-anywhere lifts this")
+        return str(found), note
+
+    @staticmethod
+    def _first(candidates: list[Path], written: str, span: Span
+               ) -> tuple[Path | None, Diagnostic | None]:
+        """The first candidate that is a file (resolved); failing that, the first whose name
+        matches but for case, with a warning."""
         for candidate in candidates:
             if _is_file(candidate):
-                return str(candidate.resolve()), None
+                return candidate.resolve(), None
         for candidate in candidates:
             other = _other_case(candidate)
             if other is not None:
-                return str(other.resolve()), Diagnostic(
+                return other.resolve(), Diagnostic(
                     Severity.WARNING, f"mesh file '{written}' found as '{other.name}' (the case "
                     "of the name differs)", span, f"write :{other.name}")
-        tried = ", ".join(str(p) for p in candidates)
-        return None, Diagnostic(Severity.ERROR, f"mesh file '{written}' not found", span,
-                                f"tried: {tried}")
+        return None, None
+
+    def _may_read(self, found: Path) -> bool:
+        """Inside the script's folder, the current folder or a ``--mesh-path`` folder (links
+        resolved), or anywhere with ``--allow-anywhere``."""
+        roots = [b for b in (self.script_dir, self.cwd, *self.mesh_path) if b is not None]
+        return self.allow_anywhere or any(found.is_relative_to(r.resolve()) for r in roots)
 
 
 def _is_file(path: Path) -> bool:
