@@ -148,7 +148,7 @@ class Interpreter:
         the identity, so they are listed in world coordinates as written)."""
         return self.renderer if state.picture is None else state.picture
 
-    def _solid(self, op: Any, state: FrameState) -> None:
+    def _solid(self, op: ops.Solid | ops.Mesh, state: FrameState) -> None:
         mesh = self._object_mesh(op)
         matrix = self._matrix(op.coords, state)
         vertices_world = transforms.apply(matrix, mesh.vertices)
@@ -164,7 +164,7 @@ class Interpreter:
         edges_object = _curve_edges(op, self.steps)
         self._target(state).draw_edges(transforms.apply(state.stack.top, edges_object), WHITE)
 
-    def _object_mesh(self, op: Any) -> solids.TriMesh:
+    def _object_mesh(self, op: ops.Solid | ops.Mesh) -> solids.TriMesh:
         """The solid of ``op`` in object space (before the stack top is applied)."""
         if isinstance(op, ops.Mesh):
             return mesh_file(op.path, self.max_mesh_triangles)
@@ -172,30 +172,13 @@ class Interpreter:
 
 
 @functools.lru_cache(maxsize=64)
-def solid_mesh(op: Any, steps: int) -> solids.TriMesh:
+def solid_mesh(op: ops.Solid, steps: int) -> solids.TriMesh:
     """The solid of ``op`` in object space, made once per process, not once per frame (an
     animation draws the same solids every frame; only the matrices change). The mesh is
     shared, so its arrays are read-only."""
-    mesh = _make_solid(op, steps)
+    mesh = solids.SOLIDS[op.kind].mesh(op.numbers, steps)
     mesh.vertices.flags.writeable = False
     return mesh
-
-
-def _make_solid(op: Any, steps: int) -> solids.TriMesh:
-    """A new mesh of the solid op ``op``."""
-    if isinstance(op, ops.Sphere):
-        return solids.sphere(op.center, op.radius, steps)
-    if isinstance(op, ops.Torus):
-        return solids.torus(op.center, op.tube, op.ring, steps)
-    if isinstance(op, ops.Box):
-        return solids.box(op.corner, op.size)
-    if isinstance(op, ops.Cylinder):
-        return solids.cylinder(op.base, op.radius, op.height, steps)
-    if isinstance(op, ops.Cone):
-        return solids.cone(op.base, op.radius, op.height, steps)
-    if isinstance(op, ops.Pyramid):
-        return solids.pyramid(op.base, op.side, op.height)
-    raise TypeError(f"not a solid: {type(op).__name__}")
 
 
 @functools.lru_cache(maxsize=32)

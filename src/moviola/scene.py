@@ -227,44 +227,50 @@ class Scene:
     def sphere(self, x: float, y: float, z: float, r: float, *, material: MaterialRef = None,
                coords: str | None = None) -> None:
         """A sphere of radius ``r`` centred at (x, y, z) (MDL ``sphere``)."""
-        self._append(ops.Sphere(self._material(material), _triple((x, y, z), "sphere centre"),
-                                _positive(r, "sphere radius"), self._coords(coords)))
+        self._solid("sphere", self._material(material), coords,
+                    _triple((x, y, z), "sphere centre"), _positive(r, "sphere radius"))
 
     def torus(self, x: float, y: float, z: float, r0: float, r1: float, *,
               material: MaterialRef = None, coords: str | None = None) -> None:
         """A torus: ``r0`` the tube radius, ``r1`` the ring radius, ring in the x–z plane."""
-        self._append(ops.Torus(self._material(material), _triple((x, y, z), "torus centre"),
-                               _positive(r0, "torus tube radius"),
-                               _positive(r1, "torus ring radius"), self._coords(coords)))
+        self._solid("torus", self._material(material), coords,
+                    _triple((x, y, z), "torus centre"),
+                    _positive(r0, "torus tube radius"), _positive(r1, "torus ring radius"))
 
     def box(self, x: float, y: float, z: float, w: float, h: float, d: float, *,
             material: MaterialRef = None, coords: str | None = None) -> None:
         """A box from its left-top-front corner (x, y, z): +x by w, −y by h, −z by d."""
         size = (_positive(w, "box width"), _positive(h, "box height"),
                 _positive(d, "box depth"))
-        self._append(ops.Box(self._material(material), _triple((x, y, z), "box corner"), size,
-                             self._coords(coords)))
+        self._solid("box", self._material(material), coords,
+                    _triple((x, y, z), "box corner"), *size)
 
     def cylinder(self, x: float, y: float, z: float, r: float, h: float, *,
                  material: MaterialRef = None, coords: str | None = None) -> None:
         """A cylinder: base centred at (x, y, z), axis +y by ``h``."""
-        self._append(ops.Cylinder(self._material(material), _triple((x, y, z), "base"),
-                                  _positive(r, "cylinder radius"),
-                                  _positive(h, "cylinder height"), self._coords(coords)))
+        self._solid("cylinder", self._material(material), coords,
+                    _triple((x, y, z), "base"),
+                    _positive(r, "cylinder radius"), _positive(h, "cylinder height"))
 
     def cone(self, x: float, y: float, z: float, r: float, h: float, *,
              material: MaterialRef = None, coords: str | None = None) -> None:
         """A cone: base centred at (x, y, z), apex +y by ``h``."""
-        self._append(ops.Cone(self._material(material), _triple((x, y, z), "base"),
-                              _positive(r, "cone radius"), _positive(h, "cone height"),
-                              self._coords(coords)))
+        self._solid("cone", self._material(material), coords,
+                    _triple((x, y, z), "base"),
+                    _positive(r, "cone radius"), _positive(h, "cone height"))
 
     def pyramid(self, x: float, y: float, z: float, s: float, h: float, *,
                 material: MaterialRef = None, coords: str | None = None) -> None:
         """A pyramid: square base of side ``s`` centred at (x, y, z), apex +y by ``h``."""
-        self._append(ops.Pyramid(self._material(material), _triple((x, y, z), "base"),
-                                 _positive(s, "pyramid side"), _positive(h, "pyramid height"),
-                                 self._coords(coords)))
+        self._solid("pyramid", self._material(material), coords,
+                    _triple((x, y, z), "base"),
+                    _positive(s, "pyramid side"), _positive(h, "pyramid height"))
+
+    def _solid(self, kind: str, material: ops.Material, coords: str | None, at: ops.Vec3,
+               *sizes: float) -> None:
+        """The solid ``kind`` at ``at`` (its centre, corner or base) with its sizes, in the
+        order MDL writes them (the arguments are checked in the order main always had)."""
+        self._append(ops.Solid(kind, material, (*at, *sizes), self._coords(coords)))
 
     def mesh(self, path: str | Path, *, material: MaterialRef = None,
              coords: str | None = None) -> None:

@@ -17,6 +17,7 @@ from moviola.compiler.builder import Builder, layout
 from moviola.compiler.commands import COMMANDS, RESERVED, SIGNATURES, TABLE, args_of
 from moviola.compiler.grammar import grammar_text
 from moviola.compiler.parser import parse, tokenize
+from moviola.geometry.solids import SOLIDS
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -74,6 +75,15 @@ def test_counts_of_numbers_come_from_the_syntax() -> None:
         assert max(SIGNATURES[cmd.name].counts, default=numbers) == numbers
 
 
+def test_the_shape_commands_and_the_geometry_name_the_same_solids() -> None:
+    # A table entry without geometry, or geometry without a table entry, fails here.
+    shapes = {c.name: SIGNATURES[c.name].counts for c in TABLE if c.node is nodes.Shape}
+    assert shapes.keys() == SOLIDS.keys()
+    assert shapes == {kind: (solid.count,) for kind, solid in SOLIDS.items()}
+    for kind in shapes:  # and the usage line names as many numbers
+        assert len(SIGNATURES[kind].numbers.split()) == SOLIDS[kind].count
+
+
 def test_a_keyword_ends_at_a_word_boundary() -> None:
     # `spheres` is a name even where a keyword is accepted and a name is not (after `push`).
     assert [t.type for t in tokenize("push spheres")] == ["PUSH", "NAME"]
@@ -93,6 +103,10 @@ def test_nodes_are_built_field_by_field() -> None:
     assert constants.extra == (10.0, 11.0, 12.0)
     (vary,) = parse("frames 2 vary k 0 1 0 1").commands[1:]
     assert isinstance(vary, nodes.Vary) and vary.easing == "linear"
+    (box,) = parse("BOX c 1 2 3 4 5 6 cs").commands
+    assert isinstance(box, nodes.Shape) and (box.command, box.numbers) == (
+        "box", (1.0, 2.0, 3.0, 4.0, 5.0, 6.0))
+    assert (box.material and box.material.text, box.coords and box.coords.text) == ("c", "cs")
     (mesh,) = parse("mesh : a.obj").commands
     assert isinstance(mesh, nodes.Mesh) and (mesh.path, mesh.path_span.col) == ("a.obj", 8)
 

@@ -13,13 +13,13 @@ FORMS: list[tuple[str, type]] = [
     ("scale 1 2 3", nodes.Scale), ("scale 1 2 3 k", nodes.Scale),
     ("rotate x 30", nodes.Rotate), ("rotate Y -45 k", nodes.Rotate),
     ("save_coord_system cs", nodes.SaveCoordSystem),
-    ("sphere 1 2 3 4", nodes.Sphere), ("sphere c 1 2 3 4", nodes.Sphere),
-    ("sphere 1 2 3 4 cs", nodes.Sphere), ("sphere c 1 2 3 4 cs", nodes.Sphere),
-    ("torus 1 2 3 4 5", nodes.Torus), ("torus c 1 2 3 4 5 cs", nodes.Torus),
-    ("box 1 2 3 4 5 6", nodes.Box), ("box c 1 2 3 4 5 6 cs", nodes.Box),
-    ("cylinder 1 2 3 4 5", nodes.Cylinder), ("cylinder c 1 2 3 4 5 cs", nodes.Cylinder),
-    ("cone 1 2 3 4 5", nodes.Cone), ("cone c 1 2 3 4 5 cs", nodes.Cone),
-    ("pyramid 1 2 3 4 5", nodes.Pyramid), ("pyramid c 1 2 3 4 5 cs", nodes.Pyramid),
+    ("sphere 1 2 3 4", nodes.Shape), ("sphere c 1 2 3 4", nodes.Shape),
+    ("sphere 1 2 3 4 cs", nodes.Shape), ("sphere c 1 2 3 4 cs", nodes.Shape),
+    ("torus 1 2 3 4 5", nodes.Shape), ("torus c 1 2 3 4 5 cs", nodes.Shape),
+    ("box 1 2 3 4 5 6", nodes.Shape), ("box c 1 2 3 4 5 6 cs", nodes.Shape),
+    ("cylinder 1 2 3 4 5", nodes.Shape), ("cylinder c 1 2 3 4 5 cs", nodes.Shape),
+    ("cone 1 2 3 4 5", nodes.Shape), ("cone c 1 2 3 4 5 cs", nodes.Shape),
+    ("pyramid 1 2 3 4 5", nodes.Shape), ("pyramid c 1 2 3 4 5 cs", nodes.Shape),
     ("line 1 2 3 4 5 6", nodes.Line), ("line c 1 2 3 4 5 6", nodes.Line),
     ("line 1 2 3 a 4 5 6", nodes.Line), ("line 1 2 3 4 5 6 b", nodes.Line),
     ("line c 1 2 3 a 4 5 6 b", nodes.Line),
@@ -88,7 +88,7 @@ def test_file_names_keep_slashes_and_keywords() -> None:
 
 def test_names_with_dots_and_knob_x() -> None:
     cmds = parse("constants .white 1 1 1 1 1 1 1 1 1 sphere .white 1 2 3 4 move 1 0 0 x").commands
-    assert isinstance(cmds[1], nodes.Sphere) and cmds[1].material is not None
+    assert isinstance(cmds[1], nodes.Shape) and cmds[1].material is not None
     assert cmds[1].material.text == ".white"
     assert isinstance(cmds[2], nodes.Move) and cmds[2].knob is not None
     assert cmds[2].knob.text == "x"

@@ -205,13 +205,13 @@ def test_defaults() -> None:
     assert (program.width, program.height, program.frames) == (500, 500, 1)
     assert program.basename is None and program.camera is None
     (sphere,) = program.ops
-    assert isinstance(sphere, ops.Sphere) and sphere.material == ops.DEFAULT_MATERIAL
+    assert sphere == ops.Solid("sphere", ops.DEFAULT_MATERIAL, (1, 2, 3, 4))
 
 
 def test_constants_grouped_by_channel() -> None:
     program = compile_source("constants c 1 2 3 4 5 6 7 8 9\nbox c 0 0 0 1 1 1")
     (box,) = program.ops
-    assert isinstance(box, ops.Box)
+    assert isinstance(box, ops.Solid) and box.kind == "box"
     assert box.material == ops.Material("c", (1, 4, 7), (2, 5, 8), (3, 6, 9))
 
 
@@ -219,8 +219,8 @@ def test_material_in_effect_follows_script_order() -> None:
     program = compile_source("sphere c 0 0 0 1\nconstants c 1 1 1 1 1 1 1 1 1\n"
                              "constants c 2 2 2 2 2 2 2 2 2\nsphere c 0 0 0 1")
     first, second = program.ops
-    assert isinstance(first, ops.Sphere) and first.material.ka == (1, 1, 1)
-    assert isinstance(second, ops.Sphere) and second.material.ka == (2, 2, 2)
+    assert isinstance(first, ops.Solid) and first.material.ka == (1, 1, 1)
+    assert isinstance(second, ops.Solid) and second.material.ka == (2, 2, 2)
 
 
 def test_lights() -> None:
@@ -258,7 +258,7 @@ def test_scene_fields_and_camera() -> None:
     assert (program.width, program.height, program.frames) == (320, 200, 3)
     assert program.basename == "spin" and program.ambient == (1, 2, 3)
     assert program.camera == ops.Camera((0, 0, 500), (0, 0, 100), 400.0)
-    assert [type(op) for op in program.ops] == [ops.Sphere, ops.Save, ops.Display]
+    assert [type(op) for op in program.ops] == [ops.Solid, ops.Save, ops.Display]
     save = program.ops[1]
     assert isinstance(save, ops.Save) and save.path == "a.png"
     assert math.isclose(compile_source("camera 3 4 0 0 0 0 focal 7").camera.focal, 7)  # type: ignore[union-attr]
@@ -310,7 +310,8 @@ def test_undefined_names_are_warnings_with_defaults() -> None:
     program = compile_source("save_coord_system base\nbox white 0 0 0 1 1 1 bse\n"
                              "sphere white 0 0 0 1 nowhere\nline red 0 0 0 1 1 1\n")
     box, sphere, line = program.ops[1:]
-    assert isinstance(box, ops.Box) and isinstance(sphere, ops.Sphere)
+    assert isinstance(box, ops.Solid) and isinstance(sphere, ops.Solid)
+    assert (box.kind, sphere.kind) == ("box", "sphere")
     assert isinstance(line, ops.Line)
     assert box.material == sphere.material == ops.DEFAULT_MATERIAL
     assert box.coords is None and sphere.coords is None  # the stack top

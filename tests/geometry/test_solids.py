@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import typing
 from collections import Counter
 
 import numpy as np
@@ -282,3 +283,31 @@ def test_callers_cannot_mutate_the_cache() -> None:
         np.testing.assert_array_equal(a.vertices, b.vertices)
         np.testing.assert_array_equal(a.faces, b.faces)
         assert not a.faces.flags.writeable
+
+
+# --- the registry (the flat numbers of an ops.Solid) ------------------------------------------
+
+
+@pytest.mark.parametrize(("kind", "numbers", "direct"), [
+    ("sphere", (1, 2, 3, 4), lambda: sphere((1, 2, 3), 4, 10)),
+    ("torus", (1, 2, 3, 4, 5), lambda: torus((1, 2, 3), 4, 5, 10)),
+    ("box", (1, 2, 3, 4, 5, 6), lambda: box((1, 2, 3), (4, 5, 6))),
+    ("cylinder", (1, 2, 3, 4, 5), lambda: cylinder((1, 2, 3), 4, 5, 10)),
+    ("cone", (1, 2, 3, 4, 5), lambda: cone((1, 2, 3), 4, 5, 10)),
+    ("pyramid", (1, 2, 3, 4, 5), lambda: pyramid((1, 2, 3), 4, 5)),
+])
+def test_the_registry_unpacks_the_numbers_in_mdl_order(kind: str, numbers: tuple[float, ...],
+                                                        direct: typing.Any) -> None:
+    made, expected = solids.SOLIDS[kind].mesh(numbers, 10), direct()
+    np.testing.assert_array_equal(made.vertices, expected.vertices)
+    np.testing.assert_array_equal(made.faces, expected.faces)
+
+
+def test_the_registry_checks_the_count_and_the_parameters() -> None:
+    with pytest.raises(ValueError, match="sphere takes 4 numbers, got 3"):
+        solids.SOLIDS["sphere"].mesh((1, 2, 3), 10)
+    with pytest.raises(TypeError, match="does not fit"):
+        solids.solid("disc", "center:3 radius")(lambda centre, radius: box(centre, (1, 1, 1)))
+    with pytest.raises(TypeError, match="does not fit"):  # a kind is registered once
+        solids.solid("box", "corner:3 size:3")(box)
+    assert "disc" not in solids.SOLIDS

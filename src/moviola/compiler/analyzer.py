@@ -193,29 +193,9 @@ class Analyzer:
         self.ops.append(ops.SaveCoordSystem(c.name.text, c.span))
 
     # -- shapes --------------------------------------------------------------------------------
-    def _sphere(self, c: nodes.Sphere) -> None:
-        self.drawing(ops.Sphere(self.material(c.material), c.center, c.radius,
-                                self.coords(c.coords), c.span), c.span)
-
-    def _torus(self, c: nodes.Torus) -> None:
-        self.drawing(ops.Torus(self.material(c.material), c.center, c.tube, c.ring,
+    def _shape(self, c: nodes.Shape) -> None:
+        self.drawing(ops.Solid(c.command, self.material(c.material), c.numbers,
                                self.coords(c.coords), c.span), c.span)
-
-    def _box(self, c: nodes.Box) -> None:
-        self.drawing(ops.Box(self.material(c.material), c.corner, c.size,
-                             self.coords(c.coords), c.span), c.span)
-
-    def _cylinder(self, c: nodes.Cylinder) -> None:
-        self.drawing(ops.Cylinder(self.material(c.material), c.base, c.radius, c.height,
-                                  self.coords(c.coords), c.span), c.span)
-
-    def _cone(self, c: nodes.Cone) -> None:
-        self.drawing(ops.Cone(self.material(c.material), c.base, c.radius, c.height,
-                              self.coords(c.coords), c.span), c.span)
-
-    def _pyramid(self, c: nodes.Pyramid) -> None:
-        self.drawing(ops.Pyramid(self.material(c.material), c.base, c.side, c.height,
-                                 self.coords(c.coords), c.span), c.span)
 
     def _line(self, c: nodes.Line) -> None:
         material = None if c.material is None else self.material(c.material)

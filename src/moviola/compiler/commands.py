@@ -66,6 +66,15 @@ _NAMES = ("constants", "save_coord_system")  # a shape names them
 _KNOBS = ("vary", "set", "setknobs", "tween", "frames")  # a transform's knob gets its values
 _NO_NUMBERS = ""
 
+
+def _solid(name: str, numbers: str, doc: str) -> Command:
+    """A solid, ``name [constants] numbers [coord_system]``: a ``nodes.Shape``, then an
+    ``ops.Solid``, whose mesh is ``geometry.solids.SOLIDS[name]`` (``@solid`` there)."""
+    syntax = f"material:NAME? numbers:NUMBER*{len(numbers.split())} coords:NAME?"
+    return Command(name, syntax, nodes.Shape, "_shape", numbers,
+                   f"{name} " + _SHAPE.format(numbers), doc, after=_NAMES)
+
+
 TABLE: tuple[Command, ...] = (
     # --- the coordinate stack
     Command("push", "", nodes.Push, "_push", _NO_NUMBERS, "push",
@@ -82,15 +91,9 @@ TABLE: tuple[Command, ...] = (
     Command("save_coord_system", "name:NAME", nodes.SaveCoordSystem, "_save_coord_system",
             _NO_NUMBERS, "save_coord_system name", "remember the top under a name", "a name"),
     # --- shapes
-    Command("sphere", "material:NAME? center:NUMBER*3 radius:NUMBER coords:NAME?",
-            nodes.Sphere, "_sphere", "x y z r", "sphere " + _SHAPE.format("x y z r"),
-            "a sphere of radius r about (x, y, z)", after=_NAMES),
-    Command("torus", "material:NAME? center:NUMBER*3 tube:NUMBER ring:NUMBER coords:NAME?",
-            nodes.Torus, "_torus", "x y z r0 r1", "torus " + _SHAPE.format("x y z r0 r1"),
-            "a torus of tube radius r0 and ring radius r1 about (x, y, z)", after=_NAMES),
-    Command("box", "material:NAME? corner:NUMBER*3 size:NUMBER*3 coords:NAME?",
-            nodes.Box, "_box", "x y z w h d", "box " + _SHAPE.format("x y z w h d"),
-            "a box from its left-top-front corner, w wide, h high, d deep", after=_NAMES),
+    _solid("sphere", "x y z r", "a sphere of radius r about (x, y, z)"),
+    _solid("torus", "x y z r0 r1", "a torus of tube radius r0 and ring radius r1 about (x, y, z)"),
+    _solid("box", "x y z w h d", "a box from its left-top-front corner, w wide, h high, d deep"),
     Command("line", "material:NAME? start:NUMBER*3 start_coords:NAME? end:NUMBER*3 "
             "end_coords:NAME?", nodes.Line, "_line", "x0 y0 z0 x1 y1 z1",
             "line [constants] x0 y0 z0 [coord_system] x1 y1 z1 [coord_system]",
@@ -111,15 +114,9 @@ TABLE: tuple[Command, ...] = (
             "bezier x0 y0 x1 y1 x2 y2 x3 y3", "a cubic Bezier curve"),
     Command("qbezier", "numbers:NUMBER*6", nodes.QBezier, "_curve", "x0 y0 x1 y1 x2 y2",
             "qbezier x0 y0 x1 y1 x2 y2", "a quadratic Bezier curve"),
-    Command("cylinder", "material:NAME? base:NUMBER*3 radius:NUMBER height:NUMBER coords:NAME?",
-            nodes.Cylinder, "_cylinder", "x y z r h", "cylinder " + _SHAPE.format("x y z r h"),
-            "a cylinder from the centre of its base, the axis +y", after=_NAMES),
-    Command("cone", "material:NAME? base:NUMBER*3 radius:NUMBER height:NUMBER coords:NAME?",
-            nodes.Cone, "_cone", "x y z r h", "cone " + _SHAPE.format("x y z r h"),
-            "a cone from the centre of its base, the apex +y", after=_NAMES),
-    Command("pyramid", "material:NAME? base:NUMBER*3 side:NUMBER height:NUMBER coords:NAME?",
-            nodes.Pyramid, "_pyramid", "x y z s h", "pyramid " + _SHAPE.format("x y z s h"),
-            "a square pyramid from the centre of its base, the apex +y", after=_NAMES),
+    _solid("cylinder", "x y z r h", "a cylinder from the centre of its base, the axis +y"),
+    _solid("cone", "x y z r h", "a cone from the centre of its base, the apex +y"),
+    _solid("pyramid", "x y z s h", "a square pyramid from the centre of its base, the apex +y"),
     # --- lighting and materials
     Command("light", "name:NAME? numbers:NUMBER*6", nodes.Light, "_light", "x y z r g b",
             "light [name] x y z r g b (or, unnamed, light r g b x y z)",

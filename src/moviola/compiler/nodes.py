@@ -69,59 +69,13 @@ class SaveCoordSystem:
 
 
 @dataclass(frozen=True)
-class Sphere:
+class Shape:
+    """A solid written ``keyword [constants] numbers [coord_system]`` (sphere, box, ...):
+    ``command`` is the keyword, ``numbers`` as many as its table entry takes."""
+
+    command: str
     material: Name | None
-    center: Num3
-    radius: float
-    coords: Name | None
-    span: Span
-
-
-@dataclass(frozen=True)
-class Torus:
-    material: Name | None
-    center: Num3
-    tube: float
-    ring: float
-    coords: Name | None
-    span: Span
-
-
-@dataclass(frozen=True)
-class Box:
-    material: Name | None
-    corner: Num3
-    size: Num3
-    coords: Name | None
-    span: Span
-
-
-@dataclass(frozen=True)
-class Cylinder:
-    material: Name | None
-    base: Num3
-    radius: float
-    height: float
-    coords: Name | None
-    span: Span
-
-
-@dataclass(frozen=True)
-class Cone:
-    material: Name | None
-    base: Num3
-    radius: float
-    height: float
-    coords: Name | None
-    span: Span
-
-
-@dataclass(frozen=True)
-class Pyramid:
-    material: Name | None
-    base: Num3
-    side: float
-    height: float
+    numbers: tuple[float, ...]
     coords: Name | None
     span: Span
 
@@ -336,7 +290,7 @@ class Clear:
 
 Command = (
     Push | Pop | Move | Scale | Rotate | SaveCoordSystem
-    | Sphere | Torus | Box | Cylinder | Cone | Pyramid | Line | Mesh
+    | Shape | Line | Mesh
     | Circle | Hermite | Bezier | QBezier
     | Light | Ambient | Constants | Shading
     | Frames | Basename | Vary | SetKnob | SetKnobs | SaveKnobs | Tween
@@ -344,7 +298,7 @@ Command = (
     | Ident | Apply | Clear
 )
 
-DRAWING = (Sphere, Torus, Box, Cylinder, Cone, Pyramid, Line, Mesh,
+DRAWING = (Shape, Line, Mesh,
            Circle, Hermite, Bezier, QBezier)
 
 

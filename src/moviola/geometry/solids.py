@@ -13,14 +13,21 @@ pyramid, caps) have their own vertices so their edges stay hard. The unit tessel
 solid is cached per step count (``functools.lru_cache``; the cached arrays are read-only); the
 public functions scale and translate a new vertex array. ``faces`` arrays may be shared, read-only,
 with that cache and between meshes.
+
+Each solid's function is registered where it is defined, under its MDL keyword, with
+``@solid(kind, params)``: ``SOLIDS[kind].mesh(numbers, steps)`` is then the solid of a
+``program.ops.Solid`` (the flat numbers as the script wrote them). The registry is filled once,
+as this module is imported, and never changed after.
 """
 
 from __future__ import annotations
 
+import inspect
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -60,6 +67,64 @@ class TriMesh:
         """The faces expanded to ``tris: (F, 3, 3)`` (triangle, vertex, xyz)."""
         tris: np.ndarray = self.vertices[self.faces]
         return tris
+
+
+# --- The registry: MDL keyword → geometry -------------------------------------------------------
+
+Geometry = TypeVar("Geometry", bound=Callable[..., TriMesh])
+
+
+@dataclass(frozen=True)
+class SolidKind:
+    """A registered solid: its function and how a flat list of numbers fills its parameters.
+
+    ``params`` pairs each parameter with how many numbers it takes (1: a float, more: a tuple),
+    in the order the script writes them; ``steps`` says whether the function takes ``steps``.
+    """
+
+    kind: str
+    function: Callable[..., TriMesh]
+    params: tuple[tuple[str, int], ...]
+    steps: bool
+
+    @property
+    def count(self) -> int:
+        """How many numbers the solid takes."""
+        return sum(n for _, n in self.params)
+
+    def mesh(self, numbers: Sequence[float], steps: int) -> TriMesh:
+        """The solid of ``numbers`` (``count`` of them), curved surfaces in ``steps`` steps."""
+        if len(numbers) != self.count:
+            raise ValueError(f"{self.kind} takes {self.count} numbers, got {len(numbers)}")
+        args: list[Any] = []
+        at = 0
+        for _, n in self.params:
+            args.append(numbers[at] if n == 1 else tuple(numbers[at:at + n]))
+            at += n
+        return self.function(*args, steps) if self.steps else self.function(*args)
+
+
+SOLIDS: dict[str, SolidKind] = {}
+
+
+def solid(kind: str, params: str) -> Callable[[Geometry], Geometry]:
+    """Register the decorated function as the geometry of the MDL solid ``kind``.
+
+    ``params`` names the function's parameters in order, ``name:N`` for one that takes N numbers
+    as a tuple, ``name`` for one number: ``@solid("sphere", "center:3 radius")``. A last
+    parameter ``steps`` (the tessellation) is passed when the function has one.
+    """
+    pairs = tuple((name, int(n or 1)) for name, _, n in (p.partition(":") for p in params.split()))
+
+    def register(function: Geometry) -> Geometry:
+        names = list(inspect.signature(function).parameters)
+        takes_steps = names[-1:] == ["steps"]
+        if names[:len(names) - takes_steps] != [name for name, _ in pairs] or kind in SOLIDS:
+            raise TypeError(f"@solid({kind!r}, {params!r}) does not fit {function.__name__}")
+        SOLIDS[kind] = SolidKind(kind, function, pairs, takes_steps)
+        return function
+
+    return register
 
 
 def _readonly(*arrays: np.ndarray) -> None:
@@ -132,6 +197,7 @@ def _unit_sphere(steps: int) -> tuple[np.ndarray, np.ndarray]:
     return vertices, faces
 
 
+@solid("sphere", "center:3 radius")
 def sphere(center: Sequence[float], radius: float, steps: int = 100) -> TriMesh:
     """Sphere of ``radius`` about ``center``; poles at x ± radius; steps(2 steps − 2) triangles."""
     vertices, faces = _unit_sphere(_check_steps(steps))
@@ -159,6 +225,7 @@ def _torus_tables(steps: int) -> tuple[np.ndarray, np.ndarray]:
     return table, faces
 
 
+@solid("torus", "center:3 tube ring")
 def torus(center: Sequence[float], tube: float, ring: float, steps: int = 100) -> TriMesh:
     """Torus about ``center`` with tube radius ``tube`` (R0) and ring radius ``ring`` (R1).
 
@@ -201,6 +268,7 @@ def _unit_box() -> tuple[np.ndarray, np.ndarray]:
     return vertices, faces
 
 
+@solid("box", "corner:3 size:3")
 def box(corner: Sequence[float], size: Sequence[float]) -> TriMesh:
     """Box with left-top-front ``corner`` (x, y, z), ``size`` (w, h, d): +x by w, −y by h, −z by d.
 
@@ -224,6 +292,7 @@ def _unit_pyramid() -> tuple[np.ndarray, np.ndarray]:
     return vertices, faces
 
 
+@solid("pyramid", "base:3 side height")
 def pyramid(base: Sequence[float], side: float, height: float) -> TriMesh:
     """Square pyramid: base of ``side`` centred at ``base`` in the x–z plane, apex +y by ``height``.
 
@@ -266,6 +335,7 @@ def _unit_cylinder(steps: int) -> tuple[np.ndarray, np.ndarray]:
     return vertices, faces
 
 
+@solid("cylinder", "base:3 radius height")
 def cylinder(base: Sequence[float], radius: float, height: float, steps: int = 100) -> TriMesh:
     """Cylinder with base centre ``base``, axis +y by ``height``; 4 · steps triangles.
 
@@ -288,6 +358,7 @@ def _unit_cone(steps: int) -> tuple[np.ndarray, np.ndarray]:
     return vertices, faces
 
 
+@solid("cone", "base:3 radius height")
 def cone(base: Sequence[float], radius: float, height: float, steps: int = 100) -> TriMesh:
     """Cone with base centre ``base``, apex +y by ``height``; 2 · steps triangles.
 

@@ -108,69 +108,16 @@ class SaveCoordSystem:
 
 
 @dataclass(frozen=True)
-class Sphere:
+class Solid:
+    """A solid named by its MDL keyword (sphere, torus, box, cylinder, cone, pyramid), with
+    its numbers as the script writes them (``docs/mdl.md``): sphere x y z r, torus x y z r0 r1
+    (tube, ring; the ring in the x–z plane), box x y z w h d (left-top-front corner; +x by w,
+    −y by h, −z by d), cylinder/cone x y z r h and pyramid x y z s h (the base's centre; +y by h).
+    ``geometry.solids.SOLIDS[kind]`` makes its mesh."""
+
+    kind: str
     material: Material
-    center: Vec3
-    radius: float
-    coords: str | None = None
-    span: Span | None = field(default=None, compare=False)
-
-
-@dataclass(frozen=True)
-class Torus:
-    """``tube`` is R0 (the tube radius), ``ring`` is R1 (the ring radius); ring in the x–z plane."""
-
-    material: Material
-    center: Vec3
-    tube: float
-    ring: float
-    coords: str | None = None
-    span: Span | None = field(default=None, compare=False)
-
-
-@dataclass(frozen=True)
-class Box:
-    """``corner`` is left-top-front; the box extends +x by w, −y by h, −z by d."""
-
-    material: Material
-    corner: Vec3
-    size: Vec3
-    coords: str | None = None
-    span: Span | None = field(default=None, compare=False)
-
-
-@dataclass(frozen=True)
-class Cylinder:
-    """``base`` is the centre of the base; the axis goes +y by ``height``."""
-
-    material: Material
-    base: Vec3
-    radius: float
-    height: float
-    coords: str | None = None
-    span: Span | None = field(default=None, compare=False)
-
-
-@dataclass(frozen=True)
-class Cone:
-    """``base`` is the centre of the base; the apex is +y by ``height``."""
-
-    material: Material
-    base: Vec3
-    radius: float
-    height: float
-    coords: str | None = None
-    span: Span | None = field(default=None, compare=False)
-
-
-@dataclass(frozen=True)
-class Pyramid:
-    """Square base of side ``side`` centred at ``base``; apex +y by ``height``."""
-
-    material: Material
-    base: Vec3
-    side: float
-    height: float
+    numbers: tuple[float, ...]
     coords: str | None = None
     span: Span | None = field(default=None, compare=False)
 
@@ -286,13 +233,13 @@ class Clear:
 
 Op = (
     Push | Pop | Move | Scale | Rotate | SaveCoordSystem
-    | Sphere | Torus | Box | Cylinder | Cone | Pyramid | Mesh
+    | Solid | Mesh
     | Line | Circle | Hermite | Bezier | QBezier
     | SetShading | Save | Display
     | Ident | Apply | Clear
 )
 
-SOLIDS = (Sphere, Torus, Box, Cylinder, Cone, Pyramid, Mesh)
+SOLIDS = (Solid, Mesh)
 CURVES = (Line, Circle, Hermite, Bezier, QBezier)
 
 
