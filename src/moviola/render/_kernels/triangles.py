@@ -182,16 +182,18 @@ def _planes(va: np.ndarray, b: int, m: int, t: int,
     return d0dx, d0dy, d1dx, d1dy, d2dx, d2dy
 
 
-@_jit
-def _fill_gouraud(color: np.ndarray, zbuf: np.ndarray, tri: np.ndarray,
-                  vertex_colors: np.ndarray) -> None:
-    """One triangle ``tri (3, 3)`` interpolating ``vertex_colors (3, 3)`` (0-255)."""
+@_jit_inline
+def _fill_interpolated(color: np.ndarray, zbuf: np.ndarray, tri: np.ndarray, va: np.ndarray,
+                       lit: bool, ambient: np.ndarray, lights: np.ndarray,
+                       material: np.ndarray) -> None:
+    """One triangle ``tri (3, 3)`` interpolating three values per vertex ``va (3, 3)``: the
+    colour (0-255) itself, or (``lit``) a normal lit per pixel by ``_phong``. Inlined, so each
+    caller's constant ``lit`` leaves one branch in its pixel loop."""
     h, w = zbuf.shape
     row_lo, row_hi, b, m, t, span, e, (zb, dzdx, dzdy) = _setup(tri, h)
     if row_hi < row_lo:
         return
     xb, yb = span[0], span[1]
-    va = vertex_colors
     d0dx, d0dy, d1dx, d1dy, d2dx, d2dy = _planes(va, b, m, t, e)
     for j in range(row_lo, row_hi + 1):
         y = float(j)
@@ -205,9 +207,21 @@ def _fill_gouraud(color: np.ndarray, zbuf: np.ndarray, tri: np.ndarray,
             z = z_row + dzdx * dx
             if z >= zbuf[row, i]:
                 zbuf[row, i] = z
-                color[row, i, 0] = _byte(a0 + d0dx * dx)
-                color[row, i, 1] = _byte(a1 + d1dx * dx)
-                color[row, i, 2] = _byte(a2 + d2dx * dx)
+                c0, c1, c2 = a0 + d0dx * dx, a1 + d1dx * dx, a2 + d2dx * dx
+                if lit:
+                    c0, c1, c2 = _phong(c0, c1, c2, ambient, lights, material)
+                color[row, i, 0] = _byte(c0)
+                color[row, i, 1] = _byte(c1)
+                color[row, i, 2] = _byte(c2)
+
+
+@_jit
+def _fill_gouraud(color: np.ndarray, zbuf: np.ndarray, tri: np.ndarray,
+                  vertex_colors: np.ndarray) -> None:
+    """One triangle ``tri (3, 3)`` interpolating ``vertex_colors (3, 3)`` (0-255)."""
+    # Unlit: the lighting arguments are never read; views of the right types, not copies.
+    _fill_interpolated(color, zbuf, tri, vertex_colors, False, vertex_colors[0],
+                       vertex_colors[:0], vertex_colors)
 
 
 @_jit
@@ -215,30 +229,7 @@ def _fill_phong(color: np.ndarray, zbuf: np.ndarray, tri: np.ndarray,
                 vertex_normals: np.ndarray, ambient: np.ndarray, lights: np.ndarray,
                 material: np.ndarray) -> None:
     """One triangle ``tri (3, 3)``, each pixel lit from the interpolated ``vertex_normals``."""
-    h, w = zbuf.shape
-    row_lo, row_hi, b, m, t, span, e, (zb, dzdx, dzdy) = _setup(tri, h)
-    if row_hi < row_lo:
-        return
-    xb, yb = span[0], span[1]
-    va = vertex_normals
-    d0dx, d0dy, d1dx, d1dy, d2dx, d2dy = _planes(va, b, m, t, e)
-    for j in range(row_lo, row_hi + 1):
-        y = float(j)
-        lo, hi = _span(y, span, w)
-        dy = y - yb
-        z_row = zb + dzdy * dy
-        a0, a1, a2 = va[b, 0] + d0dy * dy, va[b, 1] + d1dy * dy, va[b, 2] + d2dy * dy
-        row = h - 1 - j
-        for i in range(lo, hi + 1):
-            dx = i - xb
-            z = z_row + dzdx * dx
-            if z >= zbuf[row, i]:
-                zbuf[row, i] = z
-                c0, c1, c2 = _phong(a0 + d0dx * dx, a1 + d1dx * dx, a2 + d2dx * dx,
-                                    ambient, lights, material)
-                color[row, i, 0] = _byte(c0)
-                color[row, i, 1] = _byte(c1)
-                color[row, i, 2] = _byte(c2)
+    _fill_interpolated(color, zbuf, tri, vertex_normals, True, ambient, lights, material)
 
 
 # --- The fill kernels: one per shading model, over the faces of an indexed mesh ------------
