@@ -72,13 +72,18 @@ def circle(center: Sequence[float], radius: float, steps: int) -> np.ndarray:
     return _edges_from_points(pts)
 
 
+def _coefficients(matrix: np.ndarray, *given: Sequence[float]) -> np.ndarray:
+    """Coefficients ``(4, 3)``: rows a, b, c, d of a t³ + b t² + c t + d, per axis (columns),
+    of the cubic that ``matrix: (4, 4)`` makes from the four ``given`` points (or rates)."""
+    coeffs: np.ndarray = matrix @ np.stack([_point3(p) for p in given])
+    return coeffs
+
+
 def hermite_coefficients(
     p0: Sequence[float], p1: Sequence[float], r0: Sequence[float], r1: Sequence[float]
 ) -> np.ndarray:
-    """Coefficients ``(4, 3)``: rows a, b, c, d of a t³ + b t² + c t + d, per axis (columns)."""
-    given = np.stack([_point3(p0), _point3(p1), _point3(r0), _point3(r1)])
-    coeffs: np.ndarray = HERMITE_INVERSE @ given
-    return coeffs
+    """Coefficients ``(4, 3)`` of the Hermite curve (rows a, b, c, d; see ``_coefficients``)."""
+    return _coefficients(HERMITE_INVERSE, p0, p1, r0, r1)
 
 
 def hermite(
@@ -96,9 +101,7 @@ def bezier_coefficients(
     p0: Sequence[float], p1: Sequence[float], p2: Sequence[float], p3: Sequence[float]
 ) -> np.ndarray:
     """Power-basis coefficients ``(4, 3)`` (rows a, b, c, d) of the cubic Bézier."""
-    given = np.stack([_point3(p0), _point3(p1), _point3(p2), _point3(p3)])
-    coeffs: np.ndarray = BEZIER_MATRIX @ given
-    return coeffs
+    return _coefficients(BEZIER_MATRIX, p0, p1, p2, p3)
 
 
 def bezier(
