@@ -19,6 +19,7 @@ from typing import Any
 from lark import Token, Tree
 
 from moviola.compiler import nodes
+from moviola.compiler.animation import resolve_easing
 from moviola.compiler.commands import BY_NAME, RESERVED, SHADING_MODES, SIGNATURES, args_of
 from moviola.diagnostics import Diagnostic, Severity, Span
 
@@ -62,10 +63,13 @@ class Builder:
     """Lark tree → nodes; checks what the grammar cannot (finite numbers, axes, reserved names)."""
 
     def __init__(self, filename: str, diagnostics: list[Diagnostic],
-                 broken: list[tuple[str | None, Span]] | None = None) -> None:
+                 broken: list[tuple[str | None, Span]] | None = None,
+                 unknown: Callable[[Token], None] | None = None) -> None:
         self.filename = filename
         self.diagnostics = diagnostics
         self.broken = broken if broken is not None else []  # see ``recovery.Run.broken``
+        # Reports a word that parsed as an easing but is an unknown command (``stray``).
+        self.unknown = unknown
         self.convert: dict[str, Callable[[Token], Any]] = {
             "NUMBER": self.number, "NAME": self.name, "AXIS": self.axis, "FILENAME": str,
             "MODE": _lower, "EASING": _lower}
@@ -136,7 +140,7 @@ class Builder:
                 values[field] = tuple(self.word(t) for t in children[at:] if t is not None)
                 continue
             first = children[at]
-            if first is None:
+            if first is None or self._stray(kind, first, children[at - 1]):
                 values[field] = default
             elif as_tuple:
                 convert = self.convert[kind]
@@ -147,6 +151,17 @@ class Builder:
                 if span_field:
                     values[span_field] = self._span(first)
         return node(**values)
+
+    def _stray(self, kind: str, tok: Token, before: Token | None) -> bool:
+        """An easing word alone at the start of a later line than the number before it, that
+        names no easing, is not the easing: it is an unknown command (a student's own
+        ``heart``), reported as one; the command before it is complete without it."""
+        if kind != "EASING" or before is None or self.unknown is None:
+            return False
+        if (tok.line or 0) <= (before.end_line or before.line or 0) or resolve_easing(tok):
+            return False
+        self.unknown(tok)
+        return True
 
     # -- tokens --------------------------------------------------------------------------------
     def number(self, tok: Token) -> float:

@@ -77,7 +77,7 @@ def parse_all(text: str, filename: str = "<string>", *,
     """Source text → the commands that parsed and every syntax diagnostic; never raises
     CompileError (so the analyzer can check the rest in the same run)."""
     run = _run(text.removeprefix(BOM), filename, skip_unknown=skip_unknown)
-    builder = Builder(filename, run.diagnostics, run.broken)
+    builder = Builder(filename, run.diagnostics, run.broken, run.unknown_word)
     commands: list[nodes.Command] = []
     for tree in run.trees:
         commands.extend(builder.transform(tree))

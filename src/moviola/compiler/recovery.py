@@ -103,6 +103,13 @@ class Run:
         self.broken.append((near, span))
         self.error(message, span, hint)
 
+    def unknown_word(self, tok: Token) -> None:
+        """``tok``, a word in command position, is no command: say so (see ``unknown``)."""
+        near = closest(str(tok), COMMANDS)
+        self.unknown(str(tok), token_span(self.filename, tok), near,
+                     f"unknown command '{short(str(tok))}'",
+                     f"did you mean '{near}'?" if near else None)
+
     def span_at(self, line: int, col: int, length: int = 1) -> Span:
         return Span(self.filename, line, col, line, col + max(length, 1))
 
@@ -211,7 +218,8 @@ def _dangling(tokens: list[Token], bad: Token) -> bool:
     if bad.type == "$END" or bad.type in BOUNDARY or len(tokens) < 2:
         return False
     name, before = tokens[-1], tokens[-2]
-    if name.type != "NAME" or (name.line or 0) <= (before.end_line or before.line or 0):
+    starts_line = (name.line or 0) > (before.end_line or before.line or 0)
+    if name.type not in ("NAME", "EASING") or not starts_line:
         return False
     try:
         return tree_of(tokens[:-1]) is not None
@@ -292,7 +300,7 @@ def _explain_stray(run: Run, before: list[Token], bad: Token) -> None:
                     f"unexpected {_describe(bad.type, value)} after a complete {cmd} command",
                     f"{cmd} takes {SIGNATURES[cmd].usage[len(cmd):].strip() or 'nothing'}"
                     + also)
-    elif bad.type in ("NAME", "SHADING_MODE"):
+    elif bad.type in ("NAME", "EASING", "SHADING_MODE"):
         near = closest(value, COMMANDS)
         hint_text = f"did you mean '{near}'?" if near else None
         if bad.type == "SHADING_MODE":
