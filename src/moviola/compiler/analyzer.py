@@ -330,9 +330,9 @@ class Analyzer:
             self.scene.width, self.scene.height = width, height
 
     def _camera(self, c: nodes.Camera) -> None:
-        if c.eye == c.aim:
-            self.error("camera eye and aim are the same point; the view has no direction",
-                       c.span)
+        if c.eye == c.aim:  # course engines ran such scripts (their camera did nothing)
+            self.warn("camera eye and aim are the same point, so the view has no direction; "
+                      "the camera is ignored", c.span, "aim the camera at another point")
             return
         if not math.isfinite(math.dist(c.eye, c.aim)):
             self.error("camera eye and aim are too far apart: their distance overflows", c.span)
