@@ -8,7 +8,7 @@ import sys
 import pytest
 
 DRAWING_MODULES = ["moviola.program", "moviola.render.rasterizer", "moviola.interpreter",
-                   "moviola.engine", "moviola.images"]
+                   "moviola.engine", "moviola.images", "moviola.scene", "moviola.output"]
 
 
 @pytest.mark.parametrize("module", DRAWING_MODULES)

@@ -91,8 +91,11 @@ def render_source(text: str, output_dir: str | Path | None = None, *,
     write outside ``output_dir`` and read meshes from any folder."""
     from moviola.compiler import compile_source
 
+    limits = options.get("limits", Limits())
+    assert isinstance(limits, Limits), "limits= takes a moviola.settings.Limits"
     program = compile_source(text, filename, mesh_path=mesh_path, skip_unknown=skip_unknown,
-                             allow_anywhere=allow_anywhere)
+                             allow_anywhere=allow_anywhere, max_frames=limits.max_frames,
+                             max_pixels=limits.max_pixels)
     return render_program(program, output_dir, allow_anywhere=allow_anywhere, **options)
 
 
@@ -105,6 +108,9 @@ def render_file(path: str | Path, output_dir: str | Path | None = None, *,
     ``render_source``."""
     from moviola.compiler import compile_file
 
+    limits = options.get("limits", Limits())
+    assert isinstance(limits, Limits), "limits= takes a moviola.settings.Limits"
     program = compile_file(path, mesh_path=mesh_path, skip_unknown=skip_unknown,
-                           allow_anywhere=allow_anywhere)
+                           allow_anywhere=allow_anywhere, max_frames=limits.max_frames,
+                           max_pixels=limits.max_pixels)
     return render_program(program, output_dir, allow_anywhere=allow_anywhere, **options)

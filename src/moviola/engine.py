@@ -12,6 +12,7 @@ Output: ``frames()``, the finished frames (index, image, outputs); ``render()``,
 from __future__ import annotations
 
 import contextlib
+import functools
 import os
 import threading
 from collections.abc import Callable, Generator, Iterator, Sequence
@@ -72,18 +73,30 @@ def draw(program: ops.Program, index: int, knobs: dict[str, float], settings: Re
         canvas = Canvas(width, height)
     else:
         canvas.clear()
-    if program.camera is None:
-        view = camera.orthographic(width, height)
-    else:
-        view = camera.perspective(program.camera, width, height)
-    scene = lighting.scene_from(program.lights, program.ambient)
-    renderer = Rasterizer(canvas, view, scene)
+    renderer = Rasterizer(canvas, _view(program.camera, width, height),
+                          _lighting(program.lights, program.ambient))
     interpreter = Interpreter(renderer, settings.steps, settings.limits.max_mesh_triangles)
     # Overflow to inf/NaN is expected from hostile transforms: such primitives are counted
     # and skipped, so NumPy's warnings would only be noise.
     with np.errstate(all="ignore"):
         outputs = interpreter.run(program, knobs)
     return FrameResult(index, canvas.image(), tuple(outputs), renderer.dropped)
+
+
+@functools.lru_cache(maxsize=8)
+def _view(cam: ops.Camera | None, width: int, height: int) -> camera.View:
+    """The view of a program, made once, not once per frame (a perspective view costs a
+    quarter of a millisecond: a sizeable part of a small frame)."""
+    return camera.orthographic(width, height) if cam is None else camera.perspective(
+        cam, width, height)
+
+
+@functools.lru_cache(maxsize=8)
+def _lighting(lights: tuple[ops.Light, ...], ambient: ops.Vec3) -> lighting.LightingScene:
+    """The lights of a program packed once (shared by every frame, so read-only)."""
+    scene = lighting.scene_from(lights, ambient)
+    scene.ambient.flags.writeable = scene.lights.flags.writeable = False
+    return scene
 
 
 def reused_frame(program: ops.Program, settings: RenderSettings, index: int

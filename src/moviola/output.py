@@ -33,9 +33,8 @@ if TYPE_CHECKING:
 
 def frame_path(program: ops.Program, settings: RenderSettings, index: int) -> Path:
     """``anim/NAME000.png`` …, with more digits when there are more than 1000 frames."""
-    digits = max(3, len(str(program.frames - 1)))
     name = program.basename or "frame"
-    return settings.output_dir / "anim" / f"{name}{index:0{digits}d}.png"
+    return settings.output_dir / "anim" / numbered(f"{name}.png", index, program.frames)
 
 
 def numbered(path: str, index: int, frames: int) -> str:
@@ -123,8 +122,6 @@ class Writer:
             self._gif.start(self._images, self._run)
             h, w, _ = frames[0].shape
             images.write_gif(self._gif.blocks(), self._gif.palette, w, h, self.animation)
-        elif self.settings.format == "mp4":
-            images.write_mp4(frames, self.animation, self.settings.fps)
         else:
             images.write_animation(frames, self.animation, self.settings.format,
                                    self.settings.fps)

@@ -26,7 +26,6 @@ from types import TracebackType
 
 import numpy as np
 
-from moviola.compiler.analyzer import SHADING
 from moviola.geometry import transforms
 from moviola.program import ops
 from moviola.settings import (
@@ -150,10 +149,11 @@ class Scene:
     def shading(self, mode: str) -> None:
         """Shading from here on: wireframe, flat, gouraud or phong (MDL ``shading``)."""
         key = mode.lower() if isinstance(mode, str) else mode
-        if key not in SHADING or key in ("goroud", "raytrace"):
+        known = next((m for m in ops.SHADING_MODES if m == key), None)
+        if known is None:
             raise ValueError(f"unknown shading mode {mode!r}; use wireframe, flat, gouraud "
                              "or phong")
-        self._append(ops.SetShading(SHADING[key]))
+        self._append(ops.SetShading(known))
 
     def camera(self, eye: object, aim: object, focal: float | None = None) -> None:
         """Perspective view from ``eye`` towards ``aim`` (MDL ``camera`` and ``focal``)."""

@@ -22,13 +22,11 @@ from moviola.compiler import legacy, light_forms, nodes
 from moviola.compiler.animation import KnobCommand, knob_table
 from moviola.compiler.builder import short
 from moviola.compiler.commands import TABLE
-from moviola.compiler.places import MESH_EXTENSIONS as MESH_EXTENSIONS  # scene.py uses it
 from moviola.compiler.places import Places
 from moviola.compiler.symbols import Definition, SymbolTable
 from moviola.diagnostics import CompileError, Diagnostic, Severity, Span
 from moviola.program import ops
 
-IMAGE_EXTENSIONS = settings.STILL_FORMATS
 SHADING: dict[str, ops.ShadingMode] = {
     "wireframe": "wireframe", "flat": "flat", "gouraud": "gouraud", "phong": "phong",
     "goroud": "gouraud", "raytrace": "phong"}
@@ -304,11 +302,11 @@ class Analyzer:
             return
         suffix = Path(c.path).suffix.lower()
         path = c.path
-        if suffix not in IMAGE_EXTENSIONS:
+        if suffix not in settings.STILL_FORMATS:
             path = c.path + settings.DEFAULT_STILL_SUFFIX
             if suffix:  # `save face.mdl`: course engines wrote something; we write a PNG
                 self.warn(f"'{suffix}' is no image format; writing a PNG, '{path}'", c.span,
-                          "image formats: " + " ".join(IMAGE_EXTENSIONS))
+                          "image formats: " + " ".join(settings.STILL_FORMATS))
         self.ops.append(ops.Save(path, c.span))
 
     def _screen(self, c: nodes.Screen) -> None:

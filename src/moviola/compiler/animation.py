@@ -146,7 +146,6 @@ def _family() -> dict[str, Curve]:
 
 
 EASINGS: Mapping[str, Curve] = _family()
-FAMILIES = ("quad", "cubic", "quart", "quint", "sine", "expo", "circ", "back", "elastic", "bounce")
 # The spellings scripts (and other animation tools) use for the family names.
 _FAMILY_SPELLINGS = {
     "quad": "quad", "quadratic": "quad", "cubic": "cubic", "quart": "quart", "quartic": "quart",

@@ -23,6 +23,7 @@ from moviola.diagnostics import Diagnostic, Span
 Vec3 = tuple[float, float, float]
 Axis = Literal["x", "y", "z"]
 ShadingMode = Literal["wireframe", "flat", "gouraud", "phong"]
+SHADING_MODES: tuple[ShadingMode, ...] = ("wireframe", "flat", "gouraud", "phong")
 
 
 @dataclass(frozen=True)
