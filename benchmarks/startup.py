@@ -48,6 +48,7 @@ class Case:
     label: str
     prepare: Callable[[Path], tuple[list[str], dict[str, str], Path]]
     check: Callable[[Path], bool] = lambda _: True
+    cold: bool = False  # a first run after install: only in the first ``--cold-runs`` rounds
     times: list[float] = field(default_factory=list)
 
 
@@ -122,8 +123,9 @@ def build_cases(scene: Path, engine: Path, work: Path, base: dict[str, str]) -> 
 
     return [Case("moviola, warm caches", warm, png),
             Case("course C engine (-O2)", course_c,
-                 lambda _: (c_dir / "still.ppm").stat().st_size > 0),
-            Case("moviola, first after install", cold, png),
+                 lambda _: (c_dir / "still.ppm").is_file()
+                 and (c_dir / "still.ppm").stat().st_size > 0),
+            Case("moviola, first after install", cold, png, cold=True),
             Case("moviola, warm, source tree", tree, png),
             Case("python -c pass", python("pass")),
             Case("python -c 'import numpy'", python("import numpy")),
@@ -135,7 +137,7 @@ def run_rounds(cases: list[Case], runs: int, cold_runs: int, work: Path) -> None
     """Round after round, each case once per round (the cold one in the first ``cold_runs``)."""
     for i in range(runs):
         for case in cases:
-            if case.label.startswith("moviola, first") and i >= cold_runs:
+            if case.cold and i >= cold_runs:
                 continue
             with tempfile.TemporaryDirectory(dir=work) as d:
                 cmd, env, cwd = case.prepare(Path(d))
@@ -167,6 +169,8 @@ def main() -> None:
                         help="rounds that include the first-after-install case (default 3)")
     args = parser.parse_args()
     engine = args.c_engine.resolve()
+    if not os.access(engine, os.X_OK) or not engine.is_file():
+        parser.error(f"{args.c_engine}: not an executable file (see benchmarks/README.md)")
     base = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
     with tempfile.TemporaryDirectory(prefix="moviola-startup-") as tmp:
         work = Path(tmp)
