@@ -43,6 +43,11 @@ class Diagnostic:
     def is_error(self) -> bool:
         return self.severity is Severity.ERROR
 
+    @property
+    def position(self) -> tuple[int, int]:
+        """(line, column), the order diagnostics are shown in; those without a place last."""
+        return (self.span.line, self.span.col) if self.span else (1 << 30, 0)
+
 
 @dataclass
 class CompileError(Exception):

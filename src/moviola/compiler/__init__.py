@@ -9,12 +9,14 @@ Output: ``Program`` with its warnings; ``tokenize``/``format_tokens`` for ``movi
 from __future__ import annotations
 
 import bisect
+import dataclasses
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
+from moviola.compiler import nodes
 from moviola.compiler.analyzer import Places, analyze
-from moviola.compiler.commands import TABLE
+from moviola.compiler.commands import BY_NAME, TABLE, Command
 from moviola.compiler.parser import BOM, Parsed, TokenInfo, format_tokens, parse_all
 from moviola.compiler.parser import tokenize as _tokenize
 from moviola.diagnostics import CompileError, Diagnostic, Severity, Span
@@ -49,13 +51,13 @@ def compile_source(text: str, filename: str = "<string>", *, script_dir: Path | 
             semantic = err.diagnostics
     except RecursionError as err:  # belt and braces: no stage recurses on input size
         raise _internal(filename, text, err) from err
-    diagnostics = sorted(parsed.diagnostics + _not_caused(semantic, parsed), key=_order)
+    diagnostics = sorted(parsed.diagnostics + _not_caused(semantic, parsed),
+                         key=lambda d: d.position)
     if program is None or any(d.is_error for d in diagnostics):
         # CRLF files: the source lines shown under a message end without a stray \r.
         raise CompileError(diagnostics, {filename: text.replace("\r\n", "\n")})
     source_path = None if filename == "<string>" else filename
-    return Program(**{**_fields(program), "source_path": source_path,
-                      "warnings": tuple(diagnostics)})
+    return dataclasses.replace(program, source_path=source_path, warnings=tuple(diagnostics))
 
 
 def _not_caused(semantic: list[Diagnostic], parsed: Parsed) -> list[Diagnostic]:
@@ -70,15 +72,10 @@ def _not_caused(semantic: list[Diagnostic], parsed: Parsed) -> list[Diagnostic]:
     for diag in semantic:
         if diag.span is not None:
             at = bisect.bisect_right(starts, (diag.span.line, diag.span.col)) - 1
-            if at >= 0 and broken & set(
-                    BY_NODE[type(parsed.script.commands[at])].after):
+            if at >= 0 and broken & set(_entry(parsed.script.commands[at]).after):
                 continue
         kept.append(diag)
     return kept
-
-
-def _order(d: Diagnostic) -> tuple[int, int]:
-    return (d.span.line, d.span.col) if d.span else (1 << 30, 0)
 
 
 def compile_file(path: str | Path, **kw: Any) -> Program:
@@ -97,17 +94,18 @@ def compile_file(path: str | Path, **kw: Any) -> Program:
     return compile_source(text, str(path), **kw)
 
 
-# Commands that share a node (generate_rayfiles, web, texture) share what they depend on.
+def _entry(command: nodes.Command) -> Command:
+    """The table entry of a parsed command (by its name where its node is shared)."""
+    name = getattr(command, "command", None)
+    return BY_NAME[name] if name in BY_NAME else BY_NODE[type(command)]
+
+
 BY_NODE = {c.node: c for c in reversed(TABLE)}
 
 
 def tokenize(text: str, filename: str = "<string>") -> list[TokenInfo]:
     """Every token of ``text`` as the parser's lexer sees it (for ``moviola tokens``)."""
     return _tokenize(text, filename)
-
-
-def _fields(program: Program) -> dict[str, Any]:
-    return {name: getattr(program, name) for name in program.__dataclass_fields__}
 
 
 def _not_utf8(path: Path, data: bytes, offset: int) -> Diagnostic:

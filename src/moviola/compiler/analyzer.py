@@ -113,7 +113,7 @@ class Analyzer:
             camera = ops.Camera(eye, aim, focal)
         elif scene.focal is not None:
             self.warn("focal has no effect without camera", scene.focal[1])
-        ordered = sorted(self.diagnostics, key=_position)
+        ordered = sorted(self.diagnostics, key=lambda d: d.position)
         if any(d.is_error for d in ordered):
             raise CompileError(ordered)
         return ops.Program(
@@ -352,9 +352,6 @@ def _material(c: nodes.Constants) -> ops.Material:
     n = c.numbers
     return ops.Material(c.name.text, (n[0], n[3], n[6]), (n[1], n[4], n[7]), (n[2], n[5], n[8]))
 
-
-def _position(d: Diagnostic) -> tuple[int, int]:
-    return (d.span.line, d.span.col) if d.span else (1 << 30, 0)
 
 
 def analyze(script: nodes.Script, places: Places) -> ops.Program:

@@ -82,7 +82,7 @@ def parse_all(text: str, filename: str = "<string>", *,
     for tree in run.trees:
         commands.extend(builder.transform(tree))
     return Parsed(nodes.Script(filename, tuple(commands)),
-                  sorted(run.diagnostics, key=_order), run.broken)
+                  sorted(run.diagnostics, key=lambda d: d.position), run.broken)
 
 
 def parse(text: str, filename: str = "<string>", *, skip_unknown: bool = False) -> nodes.Script:
@@ -104,6 +104,3 @@ def format_tokens(tokens: list[TokenInfo]) -> str:
     return "\n".join(f"{t.span.line}:{t.span.col}  {t.type}  {short(t.text, 60)!r}"
                      for t in tokens)
 
-
-def _order(d: Diagnostic) -> tuple[int, int]:
-    return (d.span.line, d.span.col) if d.span else (1 << 30, 0)

@@ -10,6 +10,7 @@ names: the default stands in, and the warning says what was probably meant).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from moviola.compiler.nodes import Name
@@ -43,12 +44,14 @@ class SymbolTable:
     knobs: dict[str, Span] = field(default_factory=dict)  # first use by a transform
     warned: set[tuple[str, str]] = field(default_factory=set)  # (kind, name): warn once each
 
-    def _once(self, kind: str, name: Name, diagnostic: Diagnostic) -> Diagnostic | None:
-        """A name's first undefined use warns; its other uses stay quiet (one line a name)."""
+    def _once(self, kind: str, name: Name, diagnostic: Callable[[], Diagnostic]
+              ) -> Diagnostic | None:
+        """A name's first undefined use warns; its other uses stay quiet (one line a name).
+        The warning is made only then: its "did you mean" looks through every name."""
         if (kind, name.text) in self.warned:
             return None
         self.warned.add((kind, name.text))
-        return diagnostic
+        return diagnostic()
 
     def define_material(self, material: Material, where: Definition) -> None:
         self.materials.setdefault(material.name, []).append((where, material))
@@ -59,7 +62,7 @@ class SymbolTable:
         material and a warning."""
         defs = self.materials.get(name.text)
         if not defs:
-            return DEFAULT_MATERIAL, self._once("constants", name, _undefined(
+            return DEFAULT_MATERIAL, self._once("constants", name, lambda: _undefined(
                 "constants", name, list(self.materials), "the default material is used"))
         above = [m for d, m in defs if d.index < index]
         return (above[-1] if above else defs[0][1]), None
@@ -72,10 +75,10 @@ class SymbolTable:
         used) and a warning."""
         defs = self.coord_systems.get(name.text)
         if not defs:
-            return None, self._once("coordinate system", name, _undefined(
+            return None, self._once("coordinate system", name, lambda: _undefined(
                 "coordinate system", name, list(self.coord_systems), "the stack top is used"))
         if all(d.index > index for d in defs):
-            return None, self._once("coordinate system", name, Diagnostic(
+            return None, self._once("coordinate system", name, lambda: Diagnostic(
                 Severity.WARNING, f"coordinate system '{name.text}' is used before "
                 "save_coord_system defines it; the stack top is used", name.span,
                 f"save_coord_system {name.text} is on line {defs[0].span.line}"))
