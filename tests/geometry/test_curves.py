@@ -9,7 +9,6 @@ from hypothesis import strategies as st
 
 from moviola.geometry.curves import (
     bezier,
-    bezier_coefficients,
     circle,
     hermite,
     hermite_coefficients,
@@ -98,8 +97,6 @@ def test_bezier_ends_tangent_and_de_casteljau(
     assert_connected(edges, steps)
     assert edges[0, 0].tolist() == [p0[0], p0[1], 0.0]
     assert edges[-1, 1].tolist() == [p3[0], p3[1], 0.0]
-    _a, _b, c, _d = bezier_coefficients(p0, p1, p2, p3)
-    np.testing.assert_allclose(c, 3 * (np.array([*p1, 0]) - np.array([*p0, 0])), atol=1e-9)
     k = steps // 2
     np.testing.assert_allclose(
         edges[k, 0], naive_bezier([p0, p1, p2, p3], k / steps), rtol=1e-9, atol=1e-7

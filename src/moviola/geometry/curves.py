@@ -24,12 +24,6 @@ HERMITE_INVERSE = np.array(
 )
 HERMITE_INVERSE.flags.writeable = False
 
-# Cubic Bézier in the same power basis: rows give a, b, c, d from (P0, P1, P2, P3).
-BEZIER_MATRIX = np.array(
-    [[-1, 3, -3, 1], [3, -6, 3, 0], [-3, 3, 0, 0], [1, 0, 0, 0]], dtype=np.float64
-)
-BEZIER_MATRIX.flags.writeable = False
-
 
 def _point3(p: Sequence[float]) -> np.ndarray:
     """A 2-D or 3-D point as ``(3,) float64`` (z = 0 when not given)."""
@@ -95,13 +89,6 @@ def hermite(
     pts = _power_curve(hermite_coefficients(p0, p1, r0, r1), steps)
     pts[0], pts[-1] = _point3(p0), _point3(p1)  # exact ends; a+b+c+d may round
     return _edges_from_points(pts)
-
-
-def bezier_coefficients(
-    p0: Sequence[float], p1: Sequence[float], p2: Sequence[float], p3: Sequence[float]
-) -> np.ndarray:
-    """Power-basis coefficients ``(4, 3)`` (rows a, b, c, d) of the cubic Bézier."""
-    return _coefficients(BEZIER_MATRIX, p0, p1, p2, p3)
 
 
 def bezier(

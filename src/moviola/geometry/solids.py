@@ -32,6 +32,7 @@ from typing import Any, TypeVar
 import numpy as np
 
 from moviola.geometry.transforms import apply
+from moviola.settings import DEFAULT_STEPS
 
 _CACHE_SIZE = 16  # step counts kept per solid; a script uses one or two
 
@@ -198,7 +199,7 @@ def _unit_sphere(steps: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 @solid("sphere", "center:3 radius")
-def sphere(center: Sequence[float], radius: float, steps: int = 100) -> TriMesh:
+def sphere(center: Sequence[float], radius: float, steps: int = DEFAULT_STEPS) -> TriMesh:
     """Sphere of ``radius`` about ``center``; poles at x ± radius; steps(2 steps − 2) triangles."""
     vertices, faces = _unit_sphere(_check_steps(steps))
     return _place(vertices, faces, (radius, radius, radius), center)
@@ -226,7 +227,7 @@ def _torus_tables(steps: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 @solid("torus", "center:3 tube ring")
-def torus(center: Sequence[float], tube: float, ring: float, steps: int = 100) -> TriMesh:
+def torus(center: Sequence[float], tube: float, ring: float, steps: int = DEFAULT_STEPS) -> TriMesh:
     """Torus about ``center`` with tube radius ``tube`` (R0) and ring radius ``ring`` (R1).
 
     The ring lies in the x–z plane (axis y): x = cos φ (r cos θ + R), y = r sin θ,
@@ -336,7 +337,8 @@ def _unit_cylinder(steps: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 @solid("cylinder", "base:3 radius height")
-def cylinder(base: Sequence[float], radius: float, height: float, steps: int = 100) -> TriMesh:
+def cylinder(base: Sequence[float], radius: float, height: float,
+             steps: int = DEFAULT_STEPS) -> TriMesh:
     """Cylinder with base centre ``base``, axis +y by ``height``; 4 · steps triangles.
 
     The side shares its vertices (smooth); each cap has its own ring (a hard rim).
@@ -359,7 +361,8 @@ def _unit_cone(steps: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 @solid("cone", "base:3 radius height")
-def cone(base: Sequence[float], radius: float, height: float, steps: int = 100) -> TriMesh:
+def cone(base: Sequence[float], radius: float, height: float,
+         steps: int = DEFAULT_STEPS) -> TriMesh:
     """Cone with base centre ``base``, apex +y by ``height``; 2 · steps triangles.
 
     The side shares its ring and its single apex vertex (smooth); the base has its own ring.
