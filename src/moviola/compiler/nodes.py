@@ -174,18 +174,25 @@ class Shading:
 
 @dataclass(frozen=True)
 class Frames:
+    """``count`` as written; the analyzer checks it is a whole number within the limit."""
+
     count: float
     span: Span
 
 
 @dataclass(frozen=True)
 class Basename:
+    """``name`` as written (a file name, so any run of non-blank characters)."""
+
     name: str
     span: Span
 
 
 @dataclass(frozen=True)
 class Vary:
+    """``knob`` goes from ``start_value`` at ``start_frame`` to ``end_value`` at
+    ``end_frame`` (numbers as written; pass 1 checks the range against the frames)."""
+
     knob: Name
     start_frame: float
     end_frame: float
@@ -198,6 +205,8 @@ class Vary:
 
 @dataclass(frozen=True)
 class SetKnob:
+    """The value of a knob that no ``vary`` drives."""
+
     knob: Name
     value: float
     span: Span
@@ -205,18 +214,25 @@ class SetKnob:
 
 @dataclass(frozen=True)
 class SetKnobs:
+    """The value of every knob that no ``vary`` drives."""
+
     value: float
     span: Span
 
 
 @dataclass(frozen=True)
 class SaveKnobs:
+    """Every knob's value so far, remembered under ``name`` for ``tween``."""
+
     name: Name
     span: Span
 
 
 @dataclass(frozen=True)
 class Tween:
+    """Every knob of the two saved lists goes from its value in ``start_list`` to its value
+    in ``end_list`` over ``start_frame``..``end_frame``."""
+
     start_frame: float
     end_frame: float
     start_list: Name

@@ -68,16 +68,22 @@ class Camera:
 
 @dataclass(frozen=True)
 class Push:
+    """Push a copy of the top of the coordinate stack."""
+
     span: Span | None = field(default=None, compare=False)
 
 
 @dataclass(frozen=True)
 class Pop:
+    """Remove the top (the analyzer made sure one is left)."""
+
     span: Span | None = field(default=None, compare=False)
 
 
 @dataclass(frozen=True)
 class Move:
+    """Post-multiply the top by a translation by ``offset`` (each number times the knob)."""
+
     offset: Vec3
     knob: str | None = None
     span: Span | None = field(default=None, compare=False)
@@ -85,6 +91,8 @@ class Move:
 
 @dataclass(frozen=True)
 class Scale:
+    """Post-multiply the top by a scaling by ``factors`` (each times the knob)."""
+
     factors: Vec3
     knob: str | None = None
     span: Span | None = field(default=None, compare=False)
@@ -92,6 +100,9 @@ class Scale:
 
 @dataclass(frozen=True)
 class Rotate:
+    """Post-multiply the top by a turn of ``degrees`` (times the knob) about ``axis``, as the
+    course's engines turn (``geometry.transforms.rotate``)."""
+
     axis: Axis
     degrees: float
     knob: str | None = None
@@ -100,6 +111,8 @@ class Rotate:
 
 @dataclass(frozen=True)
 class SaveCoordSystem:
+    """Remember a copy of the top under ``name`` for the shapes that name it."""
+
     name: str
     span: Span | None = field(default=None, compare=False)
 
