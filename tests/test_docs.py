@@ -45,6 +45,13 @@ def test_mdl_block_compiles(where: str, code: str) -> None:
     assert program.ops or program.frames > 1 or "generate_rayfiles" in code
 
 
+@pytest.mark.parametrize(("where", "code"), blocks("mdlerror"),
+                         ids=[w for w, _ in blocks("mdlerror")])
+def test_mdl_block_shown_with_its_errors_fails_to_compile(where: str, code: str) -> None:
+    with pytest.raises(moviola.CompileError):
+        moviola.compile_source(code, where, cwd=ROOT)
+
+
 @pytest.mark.parametrize(("where", "code"), PYTHON, ids=[w for w, _ in PYTHON])
 def test_python_block_runs(where: str, code: str, tmp_path: Path,
                            monkeypatch: pytest.MonkeyPatch) -> None:

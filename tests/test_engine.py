@@ -6,6 +6,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from moviola import engine
 from moviola.compiler import compile_source
@@ -84,3 +85,20 @@ def test_save_inside_an_animation_is_numbered(tmp_path: Path) -> None:
     result = engine.render(program, _settings(tmp_path, workers=1))
     assert tmp_path / "pic000.png" in result.written
     assert tmp_path / "pic001.png" in result.written
+
+
+def test_mp4_without_its_extra_is_refused_before_drawing(tmp_path: Path,
+                                                          monkeypatch: pytest.MonkeyPatch) -> None:
+    import importlib.util
+
+    from moviola.diagnostics import CompileError
+    from moviola.engine import preflight
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec",
+                        lambda name, *a: None if name == "imageio_ffmpeg" else real(name, *a))
+    program = compile_source("frames 2 basename a\nsphere 250 250 0 50\n")
+    with pytest.raises(CompileError, match="MP4 output needs the mp4 extra"):
+        preflight(program, RenderSettings(output_dir=tmp_path, format="mp4"))
+    preflight(program, RenderSettings(output_dir=tmp_path, format="gif"))  # others go on
+    assert list(tmp_path.iterdir()) == []

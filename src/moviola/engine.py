@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import importlib.util
 import os
 import threading
 from collections.abc import Callable, Generator, Iterator, Sequence
@@ -235,6 +236,10 @@ def _collect(result: RenderResult, frame: FrameResult,
     return written
 
 
+def _wants_mp4(program: ops.Program, settings: RenderSettings) -> bool:
+    return program.animated and settings.write_files and settings.format == "mp4"
+
+
 def _escapes(program: ops.Program, settings: RenderSettings) -> list[Diagnostic]:
     """The output paths that would leave the output folder through a symbolic link, or
     replace a link (the compiler refused ``..`` and absolute paths already)."""
@@ -285,6 +290,10 @@ def preflight(program: ops.Program, settings: RenderSettings) -> None:
                 diags.append(Diagnostic(Severity.ERROR, str(exc), op.span))
     if settings.write_files and not settings.allow_anywhere:
         diags.extend(_escapes(program, settings))
+    if _wants_mp4(program, settings) and importlib.util.find_spec("imageio_ffmpeg") is None:
+        diags.append(Diagnostic(Severity.ERROR, "MP4 output needs the mp4 extra (imageio-ffmpeg)",
+                                hint="install it: pip install -e '.[mp4]' in a checkout, or "
+                                     "pip install 'moviola[mp4]'; or choose --format gif"))
     if diags:
         sources = {}
         if program.source_path is not None:

@@ -98,7 +98,8 @@ class Analyzer:
 
     def finish(self) -> ops.Program:
         scene = self.scene
-        table, diags = knob_table(scene.frames, self.knob_cmds, self.symbols.knobs)
+        written = any(isinstance(c, nodes.Frames) for c in self.script.commands)
+        table, diags = knob_table(scene.frames, self.knob_cmds, self.symbols.knobs, written)
         self.diagnostics.extend(diags)
         basename = scene.basename
         if scene.frames is not None and basename is None:
@@ -299,6 +300,10 @@ class Analyzer:
 
     def _save(self, c: nodes.Save) -> None:
         if self._leaves(c.path, "save", c.span):
+            return
+        if c.path.endswith(("/", "\\")) or Path(c.path).name in ("", ".", ".."):
+            self.error(f"save '{short(c.path)}' names a folder, not a file", c.span,
+                       "write a file name, e.g. save pictures/ball.png")
             return
         suffix = Path(c.path).suffix.lower()
         path = c.path

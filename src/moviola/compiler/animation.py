@@ -214,8 +214,9 @@ def segment_values(segments: Sequence[Segment], frames: int) -> np.ndarray:
 class _Pass:
     """Working state of one call of ``knob_table`` (never shared)."""
 
-    def __init__(self, frames: int | None) -> None:
+    def __init__(self, frames: int | None, frames_written: bool = False) -> None:
         self.frames = frames
+        self.frames_written = frames_written  # a `frames` line exists (maybe invalid)
         self.diagnostics: list[Diagnostic] = []
         self.segments: dict[str, list[Segment]] = {}
         self.current: dict[str, float] = {}
@@ -232,8 +233,9 @@ class _Pass:
         """Pass 1's checks of ``F0 F1``: the integers, or None when the command has no effect
         (after an error, or a warning for a backwards range)."""
         if self.frames is None:
-            self.error(f"{cmd} without frames: the script has no 'frames N' command", span,
-                       "add 'frames N' (the number of frames) to the script")
+            if not self.frames_written:  # else its own error was reported: no echo here
+                self.error(f"{cmd} without frames: the script has no 'frames N' command", span,
+                           "add 'frames N' (the number of frames) to the script")
             return None
         last = self.frames - 1
         valid = f"frame numbers run from 0 to {last} (frames {self.frames})"
@@ -318,9 +320,11 @@ def _assign(p: _Pass, cmds: Sequence[KnobCommand], driven: set[str]) -> None:
 
 
 def knob_table(frames: int | None, cmds: Sequence[KnobCommand],
-               used: Mapping[str, Span]) -> tuple[KnobTable, list[Diagnostic]]:
-    """Passes 1–2. ``frames`` None: no ``frames`` command (one frame; vary/tween are errors)."""
-    p = _Pass(frames)
+               used: Mapping[str, Span], frames_written: bool = False
+               ) -> tuple[KnobTable, list[Diagnostic]]:
+    """Passes 1–2. ``frames`` None: no valid ``frames`` command (one frame; vary/tween are
+    errors, unless ``frames_written``: an invalid one, already reported)."""
+    p = _Pass(frames, frames_written)
     # Every knob the script names, so setknobs reaches knobs first named further down too.
     for cmd in cmds:
         if isinstance(cmd, nodes.Vary | nodes.SetKnob):
