@@ -131,10 +131,9 @@ class Scene:
         if not isinstance(name, str) or not name:
             raise ValueError(f"a light needs a name, got {name!r}")
         d = _triple(direction, "light direction")
-        norm = math.sqrt(sum(v * v for v in d))
-        if norm == 0:
+        unit = ops.unit_direction(d)
+        if unit is None:
             raise ValueError("light direction is (0, 0, 0); a light needs a direction")
-        unit = (d[0] / norm, d[1] / norm, d[2] / norm)
         found = ops.Light(name, unit, _triple(color, "light color", 0, 255))
         self._lights.pop(name, None)  # a replaced light moves to the end, as in MDL
         self._lights[name] = found

@@ -237,14 +237,11 @@ class Analyzer:
         n = c.numbers
         first, second = n[:3], n[3:]
         colour, direction = (first, second) if self._colour_first(c) else (second, first)
-        norm = math.sqrt(sum(v * v for v in direction))
-        if norm == 0 or not math.isfinite(norm):
-            norm = math.hypot(*direction)  # the squares under- or overflowed (1e-200, 1e200)
-        if norm == 0:  # course engines ran such scripts: the light is dropped, not refused
+        unit = ops.unit_direction(direction)
+        if unit is None:  # course engines ran such scripts: the light is dropped, not refused
             self.warn("light direction is (0, 0, 0), so the light shines nowhere; it is left out",
                       c.span, "give the light a direction, e.g. 0.5 0.75 1")
             return
-        unit = (direction[0] / norm, direction[1] / norm, direction[2] / norm)
         name = c.name.text if c.name else f"light{len(self.scene.lights) + 1}"
         light = ops.Light(name, unit, (colour[0], colour[1], colour[2]))
         replaced = self.symbols.define_light(light, Definition(self.index, c.span))

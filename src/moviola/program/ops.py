@@ -12,6 +12,8 @@ that scales an op's numbers each frame (None: not animated).
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -46,6 +48,17 @@ class Light:
     name: str
     direction: Vec3
     color: Vec3
+
+
+def unit_direction(v: Sequence[float]) -> Vec3 | None:
+    """``v`` scaled to length 1, or None for (0, 0, 0): what a light's direction becomes.
+    The squares may under- or overflow (1e-200, 1e200); then the length is taken by hypot."""
+    norm = math.sqrt(sum(x * x for x in v))
+    if norm == 0 or not math.isfinite(norm):
+        norm = math.hypot(*v)
+    if norm == 0 or not math.isfinite(norm):
+        return None
+    return (v[0] / norm, v[1] / norm, v[2] / norm)
 
 
 # From (0.5, 0.75, 1), normalised.
