@@ -229,3 +229,12 @@ def test_random_scenes_match_their_scripts(commands: list[tuple[object, ...]]) -
         lines.append(" ".join(str(a) for a in (name, *args)))
     expected = moviola.render_source("\n".join(lines), steps=8).image
     assert np.array_equal(s.image(), expected)
+
+
+def test_light_directions_are_made_unit_as_mdl_makes_them() -> None:
+    scene = moviola.Scene()
+    for written in ("1e200 0 0", "1e-200 0 0", "3 4 0"):
+        x, y, z = (float(v) for v in written.split())
+        (mdl,) = moviola.compile_source(f"light l {written} 255 255 255").lights
+        assert scene.light("l", (x, y, z)).direction == mdl.direction
+    assert mdl.direction == (0.6, 0.8, 0.0)
