@@ -1,4 +1,5 @@
-"""The hot loops, compiled by Numba: the only place in Moviola that imports it.
+"""The hot loops, compiled: ahead of time by Cython (``*.pyx``, built by ``setup.py``; each has a
+``.pyi`` stub for type checkers), the rest still by Numba, the only place that imports it.
 
 Input: a canvas's ``color: (H, W, 3) uint8`` and ``zbuf: (H, W) float64`` arrays (written in
 place) and whole batches of primitives in screen space: ``edges (n, 2, 3)``, or indexed meshes
@@ -26,7 +27,12 @@ deterministic and equal under NUMBA_DISABLE_JIT=1.
 Slow obvious twins of every kernel live in ``tests/naive.py``.
 """
 
-from moviola.render._kernels.gif import gif_lzw_kernel
+try:
+    from moviola.render._kernels.gif import gif_lzw_kernel
+except ModuleNotFoundError as missing:  # a checkout whose extensions were never built
+    raise ImportError(
+        "Moviola's compiled kernels are not built: run `pip install -e .` in the checkout "
+        "(or `python setup.py build_ext --inplace`); a C compiler is needed") from missing
 from moviola.render._kernels.lines import segments_kernel
 from moviola.render._kernels.meshes import vertex_normals_kernel, wireframe_kernel
 from moviola.render._kernels.triangles import flat_kernel, gouraud_kernel, phong_kernel

@@ -1,0 +1,3 @@
+import numpy as np
+
+def gif_lzw_kernel(pixels: np.ndarray) -> np.ndarray: ...
