@@ -14,7 +14,6 @@ Output: a table on stdout: ms per frame for each, and the ratio Moviola / llvmpi
 from __future__ import annotations
 
 import argparse
-import os
 import subprocess
 import sys
 import tempfile
@@ -23,20 +22,16 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-# Before Numba is imported (it reads the variable once): the kernels' cache, shared with the
-# cold-start subprocess.
-os.environ.setdefault("NUMBA_CACHE_DIR", str(Path(tempfile.gettempdir()) / "moviola-numba"))
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-from moviola import engine, images  # noqa: E402
-from moviola.compiler import compile_source  # noqa: E402
-from moviola.geometry.solids import TriMesh  # noqa: E402
-from moviola.interpreter import FrameState, Interpreter  # noqa: E402
-from moviola.program import ops  # noqa: E402
-from moviola.render import lighting  # noqa: E402
-from moviola.render.canvas import Canvas  # noqa: E402
-from moviola.settings import RenderSettings  # noqa: E402
+from moviola import engine, images
+from moviola.compiler import compile_source
+from moviola.geometry.solids import TriMesh
+from moviola.interpreter import FrameState, Interpreter
+from moviola.program import ops
+from moviola.render import lighting
+from moviola.render.canvas import Canvas
+from moviola.settings import RenderSettings
 
 HERE = Path(__file__).resolve().parent
 SCENES = HERE / "scenes"
@@ -89,7 +84,7 @@ def moviola_times(program: ops.Program, settings: RenderSettings, frames: Sequen
     """(render only, render + PNG encode) ms per frame, one thread, drawing on one canvas
     cleared per frame as the engine's frame loop does."""
     canvas = Canvas(*engine.canvas_size(program, settings))
-    engine.render_frame(program, 0, settings, canvas)  # JIT warm-up, tessellation cache
+    engine.render_frame(program, 0, settings, canvas)  # warm-up: tessellation cache, pages
     render = time_per_frame(lambda i: engine.render_frame(program, i, settings, canvas), frames)
     encode = time_per_frame(
         lambda i: images.encode_still(engine.render_frame(program, i, settings, canvas).image,
@@ -148,11 +143,11 @@ def gl_time(program: ops.Program, steps: int, frames: Sequence[int]) -> tuple[fl
 
 
 def cold_still_seconds(script: Path, repeats: int = 3) -> float:
-    """A whole ``moviola render`` of a still in a new process (the JIT cache already warm),
-    the best of ``repeats``."""
+    """A whole ``moviola render`` of a still in a new process (after one untimed run: parser
+    cache, pages), the best of ``repeats``."""
     with tempfile.TemporaryDirectory() as out:
         cmd = [sys.executable, "-m", "moviola", "render", str(script), "-o", out, "-q"]
-        subprocess.run(cmd, check=True)  # warm the cache
+        subprocess.run(cmd, check=True)  # warm the parser cache and the page cache
         best = float("inf")
         for _ in range(repeats):
             start = time.perf_counter()

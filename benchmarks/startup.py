@@ -8,14 +8,13 @@ committed: see benchmarks/README.md), invoked as ``ENGINE script.mdl`` in a temp
 folder; a still scene (default benchmarks/scenes/perf_still.mdl).
 Knows: how to time whole processes, alternating the cases round after round (the machine is
 shared and its speed drifts): (a) ``moviola render`` with warm caches: a byte-compiled copy of
-the package (as pip installs it), a NUMBA_CACHE_DIR that an untimed first run filled and the
-parser cache it built; (b) the C engine on the same scene, its ``save`` pointed at a bare
+the package (as pip installs it, its compiled kernels with it) and the parser cache an
+untimed first run built; (b) the C engine on the same scene, its ``save`` pointed at a bare
 ``.ppm`` name in its working folder (its lexer takes no ``/``); (c) the first ``moviola
-render`` after a fresh install: a new byte-compiled copy, an empty NUMBA_CACHE_DIR and no
-parser cache (neither beside the package nor in the user's cache folder); (a) again from the
-package where this interpreter finds it, with the environment as it is (an editable
-checkout). Also the floors: the interpreter alone and the imports of numpy, numba and lark,
-each as a whole process.
+render`` after a fresh install: a new byte-compiled copy and no parser cache (neither
+beside the package nor in the user's cache folder); (a) again from the package where this
+interpreter finds it, with the environment as it is (an editable checkout). Also the floors:
+the interpreter alone and the imports of numpy and lark, each as a whole process.
 Output: a table on stdout: best and median seconds of each, and the ratios Moviola / C.
 Nothing is downloaded; every file it writes is in a temporary folder.
 """
@@ -95,15 +94,13 @@ def build_cases(scene: Path, engine: Path, work: Path, base: dict[str, str]) -> 
     (c_dir / "scene.mdl").write_text(c_scene(scene.read_text()))
 
     def warm(d: Path) -> tuple[list[str], dict[str, str], Path]:
-        env = {**base, "NUMBA_CACHE_DIR": str(work / "numba-warm"),
-               "XDG_CACHE_HOME": str(work / "xdg-warm"), "PYTHONPATH": str(installed)}
+        env = {**base, "XDG_CACHE_HOME": str(work / "xdg-warm"), "PYTHONPATH": str(installed)}
         return moviola_cmd(scene, d), env, d
 
     def tree(d: Path) -> tuple[list[str], dict[str, str], Path]:
         # The package where this interpreter finds it, with the environment as it is (here
         # PYTHONDONTWRITEBYTECODE=1 leaves an editable checkout without bytecode).
-        env = {**base, "NUMBA_CACHE_DIR": str(work / "numba-tree")}
-        return moviola_cmd(scene, d), env, d
+        return moviola_cmd(scene, d), base, d
 
     def course_c(_: Path) -> tuple[list[str], dict[str, str], Path]:
         (c_dir / "still.ppm").unlink(missing_ok=True)
@@ -111,8 +108,7 @@ def build_cases(scene: Path, engine: Path, work: Path, base: dict[str, str]) -> 
 
     def cold(d: Path) -> tuple[list[str], dict[str, str], Path]:
         site = fresh_install(d)
-        env = {**base, "NUMBA_CACHE_DIR": str(d / "numba"), "XDG_CACHE_HOME": str(d / "xdg"),
-               "PYTHONPATH": str(site)}
+        env = {**base, "XDG_CACHE_HOME": str(d / "xdg"), "PYTHONPATH": str(site)}
         return moviola_cmd(scene, d), env, d
 
     def python(code: str) -> Callable[[Path], tuple[list[str], dict[str, str], Path]]:
@@ -129,7 +125,6 @@ def build_cases(scene: Path, engine: Path, work: Path, base: dict[str, str]) -> 
             Case("moviola, warm, source tree", tree, png),
             Case("python -c pass", python("pass")),
             Case("python -c 'import numpy'", python("import numpy")),
-            Case("python -c 'import numba'", python("import numba")),
             Case("python -c 'import lark'", python("import lark"))]
 
 
@@ -171,7 +166,7 @@ def main() -> None:
     engine = args.c_engine.resolve()
     if not os.access(engine, os.X_OK) or not engine.is_file():
         parser.error(f"{args.c_engine}: not an executable file (see benchmarks/README.md)")
-    base = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    base = dict(os.environ)
     with tempfile.TemporaryDirectory(prefix="moviola-startup-") as tmp:
         work = Path(tmp)
         cases = build_cases(args.scene.resolve(), engine, work, base)

@@ -1,13 +1,10 @@
-"""Test-wide setup: a writable Numba cache and hypothesis profiles."""
+"""Test-wide setup: hypothesis profiles."""
 
 from __future__ import annotations
 
 import os
-import tempfile
 
-os.environ.setdefault("NUMBA_CACHE_DIR", os.path.join(tempfile.gettempdir(), "moviola-numba-cache"))
-
-from hypothesis import HealthCheck, settings  # noqa: E402
+from hypothesis import HealthCheck, settings
 
 settings.register_profile(
     "ci", max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow]

@@ -108,9 +108,9 @@ def test_100_frame_torus_animation_end_to_end(tmp_path: Path) -> None:
 
 
 def test_a_render_does_not_import_scipy_linalg(tmp_path: Path) -> None:
-    """Numba probes SciPy's BLAS when it first loads a kernel (0.2 s of a cold still where
-    SciPy is installed); the command lets the probe fail. Here a stand-in SciPy whose
-    ``scipy.linalg`` refuses to be imported is first on the path."""
+    """SciPy is no dependency, but many environments have it, and importing ``scipy.linalg``
+    costs 0.2 s of a cold still (Numba, the kernels' former compiler, used to probe it). Here
+    a stand-in SciPy whose ``scipy.linalg`` refuses to be imported is first on the path."""
     fake = tmp_path / "site" / "scipy"
     (fake / "linalg").mkdir(parents=True)
     (fake / "__init__.py").write_text('__version__ = "1.14.0"\n')

@@ -18,7 +18,7 @@ import pytest
 
 from moviola.watch import watch
 
-TIMEOUT = 90.0  # the first render may compile the Numba kernels
+TIMEOUT = 90.0  # generous: the machine running the tests may be loaded
 GOOD = "screen 40 40\nsphere 20 20 0 10\nsave {name}\n"
 BAD = "screen 40 40\nsphre 20 20 0 10\n"
 

@@ -9,13 +9,12 @@ Output: files rendered, messages on stderr, an exit code.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import gc
 import os
 import re
 import sys
 import typing
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
 
@@ -194,34 +193,11 @@ def _console(args: argparse.Namespace) -> Console:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    with _no_blas_probe():
-        code = _main(argv)
+    code = _main(argv)
     # Nothing is left to free that matters: skipping the final collection of every object the
     # render made shortens a short command's exit by about a tenth of a second.
     gc.freeze()
     return code
-
-
-@contextlib.contextmanager
-def _no_blas_probe() -> Iterator[None]:
-    """Let Numba's probe for SciPy's BLAS fail fast.
-
-    When Numba first loads a kernel it imports ``scipy.linalg`` if SciPy is installed, to see
-    whether ``np.dot`` can call BLAS: 0.2 s of a 0.8 s still (SciPy is no dependency of
-    Moviola, but many environments have it). The kernels call no BLAS, so in the command's
-    own process the two modules the probe imports are marked missing while it runs; a
-    ``None`` in ``sys.modules`` stops their import before ``scipy.linalg`` is loaded.
-    """
-    names = [n for n in ("scipy.linalg.cython_blas", "scipy.linalg.cython_lapack")
-             if n not in sys.modules]
-    for name in names:
-        sys.modules[name] = None  # type: ignore[assignment]
-    try:
-        yield
-    finally:
-        for name in names:
-            if name in sys.modules and sys.modules[name] is None:
-                del sys.modules[name]
 
 
 def _main(argv: Sequence[str] | None) -> int:

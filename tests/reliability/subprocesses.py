@@ -13,7 +13,7 @@ from pathlib import Path
 
 
 def cli_env() -> dict[str, str]:
-    """The environment of a CLI subprocess: plain messages, the test run's Numba cache."""
+    """The environment of a CLI subprocess: plain messages."""
     return dict(os.environ, NO_COLOR="1")
 
 

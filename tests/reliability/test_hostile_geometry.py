@@ -4,8 +4,9 @@ from what cannot be drawn.
 Input: scripts whose transforms send points to ±1e300, inf or NaN, collapse them (zero scale),
 make degenerate or sliver triangles, put shapes off the canvas or across its edges, or put the
 camera inside a shape. Rendered with ``moviola.render_source`` at a small size, steps 8.
-Under ``NUMBA_BOUNDSCHECK=1`` any out-of-bounds index in a kernel raises, so a passing run is
-also the proof that no write left the canvas.
+In a build with ``MOVIOLA_BOUNDSCHECK=1`` (CI's checked step) any out-of-bounds index in a
+kernel raises ``IndexError`` before it writes (reported as unraisable, which fails the test),
+so a passing run is also the proof that no write left the canvas.
 """
 
 from __future__ import annotations

@@ -45,7 +45,7 @@ def _interrupt_after_frames(out: Path, frames: int) -> subprocess.CompletedProce
 
 def test_ctrl_c_stops_cleanly_and_resume_gives_identical_bytes(tmp_path: Path) -> None:
     interrupted, reference = tmp_path / "interrupted", tmp_path / "reference"
-    # The uninterrupted render first: it also fills the Numba cache the others then load.
+    # The uninterrupted render first: the reference bytes.
     assert run_cli("render", SCRIPT, "-o", reference, *FLAGS).returncode == 0
     ended = _interrupt_after_frames(interrupted, 1)
 

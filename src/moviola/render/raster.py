@@ -31,6 +31,19 @@ def _batch(name: str, array: np.ndarray, tail: tuple[int, ...]) -> np.ndarray:
     return out
 
 
+def _target(canvas: Canvas) -> tuple[np.ndarray, np.ndarray]:
+    """The canvas's ``color (H, W, 3) uint8`` and ``zbuf (H, W) float64``, checked to be what
+    the kernels write through (C-contiguous, matching shapes), or a ValueError."""
+    color, zbuf = canvas.color, canvas.zbuf
+    if (color.dtype != np.uint8 or zbuf.dtype != np.float64 or zbuf.ndim != 2
+            or color.shape != (*zbuf.shape, 3) or not color.flags.c_contiguous
+            or not zbuf.flags.c_contiguous or not color.flags.writeable
+            or not zbuf.flags.writeable):
+        raise ValueError("the canvas needs writable C-contiguous color (H, W, 3) uint8 and "
+                         "zbuf (H, W) float64 arrays")
+    return color, zbuf
+
+
 def draw_segments(canvas: Canvas, edges_screen: np.ndarray, colors: np.ndarray) -> None:
     """Draw ``edges_screen (n, 2, 3) float64`` with ``colors (n, 3)`` or one ``(3,)`` colour.
 
@@ -47,7 +60,7 @@ def draw_segments(canvas: Canvas, edges_screen: np.ndarray, colors: np.ndarray) 
         rgb = np.broadcast_to(rgb, (n, 3))
     if rgb.shape != (n, 3):
         raise ValueError(f"colors must have shape (3,) or ({n}, 3), got {rgb.shape}")
-    _kernels.segments_kernel(canvas.color, canvas.zbuf, edges, np.ascontiguousarray(rgb))
+    _kernels.segments_kernel(*_target(canvas), edges, np.ascontiguousarray(rgb))
 
 
 def _points(name: str, array: np.ndarray, n: int | None = None) -> np.ndarray:
@@ -92,7 +105,7 @@ def fill_flat(canvas: Canvas, screen: np.ndarray, view: np.ndarray, faces: np.nd
     """
     pts = _points("screen", screen)
     v = pts if view is screen else _points("view", view, len(pts))
-    return int(_kernels.flat_kernel(canvas.color, canvas.zbuf, pts, v, _faces(faces),
+    return int(_kernels.flat_kernel(*_target(canvas), pts, v, _faces(faces),
                                     *_lights(scene, material)))
 
 
@@ -102,7 +115,7 @@ def fill_gouraud(canvas: Canvas, screen: np.ndarray, faces: np.ndarray,
     and clamps each pixel's colour)."""
     pts = _points("screen", screen)
     colors = _points("vertex_colors", vertex_colors, len(pts))
-    return int(_kernels.gouraud_kernel(canvas.color, canvas.zbuf, pts, _faces(faces), colors))
+    return int(_kernels.gouraud_kernel(*_target(canvas), pts, _faces(faces), colors))
 
 
 def fill_phong(canvas: Canvas, screen: np.ndarray, faces: np.ndarray,
@@ -111,7 +124,7 @@ def fill_phong(canvas: Canvas, screen: np.ndarray, faces: np.ndarray,
     ``vertex_normals (V, 3)`` (view-space directions, any length; V = (0, 0, 1))."""
     pts = _points("screen", screen)
     normals = _points("vertex_normals", vertex_normals, len(pts))
-    return int(_kernels.phong_kernel(canvas.color, canvas.zbuf, pts, _faces(faces), normals,
+    return int(_kernels.phong_kernel(*_target(canvas), pts, _faces(faces), normals,
                                      *_lights(scene, material)))
 
 
@@ -120,4 +133,4 @@ def draw_wireframe(canvas: Canvas, screen: np.ndarray, faces: np.ndarray,
     """Draw the edges of the front faces in one colour ``rgb (3,)`` (0-255)."""
     pts = _points("screen", screen)
     color = np.ascontiguousarray(np.asarray(rgb, dtype=np.uint8).reshape(3))
-    return int(_kernels.wireframe_kernel(canvas.color, canvas.zbuf, pts, _faces(faces), color))
+    return int(_kernels.wireframe_kernel(*_target(canvas), pts, _faces(faces), color))

@@ -1,5 +1,6 @@
-"""The hot loops, compiled: ahead of time by Cython (``*.pyx``, built by ``setup.py``; each has a
-``.pyi`` stub for type checkers), the rest still by Numba, the only place that imports it.
+"""The hot loops, compiled ahead of time by Cython: each ``*.pyx`` here is a C extension built
+by ``setup.py`` (typed memoryviews, loops without the GIL so frames render in parallel on
+threads) with a ``.pyi`` stub for type checkers; the only compiled code of the rasterizer.
 
 Input: a canvas's ``color: (H, W, 3) uint8`` and ``zbuf: (H, W) float64`` arrays (written in
 place) and whole batches of primitives in screen space: ``edges (n, 2, 3)``, or indexed meshes
@@ -12,30 +13,35 @@ Output: pixels written where ``z >= zbuf`` (ties go to the later draw), clipped 
 One module per loop: ``lines`` (Bresenham with z), ``triangles`` (scanline fill of a mesh's
 faces: one kernel each for flat, Gouraud and Phong), ``meshes`` (the faces of an indexed mesh:
 gather and cull, wireframe, vertex normals), ``gif`` (the GIF LZW encoder, a hot loop of the
-animation pipeline), and ``jit`` (how they are compiled and cached).
+animation pipeline); ``scalars.pxd`` holds the limits and scalar helpers they share,
+``meshes.pxd`` the face helpers (inline, compiled into each caller) and ``lines.pxd`` the
+segment the wireframe draws.
 
 Layout: each idea once — one triangle setup (``_setup``), one span (``_span``), one fill per
-kind of pixel (``_fill_flat``, ``_fill_gouraud``, ``_fill_phong``), one lighting of a normal
-(``_phong``, lights packed as ``(L, 6)``: direction, colour), one face gather-and-cull
-(``_face``); the kernels only loop over them.
+kind of pixel (``_fill_flat``; ``_fill_interpolated`` for Gouraud and Phong), one lighting of
+a normal (``_phong``, lights packed as ``(L, 6)``: direction, colour), one face
+gather-and-cull (``_face``); the kernels only loop over them.
 
-Rules every kernel keeps (Numba has no bounds checks): every write is clipped to the canvas;
-primitives with non-finite coordinates, or beyond +-8e307 (where a difference of two would
-overflow), are skipped; loop ranges are clamped in float before any conversion to int, so
-coordinates like +-1e300 cost O(canvas), never O(1e300). No fastmath: results are
-deterministic and equal under NUMBA_DISABLE_JIT=1.
+Rules every kernel keeps (built without bounds checks unless ``MOVIOLA_BOUNDSCHECK=1``, so
+memory safety is theirs): every write is clipped to the canvas; primitives with non-finite
+coordinates, or beyond +-8e307 (where a difference of two would overflow), are skipped; loop
+ranges are clamped in float before any conversion to int, so
+coordinates like +-1e300 cost O(canvas), never O(1e300). No fast-math and no fused
+multiply-add (``-ffp-contract=off``): results are deterministic, the same IEEE operations in
+the same order on every platform. Each entry point checks the shapes it indexes by (a
+``ValueError``); the memoryview types check dtype and C-contiguity (wrappers convert first).
 Slow obvious twins of every kernel live in ``tests/naive.py``.
 """
 
 try:
     from moviola.render._kernels.gif import gif_lzw_kernel
+    from moviola.render._kernels.lines import segments_kernel
+    from moviola.render._kernels.meshes import vertex_normals_kernel, wireframe_kernel
+    from moviola.render._kernels.triangles import flat_kernel, gouraud_kernel, phong_kernel
 except ModuleNotFoundError as missing:  # a checkout whose extensions were never built
     raise ImportError(
         "Moviola's compiled kernels are not built: run `pip install -e .` in the checkout "
         "(or `python setup.py build_ext --inplace`); a C compiler is needed") from missing
-from moviola.render._kernels.lines import segments_kernel
-from moviola.render._kernels.meshes import vertex_normals_kernel, wireframe_kernel
-from moviola.render._kernels.triangles import flat_kernel, gouraud_kernel, phong_kernel
 
 __all__ = ["flat_kernel", "gif_lzw_kernel", "gouraud_kernel", "phong_kernel", "segments_kernel",
            "vertex_normals_kernel", "wireframe_kernel"]

@@ -1,0 +1,4 @@
+import numpy as np
+
+def segments_kernel(color: np.ndarray, zbuf: np.ndarray, edges: np.ndarray,
+                    colors: np.ndarray) -> None: ...

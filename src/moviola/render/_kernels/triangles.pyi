@@ -1,0 +1,10 @@
+import numpy as np
+
+def flat_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray, view: np.ndarray,
+                faces: np.ndarray, ambient: np.ndarray, lights: np.ndarray,
+                material: np.ndarray) -> int: ...
+def gouraud_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray,
+                   faces: np.ndarray, vertex_colors: np.ndarray) -> int: ...
+def phong_kernel(color: np.ndarray, zbuf: np.ndarray, screen: np.ndarray, faces: np.ndarray,
+                 vertex_normals: np.ndarray, ambient: np.ndarray, lights: np.ndarray,
+                 material: np.ndarray) -> int: ...
