@@ -74,7 +74,8 @@ def draw(program: ops.Program, index: int, knobs: dict[str, float], settings: Re
         canvas = Canvas(width, height)
     else:
         canvas.clear()
-    renderer = Rasterizer(canvas, _view(program.camera, width, height),
+    renderer = Rasterizer(canvas, _view(program.camera, width, height,
+                                        (program.width, program.height)),
                           _lighting(program.lights, program.ambient))
     interpreter = Interpreter(renderer, settings.steps, settings.limits.max_mesh_triangles)
     # Overflow to inf/NaN is expected from hostile transforms: such primitives are counted
@@ -85,11 +86,13 @@ def draw(program: ops.Program, index: int, knobs: dict[str, float], settings: Re
 
 
 @functools.lru_cache(maxsize=8)
-def _view(cam: ops.Camera | None, width: int, height: int) -> camera.View:
-    """The view of a program, made once, not once per frame (a perspective view costs a
-    quarter of a millisecond: a sizeable part of a small frame)."""
-    return camera.orthographic(width, height) if cam is None else camera.perspective(
-        cam, width, height)
+def _view(cam: ops.Camera | None, width: int, height: int, script: tuple[int, int]
+          ) -> camera.View:
+    """The view of a program on a ``width`` x ``height`` canvas, framed as its ``screen``
+    (``script``) is; made once, not once per frame (a perspective view costs a quarter of a
+    millisecond: a sizeable part of a small frame)."""
+    return camera.orthographic(width, height, script) if cam is None else camera.perspective(
+        cam, width, height, script)
 
 
 @functools.lru_cache(maxsize=8)

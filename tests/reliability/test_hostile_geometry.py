@@ -35,7 +35,8 @@ SHAPES = ("sphere 10 10 0 5 torus 8 8 0 2 5 box 0 10 0 5 5 5 cylinder 5 5 0 3 6 
 
 
 def image(script: str, size: tuple[int, int] = SMALL) -> np.ndarray:
-    result = moviola.render_source(script, size=size, steps=8)
+    """``script`` on a small canvas of its own (``screen``: 1 world unit = 1 pixel)."""
+    result = moviola.render_source(f"screen {size[0]} {size[1]}\n{script}", steps=8)
     img = result.image
     assert img.shape == (size[1], size[0], 3) and img.dtype == np.uint8
     return img

@@ -16,6 +16,10 @@ Spaces (x right, y up everywhere; see ``moviola.geometry.transforms`` for world 
   ``z_screen = 1 / d``. 1 / d is larger for nearer points and, unlike d, is exactly linear across
   a projected triangle, so interpolating it in screen space gives correct depth tests.
   Perspective screen coordinates are only meaningful for d > 0: clip at the near plane first.
+- Framing: a canvas of another size than the script's ``screen`` (``--size``) shows the same
+  picture, scaled by ``s = min(W / w, H / h)`` about its centre and letterboxed (the leftover
+  band is background): orthographic screen = ``s * world + offset`` (z scaled too, so angles and
+  normals are those of the script's view); perspective uses the focal length ``s * F``.
 """
 
 from __future__ import annotations
@@ -46,11 +50,30 @@ class View:
     up: Vec3 = (0.0, 1.0, 0.0)
     back: Vec3 = (0.0, 0.0, 1.0)
     focal: float = 1.0
+    scale: float = 1.0  # orthographic: screen = scale * world + (offset_x, offset_y, 0)
+    offset: tuple[float, float] = (0.0, 0.0)
+
+    @property
+    def identity(self) -> bool:
+        """Orthographic with screen = world (no copy of the points is needed)."""
+        return not self.perspective and self.scale == 1.0 and self.offset == (0.0, 0.0)
 
 
-def orthographic(width: int, height: int) -> View:
-    """The default view: screen = world (1 unit = 1 pixel, viewer looking down −z)."""
-    return View(width, height)
+def framing(script: tuple[int, int], canvas: tuple[int, int]) -> tuple[float, float, float]:
+    """Scale and offsets ``(s, ox, oy)`` that fit the script's ``screen`` (w, h) into a canvas
+    (W, H): the whole picture, centred, aspect kept; ``(1, 0, 0)`` when the sizes agree."""
+    (w, h), (width, height) = script, canvas
+    if (w, h) == (width, height):
+        return 1.0, 0.0, 0.0
+    s = min(width / w, height / h)
+    return s, (width - s * w) / 2, (height - s * h) / 2
+
+
+def orthographic(width: int, height: int, script: tuple[int, int] | None = None) -> View:
+    """The default view: screen = world (1 unit = 1 pixel, viewer looking down −z), framed to
+    fit when the canvas is not the script's ``screen`` size."""
+    s, ox, oy = framing(script or (width, height), (width, height))
+    return View(width, height, scale=s, offset=(ox, oy))
 
 
 def _vec3(v: np.ndarray) -> Vec3:
@@ -69,8 +92,10 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return unit
 
 
-def perspective(camera: ops.Camera, width: int, height: int) -> View:
-    """Perspective view from ``camera.eye`` towards ``camera.aim``, up +y, focal ``camera.focal``.
+def perspective(camera: ops.Camera, width: int, height: int,
+                script: tuple[int, int] | None = None) -> View:
+    """Perspective view from ``camera.eye`` towards ``camera.aim``, up +y, focal ``camera.focal``
+    (times the framing scale when the canvas is not the script's ``screen`` size).
 
     Looking straight up or down (+y has no component across the view), screen up is the world
     direction the viewer faced before tilting their head: −z when looking down, +z when up.
@@ -90,8 +115,9 @@ def perspective(camera: ops.Camera, width: int, height: int) -> View:
         up_hint = np.array([0.0, 0.0, math.copysign(1.0, -back[1])])
     right = _unit(np.cross(up_hint, back))
     up = np.cross(back, right)
+    scale = framing(script or (width, height), (width, height))[0]
     return View(width, height, True, _vec3(eye), _vec3(right), _vec3(up), _vec3(back),
-                float(camera.focal))
+                float(camera.focal) * scale)
 
 
 def to_view(view: View, pts_world: np.ndarray) -> np.ndarray:
@@ -110,8 +136,14 @@ def view_to_screen(view: View, pts_view: np.ndarray) -> np.ndarray:
     Points with d ≤ 0 come out non-finite or mirrored; clip them first (:func:`clip_near`).
     """
     pts_view = np.asarray(pts_view, dtype=np.float64)
-    if not view.perspective:
+    if view.identity:
         return pts_view.copy()
+    if not view.perspective:
+        with np.errstate(over="ignore", invalid="ignore"):  # hostile points overflow: dropped
+            pts_screen_ortho: np.ndarray = pts_view * view.scale
+            pts_screen_ortho[..., 0] += view.offset[0]
+            pts_screen_ortho[..., 1] += view.offset[1]
+        return pts_screen_ortho
     pts_screen = np.empty_like(pts_view)
     # A clipped mesh still holds its vertices behind the plane (no face uses them): 0 * inf.
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):

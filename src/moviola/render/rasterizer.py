@@ -119,10 +119,13 @@ class Rasterizer:
 
     def _to_screen(self, vertices_world: np.ndarray, faces: np.ndarray) -> ViewMesh:
         """The mesh in view and screen space, clipped at the near plane where it reaches it."""
-        if not self.view.perspective:
-            # Orthographic: view space and screen space are world space; no copies needed.
+        if self.view.identity:
+            # Orthographic at the script's size: view and screen space are world space.
             pts = np.ascontiguousarray(vertices_world, dtype=np.float64)
             return ViewMesh(pts, pts, faces, pts, faces, None)
+        if not self.view.perspective:
+            pts = np.ascontiguousarray(vertices_world, dtype=np.float64)
+            return ViewMesh(camera.view_to_screen(self.view, pts), pts, faces, pts, faces, None)
         vertices_view = camera.to_view(self.view, vertices_world)
         clip = None
         view, clipped_faces = vertices_view, faces
