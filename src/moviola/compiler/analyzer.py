@@ -25,6 +25,7 @@ from moviola.compiler.commands import TABLE
 from moviola.compiler.places import Places
 from moviola.compiler.symbols import Definition, SymbolTable
 from moviola.diagnostics import CompileError, Diagnostic, Severity, Span
+from moviola.geometry.solids import SOLIDS
 from moviola.program import ops
 
 SHADING: dict[str, ops.ShadingMode] = {
@@ -194,6 +195,8 @@ class Analyzer:
 
     # -- shapes --------------------------------------------------------------------------------
     def _shape(self, c: nodes.Shape) -> None:
+        for note in SOLIDS[c.command].suspicious(c.numbers):
+            self.warn(note, c.span)
         self.drawing(ops.Solid(c.command, self.material(c.material), c.numbers,
                                self.coords(c.coords), c.span), c.span)
 

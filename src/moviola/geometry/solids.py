@@ -93,6 +93,24 @@ class SolidKind:
         """How many numbers the solid takes."""
         return sum(n for _, n in self.params)
 
+    def suspicious(self, numbers: Sequence[float]) -> list[str]:
+        """Sizes the script may not mean (negative or zero), each with what is drawn instead:
+        the compiler's warnings. Points (``center``, ``corner``, ``base``) may be anything."""
+        notes: list[str] = []
+        at = 0
+        for name, n in self.params:
+            values, at = numbers[at:at + n], at + n
+            labels = ("width", "height", "depth") if n == 3 else (name,)
+            if name in _POINTS:
+                continue
+            for label, v in zip(labels, values, strict=True):
+                if v == 0:
+                    notes.append(f"{self.kind} {label} is 0: the {self.kind} is flat or empty")
+                elif v < 0:
+                    notes.append(f"negative {self.kind} {label} {v:g}: " + _negative(
+                        self.kind, name, label, v))
+        return notes
+
     def mesh(self, numbers: Sequence[float], steps: int) -> TriMesh:
         """The solid of ``numbers`` (``count`` of them), curved surfaces in ``steps`` steps."""
         if len(numbers) != self.count:
@@ -103,6 +121,18 @@ class SolidKind:
             args.append(numbers[at] if n == 1 else tuple(numbers[at:at + n]))
             at += n
         return self.function(*args, steps) if self.steps else self.function(*args)
+
+
+_POINTS = ("center", "corner", "base")
+
+
+def _negative(kind: str, name: str, label: str, v: float) -> str:
+    """What a negative size draws (checked by tests/geometry/test_suspicious.py)."""
+    if name == "size":
+        return "the box extends the other way from its corner"
+    if name == "height":
+        return f"the {kind} extends down (-y) from its base"
+    return f"drawn as {label} {-v:g}"
 
 
 SOLIDS: dict[str, SolidKind] = {}
