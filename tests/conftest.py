@@ -4,7 +4,11 @@ from __future__ import annotations
 
 import os
 
-from hypothesis import HealthCheck, settings
+# No test opens a window: viewer tests set a screen of their own with a stand-in xdg-open.
+for _screen in ("DISPLAY", "WAYLAND_DISPLAY"):
+    os.environ.pop(_screen, None)
+
+from hypothesis import HealthCheck, settings  # noqa: E402
 
 settings.register_profile(
     "ci", max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow]

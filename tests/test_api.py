@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import base64
 import io
-import re
 import sys
 import types
 from pathlib import Path
@@ -68,19 +66,6 @@ def test_still_repr_png_round_trips() -> None:
     frames = decode(data)
     assert len(frames) == 1 and np.array_equal(frames[0], result.image)
     assert result._repr_html_() is None, "a still shows as PNG, not HTML"
-
-
-def test_animation_repr_html_is_an_inline_apng_of_every_frame() -> None:
-    result = moviola.render_source(ANIMATION, workers=1)
-    assert len(result.frames) == 5 and result._repr_png_() is None
-    html = result._repr_html_()
-    assert html is not None
-    match = re.fullmatch(r'<img src="data:image/png;base64,([A-Za-z0-9+/=]+)"[^>]*/>', html)
-    assert match, html[:80]
-    frames = decode(base64.b64decode(match.group(1)))
-    assert len(frames) == 5
-    for shown, rendered in zip(frames, result.frames, strict=True):
-        assert np.array_equal(shown, rendered)
 
 
 class FakeShell:

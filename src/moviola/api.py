@@ -9,7 +9,10 @@ warnings; it shows itself inline in a notebook (a still as PNG, an animation as 
 
 from __future__ import annotations
 
-import base64
+import os
+import sys
+import tempfile
+import time
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,7 +24,7 @@ from moviola.program.ops import Program
 from moviola.settings import DEFAULT_FPS, Limits, RenderSettings
 
 
-@dataclass
+@dataclass(repr=False)
 class Rendering:
     """What a render produced. ``frames[i]`` is frame i, row 0 the top row of the image."""
 
@@ -30,11 +33,52 @@ class Rendering:
     warnings: tuple[Diagnostic, ...] = ()
     fps: float = DEFAULT_FPS
     dropped: dict[int, int] = field(default_factory=dict)  # frame → primitives not drawn
+    seconds: float = 0.0  # how long the render took
 
     @property
     def image(self) -> np.ndarray:
         """The last frame (the only one for a still)."""
         return self.frames[-1]
+
+    def __repr__(self) -> str:
+        """One line: frames, size, time, warnings, files (never the pixels)."""
+        h, w = self.frames[0].shape[:2] if self.frames else (0, 0)
+        n, k = len(self.frames), len(self.warnings)
+        return (f"<Rendering: {n} frame{'s' * (n != 1)} of {w}x{h}, {self.seconds:.2f} s, "
+                f"{k} warning{'s' * (k != 1)}, {len(self.written)} files written>")
+
+    def save(self, path: str | Path) -> Path:
+        """Write the still (format by extension, ``.png`` if none) or the animation
+        (``.gif``, ``.png`` for APNG, ``.webp``, ``.mp4``) to ``path``, atomically."""
+        from moviola.images import write_animation, write_image
+
+        path = Path(path)
+        if len(self.frames) == 1:
+            return write_image(self.image, path)
+        fmt = ANIMATION_BY_SUFFIX.get(path.suffix.lower())
+        if fmt is None:
+            raise ValueError(f"an animation is saved as .gif, .png (APNG), .webp or .mp4, "
+                             f"not {path.name!r}")
+        return write_animation(self.frames, path, fmt, self.fps)
+
+    def show(self) -> Path | None:
+        """Show it: inline in a notebook, else in the system's viewer (from a temporary
+        file, whose path is returned; a line on stderr says if no viewer could open it)."""
+        from moviola.display import in_notebook, open_file
+
+        if in_notebook():
+            from IPython.display import display
+
+            display(self)
+            return None
+        suffix = ".png" if len(self.frames) == 1 else ".gif"
+        handle, name = tempfile.mkstemp(prefix="moviola-", suffix=suffix)
+        os.close(handle)
+        path = self.save(name)
+        said = open_file(path)
+        if not said.startswith("opened"):
+            print(said, file=sys.stderr)
+        return path
 
     def _repr_png_(self) -> bytes | None:
         if len(self.frames) != 1:
@@ -44,12 +88,15 @@ class Rendering:
         return encode_still(self.image, ".png")
 
     def _repr_html_(self) -> str | None:
-        if len(self.frames) == 1:
+        if len(self.frames) <= 1:
             return None
-        from moviola.images import encode_animation
+        from moviola.notebook import player
 
-        data = base64.b64encode(encode_animation(self.frames, "apng", self.fps)).decode()
-        return f'<img src="data:image/png;base64,{data}" alt="Moviola animation"/>'
+        return player(self.frames, self.fps)
+
+
+ANIMATION_BY_SUFFIX = {".gif": "gif", ".png": "apng", ".apng": "apng", ".webp": "webp",
+                       ".mp4": "mp4"}
 
 
 def _settings(output_dir: str | Path | None, **options: object) -> RenderSettings:
@@ -65,7 +112,7 @@ def _settings(output_dir: str | Path | None, **options: object) -> RenderSetting
 def render_program(program: Program, output_dir: str | Path | None = None,
                    **options: object) -> Rendering:
     """Render a compiled program. Options are ``RenderSettings`` fields (steps, size, fps, …)."""
-    from moviola import engine
+    from moviola import engine, flags
     from moviola.display import Displayer
 
     settings = _settings(output_dir, **options)
@@ -76,9 +123,11 @@ def render_program(program: Program, output_dir: str | Path | None = None,
         if in_notebook():
             show = Displayer(settings.output_dir, allow_viewer=False)
     engine.preflight(program, settings)
+    notes = flags.notes(program, settings, options.keys())
+    started = time.perf_counter()
     result = engine.render(program, settings, show)
-    return Rendering(result.frames, result.written, program.warnings, settings.fps,
-                     result.dropped)
+    return Rendering(result.frames, result.written, (*program.warnings, *notes), settings.fps,
+                     result.dropped, time.perf_counter() - started)
 
 
 def render_source(text: str, output_dir: str | Path | None = None, *,

@@ -13,6 +13,7 @@ import gc
 import os
 import re
 import sys
+import time
 import typing
 from collections.abc import Sequence
 from dataclasses import replace
@@ -111,11 +112,10 @@ def _add_render_flags(render: argparse.ArgumentParser) -> None:
     render.add_argument("--size", type=_size, metavar="WxH", help="override the canvas size")
     render.add_argument("--workers", type=_positive_int, metavar="N",
                         help="worker threads for animation frames (default: all cores)")
-    render.add_argument("--fps", type=_positive_float, default=defaults.DEFAULT_FPS,
+    render.add_argument("--fps", type=_positive_float,
                         help=f"animation frame rate (default {defaults.DEFAULT_FPS:g}: "
                              f"{100 / defaults.DEFAULT_FPS:g}/100 s a frame)")
     render.add_argument("--format", choices=defaults.ANIMATION_FORMATS,
-                        default=defaults.DEFAULT_ANIMATION_FORMAT,
                         help=f"animation format (default {defaults.DEFAULT_ANIMATION_FORMAT})")
     render.add_argument("--steps", type=_steps, default=defaults.DEFAULT_STEPS,
                         help="tessellation steps for spheres, tori, curves "
@@ -136,6 +136,8 @@ def _add_render_flags(render: argparse.ArgumentParser) -> None:
                              f"(default {Limits.max_animation_gib:g})")
     _add_mesh_path(render)
     _add_skip_unknown(render)
+    render.add_argument("--open", action="store_true",
+                        help="open the result in the system's viewer when it is written")
     render.add_argument("-q", "--quiet", action="store_true", help="print only errors")
     render.add_argument("--no-color", action="store_true", help=argparse.SUPPRESS)
 
@@ -281,13 +283,20 @@ def cmd_tokens(args: argparse.Namespace, console: Console) -> int:
     return EXIT_OK
 
 
+def chosen(args: argparse.Namespace) -> set[str]:
+    """The settings the command line chose rather than left to their defaults."""
+    return {name for name in ("format", "fps") if getattr(args, name, None) is not None}
+
+
 def settings_from(args: argparse.Namespace) -> RenderSettings:
     limits = replace(Limits(), max_frames=args.max_frames, max_pixels=args.max_pixels,
                      max_mesh_triangles=args.max_mesh_triangles,
                      max_animation_gib=args.max_animation_gib)
     return RenderSettings(
-        output_dir=args.output, steps=args.steps, workers=args.workers, fps=args.fps,
-        format=args.format, size=args.size, resume=args.resume, quiet=args.quiet,
+        output_dir=args.output, steps=args.steps, workers=args.workers,
+        fps=args.fps or defaults.DEFAULT_FPS,
+        format=args.format or defaults.DEFAULT_ANIMATION_FORMAT, size=args.size,
+        resume=args.resume, quiet=args.quiet,
         limits=limits, allow_anywhere=getattr(args, "allow_anywhere", False))
 
 
@@ -311,10 +320,16 @@ def _report_written(console: Console, written: Sequence[Path], animated: bool) -
         console.info(f"wrote {len(frames)} frames: {frames[0]} … {frames[-1].name}")
 
 
+def _shown(written: Sequence[Path], animated: bool) -> Path:
+    """What ``--open`` opens: the animation file, else the last still written."""
+    whole = [p for p in written if not (animated and p.parent.name == "anim")]
+    return (whole or list(written))[-1]
+
+
 def cmd_render(args: argparse.Namespace, console: Console) -> int:
-    from moviola import engine
+    from moviola import engine, flags
     from moviola.compiler import compile_file
-    from moviola.display import Displayer
+    from moviola.display import Displayer, open_file
     from moviola.geometry.meshes import MeshError
 
     if not args.script.is_file():
@@ -334,8 +349,10 @@ def cmd_render(args: argparse.Namespace, console: Console) -> int:
         return EXIT_DATAERR
     sources = {str(args.script): _read_script(args.script, console) or ""}
     console.diagnostics(program.warnings, sources)
+    console.diagnostics(flags.notes(program, settings, chosen(args)), sources)
     bar, progress = _progress(console, program.frames)
     show = Displayer(settings.output_dir, note=console.info)
+    started = time.perf_counter()
     try:
         if bar is not None:
             with bar:  # type: ignore[attr-defined]
@@ -350,6 +367,10 @@ def cmd_render(args: argparse.Namespace, console: Console) -> int:
                       + (f": {exc.filename}" if exc.filename else ""))
         return EXIT_CANTCREAT
     _report_written(console, result.written, program.animated)
+    console.info(f"rendered {len(result.frames)} frame{'s' * (len(result.frames) != 1)} in "
+                 f"{time.perf_counter() - started:.2f} s")
+    if args.open and result.written:
+        console.info(open_file(_shown(result.written, program.animated)))
     if result.dropped:
         total = sum(result.dropped.values())
         console.info(f"warning: {total} triangles or lines with infinite or NaN coordinates "

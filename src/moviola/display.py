@@ -1,14 +1,19 @@
-"""``display``: show an image where the user can see it.
+"""``display`` and ``--open``: show an image or animation where the user can see it.
 
-Input: images from ``display`` ops, the output folder.
-Knows: whether we run inside a notebook (show inline), whether there is a screen (open a
-viewer), otherwise write ``display.png``, ``display-2.png``, … and say so.
-Output: the path written, if any.
+Input: images from ``display`` ops, the output folder; files written by a render (``--open``).
+Knows: whether we run inside a notebook (show inline); how this system opens a file in its
+viewer (``xdg-open`` where there is an X or Wayland screen, ``open`` on macOS, the file's
+association on Windows) and how to tell that it failed.
+Output: ``display.png``, ``display-2.png``, … in the output folder (outside a notebook a
+displayed image is always written, so it can be found whatever the viewer does), and one true
+line of what happened.
 """
 
 from __future__ import annotations
 
 import os
+import shutil
+import subprocess
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -16,6 +21,9 @@ from pathlib import Path
 import numpy as np
 
 from moviola import images
+
+# A viewer that fails (a broken $DISPLAY) does so at once; one that works keeps running.
+_VIEWER_GRACE_S = 0.5
 
 
 def in_notebook() -> bool:
@@ -25,6 +33,37 @@ def in_notebook() -> bool:
     get_ipython = getattr(shell, "get_ipython", None)
     ip = get_ipython() if get_ipython else None
     return ip is not None and type(ip).__name__ == "ZMQInteractiveShell"
+
+
+def _viewer_command() -> tuple[list[str] | None, str]:
+    """The command that opens a file here, or None and why there is none."""
+    if sys.platform == "darwin":
+        return ["open"], ""
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        return None, "no screen here (DISPLAY is not set)"
+    opener = shutil.which("xdg-open")
+    return ([opener], "") if opener else (None, "no viewer here (xdg-open is not installed)")
+
+
+def open_file(path: Path) -> str:
+    """Open ``path`` in the system's viewer; the sentence that says what happened."""
+    if sys.platform == "win32":  # pragma: no cover - not a platform CI runs
+        os.startfile(path)  # type: ignore[attr-defined]
+        return f"opened {path} in the viewer"
+    command, why = _viewer_command()
+    if command is None:
+        return f"did not open {path}: {why}"
+    try:
+        viewer = subprocess.Popen([*command, str(path)], stdin=subprocess.DEVNULL,
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        code = viewer.wait(timeout=_VIEWER_GRACE_S)
+    except subprocess.TimeoutExpired:
+        return f"opened {path} in the viewer"
+    except OSError as exc:
+        return f"did not open {path}: {command[0]} failed ({exc.strerror or exc})"
+    if code != 0:
+        return f"did not open {path}: {Path(command[0]).name} exited with status {code}"
+    return f"opened {path} in the viewer"
 
 
 class Displayer:
@@ -45,13 +84,9 @@ class Displayer:
 
             display(IPyImage(data=images.encode_still(image, ".png")))
             return None
-        if self.allow_viewer and os.environ.get("DISPLAY") and not os.environ.get("CI"):
-            from PIL import Image
-
-            Image.fromarray(image).show()
-            return None
         name = "display.png" if self.count == 1 else f"display-{self.count}.png"
         path = images.write_image(image, self.output_dir / name)
         if self.note is not None:
-            self.note(f"display: no screen here; wrote {path}")
+            shown = open_file(path) if self.allow_viewer else "no viewer from the API"
+            self.note(f"display: wrote {path}; {shown}")
         return path

@@ -124,7 +124,7 @@ def shared_palette(frames: Sequence[np.ndarray], colors: int = 256) -> bytes:
     return bytes(quantized.getpalette() or [0, 0, 0])
 
 
-def _gif_delay_cs(fps: float) -> int:
+def gif_delay_cs(fps: float) -> int:
     """GIF delays are in hundredths of a second: the frame time rounded to one, at least 1."""
     duration_ms = 1000.0 / fps
     return max(10, round(duration_ms / 10) * 10) // 10
@@ -163,7 +163,7 @@ def gif_frame(image: np.ndarray, palette: bytes, fps: float,
     indices = np.asarray(Image.fromarray(region, "RGB").quantize(
         palette=pal, dither=Image.Dither.NONE), dtype=np.uint8)
     blocks = _kernels.gif_lzw_kernel(indices.ravel()).tobytes()
-    control = b"!\xf9\x04\x04" + _gif_delay_cs(fps).to_bytes(2, "little") + b"\x00\x00"
+    control = b"!\xf9\x04\x04" + gif_delay_cs(fps).to_bytes(2, "little") + b"\x00\x00"
     descriptor = b"," + b"".join(int(v).to_bytes(2, "little") for v in
                                  (left, top, right - left, bottom - top)) + b"\x00"
     return control + descriptor + b"\x08" + blocks
