@@ -146,7 +146,7 @@ def cold_still_seconds(script: Path, repeats: int = 3) -> float:
     """A whole ``moviola render`` of a still in a new process (after one untimed run: parser
     cache, pages), the best of ``repeats``."""
     with tempfile.TemporaryDirectory() as out:
-        cmd = [sys.executable, "-m", "moviola", "render", str(script), "-o", out, "-q"]
+        cmd = [sys.executable, "-m", "moviola", "render", str(script), "-o", out, "--quiet"]
         subprocess.run(cmd, check=True)  # warm the parser cache and the page cache
         best = float("inf")
         for _ in range(repeats):

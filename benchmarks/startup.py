@@ -61,7 +61,7 @@ def moviola_cmd(script: Path, out: Path) -> list[str]:
     """``moviola render`` through the console script the install made, as a user runs it."""
     script_bin = Path(sys.executable).parent / "moviola"
     head = [str(script_bin)] if script_bin.exists() else [sys.executable, "-m", "moviola"]
-    return [*head, "render", str(script), "-o", str(out), "-q"]
+    return [*head, "render", str(script), "-o", str(out), "--quiet"]
 
 
 def c_scene(source: str) -> str:

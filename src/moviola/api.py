@@ -21,7 +21,7 @@ import numpy as np
 
 from moviola.diagnostics import Diagnostic
 from moviola.program.ops import Program
-from moviola.settings import DEFAULT_FPS, Limits, RenderSettings
+from moviola.settings import DEFAULT_FPS, QUALITY, Limits, RenderSettings
 
 
 @dataclass(repr=False)
@@ -103,6 +103,11 @@ def _settings(output_dir: str | Path | None, **options: object) -> RenderSetting
     base = RenderSettings()
     workers = options.pop("workers", 1)
     limits = options.pop("limits", Limits())
+    quality = options.pop("quality", None)
+    if quality is not None:  # a preset, as -q/--quality; explicit steps= still win
+        preset = QUALITY[str(quality)]
+        options.setdefault("steps", preset.steps)
+        options.setdefault("scale", preset.scale)
     return RenderSettings(
         output_dir=Path(output_dir) if output_dir is not None else base.output_dir,
         write_files=output_dir is not None, workers=workers,  # type: ignore[arg-type]
@@ -111,7 +116,8 @@ def _settings(output_dir: str | Path | None, **options: object) -> RenderSetting
 
 def render_program(program: Program, output_dir: str | Path | None = None,
                    **options: object) -> Rendering:
-    """Render a compiled program. Options are ``RenderSettings`` fields (steps, size, fps, …)."""
+    """Render a compiled program. Options are ``RenderSettings`` fields (steps, size, fps, …)
+    and ``quality="low"|"medium"|"high"`` (a preset of size, steps and samples)."""
     from moviola import engine, flags
     from moviola.display import Displayer
 

@@ -117,7 +117,7 @@ def _add_render_flags(render: argparse.ArgumentParser) -> None:
                              f"{100 / defaults.DEFAULT_FPS:g}/100 s a frame)")
     render.add_argument("--format", choices=defaults.ANIMATION_FORMATS,
                         help=f"animation format (default {defaults.DEFAULT_ANIMATION_FORMAT})")
-    render.add_argument("--steps", type=_steps, default=defaults.DEFAULT_STEPS,
+    render.add_argument("--steps", type=_steps,
                         help="tessellation steps for spheres, tori, curves "
                              f"(default {defaults.DEFAULT_STEPS})")
     render.add_argument("--resume", action="store_true",
@@ -138,7 +138,11 @@ def _add_render_flags(render: argparse.ArgumentParser) -> None:
     _add_skip_unknown(render)
     render.add_argument("--open", action="store_true",
                         help="open the result in the system's viewer when it is written")
-    render.add_argument("-q", "--quiet", action="store_true", help="print only errors")
+    render.add_argument("-q", "--quality", choices=tuple(defaults.QUALITY),
+                        help="a preset of size, steps and samples, as manim's: low (half the "
+                        "size, 20 steps), medium (the script as written), high (twice the "
+                        "size, 200 steps, 2x2 samples); --size and --steps override it")
+    render.add_argument("--quiet", action="store_true", help="print only errors")
     render.add_argument("--no-color", action="store_true", help=argparse.SUPPRESS)
 
 
@@ -159,6 +163,8 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> typing.NoReturn:
         m = re.search(r"invalid choice: '([^']*)' \(choose from (.*)\)", message)
         near = m and closest(m.group(1), re.findall(r"'([^']*)'", m.group(2)))
+        if message.startswith("argument -q/--quality") and not near:
+            message += " (-q is --quality, as in manim; to print only errors use --quiet)"
         super().error(f"{message}; did you mean '{near}'?" if near else message)
 
 
@@ -292,8 +298,10 @@ def settings_from(args: argparse.Namespace) -> RenderSettings:
     limits = replace(Limits(), max_frames=args.max_frames, max_pixels=args.max_pixels,
                      max_mesh_triangles=args.max_mesh_triangles,
                      max_animation_gib=args.max_animation_gib)
+    quality = defaults.QUALITY[args.quality or "medium"]
     return RenderSettings(
-        output_dir=args.output, steps=args.steps, workers=args.workers,
+        output_dir=args.output, steps=args.steps or quality.steps, workers=args.workers,
+        scale=quality.scale,
         fps=args.fps or defaults.DEFAULT_FPS,
         format=args.format or defaults.DEFAULT_ANIMATION_FORMAT, size=args.size,
         resume=args.resume, quiet=args.quiet,

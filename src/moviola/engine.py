@@ -50,7 +50,11 @@ class RenderResult:
 
 
 def canvas_size(program: ops.Program, settings: RenderSettings) -> tuple[int, int]:
-    return settings.size if settings.size is not None else (program.width, program.height)
+    """``--size`` if given, else the script's ``screen`` times ``settings.scale``."""
+    if settings.size is not None:
+        return settings.size
+    return (max(1, round(program.width * settings.scale)),
+            max(1, round(program.height * settings.scale)))
 
 
 def render_frame(program: ops.Program, index: int, settings: RenderSettings,

@@ -33,6 +33,23 @@ DEFAULT_ANIMATION_FORMAT = "gif"
 
 
 @dataclass(frozen=True)
+class Quality:
+    """A preset of ``-q/--quality`` (as manim's): the canvas as a multiple of the script's
+    ``screen``, the tessellation steps and the samples per pixel (N x N)."""
+
+    scale: float
+    steps: int
+    samples: int
+
+
+QUALITY = {
+    "low": Quality(0.5, 20, 1),        # a quick look: a quarter of the pixels, coarse curves
+    "medium": Quality(1.0, DEFAULT_STEPS, 1),  # the defaults: the script as written
+    "high": Quality(2.0, 200, 2),      # twice the size, finer curves, 2 x 2 samples
+}
+
+
+@dataclass(frozen=True)
 class Limits:
     """Sane maximums, checked before anything is allocated; each has a CLI flag to raise it."""
 
@@ -52,6 +69,7 @@ class RenderSettings:
     fps: float = DEFAULT_FPS
     format: str = DEFAULT_ANIMATION_FORMAT  # one of ANIMATION_FORMATS
     size: tuple[int, int] | None = None  # overrides the script's canvas size
+    scale: float = 1.0  # without size: the script's canvas times this (--quality)
     write_files: bool = True
     resume: bool = False
     quiet: bool = False

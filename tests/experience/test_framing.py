@@ -3,13 +3,17 @@ differs (project issue "Experience, round 2", item 1)."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from PIL import Image
 
 from moviola.api import render_source
 from moviola.render import camera
+from reliability.subprocesses import run_cli
 
 # A box whose front face covers world x, y in [100, 400): the script's screen is 500 x 500.
 BOX = "constants white 0 1 0 0 1 0 0 1 0\nbox white 100 400 0 300 300 50\n"
@@ -56,3 +60,27 @@ def test_framing_fits_and_centres(w: int, h: int, cw: int, ch: int) -> None:
     assert ox >= -1e-9 and oy >= -1e-9  # the picture is never cropped
     assert abs(2 * ox + s * w - cw) < 1e-6 and abs(2 * oy + s * h - ch) < 1e-6  # centred
     assert min(abs(s * w - cw), abs(s * h - ch)) < 1e-6  # and as large as fits
+
+
+@pytest.mark.parametrize(("quality", "size"), [("low", (250, 250)), ("medium", (500, 500)),
+                                               ("high", (1000, 1000))])
+def test_quality_presets_scale_the_whole_picture(quality: str, size: tuple[int, int]) -> None:
+    image = render_source(BOX, quality=quality).image
+    assert image.shape == (size[1], size[0], 3)
+    s = size[0] / 500
+    assert lit(image) == (round(100 * s), round(100 * s), round(400 * s) - 1, round(400 * s) - 1)
+
+
+def test_quality_on_the_command_line(tmp_path: Path) -> None:
+    script = tmp_path / "box.mdl"
+    script.write_text(BOX + "save box.png\n")
+    assert run_cli("render", script, "-o", tmp_path, "-q", "low").returncode == 0
+    with Image.open(tmp_path / "box.png") as im:
+        assert im.size == (250, 250)
+    assert run_cli("render", script, "-o", tmp_path, "-q", "low", "--size", "40x40",
+                   "--quiet").stderr == ""
+    with Image.open(tmp_path / "box.png") as im:
+        assert im.size == (40, 40)  # --size wins over the preset
+    old_habit = run_cli("render", "-q", script)
+    assert old_habit.returncode == 2
+    assert "-q is --quality, as in manim; to print only errors use --quiet" in old_habit.stderr

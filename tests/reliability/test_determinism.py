@@ -21,7 +21,7 @@ def render(tmp_path: Path, name: str, *flags: str) -> dict[str, bytes]:
     if not script.exists():  # a numbered still per frame as well as the frames
         script.write_text(SCRIPT.read_text() + "\nsave stills/lit.png\n")
     out_dir = tmp_path / name
-    out = run_cli("render", script, "-o", out_dir, "--steps", "30", "-q", *flags)
+    out = run_cli("render", script, "-o", out_dir, "--steps", "30", "--quiet", *flags)
     assert out.returncode == 0, out.stderr
     return {str(p.relative_to(out_dir)): p.read_bytes()
             for p in sorted(out_dir.rglob("*")) if p.is_file()}

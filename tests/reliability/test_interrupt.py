@@ -19,7 +19,7 @@ from reliability.subprocesses import cli_env, moviola_command, run_cli
 
 SCRIPT = Path(__file__).parent / "scripts" / "lit_spin.mdl"
 # Heavy enough (~80 ms a frame) that the SIGINT lands long before the 40th frame.
-FLAGS = ("--workers", "2", "--steps", "200", "-q")
+FLAGS = ("--workers", "2", "--steps", "200", "--quiet")
 
 
 def _files(folder: Path) -> dict[str, bytes]:
@@ -73,8 +73,8 @@ ANIM = "screen 20 20 frames 4 basename a vary k 0 3 0 1 move 5 5 0 k sphere 5 5 
 def test_resume_re_renders_frames_that_do_not_decode(tmp_path: Path) -> None:
     script = tmp_path / "a.mdl"
     script.write_text(ANIM)
-    assert run_cli("render", script, "-o", tmp_path / "ref", "-q").returncode == 0
-    assert run_cli("render", script, "-o", tmp_path / "out", "-q").returncode == 0
+    assert run_cli("render", script, "-o", tmp_path / "ref", "--quiet").returncode == 0
+    assert run_cli("render", script, "-o", tmp_path / "out", "--quiet").returncode == 0
     anim = tmp_path / "out" / "anim"
     (anim / "a000.png").write_bytes(b"")
     (anim / "a001.png").write_bytes(b"garbage")
@@ -87,7 +87,7 @@ def test_resume_re_renders_frames_that_do_not_decode(tmp_path: Path) -> None:
 def test_resume_with_another_size_renders_those_frames_again(tmp_path: Path) -> None:
     script = tmp_path / "a.mdl"
     script.write_text(ANIM)
-    assert run_cli("render", script, "-o", tmp_path, "-q").returncode == 0
+    assert run_cli("render", script, "-o", tmp_path, "--quiet").returncode == 0
     (tmp_path / "anim" / "a003.png").unlink()
     out = run_cli("render", script, "-o", tmp_path, "--resume", "--size", "30x30")
     assert out.returncode == 0, out.stderr
