@@ -1,4 +1,4 @@
-"""The ``moviola`` command: render, check, tokens, watch.
+"""The ``moviola`` command: render, check, tokens, watch, serve.
 
 Input: the command line.
 Knows: the subcommands and their flags, how diagnostics are shown, and every exit code (here, and
@@ -191,6 +191,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     tokens = sub.add_parser("tokens", help="print the token stream of a script")
     tokens.add_argument("script", type=Path)
+    from moviola.serve import command as serve  # the flags only: no web imports
+
+    serve.add_parser(sub)
     return parser
 
 
@@ -224,6 +227,8 @@ def _main(argv: Sequence[str] | None) -> int:
             return watch(args.script, lambda: cmd_render(args, console), console)
         if args.command == "check":
             return cmd_check(args, console)
+        if args.command == "serve":
+            return cmd_serve(args, console)
         return cmd_tokens(args, console)
     except KeyboardInterrupt:
         console.error("interrupted")
@@ -273,6 +278,16 @@ def cmd_check(args: argparse.Namespace, console: Console) -> int:
         console.info(f"{path}: ok" + (f" ({summary(program.warnings)})"
                                       if program.warnings else ""))
     return worst
+
+
+def cmd_serve(args: argparse.Namespace, console: Console) -> int:
+    from moviola.serve import command as serve
+
+    problem = serve.run(args)
+    if problem is not None:
+        console.error(problem)
+        return EXIT_USAGE
+    return EXIT_OK
 
 
 def cmd_tokens(args: argparse.Namespace, console: Console) -> int:

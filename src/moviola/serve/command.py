@@ -1,0 +1,82 @@
+"""The ``moviola serve`` subcommand: its flags, its start-up checks, and the server's start.
+
+Input: the command line (parsed by ``moviola.cli``) and its console.
+Knows: that the server binds to loopback unless told otherwise, and refuses to listen on any
+other address without a token (a class's scripts and files are not for the whole network);
+where the examples and models are by default (the repository's ``examples/`` and
+``examples/models``, when present); that the serve extra may be missing.
+Output: a running server until Ctrl-C; ``None``, or a message saying why it cannot start.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ipaddress
+import secrets
+import sys
+from pathlib import Path
+
+import moviola
+
+# The repository's examples, next to src/ in a checkout (an editable install).
+REPO_EXAMPLES = Path(moviola.__file__).resolve().parents[2] / "examples"
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    serve = sub.add_parser("serve", help="the playground: a web page that renders MDL as "
+                           "you type (needs the serve extra)")
+    serve.add_argument("--host", default="127.0.0.1",
+                       help="address to listen on (default 127.0.0.1: this machine only; any "
+                            "other needs --token)")
+    serve.add_argument("--port", type=int, default=8000, help="port (default 8000)")
+    serve.add_argument("--token", help="a secret the page's address must carry (required "
+                       "with a --host other than loopback; 'random' makes one)")
+    serve.add_argument("--models", type=Path, metavar="DIR",
+                       help="the folder scripts may read mesh files from (default: the "
+                            "examples' models, when present)")
+    serve.add_argument("--examples", type=Path, metavar="DIR",
+                       help="the folder of example scripts the page offers")
+
+
+def loopback(host: str) -> bool:
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
+
+def run(args: argparse.Namespace) -> str | None:
+    """Serve until interrupted; or say why the server cannot start."""
+    token = secrets.token_urlsafe(16) if args.token == "random" else args.token
+    if not loopback(args.host) and not token:
+        return (f"--host {args.host} makes the playground reachable from other machines: "
+                "give it a --token (or --token random) so only your class can use it")
+    if token is not None and len(token) < 8:
+        return "the token must be at least 8 characters"
+    if not 0 < args.port < 65536:
+        return f"--port {args.port} is not a port number (1-65535)"
+    examples = args.examples or (REPO_EXAMPLES if REPO_EXAMPLES.is_dir() else None)
+    models = args.models or (examples / "models" if examples is not None
+                             and (examples / "models").is_dir() else None)
+    for flag, folder in (("--models", args.models), ("--examples", args.examples)):
+        if folder is not None and not folder.is_dir():
+            return f"{flag} {folder}: no such folder"
+    try:
+        import uvicorn
+
+        from moviola.serve.app import ServeConfig, create_app
+    except ImportError as exc:
+        return (f"moviola serve needs the serve extra ({exc.name} is missing): "
+                "pip install 'moviola[serve]'")
+    config = ServeConfig(token=token, models_dir=models.resolve() if models else None,
+                         examples_dir=examples)
+    shown = "localhost" if args.host in ("127.0.0.1", "::1") else args.host
+    query = f"/?token={token}" if token else "/"
+    print(f"Moviola playground: http://{shown}:{args.port}{query}  (Ctrl-C to stop)",
+          file=sys.stderr)
+    uvicorn.run(create_app(config), host=args.host, port=args.port, log_level="warning",
+                ws="websockets-sansio", ws_max_size=config.limits.max_message_bytes,
+                timeout_graceful_shutdown=2)
+    return None

@@ -1,0 +1,225 @@
+// The playground page of `moviola serve`: the editor (CodeMirror 6), the live preview, the
+// animation player, examples, uploads and downloads. Bundled by `npm run build` into
+// src/moviola/serve/static/editor.js (committed, so installing Moviola needs no Node).
+import { EditorView, basicSetup } from "codemirror";
+import { StreamLanguage } from "@codemirror/language";
+import { setDiagnostics, lintGutter } from "@codemirror/lint";
+import { EditorState } from "@codemirror/state";
+
+// From moviola.compiler.commands (COMMANDS, SHADING_MODES) and MDL.md's easings.
+const COMMANDS = new Set(("push pop move scale rotate save_coord_system sphere torus box line " +
+  "mesh circle hermite bezier qbezier cylinder cone pyramid light ambient constants shading " +
+  "frames basename vary set setknobs save_knobs tween ident apply clear save display screen " +
+  "camera focal generate_rayfiles web texture").split(" "));
+const WORDS = /^(wireframe|flat|gouraud|goroud|phong|raytrace|x|y|z|linear|ease_in|ease_out|ease_in_out|((quad|cubic|quart|quint|sine|expo|circ|back|elastic|bounce)(_in|_out|_in_out)?))$/;
+
+const mdl = StreamLanguage.define({
+  name: "mdl",
+  token(stream) {
+    if (stream.eatSpace()) return null;
+    if (stream.match("//") || stream.peek() === "#") { stream.skipToEnd(); return "comment"; }
+    if (stream.match(/^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?(?=\s|$)/)) return "number";
+    stream.match(/^\S+/);
+    const word = stream.current().toLowerCase();
+    if (COMMANDS.has(word)) return "keyword";
+    if (WORDS.test(word)) return "atom";
+    if (word.startsWith(":") || word.includes(".")) return "string";
+    return "variableName";
+  },
+  languageData: { commentTokens: { line: "//" } },
+});
+
+const $ = (id) => document.getElementById(id);
+const params = new URLSearchParams(location.search);
+const token = params.get("token");
+const withToken = (url) => token ? url + (url.includes("?") ? "&" : "?") + "token=" +
+  encodeURIComponent(token) : url;
+const STORED = "moviola-script";
+const START = "// Type MDL here: the picture follows as you type.\n" +
+  "constants shiny 0.2 0.6 0.8  0.2 0.5 0.8  0.2 0.4 0.8\nshading phong\n" +
+  "light 255 255 255 0.5 0.7 1\npush\n  move 250 250 0\n  rotate x 30\n" +
+  "  sphere shiny 0 0 0 120\npop\n";
+
+const page = { id: null, seq: 0, shown: -1, frames: [], pngs: [], index: 0, fps: 50,
+  knobs: null, timer: null, socket: null, mp4: false, debounce: null };
+window.moviola = page; // for the browser tests and the curious
+
+const view = new EditorView({
+  parent: $("editor"),
+  state: EditorState.create({
+    doc: localStorage.getItem(STORED) ?? START,
+    extensions: [basicSetup, mdl, lintGutter(), EditorView.lineWrapping,
+      EditorView.updateListener.of((u) => { if (u.docChanged) scheduleEdit(); })],
+  }),
+});
+page.view = view;
+
+function status(text, kind = "") { const s = $("status"); s.textContent = text; s.className = kind; }
+
+function scheduleEdit() {
+  clearTimeout(page.debounce);
+  page.debounce = setTimeout(sendEdit, 120);
+}
+
+function sendEdit() {
+  const source = view.state.doc.toString();
+  localStorage.setItem(STORED, source);
+  if (!page.socket || page.socket.readyState !== WebSocket.OPEN) return;
+  page.seq += 1;
+  page.socket.send(JSON.stringify({ type: "edit", seq: page.seq, source }));
+  status("rendering…", "busy");
+}
+
+function connect() {
+  const proto = location.protocol === "https:" ? "wss:" : "ws:";
+  const socket = new WebSocket(withToken(`${proto}//${location.host}/ws`));
+  page.socket = socket;
+  socket.onmessage = (event) => onMessage(JSON.parse(event.data));
+  socket.onclose = (event) => {
+    status(`disconnected (${event.reason || event.code}); reconnecting…`, "bad");
+    setTimeout(connect, 2000);
+  };
+}
+
+function onMessage(msg) {
+  if (msg.type === "hello") {
+    page.id = msg.page; page.mp4 = msg.mp4;
+    $("get-mp4").hidden = !msg.mp4;
+    $("limits").textContent = `limits: ${msg.limits.frames} frames, ${msg.limits.pixels} ` +
+      `pixels, ${msg.limits.seconds} s a render`;
+    sendEdit();
+  } else if (msg.type === "result" && msg.seq >= page.shown && msg.seq === page.seq) {
+    page.shown = msg.seq;
+    showDiagnostics(msg.diagnostics);
+    if (msg.ok) showFrames(msg);
+    const errors = msg.diagnostics.filter((d) => d.severity === "error").length;
+    const warnings = msg.diagnostics.length - errors;
+    if (!msg.ok) status(`${errors} error${errors === 1 ? "" : "s"}: not rendered`, "bad");
+    else status(warnings ? `rendered (${warnings} warning${warnings === 1 ? "" : "s"})`
+      : "rendered", "ok");
+  } else if (msg.type === "error") {
+    status(msg.message, "bad");
+  }
+}
+
+function offset(doc, line, col) {
+  const l = doc.line(Math.min(Math.max(line, 1), doc.lines));
+  return Math.min(l.from + Math.max(col - 1, 0), l.to);
+}
+
+function showDiagnostics(list) {
+  const doc = view.state.doc;
+  const diags = list.map((d) => {
+    const from = d.line ? offset(doc, d.line, d.col) : 0;
+    let to = d.line ? offset(doc, d.end_line, d.end_col) : Math.min(1, doc.length);
+    if (to <= from) to = Math.min(from + 1, doc.length);
+    const message = d.message + (d.hint ? `\nhelp: ${d.hint}` : "");
+    return { from, to, severity: d.severity === "note" ? "info" : d.severity, message };
+  });
+  view.dispatch(setDiagnostics(view.state, diags));
+  const box = $("messages");
+  box.replaceChildren(...list.map((d) => {
+    const li = document.createElement("li");
+    li.className = d.severity;
+    li.textContent = `${d.line ? `${d.line}:${d.col}: ` : ""}${d.severity}: ${d.message}` +
+      (d.hint ? ` (${d.hint})` : "");
+    if (d.line) li.onclick = () => { view.focus(); view.dispatch({ selection:
+      { anchor: offset(view.state.doc, d.line, d.col) }, scrollIntoView: true }); };
+    return li;
+  }));
+}
+
+async function showFrames(msg) {
+  const seq = msg.seq;
+  const blobs = msg.frames.map((b64) => new Blob([Uint8Array.from(atob(b64),
+    (c) => c.charCodeAt(0))], { type: "image/png" }));
+  const bitmaps = await Promise.all(blobs.map((b) => createImageBitmap(b)));
+  if (seq !== page.shown) return; // a newer result arrived while decoding
+  stop();
+  page.frames = bitmaps; page.pngs = blobs; page.fps = msg.fps; page.knobs = msg.knobs;
+  const canvas = $("view");
+  canvas.width = msg.width; canvas.height = msg.height;
+  const animated = bitmaps.length > 1;
+  $("player").hidden = !animated;
+  $("get-gif").hidden = !animated;
+  $("get-mp4").hidden = !(animated && page.mp4);
+  $("scrub").max = String(bitmaps.length - 1);
+  page.index = Math.min(page.index, bitmaps.length - 1);
+  draw(page.index);
+  if (animated && $("play").dataset.playing !== "false") play();
+}
+
+function draw(index) {
+  page.index = index;
+  const canvas = $("view");
+  canvas.getContext("2d").drawImage(page.frames[index], 0, 0);
+  $("scrub").value = String(index);
+  $("frame").textContent = `frame ${index + 1} / ${page.frames.length}`;
+  const knobs = page.knobs;
+  $("knobs").replaceChildren(...knobs.names.map((name, i) => {
+    const li = document.createElement("li");
+    li.textContent = `${name} = ${knobs.values[index][i].toFixed(3)}`;
+    return li;
+  }));
+}
+
+function play() {
+  stop();
+  $("play").dataset.playing = "true"; $("play").textContent = "❚❚ pause";
+  page.timer = setInterval(() => draw((page.index + 1) % page.frames.length), 1000 / page.fps);
+}
+
+function stop() { clearInterval(page.timer); page.timer = null; }
+
+function pause() {
+  stop(); $("play").dataset.playing = "false"; $("play").textContent = "▶ play";
+}
+
+$("play").onclick = () => (page.timer ? pause() : play());
+$("scrub").oninput = (e) => { pause(); draw(Number(e.target.value)); };
+
+function save(blob, name) {
+  const a = document.createElement("a");
+  a.href = URL.createObjectURL(blob); a.download = name; a.click();
+  setTimeout(() => URL.revokeObjectURL(a.href), 1000);
+}
+
+$("get-mdl").onclick = () => save(new Blob([view.state.doc.toString()],
+  { type: "text/plain" }), "script.mdl");
+$("get-png").onclick = () => page.pngs.length && save(page.pngs[page.index],
+  page.pngs.length > 1 ? `frame${String(page.index).padStart(3, "0")}.png` : "picture.png");
+for (const kind of ["gif", "mp4"]) {
+  $(`get-${kind}`).onclick = () => {
+    status(`making the ${kind.toUpperCase()}…`, "busy");
+    location.href = withToken(`/api/pages/${page.id}/download.${kind}`);
+    setTimeout(() => status("rendered", "ok"), 1500);
+  };
+}
+
+$("upload").onchange = async (e) => {
+  for (const file of e.target.files) {
+    const r = await fetch(withToken(`/api/pages/${page.id}/uploads/` +
+      encodeURIComponent(file.name)), { method: "POST", body: file });
+    status(r.ok ? `uploaded ${file.name}: use mesh :${file.name}` : await r.text(),
+      r.ok ? "ok" : "bad");
+  }
+  e.target.value = "";
+  sendEdit();
+};
+
+async function loadExamples() {
+  const r = await fetch(withToken("/api/examples"));
+  if (!r.ok) return;
+  const select = $("examples");
+  for (const name of await r.json()) select.add(new Option(name, name));
+  select.onchange = async () => {
+    if (!select.value) return;
+    const text = await (await fetch(withToken(`/api/examples/${encodeURIComponent(
+      select.value)}`))).text();
+    view.dispatch({ changes: { from: 0, to: view.state.doc.length, insert: text } });
+    select.value = "";
+  };
+}
+
+loadExamples();
+connect();
