@@ -14,9 +14,11 @@ import argparse
 import ipaddress
 import secrets
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import moviola
+from moviola.serve.limits import ServeLimits
 
 # The repository's examples, next to src/ in a checkout (an editable install).
 REPO_EXAMPLES = Path(moviola.__file__).resolve().parents[2] / "examples"
@@ -36,6 +38,23 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                             "examples' models, when present)")
     serve.add_argument("--examples", type=Path, metavar="DIR",
                        help="the folder of example scripts the page offers")
+    limits = ServeLimits()
+    for flag, kind, value, what in (
+            ("--workers", int, limits.concurrency, "render processes (renders at once)"),
+            ("--max-frames", int, limits.max_frames, "frames of an animation"),
+            ("--max-pixels", int, limits.max_pixels, "pixels of a canvas"),
+            ("--render-seconds", float, limits.render_seconds, "seconds a render may take"),
+            ("--memory-mib", int, limits.memory_mib, "MiB of memory a render process may use"),
+            ("--renders-per-second", float, limits.renders_per_second,
+             "renders a page may start each second")):
+        serve.add_argument(flag, type=kind, default=value, metavar="N",
+                           help=f"most {what} (default {value:g})")
+
+
+def limits_from(args: argparse.Namespace) -> ServeLimits:
+    return replace(ServeLimits(), concurrency=args.workers, max_frames=args.max_frames,
+                   max_pixels=args.max_pixels, render_seconds=args.render_seconds,
+                   memory_mib=args.memory_mib, renders_per_second=args.renders_per_second)
 
 
 def loopback(host: str) -> bool:
@@ -55,6 +74,9 @@ def run(args: argparse.Namespace) -> str | None:
                 "give it a --token (or --token random) so only your class can use it")
     if token is not None and len(token) < 8:
         return "the token must be at least 8 characters"
+    if min(args.workers, args.max_frames, args.max_pixels, args.render_seconds,
+           args.memory_mib, args.renders_per_second) <= 0:
+        return "the limits must be positive numbers"
     if not 0 < args.port < 65536:
         return f"--port {args.port} is not a port number (1-65535)"
     examples = args.examples or (REPO_EXAMPLES if REPO_EXAMPLES.is_dir() else None)
@@ -71,7 +93,7 @@ def run(args: argparse.Namespace) -> str | None:
         return (f"moviola serve needs the serve extra ({exc.name} is missing): "
                 "pip install 'moviola[serve]'")
     config = ServeConfig(token=token, models_dir=models.resolve() if models else None,
-                         examples_dir=examples)
+                         examples_dir=examples, limits=limits_from(args))
     shown = "localhost" if args.host in ("127.0.0.1", "::1") else args.host
     query = f"/?token={token}" if token else "/"
     print(f"Moviola playground: http://{shown}:{args.port}{query}  (Ctrl-C to stop)",

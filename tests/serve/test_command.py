@@ -1,0 +1,53 @@
+"""``moviola serve`` itself: loopback by default, a token required elsewhere and checked on
+every route, the pages' folders removed when it stops."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import httpx
+import pytest
+from websockets.exceptions import InvalidStatus
+
+from moviola.serve.command import loopback
+from serve.client import open_page
+from serve.server import REPO, start, stop
+
+
+@pytest.mark.parametrize(("host", "expected"), [
+    ("127.0.0.1", True), ("127.8.0.1", True), ("::1", True), ("localhost", True),
+    ("0.0.0.0", False), ("192.168.1.10", False), ("::", False), ("example.org", False)])
+def test_loopback(host: str, expected: bool) -> None:
+    assert loopback(host) is expected
+
+
+@pytest.mark.parametrize("flags", [["--host", "0.0.0.0"], ["--host", "10.0.0.1", "--port", "1"]])
+def test_another_host_without_a_token_is_refused(flags: list[str]) -> None:
+    run = subprocess.run([sys.executable, "-m", "moviola", "serve", *flags], timeout=60,
+                         capture_output=True, text=True, env={"PYTHONPATH": str(REPO / "src")})
+    assert run.returncode == 2
+    assert "give it a --token" in run.stderr and "Traceback" not in run.stderr
+
+
+def test_the_token_guards_every_route_and_stopping_removes_the_pages(tmp_path: Path) -> None:
+    server = start(tmp_path, "--token", "s3cret-for-class")
+    try:
+        for path in ("/", "/api/examples", "/api/examples/06_robot.mdl"):
+            assert httpx.get(server.url + path).status_code == 403
+            ok = httpx.get(server.url + path, params={"token": "s3cret-for-class"})
+            assert ok.status_code == 200
+        assert "06_robot.mdl" in httpx.get(server.url + "/api/examples",
+                                           headers={"Authorization": "Bearer s3cret-for-class"}
+                                           ).json()
+        with pytest.raises(InvalidStatus), open_page(server.ws + "?token=wrong"):
+            pass
+        with open_page(server.ws + "?token=s3cret-for-class") as (_ws, hello):
+            assert hello["page"]
+            roots = list(server.tmp.glob("moviola-serve-*"))
+            assert len(roots) == 1 and (roots[0] / hello["page"]).is_dir()
+    finally:
+        stop(server)
+    assert list(server.tmp.glob("moviola-serve-*")) == []
+    assert list(server.cwd.iterdir()) == []
