@@ -35,13 +35,15 @@ const token = params.get("token");
 const withToken = (url) => token ? url + (url.includes("?") ? "&" : "?") + "token=" +
   encodeURIComponent(token) : url;
 const STORED = "moviola-script";
+// Typing pauses at least this long before an edit is sent: a still renders in tens of ms.
+const DEBOUNCE_MS = 50;
 const START = "// Type MDL here: the picture follows as you type.\n" +
   "constants shiny 0.2 0.6 0.8  0.2 0.5 0.8  0.2 0.4 0.8\nshading phong\n" +
   "light 255 255 255 0.5 0.7 1\npush\n  move 250 250 0\n  rotate x 30\n" +
   "  sphere shiny 0 0 0 120\npop\n";
 
-const page = { id: null, seq: 0, shown: -1, frames: [], pngs: [], index: 0, fps: 50,
-  knobs: null, timer: null, socket: null, mp4: false, debounce: null };
+const page = { id: null, seq: 0, shown: -1, drawn: -1, sent: null, frames: [], pngs: [],
+  index: 0, fps: 50, knobs: null, timer: null, socket: null, mp4: false, debounce: null };
 window.moviola = page; // for the browser tests and the curious
 
 const view = new EditorView({
@@ -58,7 +60,7 @@ function status(text, kind = "") { const s = $("status"); s.textContent = text; 
 
 function scheduleEdit() {
   clearTimeout(page.debounce);
-  page.debounce = setTimeout(sendEdit, 120);
+  page.debounce = setTimeout(sendEdit, DEBOUNCE_MS);
 }
 
 function sendEdit() {
@@ -66,6 +68,7 @@ function sendEdit() {
   localStorage.setItem(STORED, source);
   if (!page.socket || page.socket.readyState !== WebSocket.OPEN) return;
   page.seq += 1;
+  page.sent = source;
   page.socket.send(JSON.stringify({ type: "edit", seq: page.seq, source }));
   status("rendering…", "busy");
 }
@@ -91,7 +94,7 @@ function onMessage(msg) {
   } else if (msg.type === "result" && msg.seq >= page.shown && msg.seq === page.seq) {
     page.shown = msg.seq;
     showDiagnostics(msg.diagnostics);
-    if (msg.ok) showFrames(msg);
+    if (msg.ok) showFrames(msg); else page.drawn = msg.seq; // drawn: the result shown whole
     const errors = msg.diagnostics.filter((d) => d.severity === "error").length;
     const warnings = msg.diagnostics.length - errors;
     if (!msg.ok) status(`${errors} error${errors === 1 ? "" : "s"}: not rendered`, "bad");
@@ -137,6 +140,7 @@ async function showFrames(msg) {
   if (seq !== page.shown) return; // a newer result arrived while decoding
   stop();
   page.frames = bitmaps; page.pngs = blobs; page.fps = msg.fps; page.knobs = msg.knobs;
+  page.drawn = seq;
   const canvas = $("view");
   canvas.width = msg.width; canvas.height = msg.height;
   const animated = bitmaps.length > 1;

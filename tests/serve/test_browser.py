@@ -1,0 +1,123 @@
+"""The playground in a real browser: Debian's Chromium driven by Playwright (nothing
+downloaded), against a real server on 127.0.0.1. Typing re-renders the canvas (its pixels
+read back), a typo is underlined with its message, an animation plays, pauses and scrubs."""
+
+from __future__ import annotations
+
+import tempfile
+from collections.abc import Iterator
+
+import pytest
+from playwright.sync_api import Browser, Page, expect, sync_playwright
+
+from serve.server import Server
+
+CHROMIUM = "/usr/bin/chromium"
+# Without the background-networking flags Chromium keeps calling out to a closed network.
+ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+        "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+WAIT_MS = 30_000
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[Browser]:
+    with sync_playwright() as p:
+        launched = p.chromium.launch(executable_path=CHROMIUM, args=ARGS, headless=True)
+        yield launched
+        launched.close()
+
+
+@pytest.fixture
+def page(browser: Browser, server: Server) -> Iterator[Page]:
+    with tempfile.TemporaryDirectory():
+        context = browser.new_context(viewport={"width": 1100, "height": 700})
+        tab = context.new_page()
+        errors: list[str] = []
+        tab.on("pageerror", lambda exc: errors.append(str(exc)))
+        tab.goto(server.url)
+        expect(tab.locator("#status")).to_contain_text("rendered", timeout=WAIT_MS)
+        yield tab
+        context.close()
+        assert errors == []
+
+
+def type_script(page: Page, text: str) -> None:
+    """Replace the editor's text by typing it, as a student would."""
+    page.locator(".cm-content").click()
+    page.keyboard.press("Control+a")
+    page.keyboard.press("Delete")
+    for line in text.strip().split("\n"):
+        page.keyboard.type(line.strip())
+        page.keyboard.press("Enter")
+
+
+def pixel(page: Page, x: int, y: int) -> list[int]:
+    return page.evaluate("([x, y]) => Array.from(document.getElementById('view')"
+                         ".getContext('2d').getImageData(x, y, 1, 1).data)", [x, y])
+
+
+def wait_rendered(page: Page, seq_after: int) -> None:
+    """Until the result of the editor's current text is shown (not an earlier one's)."""
+    page.wait_for_function("n => { const m = window.moviola; return m.shown > n && "
+                           "m.shown === m.seq && m.sent === m.view.state.doc.toString() && "
+                           "m.drawn === m.shown; }", arg=seq_after, timeout=WAIT_MS)
+
+
+def test_typing_a_script_changes_the_canvas(page: Page) -> None:
+    seq = page.evaluate("window.moviola.seq")
+    type_script(page, "screen 100 100\nbox 20 80 0 60 60 10")
+    wait_rendered(page, seq)
+    assert page.evaluate("document.getElementById('view').width") == 100
+    assert max(pixel(page, 50, 50)[:3]) > 0 and pixel(page, 5, 5)[:3] == [0, 0, 0]
+    seq = page.evaluate("window.moviola.seq")
+    assert pixel(page, 5, 85)[:3] == [0, 0, 0]
+    page.keyboard.type("box 0 20 0 10 10 1")
+    wait_rendered(page, seq)
+    assert max(pixel(page, 5, 85)[:3]) > 0  # the new box, in the bottom left corner
+    expect(page.locator("#status")).to_have_text("rendered")
+
+
+def test_a_typo_is_underlined_with_its_message(page: Page) -> None:
+    seq = page.evaluate("window.moviola.seq")
+    type_script(page, "screen 100 100\nbxo 20 80 0 60 60 10")
+    wait_rendered(page, seq)
+    underline = page.locator(".cm-lintRange-error")
+    expect(underline).to_have_count(1)
+    assert underline.inner_text() == "bxo"
+    expect(page.locator("#messages li.error")).to_contain_text("2:1: error:")
+    expect(page.locator("#messages li.error")).to_contain_text("bxo")
+    underline.hover()
+    expect(page.locator(".cm-tooltip-lint")).to_contain_text("did you mean 'box'")
+    expect(page.locator("#status")).to_contain_text("1 error")
+
+
+def test_an_animation_plays_pauses_and_scrubs_to_a_frame(page: Page) -> None:
+    seq = page.evaluate("window.moviola.seq")
+    type_script(page, """screen 80 80
+        frames 10
+        basename slide
+        vary k 0 9 0 9
+        move 6 0 0 k
+        box 8 70 0 8 8 1""")
+    wait_rendered(page, seq)
+    expect(page.locator("#player")).to_be_visible()
+    expect(page.locator("#frame")).to_contain_text("/ 10")
+    play = page.locator("#play")
+    play.click()  # it starts playing: this pauses
+    expect(play).to_have_attribute("data-playing", "false")
+    paused = page.locator("#frame").inner_text()
+    page.wait_for_timeout(300)
+    assert page.locator("#frame").inner_text() == paused
+    play.click()
+    page.wait_for_function(f"document.getElementById('frame').textContent !== '{paused}'",
+                           timeout=WAIT_MS)
+    scrub = page.locator("#scrub")
+    scrub.focus()
+    page.keyboard.press("Home")
+    for _ in range(5):
+        page.keyboard.press("ArrowRight")
+    expect(page.locator("#frame")).to_have_text("frame 6 / 10")
+    expect(play).to_have_attribute("data-playing", "false")  # scrubbing pauses
+    expect(page.locator("#knobs")).to_have_text("k = 5.000")
+    # Frame 5: the box moved 6 * 5 = 30 pixels right of where frame 0 has it.
+    assert max(pixel(page, 42, 13)[:3]) > 0 and pixel(page, 12, 13)[:3] == [0, 0, 0]
