@@ -15,6 +15,8 @@ import httpx
 import numpy as np
 import pytest
 from PIL import Image
+from websockets.exceptions import InvalidStatus
+from websockets.sync.client import connect
 
 from serve.client import TIMEOUT, edit, errors, open_page
 from serve.server import REPO, Server
@@ -138,6 +140,11 @@ def test_malformed_messages_get_an_error_and_the_session_goes_on(server: Server)
         huge.send("x" * (2 * 2**20))  # over the message cap: the connection is closed
         with pytest.raises(Exception, match="1009|too big|closed"):
             huge.recv(timeout=TIMEOUT)
+
+
+def test_a_websocket_from_another_sites_page_is_refused(server: Server) -> None:
+    with pytest.raises(InvalidStatus), connect(server.ws, origin="http://evil.example"):
+        pass
 
 
 def test_broken_websocket_frames_close_only_that_connection(server: Server) -> None:
