@@ -9,6 +9,7 @@ import io
 import json
 import socket
 import threading
+import time
 from pathlib import Path
 
 import httpx
@@ -68,8 +69,7 @@ def test_an_endless_animation_is_stopped_and_others_still_render(server: Server)
         too_many = edit(ws, 1, "frames 1000000000\nvary k 0 999999999 0 1\nsphere 0 0 0 9 k\n")
         assert "frames" in errors(too_many)[0]["message"]
         assert errors(too_many)[0]["line"] == 1
-        heavy = "frames 300\n" + "vary k 0 299 0 1\n" + "torus 250 250 0 100 200 k\n" * 300
-        ws.send(json.dumps({"type": "edit", "seq": 2, "source": heavy}))
+        ws.send(json.dumps({"type": "edit", "seq": 2, "source": HEAVY}))
         # While it runs, another page's still renders.
         assert edit(other, 1, STILL)["ok"]
         while (message := json.loads(ws.recv(timeout=TIMEOUT)))["type"] != "result":
@@ -77,6 +77,41 @@ def test_an_endless_animation_is_stopped_and_others_still_render(server: Server)
         assert not message["ok"]
         assert "longer than 4 s" in errors(message)[0]["message"]
         assert edit(ws, 3, STILL)["ok"]  # the page goes on
+
+
+HEAVY = "frames 300\nvary k 0 299 0 1\n" + "torus 250 250 0 100 200 k\n" * 300
+
+
+def test_a_newer_edit_cancels_the_running_render(server: Server) -> None:
+    with open_page(server.ws) as (ws, _):
+        ws.send(json.dumps({"type": "edit", "seq": 1, "source": HEAVY}))
+        time.sleep(0.5)  # it is rendering now
+        assert httpx.get(server.url + "/api/health").json()["rendering"] == 1
+        result = edit(ws, 2, STILL)  # fails if a result for seq 1 comes first
+        assert result["ok"]
+        # Its process was killed when the edit came: nothing renders any more.
+        assert httpx.get(server.url + "/api/health").json()["rendering"] == 0
+        with pytest.raises(TimeoutError):  # and the cancelled render never answers
+            ws.recv(timeout=1)
+
+
+def test_gif_and_mp4_downloads_of_the_page_animation(server: Server) -> None:
+    with open_page(server.ws) as (ws, hello):
+        assert hello["mp4"]  # the test extra installs imageio-ffmpeg
+        result = edit(ws, 1, "screen 40 30\nframes 5\nbasename a\nvary k 0 4 0 4\n"
+                             "move 5 0 0 k\nbox 0 20 0 8 8 1\n")
+        assert result["ok"] and len(result["frames"]) == 5
+        assert result["knobs"] == {"names": ["k"], "values": [[0.0], [1.0], [2.0], [3.0],
+                                                                [4.0]]}
+        base = f"{server.url}/api/pages/{hello['page']}/download"
+        gif = httpx.get(base + ".gif", timeout=TIMEOUT)
+        assert gif.status_code == 200 and gif.headers["content-type"] == "image/gif"
+        with Image.open(io.BytesIO(gif.content)) as image:
+            assert image.n_frames == 5 and image.size == (40, 30)
+        mp4 = httpx.get(base + ".mp4", timeout=TIMEOUT)
+        assert mp4.status_code == 200 and mp4.content[4:8] == b"ftyp"
+        assert httpx.get(base + ".exe").status_code == 404
+    assert not any(p.suffix == ".mp4" for p in server.tmp.rglob("*"))
 
 
 @pytest.mark.parametrize("line", [

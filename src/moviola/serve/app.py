@@ -110,7 +110,9 @@ async def index(request: Request) -> Response:
 
 
 async def health(request: Request) -> Response:
-    return JSONResponse({"ok": True, "pages": len(_state(request).pages)})
+    state = _state(request)
+    return JSONResponse({"ok": True, "pages": len(state.pages),
+                         "rendering": state.renderer.running})
 
 
 def _example_files(config: ServeConfig) -> dict[str, Path]:
@@ -210,12 +212,12 @@ async def websocket(ws: WebSocket) -> None:
     if not authorized(ws) or not same_origin(ws):
         await ws.close(code=1008, reason="not allowed: a valid token and this site's page")
         return
-    if len(state.pages) >= state.config.limits.max_pages:
-        await ws.close(code=1013, reason="the server is full; try again later")
+    page = state.pages.open(ws.client.host if ws.client else "")
+    if page is None:
+        await ws.close(code=1013, reason="too many pages open; try again later")
         return
-    await ws.accept()
-    page = state.pages.open()
     try:
+        await ws.accept()
         await session.run(ws, page, state.renderer, state.config.models_dir,
                           state.config.limits, mp4_available())
     finally:

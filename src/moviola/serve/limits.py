@@ -33,6 +33,9 @@ class ServeLimits:
     renders_per_second: float = 8.0  # per page; edits beyond it wait and coalesce
     burst: int = 8
     max_pages: int = 200  # open pages (websockets) at once
+    # Per address: a class behind one router shares one, so it is generous; it stops one
+    # client from holding every page (and a page's share of the render processes).
+    max_pages_per_client: int = 60
     concurrency: int = max(1, os.cpu_count() or 1)  # render processes at once
 
     def render_limits(self) -> Limits:

@@ -7,6 +7,7 @@ edit cancels it, killing the process running it), its rate limit (a token bucket
 beyond it waits, and a later edit replaces it while it waits, so typing fast costs nothing and
 the last state is always rendered), and the bytes it has uploaded. Page ids are random and
 unguessable (they name a page in its upload and download addresses).
+At most ``max_pages`` are open, ``max_pages_per_client`` from one address.
 Output: ``Page`` objects; closing a page (or the server) cancels its render and deletes its
 folder.
 """
@@ -52,9 +53,10 @@ class Bucket:
 class Page:
     """One editor's state on the server."""
 
-    def __init__(self, page_id: str, folder: Path, limits: ServeLimits) -> None:
+    def __init__(self, page_id: str, folder: Path, limits: ServeLimits, client: str) -> None:
         self.id = page_id
         self.folder = folder
+        self.client = client
         self.bucket = Bucket(limits.renders_per_second, limits.burst)
         self.source = ""
         self.uploaded_bytes = 0
@@ -83,11 +85,17 @@ class Pages:
     def __len__(self) -> int:
         return len(self._pages)
 
-    def open(self) -> Page:
+    def open(self, client: str) -> Page | None:
+        """A new page for ``client`` (its address), or None when the server or the client
+        has as many pages open as it may."""
+        if (len(self._pages) >= self.limits.max_pages
+                or sum(p.client == client for p in self._pages.values())
+                >= self.limits.max_pages_per_client):
+            return None
         page_id = secrets.token_urlsafe(16)
         folder = self.root / page_id
         folder.mkdir(mode=0o700)
-        page = Page(page_id, folder, self.limits)
+        page = Page(page_id, folder, self.limits, client)
         self._pages[page_id] = page
         return page
 

@@ -45,6 +45,7 @@ class Renderer:
         self._context.set_forkserver_preload(PRELOAD)
         self._idle: asyncio.Queue[Worker] = asyncio.Queue()
         self._all: set[Worker] = set()
+        self.running = 0  # jobs in a process now
 
     async def start(self) -> None:
         """Start the fork server (it imports and warms ``PRELOAD``) and the processes."""
@@ -62,6 +63,7 @@ class Renderer:
         worker = await self._idle.get()
         reading: asyncio.Future[Any] | None = None
         healthy = False
+        self.running += 1
         try:
             worker.conn.send(job)  # a few kB: the pipe takes it without waiting
             async with asyncio.timeout(self.limits.render_seconds):
@@ -81,6 +83,7 @@ class Renderer:
                               "of memory a page may use, and was stopped",
                               "use fewer frames, a smaller canvas or fewer shapes")
         finally:
+            self.running -= 1
             if healthy:
                 self._idle.put_nowait(worker)
             else:
