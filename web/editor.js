@@ -193,10 +193,18 @@ $("get-mdl").onclick = () => save(new Blob([view.state.doc.toString()],
 $("get-png").onclick = () => page.pngs.length && save(page.pngs[page.index],
   page.pngs.length > 1 ? `frame${String(page.index).padStart(3, "0")}.png` : "picture.png");
 for (const kind of ["gif", "mp4"]) {
-  $(`get-${kind}`).onclick = () => {
+  $(`get-${kind}`).onclick = async () => {
     status(`making the ${kind.toUpperCase()}…`, "busy");
-    location.href = withToken(`/api/pages/${page.id}/download.${kind}`);
-    setTimeout(() => status("rendered", "ok"), 1500);
+    const r = await fetch(withToken(`/api/pages/${page.id}/download.${kind}`));
+    if (r.ok) {
+      save(await r.blob(), `animation.${kind}`);
+      status(`${kind.toUpperCase()} downloaded`, "ok");
+    } else {
+      const body = await r.text();
+      let text = body;
+      try { text = JSON.parse(body).diagnostics.map((d) => d.message).join("; "); } catch {}
+      status(`no ${kind.toUpperCase()}: ${text}`, "bad");
+    }
   };
 }
 

@@ -49,7 +49,7 @@ def start(root: Path, *flags: str) -> Server:
          "--examples", str(REPO / "examples"), *flags], cwd=cwd, env=env,
         stderr=subprocess.PIPE)
     server = Server(f"http://127.0.0.1:{port}", cwd, tmp, models, process)
-    deadline = time.monotonic() + 60
+    deadline = time.monotonic() + 180  # a cold kernel cache: the warm-up compiles them
     while time.monotonic() < deadline:
         if process.poll() is not None:
             raise RuntimeError(f"moviola serve ended: {process.stderr.read().decode()}")
@@ -59,7 +59,7 @@ def start(root: Path, *flags: str) -> Server:
         except httpx.HTTPError:
             time.sleep(0.2)
     process.kill()
-    raise RuntimeError("moviola serve did not answer within 60 s")
+    raise RuntimeError("moviola serve did not answer within 180 s")
 
 
 def stop(server: Server) -> None:

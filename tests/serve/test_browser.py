@@ -4,13 +4,15 @@ read back), a typo is underlined with its message, an animation plays, pauses an
 
 from __future__ import annotations
 
-import tempfile
 from collections.abc import Iterator
+from pathlib import Path
 
+import numpy as np
 import pytest
+from PIL import Image
 from playwright.sync_api import Browser, Page, expect, sync_playwright
 
-from serve.server import Server
+from serve.server import REPO, Server
 
 CHROMIUM = "/usr/bin/chromium"
 # Without the background-networking flags Chromium keeps calling out to a closed network.
@@ -29,16 +31,17 @@ def browser() -> Iterator[Browser]:
 
 @pytest.fixture
 def page(browser: Browser, server: Server) -> Iterator[Page]:
-    with tempfile.TemporaryDirectory():
-        context = browser.new_context(viewport={"width": 1100, "height": 700})
-        tab = context.new_page()
-        errors: list[str] = []
-        tab.on("pageerror", lambda exc: errors.append(str(exc)))
-        tab.goto(server.url)
-        expect(tab.locator("#status")).to_contain_text("rendered", timeout=WAIT_MS)
-        yield tab
-        context.close()
-        assert errors == []
+    # A fresh context each test: no storage (the page keeps its script in localStorage) and
+    # a temporary profile of Playwright's making.
+    context = browser.new_context(viewport={"width": 1100, "height": 700}, accept_downloads=True)
+    tab = context.new_page()
+    errors: list[str] = []
+    tab.on("pageerror", lambda exc: errors.append(str(exc)))
+    tab.goto(server.url)
+    expect(tab.locator("#status")).to_contain_text("rendered", timeout=WAIT_MS)
+    yield tab
+    context.close()
+    assert errors == []
 
 
 def type_script(page: Page, text: str) -> None:
@@ -121,3 +124,25 @@ def test_an_animation_plays_pauses_and_scrubs_to_a_frame(page: Page) -> None:
     expect(page.locator("#knobs")).to_have_text("k = 5.000")
     # Frame 5: the box moved 6 * 5 = 30 pixels right of where frame 0 has it.
     assert max(pixel(page, 42, 13)[:3]) > 0 and pixel(page, 12, 13)[:3] == [0, 0, 0]
+    with page.expect_download(timeout=WAIT_MS) as gif:
+        page.locator("#get-gif").click()
+    with Image.open(gif.value.path()) as image:
+        assert image.format == "GIF" and image.n_frames == 10 and image.size == (80, 80)
+    with page.expect_download(timeout=WAIT_MS) as png:
+        page.locator("#get-png").click()
+    with Image.open(png.value.path()) as image:  # the frame shown
+        shown = np.asarray(image.convert("RGB"))
+    assert shown[13, 42].max() > 0 and shown[13, 12].max() == 0
+
+
+def test_an_example_opens_and_the_script_downloads(page: Page) -> None:
+    seq = page.evaluate("window.moviola.seq")
+    page.locator("#examples").select_option("06_robot.mdl")
+    wait_rendered(page, seq)
+    text = page.evaluate("window.moviola.view.state.doc.toString()")
+    assert text == (REPO / "examples" / "06_robot.mdl").read_text()
+    assert page.evaluate("document.getElementById('view').width") == 500
+    assert max(pixel(page, 250, 250)[:3]) > 0  # the robot's body
+    with page.expect_download(timeout=WAIT_MS) as script:
+        page.locator("#get-mdl").click()
+    assert Path(script.value.path()).read_text() == text

@@ -155,8 +155,10 @@ async def upload(request: Request) -> Response:
     if body is None:
         return PlainTextResponse(f"too large: a page may upload {cap} more bytes",
                                  status_code=413, headers={"Connection": "close"})
-    target = files.confined(page.folder, page.folder / name)
-    files.write_atomic(target, body)
+    try:
+        files.write_atomic(files.confined(page.folder, page.folder / name), body)
+    except OSError as exc:  # EscapeError among them
+        return PlainTextResponse(f"cannot store '{name}': {exc}", status_code=400)
     page.uploaded_bytes += len(body)
     return JSONResponse({"name": name, "bytes": len(body)})
 

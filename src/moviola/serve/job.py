@@ -3,11 +3,11 @@
 Input: ``Job``s over a pipe (the page's script, its folder, the models folder, the limits,
 what to make).
 Knows: how a render is fenced in: the process's address space is capped (``RLIMIT_AS``; the
-server kills it past the time limit); for each job the current folder is the
-page's own, and the compiler looks meshes up only there and in the models folder (``Places``
-refuses anything that resolves elsewhere); nothing is written to disk but an MP4 download,
-inside the page's folder (ffmpeg writes a file). Diagnostics are turned into plain dictionaries
-with 1-based line/column spans for the editor's underlines.
+server kills it past the time limit); for each job the current folder is the page's own, and
+the compiler looks meshes up only there and in the models folder (``Places`` refuses anything
+that resolves elsewhere); nothing is written to disk but an MP4 download, inside the page's
+folder (ffmpeg writes a file), and the mesh cache is emptied after each job. Diagnostics
+become plain dictionaries with 1-based line/column spans for the editor's underlines.
 Output: a ``dict`` sent back over a pipe: ``diagnostics`` and, for a preview, every frame as
 PNG bytes with the knob values of each frame; for a download, the file's bytes.
 """
@@ -22,7 +22,10 @@ from multiprocessing.connection import Connection
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from moviola.diagnostics import CompileError, Diagnostic, Severity
+from moviola.program.ops import Program
 from moviola.serve.limits import ServeLimits
 
 SCRIPT_NAME = "page.mdl"  # the name diagnostics carry (the script never touches the disk)
@@ -120,8 +123,8 @@ def run(job: Job) -> dict[str, Any]:
     return {"ok": True, "diagnostics": warnings, "data": _animation(job, images, settings.fps)}
 
 
-def _preview(program: Any, images: list[Any], warnings: list[dict[str, Any]], fps: float
-             ) -> dict[str, Any]:
+def _preview(program: Program, images: list[np.ndarray], warnings: list[dict[str, Any]],
+             fps: float) -> dict[str, Any]:
     from moviola.images import encode_png
 
     height, width, _ = images[0].shape
@@ -132,7 +135,7 @@ def _preview(program: Any, images: list[Any], warnings: list[dict[str, Any]], fp
             "frames": [encode_png(image) for image in images]}
 
 
-def _animation(job: Job, images: list[Any], fps: float) -> bytes:
+def _animation(job: Job, images: list[np.ndarray], fps: float) -> bytes:
     from moviola.images import encode_animation, write_mp4
 
     if job.kind == "gif":
