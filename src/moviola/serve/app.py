@@ -15,6 +15,7 @@ from __future__ import annotations
 import contextlib
 import hmac
 import importlib.util
+import sys
 from collections.abc import AsyncIterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -43,6 +44,7 @@ class ServeConfig:
     models_dir: Path | None = None
     examples_dir: Path | None = None
     limits: ServeLimits = field(default_factory=ServeLimits)
+    ready: str | None = None  # printed on stderr once the render processes are warm
 
 
 @dataclass
@@ -63,6 +65,8 @@ def create_app(config: ServeConfig) -> Starlette:
         state = State(config, Pages(config.limits), Renderer(config.limits))
         app.state.moviola = state
         await state.renderer.start()
+        if config.ready is not None:
+            print(config.ready, file=sys.stderr, flush=True)
         try:
             yield
         finally:

@@ -37,7 +37,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                        help="the folder scripts may read mesh files from (default: the "
                             "examples' models, when present)")
     serve.add_argument("--examples", type=Path, metavar="DIR",
-                       help="the folder of example scripts the page offers")
+                       help="the folder of example scripts the page offers (default: the "
+                            "repository's examples/, when present)")
     limits = ServeLimits()
     for flag, kind, value, what in (
             ("--workers", int, limits.concurrency, "render processes (renders at once)"),
@@ -48,7 +49,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
             ("--renders-per-second", float, limits.renders_per_second,
              "renders a page may start each second")):
         serve.add_argument(flag, type=kind, default=value, metavar="N",
-                           help=f"most {what} (default {value:g})")
+                           help=f"most {what} (default {value})")
 
 
 def limits_from(args: argparse.Namespace) -> ServeLimits:
@@ -92,12 +93,14 @@ def run(args: argparse.Namespace) -> str | None:
     except ImportError as exc:
         return (f"moviola serve needs the serve extra ({exc.name} is missing): "
                 "pip install 'moviola[serve]'")
-    config = ServeConfig(token=token, models_dir=models.resolve() if models else None,
-                         examples_dir=examples, limits=limits_from(args))
     shown = "localhost" if args.host in ("127.0.0.1", "::1") else args.host
     query = f"/?token={token}" if token else "/"
-    print(f"Moviola playground: http://{shown}:{args.port}{query}  (Ctrl-C to stop)",
-          file=sys.stderr)
+    config = ServeConfig(token=token, models_dir=models.resolve() if models else None,
+                         examples_dir=examples, limits=limits_from(args),
+                         ready=f"Moviola playground: open http://{shown}:{args.port}{query} "
+                               "(Ctrl-C to stop)")
+    print("starting the render processes (the first start after an install compiles the "
+          "kernels: up to a minute)…", file=sys.stderr)
     uvicorn.run(create_app(config), host=args.host, port=args.port, log_level="warning",
                 ws="websockets-sansio", ws_max_size=config.limits.max_message_bytes,
                 timeout_graceful_shutdown=2)

@@ -17,6 +17,7 @@ from __future__ import annotations
 import contextlib
 import os
 import resource
+import signal
 from dataclasses import dataclass
 from multiprocessing.connection import Connection
 from pathlib import Path
@@ -67,7 +68,9 @@ def fence(limits: ServeLimits) -> None:
 
 def serve(conn: Connection, limits: ServeLimits) -> None:
     """A render process's body: fence it, then run each job it is sent until the pipe
-    closes (the server killed or dropped it)."""
+    closes (the server killed or dropped it). Ctrl-C reaches the whole process group: only
+    the server acts on it (it kills these processes as it stops)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     fence(limits)
     while True:
         try:
