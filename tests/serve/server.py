@@ -49,7 +49,7 @@ def start(root: Path, *flags: str) -> Server:
          "--examples", str(REPO / "examples"), *flags], cwd=cwd, env=env,
         stderr=subprocess.PIPE)
     server = Server(f"http://127.0.0.1:{port}", cwd, tmp, models, process)
-    deadline = time.monotonic() + 180  # a cold kernel cache: the warm-up compiles them
+    deadline = time.monotonic() + 180  # about 3 s; generous for a loaded CI machine
     while time.monotonic() < deadline:
         if process.poll() is not None:
             raise RuntimeError(f"moviola serve ended: {process.stderr.read().decode()}")

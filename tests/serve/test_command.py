@@ -54,14 +54,15 @@ def test_the_token_guards_every_route_and_stopping_removes_the_pages(tmp_path: P
 
 
 def test_a_render_past_its_memory_is_stopped_and_the_next_renders(tmp_path: Path) -> None:
-    server = start(tmp_path, "--memory-mib", "600", "--workers", "1")
+    server = start(tmp_path, "--memory-mib", "400", "--workers", "1")
     try:
         with open_page(server.ws) as (ws, _):
-            # 130 frames of 1000x1000 are kept for the player: 370 MiB on top of the process.
+            # 130 frames of 1000x1000 are kept for the player: 370 MiB on top of the render
+            # process (about 190 MiB), past 400; a still fits easily.
             result = edit(ws, 1, "screen 1000 1000\nframes 130\nbasename big\n"
                                  "vary k 0 129 0 1\nsphere 500 500 0 400 k\n")
             assert not result["ok"]
-            assert "600 MiB" in errors(result)[0]["message"], result["diagnostics"]
+            assert "400 MiB" in errors(result)[0]["message"], result["diagnostics"]
             assert edit(ws, 2, "box 0 0 0 1 1 1\n")["ok"]
     finally:
         stop(server)

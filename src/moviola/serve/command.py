@@ -99,8 +99,7 @@ def run(args: argparse.Namespace) -> str | None:
                          examples_dir=examples, limits=limits_from(args),
                          ready=f"Moviola playground: open http://{shown}:{args.port}{query} "
                                "(Ctrl-C to stop)")
-    print("starting the render processes (the first start after an install compiles the "
-          "kernels: up to a minute)…", file=sys.stderr)
+    print("starting the render processes…", file=sys.stderr)
     uvicorn.run(create_app(config), host=args.host, port=args.port, log_level="warning",
                 ws="websockets-sansio", ws_max_size=config.limits.max_message_bytes,
                 timeout_graceful_shutdown=2)

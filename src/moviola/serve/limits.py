@@ -26,7 +26,7 @@ class ServeLimits:
     max_mesh_triangles: int = 200_000
     max_animation_mib: float = 400.0  # every frame of an animation is kept for the player
     render_seconds: float = 15.0  # wall time of one render, then its process is killed
-    memory_mib: int = 1536  # address space of a render process (RLIMIT_AS)
+    memory_mib: int = 1024  # address space of a render process (RLIMIT_AS)
     max_body_bytes: int = 4 * 1024 * 1024  # an HTTP body (a mesh upload)
     max_message_bytes: int = 256 * 1024  # a websocket message (a script and its wrapping)
     max_uploads_bytes: int = 16 * 1024 * 1024  # all of one page's uploads together
