@@ -8,13 +8,16 @@ the compiler looks meshes up only there and in the models folder (``Places`` ref
 that resolves elsewhere); nothing is written to disk but an MP4 download, inside the page's
 folder (ffmpeg writes a file), and the mesh cache is emptied after each job. Diagnostics
 become plain dictionaries with 1-based line/column spans for the editor's underlines.
-Output: a ``dict`` sent back over a pipe: ``diagnostics`` and, for a preview, every frame as
-PNG bytes with the knob values of each frame; for a download, the file's bytes.
+Output: a ``dict`` sent back over a pipe: for a preview, the page's result message as JSON
+text (``diagnostics``, every frame as base64 PNG, the knob values of each frame); for a
+download, ``diagnostics`` and the file's bytes.
 """
 
 from __future__ import annotations
 
+import base64
 import contextlib
+import json
 import os
 import resource
 import signal
@@ -77,7 +80,17 @@ def serve(conn: Connection, limits: ServeLimits) -> None:
             job = conn.recv()
         except (EOFError, OSError):
             return
-        conn.send(run_safely(job))
+        conn.send(reply(job, run_safely(job)))
+
+
+def reply(job: Job, result: dict[str, Any]) -> dict[str, Any]:
+    """What goes back to the server: a preview as the JSON text of the page's message, its
+    frames in base64 (encoded here, in the render process, so that the server's event loop
+    only prefixes it: a long animation is tens of megabytes); a download as it is."""
+    if job.kind != "preview":
+        return result
+    frames = [base64.b64encode(f).decode("ascii") for f in result.get("frames", [])]
+    return {"ok": result["ok"], "json": json.dumps({**result, "frames": frames})}
 
 
 def run_safely(job: Job) -> dict[str, Any]:

@@ -5,14 +5,14 @@ Input: the page's websocket and its ``Page``; messages ``{"type": "edit", "seq":
 Knows: the protocol. First the server says ``hello`` (the page's id, the limits, whether MP4
 downloads work). Each edit supersedes the page's previous render (cancelled, its process
 killed) and waits for the page's rate limit; its result is ``{"type": "result", "seq": N,
-"ok", "diagnostics", ...}`` with the frames as base64 PNG, or only the diagnostics. A message
+"ok", "diagnostics", ...}`` with the frames as base64 PNG, or only the diagnostics (its JSON
+written by the render process: the event loop never encodes a long animation). A message
 that is not such an edit gets ``{"type": "error", "message"}`` and the session goes on.
 Output: messages on the websocket until the page closes it.
 """
 
 from __future__ import annotations
 
-import base64
 import contextlib
 import json
 from collections.abc import Mapping
@@ -72,8 +72,8 @@ def parse(message: Mapping[str, Any], max_bytes: int) -> tuple[int, str] | str:
 async def _render(ws: WebSocket, page: Page, renderer: Renderer, job: Job, seq: int) -> None:
     await page.bucket.take()
     result = await renderer.run(job)
-    out = {"type": "result", "seq": seq, **result}
-    if "frames" in result:
-        out["frames"] = [base64.b64encode(f).decode("ascii") for f in result["frames"]]
+    # The render process wrote the message's JSON (job.reply); an error of the server's own
+    # (a timeout) is a small dictionary.
+    body = result.get("json") or json.dumps(result)
     with contextlib.suppress(WebSocketDisconnect, RuntimeError):  # the page closed meanwhile
-        await ws.send_json(out)
+        await ws.send_text(f'{{"type": "result", "seq": {seq}, ' + body[1:])
