@@ -112,15 +112,16 @@ def test_an_animation_plays_pauses_and_scrubs_to_a_frame(page: Page) -> None:
     page.wait_for_timeout(300)
     assert page.locator("#frame").inner_text() == paused
     play.click()
-    page.wait_for_function(f"document.getElementById('frame').textContent !== '{paused}'",
-                           timeout=WAIT_MS)
+    page.wait_for_function("p => document.getElementById('frame').textContent !== p",
+                           arg=paused, timeout=WAIT_MS)
     scrub = page.locator("#scrub")
+    scrub.fill("3")  # dragged to frame 3 while it plays: that pauses it
+    expect(play).to_have_attribute("data-playing", "false")
+    expect(page.locator("#frame")).to_have_text("frame 4 / 10")
     scrub.focus()
-    page.keyboard.press("Home")
-    for _ in range(5):
+    for _ in range(2):
         page.keyboard.press("ArrowRight")
     expect(page.locator("#frame")).to_have_text("frame 6 / 10")
-    expect(play).to_have_attribute("data-playing", "false")  # scrubbing pauses
     expect(page.locator("#knobs")).to_have_text("k = 5.000")
     # Frame 5: the box moved 6 * 5 = 30 pixels right of where frame 0 has it.
     assert max(pixel(page, 42, 13)[:3]) > 0 and pixel(page, 12, 13)[:3] == [0, 0, 0]

@@ -36,6 +36,10 @@ from moviola.serve.pages import Pages
 from moviola.serve.render import Renderer
 
 STATIC = Path(__file__).resolve().parent / "static"
+# The page runs only its own script, talks only to this server, and is framed by no one
+# (CodeMirror writes its styles into <style> elements, hence the inline styles).
+CSP = ("default-src 'self'; img-src 'self' blob: data:; style-src 'self' 'unsafe-inline'; "
+       "connect-src 'self'; frame-ancestors 'none'; base-uri 'none'; form-action 'none'")
 
 
 @dataclass(frozen=True)
@@ -110,7 +114,9 @@ def _denied() -> Response:
 async def index(request: Request) -> Response:
     if not authorized(request):
         return _denied()
-    return FileResponse(STATIC / "index.html", headers={"Cache-Control": "no-store"})
+    return FileResponse(STATIC / "index.html", headers={
+        "Cache-Control": "no-store", "Content-Security-Policy": CSP,
+        "X-Content-Type-Options": "nosniff", "Referrer-Policy": "no-referrer"})
 
 
 async def health(request: Request) -> Response:
@@ -153,8 +159,8 @@ async def upload(request: Request) -> Response:
     if Path(name).suffix.lower() not in settings.MESH_FORMATS:
         return PlainTextResponse("mesh files are " + ", ".join(settings.MESH_FORMATS),
                                  status_code=400)
-    cap = min(state.config.limits.max_body_bytes,
-              state.config.limits.max_uploads_bytes - page.uploaded_bytes)
+    cap = max(0, min(state.config.limits.max_body_bytes,
+                     state.config.limits.max_uploads_bytes - page.uploaded_bytes))
     body = await _body(request, cap)
     if body is None:
         return PlainTextResponse(f"too large: a page may upload {cap} more bytes",
