@@ -69,6 +69,7 @@ function sendEdit() {
   if (!page.socket || page.socket.readyState !== WebSocket.OPEN) return;
   page.seq += 1;
   page.sent = source;
+  page.sentAt = performance.now();
   page.socket.send(JSON.stringify({ type: "edit", seq: page.seq, source }));
   status("rendering…", "busy");
 }
@@ -97,9 +98,10 @@ function onMessage(msg) {
     if (msg.ok) showFrames(msg); else page.drawn = msg.seq; // drawn: the result shown whole
     const errors = msg.diagnostics.filter((d) => d.severity === "error").length;
     const warnings = msg.diagnostics.length - errors;
+    const took = `${Math.round(performance.now() - page.sentAt)} ms`;
     if (!msg.ok) status(`${errors} error${errors === 1 ? "" : "s"}: not rendered`, "bad");
-    else status(warnings ? `rendered (${warnings} warning${warnings === 1 ? "" : "s"})`
-      : "rendered", "ok");
+    else status(`rendered in ${took}` + (warnings ? ` (${warnings} warning` +
+      `${warnings === 1 ? "" : "s"})` : ""), "ok");
   } else if (msg.type === "error") {
     status(msg.message, "bad");
   }

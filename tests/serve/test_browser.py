@@ -4,6 +4,7 @@ read back), a typo is underlined with its message, an animation plays, pauses an
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -77,7 +78,7 @@ def test_typing_a_script_changes_the_canvas(page: Page) -> None:
     page.keyboard.type("box 0 20 0 10 10 1")
     wait_rendered(page, seq)
     assert max(pixel(page, 5, 85)[:3]) > 0  # the new box, in the bottom left corner
-    expect(page.locator("#status")).to_have_text("rendered")
+    expect(page.locator("#status")).to_have_text(re.compile(r"^rendered in \d+ ms$"))
 
 
 def test_a_typo_is_underlined_with_its_message(page: Page) -> None:
