@@ -199,9 +199,16 @@ async def download(request: Request) -> Response:
         return PlainTextResponse("downloads are .gif and .mp4", status_code=404)
     if kind == "mp4" and not mp4_available():
         return PlainTextResponse("MP4 needs the mp4 extra on the server", status_code=501)
-    await page.bucket.take()
-    job = Job(kind, page.source, page.folder, state.config.models_dir, state.config.limits)
-    result = await state.renderer.run(job)
+    if page.downloading:  # one at a time: a page must not hold every render process
+        return PlainTextResponse("a download is being made already; wait for it",
+                                 status_code=429)
+    page.downloading = True
+    try:
+        await page.bucket.take()
+        job = Job(kind, page.source, page.folder, state.config.models_dir, state.config.limits)
+        result = await state.renderer.run(job)
+    finally:
+        page.downloading = False
     if not result["ok"]:
         return JSONResponse(result, status_code=422)
     media = "image/gif" if kind == "gif" else "video/mp4"

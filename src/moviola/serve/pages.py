@@ -3,7 +3,8 @@
 Input: a new connection (``Pages.open``), its edits, uploads and downloads.
 Knows: what belongs to one page and must not leak to another: a temporary folder (its
 uploads, and the only place a render may write), its latest script, its render task (a newer
-edit cancels it, killing the process running it), its rate limit (a token bucket: an edit
+edit cancels it, killing the process running it), whether a download is being made (one at
+a time), its rate limit (a token bucket: an edit
 beyond it waits, and a later edit replaces it while it waits, so typing fast costs nothing and
 the last state is always rendered), and the bytes it has uploaded. Page ids are random and
 unguessable (they name a page in its upload and download addresses).
@@ -60,6 +61,7 @@ class Page:
         self.bucket = Bucket(limits.renders_per_second, limits.burst)
         self.source = ""
         self.uploaded_bytes = 0
+        self.downloading = False  # a GIF or MP4 is being made (one at a time)
         self._task: asyncio.Task[None] | None = None
 
     def supersede(self, work: Coroutine[Any, Any, None]) -> None:
