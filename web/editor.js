@@ -67,6 +67,12 @@ function sendEdit() {
   const source = view.state.doc.toString();
   localStorage.setItem(STORED, source);
   if (!page.socket || page.socket.readyState !== WebSocket.OPEN) return;
+  // The server closes a connection whose message passes its cap (JSON adds a little).
+  if (page.limits && source.length * 1.1 + 100 > page.limits.message_bytes) {
+    status(`the script is too long for this server (${page.limits.message_bytes} bytes)`,
+      "bad");
+    return;
+  }
   page.seq += 1;
   page.sent = source;
   page.sentAt = performance.now();
@@ -87,7 +93,7 @@ function connect() {
 
 function onMessage(msg) {
   if (msg.type === "hello") {
-    page.id = msg.page; page.mp4 = msg.mp4;
+    page.id = msg.page; page.mp4 = msg.mp4; page.limits = msg.limits;
     $("get-mp4").hidden = !msg.mp4;
     $("limits").textContent = `limits: ${msg.limits.frames} frames, ${msg.limits.pixels} ` +
       `pixels, ${msg.limits.seconds} s a render`;

@@ -4,13 +4,13 @@ temporary folders. Bounded: every wait has a timeout, every loop a fixed count."
 
 from __future__ import annotations
 
-import asyncio
 import base64
 import io
 import json
 import socket
 import threading
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import httpx
@@ -115,14 +115,10 @@ def test_gif_and_mp4_downloads_of_the_page_animation(server: Server) -> None:
         # A second download while one is being made (of a longer animation) is refused.
         assert edit(ws, 2, "frames 40\nvary k 0 39 0 1\n" + "torus 250 250 0 50 150 k\n" * 8
                     )["ok"]
-
-        async def twice() -> list[int]:
-            async with httpx.AsyncClient(timeout=TIMEOUT) as a, \
-                    httpx.AsyncClient(timeout=TIMEOUT) as b:
-                answers = await asyncio.gather(a.get(base + ".gif"), b.get(base + ".gif"))
-            return sorted(r.status_code for r in answers)
-
-        assert asyncio.run(twice()) == [200, 429]
+        with ThreadPoolExecutor(2) as pool:
+            answers = list(pool.map(lambda _: httpx.get(base + ".gif", timeout=TIMEOUT),
+                                    range(2)))
+        assert sorted(r.status_code for r in answers) == [200, 429]
     assert not any(p.suffix == ".mp4" for p in server.tmp.rglob("*"))
 
 
