@@ -11,7 +11,6 @@ Output: a running server until Ctrl-C; ``None``, or a message saying why it cann
 from __future__ import annotations
 
 import argparse
-import ipaddress
 import secrets
 import sys
 from dataclasses import replace
@@ -59,6 +58,8 @@ def limits_from(args: argparse.Namespace) -> ServeLimits:
 
 
 def loopback(host: str) -> bool:
+    import ipaddress  # 2 ms: not on every ``moviola render``'s start
+
     if host == "localhost":
         return True
     try:
