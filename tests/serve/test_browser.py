@@ -148,3 +148,25 @@ def test_an_example_opens_and_the_script_downloads(page: Page) -> None:
     with page.expect_download(timeout=WAIT_MS) as script:
         page.locator("#get-mdl").click()
     assert Path(script.value.path()).read_text() == text
+
+
+def test_an_uploaded_mesh_is_drawn(page: Page) -> None:
+    with page.expect_response(lambda r: "/uploads/tetrahedron.obj" in r.url,
+                              timeout=WAIT_MS) as uploaded:
+        page.locator("#upload").set_input_files(REPO / "tests" / "data" / "tetrahedron.obj")
+    assert uploaded.value.status == 200
+    seq = page.evaluate("window.moviola.seq")
+    type_script(page, """screen 100 100
+        move 50 50 0
+        scale 40 40 40
+        mesh :tetrahedron.obj""")
+    wait_rendered(page, seq)
+    expect(page.locator("#messages li.error")).to_have_count(0)
+    drawn = page.evaluate("""() => {
+        const d = document.getElementById('view').getContext('2d')
+            .getImageData(0, 0, 100, 100).data;
+        let n = 0;
+        for (let i = 0; i < d.length; i += 4) n += (d[i] + d[i + 1] + d[i + 2]) > 0;
+        return n; }""")
+    assert drawn > 100  # the tetrahedron covers part of the canvas
+
