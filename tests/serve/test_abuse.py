@@ -96,6 +96,19 @@ def test_a_newer_edit_cancels_the_running_render(server: Server) -> None:
             ws.recv(timeout=1)
 
 
+def test_a_flood_of_edits_is_coalesced_and_the_last_one_rendered(server: Server) -> None:
+    with open_page(server.ws) as (ws, _):
+        for seq in range(1, 201):
+            ws.send(json.dumps({"type": "edit", "seq": seq,
+                                "source": f"screen 60 40\nbox {seq % 40} 30 0 20 20 10\n"}))
+        seen = []
+        while not seen or seen[-1]["seq"] != 200:
+            seen.append(json.loads(ws.recv(timeout=TIMEOUT)))
+    assert seen[-1]["ok"] and picture(seen[-1])[20, 1].max() > 0  # box 0: the last edit's
+    # At 8 renders a second (bursts of 8), most edits were replaced while they waited.
+    assert len(seen) < 100
+
+
 def test_gif_and_mp4_downloads_of_the_page_animation(server: Server) -> None:
     with open_page(server.ws) as (ws, hello):
         assert hello["mp4"]  # the test extra installs imageio-ffmpeg
