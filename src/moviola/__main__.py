@@ -1,5 +1,5 @@
 """``python -m moviola``: the same as the ``moviola`` command."""
 
-from moviola.cli import main
+from moviola.cli import run
 
-raise SystemExit(main())
+run()

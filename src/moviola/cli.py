@@ -208,6 +208,39 @@ def main(argv: Sequence[str] | None = None) -> int:
     return code
 
 
+def run() -> typing.NoReturn:
+    """The ``moviola`` command as a process (the console script, ``python -m moviola``):
+    ``main``, then the exit without the interpreter's teardown.
+
+    Freeing every module and object of a render at exit is ~35 ms of a ~0.3 s still, for
+    nothing: the OS frees it all. So once the exit handlers have run and stdout and stderr
+    are flushed and closed (a failed flush, e.g. a closed pipe, is exit code 120, as in
+    Python's own exit), the process ends with ``os._exit``. Files are closed by then: every
+    writer closes its own. If a thread that Python's exit would wait for is still running,
+    the ordinary exit is taken.
+
+    OpenBLAS, which NumPy loads, starts a thread per core at import (~25 ms of CPU in a still);
+    Moviola's matrix products are small and its frames already run on every core, so the
+    command asks for one unless the user's environment says otherwise.
+    """
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+    code = main()
+    import atexit
+    import threading
+
+    if any(t.is_alive() and not t.daemon for t in threading.enumerate()
+           if t is not threading.main_thread()):
+        raise SystemExit(code)
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+            stream.close()
+        except (OSError, ValueError):
+            code = code or 120
+    os._exit(code)
+
+
 def _main(argv: Sequence[str] | None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)

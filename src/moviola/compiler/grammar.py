@@ -13,7 +13,6 @@ import functools
 import hashlib
 import os
 import sys
-from importlib import resources
 from pathlib import Path
 
 import lark
@@ -36,7 +35,8 @@ def lark_parser() -> Lark:
 
 def grammar_text() -> str:
     """The whole grammar: ``mdl.lark`` and the rules made from the command table."""
-    lexical = resources.files("moviola.compiler").joinpath("mdl.lark").read_text("utf-8")
+    # Beside this module (as the cache folder is); importlib.resources would cost an import.
+    lexical = Path(__file__).with_name("mdl.lark").read_text("utf-8")
     return lexical + "\n// --- made from the command table (commands.py) ---\n" + grammar_rules()
 
 
