@@ -9,15 +9,17 @@ working folder: ``--c-engine`` with the one-line ``save_ppm`` patch, ``--c-conve
 as handed out, its ``save`` piping the picture to ImageMagick's ``convert`` for a PNG; a still
 scene (default benchmarks/scenes/perf_still.mdl).
 Knows: how to time whole processes, alternating the cases round after round (the machine is
-shared and its speed drifts): (a) ``moviola render`` with warm caches: a byte-compiled copy of
-the package (as pip installs it, its compiled kernels with it) and the parser cache an
-untimed first run built; (b) the C engine on the same scene, its ``save`` pointed at a bare
+shared and its speed drifts): (a) ``moviola render`` with warm caches: a copy of the package as
+pip installs a wheel (bytecode, compiled kernels, the parser built at install), after an
+untimed first run; (b) the C engine on the same scene, its ``save`` pointed at a bare
 ``.ppm`` name in its working folder (its lexer takes no ``/``); (b') the engine as handed out,
 ``save`` to a bare ``.png`` through ``convert`` (``/usr/bin`` first on its ``PATH``, so that
 ImageMagick itself runs, not a wrapper); (c) the first ``moviola render`` after a fresh
-install: a new byte-compiled copy and no parser cache (neither beside the package nor in the
-user's cache folder); (a) again from the package where this interpreter finds it, with the
-environment as it is (an editable checkout). Moviola runs as its console script does
+install: a new byte-compiled copy with the parser ``setup.py`` builds into a wheel, and no
+other cache (none in the user's cache folder); (c') the same without the built parser, as
+before the parser was built at install (the first render builds it); (a) again from the
+package where this interpreter finds it, with the environment as it is (an editable
+checkout). Moviola runs as its console script does
 (``moviola.cli.run``). Also the floors: the interpreter alone and the imports of numpy and
 lark, each as a whole process.
 Output: a table on stdout: best and median wall seconds of each, their ratios to the C
@@ -91,12 +93,19 @@ def package_root() -> Path:
     return Path(spec.origin).resolve().parent.parent
 
 
-def fresh_install(into: Path) -> Path:
-    """A copy of the package with bytecode and nothing else (pip's wheel install): no parser
-    cache beside it. Returns the folder to put on PYTHONPATH."""
+def fresh_install(into: Path, parser: bool = True) -> Path:
+    """A copy of the package as pip installs a wheel: bytecode, the compiled kernels, and (if
+    ``parser``) the MDL parser that ``setup.py`` builds into it; no other cache. Returns the
+    folder to put on PYTHONPATH."""
     site = into / "site"
     shutil.copytree(package_root() / "moviola", site / "moviola",
                     ignore=shutil.ignore_patterns("__pycache__", "*.lark-cache"))
+    if parser:  # as setup.py's build_py does
+        folder = site / "moviola" / "compiler" / "__pycache__"
+        code = ("import sys; from pathlib import Path; from moviola.compiler import grammar; "
+                "grammar.cached_parser(grammar.grammar_text(), [Path(sys.argv[1])])")
+        subprocess.run([sys.executable, "-c", code, str(folder)], check=True,
+                       env={**os.environ, "PYTHONPATH": str(site)})
     compileall.compile_dir(site, quiet=1)
     return site
 
@@ -134,10 +143,12 @@ def build_cases(scene: Path, engine: Path, convert_engine: Path | None, work: Pa
         # PYTHONDONTWRITEBYTECODE=1 leaves an editable checkout without bytecode).
         return moviola_cmd(scene, d), base, d
 
-    def cold(d: Path) -> tuple[list[str], dict[str, str], Path]:
-        site = fresh_install(d)
-        env = {**base, "XDG_CACHE_HOME": str(d / "xdg"), "PYTHONPATH": str(site)}
-        return moviola_cmd(scene, d), env, d
+    def cold(parser: bool) -> Callable[[Path], tuple[list[str], dict[str, str], Path]]:
+        def prepare(d: Path) -> tuple[list[str], dict[str, str], Path]:
+            site = fresh_install(d, parser)
+            env = {**base, "XDG_CACHE_HOME": str(d / "xdg"), "PYTHONPATH": str(site)}
+            return moviola_cmd(scene, d), env, d
+        return prepare
 
     def python(code: str) -> Callable[[Path], tuple[list[str], dict[str, str], Path]]:
         return lambda d: ([sys.executable, "-c", code], base, d)
@@ -152,7 +163,8 @@ def build_cases(scene: Path, engine: Path, convert_engine: Path | None, work: Pa
         cases.append(c_case("C engine + convert to PNG", convert_engine, work / "c-convert",
                             source, "still.png", base, PNG))
     return [*cases,
-            Case("moviola, first after install", cold, png, cold=True),
+            Case("moviola, first after install", cold(True), png, cold=True),
+            Case("moviola, first, parser not built", cold(False), png, cold=True),
             Case("moviola, warm, source tree", tree, png),
             Case("python -c pass", python("pass")),
             Case("python -c 'import numpy'", python("import numpy")),

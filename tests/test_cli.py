@@ -7,6 +7,10 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
+from moviola import cli
+
 ROOT = Path(__file__).resolve().parent.parent
 
 
@@ -73,6 +77,24 @@ def test_tokens_lists_the_stream(tmp_path: Path) -> None:
     out = run("tokens", script)
     assert out.returncode == 0
     assert "move" in out.stdout.lower() and "1:1" in out.stdout
+
+
+def test_the_process_exits_only_after_all_its_output(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """The command ends with ``os._exit`` (no interpreter teardown): everything it printed must
+    be flushed before, here ~300 kB of tokens through a pipe (several pipe buffers), byte for
+    byte what ``main`` prints in-process; and the exit code is main's."""
+    script = tmp_path / "long.mdl"
+    script.write_text("push\n" + "move 1 2 3\nrotate x 45\n" * 2000 + "pop\n")
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}  # buffered, as usual
+    out = subprocess.run([sys.executable, "-m", "moviola", "tokens", str(script)],
+                         capture_output=True, text=True, env=env, timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert cli.main(["tokens", str(script)]) == 0
+    printed = capsys.readouterr().out
+    assert len(printed) > 200_000 and out.stdout == printed
+    missing = run("render", ROOT / "no-such-script.mdl")
+    assert missing.returncode == cli.EXIT_NOINPUT and "error: cannot read" in missing.stderr
 
 
 def test_animation_writes_frames_and_gif(tmp_path: Path) -> None:
