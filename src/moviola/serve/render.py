@@ -19,6 +19,9 @@ import asyncio
 import contextlib
 import multiprocessing
 import multiprocessing.forkserver
+import multiprocessing.util
+import os
+import tempfile
 from dataclasses import dataclass
 from multiprocessing.connection import Connection
 from multiprocessing.process import BaseProcess
@@ -36,6 +39,24 @@ class Worker:
     conn: Connection
 
 
+# A Unix socket's path is at most 107 bytes; the fork server's lives in multiprocessing's
+# temporary folder, made in $TMPDIR, so a long $TMPDIR needs a shorter home for it.
+_SOCKET_DIR_MAX = 64
+
+
+def _start_fork_server() -> None:
+    """Start the fork server, its socket in a short enough folder whatever $TMPDIR is."""
+    long_tmp = len(tempfile.gettempdir()) > _SOCKET_DIR_MAX and os.path.isdir("/tmp")
+    saved = tempfile.tempdir
+    if long_tmp:
+        tempfile.tempdir = "/tmp"
+    try:
+        multiprocessing.util.get_temp_dir()  # made once per process, then kept
+    finally:
+        tempfile.tempdir = saved
+    multiprocessing.forkserver.ensure_running()
+
+
 class Renderer:
     """Runs jobs in ``limits.concurrency`` warm, fenced, killable processes."""
 
@@ -50,7 +71,7 @@ class Renderer:
     async def start(self) -> None:
         """Start the fork server (it imports and warms ``PRELOAD``) and the processes."""
         loop = asyncio.get_running_loop()
-        await loop.run_in_executor(None, multiprocessing.forkserver.ensure_running)
+        await loop.run_in_executor(None, _start_fork_server)
         for _ in range(self.limits.concurrency):
             await self._replace()
 
