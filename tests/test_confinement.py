@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from moviola import render_file, render_source
+from moviola import files, render_file, render_source
 from moviola.diagnostics import CompileError
 from test_cli import run
 
@@ -100,3 +100,82 @@ def test_the_cli_refuses_with_a_caret_and_allow_anywhere_lifts_it(tmp_path: Path
     lifted = run("render", script, "-o", tmp_path / "out", "--allow-anywhere")
     assert lifted.returncode == 0, lifted.stderr
     assert (tmp_path / "escape.png").is_file()
+
+
+def _skip_preflight(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The check before drawing passes whatever is on disk: what a folder swapped for a link
+    after it (or a link made after it) leaves the writes to catch."""
+    monkeypatch.setattr(files, "confined", lambda root, path: path)
+
+
+def test_a_link_made_after_the_check_at_the_final_name_is_not_written_through(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    out, victim = tmp_path / "out", tmp_path / "victim.png"
+    out.mkdir()
+    victim.write_bytes(b"precious")
+    (out / "x.png").symlink_to(victim)
+    _skip_preflight(monkeypatch)
+    with pytest.raises(files.EscapeError, match="is a symbolic link"):
+        render_source("sphere 250 250 0 50\nsave x.png\n", out)
+    assert victim.read_bytes() == b"precious" and (out / "x.png").is_symlink()
+    assert sorted(p.name for p in out.iterdir()) == ["x.png"]  # no temporary file left
+
+
+@pytest.mark.parametrize("text", ["sphere 250 250 0 50\nsave sub/x.png\n",
+                                  "frames 2 basename spin\nsphere 250 250 0 50\n"])
+def test_a_folder_swapped_for_a_link_after_the_check_is_refused_as_it_is_entered(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, text: str) -> None:
+    out, outside = tmp_path / "out", tmp_path / "outside"
+    out.mkdir()
+    outside.mkdir()
+    folder = "sub" if "sub/" in text else "anim"
+    (out / folder).symlink_to(outside)
+    _skip_preflight(monkeypatch)
+    with pytest.raises(files.EscapeError, match=f"{folder} is a symbolic link"):
+        render_source(text, out, format="frames")
+    assert list(outside.iterdir()) == []
+
+
+def test_a_folder_swapped_while_the_file_is_written_keeps_the_file_inside(
+        tmp_path: Path) -> None:
+    root, outside = tmp_path / "out", tmp_path / "outside"
+    outside.mkdir()
+    with files.atomic_open(root / "sub" / "x.png", root=root) as fh:
+        (root / "sub").rename(root / "moved")  # the folder goes, a link takes its name
+        (root / "sub").symlink_to(outside)
+        fh.write(b"image")
+    assert (root / "moved" / "x.png").read_bytes() == b"image"
+    assert list(outside.iterdir()) == []
+
+
+def test_an_outside_writer_writes_through_the_held_folder(tmp_path: Path) -> None:
+    root, outside = tmp_path / "out", tmp_path / "outside"
+    outside.mkdir()
+    with files.atomic_path(root / "sub" / "movie.mp4", suffix=".mp4", root=root) as tmp:
+        assert tmp.name.endswith(".mp4")
+        (root / "sub").rename(root / "moved")
+        (root / "sub").symlink_to(outside)
+        tmp.write_bytes(b"movie")  # by name, as ffmpeg writes it
+    assert (root / "moved" / "movie.mp4").read_bytes() == b"movie"
+    assert list(outside.iterdir()) == []
+
+
+@pytest.mark.parametrize("written", ["../x.png", "/elsewhere/x.png"])
+def test_a_write_below_a_root_stays_below_it_as_written(tmp_path: Path, written: str) -> None:
+    with pytest.raises(files.EscapeError, match="would leave"):
+        files.write_atomic(tmp_path / "out" / written, b"x", root=tmp_path / "out")
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_allow_anywhere_writes_through_linked_folders_and_replaces_a_final_link(
+        tmp_path: Path) -> None:
+    out, outside, victim = tmp_path / "out", tmp_path / "outside", tmp_path / "victim.png"
+    out.mkdir()
+    outside.mkdir()
+    victim.write_bytes(b"kept")
+    (out / "sub").symlink_to(outside)
+    (out / "x.png").symlink_to(victim)
+    render_source("sphere 250 250 0 50\nsave sub/y.png\nsave x.png\n", out,
+                  allow_anywhere=True)
+    assert (outside / "y.png").is_file()
+    assert not (out / "x.png").is_symlink() and victim.read_bytes() == b"kept"

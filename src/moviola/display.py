@@ -85,7 +85,7 @@ class Displayer:
             display(IPyImage(data=images.encode_still(image, ".png")))
             return None
         name = "display.png" if self.count == 1 else f"display-{self.count}.png"
-        path = images.write_image(image, self.output_dir / name)
+        path = images.write_image(image, self.output_dir / name, root=self.output_dir)
         if self.note is not None:
             shown = open_file(path) if self.allow_viewer else "no viewer from the API"
             self.note(f"display: wrote {path}; {shown}")

@@ -86,12 +86,13 @@ def encode_still(image: np.ndarray, suffix: str) -> bytes:
     return buf.getvalue()
 
 
-def write_image(image: np.ndarray, path: str | Path) -> Path:
-    """Write a still atomically; the format follows the extension (``.png`` if there is none)."""
+def write_image(image: np.ndarray, path: str | Path, root: Path | None = None) -> Path:
+    """Write a still atomically (confined to ``root`` if given: ``files.write_atomic``); the
+    format follows the extension (``.png`` if there is none)."""
     path = Path(path)
     if not path.suffix:
         path = path.with_suffix(DEFAULT_STILL_SUFFIX)
-    return write_atomic(path, encode_still(image, path.suffix))
+    return write_atomic(path, encode_still(image, path.suffix), root=root)
 
 
 _PALETTE_SAMPLE_PIXELS = 1 << 18
@@ -182,9 +183,9 @@ def gif_file(frames: Sequence[bytes], palette: bytes, width: int, height: int) -
 
 
 def write_gif(frames: Sequence[bytes], palette: bytes, width: int, height: int,
-              path: Path) -> Path:
+              path: Path, root: Path | None = None) -> Path:
     """Join GIF frame blocks (``gif_frame``) into the file ``path``."""
-    return write_atomic(path, gif_file(frames, palette, width, height))
+    return write_atomic(path, gif_file(frames, palette, width, height), root=root)
 
 
 def encode_animation(frames: Sequence[np.ndarray], fmt: str, fps: float) -> bytes:
@@ -212,21 +213,23 @@ def encode_animation(frames: Sequence[np.ndarray], fmt: str, fps: float) -> byte
     return buf.getvalue()
 
 
-def write_animation(frames: Sequence[np.ndarray], path: str | Path, fmt: str, fps: float) -> Path:
+def write_animation(frames: Sequence[np.ndarray], path: str | Path, fmt: str, fps: float,
+                    root: Path | None = None) -> Path:
     path = Path(path)
     if fmt == "mp4":
-        return write_mp4(frames, path, fps)
-    return write_atomic(path, encode_animation(frames, fmt, fps))
+        return write_mp4(frames, path, fps, root)
+    return write_atomic(path, encode_animation(frames, fmt, fps), root=root)
 
 
-def write_mp4(frames: Iterable[np.ndarray], path: Path, fps: float) -> Path:
+def write_mp4(frames: Iterable[np.ndarray], path: Path, fps: float, root: Path | None = None
+              ) -> Path:
     """MP4 (H.264) through imageio-ffmpeg, padded to even sizes; needs the ``mp4`` extra.
     ``frames`` may be a generator: each is sent to ffmpeg as it comes."""
     try:
         import imageio_ffmpeg
     except ImportError as exc:
         raise RuntimeError("MP4 output needs the mp4 extra: pip install 'moviola[mp4]'") from exc
-    with atomic_path(path, suffix=".mp4") as tmp:  # ffmpeg picks the format by it
+    with atomic_path(path, suffix=".mp4", root=root) as tmp:  # ffmpeg picks the format by it
         writer = None
         try:
             for frame in frames:

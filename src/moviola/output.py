@@ -121,10 +121,11 @@ class Writer:
         if self._gif is not None:
             self._gif.start(self._images, self._run)
             h, w, _ = frames[0].shape
-            images.write_gif(self._gif.blocks(), self._gif.palette, w, h, self.animation)
+            images.write_gif(self._gif.blocks(), self._gif.palette, w, h, self.animation,
+                             self._root)
         else:
             images.write_animation(frames, self.animation, self.settings.format,
-                                   self.settings.fps)
+                                   self.settings.fps, self._root)
         return written, self.animation
 
     def _run(self, fn: Callable[..., Any], *args: Any) -> Future[Any] | _Done:
@@ -143,11 +144,16 @@ class Writer:
                 if self.program.animated:
                     rel = numbered(rel, frame.index, self.program.frames)
                 path = self._place(self.settings.output_dir / rel)
-                written.append(images.write_image(request.image, path))
+                written.append(images.write_image(request.image, path, self._root))
         if self.program.animated:
             path = self._place(frame_path(self.program, self.settings, frame.index))
-            written.append(images.write_image(frame.image, path))
+            written.append(images.write_image(frame.image, path, self._root))
         return tuple(written)
+
+    @property
+    def _root(self) -> Path | None:
+        """The folder every write is confined to as it creates (None: anywhere)."""
+        return None if self.settings.allow_anywhere else self.settings.output_dir
 
     def _place(self, path: Path) -> Path:
         """``path``, checked to stay in the output folder (links resolved) unless the settings
