@@ -9,8 +9,10 @@ Output: ``Program`` with its warnings; ``tokenize``/``format_tokens`` for ``movi
 from __future__ import annotations
 
 import bisect
+import contextlib
 import dataclasses
-from collections.abc import Iterable
+import gc
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -38,9 +40,30 @@ def compile_source(text: str, filename: str = "<string>", *, script_dir: Path | 
     left out. ``skip_unknown``: an unknown command is a warning and is skipped.
     ``mesh_path``: more folders where mesh files are looked up (after the usual places).
     ``allow_anywhere``: outputs may leave the output folder and meshes come from anywhere."""
+    with _no_collection():
+        return _compile(text, filename, Places(
+            script_dir, cwd if cwd is not None else Path.cwd(), max_frames, max_pixels,
+            tuple(Path(p) for p in mesh_path), allow_anywhere), skip_unknown)
+
+
+@contextlib.contextmanager
+def _no_collection() -> Iterator[None]:
+    """The cyclic garbage collector paused while compiling: a large script makes millions of
+    small objects, none of them garbage until the end, and every full collection walks them
+    all (half the time of a 160,000-line script, growing with its size). Re-enabled after,
+    if it was on."""
+    was_on = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_on:
+            gc.enable()
+
+
+def _compile(text: str, filename: str, places: Places, skip_unknown: bool) -> Program:
+    """``compile_source`` once its places are known."""
     text = text.removeprefix(BOM)
-    places = Places(script_dir, cwd if cwd is not None else Path.cwd(), max_frames, max_pixels,
-                    tuple(Path(p) for p in mesh_path), allow_anywhere)
     try:
         parsed = parse_all(text, filename, skip_unknown=skip_unknown)
         program: Program | None = None

@@ -16,7 +16,7 @@ from moviola.diagnostics import Span
 Num3 = tuple[float, float, float]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Name:
     """An identifier (constants, light, knob, coordinate system, knob list, axis)."""
 
@@ -27,31 +27,31 @@ class Name:
 # --- coordinate stack ---------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Push:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Pop:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Move:
     offset: Num3
     knob: Name | None
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Scale:
     factors: Num3
     knob: Name | None
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Rotate:
     axis: Name
     degrees: float
@@ -59,7 +59,7 @@ class Rotate:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class SaveCoordSystem:
     name: Name
     span: Span
@@ -68,7 +68,7 @@ class SaveCoordSystem:
 # --- shapes ----------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Shape:
     """A solid written ``keyword [constants] numbers [coord_system]`` (sphere, box, ...):
     ``command`` is the keyword, ``numbers`` as many as its table entry takes."""
@@ -80,7 +80,7 @@ class Shape:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Line:
     material: Name | None
     start: Num3
@@ -90,7 +90,7 @@ class Line:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Mesh:
     material: Name | None
     path: str
@@ -102,14 +102,14 @@ class Mesh:
 # --- curves ----------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Circle:
     center: Num3
     radius: float
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Hermite:
     """x0 y0 x1 y1 rx0 ry0 rx1 ry1, as written."""
 
@@ -117,7 +117,7 @@ class Hermite:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Bezier:
     """x0 y0 x1 y1 x2 y2 x3 y3, as written."""
 
@@ -125,7 +125,7 @@ class Bezier:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class QBezier:
     """x0 y0 x1 y1 x2 y2, as written."""
 
@@ -136,7 +136,7 @@ class QBezier:
 # --- lighting and materials ----------------------------------------------------------------
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Light:
     """Six numbers in the order written; which triple is the colour is the analyzer's call."""
 
@@ -145,13 +145,13 @@ class Light:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Ambient:
     color: Num3
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Constants:
     """``numbers``: kar kdr ksr kag kdg ksg kab kdb ksb; ``extra``: the optional r g b."""
 
@@ -161,7 +161,7 @@ class Constants:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Shading:
     """``mode`` lower-cased as written (``goroud`` and ``raytrace`` included)."""
 
@@ -172,7 +172,7 @@ class Shading:
 # --- animation -----------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Frames:
     """``count`` as written; the analyzer checks it is a whole number within the limit."""
 
@@ -180,7 +180,7 @@ class Frames:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Basename:
     """``name`` as written (a file name, so any run of non-blank characters)."""
 
@@ -188,7 +188,7 @@ class Basename:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Vary:
     """``knob`` goes from ``start_value`` at ``start_frame`` to ``end_value`` at
     ``end_frame`` (numbers as written; pass 1 checks the range against the frames)."""
@@ -203,7 +203,7 @@ class Vary:
     easing_span: Span | None = None  # where the easing was written (None when it was not)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class SetKnob:
     """The value of a knob that no ``vary`` drives."""
 
@@ -212,7 +212,7 @@ class SetKnob:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class SetKnobs:
     """The value of every knob that no ``vary`` drives."""
 
@@ -220,7 +220,7 @@ class SetKnobs:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class SaveKnobs:
     """Every knob's value so far, remembered under ``name`` for ``tween``."""
 
@@ -228,7 +228,7 @@ class SaveKnobs:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Tween:
     """Every knob of the two saved lists goes from its value in ``start_list`` to its value
     in ``end_list`` over ``start_frame``..``end_frame``."""
@@ -245,38 +245,38 @@ class Tween:
 # --- output, view and the rest ---------------------------------------------------------------
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Save:
     path: str
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Display:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Screen:
     width: float
     height: float
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Camera:
     eye: Num3
     aim: Num3
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Focal:
     length: float
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class NoEffect:
     """``generate_rayfiles``, ``web``, ``texture …``: accepted, warned about, not executed."""
 
@@ -289,17 +289,17 @@ class NoEffect:
 # --- earlier assignments (before the stack): one global matrix, an edge/polygon list ----------
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Ident:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Apply:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Clear:
     span: Span
 
@@ -318,7 +318,7 @@ DRAWING = (Shape, Line, Mesh,
            Circle, Hermite, Bezier, QBezier)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Script:
     filename: str
     commands: tuple[Command, ...]

@@ -9,6 +9,7 @@ the token stream for ``moviola tokens``.
 How errors are recovered: Lark parses from a position until it meets an error. The commands before
 the broken one are complete, so their tokens are fed to a fresh parser to get their tree; the
 broken command is explained from its tokens; parsing resumes at the next command keyword.
+Plain, correct commands take the fast path (``fastpath``); Lark parses from the first other one.
 """
 
 from __future__ import annotations
@@ -16,8 +17,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from lark.exceptions import UnexpectedCharacters, UnexpectedToken
+from lark.utils import TextSlice
 
-from moviola.compiler import nodes
+from moviola.compiler import fastpath, nodes
 from moviola.compiler.builder import Builder, short
 from moviola.compiler.commands import COMMANDS
 from moviola.compiler.grammar import lark_parser, parse_from
@@ -32,15 +34,16 @@ BOM = "\ufeff"
 
 
 def _run(text: str, filename: str, want_tokens: bool = False,
-         skip_unknown: bool = False) -> Run:
+         skip_unknown: bool = False, start: int = 0) -> Run:
+    """Lark's parse of ``text`` from ``start`` (a command keyword, or 0) to its end."""
     run = Run(text, filename, [], [], [], want_tokens, skip_unknown)
     if not want_tokens:
-        try:  # the fast path: a script without syntax errors is parsed in one go
-            run.trees.append(lark_parser().parse(text))
+        try:  # a script without syntax errors is parsed in one go
+            run.trees.append(lark_parser().parse(TextSlice(text, start, len(text))))
             return run
         except (UnexpectedToken, UnexpectedCharacters):
             pass
-    pos = 0
+    pos = start
     while True:
         tokens, tree, err = parse_from(text, pos)
         if err is None:
@@ -76,9 +79,12 @@ def parse_all(text: str, filename: str = "<string>", *,
               skip_unknown: bool = False) -> Parsed:
     """Source text → the commands that parsed and every syntax diagnostic; never raises
     CompileError (so the analyzer can check the rest in the same run)."""
-    run = _run(text.removeprefix(BOM), filename, skip_unknown=skip_unknown)
+    text = text.removeprefix(BOM)
+    commands, lark_from = fastpath.parse(text, filename)  # plain, correct commands
+    if lark_from is None:
+        return Parsed(nodes.Script(filename, tuple(commands)), [], [])
+    run = _run(text, filename, skip_unknown=skip_unknown, start=lark_from)
     builder = Builder(filename, run.diagnostics, run.broken, run.unknown_word)
-    commands: list[nodes.Command] = []
     for tree in run.trees:
         commands.extend(builder.transform(tree))
     return Parsed(nodes.Script(filename, tuple(commands)),

@@ -28,7 +28,7 @@ ShadingMode = Literal["wireframe", "flat", "gouraud", "phong"]
 SHADING_MODES: tuple[ShadingMode, ...] = ("wireframe", "flat", "gouraud", "phong")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Material:
     """Reflection coefficients per channel (r, g, b) for ambient, diffuse and specular light."""
 
@@ -41,7 +41,7 @@ class Material:
 DEFAULT_MATERIAL = Material("default", (0.2, 0.2, 0.2), (0.5, 0.5, 0.5), (0.5, 0.5, 0.5))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Light:
     """A directional light. ``direction`` points towards the light and is a unit vector."""
 
@@ -67,7 +67,7 @@ DEFAULT_LIGHT = Light("default", (0.3713906763541037, 0.5570860145311556, 0.7427
 DEFAULT_AMBIENT: Vec3 = (50.0, 50.0, 50.0)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Camera:
     """Perspective view from ``eye`` towards ``aim`` (up +y); ``focal`` is the focal length."""
 
@@ -79,21 +79,21 @@ class Camera:
 # --- Coordinate stack -------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Push:
     """Push a copy of the top of the coordinate stack."""
 
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Pop:
     """Remove the top (the analyzer made sure one is left)."""
 
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Move:
     """Post-multiply the top by a translation by ``offset`` (each number times the knob)."""
 
@@ -102,7 +102,7 @@ class Move:
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Scale:
     """Post-multiply the top by a scaling by ``factors`` (each times the knob)."""
 
@@ -111,7 +111,7 @@ class Scale:
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Rotate:
     """Post-multiply the top by a turn of ``degrees`` (times the knob) about ``axis``, as the
     course's engines turn (``geometry.transforms.rotate``)."""
@@ -122,7 +122,7 @@ class Rotate:
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class SaveCoordSystem:
     """Remember a copy of the top under ``name`` for the shapes that name it."""
 
@@ -134,7 +134,7 @@ class SaveCoordSystem:
 # ``coords`` names a saved coordinate system that replaces the stack top for this shape.
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Solid:
     """A solid named by its MDL keyword (sphere, torus, box, cylinder, cone, pyramid), with
     its numbers as the script writes them (``docs/mdl.md``): sphere x y z r, torus x y z r0 r1
@@ -149,7 +149,7 @@ class Solid:
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Mesh:
     """``path`` is the resolved, existing file (OBJ, STL, PLY or OFF)."""
 
@@ -162,7 +162,7 @@ class Mesh:
 # --- Lines and curves (drawn as segments, white unless a material says otherwise) -------------
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Line:
     start: Vec3
     end: Vec3
@@ -172,14 +172,14 @@ class Line:
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Circle:
     center: Vec3
     radius: float
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Hermite:
     """Endpoints p0, p1 and the rates r0, r1 at them (all in the x–y plane, z = 0)."""
 
@@ -190,7 +190,7 @@ class Hermite:
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Bezier:
     """Cubic: ends p0, p3 and control points p1, p2 (z = 0)."""
 
@@ -201,7 +201,7 @@ class Bezier:
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class QBezier:
     """Quadratic: ends p0, p2 and control point p1 (z = 0)."""
 
@@ -214,13 +214,13 @@ class QBezier:
 # --- State and output -------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class SetShading:
     mode: ShadingMode
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Save:
     """``path`` is relative to the output folder and always has an extension."""
 
@@ -228,7 +228,7 @@ class Save:
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Display:
     span: Span | None = field(default=None, compare=False)
 
@@ -237,21 +237,21 @@ class Display:
 # --- Earlier assignments: one global matrix T and an edge/polygon list (``Program.legacy``) ---
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Ident:
     """T becomes the identity."""
 
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Apply:
     """Everything in the list is transformed by T (T itself is kept)."""
 
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Clear:
     """A legacy script empties its list; a stack script wipes the canvas and z-buffer."""
 
@@ -270,7 +270,7 @@ SOLIDS = (Solid, Mesh)
 CURVES = (Line, Circle, Hermite, Bezier, QBezier)
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, slots=True)
 class KnobTable:
     """Every knob's value at every frame: ``values: (frames, K) float64``, columns by ``names``."""
 
@@ -286,7 +286,7 @@ class KnobTable:
         return {name: float(row[i]) for i, name in enumerate(self.names)}
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, slots=True)
 class Program:
     """A compiled script: everything the engine needs, nothing it must look up in the source."""
 

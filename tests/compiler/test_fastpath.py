@@ -1,0 +1,116 @@
+"""The parser's fast path (``compiler.fastpath``) gives what the Lark path gives: the same
+nodes (spans included), the same program and the same diagnostics; and it is taken for plain
+scripts, so the property below compares something."""
+
+from __future__ import annotations
+
+import dataclasses
+import pickle
+from pathlib import Path
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from moviola.compiler import CompileError, compile_source, fastpath, parser
+from moviola.compiler.commands import BY_NAME, COMMANDS, args_of
+
+CORPUS = sorted((Path(__file__).parent / "course_corpus").glob("*.mdl"))
+# Arguments: plain ones the fast path takes, and the ones Lark lexes otherwise.
+ARGS = ["0", "1", "-2.5", ".5", "4.", "+3", "1e-3", "250", "1e999", "x", "y", "Z", "k",
+        "shiny", "s.x", ".a", "_b", "flat", "Phong", "box", "BOX", "quit", "end", "linear",
+        "ease_in", "a/b.png", "out.ppm", "#c", "//c", ":", "1-2", "3x", "é", "ease_in out"]
+SEPARATORS = [" ", "  ", "\n", "\t", " // note\n", " # note\n", "\r\n", "\n\n", "",
+              "/* block */"]
+
+
+PLAIN = {"NUMBER": ["0", "1", "-2.5", ".5", "4.", "+3", "1e-3", "250"],
+         "NAME": ["k", "shiny", "s.x", ".a", "_b", "cs"], "AXIS": ["x", "y", "Z"],
+         "MODE": ["flat", "Phong", "GOURAUD", "wireframe"], "FILENAME": ["a/b.png", "out"],
+         "EASING": ["ease_in"], "ANY": ["1", "k"]}
+
+
+@st.composite
+def scripts(draw: st.DrawFn) -> str:
+    """Commands of the table with their arguments, mostly well-formed, sometimes odd (an
+    argument left out or added, an odd token, an odd separator)."""
+    pieces = []
+    for _ in range(draw(st.integers(0, 12))):
+        entry = BY_NAME[draw(st.sampled_from(COMMANDS))]
+        pieces.append(draw(st.sampled_from([entry.name, entry.name.upper()])))
+        for arg in args_of(entry.syntax):
+            if arg.optional and draw(st.booleans()):
+                continue
+            for _ in range(arg.count):
+                odd = draw(st.integers(0, 30)) == 0
+                pieces.append(draw(st.sampled_from(SEPARATORS[:8])))
+                pieces.append(draw(st.sampled_from(ARGS if odd else PLAIN[arg.kind])))
+        if entry.name == "mesh":
+            pieces.append(" :tri.obj")
+        pieces.append(draw(st.sampled_from(SEPARATORS[:7] if draw(st.integers(0, 9))
+                                           else SEPARATORS)))
+    return "".join(pieces)
+
+
+def outcome(text: str, lark_only: bool, monkeypatch: pytest.MonkeyPatch) -> object:
+    """The program's ops and warnings, or the diagnostics of the CompileError."""
+    with monkeypatch.context() as patch:
+        if lark_only:
+            patch.setattr(fastpath, "parse", lambda text, filename: ([], 0))
+        try:
+            program = compile_source(text, "f.mdl")
+        except CompileError as err:
+            return ("error", err.diagnostics)
+    return (program.ops, program.warnings, program.frames, program.basename,
+            program.knobs.names, program.knobs.values.tolist(), program.lights)
+
+
+def lark_nodes(text: str, monkeypatch: pytest.MonkeyPatch) -> tuple[object, ...]:
+    with monkeypatch.context() as patch:
+        patch.setattr(fastpath, "parse", lambda text, filename: ([], 0))
+        return parser.parse_all(text, "f.mdl").script.commands
+
+
+@settings(max_examples=400, deadline=None)
+@given(scripts())
+def test_the_fast_path_and_lark_agree(text: str) -> None:
+    with pytest.MonkeyPatch.context() as monkeypatch:
+        fast, lark_from = fastpath.parse(text, "f.mdl")
+        if lark_from is None:
+            assert tuple(fast) == lark_nodes(text, monkeypatch)
+        assert outcome(text, False, monkeypatch) == outcome(text, True, monkeypatch)
+
+
+@pytest.mark.parametrize("path", CORPUS, ids=lambda p: p.stem)
+def test_course_scripts_agree(path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    text = path.read_text()
+    fast, lark_from = fastpath.parse(text, path.name)
+    if lark_from is None:
+        with monkeypatch.context() as patch:
+            patch.setattr(fastpath, "parse", lambda text, filename: ([], 0))
+            assert tuple(fast) == parser.parse_all(text, path.name).script.commands
+
+
+def test_plain_scripts_take_it_and_odd_ones_do_not() -> None:
+    plain = ("constants shiny 0.2 0.5 0.8 0.2 0.5 0.8 0.2 0.5 0.8\npush move 1 2 3 k "
+             "rotate Y 30 sphere shiny 0 0 0 5 cs // note\n# note\nbox 1 2 3 4 5 6 pop "
+             "save out/a.png shading FLAT frames 3 basename spin vary k 0 2 0 1")
+    nodes, lark_from = fastpath.parse(plain, "f.mdl")
+    assert lark_from is None and [type(n).__name__ for n in nodes] == [
+        "Constants", "Push", "Move", "Rotate", "Shape", "Shape", "Pop", "Save", "Shading",
+        "Frames", "Basename", "Vary"]
+    for odd in ("sphere 0 0 0 5 1", "move 1-2 3", "vary k 0 2 0 1 ease_in", "box flat 1 2 3 4 5 6",
+                "sphere 0 0 0 1e999", "/* c */ push", "push quit", "mesh :a.obj", "texture 1",
+                "rotate w 30", "sphere 0 0 0 5 cs1 cs2", "sphre 0 0 0 5"):
+        assert fastpath.parse(odd, "f.mdl") == ([], 0), odd
+        nodes, lark_from = fastpath.parse(f"push pop push {odd}", "f.mdl")
+        # Lark takes over at the command before the first it cannot take (or at that one,
+        # where the odd command begins with a command the fast path takes: `sphere 0 0 0 5`)
+        assert (len(nodes), lark_from) in ((2, 9), (3, 14)), odd
+
+
+def test_nodes_and_programs_are_slotted_and_pickle() -> None:
+    program = compile_source("constants c 1 1 1 1 1 1 1 1 1\nsphere c 0 0 0 5\nsave a.png")
+    assert all(not hasattr(op, "__dict__") for op in program.ops)
+    again = pickle.loads(pickle.dumps(program))
+    assert again.ops == program.ops and dataclasses.fields(again) == dataclasses.fields(program)
