@@ -21,8 +21,9 @@ from pathlib import Path
 
 from moviola import __version__
 from moviola import settings as defaults
-from moviola.diagnostics import CompileError, Diagnostic, closest, render_all, summary
+from moviola.diagnostics import CompileError, Diagnostic, bounded, closest, render_all, summary
 from moviola.settings import Limits, RenderSettings
+from moviola.signals import Sigterm, Terminated, sigterm_stops_cleanly
 
 # Exit codes (sysexits.h where one fits).
 EXIT_OK = 0
@@ -31,14 +32,17 @@ EXIT_DATAERR = 65  # the script (or a file it names) has errors
 EXIT_NOINPUT = 66  # the script file cannot be read
 EXIT_SOFTWARE = 70  # a bug in Moviola
 EXIT_CANTCREAT = 73  # an output file cannot be written
-EXIT_INTERRUPTED = 130  # Ctrl-C
+EXIT_INTERRUPTED = 130  # Ctrl-C (SIGINT): 128 + 2, as shells report it
+EXIT_TERMINATED = 143  # SIGTERM (kill, a job scheduler's time limit): 128 + 15
 
 EPILOG = """exit codes: 0 ok, 2 bad command line, 65 errors in the script, 66 script not readable,
-70 internal error, 73 output not writable, 130 interrupted (Ctrl-C)"""
+70 internal error, 73 output not writable, 130 interrupted (Ctrl-C), 143 terminated (SIGTERM);
+watch: 130 or 143 when stopped, as render"""
 
 
 class Console:
-    """Where messages go: stderr, coloured only on a terminal (and never with --no-color)."""
+    """Where messages go: stderr, coloured only on a terminal (and never with --no-color);
+    what they echo of the user's input is ``bounded`` (cut, control characters escaped)."""
 
     def __init__(self, color: bool, quiet: bool) -> None:
         self.color = color
@@ -46,11 +50,11 @@ class Console:
 
     def info(self, message: str) -> None:
         if not self.quiet:
-            print(message, file=sys.stderr)
+            print(bounded(message), file=sys.stderr)
 
     def error(self, message: str) -> None:
         prefix = "\x1b[1;31merror:\x1b[0m" if self.color else "error:"
-        print(f"{prefix} {message}", file=sys.stderr)
+        print(f"{prefix} {bounded(message)}", file=sys.stderr)
 
     def diagnostics(self, diags: Sequence[Diagnostic], sources: dict[str, str]) -> None:
         if diags:
@@ -204,14 +208,15 @@ def _console(args: argparse.Namespace) -> Console:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    code = _main(argv)
+    with sigterm_stops_cleanly() as sigterm:
+        code = _main(argv, sigterm)
     # Nothing is left to free that matters: skipping the final collection of every object the
     # render made shortens a short command's exit by about a tenth of a second.
     gc.freeze()
     return code
 
 
-def _main(argv: Sequence[str] | None) -> int:
+def _main(argv: Sequence[str] | None, sigterm: Sigterm) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     console = _console(args)
@@ -230,9 +235,11 @@ def _main(argv: Sequence[str] | None) -> int:
         if args.command == "serve":
             return cmd_serve(args, console)
         return cmd_tokens(args, console)
-    except KeyboardInterrupt:
-        console.error("interrupted")
-        return EXIT_INTERRUPTED
+    except KeyboardInterrupt as stop:
+        terminated = isinstance(stop, Terminated) or sigterm.received
+        if args.command != "watch":  # watch has said "stopped watching"
+            console.error("terminated" if terminated else "interrupted")
+        return EXIT_TERMINATED if terminated else EXIT_INTERRUPTED
     except BrokenPipeError:
         return EXIT_OK
     except Exception as exc:  # a bug in Moviola, never the user's fault

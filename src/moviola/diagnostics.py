@@ -7,9 +7,31 @@ Output: text for a terminal (optionally coloured) and ``CompileError`` carrying 
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
+
+ECHO_LIMIT = 80  # characters of a name or path the user wrote, echoed in a message
+_WORD_LIMIT = 240  # any other run of non-blank characters (an absolute path in a hint)
+# Control characters (C0 and C1, DEL) but the tab and newline a message may hold.
+_CONTROL = re.compile(r"[\x00-\x08\x0b-\x1f\x7f-\x9f]")
+_QUOTED = re.compile(rf"'([^'\n]{{{ECHO_LIMIT + 1},}})'")
+_LONG_WORD = re.compile(rf"\S{{{_WORD_LIMIT + 1},}}")
+
+
+def escaped(text: str) -> str:
+    """``text`` with control characters shown as escapes (``\\x00``, ``\\x1b``): a NUL or an
+    ESC from a script never reaches the terminal raw."""
+    return _CONTROL.sub(lambda m: f"\\x{ord(m.group()):02x}", text)
+
+
+def bounded(text: str) -> str:
+    """A message as shown: control characters escaped, a quoted name or path longer than
+    ``ECHO_LIMIT`` cut with an ellipsis (a 10 MB ``save`` name is not echoed whole), and any
+    other very long run of non-blank characters likewise."""
+    text = _QUOTED.sub(lambda m: f"'{m.group(1)[:ECHO_LIMIT]}…'", escaped(text))
+    return _LONG_WORD.sub(lambda m: m.group()[:_WORD_LIMIT] + "…", text)
 
 
 class Severity(StrEnum):
@@ -34,10 +56,17 @@ class Span:
 
 @dataclass(frozen=True, slots=True)
 class Diagnostic:
+    """One finding; its message and hint are ``bounded`` as made, whoever made them."""
+
     severity: Severity
     message: str
     span: Span | None = None
     hint: str | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "message", bounded(self.message))
+        if self.hint is not None:
+            object.__setattr__(self, "hint", bounded(self.hint))
 
     @property
     def is_error(self) -> bool:
@@ -70,30 +99,40 @@ _GREEN = "\x1b[1;32m"
 _RESET = "\x1b[0m"
 
 
-def _source_line(sources: dict[str, str], span: Span) -> str | None:
-    text = sources.get(span.file)
-    if text is None:
+def _source_line(lines: dict[str, list[str]], sources: dict[str, str], span: Span
+                 ) -> str | None:
+    """The line ``span`` is on; each source is split once (``lines`` keeps the splits for
+    one rendering), so showing many diagnostics of a large file stays linear."""
+    if span.file not in lines:
+        text = sources.get(span.file)
+        if text is None:
+            return None
+        lines[span.file] = text.split("\n")  # the lexer counts only \n as a line break
+    found = lines[span.file]
+    if not 1 <= span.line <= len(found):
         return None
-    lines = text.split("\n")  # the lexer counts only \n as a line break
-    if not 1 <= span.line <= len(lines):
-        return None
-    return lines[span.line - 1]
+    return found[span.line - 1]
 
 
 def _caret(line: str, span: Span) -> str:
+    """The caret under ``span`` in ``line`` as shown (``escaped``: a control character takes
+    the width of its escape)."""
     start = max(span.col - 1, 0)
     if span.end_col is not None and (span.end_line in (None, span.line)):
         width = max(span.end_col - span.col, 1)
     else:
         width = 1
     width = min(width, max(len(line) - start, 1))
+    width = max(len(escaped(line[start:start + width])), 1)
     # Keep tabs so the caret lines up under the same glyphs as the source line.
-    pad = "".join("\t" if ch == "\t" else " " for ch in line[:start])
+    pad = "".join("\t" if ch == "\t" else " " for ch in escaped(line[:start]))
     return pad + "^" + "~" * (width - 1)
 
 
-def render(diag: Diagnostic, sources: dict[str, str], color: bool = False) -> str:
-    """One diagnostic as text: header, source line and caret, then the hint."""
+def render(diag: Diagnostic, sources: dict[str, str], color: bool = False,
+           lines: dict[str, list[str]] | None = None) -> str:
+    """One diagnostic as text: header, source line (control characters escaped) and caret,
+    then the hint. ``lines``: the sources already split, shared by ``render_all``."""
 
     def paint(code: str, text: str) -> str:
         return f"{code}{text}{_RESET}" if color else text
@@ -102,10 +141,10 @@ def render(diag: Diagnostic, sources: dict[str, str], color: bool = False) -> st
     where = paint(_BOLD, diag.span.location() + ":") + " " if diag.span else ""
     out = [f"{where}{sev} {paint(_BOLD, diag.message) if color else diag.message}"]
     if diag.span is not None:
-        line = _source_line(sources, diag.span)
+        line = _source_line({} if lines is None else lines, sources, diag.span)
         if line is not None and len(line) <= 400:
             gutter = f"{diag.span.line:>5} | "
-            out.append(gutter + line)
+            out.append(gutter + escaped(line))
             out.append(" " * (len(gutter) - 2) + "| " + paint(_GREEN, _caret(line, diag.span)))
     if diag.hint:
         out.append(paint(_COLORS[Severity.NOTE], "help:") + " " + diag.hint)
@@ -113,7 +152,8 @@ def render(diag: Diagnostic, sources: dict[str, str], color: bool = False) -> st
 
 
 def render_all(diags: Iterable[Diagnostic], sources: dict[str, str], color: bool = False) -> str:
-    return "\n".join(render(d, sources, color) for d in diags)
+    lines: dict[str, list[str]] = {}
+    return "\n".join(render(d, sources, color, lines) for d in diags)
 
 
 def summary(diags: Sequence[Diagnostic]) -> str:

@@ -267,6 +267,9 @@ def _escapes(program: ops.Program, settings: RenderSettings) -> list[Diagnostic]
         except files.EscapeError as exc:
             out.append(Diagnostic(Severity.ERROR, str(exc), span,
                                   "--allow-anywhere lifts this"))
+        except OSError as exc:  # a name the system refuses (too long, a loop of links)
+            out.append(Diagnostic(Severity.ERROR, f"cannot write '{path}': "
+                                  f"{exc.strerror or exc}", span))
     return out
 
 

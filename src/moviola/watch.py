@@ -8,7 +8,8 @@ deleted and added, or just added), as many editors do. So it watches the script'
 the file (a watch on the file itself is lost when the file is replaced), and looks only at
 events for the script's path. A bad save, a vanished file or even a crash inside the render
 must never end the watch: the user fixes the script and saves again.
-Output: a render (or its diagnostics) after every save; exit code 0 when the user stops it.
+Output: a render (or its diagnostics) after every save; when the user stops it (Ctrl-C,
+SIGTERM), "stopped watching" and the interrupt goes on to the CLI, which exits with its code.
 """
 
 from __future__ import annotations
@@ -45,17 +46,18 @@ def watch(script: Path, render_once: Callable[[], int], console: _Console,
     """Render now, then after every save of ``script``; ``stop_after`` bounds it for tests.
 
     Returns the first render's exit code when the script's folder does not exist (there is
-    nothing to watch), otherwise 0 when stopped with Ctrl-C (or after ``stop_after`` saves).
+    nothing to watch), 0 after ``stop_after`` saves; Ctrl-C (KeyboardInterrupt) is passed on
+    once "stopped watching" is said, for the CLI's exit code of an interrupt.
     """
     from watchfiles import watch as changes
 
     target = script.resolve()
-    first = _render_safely(render_once, console)
-    if not target.parent.is_dir():
-        return first if first is not None else 1
-    console.info(f"watching {script} (Ctrl-C to stop)")
-    renders = 0
     try:
+        first = _render_safely(render_once, console)
+        if not target.parent.is_dir():
+            return first if first is not None else 1
+        console.info(f"watching {script} (Ctrl-C to stop)")
+        renders = 0
         for batch in changes(target.parent, debounce=200, step=50, recursive=False,
                              raise_interrupt=True,
                              watch_filter=lambda _change, path: Path(path) == target):
@@ -67,6 +69,7 @@ def watch(script: Path, render_once: Callable[[], int], console: _Console,
             renders += 1
             if stop_after is not None and renders >= stop_after:
                 break
-    except KeyboardInterrupt:  # the normal way to stop watching, not an error
+    except KeyboardInterrupt:  # the normal way to stop watching: said once, then passed on
         console.info("stopped watching")
+        raise
     return 0

@@ -12,6 +12,7 @@ Output: ``Program``; or ``CompileError`` carrying every error (and warning) at o
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -283,6 +284,12 @@ class Analyzer:
     def _basename(self, c: nodes.Basename) -> None:
         if self._leaves(c.name, "basename", c.span):
             return
+        if _names_folder(c.name):  # `basename .` would write `..gif` and `anim/.000.png`
+            self.error(f"basename '{short(c.name)}' names a folder, not a file name", c.span,
+                       "write a name, e.g. basename spin")
+            return
+        if self._too_long(c.name, "basename", c.span):
+            return
         if self.scene.basename is not None:
             self.warn(f"basename is given again; '{c.name}' replaces '{self.scene.basename}'",
                       c.span)
@@ -298,10 +305,24 @@ class Analyzer:
                    "--allow-anywhere lifts this")
         return True
 
+    def _too_long(self, written: str, command: str, span: Span) -> bool:
+        """A part of an output path longer than file systems allow (255 bytes; the frame
+        number and suffix added later count too) is an error here, not at the write."""
+        longest = max(len(part.encode("utf-8", "surrogatepass"))
+                      for part in re.split(r"[/\\]", written))
+        if longest + _ADDED <= _NAME_MAX:
+            return False
+        self.error(f"{command} '{short(written)}' has a name longer than a file's name may "
+                   f"be ({longest} bytes)", span,
+                   f"each folder and file name has at most {_NAME_MAX - _ADDED} bytes here")
+        return True
+
     def _save(self, c: nodes.Save) -> None:
         if self._leaves(c.path, "save", c.span):
             return
-        if c.path.endswith(("/", "\\")) or Path(c.path).name in ("", ".", ".."):
+        if self._too_long(c.path, "save", c.span):
+            return
+        if _names_folder(c.path):  # `save .` would write `..png`
             self.error(f"save '{short(c.path)}' names a folder, not a file", c.span,
                        "write a file name, e.g. save pictures/ball.png")
             return
@@ -357,6 +378,16 @@ def _material(c: nodes.Constants) -> ops.Material:
     n = c.numbers
     return ops.Material(c.name.text, (n[0], n[3], n[6]), (n[1], n[4], n[7]), (n[2], n[5], n[8]))
 
+
+
+_NAME_MAX = 255  # bytes of one file name on Linux, macOS and Windows file systems
+_ADDED = 32  # room for what Moviola adds: a frame number, '.png', the temporary file's parts
+
+
+def _names_folder(written: str) -> bool:
+    """An output path whose last part, as written, is no file name: empty (``out/``), ``.``
+    or ``..`` (``Path`` would drop a trailing ``/.`` and name the folder itself)."""
+    return re.split(r"[/\\]", written)[-1] in ("", ".", "..")
 
 
 def analyze(script: nodes.Script, places: Places) -> ops.Program:

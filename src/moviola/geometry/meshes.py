@@ -16,6 +16,8 @@ Every failure is a :class:`MeshError` with a one-line message; no trimesh except
 
 from __future__ import annotations
 
+import io
+import re
 from pathlib import Path
 
 import numpy as np
@@ -34,8 +36,11 @@ def _parse(path: Path, file_type: str) -> tuple[np.ndarray, np.ndarray]:
     import trimesh  # imported here: it takes most of a second and most scripts have no meshes
 
     try:
-        with path.open("rb") as handle:
-            loaded = trimesh.load(handle, file_type=file_type, force="mesh", process=False)
+        data = path.read_bytes()
+        if file_type in ("obj", "off") or (file_type == "stl" and not _binary_stl(data)):
+            data = _as_utf8(path, data, file_type)
+        loaded = trimesh.load(io.BytesIO(data), file_type=file_type, force="mesh",
+                              process=False)
         if not isinstance(loaded, trimesh.Trimesh):
             raise MeshError(f"{path}: not a triangle mesh (trimesh read a {type(loaded).__name__})")
         return np.asarray(loaded.vertices, dtype=np.float64), np.asarray(loaded.faces)
@@ -47,6 +52,27 @@ def _parse(path: Path, file_type: str) -> tuple[np.ndarray, np.ndarray]:
         detail = " ".join(str(exc).split())[:120] or type(exc).__name__
         raise MeshError(f"{path}: corrupt or unreadable {file_type.upper()} file ({detail})"
                         ) from None
+
+
+def _binary_stl(data: bytes) -> bool:
+    """A binary STL: its size is the header's 84 bytes and 50 for each triangle it counts."""
+    return len(data) >= 84 and len(data) == 84 + 50 * int.from_bytes(data[80:84], "little")
+
+
+def _as_utf8(path: Path, data: bytes, file_type: str) -> bytes:
+    """A text mesh file as UTF-8 (older files are often Latin-1, in their comments), or a
+    ``MeshError`` naming the format if it is no text at all. (trimesh would guess the
+    encoding with charset_normalizer, no dependency of Moviola's.)"""
+    try:
+        data.decode("utf-8")
+        return data
+    except UnicodeDecodeError:
+        pass
+    binary = re.search(rb"[\x00-\x08\x0e-\x1f]", data)
+    if binary is not None:
+        kind = "an ASCII or binary STL" if file_type == "stl" else f"an {file_type.upper()}"
+        raise MeshError(f"{path}: not {kind} file (binary data at byte {binary.start()})")
+    return data.decode("latin-1").encode("utf-8")
 
 
 def _declared_faces(path: Path, suffix: str) -> int:
