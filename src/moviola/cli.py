@@ -251,6 +251,9 @@ def _main(argv: Sequence[str] | None, sigterm: Sigterm) -> int:
 
 
 def _read_script(path: Path, console: Console) -> str | None:
+    if not path.is_file():  # /dev/zero would be read for ever, a FIFO would wait
+        console.error(f"cannot read {path}: {_why_unreadable(path)}")
+        return None
     try:
         return path.read_bytes().decode("utf-8", errors="replace")
     except OSError as exc:
@@ -259,7 +262,9 @@ def _read_script(path: Path, console: Console) -> str | None:
 
 
 def _why_unreadable(path: Path) -> str:
-    return "is a folder, not a script" if path.is_dir() else "no such file"
+    if path.is_dir():
+        return "is a folder, not a script"
+    return "not a regular file (a device or a pipe)" if path.exists() else "no such file"
 
 
 def cmd_check(args: argparse.Namespace, console: Console) -> int:

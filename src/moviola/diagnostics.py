@@ -151,9 +151,21 @@ def render(diag: Diagnostic, sources: dict[str, str], color: bool = False,
     return "\n".join(out)
 
 
-def render_all(diags: Iterable[Diagnostic], sources: dict[str, str], color: bool = False) -> str:
+MAX_SHOWN = 100  # diagnostics shown at once: 100,000 stray pops need not all be printed
+
+
+def render_all(diags: Iterable[Diagnostic], sources: dict[str, str], color: bool = False,
+               limit: int = MAX_SHOWN) -> str:
+    """Every diagnostic as text, up to ``limit`` of them, then how many more there are."""
+    diags = list(diags)
     lines: dict[str, list[str]] = {}
-    return "\n".join(render(d, sources, color, lines) for d in diags)
+    shown = [render(d, sources, color, lines) for d in diags[:limit]]
+    if len(diags) > limit:
+        more = diags[limit:]
+        shown.append(render(Diagnostic(Severity.NOTE, f"{len(more)} more not shown "
+                                       f"({summary(more)}); fix these and run again"),
+                            sources, color))
+    return "\n".join(shown)
 
 
 def summary(diags: Sequence[Diagnostic]) -> str:

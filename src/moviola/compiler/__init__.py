@@ -104,6 +104,9 @@ def _not_caused(semantic: list[Diagnostic], parsed: Parsed) -> list[Diagnostic]:
 def compile_file(path: str | Path, **kw: Any) -> Program:
     """Read and compile a script file (UTF-8); its folder is where meshes are looked up first."""
     path = Path(path)
+    if path.exists() and not path.is_file() and not path.is_dir():  # read_bytes would not end
+        raise CompileError([Diagnostic(Severity.ERROR, f"cannot read {path}: not a regular "
+                                       "file (a device or a pipe)")])
     try:
         data = path.read_bytes()
     except OSError as err:

@@ -307,7 +307,11 @@ class Analyzer:
 
     def _too_long(self, written: str, command: str, span: Span) -> bool:
         """A part of an output path longer than file systems allow (255 bytes; the frame
-        number and suffix added later count too) is an error here, not at the write."""
+        number and suffix added later count too), or a NUL in it, is an error here, not at
+        the write."""
+        if "\x00" in written:  # no file system takes it (Python refuses it outright)
+            self.error(f"{command} '{short(written)}' has a NUL byte in its name", span)
+            return True
         longest = max(len(part.encode("utf-8", "surrogatepass"))
                       for part in re.split(r"[/\\]", written))
         if longest + _ADDED <= _NAME_MAX:
