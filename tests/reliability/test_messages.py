@@ -85,7 +85,7 @@ def _wait_for(condition: object, proc: subprocess.Popen[str], seconds: float = 6
 def test_sigterm_stops_a_render_like_ctrl_c_with_its_own_line_and_code(tmp_path: Path) -> None:
     out = tmp_path / "out"
     proc = subprocess.Popen(moviola_command("render", SCRIPTS / "lit_spin.mdl", "-o", out,
-                                            "--workers", "2", "--steps", "200", "-q"),
+                                            "--workers", "2", "--steps", "200", "--quiet"),
                             stderr=subprocess.PIPE, text=True, env=cli_env())
     ready = _wait_for(lambda: len(list((out / "anim").glob("*.png"))) >= 1, proc)
     code, stderr = _stop_when(proc, ready, signal.SIGTERM)
