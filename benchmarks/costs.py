@@ -86,10 +86,11 @@ def measure_frames(frames: int) -> dict[str, float]:
         for i in range(frames):
             engine.render_frame(program, i, settings)
         drawing = time.perf_counter() - start
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         engine.render(program, settings)
-        total = time.perf_counter() - start
-    return {"frames": frames, "seconds": total, "drawing": drawing, "peak_mib": _peak_mib()}
+        total, cpu = time.perf_counter() - start, time.process_time() - cpu
+    return {"frames": frames, "seconds": total, "cpu": cpu, "drawing": drawing,
+            "peak_mib": _peak_mib()}
 
 
 def _child(kind: str, size: int) -> dict[str, float]:
@@ -111,14 +112,18 @@ def main() -> None:
         print(json.dumps(result))
         return
     sizes = [10_000, 100_000] if args.quick else [10_000, 100_000, 300_000, 1_000_000]
-    print(f"{'lines':>9}{'commands':>10}{'MB':>7}{'s':>8}{'µs/line':>9}{'peak MiB':>10}")
+    print(f"{'lines':>9}{'commands':>10}{'MB':>7}{'s':>8}{'cpu s':>8}{'µs/line':>9}"
+          f"{'cpu µs':>8}{'peak MiB':>10}")
     for lines in sizes:
         r = _child("lines", lines)
         print(f"{r['lines']:>9}{r['commands']:>10}{r['chars'] / 1e6:>7.1f}{r['seconds']:>8.2f}"
-              f"{r['seconds'] / r['lines'] * 1e6:>9.2f}{r['peak_mib']:>10.0f}")
+              f"{r['cpu']:>8.2f}{r['seconds'] / r['lines'] * 1e6:>9.2f}"
+              f"{r['cpu'] / r['lines'] * 1e6:>8.2f}{r['peak_mib']:>10.0f}")
     one = _child("one_line", 70_000 if args.quick else 700_000)
     print(f"one line of {one['chars'] / 1e6:.1f} MB, {one['commands']} commands: "
-          f"{one['seconds']:.2f} s, peak {one['peak_mib']:.0f} MiB")
+          f"{one['seconds']:.2f} s ({one['cpu']:.2f} s of CPU), peak {one['peak_mib']:.0f} MiB")
+    print("s: wall-clock seconds of compile_source; cpu s: its process's CPU time (on a shared "
+          "machine, what the work costs)")
     print(f"\n{'frames':>7}{'s':>8}{'ms/frame':>10}{'drawing s':>11}{'after':>8}{'peak MiB':>10}")
     for frames in ([100, 1000] if args.quick else [100, 1000, 3000, 10_000]):
         r = _child("frames", frames)

@@ -348,8 +348,9 @@ def _progress(console: Console, frames: int) -> tuple[object, object]:
 
 def _report_written(console: Console, written: Sequence[Path], animated: bool) -> None:
     frames = [p for p in written if animated and p.parent.name == "anim"]
+    in_frames = set(frames)  # a set: 10,000 frames were 10,000 scans of a list
     for path in written:
-        if path not in frames:
+        if path not in in_frames:
             console.info(f"wrote {path}")
     if frames:
         console.info(f"wrote {len(frames)} frames: {frames[0]} … {frames[-1].name}")

@@ -10,6 +10,7 @@ names: the default stands in, and the warning says what was probably meant).
 
 from __future__ import annotations
 
+import bisect
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -64,8 +65,10 @@ class SymbolTable:
         if not defs:
             return DEFAULT_MATERIAL, self._once("constants", name, lambda: _undefined(
                 "constants", name, list(self.materials), "the default material is used"))
-        above = [m for d, m in defs if d.index < index]
-        return (above[-1] if above else defs[0][1]), None
+        # Definitions are made in script order: the one in effect is found by bisection (a
+        # scan would make a script that redefines one name on every line quadratic).
+        above = bisect.bisect_left(defs, index, key=lambda entry: entry[0].index)
+        return defs[above - 1 if above else 0][1], None
 
     def define_coord_system(self, name: Name, index: int) -> None:
         self.coord_systems.setdefault(name.text, []).append(Definition(index, name.span))
@@ -77,7 +80,7 @@ class SymbolTable:
         if not defs:
             return None, self._once("coordinate system", name, lambda: _undefined(
                 "coordinate system", name, list(self.coord_systems), "the stack top is used"))
-        if all(d.index > index for d in defs):
+        if defs[0].index > index:  # in script order: the first is the earliest
             return None, self._once("coordinate system", name, lambda: Diagnostic(
                 Severity.WARNING, f"coordinate system '{name.text}' is used before "
                 "save_coord_system defines it; the stack top is used", name.span,
