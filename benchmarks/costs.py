@@ -2,6 +2,7 @@
 
     python benchmarks/costs.py                 # the whole table, a few minutes
     python benchmarks/costs.py --quick         # 10k and 100k lines, 100 and 1000 frames
+    python benchmarks/costs.py --frames-only
 
 Input: generated scripts — N lines of mixed commands (transforms, solids, curves, comments,
 knobs); the same commands on one single line of about 10 MB; an animation of N frames at 2x2.
@@ -73,23 +74,21 @@ def measure_compile(lines: int, one_line: bool) -> dict[str, float]:
 
 def measure_frames(frames: int) -> dict[str, float]:
     """In this process: render ``frames`` frames at 2x2 to a temporary folder (PNG frames
-    and the GIF), the whole render's time and the time spent drawing frames."""
+    and the GIF): the whole render's time, and when its last frame was done (the progress
+    callback's last call), so what comes after it (the animation file, the report) shows."""
     from moviola import engine
     from moviola.compiler import compile_source
     from moviola.settings import RenderSettings
 
     program = compile_source(f"screen 2 2 frames {frames} basename f vary k 0 {frames - 1} 0 1"
                              " move 1 0 0 k box 0 2 0 1 1 1")
+    done: list[float] = []
     with tempfile.TemporaryDirectory() as out:
         settings = RenderSettings(output_dir=Path(out), steps=8, workers=1)
-        start = time.perf_counter()
-        for i in range(frames):
-            engine.render_frame(program, i, settings)
-        drawing = time.perf_counter() - start
         start, cpu = time.perf_counter(), time.process_time()
-        engine.render(program, settings)
+        engine.render(program, settings, progress=lambda i, n: done.append(time.perf_counter()))
         total, cpu = time.perf_counter() - start, time.process_time() - cpu
-    return {"frames": frames, "seconds": total, "cpu": cpu, "drawing": drawing,
+    return {"frames": frames, "seconds": total, "cpu": cpu, "last_frame": done[-1] - start,
             "peak_mib": _peak_mib()}
 
 
@@ -103,6 +102,7 @@ def _child(kind: str, size: int) -> dict[str, float]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--frames-only", action="store_true", help="only the frames table")
     parser.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:
@@ -110,6 +110,9 @@ def main() -> None:
         result = measure_frames(size) if kind == "frames" else measure_compile(
             size, kind == "one_line")
         print(json.dumps(result))
+        return
+    if args.frames_only:
+        _frames_table(args.quick)
         return
     sizes = [10_000, 100_000] if args.quick else [10_000, 100_000, 300_000, 1_000_000]
     print(f"{'lines':>9}{'commands':>10}{'MB':>7}{'s':>8}{'cpu s':>8}{'µs/line':>9}"
@@ -124,13 +127,19 @@ def main() -> None:
           f"{one['seconds']:.2f} s ({one['cpu']:.2f} s of CPU), peak {one['peak_mib']:.0f} MiB")
     print("s: wall-clock seconds of compile_source; cpu s: its process's CPU time (on a shared "
           "machine, what the work costs)")
-    print(f"\n{'frames':>7}{'s':>8}{'ms/frame':>10}{'drawing s':>11}{'after':>8}{'peak MiB':>10}")
-    for frames in ([100, 1000] if args.quick else [100, 1000, 3000, 10_000]):
+    _frames_table(args.quick)
+
+
+def _frames_table(quick: bool) -> None:
+    print(f"\n{'frames':>7}{'s':>8}{'cpu s':>8}{'ms/frame':>10}{'last frame s':>14}"
+          f"{'after':>8}{'peak MiB':>10}")
+    for frames in ([100, 1000] if quick else [100, 1000, 3000, 10_000]):
         r = _child("frames", frames)
-        print(f"{r['frames']:>7}{r['seconds']:>8.2f}{r['seconds'] / r['frames'] * 1e3:>10.2f}"
-              f"{r['drawing']:>11.2f}{r['seconds'] / r['drawing'] - 1:>8.0%}"
-              f"{r['peak_mib']:>10.0f}")
-    print("after: how much longer the whole render takes than drawing its frames alone")
+        print(f"{r['frames']:>7}{r['seconds']:>8.2f}{r['cpu']:>8.2f}"
+              f"{r['seconds'] / r['frames'] * 1e3:>10.2f}{r['last_frame']:>14.2f}"
+              f"{r['seconds'] / r['last_frame'] - 1:>8.0%}{r['peak_mib']:>10.0f}")
+    print("last frame s: when the last frame was done (its files written); after: how much "
+          "longer the render took than that (the animation file)")
 
 
 if __name__ == "__main__":
