@@ -12,6 +12,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from moviola import compiler
 from moviola.compiler import CompileError, compile_source, fastpath, parser
 from moviola.compiler.commands import BY_NAME, COMMANDS, args_of
 
@@ -52,11 +53,17 @@ def scripts(draw: st.DrawFn) -> str:
     return "".join(pieces)
 
 
+def lark_alone(text: str, filename: str = "<string>", *, skip_unknown: bool = False
+               ) -> parser.Parsed:
+    """What Lark alone makes of ``text``: the parser as it was before the fast path."""
+    return parser._lark_from(text, filename, [], 0, skip_unknown)
+
+
 def outcome(text: str, lark_only: bool, monkeypatch: pytest.MonkeyPatch) -> object:
     """The program's ops and warnings, or the diagnostics of the CompileError."""
     with monkeypatch.context() as patch:
         if lark_only:
-            patch.setattr(fastpath, "parse", lambda text, filename: ([], 0))
+            patch.setattr(compiler, "parse_all", lark_alone)
         try:
             program = compile_source(text, "f.mdl")
         except CompileError as err:
@@ -65,10 +72,8 @@ def outcome(text: str, lark_only: bool, monkeypatch: pytest.MonkeyPatch) -> obje
             program.knobs.names, program.knobs.values.tolist(), program.lights)
 
 
-def lark_nodes(text: str, monkeypatch: pytest.MonkeyPatch) -> tuple[object, ...]:
-    with monkeypatch.context() as patch:
-        patch.setattr(fastpath, "parse", lambda text, filename: ([], 0))
-        return parser.parse_all(text, "f.mdl").script.commands
+def lark_nodes(text: str) -> tuple[object, ...]:
+    return lark_alone(text, "f.mdl").script.commands
 
 
 @settings(max_examples=400, deadline=None)
@@ -77,7 +82,8 @@ def test_the_fast_path_and_lark_agree(text: str) -> None:
     with pytest.MonkeyPatch.context() as monkeypatch:
         fast, lark_from = fastpath.parse(text, "f.mdl")
         if lark_from is None:
-            assert tuple(fast) == lark_nodes(text, monkeypatch)
+            assert tuple(fast) == lark_nodes(text)
+        assert parser.parse_all(text, "f.mdl") == lark_alone(text, "f.mdl")
         assert outcome(text, False, monkeypatch) == outcome(text, True, monkeypatch)
 
 
@@ -86,9 +92,8 @@ def test_course_scripts_agree(path: Path, monkeypatch: pytest.MonkeyPatch) -> No
     text = path.read_text()
     fast, lark_from = fastpath.parse(text, path.name)
     if lark_from is None:
-        with monkeypatch.context() as patch:
-            patch.setattr(fastpath, "parse", lambda text, filename: ([], 0))
-            assert tuple(fast) == parser.parse_all(text, path.name).script.commands
+        assert tuple(fast) == lark_alone(text, path.name).script.commands
+    assert parser.parse_all(text, path.name) == lark_alone(text, path.name)
 
 
 def test_plain_scripts_take_it_and_odd_ones_do_not() -> None:
@@ -114,3 +119,19 @@ def test_nodes_and_programs_are_slotted_and_pickle() -> None:
     assert all(not hasattr(op, "__dict__") for op in program.ops)
     again = pickle.loads(pickle.dumps(program))
     assert again.ops == program.ops and dataclasses.fields(again) == dataclasses.fields(program)
+
+
+def test_after_the_lines_lark_parses_the_fast_path_goes_on(monkeypatch: pytest.MonkeyPatch
+                                                           ) -> None:
+    def not_to_the_end(*args: object) -> None:
+        raise AssertionError("Lark parsed to the end")
+
+    text = ("box 0 0 0 1 1 1\ntexture 1 k\nframes 9 vary k 0 8 0 1 ease_in\nmesh :a.obj\n"
+            "sphere 0 0 0 5 // the fast path again\n")
+    alone = lark_alone(text, "f.mdl")
+    monkeypatch.setattr(parser, "_lark_from", not_to_the_end)
+    parsed = parser.parse_all(text, "f.mdl")
+    assert [type(c).__name__ for c in parsed.script.commands] == [
+        "Shape", "NoEffect", "Frames", "Vary", "Mesh", "Shape"]
+    assert parsed == alone
+    assert parsed.script.commands[-1].span == parser.Span("f.mdl", 5, 1, 5, 7)

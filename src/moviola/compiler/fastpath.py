@@ -151,32 +151,65 @@ class _Bail(Exception):
     """Something only the Lark path may decide (it gives the diagnostics)."""
 
 
+class Reader:
+    """The fast path over one text, read in stretches: ``read`` from a position to the first
+    command it cannot take; ``resume`` finds the next line it can start again at."""
+
+    def __init__(self, text: str, filename: str) -> None:
+        self.text = text
+        self.regex, self.plans = _grammar()
+        self.lines = _Lines(text, filename)
+
+    def read(self, pos: int) -> tuple[list[nodes.Command], list[tuple[int, int]], int | None]:
+        """The commands from ``pos`` on, where each starts and ends, and the position of the
+        first command it cannot take (None: it read to the end)."""
+        text, regex, plans = self.text, self.regex, self.plans
+        pos, end = _LEAD.match(text, pos).end(), len(text)  # type: ignore[union-attr]
+        out: list[nodes.Command] = []
+        where: list[tuple[int, int]] = []
+        try:
+            while pos < end:
+                m = regex.match(text, pos)
+                if m is None:
+                    return out, where, pos
+                out.append(_node(m, plans[m.lastgroup], self.lines))  # type: ignore[index]
+                where.append((pos, m.end()))
+                pos = m.end()
+        except _Bail:
+            return out, where, pos
+        return out, where, None
+
+    def line_start(self, pos: int) -> int:
+        return self.text.rfind("\n", 0, pos) + 1
+
+    def line_of(self, pos: int) -> int:
+        return self.lines.span(pos, 0).line
+
+    def resume(self, pos: int) -> int | None:
+        """The start of the first line after ``pos``'s whose first command the fast path
+        takes, or None."""
+        text, end = self.text, len(self.text)
+        start = text.find("\n", pos) + 1
+        while 0 < start < end:
+            first = _LEAD.match(text, start).end()  # type: ignore[union-attr]
+            if first < end and self.regex.match(text, first) is not None:
+                return start
+            start = text.find("\n", max(first, start)) + 1
+        return None
+
+
 def parse(text: str, filename: str) -> tuple[list[nodes.Command], int | None]:
     """The commands of ``text`` read by the fast path, and where Lark must take over (None:
     nowhere, the fast path read it all). At the first command it cannot take, it stops and
     gives back the command before it too (Lark might read that one on: ``sphere 0 0 0 5 k``
     then ``-1``), so Lark starts at a command keyword both paths agree is one."""
-    regex, plans = _grammar()
-    lines = _Lines(text, filename)
-    pos, end = _LEAD.match(text).end(), len(text)  # type: ignore[union-attr]
-    out: list[nodes.Command] = []
-    starts: list[int] = []
-    try:
-        while pos < end:
-            m = regex.match(text, pos)
-            if m is None:
-                break
-            out.append(_node(m, plans[m.lastgroup], lines))  # type: ignore[index]
-            starts.append(pos)
-            pos = m.end()
-        else:
-            return out, None
-    except _Bail:
-        pass
+    out, where, stopped = Reader(text, filename).read(0)
+    if stopped is None:
+        return out, None
     if not out:
         return out, 0
     out.pop()
-    return out, starts[-1]
+    return out, where[-1][0]
 
 
 def _node(m: re.Match[str], plan: Plan, lines: _Lines) -> Any:
