@@ -45,9 +45,17 @@ pop
 """
 
 
-def script(lines: int, one_line: bool = False) -> str:
-    """About ``lines`` lines of mixed commands (or the same commands on one line)."""
+def script(lines: int, one_line: bool = False, odd: bool = False) -> str:
+    """About ``lines`` lines of mixed commands (or the same commands on one line; or with a
+    line every 100 the fast path leaves to Lark: ``texture``, ``mesh``, an easing)."""
     body = HEADER + BLOCK * max(1, lines // BLOCK.count("\n"))
+    if odd:
+        rows = body.split("\n")
+        unusual = ("texture 1 2 k", "mesh :tri.obj", "vary k 0 9 0 1 ease_in")
+        scales = [i for i, row in enumerate(rows) if row == "scale 1 1 1"]
+        for n, i in enumerate(scales[::7]):  # one in 7 blocks of 14 lines
+            rows[i] = unusual[n % 3]
+        body = "\n".join(rows)
     if one_line:  # a line comment would end it: none there
         body = body.replace(" // a comment", "").replace("# a hash comment\n", "")
         return body.replace("\n", " ")
@@ -58,15 +66,17 @@ def _peak_mib() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # kB on Linux
 
 
-def measure_compile(lines: int, one_line: bool) -> dict[str, float]:
+def measure_compile(lines: int, one_line: bool, odd: bool = False) -> dict[str, float]:
     """In this process: compile the script, its time and the peak memory of the process."""
     from moviola.compiler import compile_source
 
     compile_source(script(20))  # the parser loaded, as in a real run
-    text = script(lines, one_line)
+    text = script(lines, one_line, odd)
     before = _peak_mib()
     start, cpu = time.perf_counter(), time.process_time()
-    program = compile_source(text)
+    with tempfile.TemporaryDirectory() as folder:
+        (Path(folder) / "tri.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+        program = compile_source(text, cwd=Path(folder))
     seconds, cpu = time.perf_counter() - start, time.process_time() - cpu
     return {"lines": text.count("\n") + 1, "commands": len(program.ops), "chars": len(text),
             "seconds": seconds, "cpu": cpu, "peak_mib": _peak_mib(), "text_mib": before}
@@ -108,7 +118,7 @@ def main() -> None:
     if args.child:
         kind, size = args.child[0], int(args.child[1])
         result = measure_frames(size) if kind == "frames" else measure_compile(
-            size, kind == "one_line")
+            size, kind == "one_line", kind == "odd")
         print(json.dumps(result))
         return
     if args.frames_only:
@@ -122,6 +132,9 @@ def main() -> None:
         print(f"{r['lines']:>9}{r['commands']:>10}{r['chars'] / 1e6:>7.1f}{r['seconds']:>8.2f}"
               f"{r['cpu']:>8.2f}{r['seconds'] / r['lines'] * 1e6:>9.2f}"
               f"{r['cpu'] / r['lines'] * 1e6:>8.2f}{r['peak_mib']:>10.0f}")
+    odd = _child("odd", 100_000 if args.quick else 1_000_000)
+    print(f"{odd['lines']} lines, one in 100 left to Lark: {odd['seconds']:.2f} s "
+          f"({odd['cpu']:.2f} s of CPU), peak {odd['peak_mib']:.0f} MiB")
     one = _child("one_line", 70_000 if args.quick else 700_000)
     print(f"one line of {one['chars'] / 1e6:.1f} MB, {one['commands']} commands: "
           f"{one['seconds']:.2f} s ({one['cpu']:.2f} s of CPU), peak {one['peak_mib']:.0f} MiB")
