@@ -166,7 +166,8 @@ async def upload(request: Request) -> Response:
         return PlainTextResponse(f"too large: a page may upload {cap} more bytes",
                                  status_code=413, headers={"Connection": "close"})
     try:
-        files.write_atomic(files.confined(page.folder, page.folder / name), body)
+        files.write_atomic(files.confined(page.folder, page.folder / name), body,
+                           root=page.folder)  # made inside the folder held open
     except OSError as exc:  # EscapeError among them
         return PlainTextResponse(f"cannot store '{name}': {exc}", status_code=400)
     page.uploaded_bytes += len(body)

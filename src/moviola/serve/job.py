@@ -156,7 +156,7 @@ def _animation(job: Job, images: list[np.ndarray], fps: float) -> bytes:
 
     if job.kind == "gif":
         return encode_animation(images, "gif", fps)
-    path = write_mp4(images, job.page_dir / "download.mp4", fps)
+    path = write_mp4(images, job.page_dir / "download.mp4", fps, root=job.page_dir)
     try:
         return path.read_bytes()
     finally:
