@@ -32,6 +32,8 @@ FORMS: list[tuple[str, type]] = [
     ("ambient 50 50 50", nodes.Ambient),
     ("constants c 1 2 3 4 5 6 7 8 9", nodes.Constants),
     ("constants c 1 2 3 4 5 6 7 8 9 10 11 12", nodes.Constants),
+    ("finish c", nodes.Finish), ("finish c reflect .5", nodes.Finish),
+    ("finish c transmit 0.9 ior 1.33 shine 20", nodes.Finish),
     *((f"shading {m}", nodes.Shading)
       for m in ("wireframe", "flat", "gouraud", "goroud", "phong", "raytrace")),
     ("frames 10", nodes.Frames), ("basename out/anim", nodes.Basename),
@@ -42,7 +44,7 @@ FORMS: list[tuple[str, type]] = [
     ("save_knobs pose", nodes.SaveKnobs), ("tween 0 9 a b", nodes.Tween),
     ("save out/face.png", nodes.Save), ("save face", nodes.Save), ("display", nodes.Display),
     ("screen 640 480", nodes.Screen), ("camera 0 0 500 0 0 0", nodes.Camera),
-    ("focal 300", nodes.Focal), ("generate_rayfiles", nodes.NoEffect), ("web", nodes.NoEffect),
+    ("focal 300", nodes.Focal), ("generate_rayfiles", nodes.Rayfiles), ("web", nodes.NoEffect),
     ("texture", nodes.NoEffect), ("texture wood 1 2 .5 grain", nodes.NoEffect),
     ("ident", nodes.Ident), ("apply", nodes.Apply), ("clear", nodes.Clear),
 ]

@@ -267,8 +267,8 @@ def test_scene_fields_and_camera() -> None:
 def test_shading_spellings() -> None:
     program = compile_source("shading goroud shading raytrace shading WIREFRAME")
     assert [op.mode for op in program.ops if isinstance(op, ops.SetShading)] == [
-        "gouraud", "phong", "wireframe"]
-    assert len(program.warnings) == 2
+        "gouraud", "raytrace", "wireframe"]
+    assert len(program.warnings) == 1
 
 
 def test_mesh_paths(tmp_path: Path) -> None:

@@ -12,25 +12,25 @@ Output: ``Program``; or ``CompileError`` carrying every error (and warning) at o
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from moviola import files, settings
-from moviola.compiler import legacy, light_forms, nodes
+from moviola.compiler import finishes, legacy, light_forms, nodes
 from moviola.compiler.animation import KnobCommand, knob_table
 from moviola.compiler.builder import short
 from moviola.compiler.commands import TABLE
 from moviola.compiler.places import Places
 from moviola.compiler.symbols import Definition, SymbolTable
-from moviola.diagnostics import CompileError, Diagnostic, Severity, Span
+from moviola.diagnostics import CompileError, Diagnostic, Severity, Span, closest
 from moviola.geometry.solids import SOLIDS
 from moviola.program import ops
 
 SHADING: dict[str, ops.ShadingMode] = {
     "wireframe": "wireframe", "flat": "flat", "gouraud": "gouraud", "phong": "phong",
-    "goroud": "gouraud", "raytrace": "phong"}
+    "goroud": "gouraud", "raytrace": "raytrace"}
 
 
 @dataclass
@@ -45,6 +45,7 @@ class _Scene:
     eye_aim: tuple[ops.Vec3, ops.Vec3] | None = None
     focal: tuple[float, Span] | None = None
     lights: list[ops.Light] = field(default_factory=list)
+    rayfiles: bool = False
 
 
 class Analyzer:
@@ -87,9 +88,12 @@ class Analyzer:
             for kind in legacy.STACK_ONLY:
                 self.handlers[kind] = lambda c: self.diagnostics.append(
                     legacy.no_stack(c, first_use))
+        finished, diags = finishes.read(self.script.commands)
+        self.diagnostics.extend(diags)
         for i, cmd in enumerate(self.script.commands):
             if isinstance(cmd, nodes.Constants):
-                self.symbols.define_material(_material(cmd), Definition(i, cmd.name.span))
+                material = finishes.apply(_material(cmd), finished.get(cmd.name.text))
+                self.symbols.define_material(material, Definition(i, cmd.name.span))
             elif isinstance(cmd, nodes.SaveCoordSystem):
                 self.symbols.define_coord_system(cmd.name, i)
         for index, cmd in enumerate(self.script.commands):
@@ -122,7 +126,8 @@ class Analyzer:
             ops=tuple(self.ops), width=scene.width, height=scene.height,
             frames=scene.frames or 1, basename=basename, knobs=table,
             lights=tuple(scene.lights) or (ops.DEFAULT_LIGHT,), ambient=scene.ambient,
-            camera=camera, source_path=None, warnings=tuple(ordered), legacy=self.legacy)
+            camera=camera, rayfiles=scene.rayfiles, source_path=None, warnings=tuple(ordered),
+            legacy=self.legacy)
 
     # -- resolution helpers --------------------------------------------------------------------
     def material(self, name: nodes.Name | None) -> ops.Material:
@@ -259,9 +264,6 @@ class Analyzer:
     def _shading(self, c: nodes.Shading) -> None:
         if c.mode == "goroud":
             self.warn("'goroud' is an old spelling of 'gouraud'", c.span, "write shading gouraud")
-        elif c.mode == "raytrace":
-            self.warn("shading raytrace is rendered as phong (there is no ray tracer yet)",
-                      c.span)
         self.ops.append(ops.SetShading(SHADING[c.mode], c.span))
 
     # -- animation, output, view ---------------------------------------------------------------
@@ -348,8 +350,22 @@ class Analyzer:
             return
         self.scene.focal = (c.length, c.span)
 
+    def _finish(self, c: nodes.Finish) -> None:
+        """Read in the first walk (``run``: ``finishes``); here only its name is checked."""
+        if c.name.text not in self.symbols.materials:
+            self.warn(f"finish names undefined constants '{c.name.text}'; it has no effect",
+                      c.name.span, _near(c.name.text, self.symbols.materials))
+
+    def _rayfiles(self, c: nodes.Rayfiles) -> None:
+        self.scene.rayfiles = True
+
     def _no_effect(self, c: nodes.NoEffect) -> None:
         self.warn(f"{c.command} has no effect (not implemented yet)", c.span)
+
+
+def _near(name: str, known: Mapping[str, object]) -> str | None:
+    near = closest(name, list(known))
+    return f"did you mean '{near}'?" if near else None
 
 
 def _material(c: nodes.Constants) -> ops.Material:

@@ -124,6 +124,13 @@ class Builder:
         return nodes.Mesh(material, str(path), self._span(path),
                           None if coords is None else self.name(coords), span)
 
+    def finish(self, children: list[Token | None], span: Span) -> nodes.Finish:
+        """``finish NAME`` and the names and numbers after it, each with its span."""
+        name = children[1]
+        assert name is not None
+        words = tuple((self.word(t), self._span(t)) for t in children[2:] if t is not None)
+        return nodes.Finish(self.name(name), words, span)
+
     def command(self, name: str, children: list[Token | None]) -> Any:
         """The node of one command (errors found on the way are appended to diagnostics)."""
         keyword = children[0]
@@ -193,7 +200,7 @@ class Builder:
         return nodes.Name(axis.text.lower(), axis.span)
 
     def word(self, tok: Token) -> str | float:
-        """An argument of ``texture``: a number or a name's text."""
+        """An argument of ``texture`` or ``finish``: a number or a name's text."""
         return self.number(tok) if tok.type == "NUMBER" else self.name(tok).text
 
 

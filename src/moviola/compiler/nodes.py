@@ -162,6 +162,17 @@ class Constants:
 
 
 @dataclass(frozen=True)
+class Finish:
+    """``finish NAME [reflect R] [transmit T] [ior N] [shine E]``: ``words`` are the tokens
+    after the name as written (a property's name as text, or a number), each with its span;
+    pairing and checking them is the analyzer's job."""
+
+    name: Name
+    words: tuple[tuple[str | float, Span], ...]
+    span: Span
+
+
+@dataclass(frozen=True)
 class Shading:
     """``mode`` lower-cased as written (``goroud`` and ``raytrace`` included)."""
 
@@ -277,8 +288,15 @@ class Focal:
 
 
 @dataclass(frozen=True)
+class Rayfiles:
+    """``generate_rayfiles``: also write each frame as a POV-Ray scene."""
+
+    span: Span
+
+
+@dataclass(frozen=True)
 class NoEffect:
-    """``generate_rayfiles``, ``web``, ``texture …``: accepted, warned about, not executed."""
+    """``web``, ``texture …``: accepted, warned about, not executed."""
 
     command: str
     span: Span
@@ -308,9 +326,9 @@ Command = (
     Push | Pop | Move | Scale | Rotate | SaveCoordSystem
     | Shape | Line | Mesh
     | Circle | Hermite | Bezier | QBezier
-    | Light | Ambient | Constants | Shading
+    | Light | Ambient | Constants | Finish | Shading
     | Frames | Basename | Vary | SetKnob | SetKnobs | SaveKnobs | Tween
-    | Save | Display | Screen | Camera | Focal | NoEffect
+    | Save | Display | Screen | Camera | Focal | Rayfiles | NoEffect
     | Ident | Apply | Clear
 )
 

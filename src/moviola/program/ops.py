@@ -24,18 +24,27 @@ from moviola.diagnostics import Diagnostic, Span
 
 Vec3 = tuple[float, float, float]
 Axis = Literal["x", "y", "z"]
-ShadingMode = Literal["wireframe", "flat", "gouraud", "phong"]
-SHADING_MODES: tuple[ShadingMode, ...] = ("wireframe", "flat", "gouraud", "phong")
+ShadingMode = Literal["wireframe", "flat", "gouraud", "phong", "raytrace"]
+SHADING_MODES: tuple[ShadingMode, ...] = ("wireframe", "flat", "gouraud", "phong", "raytrace")
+DEFAULT_SHINE = 4.0  # the course's specular exponent
+DEFAULT_IOR = 1.5  # glass
 
 
 @dataclass(frozen=True)
 class Material:
-    """Reflection coefficients per channel (r, g, b) for ambient, diffuse and specular light."""
+    """Reflection coefficients per channel (r, g, b) for ambient, diffuse and specular light,
+    and the ``finish`` of the constants: mirror fraction ``reflect`` and transmitted fraction
+    ``transmit`` (each 0–1, summing to at most 1; the ray tracer's), index of refraction
+    ``ior``, specular exponent ``shine`` (every shading mode)."""
 
     name: str
     ka: Vec3
     kd: Vec3
     ks: Vec3
+    reflect: float = 0.0
+    transmit: float = 0.0
+    ior: float = DEFAULT_IOR
+    shine: float = DEFAULT_SHINE
 
 
 DEFAULT_MATERIAL = Material("default", (0.2, 0.2, 0.2), (0.5, 0.5, 0.5), (0.5, 0.5, 0.5))
@@ -300,6 +309,7 @@ class Program:
     lights: tuple[Light, ...] = (DEFAULT_LIGHT,)
     ambient: Vec3 = DEFAULT_AMBIENT
     camera: Camera | None = None
+    rayfiles: bool = False  # generate_rayfiles: write each frame as a POV-Ray scene too
     source_path: str | None = None
     warnings: tuple[Diagnostic, ...] = ()
     # The earlier assignments' form (the script uses ident or apply): move, scale and rotate

@@ -3,9 +3,10 @@
 Input: normals (per face or per vertex), the scene's lights and ambient colour, a material.
 Knows: the lighting equation, per colour channel c,
 
-    I_c = ambient_c ka_c + sum over lights [ C_c kd_c max(N.L, 0) + C_c ks_c max(R.V, 0)^4 ]
+    I_c = ambient_c ka_c + sum over lights [ C_c kd_c max(N.L, 0) + C_c ks_c max(R.V, 0)^E ]
 
-with N, L, V unit vectors, R = 2 (N.L) N - L and the view vector V = (0, 0, 1); the result is
+with N, L, V unit vectors, R = 2 (N.L) N - L, the view vector V = (0, 0, 1) and E the
+material's ``shine`` (4, the course's exponent, unless a ``finish`` says otherwise); the result is
 clamped to [0, 255]. Choice for lights behind the surface (N.L <= 0): the diffuse term is 0 and
 the specular term is taken as it falls out of the formula with R.V clamped at 0 (no extra cut).
 A zero (or non-finite) normal is treated as (0, 0, 1).
@@ -82,11 +83,13 @@ def _unit(normals: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
             np.where(ok, nz / safe, 1.0))
 
 
-def shade(normals: np.ndarray, scene: LightingScene, material: np.ndarray) -> np.ndarray:
+def shade(normals: np.ndarray, scene: LightingScene, material: np.ndarray,
+          shine: float = ops.DEFAULT_SHINE) -> np.ndarray:
     """Colours ``(n, 3) float64`` in [0, 255] for ``normals (n, 3)`` (any length).
 
-    ``material (3, 3)`` rows ka, kd, ks. The loop is over lights (few); each line is the same
-    IEEE operation as in ``_kernels._phong`` so both give identical numbers.
+    ``material (3, 3)`` rows ka, kd, ks; ``shine`` the specular exponent (a finish's). The loop
+    is over lights (few); each line is the same IEEE operation as in ``_kernels._phong`` so
+    both give identical numbers (for the course's exponent 4, the only one the kernels know).
     """
     normals = np.asarray(normals, dtype=np.float64).reshape(-1, 3)
     nx, ny, nz = _unit(normals)
@@ -99,7 +102,7 @@ def shade(normals: np.ndarray, scene: LightingScene, material: np.ndarray) -> np
         diffuse = np.where(ndl > 0.0, ndl, 0.0)
         t = np.where(rv > 0.0, rv, 0.0)
         t2 = t * t
-        spec = t2 * t2
+        spec = t2 * t2 if shine == ops.DEFAULT_SHINE else t ** shine
         for c in range(3):
             out[:, c] = out[:, c] + lc[c] * kd[c] * diffuse
             out[:, c] = out[:, c] + lc[c] * ks[c] * spec

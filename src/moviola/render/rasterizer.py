@@ -19,7 +19,7 @@ from typing import Protocol
 
 import numpy as np
 
-from moviola.program.ops import Material, ShadingMode
+from moviola.program.ops import DEFAULT_SHINE, Material, ShadingMode
 from moviola.render import camera, lighting, raster
 from moviola.render.canvas import Canvas
 
@@ -70,34 +70,48 @@ class ViewMesh:
         return normals if self.clip is None else self.clip.extend(normals)
 
 
-Fill = Callable[[Canvas, ViewMesh, lighting.LightingScene, np.ndarray], int]
+Fill = Callable[[Canvas, ViewMesh, lighting.LightingScene, Material], int]
 
 
 def _wireframe(canvas: Canvas, mesh: ViewMesh, scene: lighting.LightingScene,
-               material: np.ndarray) -> int:
+               material: Material) -> int:
     return raster.draw_wireframe(canvas, mesh.screen, mesh.faces, WHITE)
 
 
 def _flat(canvas: Canvas, mesh: ViewMesh, scene: lighting.LightingScene,
-          material: np.ndarray) -> int:
-    return raster.fill_flat(canvas, mesh.screen, mesh.view, mesh.faces, scene, material)
+          material: Material) -> int:
+    coefficients = lighting.material_array(material)
+    if material.shine == DEFAULT_SHINE:
+        return raster.fill_flat(canvas, mesh.screen, mesh.view, mesh.faces, scene, coefficients)
+    # Another exponent (a finish's shine): each face lit here, filled in its one colour.
+    faces = np.ascontiguousarray(mesh.faces, dtype=np.int32)
+    tri = mesh.view[faces]  # (F, 3, 3)
+    colors = lighting.shade(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), scene,
+                            coefficients, material.shine)
+    corners = np.arange(3 * len(faces), dtype=np.int32).reshape(-1, 3)
+    return raster.fill_gouraud(canvas, mesh.screen[faces].reshape(-1, 3), corners,
+                               np.repeat(colors, 3, axis=0))
 
 
 def _gouraud(canvas: Canvas, mesh: ViewMesh, scene: lighting.LightingScene,
-             material: np.ndarray) -> int:
-    colors = lighting.shade(mesh.vertex_normals(), scene, material)
+             material: Material) -> int:
+    colors = lighting.shade(mesh.vertex_normals(), scene, lighting.material_array(material),
+                            material.shine)
     return raster.fill_gouraud(canvas, mesh.screen, mesh.faces, colors)
 
 
 def _phong(canvas: Canvas, mesh: ViewMesh, scene: lighting.LightingScene,
-           material: np.ndarray) -> int:
+           material: Material) -> int:
+    # The per-pixel kernel knows the course's exponent only (a finish's shine is not used).
     return raster.fill_phong(canvas, mesh.screen, mesh.faces, mesh.vertex_normals(), scene,
-                             material)
+                             lighting.material_array(material))
 
 
-# The one place a shading mode is looked at: each fill returns the faces it dropped.
+# The one place a shading mode is looked at: each fill returns the faces it dropped. A solid
+# drawn in raytrace mode reaches a rasterizer only where no ray tracer is asked for (a
+# ``Scene``'s preview); it is filled as Phong, the normals the ray tracer uses.
 FILLS: dict[ShadingMode, Fill] = {"wireframe": _wireframe, "flat": _flat,
-                                  "gouraud": _gouraud, "phong": _phong}
+                                  "gouraud": _gouraud, "phong": _phong, "raytrace": _phong}
 
 
 class Rasterizer:
@@ -115,7 +129,7 @@ class Rasterizer:
             return
         fill = FILLS[shading]
         mesh = self._to_screen(vertices_world, faces)
-        self.dropped += fill(self.canvas, mesh, self.scene, lighting.material_array(material))
+        self.dropped += fill(self.canvas, mesh, self.scene, material)
 
     def _to_screen(self, vertices_world: np.ndarray, faces: np.ndarray) -> ViewMesh:
         """The mesh in view and screen space, clipped at the near plane where it reaches it."""
