@@ -29,7 +29,7 @@ from moviola.output import frame_path
 from moviola.program import ops
 from moviola.render import camera, lighting
 from moviola.render.canvas import Canvas
-from moviola.render.rasterizer import Rasterizer
+from moviola.renderers import renderer_for
 from moviola.settings import RenderSettings
 
 
@@ -78,14 +78,15 @@ def draw(program: ops.Program, index: int, knobs: dict[str, float], settings: Re
         canvas = Canvas(width, height)
     else:
         canvas.clear()
-    renderer = Rasterizer(canvas, _view(program.camera, width, height,
-                                        (program.width, program.height)),
-                          _lighting(program.lights, program.ambient))
+    renderer = renderer_for(program, canvas, _view(program.camera, width, height,
+                                                   (program.width, program.height)),
+                            _lighting(program.lights, program.ambient), settings)
     interpreter = Interpreter(renderer, settings.steps, settings.limits.max_mesh_triangles)
     # Overflow to inf/NaN is expected from hostile transforms: such primitives are counted
     # and skipped, so NumPy's warnings would only be noise.
     with np.errstate(all="ignore"):
         outputs = interpreter.run(program, knobs)
+        renderer.finish()
     return FrameResult(index, canvas.image(), tuple(outputs), renderer.dropped)
 
 

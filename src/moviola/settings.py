@@ -19,6 +19,8 @@ DEFAULT_WIDTH = 500  # the course's canvas when a script has no ``screen``
 DEFAULT_HEIGHT = 500
 DEFAULT_FPS = 50.0  # 2/100 s per frame, the course's GIF delay
 DEFAULT_STEPS = 100  # tessellation steps of spheres, tori and curves
+DEFAULT_MAX_DEPTH = 5  # reflected and refracted rays recurse this deep (--max-depth)
+MAX_AA = 16  # --aa N: at most 16 x 16 samples per pixel
 MIN_STEPS = 3
 
 # Stills: what ``save`` may write, by suffix (``.png`` when a path has none).
@@ -78,8 +80,14 @@ class RenderSettings:
     # Files only inside output_dir, meshes only from the script's folders (MDL.md; like
     # POV-Ray's I/O restrictions); True lifts it (--allow-anywhere).
     allow_anywhere: bool = False
+    aa: int = 1  # N x N samples per pixel (--aa), rasterizer and ray tracer alike
+    max_depth: int = DEFAULT_MAX_DEPTH  # the ray tracer's recursion (--max-depth)
 
     def __post_init__(self) -> None:
+        if not 1 <= self.aa <= MAX_AA:
+            raise ValueError(f"aa must be 1 to {MAX_AA}, got {self.aa}")
+        if not 0 <= self.max_depth <= 100:
+            raise ValueError(f"max_depth must be 0 to 100, got {self.max_depth}")
         if self.format not in ANIMATION_FORMATS:
             raise ValueError(f"unknown animation format {self.format!r}; use one of "
                              + ", ".join(ANIMATION_FORMATS))

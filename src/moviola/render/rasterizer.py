@@ -43,6 +43,10 @@ class Renderer(Protocol):
         """Back to a black image and an empty z-buffer (MDL's ``clear``)."""
         ...
 
+    def finish(self) -> None:
+        """Complete the picture on the canvas (a renderer that defers its work does it now)."""
+        ...
+
 
 def _count_non_finite(items: np.ndarray) -> int:
     """How many of ``items (n, k, 3)`` have a NaN or infinite coordinate (they are not drawn)."""
@@ -117,10 +121,14 @@ FILLS: dict[ShadingMode, Fill] = {"wireframe": _wireframe, "flat": _flat,
 class Rasterizer:
     """Draws each call at once (the course's immediate mode) on ``canvas``."""
 
-    def __init__(self, canvas: Canvas, view: camera.View, scene: lighting.LightingScene) -> None:
+    def __init__(self, canvas: Canvas, view: camera.View, scene: lighting.LightingScene,
+                 samples: int = 1) -> None:
         self.canvas = canvas
         self.view = view
         self.scene = scene
+        # Sub-pixels per pixel side: the canvas is that much larger, screen x and y are
+        # stretched so that sub-pixel centres sit at integer coordinates (``--aa``).
+        self.samples = samples
         self.dropped = 0  # triangles/segments dropped for non-finite coordinates
 
     def draw_mesh(self, vertices_world: np.ndarray, faces: np.ndarray, material: Material,
@@ -129,7 +137,18 @@ class Rasterizer:
             return
         fill = FILLS[shading]
         mesh = self._to_screen(vertices_world, faces)
+        if self.samples > 1:
+            mesh = ViewMesh(self._stretch(mesh.screen), mesh.view, mesh.faces, mesh.source_view,
+                            mesh.source_faces, mesh.clip)
         self.dropped += fill(self.canvas, mesh, self.scene, material)
+
+    def _stretch(self, screen: np.ndarray) -> np.ndarray:
+        """Screen x, y -> sub-pixel x, y: pixel i's sub-pixel k (of n) has its centre at
+        i + (k + 0.5) / n - 0.5."""
+        n = self.samples
+        out = np.array(screen, dtype=np.float64)
+        out[:, :2] = n * (out[:, :2] + 0.5) - 0.5
+        return out
 
     def _to_screen(self, vertices_world: np.ndarray, faces: np.ndarray) -> ViewMesh:
         """The mesh in view and screen space, clipped at the near plane where it reaches it."""
@@ -154,6 +173,9 @@ class Rasterizer:
 
     def clear(self) -> None:
         self.canvas.clear()
+
+    def finish(self) -> None:
+        """Nothing to do: every call was drawn at once."""
 
     def draw_edges(self, edges_world: np.ndarray, rgb: np.ndarray) -> None:
         if len(edges_world) == 0:

@@ -1,0 +1,3 @@
+import numpy as np
+
+def build_bvh(tris_view: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...

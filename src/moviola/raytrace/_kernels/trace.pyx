@@ -1,0 +1,361 @@
+# cython: language_level=3
+# distutils: extra_compile_args=-fopenmp
+# distutils: extra_link_args=-fopenmp
+"""The ray tracer's hot loop: rays through a BVH of triangles, Phong at each hit, shadow rays,
+mirror reflection and refraction; rows of the picture in parallel (OpenMP).
+
+Input (all C-contiguous; view space, x right, y up, the viewer looking down -z):
+``tris (T, 9)`` and ``normals (T, 9)`` (three vertices, three vertex normals, in the BVH's
+order), ``mat (T,) int32`` into ``mats (M, 13)`` (ka rgb, kd rgb, ks rgb, reflect, transmit,
+ior, shine), the BVH ``bounds (N, 6)``, ``links (N, 2) int32`` (``bvh.pyx``), ``lights (L, 6)``
+(unit direction towards the light, colour), ``ambient (3,)``.
+Knows: the course's Phong equation with a shadow ray per light (a transmitting surface passes
+its ``transmit`` fraction of the light, without bending it); a surface's colour is
+``(1 - reflect - transmit) * phong + reflect * mirror + transmit * refracted``, Snell's law with
+total internal reflection (its share goes to the mirror ray); rays recurse to ``max_depth``
+(beyond it they see black). Triangles are two-sided: the normals are turned to face the ray, so
+the back faces of glass refract the right way. Secondary and shadow rays start ``eps`` off the
+surface along its geometric normal (no acne). Primary rays: ``perspective`` 0 — orthographic
+along -z from z = ``z_start`` through (column, world row); 1 — from the eye at the origin,
+direction ((x - W/2) / F, (y - H/2) / F, -1), hits nearer than depth 1 (the rasterizer's near
+plane) ignored. Each pixel takes ``aa x aa`` samples at the centres of a regular grid of
+sub-pixels.
+Output: ``color (H, W, 3) uint8`` (the mean of the samples, each clamped to 0-255, truncated)
+and ``zbuf (H, W) float64`` (the nearest sample's depth as the rasterizer stores it: z, or
+1 / depth in perspective; -inf where no ray hit), written in place. Every pixel is computed
+alone, in a fixed order, so the picture is the same for any number of threads.
+"""
+
+from cython.parallel cimport prange
+from libc.math cimport INFINITY, pow, sqrt
+from libc.stdint cimport int32_t, uint8_t
+
+cdef enum:
+    _STACK = 64
+    _MAT = 13
+    _SHADOW_STEPS = 32
+
+
+cdef struct Scene:
+    const double* tris
+    const double* normals
+    const int32_t* mat
+    const double* mats
+    const double* bounds
+    const int32_t* links
+    const double* lights
+    int nlights
+    double ambient[3]
+    double eps
+    int max_depth
+
+
+cdef struct Hit:
+    double t
+    double u
+    double v
+    int tri
+
+
+cdef inline double _dot(const double* a, const double* b) noexcept nogil:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+cdef inline void _cross(const double* a, const double* b, double* out) noexcept nogil:
+    out[0] = a[1] * b[2] - a[2] * b[1]
+    out[1] = a[2] * b[0] - a[0] * b[2]
+    out[2] = a[0] * b[1] - a[1] * b[0]
+
+
+cdef inline bint _unit(double* v) noexcept nogil:
+    cdef double n = sqrt(_dot(v, v))
+    if not n > 0:
+        return False
+    v[0] /= n
+    v[1] /= n
+    v[2] /= n
+    return True
+
+
+cdef inline double _box(const double* b, const double* o, const double* inv, double tmin,
+                        double tmax) noexcept nogil:
+    """Where the ray enters box ``b`` within (tmin, tmax), or INFINITY if it misses."""
+    cdef int k
+    cdef double t0, t1, s
+    for k in range(3):
+        t0 = (b[k] - o[k]) * inv[k]
+        t1 = (b[3 + k] - o[k]) * inv[k]
+        if t0 > t1:
+            t0, t1 = t1, t0
+        if t0 > tmin:
+            tmin = t0
+        if t1 < tmax:
+            tmax = t1
+    return tmin if tmin <= tmax else INFINITY
+
+
+cdef inline void _triangle(const double* p, int tri, const double* o, const double* d,
+                           double tmin, Hit* h) noexcept nogil:
+    """Moller-Trumbore, both sides: record the hit in ``h`` if nearer than ``h.t``."""
+    cdef double e1[3]
+    cdef double e2[3]
+    cdef double s[3]
+    cdef double q[3]
+    cdef double pv[3]
+    cdef double det, inv, u, v, t
+    cdef int k
+    for k in range(3):
+        e1[k] = p[3 + k] - p[k]
+        e2[k] = p[6 + k] - p[k]
+        s[k] = o[k] - p[k]
+    _cross(d, e2, pv)
+    det = _dot(e1, pv)
+    if det == 0.0:
+        return
+    inv = 1.0 / det
+    u = _dot(s, pv) * inv
+    if u < 0.0 or u > 1.0:
+        return
+    _cross(s, e1, q)
+    v = _dot(d, q) * inv
+    if v < 0.0 or u + v > 1.0:
+        return
+    t = _dot(e2, q) * inv
+    if t > tmin and t < h.t:
+        h.t, h.u, h.v, h.tri = t, u, v, tri
+
+
+cdef bint _nearest(const Scene* s, const double* o, const double* d, double tmin,
+                   Hit* h) noexcept nogil:
+    """The nearest hit beyond ``tmin`` along o + t d (any length of d)."""
+    cdef double inv[3]
+    cdef int stack[_STACK]
+    cdef int sp = 0, node, k, first, count, left
+    cdef double tl, tr
+    for k in range(3):
+        inv[k] = 1.0 / d[k] if d[k] != 0.0 else 1e300
+    h.t = INFINITY
+    h.tri = -1
+    if _box(s.bounds, o, inv, tmin, INFINITY) == INFINITY:
+        return False
+    stack[0] = 0
+    sp = 1
+    while sp > 0:
+        sp -= 1
+        node = stack[sp]
+        first, count = s.links[2 * node], s.links[2 * node + 1]
+        if count > 0:
+            for k in range(first, first + count):
+                _triangle(&s.tris[9 * k], k, o, d, tmin, h)
+            continue
+        left = first
+        tl = _box(&s.bounds[6 * left], o, inv, tmin, h.t)
+        tr = _box(&s.bounds[6 * (left + 1)], o, inv, tmin, h.t)
+        if sp + 2 > _STACK:
+            continue  # deeper than any SAH tree of a real scene; cannot happen below 2**32
+        if tl <= tr:
+            if tr != INFINITY:
+                stack[sp] = left + 1
+                sp += 1
+            if tl != INFINITY:
+                stack[sp] = left
+                sp += 1
+        else:
+            if tl != INFINITY:
+                stack[sp] = left
+                sp += 1
+            stack[sp] = left + 1
+            sp += 1
+    return h.tri >= 0
+
+
+cdef void _geometric_normal(const Scene* s, int tri, double* ng) noexcept nogil:
+    cdef const double* p = &s.tris[9 * tri]
+    cdef double e1[3]
+    cdef double e2[3]
+    cdef int k
+    for k in range(3):
+        e1[k] = p[3 + k] - p[k]
+        e2[k] = p[6 + k] - p[k]
+    _cross(e1, e2, ng)
+    if not _unit(ng):
+        ng[0], ng[1], ng[2] = 0.0, 0.0, 1.0
+
+
+cdef double _light_through(const Scene* s, const double* p, const double* l) noexcept nogil:
+    """The fraction of a directional light that reaches ``p`` along ``l``."""
+    cdef double o[3]
+    cdef double ng[3]
+    cdef double f = 1.0, side
+    cdef Hit h
+    cdef int k, step
+    o[0], o[1], o[2] = p[0], p[1], p[2]
+    for step in range(_SHADOW_STEPS):
+        if not _nearest(s, o, l, 0.0, &h):
+            return f
+        f *= s.mats[_MAT * s.mat[h.tri] + 10]
+        if f == 0.0:
+            return 0.0
+        _geometric_normal(s, h.tri, ng)
+        side = 1.0 if _dot(ng, l) > 0 else -1.0
+        for k in range(3):
+            o[k] = o[k] + h.t * l[k] + side * s.eps * ng[k]
+    return 0.0
+
+
+cdef void _phong(const Scene* s, const double* m, const double* p, const double* n,
+                 const double* ng, const double* v, double* out) noexcept nogil:
+    """The course's Phong equation at ``p`` (shading normal n, geometric ng, both facing the
+    viewer ``v``), each light weighted by what of it gets through; clamped to 0-255."""
+    cdef double q[3]
+    cdef double r[3]
+    cdef const double* l
+    cdef double ndl, rv, t, spec, seen
+    cdef int i, c
+    for c in range(3):
+        out[c] = s.ambient[c] * m[c]
+        q[c] = p[c] + s.eps * ng[c]
+    for i in range(s.nlights):
+        l = &s.lights[6 * i]
+        if _dot(ng, l) <= 0.0:
+            continue  # the light is behind the surface: it shades itself
+        seen = _light_through(s, q, l)
+        if seen == 0.0:
+            continue
+        ndl = _dot(n, l)
+        for c in range(3):
+            r[c] = 2.0 * ndl * n[c] - l[c]
+        rv = _dot(r, v)
+        t = rv if rv > 0.0 else 0.0
+        spec = t * t * t * t if m[12] == 4.0 else pow(t, m[12])
+        if ndl < 0.0:
+            ndl = 0.0
+        for c in range(3):
+            out[c] += seen * (l[3 + c] * m[3 + c] * ndl + l[3 + c] * m[6 + c] * spec)
+    for c in range(3):
+        out[c] = 0.0 if not out[c] > 0.0 else (255.0 if out[c] > 255.0 else out[c])
+
+
+cdef bint _radiance(const Scene* s, const double* o, const double* d, double tmin, int depth,
+                    double* out, double* t_hit) noexcept nogil:
+    """The colour seen along o + t d (black if nothing is hit); the hit's t in ``t_hit``."""
+    cdef Hit h
+    cdef double p[3]
+    cdef double n[3]
+    cdef double ng[3]
+    cdef double v[3]
+    cdef double rd[3]
+    cdef double q[3]
+    cdef double sub[3]
+    cdef double ignored, w_local, w_mirror, w_glass, cosi, eta, k2, a, b, c0
+    cdef const double* m
+    cdef const double* vn
+    cdef int c
+    cdef bint entering
+    out[0] = out[1] = out[2] = 0.0
+    if not _nearest(s, o, d, tmin, &h):
+        return False
+    t_hit[0] = h.t
+    m = &s.mats[_MAT * s.mat[h.tri]]
+    vn = &s.normals[9 * h.tri]
+    a, b, c0 = 1.0 - h.u - h.v, h.u, h.v
+    for c in range(3):
+        p[c] = o[c] + h.t * d[c]
+        n[c] = a * vn[c] + b * vn[3 + c] + c0 * vn[6 + c]
+        v[c] = -d[c]
+    _unit(v)
+    _geometric_normal(s, h.tri, ng)
+    if not _unit(n):
+        n[0], n[1], n[2] = ng[0], ng[1], ng[2]
+    entering = _dot(ng, v) >= 0.0
+    if not entering:  # a back face: both normals turned to face the ray
+        for c in range(3):
+            ng[c] = -ng[c]
+            n[c] = -n[c]
+    _phong(s, m, p, n, ng, v, out)
+    w_mirror, w_glass = m[9], m[10]
+    if depth >= s.max_depth or w_mirror + w_glass == 0.0:
+        return True
+    w_local = 1.0 - w_mirror - w_glass
+    for c in range(3):
+        out[c] *= w_local
+    cosi = _dot(n, v)
+    if w_glass > 0.0:
+        eta = 1.0 / m[11] if entering else m[11]
+        k2 = 1.0 - eta * eta * (1.0 - cosi * cosi)
+        if k2 < 0.0:
+            w_mirror += w_glass  # total internal reflection
+        else:
+            for c in range(3):
+                rd[c] = -eta * v[c] + (eta * cosi - sqrt(k2)) * n[c]
+                q[c] = p[c] - s.eps * ng[c]
+            _unit(rd)
+            _radiance(s, q, rd, 0.0, depth + 1, sub, &ignored)
+            for c in range(3):
+                out[c] += w_glass * sub[c]
+    if w_mirror > 0.0:
+        for c in range(3):
+            rd[c] = 2.0 * cosi * n[c] - v[c]
+            q[c] = p[c] + s.eps * ng[c]
+        _radiance(s, q, rd, 0.0, depth + 1, sub, &ignored)
+        for c in range(3):
+            out[c] += w_mirror * sub[c]
+    return True
+
+
+cdef void _row(const Scene* s, int row, uint8_t[:, :, ::1] color, double[:, ::1] zbuf,
+               int aa, int perspective, double focal, double z_start) noexcept nogil:
+    cdef int height = color.shape[0], width = color.shape[1], col, a, b, c
+    cdef double o[3]
+    cdef double d[3]
+    cdef double rgb[3]
+    cdef double acc[3]
+    cdef double x, y, t, z, best
+    for col in range(width):
+        acc[0] = acc[1] = acc[2] = 0.0
+        best = -INFINITY
+        for a in range(aa):
+            for b in range(aa):
+                x = col + (b + 0.5) / aa - 0.5
+                y = (height - 1 - row) + (aa - a - 0.5) / aa - 0.5
+                if perspective:
+                    o[0] = o[1] = o[2] = 0.0
+                    d[0], d[1], d[2] = (x - width / 2.0) / focal, (y - height / 2.0) / focal, -1.0
+                    if _radiance(s, o, d, 1.0, 0, rgb, &t):
+                        z = 1.0 / t
+                        best = z if z > best else best
+                else:
+                    o[0], o[1], o[2] = x, y, z_start
+                    d[0], d[1], d[2] = 0.0, 0.0, -1.0
+                    if _radiance(s, o, d, 0.0, 0, rgb, &t):
+                        z = z_start - t
+                        best = z if z > best else best
+                for c in range(3):
+                    acc[c] += rgb[c]
+        for c in range(3):
+            color[row, col, c] = <uint8_t>(acc[c] / (aa * aa))
+        zbuf[row, col] = best
+
+
+def trace_kernel(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, const double[:, ::1] tris,
+                 const double[:, ::1] normals, const int32_t[::1] mat,
+                 const double[:, ::1] mats, const double[:, ::1] bounds,
+                 const int32_t[:, ::1] links, const double[:, ::1] lights,
+                 const double[::1] ambient, double eps, int max_depth, int aa,
+                 int perspective, double focal, double z_start, int threads):
+    """Trace every pixel of ``color``/``zbuf`` (see the module docstring)."""
+    cdef Scene s
+    cdef int row, height = color.shape[0]
+    if tris.shape[0] == 0:
+        color[:, :, :] = 0
+        zbuf[:, :] = -INFINITY
+        return
+    s.tris, s.normals, s.mat, s.mats = &tris[0, 0], &normals[0, 0], &mat[0], &mats[0, 0]
+    s.bounds, s.links = &bounds[0, 0], &links[0, 0]
+    s.lights = &lights[0, 0] if lights.shape[0] > 0 else NULL
+    s.nlights = lights.shape[0]
+    s.ambient[0], s.ambient[1], s.ambient[2] = ambient[0], ambient[1], ambient[2]
+    s.eps, s.max_depth = eps, max_depth
+    for row in prange(height, nogil=True, schedule="dynamic", chunksize=1,
+                      num_threads=threads):
+        _row(&s, row, color, zbuf, aa, perspective, focal, z_start)

@@ -1,0 +1,90 @@
+"""The ray-tracing renderer: collects a frame's calls, traces them when the picture is asked for.
+
+Input: the interpreter's calls (``draw_mesh`` and ``draw_edges`` in world space, as the
+rasterizer gets them), the canvas, the view, the packed lights, the samples per pixel side and
+the ray depth.
+Knows: which calls join the traced scene (solids, in every mode but wireframe) and which are
+drawn over the traced picture through its depth by the rasterizer (lines, curves, wireframe
+solids: ``render.overlay``); when to trace again (only after new calls).
+Output: the canvas's colour and z-buffer (the rasterizer's conventions: z, or 1 / depth in
+perspective), like the rasterizer's.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from moviola.program.ops import Material, ShadingMode
+from moviola.raytrace import scene as scenes
+from moviola.raytrace._kernels.trace import trace_kernel
+from moviola.render import camera, lighting
+from moviola.render.canvas import Canvas
+from moviola.render.overlay import Overlay
+from moviola.render.rasterizer import Rasterizer
+
+
+def trace(canvas: Canvas, view: camera.View, lights: lighting.LightingScene,
+          scene: scenes.TraceScene, aa: int = 1, max_depth: int = 5, threads: int = 1) -> None:
+    """Trace ``scene`` into ``canvas`` (every pixel written), ``aa`` x ``aa`` samples each."""
+    if aa < 1 or max_depth < 0:
+        raise ValueError(f"aa must be >= 1 and max_depth >= 0, got {aa}, {max_depth}")
+    trace_kernel(canvas.color, canvas.zbuf, scene.tris, scene.normals, scene.mat,
+                 scene.materials, scene.bounds, scene.links,
+                 np.ascontiguousarray(lights.lights, dtype=np.float64).reshape(-1, 6),
+                 np.ascontiguousarray(lights.ambient, dtype=np.float64),
+                 scene.eps, max_depth, aa, int(view.perspective), float(view.focal),
+                 scene.z_max + 1.0 + 1e-3 * abs(scene.z_max), max(1, threads))
+
+
+class RayTracer:
+    """The ``Renderer`` of a frame drawn with ``shading raytrace``."""
+
+    def __init__(self, canvas: Canvas, view: camera.View, lights: lighting.LightingScene,
+                 aa: int = 1, max_depth: int = 5, threads: int = 1) -> None:
+        self.canvas = canvas
+        self.view = view
+        self.lights = lights
+        self.aa, self.max_depth, self.threads = aa, max_depth, threads
+        self.raster = Rasterizer(canvas, view, lights)  # draws the overlay
+        self.overlay = Overlay()
+        self.builder = scenes.SceneBuilder()
+        self.traced = False
+        self.scene_dropped = 0
+
+    @property
+    def dropped(self) -> int:
+        return self.raster.dropped + self.scene_dropped
+
+    def draw_mesh(self, vertices_world: np.ndarray, faces: np.ndarray, material: Material,
+                  shading: ShadingMode) -> None:
+        if shading == "wireframe":
+            self.overlay.mesh(vertices_world, faces, material, shading)
+        elif len(faces):
+            self.builder.add(camera.to_view(self.view, vertices_world), faces, material,
+                             smooth=shading != "flat")
+        self.traced = False
+
+    def draw_edges(self, edges_world: np.ndarray, rgb: np.ndarray) -> None:
+        self.overlay.edges(edges_world, rgb)
+        self.traced = False
+
+    def finish(self) -> None:
+        """Trace the solids so far, then draw the overlay over them (once per change)."""
+        if self.traced:
+            return
+        scene = self.builder.build()
+        self.scene_dropped = scene.dropped
+        trace(self.canvas, self.view, self.lights, scene, self.aa, self.max_depth, self.threads)
+        self.raster.dropped = 0
+        self.overlay.draw_on(self.raster)
+        self.traced = True
+
+    def snapshot(self) -> np.ndarray:
+        self.finish()
+        return self.canvas.image().copy()
+
+    def clear(self) -> None:
+        self.builder = scenes.SceneBuilder()
+        self.overlay = Overlay()
+        self.canvas.clear()
+        self.traced = False
