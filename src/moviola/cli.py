@@ -86,6 +86,23 @@ def _steps(text: str) -> int:
     return value
 
 
+def _aa(text: str) -> int:
+    value = _positive_int(text)
+    if value > defaults.MAX_AA:
+        raise argparse.ArgumentTypeError(f"must be between 1 and {defaults.MAX_AA}")
+    return value
+
+
+def _depth(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from exc
+    if not 0 <= value <= 100:
+        raise argparse.ArgumentTypeError("must be between 0 and 100")
+    return value
+
+
 def _positive_float(text: str) -> float:
     try:
         value = float(text)
@@ -120,6 +137,12 @@ def _add_render_flags(render: argparse.ArgumentParser) -> None:
     render.add_argument("--steps", type=_steps,
                         help="tessellation steps for spheres, tori, curves "
                              f"(default {defaults.DEFAULT_STEPS})")
+    render.add_argument("--aa", type=_aa, default=None, metavar="N",
+                        help="anti-aliasing: NxN samples per pixel (default 1, or the "
+                        "--quality preset's)")
+    render.add_argument("--max-depth", type=_depth, default=defaults.DEFAULT_MAX_DEPTH,
+                        metavar="N", help="ray tracing: reflection and refraction depth "
+                        f"(default {defaults.DEFAULT_MAX_DEPTH})")
     render.add_argument("--resume", action="store_true",
                         help="keep animation frames already written, render the rest")
     render.add_argument("--max-frames", type=_positive_int, default=Limits.max_frames,
@@ -353,7 +376,8 @@ def settings_from(args: argparse.Namespace) -> RenderSettings:
         fps=args.fps or defaults.DEFAULT_FPS,
         format=args.format or defaults.DEFAULT_ANIMATION_FORMAT, size=args.size,
         resume=args.resume, quiet=args.quiet,
-        limits=limits, allow_anywhere=getattr(args, "allow_anywhere", False))
+        limits=limits, allow_anywhere=getattr(args, "allow_anywhere", False),
+        aa=args.aa or quality.samples, max_depth=args.max_depth)
 
 
 def _progress(console: Console, frames: int) -> tuple[object, object]:

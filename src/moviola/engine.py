@@ -78,9 +78,13 @@ def draw(program: ops.Program, index: int, knobs: dict[str, float], settings: Re
         canvas = Canvas(width, height)
     else:
         canvas.clear()
-    renderer = renderer_for(program, canvas, _view(program.camera, width, height,
-                                                   (program.width, program.height)),
-                            _lighting(program.lights, program.ambient), settings)
+    view = _view(program.camera, width, height, (program.width, program.height))
+    lights = _lighting(program.lights, program.ambient)
+    if settings.write_files and (program.rayfiles or settings.format == "pov"):
+        from moviola.export import pov  # the frame as a POV-Ray scene, beside its image
+
+        pov.write_frame(program, index, knobs, settings, view, lights)
+    renderer = renderer_for(program, canvas, view, lights, settings)
     interpreter = Interpreter(renderer, settings.steps, settings.limits.max_mesh_triangles)
     # Overflow to inf/NaN is expected from hostile transforms: such primitives are counted
     # and skipped, so NumPy's warnings would only be noise.

@@ -30,7 +30,8 @@ MESH_FORMATS = (".obj", ".stl", ".ply", ".off")
 # Animations: the format names of ``--format`` and the suffix of the file each writes
 # (``frames``: only the frame files, no animation file).
 ANIMATION_SUFFIX = {"gif": ".gif", "apng": ".png", "webp": ".webp", "mp4": ".mp4"}
-ANIMATION_FORMATS = (*ANIMATION_SUFFIX, "frames")
+# ``pov``: the frame files, each frame also as a POV-Ray scene (``anim/NAME000.pov``).
+ANIMATION_FORMATS = (*ANIMATION_SUFFIX, "frames", "pov")
 DEFAULT_ANIMATION_FORMAT = "gif"
 
 

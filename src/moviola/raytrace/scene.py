@@ -45,6 +45,7 @@ class TraceScene:
     links: np.ndarray
     eps: float
     dropped: int
+    smooth: np.ndarray  # (T,) bool: vertex normals (else the face normal at every vertex)
 
     @property
     def z_max(self) -> float:
@@ -59,6 +60,7 @@ class SceneBuilder:
     tris: list[np.ndarray] = field(default_factory=list)
     normals: list[np.ndarray] = field(default_factory=list)
     mat: list[np.ndarray] = field(default_factory=list)
+    smooth: list[np.ndarray] = field(default_factory=list)
     materials: dict[ops.Material, int] = field(default_factory=dict)
     dropped: int = 0
 
@@ -79,12 +81,14 @@ class SceneBuilder:
         self.tris.append(tris[ok].reshape(-1, 9))
         self.normals.append(np.nan_to_num(normals[ok]).reshape(-1, 9))
         self.mat.append(np.full(int(ok.sum()), index, dtype=np.int32))
+        self.smooth.append(np.full(int(ok.sum()), smooth, dtype=bool))
 
     def build(self) -> TraceScene:
         """The frame's scene: the triangles in the BVH's order."""
         tris = np.concatenate([np.zeros((0, 9)), *self.tris])
         normals = np.concatenate([np.zeros((0, 9)), *self.normals])
         mat = np.concatenate([np.zeros(0, dtype=np.int32), *self.mat])
+        smooth = np.concatenate([np.zeros(0, dtype=bool), *self.smooth])
         bounds, links, order = build_bvh(tris.reshape(-1, 3, 3))
         rows = [material_row(m) for m in self.materials] or [[0.0] * 13]
         size = float(np.abs(bounds[0]).max()) if len(tris) else 1.0
@@ -92,4 +96,4 @@ class SceneBuilder:
                           np.ascontiguousarray(normals[order]),
                           np.ascontiguousarray(mat[order]),
                           np.ascontiguousarray(rows, dtype=np.float64), bounds, links,
-                          EPS * max(1.0, size), self.dropped)
+                          EPS * max(1.0, size), self.dropped, smooth[order])

@@ -1,0 +1,174 @@
+"""POV-Ray export: a frame as a POV-Ray 3.7 scene (``generate_rayfiles``, ``--format pov``).
+
+Input: a program, a frame's knob values and the render settings (a frame's solids are
+collected by running its ops, as the ray tracer collects them: ``raytrace.scene``).
+Knows: POV-Ray's left-handed axes (Moviola's view space with z negated); the cameras —
+orthographic for the default view, perspective from the eye — placed so that pixel centres
+fall where Moviola's do; the course's Phong terms in POV-Ray's words (pigment kd, diffuse 1,
+ambient ka / kd against ``ambient_light``, phong mean(ks) with phong_size shine; lights as
+parallel light sources; colours / 255); a finish's reflection, transmission and ior; where the
+files go (beside a still's ``save`` files, ``anim/NAME000.pov``… for an animation).
+Output: the scene text (``scene_text``) and the files (``write_frame``). Lines and curves are
+not exported (POV-Ray draws no lines). Render with ``povray +IFILE +W… +H… -A File_Gamma=1``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from moviola import files
+from moviola.interpreter import Interpreter, OutputRequest
+from moviola.output import frame_path
+from moviola.program import ops
+from moviola.raytrace import scene as scenes
+from moviola.render import camera, lighting
+from moviola.settings import RenderSettings
+
+
+class Collector:
+    """A renderer that only collects the solids (lines, curves and wireframe are not
+    exported) into a ``SceneBuilder``."""
+
+    def __init__(self, view: camera.View) -> None:
+        self.view = view
+        self.builder = scenes.SceneBuilder()
+
+    def draw_mesh(self, vertices_world: np.ndarray, faces: np.ndarray, material: ops.Material,
+                  shading: ops.ShadingMode) -> None:
+        if shading != "wireframe" and len(faces):
+            self.builder.add(camera.to_view(self.view, vertices_world), faces, material,
+                             smooth=shading != "flat")
+
+    def draw_edges(self, edges_world: np.ndarray, rgb: np.ndarray) -> None:
+        """Not exported."""
+
+    def snapshot(self) -> np.ndarray:
+        return np.zeros((self.view.height, self.view.width, 3), dtype=np.uint8)
+
+    def clear(self) -> None:
+        self.builder = scenes.SceneBuilder()
+
+    def finish(self) -> None:
+        """Nothing is drawn."""
+
+
+def _vec(v: Sequence[float] | np.ndarray) -> str:
+    """A POV-Ray vector from a view-space one (z negated: POV-Ray is left-handed)."""
+    return f"<{v[0]:.10g}, {v[1]:.10g}, {-v[2]:.10g}>"
+
+
+def _rgb(c: Sequence[float] | np.ndarray) -> str:
+    return f"rgb <{c[0]:.6g}, {c[1]:.6g}, {c[2]:.6g}>"
+
+
+def _camera(view: camera.View, z_front: float) -> str:
+    w, h = view.width, view.height
+    if not view.perspective:
+        # Pixel i's centre is x = i (Moviola); POV-Ray's is location.x - w/2 + i + 0.5.
+        return (f"camera {{ orthographic location <{w / 2 - 0.5:.10g}, {h / 2 - 0.5:.10g}, "
+                f"{-z_front:.10g}> direction <0, 0, 1> right <{w}, 0, 0> up <0, {h}, 0> }}")
+    # The eye at the origin; pixel centres at (i - w/2) / F as Moviola's are (POV-Ray puts
+    # them half a pixel further, hence the direction's -0.5s).
+    return (f"camera {{ perspective location <0, 0, 0> direction <-0.5, -0.5, "
+            f"{view.focal:.10g}> right <{w}, 0, 0> up <0, {h}, 0> }}")
+
+
+def _texture(m: ops.Material) -> str:
+    kd = np.maximum(np.asarray(m.kd, dtype=np.float64), 1e-6)
+    ambient = np.asarray(m.ka) / kd
+    glass = f" transmit {m.transmit:.6g}" if m.transmit else ""
+    pigment = f"pigment {{ color rgb <{kd[0]:.6g}, {kd[1]:.6g}, {kd[2]:.6g}>{glass} }}"
+    finish = (f"finish {{ ambient {_rgb(ambient)} diffuse 1 phong {np.mean(m.ks):.6g} "
+              f"phong_size {m.shine:.6g}" + (f" reflection {m.reflect:.6g}" if m.reflect
+                                             else "") + " }")
+    interior = f" interior {{ ior {m.ior:.6g} }}" if m.transmit else ""
+    return f"texture {{ {pigment} {finish} }}{interior}"
+
+
+def _mesh(tris: np.ndarray, normals: np.ndarray | None, material: ops.Material) -> str:
+    """One ``mesh2`` of ``tris (n, 3, 3)`` (vertices not shared; normals ``(n, 3, 3)``)."""
+    vertices = ",\n".join(_vec(p) for p in tris.reshape(-1, 3))
+    faces = ",\n".join(f"<{3 * i}, {3 * i + 1}, {3 * i + 2}>" for i in range(len(tris)))
+    parts = [f"vertex_vectors {{ {3 * len(tris)},\n{vertices} }}"]
+    if normals is not None:
+        parts.append(f"normal_vectors {{ {3 * len(tris)},\n"
+                     + ",\n".join(_vec(n) for n in normals.reshape(-1, 3)) + " }")
+    parts.append(f"face_indices {{ {len(tris)},\n{faces} }}")
+    return "mesh2 {\n" + "\n".join(parts) + f"\n{_texture(material)}\n}}\n"
+
+
+def _groups(scene: scenes.TraceScene, materials: list[ops.Material]) -> list[str]:
+    """A ``mesh2`` per material and kind of normals; degenerate triangles are left out (they
+    draw nothing in either renderer; POV-Ray would warn about them)."""
+    tris = scene.tris.reshape(-1, 3, 3)
+    normals = scene.normals.reshape(-1, 3, 3)
+    face = np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
+    area = np.linalg.norm(face, axis=1)
+    out = []
+    for index, material in enumerate(materials):
+        for smooth in (False, True):
+            pick = (scene.mat == index) & (scene.smooth == smooth) & (area > 0)
+            if not pick.any():
+                continue
+            n = None
+            if smooth:  # a zero vertex normal takes its face's (POV-Ray refuses zero ones)
+                n = normals[pick].copy()
+                zero = np.linalg.norm(n, axis=2) == 0
+                n[zero] = np.repeat((face[pick] / area[pick, None])[:, None, :], 3, axis=1)[zero]
+            out.append(_mesh(tris[pick], n, material))
+    return out
+
+
+def scene_text(scene: scenes.TraceScene, materials: list[ops.Material], view: camera.View,
+               lights: lighting.LightingScene, max_depth: int) -> str:
+    """The POV-Ray 3.7 scene of a traced frame."""
+    head = ["#version 3.7;",
+            f"global_settings {{ assumed_gamma 1.0 max_trace_level {max_depth + 1} "
+            f"ambient_light {_rgb(lights.ambient / 255.0)} }}",
+            "background { color rgb <0, 0, 0> }",
+            _camera(view, scene.z_max + 1.0 + 1e-3 * abs(scene.z_max))]
+    for direction, color in zip(lights.light_dirs, lights.light_colors, strict=True):
+        head.append(f"light_source {{ {_vec(direction * 1e7)} color {_rgb(color / 255.0)} "
+                    "parallel point_at <0, 0, 0> }")
+    return "\n".join(head) + "\n" + "".join(_groups(scene, materials))
+
+
+def frame_text(program: ops.Program, knobs: dict[str, float], settings: RenderSettings,
+               view: camera.View, lights: lighting.LightingScene
+               ) -> tuple[str, list[OutputRequest]]:
+    """The scene of a frame (its solids as they stand at the end of the frame), and the
+    frame's outputs (for the file names)."""
+    collector = Collector(view)
+    with np.errstate(all="ignore"):
+        outputs = Interpreter(collector, settings.steps,
+                              settings.limits.max_mesh_triangles).run(program, knobs)
+    built = collector.builder.build()
+    return (scene_text(built, list(collector.builder.materials), view, lights,
+                       settings.max_depth), outputs)
+
+
+def paths(program: ops.Program, settings: RenderSettings, index: int,
+          outputs: Sequence[OutputRequest]) -> list[Path]:
+    """Where a frame's scene goes: ``anim/NAME000.pov``… in an animation, else beside each
+    of the still's ``save`` files."""
+    if program.animated:
+        return [frame_path(program, settings, index).with_suffix(".pov")]
+    return [(settings.output_dir / request.op.path).with_suffix(".pov")
+            for request in outputs if isinstance(request.op, ops.Save)]
+
+
+def write_frame(program: ops.Program, index: int, knobs: dict[str, float],
+                settings: RenderSettings, view: camera.View,
+                lights: lighting.LightingScene) -> list[Path]:
+    """Write frame ``index`` as POV-Ray scenes; returns the paths written."""
+    text, outputs = frame_text(program, knobs, settings, view, lights)
+    written = []
+    for path in paths(program, settings, index, outputs):
+        path.parent.mkdir(parents=True, exist_ok=True)
+        if not settings.allow_anywhere:
+            files.confined(settings.output_dir, path)
+        written.append(files.write_atomic(path, text.encode("utf-8")))
+    return written
