@@ -303,3 +303,41 @@ def naive_clip_near(tri: Sequence[Point], near: float) -> list[list[Point]]:
         if (-p[2] >= near) != (-q[2] >= near):
             out.append(_plane_point(p, q, near))
     return [[out[0], out[i], out[i + 1]] for i in range(1, len(out) - 1)]
+
+
+def naive_ray_triangle(tri: Sequence[Point], origin: Point, direction: Point,
+                       tmin: float) -> float | None:
+    """Moller-Trumbore, both sides, as ``raytrace/_kernels/trace.pyx`` writes it: the ray's t
+    at the triangle (t > tmin), or None."""
+    def sub(a: Point, b: Point) -> tuple[float, float, float]:
+        return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
+
+    def cross(a: Point, b: Point) -> tuple[float, float, float]:
+        return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                a[0] * b[1] - a[1] * b[0])
+
+    def dot(a: Point, b: Point) -> float:
+        return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+    e1, e2, s = sub(tri[1], tri[0]), sub(tri[2], tri[0]), sub(origin, tri[0])
+    pv = cross(direction, e2)
+    det = dot(e1, pv)
+    if det == 0.0:
+        return None
+    inv = 1.0 / det
+    u = dot(s, pv) * inv
+    if u < 0.0 or u > 1.0:
+        return None
+    q = cross(s, e1)
+    v = dot(direction, q) * inv
+    if v < 0.0 or u + v > 1.0:
+        return None
+    t = dot(e2, q) * inv
+    return t if t > tmin else None
+
+
+def naive_nearest(tris: Sequence[Sequence[Point]], origin: Point, direction: Point,
+                  tmin: float) -> float:
+    """The nearest t over every triangle, one by one (inf for none): the BVH's twin."""
+    hits = [naive_ray_triangle(tri, origin, direction, tmin) for tri in tris]
+    return min((t for t in hits if t is not None), default=math.inf)

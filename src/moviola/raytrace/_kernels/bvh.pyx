@@ -139,7 +139,11 @@ def build_bvh(tris_view):
     """``tris (T, 3, 3) float64`` -> ``(bounds (N, 6), links (N, 2) int32, order (T,))``."""
     tris = np.ascontiguousarray(tris_view, dtype=np.float64).reshape(-1, 3, 3)
     n = tris.shape[0]
-    box = np.ascontiguousarray(np.concatenate([tris.min(axis=1), tris.max(axis=1)], axis=1))
+    lo, hi = tris.min(axis=1), tris.max(axis=1)
+    # Boxes a hair larger than their triangles: the intersection test's rounding may accept a
+    # point just outside a triangle, and the box must not reject what the test accepts.
+    pad = (1e-9 * (hi - lo).max(axis=1) + 1e-300)[:, None]
+    box = np.ascontiguousarray(np.concatenate([lo - pad, hi + pad], axis=1))
     cen = np.ascontiguousarray(tris.mean(axis=1))
     order = np.arange(n, dtype=np.int32)
     bounds = np.empty((max(2 * n - 1, 1), 6), dtype=np.float64)

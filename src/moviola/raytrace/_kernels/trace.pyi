@@ -4,3 +4,7 @@ def trace_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray, normals:
                  mat: np.ndarray, mats: np.ndarray, bounds: np.ndarray, links: np.ndarray,
                  lights: np.ndarray, ambient: np.ndarray, eps: float, max_depth: int, aa: int,
                  perspective: int, focal: float, z_start: float, threads: int) -> None: ...
+
+def nearest_kernel(tris: np.ndarray, bounds: np.ndarray, links: np.ndarray,
+                   origins: np.ndarray, directions: np.ndarray, tmin: float,
+                   t_out: np.ndarray, tri_out: np.ndarray) -> None: ...

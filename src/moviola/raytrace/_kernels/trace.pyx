@@ -359,3 +359,25 @@ def trace_kernel(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, const double[:, 
     for row in prange(height, nogil=True, schedule="dynamic", chunksize=1,
                       num_threads=threads):
         _row(&s, row, color, zbuf, aa, perspective, focal, z_start)
+
+
+def nearest_kernel(const double[:, ::1] tris, const double[:, ::1] bounds,
+                   const int32_t[:, ::1] links, const double[:, ::1] origins,
+                   const double[:, ::1] directions, double tmin, double[::1] t_out,
+                   int32_t[::1] tri_out):
+    """The nearest hit of each ray ``origins[i] + t directions[i]``, t > tmin: its t (inf for
+    none) and triangle (-1 for none, else an index into ``tris``, in the BVH's order)."""
+    cdef Scene s
+    cdef Hit h
+    cdef Py_ssize_t i
+    if tris.shape[0] == 0:
+        t_out[:] = INFINITY
+        tri_out[:] = -1
+        return
+    s.tris, s.bounds, s.links = &tris[0, 0], &bounds[0, 0], &links[0, 0]
+    with nogil:
+        for i in range(origins.shape[0]):
+            if _nearest(&s, &origins[i, 0], &directions[i, 0], tmin, &h):
+                t_out[i], tri_out[i] = h.t, h.tri
+            else:
+                t_out[i], tri_out[i] = INFINITY, -1
