@@ -70,10 +70,23 @@ def _camera(view: camera.View, z_front: float) -> str:
         # Pixel i's centre is x = i (Moviola); POV-Ray's is location.x - w/2 + i + 0.5.
         return (f"camera {{ orthographic location <{w / 2 - 0.5:.10g}, {h / 2 - 0.5:.10g}, "
                 f"{-z_front:.10g}> direction <0, 0, 1> right <{w}, 0, 0> up <0, {h}, 0> }}")
-    # The eye at the origin; pixel centres at (i - w/2) / F as Moviola's are (POV-Ray puts
-    # them half a pixel further, hence the direction's -0.5s).
-    return (f"camera {{ perspective location <0, 0, 0> direction <-0.5, -0.5, "
-            f"{view.focal:.10g}> right <{w}, 0, 0> up <0, {h}, 0> }}")
+    # The eye at the origin (the scene is sheared to put pixel centres where Moviola's are:
+    # ``_shear``).
+    return (f"camera {{ perspective location <0, 0, 0> direction <0, 0, {view.focal:.10g}> "
+            f"right <{w}, 0, 0> up <0, {h}, 0> }}")
+
+
+def _shear(view: camera.View) -> np.ndarray:
+    """``(3, 3)``: the view-space map applied to the whole scene (vertices, light directions;
+    normals by its inverse transpose) for POV-Ray's perspective camera. POV-Ray casts pixel
+    i's ray through x = i + 0.5 - w/2 at focal distance, Moviola through i - w/2 (y alike);
+    a shear fixing the eye moves every ray onto the other's, and being linear it keeps what
+    each ray hits and parallel light parallel, so silhouettes and shadows are exactly
+    Moviola's. Orthographic: the identity (its camera is placed instead)."""
+    if not view.perspective:
+        return np.eye(3)
+    k = 0.5 / view.focal  # x' = x + k d, y' = y + k d with depth d = -z
+    return np.array([[1.0, 0.0, -k], [0.0, 1.0, -k], [0.0, 0.0, 1.0]])
 
 
 def _texture(m: ops.Material) -> str:
@@ -100,11 +113,12 @@ def _mesh(tris: np.ndarray, normals: np.ndarray | None, material: ops.Material) 
     return "mesh2 {\n" + "\n".join(parts) + f"\n{_texture(material)}\n}}\n"
 
 
-def _groups(scene: scenes.TraceScene, materials: list[ops.Material]) -> list[str]:
+def _groups(scene: scenes.TraceScene, materials: list[ops.Material], shear: np.ndarray
+            ) -> list[str]:
     """A ``mesh2`` per material and kind of normals; degenerate triangles are left out (they
     draw nothing in either renderer; POV-Ray would warn about them)."""
-    tris = scene.tris.reshape(-1, 3, 3)
-    normals = scene.normals.reshape(-1, 3, 3)
+    tris = scene.tris.reshape(-1, 3, 3) @ shear.T
+    normals = scene.normals.reshape(-1, 3, 3) @ np.linalg.inv(shear)
     face = np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
     area = np.linalg.norm(face, axis=1)
     out = []
@@ -125,15 +139,16 @@ def _groups(scene: scenes.TraceScene, materials: list[ops.Material]) -> list[str
 def scene_text(scene: scenes.TraceScene, materials: list[ops.Material], view: camera.View,
                lights: lighting.LightingScene, max_depth: int) -> str:
     """The POV-Ray 3.7 scene of a traced frame."""
+    shear = _shear(view)
     head = ["#version 3.7;",
             f"global_settings {{ assumed_gamma 1.0 max_trace_level {max_depth + 1} "
             f"ambient_light {_rgb(lights.ambient / 255.0)} }}",
             "background { color rgb <0, 0, 0> }",
             _camera(view, scene.z_max + 1.0 + 1e-3 * abs(scene.z_max))]
-    for direction, color in zip(lights.light_dirs, lights.light_colors, strict=True):
+    for direction, color in zip(lights.light_dirs @ shear.T, lights.light_colors, strict=True):
         head.append(f"light_source {{ {_vec(direction * 1e7)} color {_rgb(color / 255.0)} "
                     "parallel point_at <0, 0, 0> }")
-    return "\n".join(head) + "\n" + "".join(_groups(scene, materials))
+    return "\n".join(head) + "\n" + "".join(_groups(scene, materials, shear))
 
 
 def frame_text(program: ops.Program, knobs: dict[str, float], settings: RenderSettings,
