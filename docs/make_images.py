@@ -3,7 +3,8 @@
 Input: ``docs/*.md``. An ```` ```mdl ```` block followed by an image line
 ``![...](images/NAME.png)`` is the script of that picture (a ```` ```python ```` block followed
 by one must leave its picture in a variable ``scene``, a ``moviola.Scene``); the README's two
-hero images come from ``examples/04_lighting.mdl`` and ``examples/06_robot.mdl``.
+hero images come from ``examples/04_lighting.mdl``, ``examples/06_robot.mdl`` and
+``examples/10_raytrace.mdl`` (this one with ``--aa 2``).
 Knows: how the docs keep their pictures small — the scripts set 250×250 canvases themselves,
 solids are tessellated with 40 steps, PNGs are written with full compression, and an animated
 script becomes an animated PNG (APNG).
@@ -28,7 +29,8 @@ DOCS = Path(__file__).resolve().parent
 ROOT = DOCS.parent
 IMAGES = DOCS / "images"
 STEPS = 40
-HEROES = ("04_lighting", "06_robot")
+HEROES = ("04_lighting", "06_robot", "10_raytrace")
+AA = {"10_raytrace": 2}  # examples shown anti-aliased (--aa)
 BLOCK = re.compile(r"^```(mdl|python)\n(.*?)^```\n", re.DOTALL | re.MULTILINE)
 IMAGE = re.compile(r"\s*!\[[^\]]*\]\((images/[\w.-]+\.png)\)")
 
@@ -81,7 +83,8 @@ def main() -> int:
             (DOCS / image).write_bytes(data)
             print(f"{DOCS / image}: {len(data) // 1024} KiB")
     for hero in HEROES:
-        rendering = moviola.render_file(ROOT / "examples" / f"{hero}.mdl", workers=1)
+        rendering = moviola.render_file(ROOT / "examples" / f"{hero}.mdl", workers=1,
+                                        aa=AA.get(hero, 1))
         (IMAGES / f"{hero}.png").write_bytes(png_bytes(rendering.frames, rendering.fps))
     total = sum(p.stat().st_size for p in IMAGES.glob("*.png"))
     print(f"docs/images: {total // 1024} KiB")
