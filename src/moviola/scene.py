@@ -146,12 +146,13 @@ class Scene:
         self._changed()
 
     def shading(self, mode: str) -> None:
-        """Shading from here on: wireframe, flat, gouraud or phong (MDL ``shading``)."""
+        """Shading from here on: wireframe, flat, gouraud, phong or raytrace (MDL ``shading``;
+        raytrace ray traces the whole picture)."""
         key = mode.lower() if isinstance(mode, str) else mode
         known = next((m for m in ops.SHADING_MODES if m == key), None)
         if known is None:
-            raise ValueError(f"unknown shading mode {mode!r}; use wireframe, flat, gouraud "
-                             "or phong")
+            raise ValueError(f"unknown shading mode {mode!r}; use wireframe, flat, gouraud, "
+                             "phong or raytrace")
         self._append(ops.SetShading(known))
 
     def camera(self, eye: object, aim: object, focal: float | None = None) -> None:

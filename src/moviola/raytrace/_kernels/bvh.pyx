@@ -2,7 +2,7 @@
 """A bounding volume hierarchy over triangles, built by the surface area heuristic (binned).
 
 Input: ``tris (T, 3, 3) float64`` (triangle, vertex, xyz).
-Knows: binned SAH (16 bins on each axis of the centroids' box; a split is taken when it is
+Knows: binned SAH (16 bins along the longest axis of the centroids' box; a split is taken when it is
 cheaper than a leaf), leaves of at most 8 triangles unless no split separates them.
 Output: ``bounds (N, 6) float64`` (min xyz, max xyz per node), ``links (N, 2) int32``
 (a leaf: first triangle and count > 0; an inner node: its left child, 0 — the right child is
@@ -12,7 +12,7 @@ The build depends only on ``tris`` (no randomness, no threads), so it is the sam
 
 import numpy as np
 
-from libc.math cimport INFINITY, fmax, fmin
+from libc.math cimport INFINITY
 from libc.stdint cimport int32_t
 
 cdef enum:
@@ -34,10 +34,43 @@ cdef inline void _empty(double* b) noexcept nogil:
 
 
 cdef inline void _grow(double* b, const double* lo, const double* hi) noexcept nogil:
-    cdef int k
-    for k in range(3):
-        b[k] = fmin(b[k], lo[k])
-        b[3 + k] = fmax(b[3 + k], hi[k])
+    # Plain comparisons, not fmin/fmax (library calls without -ffast-math); no NaN reaches here.
+    if lo[0] < b[0]:
+        b[0] = lo[0]
+    if lo[1] < b[1]:
+        b[1] = lo[1]
+    if lo[2] < b[2]:
+        b[2] = lo[2]
+    if hi[0] > b[3]:
+        b[3] = hi[0]
+    if hi[1] > b[4]:
+        b[4] = hi[1]
+    if hi[2] > b[5]:
+        b[5] = hi[2]
+
+
+cdef void _boxes(const double[:, :, ::1] tris, double[:, ::1] box, double[:, ::1] cen
+                 ) noexcept nogil:
+    """Each triangle's box, a hair larger (the intersection test's rounding may accept a
+    point just outside a triangle: the box must not reject what the test accepts), and its
+    centroid."""
+    cdef Py_ssize_t t, k
+    cdef double lo, hi, pad, a, b, c
+    for t in range(tris.shape[0]):
+        pad = 0.0
+        for k in range(3):
+            a, b, c = tris[t, 0, k], tris[t, 1, k], tris[t, 2, k]
+            lo = a if a < b else b
+            lo = lo if lo < c else c
+            hi = a if a > b else b
+            hi = hi if hi > c else c
+            box[t, k], box[t, 3 + k] = lo, hi
+            cen[t, k] = (a + b + c) / 3.0
+            pad = hi - lo if hi - lo > pad else pad
+        pad = 1e-9 * pad + 1e-300
+        for k in range(3):
+            box[t, k] -= pad
+            box[t, 3 + k] += pad
 
 
 cdef int _split(double[:, ::1] box, double[:, ::1] cen, int32_t[::1] order, int first,
@@ -50,12 +83,18 @@ cdef int _split(double[:, ::1] box, double[:, ::1] cen, int32_t[::1] order, int 
     cdef double left_area[_BINS]
     cdef double acc[6]
     cdef int left_count[_BINS]
-    cdef int i, k, axis, b, n, best_axis = -1, best_bin = 0, lo, hi, t
+    cdef int i, k, axis, longest, b, n, best_axis = -1, best_bin = 0, lo, hi, t
     cdef double best = INFINITY, cost, scale, extent
     _empty(cb)
     for i in range(first, first + count):
         _grow(cb, &cen[order[i], 0], &cen[order[i], 0])
-    for axis in range(3):
+    # Only the longest axis of the centroids' box is binned: a third of the work, nearly the
+    # same trees.
+    longest = 0
+    for axis in range(1, 3):
+        if cb[3 + axis] - cb[axis] > cb[3 + longest] - cb[longest]:
+            longest = axis
+    for axis in range(longest, longest + 1):
         extent = cb[3 + axis] - cb[axis]
         if not extent > 0:
             continue
@@ -88,7 +127,9 @@ cdef int _split(double[:, ::1] box, double[:, ::1] cen, int32_t[::1] order, int 
                 best, best_axis, best_bin = cost, axis, b
     if best_axis < 0:
         return 0
-    if count <= _LEAF and best >= _area(node_box) * count:
+    # The cost of a split: one box test (as much as a triangle test, say) plus the triangles
+    # of each side weighted by the chance a ray through this node enters it.
+    if count <= _LEAF and _area(node_box) + best >= _area(node_box) * count:
         return 0
     axis = best_axis
     scale = _BINS / (cb[3 + axis] - cb[axis])
@@ -139,12 +180,9 @@ def build_bvh(tris_view):
     """``tris (T, 3, 3) float64`` -> ``(bounds (N, 6), links (N, 2) int32, order (T,))``."""
     tris = np.ascontiguousarray(tris_view, dtype=np.float64).reshape(-1, 3, 3)
     n = tris.shape[0]
-    lo, hi = tris.min(axis=1), tris.max(axis=1)
-    # Boxes a hair larger than their triangles: the intersection test's rounding may accept a
-    # point just outside a triangle, and the box must not reject what the test accepts.
-    pad = (1e-9 * (hi - lo).max(axis=1) + 1e-300)[:, None]
-    box = np.ascontiguousarray(np.concatenate([lo - pad, hi + pad], axis=1))
-    cen = np.ascontiguousarray(tris.mean(axis=1))
+    box = np.empty((n, 6), dtype=np.float64)
+    cen = np.empty((n, 3), dtype=np.float64)
+    cdef const double[:, :, ::1] tris_v = tris
     order = np.arange(n, dtype=np.int32)
     bounds = np.empty((max(2 * n - 1, 1), 6), dtype=np.float64)
     links = np.zeros((max(2 * n - 1, 1), 2), dtype=np.int32)
@@ -156,5 +194,6 @@ def build_bvh(tris_view):
         bounds[0] = (1.0, 1.0, 1.0, -1.0, -1.0, -1.0)  # an empty box: no ray enters it
         return bounds, links, order
     with nogil:
+        _boxes(tris_v, box_v, cen_v)
         used = _build(box_v, cen_v, order_v, bounds_v, links_v)
     return bounds[:used].copy(), links[:used].copy(), order

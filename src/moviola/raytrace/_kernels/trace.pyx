@@ -48,6 +48,7 @@ cdef struct Scene:
     double ambient[3]
     double eps
     int max_depth
+    bint glass  # some material transmits (shadow rays must look past such surfaces)
 
 
 cdef struct Hit:
@@ -169,6 +170,39 @@ cdef bint _nearest(const Scene* s, const double* o, const double* d, double tmin
     return h.tri >= 0
 
 
+cdef bint _opaque_hit(const Scene* s, const double* o, const double* d) noexcept nogil:
+    """Whether o + t d, t > 0, meets any surface that transmits nothing (any hit will do:
+    the first found ends the search)."""
+    cdef double inv[3]
+    cdef int stack[_STACK]
+    cdef int sp, node, k, first, count
+    cdef Hit h
+    for k in range(3):
+        inv[k] = 1.0 / d[k] if d[k] != 0.0 else 1e300
+    stack[0] = 0
+    sp = 1
+    while sp > 0:
+        sp -= 1
+        node = stack[sp]
+        if _box(&s.bounds[6 * node], o, inv, 0.0, INFINITY) == INFINITY:
+            continue
+        first, count = s.links[2 * node], s.links[2 * node + 1]
+        if count > 0:
+            for k in range(first, first + count):
+                if s.mats[_MAT * s.mat[k] + 10] != 0.0:
+                    continue
+                h.t = INFINITY
+                h.tri = -1
+                _triangle(&s.tris[9 * k], k, o, d, 0.0, &h)
+                if h.tri >= 0:
+                    return True
+        elif sp + 2 <= _STACK:
+            stack[sp] = first + 1
+            stack[sp + 1] = first
+            sp += 2
+    return False
+
+
 cdef void _geometric_normal(const Scene* s, int tri, double* ng) noexcept nogil:
     cdef const double* p = &s.tris[9 * tri]
     cdef double e1[3]
@@ -189,6 +223,10 @@ cdef double _light_through(const Scene* s, const double* p, const double* l) noe
     cdef double f = 1.0, side
     cdef Hit h
     cdef int k, step
+    if _opaque_hit(s, p, l):
+        return 0.0
+    if not s.glass:
+        return 1.0
     o[0], o[1], o[2] = p[0], p[1], p[2]
     for step in range(_SHADOW_STEPS):
         if not _nearest(s, o, l, 0.0, &h):
@@ -356,6 +394,10 @@ def trace_kernel(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, const double[:, 
     s.nlights = lights.shape[0]
     s.ambient[0], s.ambient[1], s.ambient[2] = ambient[0], ambient[1], ambient[2]
     s.eps, s.max_depth = eps, max_depth
+    s.glass = False
+    for row in range(mats.shape[0]):
+        if mats[row, 10] != 0.0:
+            s.glass = True
     for row in prange(height, nogil=True, schedule="dynamic", chunksize=1,
                       num_threads=threads):
         _row(&s, row, color, zbuf, aa, perspective, focal, z_start)

@@ -1,0 +1,195 @@
+"""The ray tracer's speed, against POV-Ray 3.7 on the same triangles and against Intel Embree
+(``embreex``) for the ray queries, in one run.
+
+    python benchmarks/raytrace.py            # the table (a few minutes)
+    python benchmarks/raytrace.py --repeat 1 # one timing each, for a first look
+
+Input: ``benchmarks/scenes/perf_still.mdl`` (the shared still, traced: ``shading raytrace``
+added) and ``examples/10_raytrace.mdl`` (mirror, glass, shadows), both 500x500.
+Knows: how to time a traced frame (``engine.render_frame``: the scene built, its BVH, the
+trace on every core); how POV-Ray renders the exported frame (``export.pov``) on the same
+cores (``+WT<cores>``, no display, PNG written; 1 sample per pixel ``-A``, or about 4 with
+``+A0.0 +AM1 +R2 -J``: threshold 0 supersamples every pixel 2x2); the primary rays of a frame
+for the BVH-vs-Embree rows (one per pixel, one thread each: Embree's ``rtcIntersect1M``
+through embreex, float32; ours, float64).
+Columns: *Moviola frame* is ``engine.render_frame`` (scene, BVH, trace, lines) in this process;
+*POV-Ray trace* is the trace time POV-Ray reports (parsing excluded); *moviola render* and
+*povray* are whole processes on the same scene (start-up, reading, parsing, tracing, PNG).
+Output: a table on stdout. Best of ``--repeat`` runs each.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from moviola import engine
+from moviola.compiler import compile_source
+from moviola.export import pov
+from moviola.raytrace._kernels.trace import nearest_kernel
+from moviola.settings import RenderSettings
+
+ROOT = Path(__file__).resolve().parent.parent
+SCENES = {"perf_still": ROOT / "benchmarks" / "scenes" / "perf_still.mdl",
+          "10_raytrace": ROOT / "examples" / "10_raytrace.mdl"}
+CORES = os.cpu_count() or 1
+
+
+def best(fn: Callable[[], object], repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+def program_of(path: Path):  # noqa: ANN201 - a Program
+    text = path.read_text()
+    if "shading raytrace" not in text:
+        text = "shading raytrace\n" + text
+    return compile_source(text, str(path), cwd=path.parent)
+
+
+def povray(scene_text: str, width: int, height: int, samples: int, repeat: int
+           ) -> tuple[float, float]:
+    """(wall seconds of the whole povray process, its own trace time) for the scene."""
+    exe = shutil.which("povray")
+    if exe is None:
+        raise SystemExit("POV-Ray is needed: apt-get install povray")
+    aa = ["-A"] if samples == 1 else ["+A0.0", "+AM1", "+R2", "-J"]
+    with tempfile.TemporaryDirectory() as tmp:
+        Path(tmp, "f.pov").write_text(scene_text)
+        cmd = [exe, "+If.pov", "+Of.png", f"+W{width}", f"+H{height}", "-D", "-V", "+FN",
+               f"+WT{CORES}", "File_Gamma=1.0", *aa]
+        runs = []
+        for _ in range(repeat):
+            start = time.perf_counter()
+            out = subprocess.run(cmd, cwd=tmp, capture_output=True, text=True, check=True)
+            wall = time.perf_counter() - start
+            found = re.search(r"Trace Time:.*\(([\d.]+) seconds\)", out.stderr + out.stdout)
+            runs.append((wall, float(found.group(1)) if found else float("nan")))
+        return min(runs)
+
+
+def moviola_process(path: Path, aa: int, repeat: int) -> float:
+    """Wall seconds of ``moviola render`` of the traced scene in a new process (start-up,
+    compile, trace, PNG)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        text = path.read_text()
+        Path(tmp, "s.mdl").write_text(text if "shading raytrace" in text
+                                      else "shading raytrace\n" + text)
+        cmd = [sys.executable, "-m", "moviola", "render", "s.mdl", "-o", "out", "-q",
+               "--aa", str(aa)]
+        return best(lambda: subprocess.run(cmd, cwd=tmp, check=True), repeat)
+
+
+def traced_rows(repeat: int) -> list[str]:
+    rows = []
+    for name, path in SCENES.items():
+        program = program_of(path)
+        for aa in (1, 2):
+            settings = RenderSettings(aa=aa, workers=1)
+            ours = best(lambda: engine.render_frame(program, 0, settings), repeat)  # noqa: B023
+            view = engine._view(program.camera, program.width, program.height)
+            lights = engine._lighting(program.lights, program.ambient)
+            text, _ = pov.frame_text(program, program.knobs.at(0), settings, view, lights)
+            triangles = len(_primary_rays(program, program.width, program.height)[0])
+            wall, trace = povray(text, program.width, program.height, aa * aa, repeat)
+            process = moviola_process(path, aa, repeat)
+            rows.append(f"| {name} | {triangles // 1000}k | {aa * aa} | {ours * 1000:.0f} | "
+                        f"{trace * 1000:.0f} | {trace / ours:.1f}x | {process * 1000:.0f} | "
+                        f"{wall * 1000:.0f} | {wall / process:.1f}x |")
+    return rows
+
+
+def _primary_rays(program, width: int, height: int):  # noqa: ANN001, ANN202
+    """The frame's triangles in view space and one orthographic ray per pixel centre."""
+    from moviola.raytrace.scene import SceneBuilder
+
+    view = engine._view(program.camera, width, height)
+    collector = pov.Collector(view)
+    from moviola.interpreter import Interpreter
+
+    Interpreter(collector, 100).run(program, program.knobs.at(0))
+    built: SceneBuilder = collector.builder
+    scene = built.build()
+    tris = scene.tris.reshape(-1, 3, 3)
+    x, y = np.meshgrid(np.arange(width, dtype=np.float64), np.arange(height, dtype=np.float64))
+    if view.perspective:
+        origins = np.zeros((width * height, 3))
+        dirs = np.stack([(x.ravel() - width / 2) / view.focal,
+                         (y.ravel() - height / 2) / view.focal, -np.ones(width * height)], 1)
+    else:
+        origins = np.stack([x.ravel(), y.ravel(), np.full(width * height, scene.z_max + 1)], 1)
+        dirs = np.tile([0.0, 0.0, -1.0], (width * height, 1))
+    return tris, np.ascontiguousarray(origins), np.ascontiguousarray(dirs)
+
+
+def _embree_row(name: str, tris: np.ndarray, origins: np.ndarray, dirs: np.ndarray,
+                repeat: int) -> str:
+    from embreex import rtcore_scene
+    from embreex.mesh_construction import TriangleMesh
+
+    from moviola.raytrace._kernels.bvh import build_bvh
+
+    t = np.empty(len(origins))
+    tri = np.empty(len(origins), dtype=np.int32)
+    b_ours = best(lambda: build_bvh(tris), repeat)
+    bounds, links, order = build_bvh(tris)
+    ordered = np.ascontiguousarray(tris[order].reshape(-1, 9))
+    q_ours = best(lambda: nearest_kernel(ordered, bounds, links, origins, dirs, 0.0, t, tri),
+                  repeat)
+    t32, o32, d32 = (a.astype(np.float32) for a in (tris, origins, dirs))
+
+    def embree_scene() -> object:
+        scene = rtcore_scene.EmbreeScene()
+        TriangleMesh(scene, t32)
+        return scene
+
+    b_emb = best(embree_scene, repeat)
+    scene = embree_scene()
+    q_emb = best(lambda: scene.run(o32, d32, output=1), repeat)  # type: ignore[attr-defined]
+    return (f"| {name} | {len(tris) // 1000}k | {len(origins) // 1000}k | "
+            f"{b_ours * 1000:.0f} | {q_ours * 1000:.0f} | {b_emb * 1000:.0f} | "
+            f"{q_emb * 1000:.0f} | {q_ours / q_emb:.2f} |")
+
+
+def embree_rows(repeat: int) -> list[str]:
+    rows = []
+    for name, path in SCENES.items():
+        program = program_of(path)
+        rows.append(_embree_row(name, *_primary_rays(program, program.width, program.height),
+                                repeat))
+    return rows
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--repeat", type=int, default=3, help="runs per timing (best is kept)")
+    args = parser.parse_args()
+    print(f"{CORES} cores; POV-Ray with +WT{CORES}; Moviola's still on every core\n")
+    print("| scene | triangles | samples/px | Moviola frame ms | POV-Ray trace ms | "
+          "POV-Ray trace / Moviola frame | moviola render ms | povray ms | povray / moviola |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    print("\n".join(traced_rows(args.repeat)))
+    print("\nPrimary rays, one thread: our BVH (float64) against Embree (embreex, float32)\n")
+    print("| scene | triangles | rays | BVH build ms | BVH rays ms | Embree build ms | "
+          "Embree rays ms | BVH / Embree (rays) |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
+    print("\n".join(embree_rows(args.repeat)))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
