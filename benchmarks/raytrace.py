@@ -89,7 +89,7 @@ def moviola_process(path: Path, aa: int, repeat: int) -> float:
         text = path.read_text()
         Path(tmp, "s.mdl").write_text(text if "shading raytrace" in text
                                       else "shading raytrace\n" + text)
-        cmd = [sys.executable, "-m", "moviola", "render", "s.mdl", "-o", "out", "-q",
+        cmd = [sys.executable, "-m", "moviola", "render", "s.mdl", "-o", "out", "--quiet",
                "--aa", str(aa)]
         return best(lambda: subprocess.run(cmd, cwd=tmp, check=True), repeat)
 
@@ -101,7 +101,8 @@ def traced_rows(repeat: int) -> list[str]:
         for aa in (1, 2):
             settings = RenderSettings(aa=aa, workers=1)
             ours = best(lambda: engine.render_frame(program, 0, settings), repeat)  # noqa: B023
-            view = engine._view(program.camera, program.width, program.height)
+            view = engine._view(program.camera, program.width, program.height,
+                                (program.width, program.height))
             lights = engine._lighting(program.lights, program.ambient)
             text, _ = pov.frame_text(program, program.knobs.at(0), settings, view, lights)
             triangles = len(_primary_rays(program, program.width, program.height)[0])
@@ -117,7 +118,7 @@ def _primary_rays(program, width: int, height: int):  # noqa: ANN001, ANN202
     """The frame's triangles in view space and one orthographic ray per pixel centre."""
     from moviola.raytrace.scene import SceneBuilder
 
-    view = engine._view(program.camera, width, height)
+    view = engine._view(program.camera, width, height, (width, height))
     collector = pov.Collector(view)
     from moviola.interpreter import Interpreter
 

@@ -24,6 +24,7 @@ from moviola.interpreter import Interpreter, OutputRequest
 from moviola.output import frame_path
 from moviola.program import ops
 from moviola.raytrace import scene as scenes
+from moviola.raytrace.tracer import traced_space
 from moviola.render import camera, lighting
 from moviola.settings import RenderSettings
 
@@ -39,7 +40,7 @@ class Collector:
     def draw_mesh(self, vertices_world: np.ndarray, faces: np.ndarray, material: ops.Material,
                   shading: ops.ShadingMode) -> None:
         if shading != "wireframe" and len(faces):
-            self.builder.add(camera.to_view(self.view, vertices_world), faces, material,
+            self.builder.add(traced_space(self.view, vertices_world), faces, material,
                              smooth=shading != "flat")
 
     def draw_edges(self, edges_world: np.ndarray, rgb: np.ndarray) -> None:

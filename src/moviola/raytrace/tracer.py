@@ -23,6 +23,14 @@ from moviola.render.overlay import Overlay
 from moviola.render.rasterizer import Rasterizer
 
 
+def traced_space(view: camera.View, vertices_world: np.ndarray) -> np.ndarray:
+    """World -> the space rays are traced in: view space in perspective; screen space for the
+    orthographic view (its framing's uniform scale and offset applied, so rays go straight
+    down -z through pixel centres and depths are the rasterizer's screen z)."""
+    vertices_view = camera.to_view(view, vertices_world)
+    return vertices_view if view.perspective else camera.view_to_screen(view, vertices_view)
+
+
 def trace(canvas: Canvas, view: camera.View, lights: lighting.LightingScene,
           scene: scenes.TraceScene, aa: int = 1, max_depth: int = 5, threads: int = 1) -> None:
     """Trace ``scene`` into ``canvas`` (every pixel written), ``aa`` x ``aa`` samples each."""
@@ -60,7 +68,7 @@ class RayTracer:
         if shading == "wireframe":
             self.overlay.mesh(vertices_world, faces, material, shading)
         elif len(faces):
-            self.builder.add(camera.to_view(self.view, vertices_world), faces, material,
+            self.builder.add(traced_space(self.view, vertices_world), faces, material,
                              smooth=shading != "flat")
         self.traced = False
 
