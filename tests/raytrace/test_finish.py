@@ -59,3 +59,14 @@ def test_shine_in_gouraud_is_the_exponent_of_every_vertex() -> None:
                                  + src.replace("shine 40", "shine 4")).image
     # A narrower highlight: fewer bright pixels.
     assert (sharp > 128).sum() < (soft > 128).sum()
+
+
+def test_shine_in_phong_is_the_exponent_of_every_pixel() -> None:
+    # Per pixel, the fill lights the interpolated normal as lighting.shade does, with the
+    # finish's exponent: a narrower highlight, the same peak.
+    base = ("screen 40 40\nlight 0 0 1 255 255 255\nconstants c 0 0 1 0 0 1 0 0 1\n"
+            "shading phong\nsphere c 20 20 0 15\n")
+    sharp = moviola.render_source(base + "finish c shine 40").image
+    soft = moviola.render_source(base).image
+    assert (sharp > 128).sum() < (soft > 128).sum()
+    assert sharp.max() == soft.max() == 255

@@ -64,6 +64,15 @@ def material_array(material: ops.Material) -> np.ndarray:
     return np.array([material.ka, material.kd, material.ks], dtype=np.float64)
 
 
+def kernel_material(material: ops.Material) -> np.ndarray:
+    """What the fills take: ``material_array``, and a fourth row ``(shine, 0, 0)`` when a
+    finish sets an exponent other than the course's 4."""
+    rows = material_array(material)
+    if material.shine == ops.DEFAULT_SHINE:
+        return rows
+    return np.vstack([rows, [material.shine, 0.0, 0.0]])
+
+
 def scene_from(lights: Sequence[ops.Light], ambient: Sequence[float]) -> LightingScene:
     """Pack lights into arrays, normalising directions (a zero direction is dropped)."""
     dirs = np.array([light.direction for light in lights], dtype=np.float64).reshape(-1, 3)

@@ -85,10 +85,11 @@ def _faces(faces: np.ndarray) -> np.ndarray:
 def _lights(scene: LightingScene, material: np.ndarray
             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The kernels' lighting arguments ``ambient (3,)``, ``lights (L, 6)``, ``material (3, 3)``
-    as float64, or a ValueError."""
+    (or ``(4, 3)``: a fourth row ``(shine, 0, 0)``, a finish's specular exponent) as float64,
+    or a ValueError."""
     mat = np.ascontiguousarray(material, dtype=np.float64)
-    if mat.shape != (3, 3):
-        raise ValueError(f"material must have shape (3, 3), got {mat.shape}")
+    if mat.shape not in ((3, 3), (4, 3)):
+        raise ValueError(f"material must have shape (3, 3) or (4, 3), got {mat.shape}")
     ambient = np.ascontiguousarray(scene.ambient, dtype=np.float64).reshape(3)
     lights = _batch("scene.lights", scene.lights, (6,))
     return ambient, lights, mat

@@ -19,7 +19,7 @@ from typing import Protocol
 
 import numpy as np
 
-from moviola.program.ops import DEFAULT_SHINE, Material, ShadingMode
+from moviola.program.ops import Material, ShadingMode
 from moviola.render import camera, lighting, raster
 from moviola.render.canvas import Canvas
 
@@ -84,17 +84,8 @@ def _wireframe(canvas: Canvas, mesh: ViewMesh, scene: lighting.LightingScene,
 
 def _flat(canvas: Canvas, mesh: ViewMesh, scene: lighting.LightingScene,
           material: Material) -> int:
-    coefficients = lighting.material_array(material)
-    if material.shine == DEFAULT_SHINE:
-        return raster.fill_flat(canvas, mesh.screen, mesh.view, mesh.faces, scene, coefficients)
-    # Another exponent (a finish's shine): each face lit here, filled in its one colour.
-    faces = np.ascontiguousarray(mesh.faces, dtype=np.int32)
-    tri = mesh.view[faces]  # (F, 3, 3)
-    colors = lighting.shade(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), scene,
-                            coefficients, material.shine)
-    corners = np.arange(3 * len(faces), dtype=np.int32).reshape(-1, 3)
-    return raster.fill_gouraud(canvas, mesh.screen[faces].reshape(-1, 3), corners,
-                               np.repeat(colors, 3, axis=0))
+    return raster.fill_flat(canvas, mesh.screen, mesh.view, mesh.faces, scene,
+                            lighting.kernel_material(material))
 
 
 def _gouraud(canvas: Canvas, mesh: ViewMesh, scene: lighting.LightingScene,
@@ -106,9 +97,8 @@ def _gouraud(canvas: Canvas, mesh: ViewMesh, scene: lighting.LightingScene,
 
 def _phong(canvas: Canvas, mesh: ViewMesh, scene: lighting.LightingScene,
            material: Material) -> int:
-    # The per-pixel kernel knows the course's exponent only (a finish's shine is not used).
     return raster.fill_phong(canvas, mesh.screen, mesh.faces, mesh.vertex_normals(), scene,
-                             lighting.material_array(material))
+                             lighting.kernel_material(material))
 
 
 # The one place a shading mode is looked at: each fill returns the faces it dropped. A solid

@@ -16,7 +16,7 @@ the kernels at the end loop over a mesh's faces and call them.
 
 import numpy as np
 
-from libc.math cimport ceil, fabs, frexp, ldexp, sqrt
+from libc.math cimport ceil, fabs, frexp, ldexp, pow, sqrt
 from libc.stdint cimport int32_t, int64_t, uint8_t
 
 from moviola.render._kernels.meshes cimport Vec3, _cross, _face, _gather
@@ -145,9 +145,11 @@ cdef inline Vec3 _phong(double nx, double ny, double nz, const double[::1] ambie
                         const double[:, ::1] lights, const double[:, ::1] material) noexcept nogil:
     """The lighting equation of ``lighting.shade`` for one normal, operation for operation.
 
-    ``lights (L, 6)``: per light the unit direction towards it, then its colour."""
+    ``lights (L, 6)``: per light the unit direction towards it, then its colour; a fourth row
+    of ``material`` holds a finish's specular exponent (else the course's 4)."""
     cdef double length = sqrt(nx * nx + ny * ny + nz * nz)
     cdef double lx, ly, lz, ndl, rv, diffuse, t, t2, spec
+    cdef double shine = material[3, 0] if material.shape[0] > 3 else 4.0
     cdef Py_ssize_t k
     cdef Vec3 c
     if length > 0.0:
@@ -164,7 +166,7 @@ cdef inline Vec3 _phong(double nx, double ny, double nz, const double[::1] ambie
         diffuse = ndl if ndl > 0.0 else 0.0
         t = rv if rv > 0.0 else 0.0
         t2 = t * t
-        spec = t2 * t2
+        spec = t2 * t2 if shine == 4.0 else pow(t, shine)
         c.x = c.x + lights[k, 3] * material[1, 0] * diffuse
         c.x = c.x + lights[k, 3] * material[2, 0] * spec
         c.y = c.y + lights[k, 4] * material[1, 1] * diffuse
@@ -234,9 +236,9 @@ cdef _check(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, const double[:, ::1] 
 cdef _check_lights(const double[::1] ambient, const double[:, ::1] lights,
                    const double[:, ::1] material):
     """ValueError unless the lighting arguments have the shapes ``_phong`` indexes by."""
-    if (ambient.shape[0] != 3 or lights.shape[1] != 6 or material.shape[0] != 3
+    if (ambient.shape[0] != 3 or lights.shape[1] != 6 or material.shape[0] not in (3, 4)
             or material.shape[1] != 3):
-        raise ValueError("ambient must be (3,), lights (L, 6) and material (3, 3)")
+        raise ValueError("ambient must be (3,), lights (L, 6) and material (3, 3) or (4, 3)")
 
 
 cdef int64_t _flat(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, const double[:, ::1] screen,
