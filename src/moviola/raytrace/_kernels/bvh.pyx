@@ -2,7 +2,7 @@
 """A bounding volume hierarchy over triangles, built by the surface area heuristic (binned).
 
 Input: ``tris (T, 3, 3) float64`` (triangle, vertex, xyz).
-Knows: binned SAH (16 bins along the longest axis of the centroids' box; a split is taken when it is
+Knows: binned SAH (16 bins on each axis of the centroids' box; a split is taken when it is
 cheaper than a leaf), leaves of at most 8 triangles unless no split separates them.
 Output: ``bounds (N, 6) float64`` (min xyz, max xyz per node), ``links (N, 2) int32``
 (a leaf: first triangle and count > 0; an inner node: its left child, 0 — the right child is
@@ -83,18 +83,14 @@ cdef int _split(double[:, ::1] box, double[:, ::1] cen, int32_t[::1] order, int 
     cdef double left_area[_BINS]
     cdef double acc[6]
     cdef int left_count[_BINS]
-    cdef int i, k, axis, longest, b, n, best_axis = -1, best_bin = 0, lo, hi, t
+    cdef int i, k, axis, b, n, best_axis = -1, best_bin = 0, lo, hi, t
     cdef double best = INFINITY, cost, scale, extent
     _empty(cb)
     for i in range(first, first + count):
         _grow(cb, &cen[order[i], 0], &cen[order[i], 0])
-    # Only the longest axis of the centroids' box is binned: a third of the work, nearly the
-    # same trees.
-    longest = 0
-    for axis in range(1, 3):
-        if cb[3 + axis] - cb[axis] > cb[3 + longest] - cb[longest]:
-            longest = axis
-    for axis in range(longest, longest + 1):
+    # Every axis is binned (binning only the longest made rays twice as slow, for no faster
+    # build: benchmarks/README.md).
+    for axis in range(3):
         extent = cb[3 + axis] - cb[axis]
         if not extent > 0:
             continue
