@@ -13,8 +13,10 @@ cores (``+WT<cores>``, no display, PNG written; 1 sample per pixel ``-A``, or ab
 for the BVH-vs-Embree rows (one per pixel, one thread each: Embree's ``rtcIntersect1M``
 through embreex, float32; ours, float64).
 Columns: *Moviola frame* is ``engine.render_frame`` (scene, BVH, trace, lines) in this process;
-*POV-Ray trace* is the trace time POV-Ray reports (parsing excluded); *moviola render* and
-*povray* are whole processes on the same scene (start-up, reading, parsing, tracing, PNG).
+*moviola render* and *povray* are whole processes on the same scene (start-up, reading,
+parsing, tracing, PNG). Each as wall time and as CPU time (every thread, children included):
+the machine may be shared, and CPU time is the work, which others' load inflates far less.
+The BVH-vs-Embree rows are CPU time of one thread.
 Output: a table on stdout. Best of ``--repeat`` runs each.
 """
 
@@ -22,7 +24,7 @@ from __future__ import annotations
 
 import argparse
 import os
-import re
+import resource
 import shutil
 import subprocess
 import sys
@@ -54,6 +56,24 @@ def best(fn: Callable[[], object], repeat: int) -> float:
     return min(times)
 
 
+def cpu() -> float:
+    """CPU seconds of this process and its finished children (every thread): the work done,
+    which other load on the machine does not inflate as it does wall time."""
+    me, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(
+        resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+def best_both(fn: Callable[[], object], repeat: int) -> tuple[float, float]:
+    """(wall, CPU) seconds of the best run of ``fn`` (by wall time)."""
+    runs = []
+    for _ in range(repeat):
+        start, start_cpu = time.perf_counter(), cpu()
+        fn()
+        runs.append((time.perf_counter() - start, cpu() - start_cpu))
+    return min(runs)
+
+
 def program_of(path: Path):  # noqa: ANN201 - a Program
     text = path.read_text()
     if "shading raytrace" not in text:
@@ -63,7 +83,7 @@ def program_of(path: Path):  # noqa: ANN201 - a Program
 
 def povray(scene_text: str, width: int, height: int, samples: int, repeat: int
            ) -> tuple[float, float]:
-    """(wall seconds of the whole povray process, its own trace time) for the scene."""
+    """(wall, CPU) seconds of the whole povray process rendering the scene."""
     exe = shutil.which("povray")
     if exe is None:
         raise SystemExit("POV-Ray is needed: apt-get install povray")
@@ -72,17 +92,11 @@ def povray(scene_text: str, width: int, height: int, samples: int, repeat: int
         Path(tmp, "f.pov").write_text(scene_text)
         cmd = [exe, "+If.pov", "+Of.png", f"+W{width}", f"+H{height}", "-D", "-V", "+FN",
                f"+WT{CORES}", "File_Gamma=1.0", *aa]
-        runs = []
-        for _ in range(repeat):
-            start = time.perf_counter()
-            out = subprocess.run(cmd, cwd=tmp, capture_output=True, text=True, check=True)
-            wall = time.perf_counter() - start
-            found = re.search(r"Trace Time:.*\(([\d.]+) seconds\)", out.stderr + out.stdout)
-            runs.append((wall, float(found.group(1)) if found else float("nan")))
-        return min(runs)
+        return best_both(lambda: subprocess.run(cmd, cwd=tmp, capture_output=True, check=True),
+                         repeat)
 
 
-def moviola_process(path: Path, aa: int, repeat: int) -> float:
+def moviola_process(path: Path, aa: int, repeat: int) -> tuple[float, float]:
     """Wall seconds of ``moviola render`` of the traced scene in a new process (start-up,
     compile, trace, PNG)."""
     with tempfile.TemporaryDirectory() as tmp:
@@ -91,7 +105,7 @@ def moviola_process(path: Path, aa: int, repeat: int) -> float:
                                       else "shading raytrace\n" + text)
         cmd = [sys.executable, "-m", "moviola", "render", "s.mdl", "-o", "out", "--quiet",
                "--aa", str(aa)]
-        return best(lambda: subprocess.run(cmd, cwd=tmp, check=True), repeat)
+        return best_both(lambda: subprocess.run(cmd, cwd=tmp, check=True), repeat)
 
 
 def traced_rows(repeat: int) -> list[str]:
@@ -100,17 +114,20 @@ def traced_rows(repeat: int) -> list[str]:
         program = program_of(path)
         for aa in (1, 2):
             settings = RenderSettings(aa=aa, workers=1)
-            ours = best(lambda: engine.render_frame(program, 0, settings), repeat)  # noqa: B023
+            ours, ours_cpu = best_both(
+                lambda: engine.render_frame(program, 0, settings), repeat)  # noqa: B023
             view = engine._view(program.camera, program.width, program.height,
                                 (program.width, program.height))
             lights = engine._lighting(program.lights, program.ambient)
             text, _ = pov.frame_text(program, program.knobs.at(0), settings, view, lights)
             triangles = len(_primary_rays(program, program.width, program.height)[0])
-            wall, trace = povray(text, program.width, program.height, aa * aa, repeat)
-            process = moviola_process(path, aa, repeat)
-            rows.append(f"| {name} | {triangles // 1000}k | {aa * aa} | {ours * 1000:.0f} | "
-                        f"{trace * 1000:.0f} | {trace / ours:.1f}x | {process * 1000:.0f} | "
-                        f"{wall * 1000:.0f} | {wall / process:.1f}x |")
+            wall, wall_cpu = povray(text, program.width, program.height, aa * aa, repeat)
+            process, process_cpu = moviola_process(path, aa, repeat)
+            rows.append(f"| {name} | {triangles // 1000}k | {aa * aa} | "
+                        f"{ours * 1000:.0f} / {ours_cpu * 1000:.0f} | "
+                        f"{process * 1000:.0f} / {process_cpu * 1000:.0f} | "
+                        f"{wall * 1000:.0f} / {wall_cpu * 1000:.0f} | "
+                        f"{wall / process:.1f}x / {wall_cpu / process_cpu:.1f}x |")
     return rows
 
 
@@ -137,6 +154,15 @@ def _primary_rays(program, width: int, height: int):  # noqa: ANN001, ANN202
     return tris, np.ascontiguousarray(origins), np.ascontiguousarray(dirs)
 
 
+def best_cpu(fn: Callable[[], object], repeat: int) -> float:
+    runs = []
+    for _ in range(repeat):
+        start = time.process_time()
+        fn()
+        runs.append(time.process_time() - start)
+    return min(runs)
+
+
 def _embree_row(name: str, tris: np.ndarray, origins: np.ndarray, dirs: np.ndarray,
                 repeat: int) -> str:
     from embreex import rtcore_scene
@@ -146,10 +172,10 @@ def _embree_row(name: str, tris: np.ndarray, origins: np.ndarray, dirs: np.ndarr
 
     t = np.empty(len(origins))
     tri = np.empty(len(origins), dtype=np.int32)
-    b_ours = best(lambda: build_bvh(tris), repeat)
+    b_ours = best_cpu(lambda: build_bvh(tris), repeat)
     bounds, links, order = build_bvh(tris)
     ordered = np.ascontiguousarray(tris[order].reshape(-1, 9))
-    q_ours = best(lambda: nearest_kernel(ordered, bounds, links, origins, dirs, 0.0, t, tri),
+    q_ours = best_cpu(lambda: nearest_kernel(ordered, bounds, links, origins, dirs, 0.0, t, tri),
                   repeat)
     t32, o32, d32 = (a.astype(np.float32) for a in (tris, origins, dirs))
 
@@ -158,9 +184,9 @@ def _embree_row(name: str, tris: np.ndarray, origins: np.ndarray, dirs: np.ndarr
         TriangleMesh(scene, t32)
         return scene
 
-    b_emb = best(embree_scene, repeat)
+    b_emb = best_cpu(embree_scene, repeat)
     scene = embree_scene()
-    q_emb = best(lambda: scene.run(o32, d32, output=1), repeat)  # type: ignore[attr-defined]
+    q_emb = best_cpu(lambda: scene.run(o32, d32, output=1), repeat)  # type: ignore[attr-defined]
     return (f"| {name} | {len(tris) // 1000}k | {len(origins) // 1000}k | "
             f"{b_ours * 1000:.0f} | {q_ours * 1000:.0f} | {b_emb * 1000:.0f} | "
             f"{q_emb * 1000:.0f} | {q_ours / q_emb:.2f} |")
@@ -180,11 +206,13 @@ def main() -> int:
     parser.add_argument("--repeat", type=int, default=3, help="runs per timing (best is kept)")
     args = parser.parse_args()
     print(f"{CORES} cores; POV-Ray with +WT{CORES}; Moviola's still on every core\n")
-    print("| scene | triangles | samples/px | Moviola frame ms | POV-Ray trace ms | "
-          "POV-Ray trace / Moviola frame | moviola render ms | povray ms | povray / moviola |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    print("ms, wall / CPU (all threads)\n")
+    print("| scene | triangles | samples/px | Moviola frame | moviola render | povray | "
+          "povray / moviola render |")
+    print("| --- | --- | --- | --- | --- | --- | --- |")
     print("\n".join(traced_rows(args.repeat)))
-    print("\nPrimary rays, one thread: our BVH (float64) against Embree (embreex, float32)\n")
+    print("\nPrimary rays, one thread, CPU ms: our BVH (float64) against Embree (embreex, "
+          "float32)\n")
     print("| scene | triangles | rays | BVH build ms | BVH rays ms | Embree build ms | "
           "Embree rays ms | BVH / Embree (rays) |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
