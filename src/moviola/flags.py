@@ -31,7 +31,7 @@ def notes(program: ops.Program, settings: RenderSettings, chosen: Collection[str
 
 def _still(settings: RenderSettings, chosen: Collection[str]) -> list[str]:
     found = []
-    if "format" in chosen:
+    if "format" in chosen and settings.format != "pov":  # pov: a scene beside each save
         found.append(f"--format {settings.format} is for animations; this script is a still, "
                      "so it writes what its save commands name (each file's format follows "
                      "its extension, e.g. save pic.gif)")

@@ -3,7 +3,6 @@ counted (as the rasterizer does), never a crash or a hang; the rest is still tra
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 import moviola

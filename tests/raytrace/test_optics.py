@@ -113,3 +113,14 @@ def test_total_internal_reflection_past_the_critical_angle(ior: float, reflected
         assert np.all(green[inside] & ~blue[inside])
     else:
         assert np.all(blue[inside] & ~green[inside])
+
+
+def test_max_depth_bounds_the_bounces() -> None:
+    # Two mirrors at 45 degrees send a ray down -z, then +y, then +z... Depth 0: no mirror
+    # ray at all (a pure mirror is black); depth 1: the first reflection shows the target.
+    mirror = quad((0, 0, 30), (100, 0, 0), (0, 60, -60))
+    target = quad((20.3, 80, -20.3), (30, 0, 0), (0, 0, 30.6))
+    silver = glow("silver", (0.0, 0.0, 0.0), reflect=1.0)
+    for depth, seen in ((0, False), (1, True), (5, True)):
+        color, _ = render([(*mirror, silver), (*target, RED)], 100, max_depth=depth)
+        assert bool((color[..., 0] > 0).any()) == seen, depth

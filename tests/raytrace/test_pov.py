@@ -98,3 +98,15 @@ def test_the_cli_writes_a_scene_per_frame_with_format_pov(tmp_path: Path) -> Non
     assert [p.name for p in scenes] == ["spin000.pov", "spin001.pov", "spin002.pov"]
     assert scenes[0].read_text() != scenes[2].read_text()
     assert not (tmp_path / "out" / "spin.gif").exists()
+
+
+def test_format_pov_on_a_still_writes_the_scene_beside_its_save(tmp_path: Path) -> None:
+    script = tmp_path / "ball.mdl"
+    script.write_text("screen 30 30\nsphere 15 15 0 10\nsave pics/ball.png\n")
+    run = subprocess.run(["python", "-m", "moviola", "render", str(script), "-o",
+                          str(tmp_path / "out"), "--format", "pov"], capture_output=True,
+                         text=True)
+    assert run.returncode == 0, run.stderr
+    assert "warning" not in run.stderr.lower() + run.stdout.lower()
+    assert (tmp_path / "out" / "pics" / "ball.pov").read_text().startswith("#version 3.7;")
+    assert (tmp_path / "out" / "pics" / "ball.png").is_file()

@@ -312,11 +312,13 @@ cdef bint _radiance(const Scene* s, const double* o, const double* d, double tmi
             n[c] = -n[c]
     _phong(s, m, p, n, ng, v, out)
     w_mirror, w_glass = m[9], m[10]
-    if depth >= s.max_depth or w_mirror + w_glass == 0.0:
+    if w_mirror + w_glass == 0.0:
         return True
     w_local = 1.0 - w_mirror - w_glass
     for c in range(3):
         out[c] *= w_local
+    if depth >= s.max_depth:
+        return True  # the mirror and refracted rays would go deeper: they see black
     cosi = _dot(n, v)
     if w_glass > 0.0:
         eta = 1.0 / m[11] if entering else m[11]
