@@ -43,6 +43,10 @@ class Renderer(Protocol):
         """Back to a black image and an empty z-buffer (MDL's ``clear``)."""
         ...
 
+    def finish(self) -> None:
+        """Complete the picture on the canvas (a renderer that defers its work does it now)."""
+        ...
+
 
 def _count_non_finite(items: np.ndarray) -> int:
     """How many of ``items (n, k, 3)`` have a NaN or infinite coordinate (they are not drawn)."""
@@ -70,43 +74,51 @@ class ViewMesh:
         return normals if self.clip is None else self.clip.extend(normals)
 
 
-Fill = Callable[[Canvas, ViewMesh, lighting.LightingScene, np.ndarray], int]
+Fill = Callable[[Canvas, ViewMesh, lighting.LightingScene, Material], int]
 
 
 def _wireframe(canvas: Canvas, mesh: ViewMesh, scene: lighting.LightingScene,
-               material: np.ndarray) -> int:
+               material: Material) -> int:
     return raster.draw_wireframe(canvas, mesh.screen, mesh.faces, WHITE)
 
 
 def _flat(canvas: Canvas, mesh: ViewMesh, scene: lighting.LightingScene,
-          material: np.ndarray) -> int:
-    return raster.fill_flat(canvas, mesh.screen, mesh.view, mesh.faces, scene, material)
+          material: Material) -> int:
+    return raster.fill_flat(canvas, mesh.screen, mesh.view, mesh.faces, scene,
+                            lighting.kernel_material(material))
 
 
 def _gouraud(canvas: Canvas, mesh: ViewMesh, scene: lighting.LightingScene,
-             material: np.ndarray) -> int:
-    colors = lighting.shade(mesh.vertex_normals(), scene, material)
+             material: Material) -> int:
+    colors = lighting.shade(mesh.vertex_normals(), scene, lighting.material_array(material),
+                            material.shine)
     return raster.fill_gouraud(canvas, mesh.screen, mesh.faces, colors)
 
 
 def _phong(canvas: Canvas, mesh: ViewMesh, scene: lighting.LightingScene,
-           material: np.ndarray) -> int:
+           material: Material) -> int:
     return raster.fill_phong(canvas, mesh.screen, mesh.faces, mesh.vertex_normals(), scene,
-                             material)
+                             lighting.kernel_material(material))
 
 
-# The one place a shading mode is looked at: each fill returns the faces it dropped.
+# The one place a shading mode is looked at: each fill returns the faces it dropped. A solid
+# drawn in raytrace mode reaches a rasterizer only where no ray tracer is asked for (a
+# ``Scene``'s preview); it is filled as Phong, the normals the ray tracer uses.
 FILLS: dict[ShadingMode, Fill] = {"wireframe": _wireframe, "flat": _flat,
-                                  "gouraud": _gouraud, "phong": _phong}
+                                  "gouraud": _gouraud, "phong": _phong, "raytrace": _phong}
 
 
 class Rasterizer:
     """Draws each call at once (the course's immediate mode) on ``canvas``."""
 
-    def __init__(self, canvas: Canvas, view: camera.View, scene: lighting.LightingScene) -> None:
+    def __init__(self, canvas: Canvas, view: camera.View, scene: lighting.LightingScene,
+                 samples: int = 1) -> None:
         self.canvas = canvas
         self.view = view
         self.scene = scene
+        # Sub-pixels per pixel side: the canvas is that much larger, screen x and y are
+        # stretched so that sub-pixel centres sit at integer coordinates (``--aa``).
+        self.samples = samples
         self.dropped = 0  # triangles/segments dropped for non-finite coordinates
 
     def draw_mesh(self, vertices_world: np.ndarray, faces: np.ndarray, material: Material,
@@ -115,7 +127,18 @@ class Rasterizer:
             return
         fill = FILLS[shading]
         mesh = self._to_screen(vertices_world, faces)
-        self.dropped += fill(self.canvas, mesh, self.scene, lighting.material_array(material))
+        if self.samples > 1:
+            mesh = ViewMesh(self._stretch(mesh.screen), mesh.view, mesh.faces, mesh.source_view,
+                            mesh.source_faces, mesh.clip)
+        self.dropped += fill(self.canvas, mesh, self.scene, material)
+
+    def _stretch(self, screen: np.ndarray) -> np.ndarray:
+        """Screen x, y -> sub-pixel x, y: pixel i's sub-pixel k (of n) has its centre at
+        i + (k + 0.5) / n - 0.5."""
+        n = self.samples
+        out = np.array(screen, dtype=np.float64)
+        out[:, :2] = n * (out[:, :2] + 0.5) - 0.5
+        return out
 
     def _to_screen(self, vertices_world: np.ndarray, faces: np.ndarray) -> ViewMesh:
         """The mesh in view and screen space, clipped at the near plane where it reaches it."""
@@ -140,6 +163,9 @@ class Rasterizer:
 
     def clear(self) -> None:
         self.canvas.clear()
+
+    def finish(self) -> None:
+        """Nothing to do: every call was drawn at once."""
 
     def draw_edges(self, edges_world: np.ndarray, rgb: np.ndarray) -> None:
         if len(edges_world) == 0:
