@@ -56,7 +56,7 @@ def test_parallel_and_serial_give_identical_bytes(tmp_path: Path) -> None:
         assert (a / name).read_bytes() == (b / name).read_bytes(), name
 
 
-def test_resume_skips_finished_frames_and_matches(tmp_path: Path) -> None:
+def test_a_rerun_keeps_current_frames_and_renders_the_missing(tmp_path: Path) -> None:
     program = compile_source(SPIN)
     full, part = tmp_path / "full", tmp_path / "part"
     engine.render(program, _settings(full, workers=1))
@@ -64,11 +64,11 @@ def test_resume_skips_finished_frames_and_matches(tmp_path: Path) -> None:
     for i in (2, 4):
         (part / "anim" / f"spin00{i}.png").unlink()
     (part / "spin.gif").unlink()
-    # A stale byte in a kept frame proves resume does not re-render it.
     kept = part / "anim" / "spin000.png"
-    stamp = kept.stat().st_mtime_ns
-    engine.render(program, _settings(part, workers=1, resume=True))
-    assert kept.stat().st_mtime_ns == stamp
+    stamp = kept.stat().st_mtime_ns, kept.stat().st_ino
+    result = engine.render(program, _settings(part, workers=1))
+    assert (kept.stat().st_mtime_ns, kept.stat().st_ino) == stamp
+    assert result.reused == [0, 1, 3, 5]
     for p in full.rglob("*.*"):
         assert p.read_bytes() == (part / p.relative_to(full)).read_bytes(), p
 

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from moviola import engine, output
+from moviola import engine, keys, output
 from moviola.compiler import compile_source
 from moviola.settings import RenderSettings
 
@@ -41,7 +41,7 @@ def test_frames_come_once_each_in_the_order_asked(tmp_path: Path, workers: int) 
     for frame in got:
         want = engine.draw(program, frame.index, program.knobs.at(frame.index),
                            _settings(tmp_path))
-        assert np.array_equal(frame.image, want.image) and not frame.reused
+        assert np.array_equal(frame.image, want.image)
         assert [r.op.path for r in frame.outputs] == ["still.png"]  # type: ignore[attr-defined]
     assert list(tmp_path.iterdir()) == []  # frames() writes nothing
 
@@ -53,7 +53,7 @@ def test_the_writer_gives_the_same_files_fed_in_any_order(tmp_path: Path, fmt: s
     engine.render(program, _settings(reference, workers=1, format=fmt))
     settings = _settings(tmp_path / "shuffled", format=fmt)
     frames = list(engine.frames(program, settings))
-    with output.Writer(program, settings, workers=2) as writer:
+    with output.Writer(program, settings, 2, keys.frame_keys(program, settings)) as writer:
         for i in [3, 6, 0, 1, 5, 2, 4]:
             writer.add(frames[i])
         by_frame, animation = writer.close()
@@ -75,20 +75,23 @@ def test_a_writer_left_early_writes_no_animation_and_leaves_no_temp(tmp_path: Pa
     assert {"anim/spin000.png", "still000.png"} <= names
 
 
-def test_a_reused_frame_has_its_files_already(tmp_path: Path) -> None:
+def test_current_frames_on_disk_complete_the_animation(tmp_path: Path) -> None:
     program = compile_source("screen 40 40\n" + SPIN)
-    engine.render(program, _settings(tmp_path, workers=1))
+    settings = _settings(tmp_path, workers=1)
+    engine.render(program, settings)
+    reference = _files(tmp_path)
     (tmp_path / "anim" / "spin003.png").unlink()
-    before = _files(tmp_path)
-    settings = _settings(tmp_path, resume=True)
-    frames = list(engine.frames(program, settings))
-    assert [f.index for f in frames if not f.reused] == [3]
-    with output.Writer(program, settings) as writer:
-        for frame in frames:
+    (tmp_path / "spin.gif").unlink()
+    frame_keys = keys.frame_keys(program, settings)
+    current = engine.current_frames(program, settings, frame_keys, range(7))
+    assert current == {0, 1, 2, 4, 5, 6}
+    with output.Writer(program, settings, 1, frame_keys, current, [3]) as writer:
+        for frame in engine.frames(program, settings, [3]):
             writer.add(frame)
-        by_frame, _ = writer.close()
+        by_frame, animation = writer.close()
     assert by_frame == {3: (tmp_path / "still003.png", tmp_path / "anim" / "spin003.png")}
-    assert _files(tmp_path).keys() == before.keys() | {"anim/spin003.png"}
+    assert animation == tmp_path / "spin.gif"
+    assert _files(tmp_path) == reference
 
 
 def test_serial_frames_stream_one_at_a_time(tmp_path: Path,

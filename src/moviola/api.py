@@ -2,7 +2,9 @@
 
 Input: MDL text or a script path, and keyword settings.
 Knows: sensible defaults for library use (frames returned as arrays; files written only when an
-output folder is given).
+output folder is given, and then an animation's frames are read back from them when asked
+for, not held); the keywords for a part of an animation (``frames=``, ``frame=``) and a
+cluster (``cluster=``, ``shared_dir=``).
 Output: a ``Rendering`` — the frames as ``(H, W, 3) uint8`` arrays, what was written, and the
 warnings; it shows itself inline in a notebook (a still as PNG, an animation as an animated image).
 """
@@ -13,7 +15,8 @@ import os
 import sys
 import tempfile
 import time
-from collections.abc import Iterable
+import warnings
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -26,14 +29,19 @@ from moviola.settings import DEFAULT_FPS, QUALITY, Limits, RenderSettings
 
 @dataclass(repr=False)
 class Rendering:
-    """What a render produced. ``frames[i]`` is frame i, row 0 the top row of the image."""
+    """What a render produced. ``frames[k]`` is frame ``indices[k]`` (frame k unless a range
+    was asked for), row 0 the top row of the image; with an output folder an animation's
+    frames are read from their files each time one is asked for."""
 
-    frames: list[np.ndarray]
+    frames: Sequence[np.ndarray]
     written: list[Path] = field(default_factory=list)
     warnings: tuple[Diagnostic, ...] = ()
     fps: float = DEFAULT_FPS
     dropped: dict[int, int] = field(default_factory=dict)  # frame → primitives not drawn
     seconds: float = 0.0  # how long the render took
+    indices: list[int] = field(default_factory=list)  # the frame number of each of frames
+    reused: list[int] = field(default_factory=list)  # frames current on disk, not rendered
+    notes: list[str] = field(default_factory=list)  # e.g. why no animation file was written
 
     @property
     def image(self) -> np.ndarray:
@@ -99,6 +107,20 @@ ANIMATION_BY_SUFFIX = {".gif": "gif", ".png": "apng", ".apng": "apng", ".webp": 
                        ".mp4": "mp4"}
 
 
+def _frame_range(options: dict[str, object]) -> tuple[int, int] | None:
+    """``frames=range(10, 21)`` (or any run of consecutive ints) or ``frame=15``."""
+    frame, frames = options.pop("frame", None), options.pop("frames", None)
+    if frame is not None:
+        assert isinstance(frame, int) and frame >= 0, "frame= takes a frame number"
+        return frame, frame + 1
+    if frames is None:
+        return None
+    wanted = list(frames)  # type: ignore[call-overload]
+    if not wanted or wanted != list(range(wanted[0], wanted[-1] + 1)) or wanted[0] < 0:
+        raise ValueError("frames= takes consecutive frame numbers, such as range(10, 21)")
+    return wanted[0], wanted[-1] + 1
+
+
 def _settings(output_dir: str | Path | None, **options: object) -> RenderSettings:
     base = RenderSettings()
     workers = options.pop("workers", 1)
@@ -108,19 +130,29 @@ def _settings(output_dir: str | Path | None, **options: object) -> RenderSetting
         preset = QUALITY[str(quality)]
         options.setdefault("steps", preset.steps)
         options.setdefault("scale", preset.scale)
+    if options.pop("resume", None) is not None:
+        warnings.warn("resume= is no longer needed: frames whose files are current are always "
+                      "kept (force=True renders them again)", DeprecationWarning, stacklevel=3)
+    options["frame_range"] = _frame_range(options)
     return RenderSettings(
         output_dir=Path(output_dir) if output_dir is not None else base.output_dir,
         write_files=output_dir is not None, workers=workers,  # type: ignore[arg-type]
         limits=limits, quiet=True, **options)  # type: ignore[arg-type]
 
 
-def render_program(program: Program, output_dir: str | Path | None = None,
+def render_program(program: Program, output_dir: str | Path | None = None, *,
+                   cluster: object | None = None, shared_dir: str | Path | None = None,
                    **options: object) -> Rendering:
-    """Render a compiled program. Options are ``RenderSettings`` fields (steps, size, fps, …)
-    and ``quality="low"|"medium"|"high"`` (a preset of size, steps and samples)."""
+    """Render a compiled program. Options are ``RenderSettings`` fields (steps, size, fps,
+    force, …), ``quality="low"|"medium"|"high"`` (a preset of size, steps and samples),
+    ``frames=range(a, b)`` or ``frame=n``. ``cluster``: a Dask scheduler's address,
+    ``"local:N"`` or a ``distributed.Client`` (needs an output folder); ``shared_dir``: the
+    output folder as the cluster's workers see it."""
     from moviola import engine, flags
     from moviola.display import Displayer
 
+    if cluster is not None and output_dir is None:
+        raise ValueError("a cluster render writes its frames: give it an output folder")
     settings = _settings(output_dir, **options)
     show = Displayer(settings.output_dir, allow_viewer=False) if output_dir is not None else None
     if show is None:
@@ -131,9 +163,11 @@ def render_program(program: Program, output_dir: str | Path | None = None,
     engine.preflight(program, settings)
     notes = flags.notes(program, settings, options.keys())
     started = time.perf_counter()
-    result = engine.render(program, settings, show)
+    result = engine.render(program, settings, show, cluster=cluster,
+                           shared_dir=Path(shared_dir) if shared_dir is not None else None)
     return Rendering(result.frames, result.written, (*program.warnings, *notes), settings.fps,
-                     result.dropped, time.perf_counter() - started)
+                     result.dropped, time.perf_counter() - started, result.indices,
+                     result.reused, result.notes)
 
 
 def render_source(text: str, output_dir: str | Path | None = None, *,
@@ -151,7 +185,8 @@ def render_source(text: str, output_dir: str | Path | None = None, *,
     program = compile_source(text, filename, mesh_path=mesh_path, skip_unknown=skip_unknown,
                              allow_anywhere=allow_anywhere, max_frames=limits.max_frames,
                              max_pixels=limits.max_pixels)
-    return render_program(program, output_dir, allow_anywhere=allow_anywhere, **options)
+    return render_program(program, output_dir, allow_anywhere=allow_anywhere,
+                          **options)  # type: ignore[arg-type]
 
 
 def render_file(path: str | Path, output_dir: str | Path | None = None, *,
@@ -168,4 +203,5 @@ def render_file(path: str | Path, output_dir: str | Path | None = None, *,
     program = compile_file(path, mesh_path=mesh_path, skip_unknown=skip_unknown,
                            allow_anywhere=allow_anywhere, max_frames=limits.max_frames,
                            max_pixels=limits.max_pixels)
-    return render_program(program, output_dir, allow_anywhere=allow_anywhere, **options)
+    return render_program(program, output_dir, allow_anywhere=allow_anywhere,
+                          **options)  # type: ignore[arg-type]

@@ -24,17 +24,22 @@ from moviola import settings as defaults
 from moviola.diagnostics import CompileError, Diagnostic, closest, render_all, summary
 from moviola.settings import Limits, RenderSettings
 
+if typing.TYPE_CHECKING:
+    from moviola import engine
+
 # Exit codes (sysexits.h where one fits).
 EXIT_OK = 0
 EXIT_USAGE = 2
 EXIT_DATAERR = 65  # the script (or a file it names) has errors
 EXIT_NOINPUT = 66  # the script file cannot be read
+EXIT_UNAVAILABLE = 69  # the cluster cannot be reached or went away, or a frame failed on it
 EXIT_SOFTWARE = 70  # a bug in Moviola
 EXIT_CANTCREAT = 73  # an output file cannot be written
 EXIT_INTERRUPTED = 130  # Ctrl-C
 
 EPILOG = """exit codes: 0 ok, 2 bad command line, 65 errors in the script, 66 script not readable,
-70 internal error, 73 output not writable, 130 interrupted (Ctrl-C)"""
+69 cluster unavailable or a frame failed on it, 70 internal error, 73 output not writable,
+130 interrupted (Ctrl-C)"""
 
 
 class Console:
@@ -96,6 +101,29 @@ def _positive_float(text: str) -> float:
     return value
 
 
+def _frame_number(text: str) -> tuple[int, int]:
+    try:
+        value = int(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"expected a frame number, got {text!r}") from exc
+    if value < 0:
+        raise argparse.ArgumentTypeError("frames are numbered from 0")
+    return value, value + 1
+
+
+def _frame_range(text: str) -> tuple[int, int]:
+    """``FIRST:LAST``, both included (as POV-Ray's +SF/+EF and Blender's -s/-e)."""
+    first, colon, last = text.partition(":")
+    if not colon:
+        raise argparse.ArgumentTypeError(f"expected FIRST:LAST such as 10:20, got {text!r}")
+    start = _frame_number(first)[0] if first.strip() else 0
+    stop = _frame_number(last)[1] if last.strip() else Limits.max_frames * 1000
+    if stop <= start:
+        raise argparse.ArgumentTypeError(f"the last frame ({stop - 1}) is before the first "
+                                         f"({start})")
+    return start, stop
+
+
 def _add_skip_unknown(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--skip-unknown", action="store_true",
                         help="an unknown command is a warning and is skipped with its "
@@ -120,8 +148,21 @@ def _add_render_flags(render: argparse.ArgumentParser) -> None:
     render.add_argument("--steps", type=_steps,
                         help="tessellation steps for spheres, tori, curves "
                              f"(default {defaults.DEFAULT_STEPS})")
-    render.add_argument("--resume", action="store_true",
-                        help="keep animation frames already written, render the rest")
+    render.add_argument("--force", action="store_true",
+                        help="render every frame, even those whose files are current")
+    render.add_argument("--resume", action="store_true", help=argparse.SUPPRESS)
+    render.add_argument("--frames", type=_frame_range, metavar="FIRST:LAST",
+                        dest="frame_range",
+                        help="render only frames FIRST to LAST, both included (either may be "
+                             "left out: 10: or :20)")
+    render.add_argument("--frame", type=_frame_number, metavar="N", dest="frame_range",
+                        help="render only frame N")
+    render.add_argument("--cluster", metavar="ADDRESS",
+                        help="render frames on a Dask cluster: a scheduler's address "
+                             "(tcp://host:8786) or local:N for N worker processes here")
+    render.add_argument("--shared-dir", type=Path, metavar="DIR",
+                        help="with --cluster: the output folder as the workers see it; they "
+                             "write the frame files there instead of sending them back")
     render.add_argument("--max-frames", type=_positive_int, default=Limits.max_frames,
                         metavar="N", help=f"refuse more frames (default {Limits.max_frames})")
     render.add_argument("--max-pixels", type=_positive_int, default=Limits.max_pixels,
@@ -352,7 +393,7 @@ def settings_from(args: argparse.Namespace) -> RenderSettings:
         scale=quality.scale,
         fps=args.fps or defaults.DEFAULT_FPS,
         format=args.format or defaults.DEFAULT_ANIMATION_FORMAT, size=args.size,
-        resume=args.resume, quiet=args.quiet,
+        force=args.force, frame_range=args.frame_range, quiet=args.quiet,
         limits=limits, allow_anywhere=getattr(args, "allow_anywhere", False))
 
 
@@ -367,13 +408,20 @@ def _progress(console: Console, frames: int) -> tuple[object, object]:
     return bar, lambda done, total: bar.update(task, completed=done)
 
 
-def _report_written(console: Console, written: Sequence[Path], animated: bool) -> None:
-    frames = [p for p in written if animated and p.parent.name == "anim"]
-    for path in written:
-        if path not in frames:
+def _report_written(console: Console, result: engine.RenderResult, animated: bool) -> None:
+    frames = [p for p in result.written if animated and p.parent.name == "anim"]
+    if result.reused:
+        kept = result.reused
+        console.info(f"kept {len(kept)} frames already current (first: frame {kept[0]}); "
+                     "--force renders them again")
+    framed = set(frames)  # a set: a list's "in" made 10,000 frames take half a minute
+    for path in result.written:
+        if path not in framed:
             console.info(f"wrote {path}")
     if frames:
         console.info(f"wrote {len(frames)} frames: {frames[0]} … {frames[-1].name}")
+    for note in result.notes:
+        console.info(f"note: {note}")
 
 
 def _shown(written: Sequence[Path], animated: bool) -> Path:
@@ -409,21 +457,30 @@ def cmd_render(args: argparse.Namespace, console: Console) -> int:
     bar, progress = _progress(console, program.frames)
     show = Displayer(settings.output_dir, note=console.info)
     started = time.perf_counter()
+    if args.resume:
+        console.info("warning: --resume is no longer needed: frames whose files are current "
+                     "are always kept (--force renders them again)")
+    where = {"cluster": args.cluster, "shared_dir": args.shared_dir}
     try:
         if bar is not None:
             with bar:  # type: ignore[attr-defined]
-                result = engine.render(program, settings, show, progress)  # type: ignore[arg-type]
+                result = engine.render(program, settings, show, progress,  # type: ignore[arg-type]
+                                       **where)
         else:
-            result = engine.render(program, settings, show)
+            result = engine.render(program, settings, show, **where)
     except MeshError as exc:
         console.error(str(exc))
         return EXIT_DATAERR
+    except engine.RenderError as exc:  # the cluster is gone, or a frame failed on it
+        console.error(str(exc))
+        return EXIT_UNAVAILABLE
     except OSError as exc:
         console.error(f"cannot write output: {exc.strerror or exc}"
                       + (f": {exc.filename}" if exc.filename else ""))
         return EXIT_CANTCREAT
-    _report_written(console, result.written, program.animated)
-    console.info(f"rendered {len(result.frames)} frame{'s' * (len(result.frames) != 1)} in "
+    _report_written(console, result, program.animated)
+    rendered = len(result.indices) - len(result.reused)
+    console.info(f"rendered {rendered} frame{'s' * (rendered != 1)} in "
                  f"{time.perf_counter() - started:.2f} s")
     if args.open and result.written:
         console.info(open_file(_shown(result.written, program.animated)))
@@ -432,7 +489,7 @@ def cmd_render(args: argparse.Namespace, console: Console) -> int:
         console.info(f"warning: {total} triangles or lines with infinite or NaN coordinates "
                      f"were not drawn (in {len(result.dropped)} frame(s), first: frame "
                      f"{min(result.dropped)})")
-    if not result.written:
+    if not result.written and not result.reused:
         console.info("nothing written: the script has no save or display")
     if program.warnings:
         console.info(summary(program.warnings))

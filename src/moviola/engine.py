@@ -1,12 +1,15 @@
-"""The engine, animation pass 3: a program's frames, rendered on worker threads, in order.
+"""The engine, animation pass 3: a program's frames, rendered on worker threads, as they come.
 
-Input: a compiled ``Program`` and ``RenderSettings``.
+Input: a compiled ``Program`` and ``RenderSettings`` (and, for a cluster, its address).
 Knows: that a frame is a pure function of (program, frame index) — fresh canvas, stack and
-z-buffer each time — so frames can render on all cores and give byte-identical output; where
-a frame may be reused instead of rendered (``reused_frame``: ``--resume`` today); how
-``display`` acts. Files are the writer's (``moviola.output``): ``render`` feeds it.
-Output: ``frames()``, the finished frames (index, image, outputs); ``render()``, a
-``RenderResult``: the frames as ``(H, W, 3) uint8`` arrays and the paths written.
+z-buffer each time — so frames can render on all cores (or a Dask cluster:
+``moviola.cluster``) and give byte-identical output; which frames of the range need
+rendering (those whose frame file does not hold their key: ``moviola.keys``; all with
+``force``); how ``display`` acts. Files are the writer's (``moviola.output``): ``render``
+feeds it each frame as it finishes, so nothing grows with the number of frames.
+Output: ``frames()``, the rendered frames (index, image, outputs); ``render()``, a
+``RenderResult``: the frames (read back from their files when there are files), the paths
+written, the frames kept from an earlier run.
 """
 
 from __future__ import annotations
@@ -14,15 +17,18 @@ from __future__ import annotations
 import contextlib
 import functools
 import importlib.util
+import itertools
 import os
 import threading
-from collections.abc import Callable, Generator, Iterator, Sequence
+from collections import deque
+from collections.abc import Callable, Generator, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from moviola import files, output
+from moviola import files, keys, output
+from moviola.animation import FrameImages, read_frame
 from moviola.diagnostics import CompileError, Diagnostic, Severity, Span
 from moviola.interpreter import Interpreter, OutputRequest, mesh_file
 from moviola.output import frame_path
@@ -33,20 +39,30 @@ from moviola.render.rasterizer import Rasterizer
 from moviola.settings import RenderSettings
 
 
+class RenderError(Exception):
+    """The render stopped for a reason outside the script: the cluster went away, or a
+    frame failed on it as often as it may (the message says which and why)."""
+
+
 @dataclass(frozen=True)
 class FrameResult:
     index: int
     image: np.ndarray
     outputs: tuple[OutputRequest, ...]
     dropped: int = 0  # triangles and segments not drawn: non-finite coordinates
-    reused: bool = False  # from an earlier run (its files exist), not rendered
 
 
 @dataclass
 class RenderResult:
-    frames: list[np.ndarray] = field(default_factory=list)
+    """``frames[k]`` is frame ``indices[k]``: from memory, or read back from its frame file
+    when the render wrote one (so a long animation is not held in memory)."""
+
+    frames: Sequence[np.ndarray] = field(default_factory=list)
     written: list[Path] = field(default_factory=list)
     dropped: dict[int, int] = field(default_factory=dict)  # frame → primitives not drawn
+    indices: list[int] = field(default_factory=list)  # the frames of the range
+    reused: list[int] = field(default_factory=list)  # current on disk: not rendered again
+    notes: list[str] = field(default_factory=list)  # what the user should know (no GIF …)
 
 
 def canvas_size(program: ops.Program, settings: RenderSettings) -> tuple[int, int]:
@@ -107,45 +123,18 @@ def _lighting(lights: tuple[ops.Light, ...], ambient: ops.Vec3) -> lighting.Ligh
     return scene
 
 
-def reused_frame(program: ops.Program, settings: RenderSettings, index: int
-                 ) -> FrameResult | None:
-    """Frame ``index`` without rendering it, if it may be had so: with ``--resume``, the frame
-    file an earlier run wrote, if it decodes and has this size. The one place frames are
-    looked up (a frame cache plugs in here); None: render it."""
-    if not settings.resume:
-        return None
-    image = _reload(frame_path(program, settings, index), canvas_size(program, settings))
-    return None if image is None else FrameResult(index, image, (), reused=True)
-
-
-def _reload(path: Path, size: tuple[int, int]) -> np.ndarray | None:
-    """A frame written by an earlier run, or None if it does not decode or has another size
-    (then it is rendered again)."""
-    from PIL import Image
-
-    try:
-        with Image.open(path) as im:
-            image = np.asarray(im.convert("RGB"))
-    except (OSError, SyntaxError, ValueError):  # Pillow's errors for broken files
-        return None
-    return image if image.shape[:2] == (size[1], size[0]) else None
-
-
 def _frames_on(program: ops.Program, indices: Sequence[int], settings: RenderSettings,
                canvases: threading.local, canvas_reused_after: bool = True
                ) -> Iterator[FrameResult]:
-    """Frames ``indices``, reused or rendered on one canvas (``canvases.canvas``, one per
-    thread for the whole run). Images drawn on it are copies, as it is drawn on again;
-    the last one is not if ``canvas_reused_after`` is false."""
+    """Frames ``indices``, rendered on one canvas (``canvases.canvas``, one per thread for
+    the whole run). Images drawn on it are copies, as it is drawn on again; the last one is
+    not if ``canvas_reused_after`` is false."""
     canvas = getattr(canvases, "canvas", None) or Canvas(*canvas_size(program, settings))
     canvases.canvas = canvas
     for k, index in enumerate(indices):
-        frame = reused_frame(program, settings, index)
-        if frame is None:
-            frame = render_frame(program, index, settings, canvas)
-            if canvas_reused_after or k + 1 < len(indices):
-                frame = FrameResult(frame.index, frame.image.copy(), frame.outputs,
-                                    frame.dropped)
+        frame = render_frame(program, index, settings, canvas)
+        if canvas_reused_after or k + 1 < len(indices):
+            frame = FrameResult(frame.index, frame.image.copy(), frame.outputs, frame.dropped)
         yield frame
 
 
@@ -154,7 +143,7 @@ def _chunk_job(program: ops.Program, indices: Sequence[int], settings: RenderSet
     return list(_frames_on(program, indices, settings, canvases))
 
 
-def _worker_count(settings: RenderSettings, frames: int) -> int:
+def worker_count(settings: RenderSettings, frames: int) -> int:
     if settings.workers is not None:
         return max(1, min(settings.workers, frames))
     return max(1, min(os.cpu_count() or 1, frames))
@@ -169,78 +158,176 @@ def _chunks(indices: list[int], workers: int) -> list[list[int]]:
 
 def frames(program: ops.Program, settings: RenderSettings,
            order: Sequence[int] | None = None) -> Generator[FrameResult, None, None]:
-    """Every frame of ``program`` once, in ``order`` (default: frame order), rendered
-    serially or on worker threads (same bytes either way).
+    """Frames ``order`` (default: every frame, in order), each once, in that order,
+    rendered serially or on worker threads (same bytes either way).
 
     Threads, not processes: the kernels release the GIL for nearly all of a frame, and
     threads share memory, so a finished frame costs nothing to hand back (a process pool
     pickled 750 kB per frame, and forking made every worker page-fault its copy-on-write
-    heap). Closing the generator early (Ctrl-C, an error) drops the frames not yet started
-    and waits for the running ones.
+    heap). At most two runs of frames per worker are under way or waiting to be taken, so
+    memory does not grow with the number of frames. Closing the generator early (Ctrl-C, an
+    error) drops the frames not yet started and waits for the running ones.
     """
     order = list(range(program.frames)) if order is None else list(order)
-    workers = _worker_count(settings, len(order))
+    workers = worker_count(settings, len(order))
     if workers == 1:
         yield from _frames_on(program, order, settings, threading.local(),
                               canvas_reused_after=False)
         return
-    from concurrent.futures import ThreadPoolExecutor  # not imported for stills
+    from concurrent.futures import Future, ThreadPoolExecutor  # not imported for stills
 
     pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="moviola-frame")
     try:
         canvases = threading.local()  # a canvas per worker thread, for this run only
-        jobs = [pool.submit(_chunk_job, program, chunk, settings, canvases)
-                for chunk in _chunks(order, workers)]
-        for job in jobs:
-            yield from job.result()
+        chunks = iter(_chunks(order, workers))
+        jobs: deque[Future[list[FrameResult]]] = deque()
+        for chunk in itertools.islice(chunks, 2 * workers):
+            jobs.append(pool.submit(_chunk_job, program, chunk, settings, canvases))
+        while jobs:
+            done = jobs.popleft().result()
+            for chunk in itertools.islice(chunks, 1):
+                jobs.append(pool.submit(_chunk_job, program, chunk, settings, canvases))
+            yield from done
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
 
 
+def frame_indices(program: ops.Program, settings: RenderSettings) -> list[int]:
+    """The frames this render is for: ``settings.frame_range`` within the animation."""
+    if settings.frame_range is None:
+        return list(range(program.frames))
+    start, stop = settings.frame_range
+    return list(range(max(0, start), min(stop, program.frames)))
+
+
+def current_frames(program: ops.Program, settings: RenderSettings, frame_keys: Sequence[str],
+                   indices: Iterable[int]) -> set[int]:
+    """The frames of ``indices`` whose files are on disk and current: the frame file is an
+    intact PNG of this size holding the frame's key, and every ``save`` file is there."""
+    size = canvas_size(program, settings)
+    dir_ = settings.output_dir
+    current = set()
+    for index in indices:
+        path = frame_path(program, settings, index)
+        if (not path.is_symlink() and keys.stored_key(path, size) == frame_keys[index]
+                and all((dir_ / rel).is_file() for rel in output.save_rels(program, index))):
+            current.add(index)
+    return current
+
+
 def render(program: ops.Program, settings: RenderSettings,
            show: Callable[[np.ndarray], Path | None] | None = None,
-           progress: Callable[[int, int], None] | None = None) -> RenderResult:
-    """Render every frame, feeding the writer (if the settings write files) and ``show``
-    (each ``display``, in frame order)."""
-    result = RenderResult()
-    writer = None
+           progress: Callable[[int, int], None] | None = None,
+           cluster: object | None = None, shared_dir: Path | None = None) -> RenderResult:
+    """Render the frames of the range whose files are not current (all with ``force``),
+    feeding the writer (if the settings write files) and ``show`` (each ``display``, in
+    frame order). ``cluster``: a Dask scheduler's address, ``local:N`` or a
+    ``distributed.Client``: an animation's frames then render there (``moviola.cluster``);
+    ``shared_dir``: the output folder as the workers see it, to write frame files there."""
+    indices = frame_indices(program, settings)
+    on_disk = settings.write_files and program.animated
+    frame_keys = keys.frame_keys(program, settings) if on_disk else None
+    current: set[int] = set()
+    if frame_keys is not None:
+        whole = output.animation_path(program, settings) is not None
+        current = current_frames(program, settings, frame_keys, set(
+            range(program.frames) if whole else indices) - set(
+            indices if settings.force else ()))
+    todo = [i for i in indices if i not in current]
+    result = RenderResult(indices=indices, reused=[i for i in indices if i in current])
+    kept: dict[int, np.ndarray] = {}
+    by_frame: dict[int, tuple[Path, ...]] = {}
     shown: dict[int, list[Path]] = {}
+    animation = None
     with contextlib.ExitStack() as stack:
+        writer = None
         if settings.write_files:
-            workers = _worker_count(settings, program.frames)
-            writer = stack.enter_context(output.Writer(program, settings, workers))
+            writer = stack.enter_context(output.Writer(
+                program, settings, worker_count(settings, len(todo)), frame_keys, current,
+                todo))
+            if writer.missing:
+                result.notes.append(_no_animation(program, settings, writer.missing))
+        order = writer.order(todo) if writer is not None else todo
         stream = stack.enter_context(contextlib.closing(
-            frames(program, settings, writer.order if writer is not None else None)))
-        waiting: dict[int, FrameResult] = {}
+            _stream(program, settings, order, frame_keys, cluster, shared_dir)))
+        displays = _Displays(todo, show)
+        done = len(result.reused)
         for frame in stream:
-            if writer is not None:
-                writer.add(frame)
-            waiting[frame.index] = frame
-            while (i := len(result.frames)) in waiting:  # displays go in frame order
-                shown[i] = _collect(result, waiting.pop(i), show)
-                if progress is not None and program.animated:
-                    progress(i + 1, program.frames)
-        files, animation = writer.close() if writer is not None else ({}, None)
-    for i in range(program.frames):
-        result.written.extend([*files.get(i, ()), *shown.get(i, ())])
+            if isinstance(frame, output.EncodedFrame):
+                if writer is not None:
+                    writer.add_encoded(frame)
+                displays.add(frame.index, [read_png(d) for d in frame.displays])
+            else:
+                if writer is not None:
+                    writer.add(frame)
+                if not on_disk:
+                    kept[frame.index] = frame.image
+                displays.add(frame.index, [r.image for r in frame.outputs
+                                           if isinstance(r.op, ops.Display)])
+            if frame.dropped:
+                result.dropped[frame.index] = frame.dropped
+            shown.update(displays.flush())
+            done += 1
+            if progress is not None and program.animated:
+                progress(done, len(indices))
+        if writer is not None:
+            by_frame, animation = writer.close()
+    for i in todo:
+        result.written.extend([*by_frame.get(i, ()), *shown.get(i, ())])
     if animation is not None:
         result.written.append(animation)
+    result.frames = FrameImages(indices, kept, functools.partial(frame_path, program, settings)
+                                if on_disk else None)
     return result
 
 
-def _collect(result: RenderResult, frame: FrameResult,
-             show: Callable[[np.ndarray], Path | None] | None) -> list[Path]:
-    """Keep ``frame`` in ``result``; show its displays; the files they wrote."""
-    result.frames.append(frame.image)
-    if frame.dropped:
-        result.dropped[frame.index] = frame.dropped
-    written = []
-    for request in frame.outputs:
-        if isinstance(request.op, ops.Display) and show is not None:
-            path = show(request.image)
-            if path is not None:
-                written.append(path)
-    return written
+def _stream(program: ops.Program, settings: RenderSettings, order: list[int],
+            frame_keys: Sequence[str] | None, cluster: object | None,
+            shared_dir: Path | None
+            ) -> Generator[FrameResult | output.EncodedFrame, None, None]:
+    """The frames of ``order`` as they finish: here, or on the cluster (an animation's)."""
+    if cluster is None or not program.animated:
+        yield from frames(program, settings, order)
+        return
+    from moviola import cluster as dask_cluster
+
+    yield from dask_cluster.frames(program, settings, order, frame_keys, cluster, shared_dir)
+
+
+def read_png(data: bytes) -> np.ndarray:
+    import io
+
+    return read_frame(io.BytesIO(data))  # type: ignore[arg-type]
+
+
+class _Displays:
+    """The ``display`` images of the frames, shown in frame order as the frames come."""
+
+    def __init__(self, indices: Sequence[int], show: Callable[[np.ndarray], Path | None] | None
+                 ) -> None:
+        self._order, self._next, self._show = sorted(indices), 0, show
+        self._waiting: dict[int, list[np.ndarray]] = {}
+
+    def add(self, index: int, images: list[np.ndarray]) -> None:
+        self._waiting[index] = images if self._show is not None else []
+
+    def flush(self) -> dict[int, list[Path]]:
+        """Show the frames now in order; the files the displays wrote, by frame."""
+        shown: dict[int, list[Path]] = {}
+        while self._next < len(self._order) and self._order[self._next] in self._waiting:
+            index = self._order[self._next]
+            paths = [self._show(image) for image in self._waiting.pop(index)
+                     ] if self._show is not None else []
+            shown[index] = [p for p in paths if p is not None]
+            self._next += 1
+        return shown
+
+
+def _no_animation(program: ops.Program, settings: RenderSettings, missing: list[int]) -> str:
+    path = output.animation_path(program, settings)
+    return (f"{path} not written: {len(missing)} of its {program.frames} frames (first: "
+            f"{missing[0]}) are not rendered yet; render them (frames already current are "
+            "kept) and it is")
 
 
 def _wants_mp4(program: ops.Program, settings: RenderSettings) -> bool:
@@ -270,6 +357,18 @@ def _escapes(program: ops.Program, settings: RenderSettings) -> list[Diagnostic]
     return out
 
 
+def frames_held(program: ops.Program, settings: RenderSettings) -> int:
+    """How many frames a render holds in memory at once, at most: every frame when there
+    are no files to read them back from or Pillow writes the animation (APNG, WebP); else
+    the runs under way on the workers and the writer's jobs (the GIF encoder keeps what
+    it holds within the limit by itself)."""
+    count = len(frame_indices(program, settings))
+    if not settings.write_files or settings.format in ("apng", "webp"):
+        return program.frames if settings.write_files else count
+    workers = worker_count(settings, count)
+    return min(count, 10 * workers + 4)
+
+
 def preflight(program: ops.Program, settings: RenderSettings) -> None:
     """Check what only the engine can check before anything is drawn: mesh files load, the
     canvas size override and the animation's memory are within limits. Raises
@@ -282,13 +381,19 @@ def preflight(program: ops.Program, settings: RenderSettings) -> None:
         diags.append(Diagnostic(Severity.ERROR, f"canvas {width}x{height} is larger than the "
                                 f"limit of {settings.limits.max_pixels} pixels",
                                 hint="raise it with --max-pixels"))
-    gib = program.frames * width * height * 3 / 2**30
+    held = frames_held(program, settings)
+    gib = held * width * height * 3 / 2**30
     if program.animated and gib > settings.limits.max_animation_gib:
         diags.append(Diagnostic(
-            Severity.ERROR, f"{program.frames} frames of {width}x{height} need {gib:.1f} GiB "
-            f"of memory, more than the limit of {settings.limits.max_animation_gib:g} GiB",
-            hint="render fewer frames or a smaller canvas, or raise it with "
-                 "--max-animation-gib"))
+            Severity.ERROR, f"{held} frames of {width}x{height} held at once need {gib:.1f} "
+            f"GiB of memory, more than the limit of {settings.limits.max_animation_gib:g} GiB",
+            hint="render fewer frames or a smaller canvas (or with fewer workers, or to "
+                 "files: GIF, MP4 or frames), or raise it with --max-animation-gib"))
+    if program.animated and settings.frame_range is not None and not frame_indices(
+            program, settings):
+        start, stop = settings.frame_range
+        diags.append(Diagnostic(Severity.ERROR, f"frames {start}-{stop - 1} are outside the "
+                                f"animation's {program.frames} frames (0-{program.frames - 1})"))
     for op in program.ops:
         if isinstance(op, ops.Mesh):
             try:

@@ -113,11 +113,19 @@ def shared_palette(frames: Sequence[np.ndarray], colors: int = 256) -> bytes:
     58 ms at n = 2, 19 ms at n = 4) while the palette's mean error over the animation stayed
     within 0.01 of 255 (measured on the torus benchmark and examples/07_animation.mdl).
     """
+    step = palette_step(len(frames), frames[0].shape[1], frames[0].shape[0])
+    return palette_of([f[::step, ::step] for f in frames], colors)
+
+
+def palette_step(frames: int, width: int, height: int) -> int:
+    """Every n-th pixel of every n-th row goes into the palette (see ``shared_palette``)."""
+    return max(1, round(math.sqrt(frames * width * height / _PALETTE_SAMPLE_PIXELS)))
+
+
+def palette_of(sample: Sequence[np.ndarray], colors: int = 256) -> bytes:
+    """The median-cut palette of frames already cut down by ``palette_step``."""
     from PIL import Image
 
-    total = sum(f.shape[0] * f.shape[1] for f in frames)
-    step = max(1, round(math.sqrt(total / _PALETTE_SAMPLE_PIXELS)))
-    sample = [f[::step, ::step] for f in frames]
     mosaic = Image.fromarray(np.ascontiguousarray(np.concatenate(sample, axis=0)), "RGB")
     quantized = mosaic.quantize(colors=colors, method=Image.Quantize.MEDIANCUT,
                                 dither=Image.Dither.NONE)
@@ -172,19 +180,20 @@ def gif_frame(image: np.ndarray, palette: bytes, fps: float,
 def gif_file(frames: Sequence[bytes], palette: bytes, width: int, height: int) -> bytes:
     """A looping GIF89a: header, ``palette`` as the global colour table, ``frames`` (from
     ``gif_frame``) and the trailer."""
+    return gif_header(palette, width, height) + b"".join(frames) + GIF_TRAILER
+
+
+GIF_TRAILER = b";"
+
+
+def gif_header(palette: bytes, width: int, height: int) -> bytes:
+    """A looping GIF89a's bytes before its first frame: ``palette`` as the global table."""
     entries = max(2, len(palette) // 3)
     bits = max(1, (entries - 1).bit_length())  # the table holds 2**bits colours
     table = palette[: 3 * entries].ljust(3 * (1 << bits), b"\0")
-    header = (b"GIF89a" + width.to_bytes(2, "little") + height.to_bytes(2, "little")
-              + bytes([0x80 | (bits - 1), 0, 0]) + table
-              + b"!\xff\x0bNETSCAPE2.0\x03\x01\x00\x00\x00")  # loop forever
-    return header + b"".join(frames) + b";"
-
-
-def write_gif(frames: Sequence[bytes], palette: bytes, width: int, height: int,
-              path: Path) -> Path:
-    """Join GIF frame blocks (``gif_frame``) into the file ``path``."""
-    return write_atomic(path, gif_file(frames, palette, width, height))
+    return (b"GIF89a" + width.to_bytes(2, "little") + height.to_bytes(2, "little")
+            + bytes([0x80 | (bits - 1), 0, 0]) + table
+            + b"!\xff\x0bNETSCAPE2.0\x03\x01\x00\x00\x00")  # loop forever
 
 
 def encode_animation(frames: Sequence[np.ndarray], fmt: str, fps: float) -> bytes:

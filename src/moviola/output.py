@@ -1,27 +1,27 @@
-"""The writer: every file of one render, fed finished frames one at a time.
+"""The writer: every file of one render, fed finished frames one at a time, in any order.
 
-Input: the program, the settings, and finished frames (index, image, outputs) from
-``engine.frames``, in the order ``Writer.order`` asked for.
-Knows: where files go (``save`` paths, numbered in an animation; ``anim/NAME000.png``; the
-animation ``NAME.gif`` …); the GIF's shared palette, built from the frames
-``images.palette_indices`` picks (so it asks for those first) and each GIF frame encoded as its
-difference from the frame before; the animation containers; that a frame reused from an earlier
-run (``--resume``) has its files on disk already. With more than one worker, encoding and
-writing run on its own threads (zlib, Pillow and the LZW kernel release the GIL) while the
-engine renders; the bytes do not depend on the worker count.
+Input: the program, the settings, the frame keys, the frames already current on disk, and
+finished frames: rendered here (``engine.frames``: index, image, outputs) or encoded
+elsewhere (``EncodedFrame``, from a cluster worker).
+Knows: where files go (``save`` paths, numbered in an animation; ``anim/NAME000.png`` with
+its key; the animation ``NAME.gif`` …); that a frame's ``save`` files are written before its
+frame file, so a frame file with a key means the frame is whole; the animation's encoding as
+frames come (``moviola.animation``), which holds only the frames it needs next and reads
+others back from their files. With more than one worker, encoding and writing run on its
+own threads (zlib, Pillow and the LZW kernel release the GIL) while the engine renders, at
+most a few jobs ahead; the bytes do not depend on the worker count or the order.
 Output: the paths written, by frame, and the animation's path.
 """
 
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Collection, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
-from moviola import files, images
+from moviola import files, images, keys
 from moviola.program import ops
 from moviola.settings import ANIMATION_SUFFIX, RenderSettings
 
@@ -31,10 +31,19 @@ if TYPE_CHECKING:
     from moviola.engine import FrameResult
 
 
-def frame_path(program: ops.Program, settings: RenderSettings, index: int) -> Path:
+def frame_rel(program: ops.Program, index: int) -> str:
     """``anim/NAME000.png`` …, with more digits when there are more than 1000 frames."""
-    name = program.basename or "frame"
-    return settings.output_dir / "anim" / numbered(f"{name}.png", index, program.frames)
+    return "anim/" + numbered(f"{program.basename or 'frame'}.png", index, program.frames)
+
+
+def frame_path(program: ops.Program, settings: RenderSettings, index: int) -> Path:
+    return settings.output_dir / frame_rel(program, index)
+
+
+def save_rels(program: ops.Program, index: int) -> list[str]:
+    """The ``save`` files of frame ``index`` (every save runs in every frame)."""
+    return [numbered(op.path, index, program.frames) if program.animated else op.path
+            for op in program.ops if isinstance(op, ops.Save)]
 
 
 def numbered(path: str, index: int, frames: int) -> str:
@@ -52,8 +61,38 @@ def animation_path(program: ops.Program, settings: RenderSettings) -> Path | Non
                                   + ANIMATION_SUFFIX[settings.format])
 
 
+@dataclass(frozen=True)
+class EncodedFrame:
+    """A frame as files: (path relative to the output folder, bytes), the frame file last;
+    with ``shared``, the worker wrote them already and ``files`` carries no bytes."""
+
+    index: int
+    files: tuple[tuple[str, bytes], ...]
+    displays: tuple[bytes, ...] = ()  # PNGs of the frame's display ops, in order
+    dropped: int = 0
+    shared: bool = False
+
+
+def encode_frame(program: ops.Program, frame: FrameResult, key: str | None
+                 ) -> EncodedFrame:
+    """The bytes of every file of ``frame`` (what a cluster worker sends back)."""
+    encoded = []
+    displays = []
+    for request, rel in zip((r for r in frame.outputs if isinstance(r.op, ops.Save)),
+                            save_rels(program, frame.index), strict=True):
+        encoded.append((rel, images.encode_still(request.image, Path(rel).suffix)))
+    for request in frame.outputs:
+        if isinstance(request.op, ops.Display):
+            displays.append(images.encode_png(request.image))
+    if program.animated:
+        png = images.encode_png(frame.image)
+        encoded.append((frame_rel(program, frame.index),
+                        keys.with_key(png, key) if key else png))
+    return EncodedFrame(frame.index, tuple(encoded), tuple(displays), frame.dropped)
+
+
 class _Done:
-    """A result computed at once, with the one method of a ``Future`` the writer uses."""
+    """A result computed at once, with the methods of a ``Future`` the writer uses."""
 
     def __init__(self, value: Any) -> None:
         self.value = value
@@ -61,71 +100,99 @@ class _Done:
     def result(self) -> Any:
         return self.value
 
+    def done(self) -> bool:
+        return True
+
 
 class Writer:
     """The files of one render. ``add`` each frame (any order), then ``close``; or leave the
     ``with`` block early (Ctrl-C, an error): jobs not started are dropped, running ones finish
-    (every write is atomic), and no animation file is written."""
+    (every write is atomic), and no animation file is written.
 
-    def __init__(self, program: ops.Program, settings: RenderSettings, workers: int = 1
-                 ) -> None:
+    ``frame_keys``: each frame's key (stored in its frame file); ``current``: frames whose
+    files are on disk and current; ``coming``: the frames this run renders. The animation is
+    written only if every frame is one or the other."""
+
+    def __init__(self, program: ops.Program, settings: RenderSettings, workers: int = 1,
+                 frame_keys: Sequence[str] | None = None, current: Collection[int] = (),
+                 coming: Collection[int] | None = None) -> None:
+        from moviola.animation import Animation
+
         self.program, self.settings = program, settings
-        self.animation = animation_path(program, settings)
+        self.keys = frame_keys
+        self._current = set(current)
+        coming = range(program.frames) if coming is None else coming
+        complete = self._current.union(coming) >= set(range(program.frames))
+        self.animation = animation_path(program, settings) if complete else None
+        self.missing = [] if complete else sorted(
+            set(range(program.frames)) - self._current - set(coming))
         self._pool: ThreadPoolExecutor | None = None
         if workers > 1:
             from concurrent.futures import ThreadPoolExecutor  # not imported for stills
 
             self._pool = ThreadPoolExecutor(workers, thread_name_prefix="moviola-write")
+        self._max_jobs = 2 * workers + 2
         self._jobs: deque[Future[Any]] = deque()  # on the pool, oldest first
         self._files: dict[int, Future[Any] | _Done] = {}
-        self._images: dict[int, np.ndarray] = {}
-        self._gif = _Gif(program.frames, settings.fps) if settings.format == "gif" else None
+        self._anim = None if self.animation is None else Animation(
+            program, settings, self.animation, self._pixels_source, self._run)
 
-    @property
-    def order(self) -> list[int]:
-        """The order the writer wants frames in: for a GIF, its palette's frames first."""
-        everything = range(self.program.frames)
-        if self.animation is None or self._gif is None:
-            return list(everything)
-        first = list(self._gif.sample)
-        return first + sorted(set(everything) - set(first))
+    def order(self, indices: Sequence[int]) -> list[int]:
+        """The order the writer wants ``indices`` in: for a GIF, its palette's frames first."""
+        first = [i for i in self._anim.wanted_first() if i in set(indices)] if self._anim else []
+        return first + sorted(set(indices) - set(first))
 
     def __enter__(self) -> Writer:
         return self
 
     def __exit__(self, *exc: object) -> None:
+        if self._anim is not None:
+            self._anim.abandon()
         if self._pool is not None:
             self._pool.shutdown(wait=True, cancel_futures=True)
 
     def add(self, frame: FrameResult) -> None:
-        """Write the frame's files (none if it was reused) and keep it for the animation."""
-        if not frame.reused:
-            self._files[frame.index] = self._run(self._frame_files, frame)
-        if self.animation is not None:
-            self._images[frame.index] = frame.image
-            if self._gif is not None and self._pool is not None:
-                # On threads, while the engine renders; on one thread, all at the end (the
-                # render's and the encoder's loops each stay warm in the caches).
-                self._gif.start(self._images, self._run)
-        while self._jobs and self._jobs[0].done():
+        """Encode and write the frame's files; feed the animation."""
+        key = self.keys[frame.index] if self.keys else None
+        self._files[frame.index] = self._run(self._encode_and_write, frame, key)
+        if self._anim is not None:
+            self._anim.add(frame.index, frame.image)
+        self._drain()
+
+    def add_encoded(self, frame: EncodedFrame) -> None:
+        """Write the files of a frame encoded elsewhere (unless a worker wrote them)."""
+        if frame.shared:
+            self._files[frame.index] = _Done(tuple(self._place(
+                self.settings.output_dir / rel) for rel, _ in frame.files))
+        else:
+            self._files[frame.index] = self._run(self._write, frame.files)
+        if self._anim is not None:
+            self._anim.add(frame.index, None)
+        self._drain()
+
+    def _drain(self) -> None:
+        while self._jobs and (self._jobs[0].done() or len(self._jobs) > self._max_jobs):
             self._jobs.popleft().result()  # a failed write stops the render now
+        if self._anim is not None:
+            self._anim.advance()
 
     def close(self) -> tuple[dict[int, tuple[Path, ...]], Path | None]:
-        """Wait for every file; write the animation. Returns the paths by frame (in frame
+        """Wait for every file; finish the animation. Returns the paths by frame (in frame
         order) and the animation's path (None if there is none)."""
         written = {i: self._files[i].result() for i in sorted(self._files)}
-        if self.animation is None:
+        if self._anim is None:
             return written, None
-        frames = [self._images[i] for i in range(self.program.frames)]
-        self._place(self.animation)
-        if self._gif is not None:
-            self._gif.start(self._images, self._run)
-            h, w, _ = frames[0].shape
-            images.write_gif(self._gif.blocks(), self._gif.palette, w, h, self.animation)
-        else:
-            images.write_animation(frames, self.animation, self.settings.format,
-                                   self.settings.fps)
-        return written, self.animation
+        return written, self._anim.finish()
+
+    def _pixels_source(self, index: int) -> Path | None:
+        """Where frame ``index``'s pixels can be read back: its frame file, once written
+        (waiting for the write if it is under way); None if it is not there yet."""
+        job = self._files.get(index)
+        if job is None:
+            return frame_path(self.program, self.settings, index) if (
+                index in self._current) else None
+        job.result()
+        return frame_path(self.program, self.settings, index)
 
     def _run(self, fn: Callable[..., Any], *args: Any) -> Future[Any] | _Done:
         if self._pool is None:
@@ -134,20 +201,13 @@ class Writer:
         self._jobs.append(job)
         return job
 
-    def _frame_files(self, frame: FrameResult) -> tuple[Path, ...]:
-        """The frame's ``save`` files and, in an animation, its ``anim/`` frame file."""
-        written = []
-        for request in frame.outputs:
-            if isinstance(request.op, ops.Save):
-                rel = request.op.path
-                if self.program.animated:
-                    rel = numbered(rel, frame.index, self.program.frames)
-                path = self._place(self.settings.output_dir / rel)
-                written.append(images.write_image(request.image, path))
-        if self.program.animated:
-            path = self._place(frame_path(self.program, self.settings, frame.index))
-            written.append(images.write_image(frame.image, path))
-        return tuple(written)
+    def _encode_and_write(self, frame: FrameResult, key: str | None) -> tuple[Path, ...]:
+        return self._write(encode_frame(self.program, frame, key).files)
+
+    def _write(self, encoded: Sequence[tuple[str, bytes]]) -> tuple[Path, ...]:
+        """Write each file atomically, in order (the frame file, last, marks it whole)."""
+        return tuple(files.write_atomic(self._place(self.settings.output_dir / rel), data)
+                     for rel, data in encoded)
 
     def _place(self, path: Path) -> Path:
         """``path``, checked to stay in the output folder (links resolved) unless the settings
@@ -155,27 +215,3 @@ class Writer:
         if self.settings.allow_anywhere:
             return path
         return files.confined(self.settings.output_dir, path)
-
-
-class _Gif:
-    """A GIF as it is fed: the shared palette once its frames are in, then each frame's block
-    (against the frame before it) as soon as both are there."""
-
-    def __init__(self, frames: int, fps: float) -> None:
-        self.sample = images.palette_indices(frames)
-        self.fps = fps
-        self.palette = b""
-        self._blocks: list[Future[bytes] | _Done] = []
-
-    def start(self, frames: dict[int, np.ndarray], run: Callable[..., Any]) -> None:
-        """Start the blocks that can be encoded now (``frames`` holds every frame so far)."""
-        if not self.palette:
-            if any(i not in frames for i in self.sample):
-                return
-            self.palette = images.shared_palette([frames[i] for i in self.sample])
-        while (i := len(self._blocks)) in frames:
-            self._blocks.append(run(images.gif_frame, frames[i], self.palette, self.fps,
-                                    frames.get(i - 1)))
-
-    def blocks(self) -> list[bytes]:
-        return [block.result() for block in self._blocks]

@@ -57,7 +57,8 @@ class Limits:
     max_pixels: int = 8192 * 8192
     max_steps: int = 2_000
     max_mesh_triangles: int = 5_000_000
-    # An animation keeps every frame for the GIF/APNG/WebP/MP4 encoder.
+    # What a render holds in memory at once: a few frames per worker for GIF, MP4 and
+    # frames; every frame without an output folder, and for APNG and WebP (Pillow's encoders).
     max_animation_gib: float = 8.0
 
 
@@ -71,7 +72,10 @@ class RenderSettings:
     size: tuple[int, int] | None = None  # overrides the script's canvas size
     scale: float = 1.0  # without size: the script's canvas times this (--quality)
     write_files: bool = True
-    resume: bool = False
+    # Frames whose frame file holds their key (moviola.keys) are kept; force renders them all.
+    force: bool = False
+    # Only frames start..stop-1 (the knob table is still the whole script's); None: all.
+    frame_range: tuple[int, int] | None = None
     quiet: bool = False
     color: bool = False
     limits: Limits = Limits()

@@ -18,7 +18,8 @@ def test_a_folder_given_as_the_script_is_called_a_folder(tmp_path: Path) -> None
 def test_animation_memory_is_checked_before_rendering(tmp_path: Path) -> None:
     script = tmp_path / "big.mdl"
     script.write_text("screen 4000 4000 frames 200 basename big vary k 0 199 0 1 move 0 0 0 k")
-    out = run_cli("render", script, "-o", tmp_path)
+    # APNG goes through Pillow, which holds every frame (GIF, MP4 and frames hold a few).
+    out = run_cli("render", script, "-o", tmp_path, "--format", "apng")
     assert_clean_failure(out, cli.EXIT_DATAERR)
     assert "GiB" in out.stderr and "--max-animation-gib" in out.stderr
     assert not (tmp_path / "anim").exists()

@@ -35,5 +35,6 @@ def test_serial_and_parallel_give_the_same_bytes(tmp_path: Path, fmt: str, suffi
     assert "stills/lit039.png" in serial
     assert sorted(serial) == sorted(parallel)
     assert [name for name in serial if serial[name] != parallel[name]] == []
-    # It moves: only frames 0 and 39 (a full turn, the same size) are alike.
-    assert len({serial[f"anim/spin{i:03d}.png"] for i in range(40)}) == 39
+    # It moves: only frames 0 and 39 (a full turn, the same size) are alike (the stills
+    # have the same pixels; the frame files differ in their keys, as the knobs differ).
+    assert len({serial[f"stills/lit{i:03d}.png"] for i in range(40)}) == 39

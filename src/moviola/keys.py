@@ -1,0 +1,158 @@
+"""Frame keys: a content address for every frame, so a rerun never repeats nor reuses wrongly.
+
+Input: a ``Program`` and ``RenderSettings``; frame files on disk.
+Knows: everything that determines a frame's pixels and files — every op with its fields (not
+its source position), the values of the knobs the ops read at that frame, the contents of
+the mesh files, the canvas size, the lights, ambient light and camera, the legacy flag, the
+render settings that change pixels (``PIXEL_SETTINGS``) and the engine's version
+(``moviola.__version__`` and ``RENDER_EPOCH``, raised whenever the same inputs would give
+other pixels). The key is stored in the frame's own PNG, as a ``tEXt`` chunk before the
+pixels (``moviola-key``), written by the same atomic rename: no manifest can disagree with
+the files, a rerun checks each frame on its own (no index to rewrite per frame, nothing to
+lock when cluster workers write to a shared folder), and the chunks' CRCs tell an intact file
+from a damaged one without decoding it.
+Output: ``frame_keys`` (one hex key per frame), ``with_key`` (PNG bytes carrying a key),
+``stored_key`` (the key of an intact frame file of a given size, else None).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import struct
+import zlib
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+from moviola.program import ops
+from moviola.settings import RenderSettings
+
+# Raised when a change to the engine gives other pixels for the same script and settings.
+RENDER_EPOCH = 1
+# RenderSettings fields that change a frame's pixels (a new one belongs here).
+# (``samples``: the ray tracer's anti-aliasing, once it is a setting.)
+PIXEL_SETTINGS = ("steps", "size", "scale", "samples")
+KEY_CHUNK = b"moviola-key"
+_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
+def _canonical(value: Any) -> Iterator[str]:
+    """A stable text form of op fields: floats exactly (hex), dataclasses field by field, no
+    source spans (moving a line does not change a frame)."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        yield type(value).__name__ + "("
+        for f in dataclasses.fields(value):
+            if f.name != "span":
+                yield f.name + "="
+                yield from _canonical(getattr(value, f.name))
+                yield ","
+        yield ")"
+    elif isinstance(value, tuple | list):
+        yield "["
+        for item in value:
+            yield from _canonical(item)
+            yield ","
+        yield "]"
+    elif isinstance(value, float):
+        yield value.hex()
+    elif isinstance(value, bool | int | str) or value is None:
+        yield repr(value)
+    else:
+        raise TypeError(f"no frame-key form for {type(value).__name__}")
+
+
+def _file_digest(path: str) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as fh:
+        while block := fh.read(1 << 20):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def program_digest(program: ops.Program, settings: RenderSettings) -> hashlib._Hash:
+    """The hash of what every frame shares (each frame's key adds its knob values)."""
+    from moviola import __version__
+    from moviola.engine import canvas_size
+
+    digest = hashlib.sha256()
+
+    def feed(*parts: Any) -> None:
+        for part in parts:
+            digest.update("".join(_canonical(part)).encode())
+            digest.update(b"\0")
+
+    feed(f"moviola {__version__} epoch {RENDER_EPOCH}", canvas_size(program, settings),
+         (program.width, program.height),
+         program.lights, program.ambient, program.camera, program.legacy)
+    feed(*[(name, getattr(settings, name)) for name in PIXEL_SETTINGS
+           if hasattr(settings, name)])
+    meshes: dict[str, str] = {}
+    for op in program.ops:
+        feed(op)
+        if isinstance(op, ops.Mesh):
+            if op.path not in meshes:
+                meshes[op.path] = _file_digest(op.path)
+            feed(meshes[op.path])
+    return digest
+
+
+def knobs_read(program: ops.Program) -> list[str]:
+    """The knobs the ops read, each once, in the order they first do."""
+    names: dict[str, None] = {}
+    for op in program.ops:
+        knob = getattr(op, "knob", None)
+        if knob is not None:
+            names[knob] = None
+    return list(names)
+
+
+def frame_keys(program: ops.Program, settings: RenderSettings) -> list[str]:
+    """Every frame's key (hex SHA-256): equal keys, equal pixels and files."""
+    base = program_digest(program, settings)
+    names = knobs_read(program)
+    keys = []
+    for index in range(program.frames):
+        values = program.knobs.at(index)
+        digest = base.copy()
+        digest.update(";".join(f"{n}={values.get(n, 0.0).hex()}" for n in names).encode())
+        keys.append(digest.hexdigest())
+    return keys
+
+
+def _chunk(tag: bytes, data: bytes) -> bytes:
+    return (len(data).to_bytes(4, "big") + tag + data
+            + zlib.crc32(data, zlib.crc32(tag)).to_bytes(4, "big"))
+
+
+def with_key(png: bytes, key: str) -> bytes:
+    """``png`` (as ``images.encode_png`` makes it) with the key chunk right after IHDR."""
+    ihdr_end = len(_SIGNATURE) + 8 + 13 + 4
+    return png[:ihdr_end] + _chunk(b"tEXt", KEY_CHUNK + b"\0" + key.encode()) + png[ihdr_end:]
+
+
+def stored_key(path: Path, size: tuple[int, int]) -> str | None:
+    """The key in the frame file ``path`` if it is an intact PNG (every chunk's CRC right,
+    IHDR first, IEND last) of ``size`` (width, height) made by Moviola; else None."""
+    try:
+        data = path.read_bytes()
+    except OSError:
+        return None
+    if not data.startswith(_SIGNATURE):
+        return None
+    pos, key, tags = len(_SIGNATURE), None, []
+    while pos + 12 <= len(data):
+        length, tag = struct.unpack(">I4s", data[pos:pos + 8])
+        body = data[pos + 8:pos + 8 + length]
+        crc = data[pos + 8 + length:pos + 12 + length]
+        if len(body) != length or len(crc) != 4 or zlib.crc32(
+                body, zlib.crc32(tag)).to_bytes(4, "big") != crc:
+            return None
+        tags.append(tag)
+        if tag == b"IHDR" and struct.unpack(">II", body[:8]) != size:
+            return None
+        if tag == b"tEXt" and body.startswith(KEY_CHUNK + b"\0"):
+            key = body[len(KEY_CHUNK) + 1:].decode("latin-1")
+        pos += 12 + length
+    intact = pos == len(data) and tags[:1] == [b"IHDR"] and tags[-1:] == [b"IEND"]
+    return key if intact else None
