@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import gc
+import importlib.util
 import os
 import re
 import sys
@@ -461,6 +462,10 @@ def cmd_render(args: argparse.Namespace, console: Console) -> int:
         console.info("warning: --resume is no longer needed: frames whose files are current "
                      "are always kept (--force renders them again)")
     where = {"cluster": args.cluster, "shared_dir": args.shared_dir}
+    if args.cluster is not None and importlib.util.find_spec("distributed") is not None:
+        from moviola.cluster import quiet_logs
+
+        quiet_logs()
     try:
         if bar is not None:
             with bar:  # type: ignore[attr-defined]

@@ -1,0 +1,186 @@
+"""Frames on a Dask cluster: each frame a task, the program sent to the workers once.
+
+Input: a ``Program``, ``RenderSettings``, the frames to render (in the order the writer wants
+them), their keys, and where the cluster is: a scheduler's address (``tcp://host:8786``),
+``local:N`` (a ``LocalCluster`` of N single-threaded worker processes, started and stopped
+here), or a ``distributed.Client`` the caller made.
+Knows: that a frame is a pure function of (program, index), so any worker may render any
+frame, in any order, and the bytes are those of a local render; the program is scattered to
+the workers once (``broadcast``) and each task names it; workers send back the encoded files
+(``output.EncodedFrame``) or, with a shared folder, write them there; at most a few tasks
+per worker are in flight, so neither the workers' results nor the client's memory grow with
+the number of frames. Faults: a worker that dies mid-frame loses nothing (the scheduler
+gives its task to another; ``KilledWorker`` once that happened to the same frame as often as
+the scheduler allows); a frame that raises is tried ``MAX_ATTEMPTS`` times in all, then the
+render stops naming the frame and the error; a scheduler that goes away stops the render
+with ``RenderError`` (the files written so far are whole: each is renamed into place).
+Output: ``frames()``, the encoded frames as they finish.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from collections.abc import Generator, Iterator, Sequence
+from pathlib import Path
+from typing import Any
+
+from moviola import engine, files, output
+from moviola.program import ops
+from moviola.settings import RenderSettings
+
+MAX_ATTEMPTS = 3  # tries of one frame that raises, in all (Dask's retries= is one fewer)
+TASKS_PER_WORKER = 4  # in flight per worker thread: enough to hide the round trips
+CONNECT_TIMEOUT_S = 10
+WORKERS_TIMEOUT_S = 60  # a render waits this long for a first worker
+INSTALL_HINT = ("--cluster needs the cluster extra: pip install 'moviola[cluster]' (or "
+                "pip install -e '.[cluster]' in a checkout)")
+
+
+def render_task(program: ops.Program, settings: RenderSettings, index: int, key: str | None,
+                shared_dir: str | None) -> output.EncodedFrame:
+    """On a worker: frame ``index``, encoded; with ``shared_dir``, written there (each file
+    atomically, the frame file last) and sent back without its bytes."""
+    encoded = output.encode_frame(program, engine.render_frame(program, index, settings), key)
+    if shared_dir is None:
+        return encoded
+    root = Path(shared_dir)
+    for rel, data in encoded.files:
+        path = root / rel
+        files.write_atomic(path if settings.allow_anywhere else files.confined(root, path),
+                           data)
+    return output.EncodedFrame(index, tuple((rel, b"") for rel, _ in encoded.files),
+                               encoded.displays, encoded.dropped, shared=True)
+
+
+@contextlib.contextmanager
+def connect(target: object) -> Iterator[Any]:
+    """A ``distributed.Client`` for ``target`` (closed at the end unless the caller's)."""
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError as exc:
+        raise engine.RenderError(INSTALL_HINT) from exc
+    if isinstance(target, Client):
+        yield target
+        return
+    address = str(target)
+    with contextlib.ExitStack() as stack:
+        if address.startswith("local:"):
+            workers = _local_workers(address)
+            import logging
+
+            where: Any = stack.enter_context(LocalCluster(
+                n_workers=workers, threads_per_worker=1, processes=True,
+                dashboard_address=None, silence_logs=logging.ERROR))
+        else:
+            where = address
+        try:
+            client = stack.enter_context(Client(where, timeout=CONNECT_TIMEOUT_S))
+        except (OSError, TimeoutError) as exc:
+            raise engine.RenderError(f"cannot reach the Dask scheduler at {address}: "
+                                     f"{exc}") from None
+        yield client
+
+
+def _local_workers(address: str) -> int:
+    count = address.removeprefix("local:")
+    if not count.isdigit() or int(count) < 1:
+        raise engine.RenderError(f"--cluster {address}: expected local:N with N at least 1 "
+                                 "(worker processes)")
+    return int(count)
+
+
+def frames(program: ops.Program, settings: RenderSettings, order: Sequence[int],
+           frame_keys: Sequence[str] | None, target: object, shared_dir: Path | None = None
+           ) -> Generator[output.EncodedFrame, None, None]:
+    """The frames ``order`` rendered on the cluster ``target``, as they finish."""
+    with connect(target) as client:
+        yield from _run(client, program, settings, list(order), frame_keys,
+                        None if shared_dir is None else str(shared_dir))
+
+
+def _run(client: Any, program: ops.Program, settings: RenderSettings, order: list[int],
+         frame_keys: Sequence[str] | None, shared_dir: str | None
+         ) -> Generator[output.EncodedFrame, None, None]:
+    from distributed import as_completed
+    from distributed.comm.core import CommClosedError
+
+    address = client.scheduler.address if client.scheduler else "?"
+    try:
+        client.wait_for_workers(1, timeout=WORKERS_TIMEOUT_S)
+    except TimeoutError:
+        raise engine.RenderError(f"no Dask worker joined the scheduler at {address} within "
+                                 f"{WORKERS_TIMEOUT_S} s (start some: dask worker "
+                                 f"{address})") from None
+    try:
+        threads = sum(client.nthreads().values()) or 1
+        scattered = client.scatter(program, broadcast=True, hash=False)
+    except (OSError, TimeoutError, CommClosedError) as exc:
+        raise engine.RenderError(_lost(address, str(exc) or type(exc).__name__)) from None
+    waiting = iter(order)
+    running: dict[Any, int] = {}
+    finished = as_completed()
+
+    def submit() -> None:
+        index = next(waiting, None)
+        if index is None:
+            return
+        future = client.submit(render_task, scattered, settings, index,
+                               frame_keys[index] if frame_keys else None, shared_dir,
+                               pure=False, retries=MAX_ATTEMPTS - 1)
+        running[future] = index
+        finished.add(future)
+
+    try:
+        for _ in range(TASKS_PER_WORKER * threads):
+            submit()
+        for future in finished:
+            index = running.pop(future)
+            frame = _result(future, index, address)
+            submit()
+            yield frame
+    finally:
+        if running:
+            with contextlib.suppress(Exception):
+                client.cancel(list(running))
+
+
+def _result(future: Any, index: int, address: str) -> output.EncodedFrame:
+    """The frame a finished task made, or ``RenderError`` saying why it has none."""
+    from concurrent.futures import CancelledError
+
+    from distributed import KilledWorker
+    from distributed.comm.core import CommClosedError
+
+    try:
+        frame: output.EncodedFrame = future.result()
+    except KilledWorker as exc:
+        raise engine.RenderError(f"frame {index} failed: the workers rendering it died "
+                                 f"each time ({exc})") from None
+    except CancelledError as exc:
+        if "connection" in str(exc):
+            raise engine.RenderError(_lost(address, "the connection was lost")) from None
+        raise engine.RenderError(f"frame {index} was cancelled on the cluster: "
+                                 f"{exc}") from None
+    except (OSError, TimeoutError, CommClosedError) as exc:
+        raise engine.RenderError(_lost(address, str(exc) or type(exc).__name__)) from None
+    except Exception as exc:  # the task's own error, after Dask's retries
+        raise engine.RenderError(f"frame {index} failed after {MAX_ATTEMPTS} attempts: "
+                                 f"{type(exc).__name__}: {exc}") from None
+    return frame
+
+
+def _lost(address: str, reason: str) -> str:
+    return (f"lost the Dask scheduler at {address} ({reason}); every file written so far is "
+            "complete: run the same command again to render the rest")
+
+
+def quiet_logs() -> None:
+    """For the command line: Dask's own log lines (a lost connection, a restarted worker)
+    would repeat what Moviola's one error line says."""
+    import logging
+
+    import distributed  # noqa: F401  (its import sets the levels of its loggers)
+
+    for name in ["distributed", *logging.root.manager.loggerDict]:
+        if name.split(".")[0] == "distributed":
+            logging.getLogger(name).setLevel(logging.CRITICAL + 1)
