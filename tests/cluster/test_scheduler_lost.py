@@ -75,5 +75,5 @@ def test_the_scheduler_going_away_stops_cleanly_and_a_rerun_finishes(
     assert f"kept {len(written)} frames already current" in rerun.stderr
     after = stamps(out)
     assert {name: after[name] for name in written} == written
-    assert run_cli("render", script, "-o", tmp_path / "ref", "-q", timeout=300).returncode == 0
+    assert run_cli("render", script, "-o", tmp_path / "ref", "--quiet", timeout=300).returncode == 0
     assert files_of(out) == files_of(tmp_path / "ref")
