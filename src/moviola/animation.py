@@ -5,9 +5,9 @@ their frame file is written), and where to read a frame back from (its frame fil
 Knows: the GIF's shared palette (from the frames ``images.palette_indices`` picks, each cut
 down as it arrives: ``images.palette_step``), each GIF frame encoded as its difference from
 the one before and appended to the file as soon as both are there; that frames arriving
-ahead of the encoder are held up to a memory budget (``Limits.max_animation_gib``) and past
-it read back from their files when their turn comes (PNG is lossless: same bytes). APNG and
-WebP go through Pillow at the end, which keeps every frame it is given; MP4 is streamed.
+ahead of the encoder are held up to ``HELD_BYTES`` and past it read back from their files
+when their turn comes (PNG is lossless: same bytes). APNG and WebP go through Pillow at the
+end, which keeps every frame it is given; MP4 is streamed.
 Output: the animation file, written atomically; ``FrameImages``, frames read back lazily.
 """
 
@@ -24,6 +24,10 @@ import numpy as np
 from moviola import files, images
 from moviola.program import ops
 from moviola.settings import RenderSettings
+
+# Frames that arrive ahead of the GIF encoder are held up to this many bytes (85 frames of
+# 500x500, 5 of 2048x2048); past it they are read back from their files in their turn.
+HELD_BYTES = 64 << 20
 
 
 def read_frame(path: Path) -> np.ndarray:
@@ -81,8 +85,8 @@ class Animation:
         self._samples: dict[int, np.ndarray] = {}
         self._palette = b""
         self._held: dict[int, np.ndarray] = {}
-        self._max_held = max(4, int(settings.limits.max_animation_gib * 2**30
-                                    // (width * height * 3)))
+        budget = min(HELD_BYTES, settings.limits.max_animation_gib * 2**30)
+        self._max_held = max(2, int(budget // (width * height * 3)))
         self._size = (width, height)
         self._next = 0
         self._previous: np.ndarray | None = None

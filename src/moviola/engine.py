@@ -149,10 +149,11 @@ def worker_count(settings: RenderSettings, frames: int) -> int:
     return max(1, min(os.cpu_count() or 1, frames))
 
 
-def _chunks(indices: list[int], workers: int) -> list[list[int]]:
+def _chunks(indices: list[int], workers: int, frame_bytes: int) -> list[list[int]]:
     """Runs of a few frames per job: each reuses one canvas, and small runs keep the workers
-    evenly busy to the end."""
-    size = max(1, min(4, len(indices) // (4 * workers)))
+    evenly busy to the end. Large frames go one at a time (a run's frames are held until it
+    ends; a canvas of a megabyte or more costs little to clear against its drawing)."""
+    size = 1 if frame_bytes >= 1 << 20 else max(1, min(4, len(indices) // (4 * workers)))
     return [indices[i:i + size] for i in range(0, len(indices), size)]
 
 
@@ -179,7 +180,8 @@ def frames(program: ops.Program, settings: RenderSettings,
     pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="moviola-frame")
     try:
         canvases = threading.local()  # a canvas per worker thread, for this run only
-        chunks = iter(_chunks(order, workers))
+        width, height = canvas_size(program, settings)
+        chunks = iter(_chunks(order, workers, width * height * 3))
         jobs: deque[Future[list[FrameResult]]] = deque()
         for chunk in itertools.islice(chunks, 2 * workers):
             jobs.append(pool.submit(_chunk_job, program, chunk, settings, canvases))
