@@ -163,3 +163,16 @@ def test_skip_unknown_turns_a_student_command_into_a_warning(tmp_path: Path) -> 
     rendered = run("render", "--skip-unknown", script, "-o", tmp_path)
     assert rendered.returncode == 0, rendered.stderr
     assert (tmp_path / "out.png").read_bytes().startswith(b"\x89PNG")
+
+
+def test_frames_and_frame_choose_a_range_both_ends_included() -> None:
+    from moviola.cli import build_parser
+
+    parse = build_parser().parse_args
+    assert parse(["render", "a.mdl", "--frames", "10:20"]).frame_range == (10, 21)
+    assert parse(["render", "a.mdl", "--frame", "15"]).frame_range == (15, 16)
+    assert parse(["render", "a.mdl", "--frames", ":3"]).frame_range == (0, 4)
+    assert parse(["render", "a.mdl", "--frames", "7:"]).frame_range[0] == 7
+    for bad in ("20:10", "x:3", "3", "-1:4"):
+        with pytest.raises(SystemExit):
+            parse(["render", "a.mdl", "--frames", bad])

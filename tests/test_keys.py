@@ -140,3 +140,25 @@ def test_stored_key_reads_back_only_an_intact_file_of_the_size(tmp_path: Path) -
 
     with Image.open(tmp_path / "f.png") as im:  # the chunk is standard PNG text
         im.load()
+
+
+def test_a_range_renders_its_frames_and_the_gif_once_all_are_there(tmp_path: Path,
+                                                                  drawn: list[int]) -> None:
+    program = compile_source(SCRIPT.format(shift=10))
+    first = engine.render(program, _settings(tmp_path, frame_range=(2, 5)))
+    assert sorted(drawn) == [2, 3, 4] and first.indices == [2, 3, 4]
+    assert not (tmp_path / "k.gif").exists() and "5 of its 8 frames" in first.notes[0]
+    drawn.clear()
+    second = engine.render(program, _settings(tmp_path, frame_range=(0, 100)))
+    assert sorted(drawn) == [0, 1, 5, 6, 7] and second.reused == [2, 3, 4]
+    fresh = tmp_path / "fresh"
+    engine.render(program, _settings(fresh))
+    assert (tmp_path / "k.gif").read_bytes() == (fresh / "k.gif").read_bytes()
+
+
+def test_a_range_past_the_end_is_refused_before_drawing(tmp_path: Path) -> None:
+    from moviola.diagnostics import CompileError
+
+    program = compile_source(SCRIPT.format(shift=10))
+    with pytest.raises(CompileError, match="start at 8, after the animation's last frame"):
+        engine.preflight(program, _settings(tmp_path, frame_range=(8, 9)))

@@ -406,7 +406,7 @@ def _progress(console: Console, frames: int) -> tuple[object, object]:
 
     bar = Progress(transient=True)
     task = bar.add_task("rendering", total=frames)
-    return bar, lambda done, total: bar.update(task, completed=done)
+    return bar, lambda done, total: bar.update(task, completed=done, total=total)
 
 
 def _report_written(console: Console, result: engine.RenderResult, animated: bool) -> None:

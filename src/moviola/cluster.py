@@ -118,7 +118,9 @@ def _run(client: Any, program: ops.Program, settings: RenderSettings, order: lis
         raise engine.RenderError(_lost(address, str(exc) or type(exc).__name__)) from None
     waiting = iter(order)
     running: dict[Any, int] = {}
-    finished = as_completed()
+    # Results fetched as tasks finish, in the background: a result() per frame would be a
+    # round trip to the worker each, one after another (measured: 80 ms a frame).
+    finished = as_completed(with_results=True, raise_errors=False)
 
     def submit() -> None:
         index = next(waiting, None)
@@ -133,9 +135,9 @@ def _run(client: Any, program: ops.Program, settings: RenderSettings, order: lis
     try:
         for _ in range(TASKS_PER_WORKER * threads):
             submit()
-        for future in finished:
+        for future, outcome in finished:
             index = running.pop(future)
-            frame = _result(future, index, address)
+            frame = _result(outcome, index, address)
             submit()
             yield frame
     finally:
@@ -144,15 +146,21 @@ def _run(client: Any, program: ops.Program, settings: RenderSettings, order: lis
                 client.cancel(list(running))
 
 
-def _result(future: Any, index: int, address: str) -> output.EncodedFrame:
-    """The frame a finished task made, or ``RenderError`` saying why it has none."""
+def _result(outcome: object, index: int, address: str) -> output.EncodedFrame:
+    """The frame a finished task made, or ``RenderError`` saying why it has none
+    (``outcome``: the task's result, or ``sys.exc_info()`` of its error)."""
     from concurrent.futures import CancelledError
 
     from distributed import KilledWorker
     from distributed.comm.core import CommClosedError
 
+    if isinstance(outcome, tuple) and len(outcome) == 3:  # an error: (type, value, traceback)
+        outcome = outcome[1]
     try:
-        frame: output.EncodedFrame = future.result()
+        if isinstance(outcome, BaseException):
+            raise outcome
+        assert isinstance(outcome, output.EncodedFrame), outcome
+        return outcome
     except KilledWorker as exc:
         raise engine.RenderError(f"frame {index} failed: the workers rendering it died "
                                  f"each time ({exc})") from None
@@ -166,7 +174,6 @@ def _result(future: Any, index: int, address: str) -> output.EncodedFrame:
     except Exception as exc:  # the task's own error, after Dask's retries
         raise engine.RenderError(f"frame {index} failed after {MAX_ATTEMPTS} attempts: "
                                  f"{type(exc).__name__}: {exc}") from None
-    return frame
 
 
 def _lost(address: str, reason: str) -> str:
@@ -181,6 +188,7 @@ def quiet_logs() -> None:
 
     import distributed  # noqa: F401  (its import sets the levels of its loggers)
 
-    for name in ["distributed", *logging.root.manager.loggerDict]:
-        if name.split(".")[0] == "distributed":
+    # tornado's: the results fetched in the background log the lost connection too.
+    for name in ["distributed", "tornado", *logging.root.manager.loggerDict]:
+        if name.split(".")[0] in ("distributed", "tornado"):
             logging.getLogger(name).setLevel(logging.CRITICAL + 1)

@@ -288,7 +288,7 @@ def _stream(program: ops.Program, settings: RenderSettings, order: list[int],
             shared_dir: Path | None
             ) -> Generator[FrameResult | output.EncodedFrame, None, None]:
     """The frames of ``order`` as they finish: here, or on the cluster (an animation's)."""
-    if cluster is None or not program.animated:
+    if cluster is None or not program.animated or not settings.write_files:
         yield from frames(program, settings, order)
         return
     from moviola import cluster as dask_cluster
@@ -393,9 +393,9 @@ def preflight(program: ops.Program, settings: RenderSettings) -> None:
                  "files: GIF, MP4 or frames), or raise it with --max-animation-gib"))
     if program.animated and settings.frame_range is not None and not frame_indices(
             program, settings):
-        start, stop = settings.frame_range
-        diags.append(Diagnostic(Severity.ERROR, f"frames {start}-{stop - 1} are outside the "
-                                f"animation's {program.frames} frames (0-{program.frames - 1})"))
+        start = settings.frame_range[0]
+        diags.append(Diagnostic(Severity.ERROR, f"the frames asked for start at {start}, after "
+                                f"the animation's last frame ({program.frames - 1})"))
     for op in program.ops:
         if isinstance(op, ops.Mesh):
             try:
