@@ -22,7 +22,7 @@ import os
 import threading
 from collections import deque
 from collections.abc import Callable, Generator, Iterable, Iterator, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -244,9 +244,11 @@ def render(program: ops.Program, settings: RenderSettings,
     with contextlib.ExitStack() as stack:
         writer = None
         if settings.write_files:
+            # On a cluster this machine only writes: its threads encode and write files.
+            threads = worker_count(settings if cluster is None else replace(
+                settings, workers=None), len(todo))
             writer = stack.enter_context(output.Writer(
-                program, settings, worker_count(settings, len(todo)), frame_keys, current,
-                todo))
+                program, settings, threads, frame_keys, current, todo))
             if writer.missing:
                 result.notes.append(_no_animation(program, settings, writer.missing))
         order = writer.order(todo) if writer is not None else todo
