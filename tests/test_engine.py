@@ -102,3 +102,14 @@ def test_mp4_without_its_extra_is_refused_before_drawing(tmp_path: Path,
         preflight(program, RenderSettings(output_dir=tmp_path, format="mp4"))
     preflight(program, RenderSettings(output_dir=tmp_path, format="gif"))  # others go on
     assert list(tmp_path.iterdir()) == []
+
+
+def test_an_animation_with_files_is_read_back_not_held(tmp_path: Path) -> None:
+    program = compile_source(SPIN)
+    held = engine.render(program, _settings(tmp_path / "none", write_files=False))
+    lazy = engine.render(program, _settings(tmp_path / "files"))
+    assert len(lazy.frames) == len(held.frames) == 6
+    assert lazy.frames._kept == {}  # type: ignore[attr-defined]
+    for a, b in zip(lazy.frames, held.frames, strict=True):
+        assert np.array_equal(a, b)
+    assert np.array_equal(lazy.frames[-1], held.frames[5])

@@ -83,7 +83,7 @@ def test_current_frames_on_disk_complete_the_animation(tmp_path: Path) -> None:
     (tmp_path / "anim" / "spin003.png").unlink()
     (tmp_path / "spin.gif").unlink()
     frame_keys = keys.frame_keys(program, settings)
-    current = engine.current_frames(program, settings, frame_keys, range(7))
+    current = keys.current_frames(program, settings, frame_keys, range(7))
     assert current == {0, 1, 2, 4, 5, 6}
     with output.Writer(program, settings, 1, frame_keys, current, [3]) as writer:
         for frame in engine.frames(program, settings, [3]):

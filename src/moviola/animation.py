@@ -38,6 +38,13 @@ def read_frame(path: Path) -> np.ndarray:
         return np.asarray(im.convert("RGB"))
 
 
+def read_png(data: bytes) -> np.ndarray:
+    """The pixels of PNG bytes (a ``display`` a cluster worker sent back)."""
+    import io
+
+    return read_frame(io.BytesIO(data))  # type: ignore[arg-type]
+
+
 class FrameImages(Sequence[np.ndarray]):
     """Frames ``indices`` as a sequence: those in ``kept`` from memory, the others read back
     from their files (``path_of``) each time they are asked for."""

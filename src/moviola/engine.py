@@ -21,14 +21,14 @@ import itertools
 import os
 import threading
 from collections import deque
-from collections.abc import Callable, Generator, Iterable, Iterator, Sequence
+from collections.abc import Callable, Generator, Iterator, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
 from moviola import files, keys, output
-from moviola.animation import FrameImages, read_frame
+from moviola.animation import FrameImages, read_png
 from moviola.diagnostics import CompileError, Diagnostic, Severity, Span
 from moviola.interpreter import Interpreter, OutputRequest, mesh_file
 from moviola.output import frame_path
@@ -202,21 +202,6 @@ def frame_indices(program: ops.Program, settings: RenderSettings) -> list[int]:
     return list(range(max(0, start), min(stop, program.frames)))
 
 
-def current_frames(program: ops.Program, settings: RenderSettings, frame_keys: Sequence[str],
-                   indices: Iterable[int]) -> set[int]:
-    """The frames of ``indices`` whose files are on disk and current: the frame file is an
-    intact PNG of this size holding the frame's key, and every ``save`` file is there."""
-    size = canvas_size(program, settings)
-    dir_ = settings.output_dir
-    current = set()
-    for index in indices:
-        path = frame_path(program, settings, index)
-        if (not path.is_symlink() and keys.stored_key(path, size) == frame_keys[index]
-                and all((dir_ / rel).is_file() for rel in output.save_rels(program, index))):
-            current.add(index)
-    return current
-
-
 def render(program: ops.Program, settings: RenderSettings,
            show: Callable[[np.ndarray], Path | None] | None = None,
            progress: Callable[[int, int], None] | None = None,
@@ -232,7 +217,7 @@ def render(program: ops.Program, settings: RenderSettings,
     current: set[int] = set()
     if frame_keys is not None:
         whole = output.animation_path(program, settings) is not None
-        current = current_frames(program, settings, frame_keys, set(
+        current = keys.current_frames(program, settings, frame_keys, set(
             range(program.frames) if whole else indices) - set(
             indices if settings.force else ()))
     todo = [i for i in indices if i not in current]
@@ -296,12 +281,6 @@ def _stream(program: ops.Program, settings: RenderSettings, order: list[int],
     from moviola import cluster as dask_cluster
 
     yield from dask_cluster.frames(program, settings, order, frame_keys, cluster, shared_dir)
-
-
-def read_png(data: bytes) -> np.ndarray:
-    import io
-
-    return read_frame(io.BytesIO(data))  # type: ignore[arg-type]
 
 
 class _Displays:

@@ -12,7 +12,8 @@ the files, a rerun checks each frame on its own (no index to rewrite per frame, 
 lock when cluster workers write to a shared folder), and the chunks' CRCs tell an intact file
 from a damaged one without decoding it.
 Output: ``frame_keys`` (one hex key per frame), ``with_key`` (PNG bytes carrying a key),
-``stored_key`` (the key of an intact frame file of a given size, else None).
+``stored_key`` (the key of an intact frame file of a given size, else None),
+``current_frames`` (the frames whose files on disk are current).
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ import dataclasses
 import hashlib
 import struct
 import zlib
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -156,3 +157,21 @@ def stored_key(path: Path, size: tuple[int, int]) -> str | None:
         pos += 12 + length
     intact = pos == len(data) and tags[:1] == [b"IHDR"] and tags[-1:] == [b"IEND"]
     return key if intact else None
+
+
+def current_frames(program: ops.Program, settings: RenderSettings, frame_keys: Sequence[str],
+                   indices: Iterable[int]) -> set[int]:
+    """The frames of ``indices`` whose files are on disk and current: the frame file is an
+    intact PNG of this size holding the frame's key, and every ``save`` file is there."""
+    from moviola.engine import canvas_size
+    from moviola.output import frame_path, save_rels
+
+    size = canvas_size(program, settings)
+    dir_ = settings.output_dir
+    current = set()
+    for index in indices:
+        path = frame_path(program, settings, index)
+        if (not path.is_symlink() and stored_key(path, size) == frame_keys[index]
+                and all((dir_ / rel).is_file() for rel in save_rels(program, index))):
+            current.add(index)
+    return current
