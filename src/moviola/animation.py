@@ -91,7 +91,7 @@ class Animation:
         self._step = images.palette_step(len(self._sample_indices), width, height)
         self._samples: dict[int, np.ndarray] = {}
         self._palette = b""
-        self._held: dict[int, np.ndarray] = {}
+        self._held: dict[int, Any] = {}  # pixels, or futures of them
         budget = min(HELD_BYTES, settings.limits.max_animation_gib * 2**30)
         self._max_held = max(2, int(budget // (width * height * 3)))
         self._size = (width, height)
@@ -106,11 +106,18 @@ class Animation:
         """The frames the encoder needs before any other (the GIF palette's)."""
         return self._sample_indices
 
-    def add(self, index: int, image: np.ndarray | None) -> None:
-        """Frame ``index`` is finished (``image``: its pixels, if at hand)."""
+    @property
+    def wants_pixels(self) -> bool:
+        """Whether ``add`` should be given pixels (the GIF encodes as frames come)."""
+        return self._gif
+
+    def add(self, index: int, image: np.ndarray | Any | None) -> None:
+        """Frame ``index`` is finished (``image``: its pixels if at hand, or a future of
+        them: a frame from a cluster being decoded on the writer's threads)."""
         if not self._gif or image is None:
             return
-        if index in self._sample_indices and not self._palette:
+        if (index in self._sample_indices and not self._palette
+                and isinstance(image, np.ndarray)):
             self._samples[index] = image[::self._step, ::self._step].copy()
         if index >= self._next:
             self._held[index] = image
@@ -118,8 +125,9 @@ class Animation:
                 del self._held[max(self._held)]
 
     def _pixels(self, index: int) -> np.ndarray | None:
-        if index in self._held:
-            return self._held[index]
+        held = self._held.get(index)
+        if held is not None:
+            return held if isinstance(held, np.ndarray) else held.result()
         path = self._source(index)
         return None if path is None else read_frame(path)
 

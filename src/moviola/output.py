@@ -167,7 +167,13 @@ class Writer:
         else:
             self._files[frame.index] = self._run(self._write, frame.files)
         if self._anim is not None:
-            self._anim.add(frame.index, None)
+            pixels = None
+            if self._anim.wants_pixels and not frame.shared:
+                # Decoded on the writer's threads (Pillow lets go of the GIL), not here.
+                from moviola.animation import read_png
+
+                pixels = self._run(read_png, frame.files[-1][1])
+            self._anim.add(frame.index, pixels)
         self._drain()
 
     def _drain(self) -> None:
