@@ -113,3 +113,20 @@ def test_an_animation_with_files_is_read_back_not_held(tmp_path: Path) -> None:
     for a, b in zip(lazy.frames, held.frames, strict=True):
         assert np.array_equal(a, b)
     assert np.array_equal(lazy.frames[-1], held.frames[5])
+
+
+def test_a_cluster_without_its_extra_says_how_to_install_it(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import sys
+
+    monkeypatch.setitem(sys.modules, "distributed", None)  # as if not installed
+    program = compile_source(SPIN)
+    with pytest.raises(engine.RenderError, match=r"pip install 'moviola\[cluster\]'"):
+        engine.render(program, _settings(tmp_path), cluster="local:2")
+    assert not (tmp_path / "anim").exists() or not list((tmp_path / "anim").iterdir())
+
+
+def test_a_bad_local_cluster_size_is_refused(tmp_path: Path) -> None:
+    program = compile_source(SPIN)
+    with pytest.raises(engine.RenderError, match="expected local:N"):
+        engine.render(program, _settings(tmp_path), cluster="local:zero")

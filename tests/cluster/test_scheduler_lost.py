@@ -77,3 +77,12 @@ def test_the_scheduler_going_away_stops_cleanly_and_a_rerun_finishes(
     assert {name: after[name] for name in written} == written
     assert run_cli("render", script, "-o", tmp_path / "ref", "--quiet", timeout=300).returncode == 0
     assert files_of(out) == files_of(tmp_path / "ref")
+
+
+def test_a_scheduler_that_cannot_be_reached_is_one_error_line(tmp_path: Path) -> None:
+    script = tmp_path / "slow.mdl"
+    script.write_text(SLOW)
+    out = run_cli("render", script, "-o", tmp_path / "out", "--cluster", "tcp://127.0.0.1:9")
+    assert_clean_failure(out, cli.EXIT_UNAVAILABLE)
+    assert "cannot reach the Dask scheduler at tcp://127.0.0.1:9" in out.stderr
+    assert not (tmp_path / "out").exists()
