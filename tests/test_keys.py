@@ -162,3 +162,19 @@ def test_a_range_past_the_end_is_refused_before_drawing(tmp_path: Path) -> None:
     program = compile_source(SCRIPT.format(shift=10))
     with pytest.raises(CompileError, match="start at 8, after the animation's last frame"):
         engine.preflight(program, _settings(tmp_path, frame_range=(8, 9)))
+
+
+def test_an_unchanged_animation_file_is_kept_and_a_changed_one_rebuilt(tmp_path: Path) -> None:
+    program = compile_source(SCRIPT.format(shift=10))
+    engine.render(program, _settings(tmp_path))
+    gif = tmp_path / "k.gif"
+    stamp = gif.stat().st_ino, gif.stat().st_mtime_ns
+    again = engine.render(program, _settings(tmp_path))
+    assert (gif.stat().st_ino, gif.stat().st_mtime_ns) == stamp and gif not in again.written
+    assert again.notes == [f"{gif} is current: kept"]
+    reference = gif.read_bytes()
+    gif.write_bytes(reference[:-1])  # damaged: rebuilt from the frames
+    assert gif in engine.render(program, _settings(tmp_path)).written
+    assert gif.read_bytes() == reference
+    slower = engine.render(program, _settings(tmp_path, fps=10))  # other delays, same frames
+    assert gif in slower.written and slower.reused == list(range(8))

@@ -236,6 +236,9 @@ def render(program: ops.Program, settings: RenderSettings,
                 program, settings, threads, frame_keys, current, todo))
             if writer.missing:
                 result.notes.append(_no_animation(program, settings, writer.missing))
+            if writer.animation_kept:
+                result.notes.append(f"{output.animation_path(program, settings)} is current: "
+                                    "kept")
         order = writer.order(todo) if writer is not None else todo
         stream = stack.enter_context(contextlib.closing(
             _stream(program, settings, order, frame_keys, cluster, shared_dir)))

@@ -13,7 +13,9 @@ lock when cluster workers write to a shared folder), and the chunks' CRCs tell a
 from a damaged one without decoding it.
 Output: ``frame_keys`` (one hex key per frame), ``with_key`` (PNG bytes carrying a key),
 ``stored_key`` (the key of an intact frame file of a given size, else None),
-``current_frames`` (the frames whose files on disk are current).
+``current_frames`` (the frames whose files on disk are current); for the animation file,
+which must keep today's bytes (no chunk of ours in it), a key in ``.NAME.gif.key`` beside it
+with the digest of the file it describes (``animation_key``, ``animation_current``).
 """
 
 from __future__ import annotations
@@ -175,3 +177,29 @@ def current_frames(program: ops.Program, settings: RenderSettings, frame_keys: S
                 and all((dir_ / rel).is_file() for rel in save_rels(program, index))):
             current.add(index)
     return current
+
+
+def animation_key(frame_keys: Sequence[str], fmt: str, fps: float) -> str:
+    """The key of an animation file: its format, frame rate and every frame's key."""
+    digest = hashlib.sha256(f"animation {fmt} {float(fps).hex()}".encode())
+    for key in frame_keys:
+        digest.update(key.encode())
+    return digest.hexdigest()
+
+
+def animation_key_path(path: Path) -> Path:
+    return path.parent / f".{path.name}.key"
+
+
+def animation_current(path: Path, key: str) -> bool:
+    """Whether the animation file ``path`` is the one ``key`` describes, unchanged since."""
+    try:
+        stored, digest = animation_key_path(path).read_text(encoding="ascii").split()
+    except (OSError, ValueError, UnicodeDecodeError):
+        return False
+    return stored == key and path.is_file() and _file_digest(str(path)) == digest
+
+
+def animation_key_text(path: Path, key: str) -> bytes:
+    """What ``animation_key_path(path)`` holds once ``path`` is written."""
+    return f"{key}\n{_file_digest(str(path))}\n".encode("ascii")

@@ -126,6 +126,14 @@ class Writer:
         self.animation = animation_path(program, settings) if complete else None
         self.missing = [] if complete else sorted(
             set(range(program.frames)) - self._current - set(coming))
+        self.animation_key = keys.animation_key(frame_keys, settings.format, settings.fps) if (
+            self.animation is not None and frame_keys) else None
+        # Nothing to render and the file is the one these frames make: it is kept.
+        self.animation_kept = bool(self.animation and self.animation_key and not coming
+                                   and keys.animation_current(self.animation,
+                                                              self.animation_key))
+        if self.animation_kept:
+            self.animation = None
         self._pool: ThreadPoolExecutor | None = None
         if workers > 1:
             from concurrent.futures import ThreadPoolExecutor  # not imported for stills
@@ -188,7 +196,11 @@ class Writer:
         written = {i: self._files[i].result() for i in sorted(self._files)}
         if self._anim is None:
             return written, None
-        return written, self._anim.finish()
+        path = self._anim.finish()
+        if self.animation_key is not None:
+            files.write_atomic(self._place(keys.animation_key_path(path)),
+                               keys.animation_key_text(path, self.animation_key))
+        return written, path
 
     def _pixels_source(self, index: int) -> Path | None:
         """Where frame ``index``'s pixels can be read back: its frame file, once written

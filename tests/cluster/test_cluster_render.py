@@ -22,7 +22,8 @@ def test_a_cluster_render_has_the_bytes_of_a_local_one(client: Any, tmp_path: Pa
     local = moviola.render_source(SPIN, tmp_path / "local", workers=2, format=fmt)
     remote = moviola.render_source(SPIN, tmp_path / "cluster", cluster=client, format=fmt)
     want, got = files_of(tmp_path / "local"), files_of(tmp_path / "cluster")
-    assert len(want) == 24 + (fmt != "frames") and sorted(got) == sorted(want)
+    # 12 frames and 12 stills; the animation and its key file
+    assert len(want) == 24 + 2 * (fmt != "frames") and sorted(got) == sorted(want)
     assert [name for name in want if got[name] != want[name]] == []
     assert [p.relative_to(tmp_path / "local") for p in local.written] == [
         p.relative_to(tmp_path / "cluster") for p in remote.written]

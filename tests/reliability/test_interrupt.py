@@ -63,7 +63,7 @@ def test_ctrl_c_stops_cleanly_and_resume_gives_identical_bytes(tmp_path: Path) -
     resumed = run_cli("render", SCRIPT, "-o", interrupted, "--resume", *FLAGS)
     assert resumed.returncode == 0, resumed.stderr
     got, want = _files(interrupted), _files(reference)
-    assert sorted(got) == sorted(want) and len(want) == 41
+    assert sorted(got) == sorted(want) and len(want) == 42  # 40 frames, GIF, its key
     assert [name for name in want if got[name] != want[name]] == []
 
 
