@@ -176,3 +176,15 @@ def test_frames_and_frame_choose_a_range_both_ends_included() -> None:
     for bad in ("20:10", "x:3", "3", "-1:4"):
         with pytest.raises(SystemExit):
             parse(["render", "a.mdl", "--frames", bad])
+
+
+def test_resume_is_accepted_with_a_warning_and_a_rerun_keeps_frames(tmp_path: Path) -> None:
+    script = tmp_path / "a.mdl"
+    script.write_text("screen 20 20 frames 3 basename a vary k 0 2 0 1 move 5 5 0 k "
+                      "sphere 5 5 0 4")
+    assert run("render", script, "-o", tmp_path, "--quiet").returncode == 0
+    again = run("render", script, "-o", tmp_path, "--resume")
+    assert again.returncode == 0, again.stderr
+    assert "warning: --resume is no longer needed" in again.stderr
+    assert "kept 3 frames already current" in again.stderr
+    assert "rendered 0 frames" in again.stderr

@@ -174,7 +174,7 @@ def _add_render_flags(render: argparse.ArgumentParser) -> None:
                         help=f"refuse bigger mesh files (default {Limits.max_mesh_triangles})")
     render.add_argument("--max-animation-gib", type=_positive_float,
                         default=Limits.max_animation_gib, metavar="GIB",
-                        help="refuse animations whose frames need more memory "
+                        help="refuse renders that would hold more frames in memory at once "
                              f"(default {Limits.max_animation_gib:g})")
     _add_mesh_path(render)
     _add_skip_unknown(render)
