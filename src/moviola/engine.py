@@ -278,7 +278,7 @@ def _stream(program: ops.Program, settings: RenderSettings, order: list[int],
             shared_dir: Path | None
             ) -> Generator[FrameResult | output.EncodedFrame, None, None]:
     """The frames of ``order`` as they finish: here, or on the cluster (an animation's)."""
-    if cluster is None or not program.animated or not settings.write_files:
+    if cluster is None or not program.animated or not settings.write_files or not order:
         yield from frames(program, settings, order)
         return
     from moviola import cluster as dask_cluster
