@@ -163,3 +163,28 @@ def test_skip_unknown_turns_a_student_command_into_a_warning(tmp_path: Path) -> 
     rendered = run("render", "--skip-unknown", script, "-o", tmp_path)
     assert rendered.returncode == 0, rendered.stderr
     assert (tmp_path / "out.png").read_bytes().startswith(b"\x89PNG")
+
+
+def test_frames_and_frame_choose_a_range_both_ends_included() -> None:
+    from moviola.cli import build_parser
+
+    parse = build_parser().parse_args
+    assert parse(["render", "a.mdl", "--frames", "10:20"]).frame_range == (10, 21)
+    assert parse(["render", "a.mdl", "--frame", "15"]).frame_range == (15, 16)
+    assert parse(["render", "a.mdl", "--frames", ":3"]).frame_range == (0, 4)
+    assert parse(["render", "a.mdl", "--frames", "7:"]).frame_range[0] == 7
+    for bad in ("20:10", "x:3", "3", "-1:4"):
+        with pytest.raises(SystemExit):
+            parse(["render", "a.mdl", "--frames", bad])
+
+
+def test_resume_is_accepted_with_a_warning_and_a_rerun_keeps_frames(tmp_path: Path) -> None:
+    script = tmp_path / "a.mdl"
+    script.write_text("screen 20 20 frames 3 basename a vary k 0 2 0 1 move 5 5 0 k "
+                      "sphere 5 5 0 4")
+    assert run("render", script, "-o", tmp_path, "--quiet").returncode == 0
+    again = run("render", script, "-o", tmp_path, "--resume")
+    assert again.returncode == 0, again.stderr
+    assert "warning: --resume is no longer needed" in again.stderr
+    assert "kept 3 frames already current" in again.stderr
+    assert "rendered 0 frames" in again.stderr

@@ -56,7 +56,7 @@ def test_parallel_and_serial_give_identical_bytes(tmp_path: Path) -> None:
         assert (a / name).read_bytes() == (b / name).read_bytes(), name
 
 
-def test_resume_skips_finished_frames_and_matches(tmp_path: Path) -> None:
+def test_a_rerun_keeps_current_frames_and_renders_the_missing(tmp_path: Path) -> None:
     program = compile_source(SPIN)
     full, part = tmp_path / "full", tmp_path / "part"
     engine.render(program, _settings(full, workers=1))
@@ -64,11 +64,11 @@ def test_resume_skips_finished_frames_and_matches(tmp_path: Path) -> None:
     for i in (2, 4):
         (part / "anim" / f"spin00{i}.png").unlink()
     (part / "spin.gif").unlink()
-    # A stale byte in a kept frame proves resume does not re-render it.
     kept = part / "anim" / "spin000.png"
-    stamp = kept.stat().st_mtime_ns
-    engine.render(program, _settings(part, workers=1, resume=True))
-    assert kept.stat().st_mtime_ns == stamp
+    stamp = kept.stat().st_mtime_ns, kept.stat().st_ino
+    result = engine.render(program, _settings(part, workers=1))
+    assert (kept.stat().st_mtime_ns, kept.stat().st_ino) == stamp
+    assert result.reused == [0, 1, 3, 5]
     for p in full.rglob("*.*"):
         assert p.read_bytes() == (part / p.relative_to(full)).read_bytes(), p
 
@@ -102,3 +102,31 @@ def test_mp4_without_its_extra_is_refused_before_drawing(tmp_path: Path,
         preflight(program, RenderSettings(output_dir=tmp_path, format="mp4"))
     preflight(program, RenderSettings(output_dir=tmp_path, format="gif"))  # others go on
     assert list(tmp_path.iterdir()) == []
+
+
+def test_an_animation_with_files_is_read_back_not_held(tmp_path: Path) -> None:
+    program = compile_source(SPIN)
+    held = engine.render(program, _settings(tmp_path / "none", write_files=False))
+    lazy = engine.render(program, _settings(tmp_path / "files"))
+    assert len(lazy.frames) == len(held.frames) == 6
+    assert lazy.frames._kept == {}  # type: ignore[attr-defined]
+    for a, b in zip(lazy.frames, held.frames, strict=True):
+        assert np.array_equal(a, b)
+    assert np.array_equal(lazy.frames[-1], held.frames[5])
+
+
+def test_a_cluster_without_its_extra_says_how_to_install_it(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import sys
+
+    monkeypatch.setitem(sys.modules, "distributed", None)  # as if not installed
+    program = compile_source(SPIN)
+    with pytest.raises(engine.RenderError, match=r"pip install 'moviola\[cluster\]'"):
+        engine.render(program, _settings(tmp_path), cluster="local:2")
+    assert not (tmp_path / "anim").exists() or not list((tmp_path / "anim").iterdir())
+
+
+def test_a_bad_local_cluster_size_is_refused(tmp_path: Path) -> None:
+    program = compile_source(SPIN)
+    with pytest.raises(engine.RenderError, match="expected local:N"):
+        engine.render(program, _settings(tmp_path), cluster="local:zero")

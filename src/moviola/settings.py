@@ -60,7 +60,8 @@ class Limits:
     max_pixels: int = 8192 * 8192
     max_steps: int = 2_000
     max_mesh_triangles: int = 5_000_000
-    # An animation keeps every frame for the GIF/APNG/WebP/MP4 encoder.
+    # What a render holds in memory at once: a few frames per worker for GIF, MP4 and
+    # frames; every frame without an output folder, and for APNG and WebP (Pillow's encoders).
     max_animation_gib: float = 8.0
 
 
@@ -74,7 +75,10 @@ class RenderSettings:
     size: tuple[int, int] | None = None  # overrides the script's canvas size
     scale: float = 1.0  # without size: the script's canvas times this (--quality)
     write_files: bool = True
-    resume: bool = False
+    # Frames whose frame file holds their key (moviola.keys) are kept; force renders them all.
+    force: bool = False
+    # Only frames start..stop-1 (the knob table is still the whole script's); None: all.
+    frame_range: tuple[int, int] | None = None
     quiet: bool = False
     color: bool = False
     limits: Limits = Limits()
@@ -83,6 +87,11 @@ class RenderSettings:
     allow_anywhere: bool = False
     aa: int = 1  # N x N samples per pixel (--aa), rasterizer and ray tracer alike
     max_depth: int = DEFAULT_MAX_DEPTH  # the ray tracer's recursion (--max-depth)
+
+    @property
+    def write_root(self) -> Path | None:
+        """The folder every write is confined to as it creates files (None: anywhere)."""
+        return None if self.allow_anywhere else self.output_dir
 
     def __post_init__(self) -> None:
         if not 1 <= self.aa <= MAX_AA:

@@ -162,10 +162,10 @@ def test_disk_full_on_the_gif_keeps_every_frame(tmp_path: Path, monkeypatch: pyt
                                                 capsys: pytest.CaptureFixture[str]) -> None:
     real = files.atomic_open
 
-    def gif_fails(path: str | Path, *args: int) -> object:
+    def gif_fails(path: str | Path, *args: int, **kwargs: Path | None) -> object:
         if str(path).endswith(".gif"):
             raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
-        return real(path, *args)
+        return real(path, *args, **kwargs)
 
     monkeypatch.setattr(files, "atomic_open", gif_fails)
     path = script(tmp_path, ANIMATION)

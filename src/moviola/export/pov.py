@@ -186,5 +186,6 @@ def write_frame(program: ops.Program, index: int, knobs: dict[str, float],
         path.parent.mkdir(parents=True, exist_ok=True)
         if not settings.allow_anywhere:
             files.confined(settings.output_dir, path)
-        written.append(files.write_atomic(path, text.encode("utf-8")))
+        written.append(files.write_atomic(path, text.encode("utf-8"),
+                                          root=settings.write_root))
     return written
