@@ -1,10 +1,11 @@
-"""The 100-frame torus on threads here, on a 2-process LocalCluster, and on 2 workers of a
-scheduler in another process: one table from one run.
+"""The 100-frame torus and 100 ray-traced frames on threads here, on a 2-process
+LocalCluster, and on 2 workers of a scheduler in another process: one table from one run.
 
-    python benchmarks/cluster.py            # every frame of perf_torus.mdl, best of 3
+    python benchmarks/cluster.py            # every frame of both scenes, best of 3
     python benchmarks/cluster.py --quick    # 20 frames, once
 
-Input: ``scenes/perf_torus.mdl`` (and a ray-traced scene, once ``shading raytrace`` exists).
+Input: ``scenes/perf_torus.mdl`` (rasterized) and ``scenes/perf_raytrace_anim.mdl`` (traced:
+shadows, a mirror ball).
 Knows: how to start each cluster (outside the timing; each is warmed by a short render, so
 workers have imported Moviola) and how to time a whole render with files and the GIF, every
 frame rendered (``force``).
@@ -31,6 +32,7 @@ from moviola.compiler import compile_file
 
 HERE = Path(__file__).resolve().parent
 TORUS = HERE / "scenes" / "perf_torus.mdl"
+TRACED = HERE / "scenes" / "perf_raytrace_anim.mdl"
 
 
 @contextlib.contextmanager
@@ -78,15 +80,10 @@ def best_of(runs: int, render: Callable[[Path], None], folder: Path) -> float:
     return min(times)
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true")
-    args = parser.parse_args()
-    frames = 20 if args.quick else 100
-    runs = 1 if args.quick else 3
-    program = compile_file(TORUS)
-    indices = range(frames)
-    warm = range(2)
+def measure(script: Path, frames: int, runs: int) -> list[tuple[str, float]]:
+    """Seconds of a whole render of ``frames`` frames of ``script`` in each place."""
+    program = compile_file(script)
+    indices, warm = range(frames), range(2)
     rows: list[tuple[str, float]] = []
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
@@ -104,13 +101,28 @@ def main() -> None:
             on(client, "LocalCluster, 2 processes")
         with scheduler_process(folder) as client:
             on(client, "scheduler process, 2 workers")
+    return rows
+
+
+def table(title: str, rows: list[tuple[str, float]], frames: int) -> None:
     base = rows[0][1]
-    print(f"perf_torus.mdl, {frames} frames of 500x500 with files and the GIF, best of {runs}")
+    print(title)
     print(f"{'where':<30} {'s':>7} {'ms/frame':>9} {'overhead ms/frame':>18}")
     for name, seconds in rows:
         print(f"{name:<30} {seconds:>7.2f} {1000 * seconds / frames:>9.1f} "
               f"{1000 * (seconds - base) / frames:>18.1f}")
-    print("ray-traced scene: not measured (no 'shading raytrace' on main yet)")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true")
+    args = parser.parse_args()
+    frames = 20 if args.quick else 100
+    runs = 1 if args.quick else 3
+    table(f"perf_torus.mdl, {frames} frames of 500x500 with files and the GIF, best of {runs}",
+          measure(TORUS, frames, runs), frames)
+    table(f"perf_raytrace_anim.mdl, {frames} ray-traced frames of 300x300 (shadows, a mirror), "
+          f"with files and the GIF, best of {runs}", measure(TRACED, frames, runs), frames)
 
 
 if __name__ == "__main__":
