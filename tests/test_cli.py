@@ -25,7 +25,7 @@ def test_version_and_help() -> None:
     assert out.returncode == 0 and out.stdout.startswith("moviola ")
     helped = run("render", "--help")
     assert helped.returncode == 0
-    for flag in ("-o DIR", "--workers", "--fps", "--size", "--format", "exit codes"):
+    for flag in ("-o PATH", "--workers", "--fps", "--size", "--format", "exit codes"):
         assert flag in helped.stdout
 
 

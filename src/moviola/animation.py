@@ -168,8 +168,9 @@ class Animation:
         """Every frame is in: write the rest and put the file in place."""
         if not self._gif:
             frames = FrameImages(range(self.frames), {}, self._must_have)
+            clear = self.settings.background if self.settings.transparent else None
             images.write_animation(frames, self.path, self.settings.format, self.settings.fps,
-                                   self.settings.write_root)
+                                   self.settings.write_root, clear)
             return self.path
         self.advance()
         if self._next < self.frames:

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from moviola import naming
 from moviola.diagnostics import Diagnostic
 from moviola.program.ops import Program
 from moviola.settings import DEFAULT_FPS, QUALITY, Limits, RenderSettings
@@ -134,8 +135,12 @@ def _settings(output_dir: str | Path | None, **options: object) -> RenderSetting
         warnings.warn("resume= is no longer needed: frames whose files are current are always "
                       "kept (force=True renders them again)", DeprecationWarning, stacklevel=3)
     options["frame_range"] = _frame_range(options)
+    if options.get("background") is not None:
+        options["background"] = tuple(options["background"])  # type: ignore[arg-type]
+    folder, name = naming.split(output_dir) if output_dir is not None else (
+        base.output_dir, None)
     return RenderSettings(
-        output_dir=Path(output_dir) if output_dir is not None else base.output_dir,
+        output_dir=folder, output_name=name,
         write_files=output_dir is not None, workers=workers,  # type: ignore[arg-type]
         limits=limits, quiet=True, **options)  # type: ignore[arg-type]
 
@@ -153,7 +158,8 @@ def render_program(program: Program, output_dir: str | Path | None = None, *,
 
     if cluster is not None and output_dir is None:
         raise ValueError("a cluster render writes its frames: give it an output folder")
-    settings = _settings(output_dir, **options)
+    settings = naming.resolve(program, _settings(output_dir, **options),
+                              options.get("format"))  # type: ignore[arg-type]
     show = Displayer(settings.output_dir, allow_viewer=False) if output_dir is not None else None
     if show is None:
         from moviola.display import in_notebook

@@ -20,7 +20,7 @@ from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
 
-from moviola import __version__
+from moviola import __version__, naming
 from moviola import settings as defaults
 from moviola.diagnostics import CompileError, Diagnostic, bounded, closest, render_all, summary
 from moviola.settings import Limits, RenderSettings
@@ -123,6 +123,17 @@ def _positive_float(text: str) -> float:
     return value
 
 
+def _rgb(text: str) -> tuple[int, int, int]:
+    try:
+        rgb = tuple(int(v) for v in text.split(","))
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"expected R,G,B such as 255,255,255, got {text!r}"
+                                         ) from exc
+    if len(rgb) != 3 or not all(0 <= c <= 255 for c in rgb):
+        raise argparse.ArgumentTypeError(f"expected three numbers 0 to 255, got {text!r}")
+    return rgb
+
+
 def _frame_number(text: str) -> tuple[int, int]:
     try:
         value = int(text)
@@ -157,8 +168,15 @@ def _add_skip_unknown(parser: argparse.ArgumentParser) -> None:
 
 def _add_render_flags(render: argparse.ArgumentParser) -> None:
     render.add_argument("script", type=Path, help="the .mdl script")
-    render.add_argument("-o", "--output", type=Path, default=Path("."), metavar="DIR",
-                        help="output folder (default: the current folder)")
+    render.add_argument("-o", "--output", type=Path, default=Path("."), metavar="PATH",
+                        help="output folder (default: the current folder), or a file: "
+                        "pic.png for a still, movie.gif|.png|.webp|.mp4 for an animation, or "
+                        "a frame pattern such as out/frame_####.png")
+    render.add_argument("--background", type=_rgb, metavar="R,G,B",
+                        help="the canvas colour before anything is drawn (default 0,0,0)")
+    render.add_argument("--transparent", action="store_true",
+                        help="the background is transparent (PNG, APNG, WebP; GIF: a "
+                        "transparent colour)")
     render.add_argument("--size", type=_size, metavar="WxH", help="override the canvas size")
     render.add_argument("--workers", type=_positive_int, metavar="N",
                         help="worker threads for animation frames (default: all cores)")
@@ -424,8 +442,11 @@ def settings_from(args: argparse.Namespace) -> RenderSettings:
                      max_mesh_triangles=args.max_mesh_triangles,
                      max_animation_gib=args.max_animation_gib)
     quality = defaults.QUALITY[args.quality or "medium"]
+    output_dir, output_name = naming.split(args.output)
     return RenderSettings(
-        output_dir=args.output, steps=args.steps or quality.steps, workers=args.workers,
+        output_dir=output_dir, output_name=output_name,
+        background=args.background or (0, 0, 0), transparent=args.transparent,
+        steps=args.steps or quality.steps, workers=args.workers,
         scale=quality.scale,
         fps=args.fps or defaults.DEFAULT_FPS,
         format=args.format or defaults.DEFAULT_ANIMATION_FORMAT, size=args.size,
@@ -445,8 +466,9 @@ def _progress(console: Console, frames: int) -> tuple[object, object]:
     return bar, lambda done, total: bar.update(task, completed=done, total=total)
 
 
-def _report_written(console: Console, result: engine.RenderResult, animated: bool) -> None:
-    frames = [p for p in result.written if animated and p.parent.name == "anim"]
+def _report_written(console: Console, result: engine.RenderResult, animated: bool,
+                    pattern: str | None) -> None:
+    frames = [p for p in result.written if animated and _is_frame(p, pattern)]
     if result.reused:
         kept = result.reused
         console.info(f"kept {len(kept)} frames already current (first: frame {kept[0]}); "
@@ -461,9 +483,17 @@ def _report_written(console: Console, result: engine.RenderResult, animated: boo
         console.info(f"note: {note}")
 
 
-def _shown(written: Sequence[Path], animated: bool) -> Path:
+def _is_frame(path: Path, pattern: str | None) -> bool:
+    """Whether ``path`` is a frame file (``anim/NAME000.png``, or the -o pattern's)."""
+    if naming.is_pattern(pattern):
+        head, _, tail = pattern.partition("#")  # type: ignore[union-attr]
+        return path.name.startswith(head) and path.name.endswith(tail.lstrip("#"))
+    return path.parent.name == "anim"
+
+
+def _shown(written: Sequence[Path], animated: bool, pattern: str | None) -> Path:
     """What ``--open`` opens: the animation file, else the last still written."""
-    whole = [p for p in written if not (animated and p.parent.name == "anim")]
+    whole = [p for p in written if not (animated and _is_frame(p, pattern))]
     return (whole or list(written))[-1]
 
 
@@ -476,14 +506,22 @@ def cmd_render(args: argparse.Namespace, console: Console) -> int:
     if not args.script.is_file():
         console.error(f"cannot read {args.script}: {_why_unreadable(args.script)}")
         return EXIT_NOINPUT
-    settings = settings_from(args)
+    try:
+        settings = settings_from(args)
+    except naming.NamingError as exc:
+        console.error(str(exc))
+        return EXIT_USAGE
     try:
         program = compile_file(args.script, max_frames=settings.limits.max_frames,
                                max_pixels=settings.limits.max_pixels,
                                mesh_path=mesh_folders(args),
                                skip_unknown=getattr(args, "skip_unknown", False),
                                allow_anywhere=settings.allow_anywhere)
+        settings = naming.resolve(program, settings, args.format)
         engine.preflight(program, settings)
+    except naming.NamingError as exc:
+        console.error(str(exc))
+        return EXIT_USAGE
     except CompileError as err:
         console.diagnostics(err.diagnostics, err.sources)
         console.info(f"{args.script}: {summary(err.diagnostics)}; nothing was rendered")
@@ -519,12 +557,13 @@ def cmd_render(args: argparse.Namespace, console: Console) -> int:
         console.error(f"cannot write output: {exc.strerror or exc}"
                       + (f": {exc.filename}" if exc.filename else ""))
         return EXIT_CANTCREAT
-    _report_written(console, result, program.animated)
+    _report_written(console, result, program.animated, settings.output_name)
     rendered = len(result.indices) - len(result.reused)
     console.info(f"rendered {rendered} frame{'s' * (rendered != 1)} in "
                  f"{time.perf_counter() - started:.2f} s")
     if args.open and result.written:
-        console.info(open_file(_shown(result.written, program.animated)))
+        console.info(open_file(_shown(result.written, program.animated,
+                                             settings.output_name)))
     if result.dropped:
         total = sum(result.dropped.values())
         console.info(f"warning: {total} triangles or lines with infinite or NaN coordinates "

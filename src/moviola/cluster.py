@@ -40,7 +40,8 @@ def render_task(program: ops.Program, settings: RenderSettings, index: int, key:
                 shared_dir: str | None) -> output.EncodedFrame:
     """On a worker: frame ``index``, encoded; with ``shared_dir``, written there (each file
     atomically, the frame file last) and sent back without its bytes."""
-    encoded = output.encode_frame(program, engine.render_frame(program, index, settings), key)
+    encoded = output.encode_frame(program, engine.render_frame(program, index, settings), key,
+                                  settings)
     if shared_dir is None:
         return encoded
     root = Path(shared_dir)

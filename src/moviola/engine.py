@@ -90,8 +90,9 @@ def draw(program: ops.Program, index: int, knobs: dict[str, float], settings: Re
     canvas is drawn on again.
     """
     width, height = canvas_size(program, settings)
-    if canvas is None or (canvas.width, canvas.height) != (width, height):
-        canvas = Canvas(width, height)
+    if canvas is None or (canvas.width, canvas.height, canvas.background) != (
+            width, height, settings.background):
+        canvas = Canvas(width, height, settings.background)
     else:
         canvas.clear()
     view = _view(program.camera, width, height, (program.width, program.height))
@@ -134,7 +135,8 @@ def _frames_on(program: ops.Program, indices: Sequence[int], settings: RenderSet
     """Frames ``indices``, rendered on one canvas (``canvases.canvas``, one per thread for
     the whole run). Images drawn on it are copies, as it is drawn on again; the last one is
     not if ``canvas_reused_after`` is false."""
-    canvas = getattr(canvases, "canvas", None) or Canvas(*canvas_size(program, settings))
+    canvas = getattr(canvases, "canvas", None) or Canvas(*canvas_size(program, settings),
+                                                          settings.background)
     canvases.canvas = canvas
     for k, index in enumerate(indices):
         frame = render_frame(program, index, settings, canvas)
@@ -333,6 +335,8 @@ def _escapes(program: ops.Program, settings: RenderSettings) -> list[Diagnostic]
         if isinstance(op, ops.Save):
             rel = output.numbered(op.path, 0, program.frames) if program.animated else op.path
             paths.append((settings.output_dir / rel, op.span))
+    if output.still_name(program, settings.output_name):
+        paths.append((settings.output_dir / settings.output_name, None))  # type: ignore[operator]
     if program.animated:
         paths.append((frame_path(program, settings, 0), None))
         animation = output.animation_path(program, settings)

@@ -12,6 +12,7 @@ prints them with the script's, the API returns them with the script's.
 from __future__ import annotations
 
 from collections.abc import Collection
+from pathlib import Path
 
 from moviola.diagnostics import Diagnostic, Severity
 from moviola.images import gif_delay_cs
@@ -26,6 +27,7 @@ def notes(program: ops.Program, settings: RenderSettings, chosen: Collection[str
         found = _still(settings, chosen)
     else:
         found = _timing(settings) + _sizes(program, settings)
+    found += _opaque(program, settings)
     return [Diagnostic(Severity.WARNING, message) for message in found]
 
 
@@ -38,6 +40,22 @@ def _still(settings: RenderSettings, chosen: Collection[str]) -> list[str]:
     if "fps" in chosen:
         found.append("--fps has no effect on a still")
     return found
+
+
+def _opaque(program: ops.Program, settings: RenderSettings) -> list[str]:
+    """--transparent for files whose format has no alpha (only PNG, APNG and WebP have)."""
+    if not settings.transparent:
+        return []
+    from moviola.output import animation_path, save_rels
+
+    names = save_rels(program, 0, settings.output_name)
+    animation = animation_path(program, settings)
+    if animation is not None:
+        names.append(str(animation))
+    opaque = sorted({Path(n).suffix.lower() or ".png" for n in names} - {".png", ".webp"})
+    return [f"--transparent: {suffix[1:].upper()} files have no alpha here (only PNG, APNG and "
+            "WebP do), so they are written opaque, on the --background colour"
+            for suffix in opaque]
 
 
 def _timing(settings: RenderSettings) -> list[str]:

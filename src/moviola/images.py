@@ -13,6 +13,7 @@ import math
 import zlib
 from collections.abc import Iterable, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -46,8 +47,10 @@ def _png_chunk(tag: bytes, data: bytes) -> bytes:
             + zlib.crc32(data, zlib.crc32(tag)).to_bytes(4, "big"))
 
 
-def encode_png(image: np.ndarray) -> bytes:
-    """PNG bytes: 8-bit RGB, no row filter, zlib level 1.
+def encode_png(image: np.ndarray, transparent: Sequence[int] | None = None) -> bytes:
+    """PNG bytes: 8-bit RGB, no row filter, zlib level 1; with ``transparent`` (an RGB
+    colour), a ``tRNS`` chunk makes every pixel of that colour alpha 0 (PNG's own colour key:
+    the pixels are unchanged, a reader that ignores it shows the colour).
 
     Written here rather than by Pillow because it is the per-frame cost of an animation:
     Pillow tries every row filter; unfiltered rows are as small for rendered images (large
@@ -59,24 +62,28 @@ def encode_png(image: np.ndarray) -> bytes:
     rows[:, 0] = 0  # filter type None
     rows[:, 1:] = image.reshape(h, 3 * w)
     header = w.to_bytes(4, "big") + h.to_bytes(4, "big") + bytes([8, 2, 0, 0, 0])
-    return (b"\x89PNG\r\n\x1a\n" + _png_chunk(b"IHDR", header)
+    trns = b"" if transparent is None else _png_chunk(
+        b"tRNS", b"".join(int(c).to_bytes(2, "big") for c in transparent))
+    return (b"\x89PNG\r\n\x1a\n" + _png_chunk(b"IHDR", header) + trns
             + _png_chunk(b"IDAT", zlib.compress(rows.data, 1)) + _png_chunk(b"IEND", b""))
 
 
-def encode_still(image: np.ndarray, suffix: str) -> bytes:
-    """The bytes of ``image`` in the format named by ``suffix`` (``.png``, ``.ppm``, …)."""
+def encode_still(image: np.ndarray, suffix: str, transparent: Sequence[int] | None = None
+                 ) -> bytes:
+    """The bytes of ``image`` in the format named by ``suffix`` (``.png``, ``.ppm``, …);
+    ``transparent``: pixels of that colour get alpha 0 in PNG and WebP (other formats have
+    no alpha: ``flags`` warns)."""
     image = _check_image(image)
     suffix = suffix.lower()
     if suffix == ".ppm":
         return encode_ppm(image)
     if suffix == ".png":
-        return encode_png(image)
-    from PIL import Image
+        return encode_png(image, transparent)
 
     if suffix not in _PILLOW_NAMES:
         raise ValueError(f"unsupported image format {suffix!r}; use one of {STILL_FORMATS}")
     buf = io.BytesIO()
-    pil = Image.fromarray(image, "RGB")
+    pil = _pil(image, transparent if suffix == ".webp" else None)
     options: dict[str, object] = {}
     if suffix in (".jpg", ".jpeg"):
         options["quality"] = 92
@@ -84,6 +91,17 @@ def encode_still(image: np.ndarray, suffix: str) -> bytes:
         options["lossless"] = True
     pil.save(buf, _PILLOW_NAMES[suffix], **options)
     return buf.getvalue()
+
+
+def _pil(image: np.ndarray, transparent: Sequence[int] | None) -> Any:
+    """A Pillow image: RGB, or RGBA with alpha 0 where the pixel is ``transparent``."""
+    from PIL import Image
+
+    image = _check_image(image)
+    if transparent is None:
+        return Image.fromarray(image, "RGB")
+    alpha = np.where((image == np.asarray(transparent, np.uint8)).all(axis=2), 0, 255)
+    return Image.fromarray(np.dstack([image, alpha.astype(np.uint8)]), "RGBA")
 
 
 def write_image(image: np.ndarray, path: str | Path, root: Path | None = None) -> Path:
@@ -197,10 +215,10 @@ def gif_header(palette: bytes, width: int, height: int) -> bytes:
             + b"!\xff\x0bNETSCAPE2.0\x03\x01\x00\x00\x00")  # loop forever
 
 
-def encode_animation(frames: Sequence[np.ndarray], fmt: str, fps: float) -> bytes:
-    """GIF (one shared palette), APNG or WebP bytes of ``frames``, looping forever."""
-    from PIL import Image
-
+def encode_animation(frames: Sequence[np.ndarray], fmt: str, fps: float,
+                     transparent: Sequence[int] | None = None) -> bytes:
+    """GIF (one shared palette), APNG or WebP bytes of ``frames``, looping forever; APNG and
+    WebP with alpha 0 where a pixel is ``transparent`` (if given)."""
     if not frames:
         raise ValueError("an animation needs at least one frame")
     duration_ms = 1000.0 / fps
@@ -212,7 +230,7 @@ def encode_animation(frames: Sequence[np.ndarray], fmt: str, fps: float) -> byte
                   for i, f in enumerate(frames)]
         return gif_file(blocks, palette, w, h)
     if fmt in ("apng", "webp"):
-        pils = [Image.fromarray(_check_image(f), "RGB") for f in frames]
+        pils = [_pil(f, transparent) for f in frames]
         name = "PNG" if fmt == "apng" else "WEBP"
         extra: dict[str, object] = {"compress_level": 1} if fmt == "apng" else {"lossless": True}
         pils[0].save(buf, name, save_all=True, append_images=pils[1:],
@@ -223,11 +241,12 @@ def encode_animation(frames: Sequence[np.ndarray], fmt: str, fps: float) -> byte
 
 
 def write_animation(frames: Sequence[np.ndarray], path: str | Path, fmt: str, fps: float,
-                    root: Path | None = None) -> Path:
+                    root: Path | None = None, transparent: Sequence[int] | None = None
+                    ) -> Path:
     path = Path(path)
     if fmt == "mp4":
         return write_mp4(frames, path, fps, root)
-    return write_atomic(path, encode_animation(frames, fmt, fps), root=root)
+    return write_atomic(path, encode_animation(frames, fmt, fps, transparent), root=root)
 
 
 def write_mp4(frames: Iterable[np.ndarray], path: Path, fps: float, root: Path | None = None

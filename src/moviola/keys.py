@@ -35,7 +35,7 @@ from moviola.settings import RenderSettings
 RENDER_EPOCH = 1
 # RenderSettings fields that change a frame's pixels (a new one belongs here).
 # (``samples``: the ray tracer's anti-aliasing, once it is a setting.)
-PIXEL_SETTINGS = ("steps", "size", "scale", "aa", "max_depth")
+PIXEL_SETTINGS = ("steps", "size", "scale", "aa", "max_depth", "background", "transparent")
 KEY_CHUNK = b"moviola-key"
 _SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
@@ -174,7 +174,8 @@ def current_frames(program: ops.Program, settings: RenderSettings, frame_keys: S
     for index in indices:
         path = frame_path(program, settings, index)
         if (not path.is_symlink() and stored_key(path, size) == frame_keys[index]
-                and all((dir_ / rel).is_file() for rel in save_rels(program, index))):
+                and all((dir_ / rel).is_file() for rel in save_rels(program, index,
+                                                               settings.output_name))):
             current.add(index)
     return current
 

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from moviola import files, images, keys
+from moviola import files, images, keys, naming
 from moviola.program import ops
 from moviola.settings import ANIMATION_SUFFIX, RenderSettings
 
@@ -31,19 +31,31 @@ if TYPE_CHECKING:
     from moviola.engine import FrameResult
 
 
-def frame_rel(program: ops.Program, index: int) -> str:
-    """``anim/NAME000.png`` …, with more digits when there are more than 1000 frames."""
+def frame_rel(program: ops.Program, index: int, name: str | None = None) -> str:
+    """``anim/NAME000.png`` …, with more digits when there are more than 1000 frames; with a
+    pattern ``name`` (``frame_####.png``), that pattern's file."""
+    if naming.is_pattern(name):
+        return naming.expand(name, index, program.frames)  # type: ignore[arg-type]
     return "anim/" + numbered(f"{program.basename or 'frame'}.png", index, program.frames)
 
 
 def frame_path(program: ops.Program, settings: RenderSettings, index: int) -> Path:
-    return settings.output_dir / frame_rel(program, index)
+    return settings.output_dir / frame_rel(program, index, settings.output_name)
 
 
-def save_rels(program: ops.Program, index: int) -> list[str]:
-    """The ``save`` files of frame ``index`` (every save runs in every frame)."""
-    return [numbered(op.path, index, program.frames) if program.animated else op.path
+def save_rels(program: ops.Program, index: int, name: str | None = None) -> list[str]:
+    """The ``save`` files of frame ``index`` (every save runs in every frame). A still's
+    ``name`` (``-o pic.png``) replaces the name of its last ``save``."""
+    rels = [numbered(op.path, index, program.frames) if program.animated else op.path
             for op in program.ops if isinstance(op, ops.Save)]
+    if rels and still_name(program, name):
+        rels[-1] = name  # type: ignore[assignment]
+    return rels
+
+
+def still_name(program: ops.Program, name: str | None) -> bool:
+    """Whether ``name`` is where a still's picture goes (resolved: no pattern is left)."""
+    return name is not None and not program.animated and not naming.is_pattern(name)
 
 
 def numbered(path: str, index: int, frames: int) -> str:
@@ -57,6 +69,8 @@ def animation_path(program: ops.Program, settings: RenderSettings) -> Path | Non
     """``NAME.gif`` (or ``.png``, ``.webp``, ``.mp4``); None for a still or ``frames``."""
     if not program.animated or settings.format not in ANIMATION_SUFFIX:
         return None
+    if settings.output_name is not None and not naming.is_pattern(settings.output_name):
+        return settings.output_dir / settings.output_name
     return settings.output_dir / ((program.basename or "frame")
                                   + ANIMATION_SUFFIX[settings.format])
 
@@ -73,20 +87,26 @@ class EncodedFrame:
     shared: bool = False
 
 
-def encode_frame(program: ops.Program, frame: FrameResult, key: str | None
-                 ) -> EncodedFrame:
-    """The bytes of every file of ``frame`` (what a cluster worker sends back)."""
+def encode_frame(program: ops.Program, frame: FrameResult, key: str | None,
+                 settings: RenderSettings | None = None) -> EncodedFrame:
+    """The bytes of every file of ``frame`` (what a cluster worker sends back); ``settings``
+    give the ``output_name`` and the transparent colour."""
+    name = settings.output_name if settings else None
+    clear = settings.background if settings and settings.transparent else None
     encoded = []
     displays = []
-    for request, rel in zip((r for r in frame.outputs if isinstance(r.op, ops.Save)),
-                            save_rels(program, frame.index), strict=True):
-        encoded.append((rel, images.encode_still(request.image, Path(rel).suffix)))
+    saves = [r for r in frame.outputs if isinstance(r.op, ops.Save)]
+    for request, rel in zip(saves, save_rels(program, frame.index, name), strict=True):
+        encoded.append((rel, images.encode_still(request.image, Path(rel).suffix, clear)))
+    if not saves and name is not None and still_name(program, name):
+        # No save: the picture as the script ends.
+        encoded.append((name, images.encode_still(frame.image, Path(name).suffix, clear)))
     for request in frame.outputs:
         if isinstance(request.op, ops.Display):
             displays.append(images.encode_png(request.image))
     if program.animated:
-        png = images.encode_png(frame.image)
-        encoded.append((frame_rel(program, frame.index),
+        png = images.encode_png(frame.image, clear)
+        encoded.append((frame_rel(program, frame.index, name),
                         keys.with_key(png, key) if key else png))
     return EncodedFrame(frame.index, tuple(encoded), tuple(displays), frame.dropped)
 
@@ -221,7 +241,7 @@ class Writer:
         return job
 
     def _encode_and_write(self, frame: FrameResult, key: str | None) -> tuple[Path, ...]:
-        return self._write(encode_frame(self.program, frame, key).files)
+        return self._write(encode_frame(self.program, frame, key, self.settings).files)
 
     def _write(self, encoded: Sequence[tuple[str, bytes]]) -> tuple[Path, ...]:
         """Write each file atomically, in order (the frame file, last, marks it whole)."""

@@ -87,6 +87,11 @@ class RenderSettings:
     allow_anywhere: bool = False
     aa: int = 1  # N x N samples per pixel (--aa), rasterizer and ray tracer alike
     max_depth: int = DEFAULT_MAX_DEPTH  # the ray tracer's recursion (--max-depth)
+    # A file name or frame pattern in output_dir (-o pic.png, movie.gif, frame_####.png;
+    # moviola.naming); None: the script's save names and anim/NAME000.png.
+    output_name: str | None = None
+    background: tuple[int, int, int] = (0, 0, 0)  # the canvas is cleared to it (--background)
+    transparent: bool = False  # the background has alpha 0 where the format has alpha
 
     @property
     def write_root(self) -> Path | None:
@@ -98,6 +103,10 @@ class RenderSettings:
             raise ValueError(f"aa must be 1 to {MAX_AA}, got {self.aa}")
         if not 0 <= self.max_depth <= 100:
             raise ValueError(f"max_depth must be 0 to 100, got {self.max_depth}")
+        if len(self.background) != 3 or not all(
+                isinstance(c, int) and 0 <= c <= 255 for c in self.background):
+            raise ValueError(f"background must be three whole numbers 0 to 255, got "
+                             f"{self.background!r}")
         if self.format not in ANIMATION_FORMATS:
             raise ValueError(f"unknown animation format {self.format!r}; use one of "
                              + ", ".join(ANIMATION_FORMATS))

@@ -42,6 +42,8 @@ def trace(canvas: Canvas, view: camera.View, lights: lighting.LightingScene,
                  np.ascontiguousarray(lights.ambient, dtype=np.float64),
                  scene.eps, max_depth, aa, int(view.perspective), float(view.focal),
                  scene.z_max + 1.0 + 1e-3 * abs(scene.z_max), max(1, threads))
+    if any(canvas.background):  # the kernel writes misses black; no ray hit: background
+        canvas.color[np.isneginf(canvas.zbuf)] = canvas.background
 
 
 class RayTracer:

@@ -34,7 +34,8 @@ class Supersampled:
     def __init__(self, canvas: Canvas, view: camera.View, lights: lighting.LightingScene,
                  samples: int) -> None:
         self.canvas = canvas
-        self.fine = Rasterizer(Canvas(canvas.width * samples, canvas.height * samples), view,
+        self.fine = Rasterizer(Canvas(canvas.width * samples, canvas.height * samples,
+                                      canvas.background), view,
                                lights, samples)
         self.coarse = Rasterizer(canvas, view, lights)
         self.samples = samples
