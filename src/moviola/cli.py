@@ -123,17 +123,6 @@ def _positive_float(text: str) -> float:
     return value
 
 
-def _rgb(text: str) -> tuple[int, int, int]:
-    try:
-        rgb = tuple(int(v) for v in text.split(","))
-    except ValueError as exc:
-        raise argparse.ArgumentTypeError(f"expected R,G,B such as 255,255,255, got {text!r}"
-                                         ) from exc
-    if len(rgb) != 3 or not all(0 <= c <= 255 for c in rgb):
-        raise argparse.ArgumentTypeError(f"expected three numbers 0 to 255, got {text!r}")
-    return rgb
-
-
 def _frame_number(text: str) -> tuple[int, int]:
     try:
         value = int(text)
@@ -172,7 +161,7 @@ def _add_render_flags(render: argparse.ArgumentParser) -> None:
                         help="output folder (default: the current folder), or a file: "
                         "pic.png for a still, movie.gif|.png|.webp|.mp4 for an animation, or "
                         "a frame pattern such as out/frame_####.png")
-    render.add_argument("--background", type=_rgb, metavar="R,G,B",
+    render.add_argument("--background", type=naming.background, metavar="R,G,B",
                         help="the canvas colour before anything is drawn (default 0,0,0)")
     render.add_argument("--transparent", action="store_true",
                         help="the background is transparent (PNG, APNG, WebP; GIF: a "
@@ -468,7 +457,7 @@ def _progress(console: Console, frames: int) -> tuple[object, object]:
 
 def _report_written(console: Console, result: engine.RenderResult, animated: bool,
                     pattern: str | None) -> None:
-    frames = [p for p in result.written if animated and _is_frame(p, pattern)]
+    frames = [p for p in result.written if animated and naming.is_frame_file(p, pattern)]
     if result.reused:
         kept = result.reused
         console.info(f"kept {len(kept)} frames already current (first: frame {kept[0]}); "
@@ -483,17 +472,9 @@ def _report_written(console: Console, result: engine.RenderResult, animated: boo
         console.info(f"note: {note}")
 
 
-def _is_frame(path: Path, pattern: str | None) -> bool:
-    """Whether ``path`` is a frame file (``anim/NAME000.png``, or the -o pattern's)."""
-    if naming.is_pattern(pattern):
-        head, _, tail = pattern.partition("#")  # type: ignore[union-attr]
-        return path.name.startswith(head) and path.name.endswith(tail.lstrip("#"))
-    return path.parent.name == "anim"
-
-
 def _shown(written: Sequence[Path], animated: bool, pattern: str | None) -> Path:
     """What ``--open`` opens: the animation file, else the last still written."""
-    whole = [p for p in written if not (animated and _is_frame(p, pattern))]
+    whole = [p for p in written if not (animated and naming.is_frame_file(p, pattern))]
     return (whole or list(written))[-1]
 
 

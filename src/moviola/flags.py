@@ -4,7 +4,8 @@ Input: a compiled ``Program``, its ``RenderSettings``, and the names of the sett
 chose (a CLI flag given, an API keyword passed).
 Knows: what each output format can honour: GIF delays are whole hundredths of a second (and
 viewers show those under 2/100 s as 10/100 s), APNG and WebP delays whole milliseconds, H.264
-frames even sizes; which settings only animations use.
+frames even sizes; which formats have alpha (--transparent); which settings only animations
+use.
 Output: warnings (``Diagnostic`` without a place) that say what is done instead; the CLI
 prints them with the script's, the API returns them with the script's.
 """
@@ -53,8 +54,10 @@ def _opaque(program: ops.Program, settings: RenderSettings) -> list[str]:
     if animation is not None:
         names.append(str(animation))
     opaque = sorted({Path(n).suffix.lower() or ".png" for n in names} - {".png", ".webp"})
+    hint = ("; the frame files have it, and --format apng or webp keeps it in the animation"
+            if program.animated else "")
     return [f"--transparent: {suffix[1:].upper()} files have no alpha here (only PNG, APNG and "
-            "WebP do), so they are written opaque, on the --background colour"
+            f"WebP do), so they are written opaque, on the --background colour{hint}"
             for suffix in opaque]
 
 

@@ -13,6 +13,7 @@ the name implies; ``NamingError`` (the CLI's exit 2) for a name that cannot be h
 
 from __future__ import annotations
 
+import argparse
 import re
 from dataclasses import replace
 from pathlib import Path
@@ -88,3 +89,25 @@ def resolve(program: ops.Program, settings: RenderSettings, chosen_format: str |
                           f"{implied}); drop one, or use a pattern such as frame_####.png "
                           "for --format frames")
     return replace(settings, format=implied)
+
+
+def is_frame_file(path: Path, pattern: str | None) -> bool:
+    """Whether ``path`` is a frame file (``anim/NAME000.png``, or the -o pattern's)."""
+    if pattern is not None and is_pattern(pattern):
+        run = _RUN.search(pattern)
+        assert run is not None, pattern
+        name = re.escape(pattern[:run.start()]) + r"\d+" + re.escape(pattern[run.end():])
+        return re.fullmatch(name, path.name) is not None
+    return path.parent.name == "anim"
+
+
+def background(text: str) -> tuple[int, int, int]:
+    """``--background R,G,B``: three whole numbers 0 to 255 (an argparse type)."""
+    try:
+        rgb = tuple(int(v) for v in text.split(","))
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"expected R,G,B such as 255,255,255, got {text!r}"
+                                         ) from exc
+    if len(rgb) != 3 or not all(0 <= c <= 255 for c in rgb):
+        raise argparse.ArgumentTypeError(f"expected three numbers 0 to 255, got {text!r}")
+    return rgb

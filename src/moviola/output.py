@@ -4,7 +4,8 @@ Input: the program, the settings, the frame keys, the frames already current on 
 finished frames: rendered here (``engine.frames``: index, image, outputs) or encoded
 elsewhere (``EncodedFrame``, from a cluster worker).
 Knows: where files go (``save`` paths, numbered in an animation; ``anim/NAME000.png`` with
-its key; the animation ``NAME.gif`` …); that a frame's ``save`` files are written before its
+its key; the animation ``NAME.gif`` …; or the ``-o`` name: a still's file, the animation's
+file, the frames' pattern, ``moviola.naming``); that a frame's ``save`` files are written before its
 frame file, so a frame file with a key means the frame is whole; the animation's encoding as
 frames come (``moviola.animation``), which holds only the frames it needs next and reads
 others back from their files. With more than one worker, encoding and writing run on its
