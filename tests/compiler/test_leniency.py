@@ -101,6 +101,15 @@ def test_skip_unknown_skips_a_command_with_its_arguments() -> None:
     assert warning.span is not None and (warning.span.line, warning.span.col) == (2, 1)
 
 
+def test_skip_unknown_warns_once_per_unknown_command() -> None:
+    text = "sphre 1 2 3 4\nmycmd 1 2\n 3\nsphere 250 250 0 50\n"
+    program = compile_source(text, skip_unknown=True)
+    assert [(w.span and w.span.line, w.message) for w in program.warnings] == [
+        (1, "unknown command 'sphre' skipped with its arguments"),
+        (2, "unknown command 'mycmd' skipped with its arguments")]
+    assert program.ops == compile_source("sphere 250 250 0 50\n").ops
+
+
 def test_skip_unknown_leaves_other_syntax_errors_errors() -> None:
     found = diagnostics("heart 1 2\nsphere 1 2 3\n", skip_unknown=True)
     assert [(d.is_error, d.span and d.span.line) for d in found] == [(False, 1), (True, 2)]

@@ -128,15 +128,21 @@ def _describe(kind: str, value: str) -> str:
     return f"'{short(value)}'"
 
 
-def _skip(run: Run, start: int) -> tuple[list[tuple[str, str, Span]], int]:
-    """From ``start`` to the next command keyword: (the tokens skipped, where to resume)."""
+def _skip(run: Run, start: int,
+          unknown: bool = False) -> tuple[list[tuple[str, str, Span]], int]:
+    """From ``start`` to the next command keyword: (the tokens skipped, where to resume).
+
+    After an ``unknown`` command, a name that starts a later line starts a new command too:
+    its arguments end with its line, but numbers continuing on the next line are its own."""
     text = run.text
     line = text.count("\n", 0, start) + 1
     line_start = text.rfind("\n", 0, start) + 1
     skipped: list[tuple[str, str, Span]] = []
     last_line = line
     for kind, value, at, ln, col in _scan(text, start, line, line_start):
-        if kind in BOUNDARY or (ln > last_line and _starts_misspelt(run, kind, value, at)):
+        new_line = ln > last_line
+        if kind in BOUNDARY or (new_line and unknown and kind == "NAME") or (
+                new_line and _starts_misspelt(run, kind, value, at)):
             return skipped, at
         last_line = ln
         span = run.span_at(ln, col, len(value))
@@ -200,7 +206,7 @@ def recover(run: Run, tokens: list[Token], err: UnexpectedInput) -> int:
     else:
         run.keep(bad)
         bad_span = token_span(run.filename, bad)
-        rest, resume = _skip(run, bad.end_pos or 0)
+        rest, resume = _skip(run, bad.end_pos or 0, unknown=not broken)
         rest.insert(0, (bad.type, str(bad), bad_span))
     if broken:
         _explain_command(run, broken, bad, rest)
@@ -238,7 +244,7 @@ def _recover_dangling(run: Run, tokens: list[Token], bad: Token) -> int:
     run.keep(name)
     run.keep(bad)
     _explain_stray(run, tokens, name)
-    return _skip(run, bad.end_pos or 0)[1]
+    return _skip(run, bad.end_pos or 0, unknown=True)[1]
 
 
 def _next_command_misspelt(run: Run, broken: list[Token], bad: Token) -> bool:
@@ -256,7 +262,7 @@ def _recover_short_command(run: Run, broken: list[Token], bad: Token) -> int:
     _explain_command(run, broken, Token("$END", ""), [])
     run.keep(bad)
     _explain_stray(run, [], bad)
-    return _skip(run, bad.end_pos or 0)[1]
+    return _skip(run, bad.end_pos or 0, unknown=True)[1]
 
 
 def _starts_misspelt(run: Run, kind: str, value: str, at: int) -> bool:
