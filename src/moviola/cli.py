@@ -42,8 +42,8 @@ EXIT_TERMINATED = 143  # SIGTERM (kill, a job scheduler's time limit): 128 + 15
 
 EPILOG = """exit codes: 0 ok, 2 bad command line, 65 errors in the script, 66 script not readable,
 69 cluster unavailable or a frame failed on it, 70 internal error, 73 output not
-writable, 130 interrupted (Ctrl-C), 143 terminated (SIGTERM); watch: 130 or 143 when
-stopped, as render"""
+writable, 130 interrupted (Ctrl-C), 143 terminated (SIGTERM); watch and serve: 130 or 143
+when stopped, as render"""
 
 
 class Console:
@@ -335,7 +335,7 @@ def _main(argv: Sequence[str] | None, sigterm: Sigterm) -> int:
         return cmd_tokens(args, console)
     except KeyboardInterrupt as stop:
         terminated = isinstance(stop, Terminated) or sigterm.received
-        if args.command != "watch":  # watch has said "stopped watching"
+        if args.command not in ("watch", "serve"):  # they have said "stopped watching/serving"
             console.error("terminated" if terminated else "interrupted")
         return EXIT_TERMINATED if terminated else EXIT_INTERRUPTED
     except BrokenPipeError:

@@ -3,6 +3,7 @@ every route, the pages' folders removed when it stops."""
 
 from __future__ import annotations
 
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -66,3 +67,18 @@ def test_a_render_past_its_memory_is_stopped_and_the_next_renders(tmp_path: Path
             assert edit(ws, 2, "box 0 0 0 1 1 1\n")["ok"]
     finally:
         stop(server)
+
+
+
+@pytest.mark.parametrize(("sig", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_serve_says_it_stopped_and_exits_with_the_code_of_what_stopped_it(
+        tmp_path: Path, sig: int, code: int) -> None:
+    server = start(tmp_path)
+    server.process.send_signal(sig)
+    try:
+        _, stderr = server.process.communicate(timeout=60)
+    finally:
+        stop(server)
+    assert server.process.returncode == code, stderr
+    assert stderr.decode().strip().endswith("stopped serving")
+    assert b"Traceback" not in stderr

@@ -101,7 +101,17 @@ def run(args: argparse.Namespace) -> str | None:
                          ready=f"Moviola playground: open http://{shown}:{args.port}{query} "
                                "(Ctrl-C to stop)")
     print("starting the render processes…", file=sys.stderr)
-    uvicorn.run(create_app(config), host=args.host, port=args.port, log_level="warning",
-                ws="websockets-sansio", ws_max_size=config.limits.max_message_bytes,
-                timeout_graceful_shutdown=2)
+    # uvicorn.Server, not uvicorn.run: run swallows the KeyboardInterrupt of Ctrl-C (and of
+    # SIGTERM, see moviola.signals), and the CLI needs it for the exit code (130, 143).
+    server = uvicorn.Server(uvicorn.Config(
+        create_app(config), host=args.host, port=args.port, log_level="warning",
+        ws="websockets-sansio", ws_max_size=config.limits.max_message_bytes,
+        timeout_graceful_shutdown=2))
+    try:
+        server.run()
+    except KeyboardInterrupt:  # the normal way to stop: said once, then passed on
+        print("stopped serving", file=sys.stderr)
+        raise
+    if not server.started:  # uvicorn has said why (the port is taken, …)
+        return f"could not serve on {args.host}:{args.port}"
     return None
