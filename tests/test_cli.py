@@ -188,3 +188,22 @@ def test_resume_is_accepted_with_a_warning_and_a_rerun_keeps_frames(tmp_path: Pa
     assert "warning: --resume is no longer needed" in again.stderr
     assert "kept 3 frames already current" in again.stderr
     assert "rendered 0 frames" in again.stderr
+
+
+def test_mp4_without_its_extra_is_a_set_up_problem_not_the_scripts(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec",
+                        lambda name, *a: None if name == "imageio_ffmpeg" else real(name, *a))
+    script = tmp_path / "spin.mdl"
+    script.write_text("screen 20 20\nframes 2\nbasename spin\nsphere 10 10 0 5\n")
+    out = tmp_path / "out"
+    code = cli.main(["render", str(script), "-o", str(out), "--format", "mp4", "--no-color"])
+    stderr = capsys.readouterr().err
+    assert code == cli.EXIT_USAGE, stderr
+    assert stderr.startswith("error: MP4 output needs the mp4 extra"), stderr
+    assert "1 error" not in stderr and "nothing was rendered" not in stderr
+    assert not out.exists() or list(out.rglob("*")) == []

@@ -40,9 +40,9 @@ EXIT_CANTCREAT = 73  # an output file cannot be written
 EXIT_INTERRUPTED = 130  # Ctrl-C (SIGINT): 128 + 2, as shells report it
 EXIT_TERMINATED = 143  # SIGTERM (kill, a job scheduler's time limit): 128 + 15
 
-EPILOG = """exit codes: 0 ok, 2 bad command line, 65 errors in the script, 66 script not readable,
-69 cluster unavailable or a frame failed on it, 70 internal error, 73 output not
-writable, 130 interrupted (Ctrl-C), 143 terminated (SIGTERM); watch and serve: 130 or 143
+EPILOG = """exit codes: 0 ok, 2 bad command line (or the extra it needs, e.g. mp4, is missing),
+65 errors in the script, 66 script not readable, 69 cluster unavailable or a frame failed on
+it, 70 internal error, 73 output not writable, 130 interrupted (Ctrl-C), 143 terminated (SIGTERM); watch and serve: 130 or 143
 when stopped, as render"""
 
 
@@ -483,6 +483,10 @@ def cmd_render(args: argparse.Namespace, console: Console) -> int:
                                mesh_path=mesh_folders(args),
                                skip_unknown=getattr(args, "skip_unknown", False),
                                allow_anywhere=settings.allow_anywhere)
+        extra = engine.missing_extra(program, settings)
+        if extra is not None:  # the set-up's problem, not the script's
+            console.diagnostics([extra], {})
+            return EXIT_USAGE
         engine.preflight(program, settings)
     except CompileError as err:
         console.diagnostics(err.diagnostics, err.sources)

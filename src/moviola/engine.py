@@ -363,6 +363,16 @@ def frames_held(program: ops.Program, settings: RenderSettings) -> int:
     return min(count, 10 * workers + 4)
 
 
+def missing_extra(program: ops.Program, settings: RenderSettings) -> Diagnostic | None:
+    """The error for an output format whose optional package is not installed: a problem of
+    the set-up, not of the script (the CLI exits 2 for it, not 65)."""
+    if _wants_mp4(program, settings) and importlib.util.find_spec("imageio_ffmpeg") is None:
+        return Diagnostic(Severity.ERROR, "MP4 output needs the mp4 extra (imageio-ffmpeg)",
+                          hint="install it: pip install -e '.[mp4]' in a checkout, or "
+                               "pip install 'moviola[mp4]'; or choose --format gif")
+    return None
+
+
 def preflight(program: ops.Program, settings: RenderSettings) -> None:
     """Check what only the engine can check before anything is drawn: mesh files load, the
     canvas size override and the animation's memory are within limits. Raises
@@ -396,10 +406,9 @@ def preflight(program: ops.Program, settings: RenderSettings) -> None:
                 diags.append(Diagnostic(Severity.ERROR, str(exc), op.span))
     if settings.write_files and not settings.allow_anywhere:
         diags.extend(_escapes(program, settings))
-    if _wants_mp4(program, settings) and importlib.util.find_spec("imageio_ffmpeg") is None:
-        diags.append(Diagnostic(Severity.ERROR, "MP4 output needs the mp4 extra (imageio-ffmpeg)",
-                                hint="install it: pip install -e '.[mp4]' in a checkout, or "
-                                     "pip install 'moviola[mp4]'; or choose --format gif"))
+    extra = missing_extra(program, settings)
+    if extra is not None:
+        diags.append(extra)
     if diags:
         sources = {}
         if program.source_path is not None:
