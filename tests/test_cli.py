@@ -207,3 +207,30 @@ def test_mp4_without_its_extra_is_a_set_up_problem_not_the_scripts(
     assert stderr.startswith("error: MP4 output needs the mp4 extra"), stderr
     assert "1 error" not in stderr and "nothing was rendered" not in stderr
     assert not out.exists() or list(out.rglob("*")) == []
+
+
+def test_display_without_a_screen_is_said_once_per_render(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    still = tmp_path / "still.mdl"
+    still.write_text("screen 20 20\nsphere 10 10 0 5\ndisplay\n")
+    assert cli.main(["render", str(still), "-o", str(tmp_path / "o1"), "--no-color"]) == 0
+    lines = capsys.readouterr().err.splitlines()
+    shown = str(tmp_path / "o1" / "display.png")
+    assert [line for line in lines if shown in line] == [
+        f"display: wrote {shown}; did not open it: no screen here (DISPLAY is not set)"]
+    anim = tmp_path / "anim.mdl"
+    anim.write_text("screen 20 20\nframes 6\nbasename a\nvary k 0 5 0 1\n"
+                    "sphere 10 10 0 5\ndisplay\n")
+    out = tmp_path / "o2"
+    assert cli.main(["render", str(anim), "-o", str(out), "--no-color"]) == 0
+    lines = capsys.readouterr().err.splitlines()
+    assert [line for line in lines if "display" in line.replace(str(tmp_path), "")] == [
+        f"display: wrote {out / 'display.png'}; did not open it: no screen here "
+        "(DISPLAY is not set)",
+        f"wrote 5 more displays: {out / 'display-2.png'} … display-6.png"]
+    assert sorted(p.name for p in out.glob("display*.png")) == [
+        "display-2.png", "display-3.png", "display-4.png", "display-5.png", "display-6.png",
+        "display.png"]

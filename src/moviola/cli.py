@@ -28,6 +28,7 @@ from moviola.signals import Sigterm, Terminated, sigterm_stops_cleanly
 
 if typing.TYPE_CHECKING:
     from moviola import engine
+    from moviola.display import Displayer
 
 # Exit codes (sysexits.h where one fits).
 EXIT_OK = 0
@@ -42,8 +43,8 @@ EXIT_TERMINATED = 143  # SIGTERM (kill, a job scheduler's time limit): 128 + 15
 
 EPILOG = """exit codes: 0 ok, 2 bad command line (or the extra it needs, e.g. mp4, is missing),
 65 errors in the script, 66 script not readable, 69 cluster unavailable or a frame failed on
-it, 70 internal error, 73 output not writable, 130 interrupted (Ctrl-C), 143 terminated (SIGTERM); watch and serve: 130 or 143
-when stopped, as render"""
+it, 70 internal error, 73 output not writable, 130 interrupted (Ctrl-C), 143 terminated
+(SIGTERM); watch and serve: 130 or 143 when stopped, as render"""
 
 
 class Console:
@@ -445,16 +446,24 @@ def _progress(console: Console, frames: int) -> tuple[object, object]:
     return bar, lambda done, total: bar.update(task, completed=done, total=total)
 
 
-def _report_written(console: Console, result: engine.RenderResult, animated: bool) -> None:
+def _report_written(console: Console, result: engine.RenderResult, animated: bool,
+                    show: Displayer) -> None:
     frames = [p for p in result.written if animated and p.parent.name == "anim"]
+    shown = [p for p in show.written if p not in show.noted]  # the display's note said the rest
     if result.reused:
         kept = result.reused
         console.info(f"kept {len(kept)} frames already current (first: frame {kept[0]}); "
                      "--force renders them again")
-    framed = set(frames)  # a set: a list's "in" made 10,000 frames take half a minute
+    # A set: a list's "in" made 10,000 frames take half a minute.
+    framed = set(frames) | set(show.written)
     for path in result.written:
         if path not in framed:
             console.info(f"wrote {path}")
+    if len(shown) == 1:
+        console.info(f"wrote {shown[0]}")
+    elif shown:
+        more = " more" if show.noted else ""
+        console.info(f"wrote {len(shown)}{more} displays: {shown[0]} … {shown[-1].name}")
     if frames:
         console.info(f"wrote {len(frames)} frames: {frames[0]} … {frames[-1].name}")
     for note in result.notes:
@@ -523,7 +532,7 @@ def cmd_render(args: argparse.Namespace, console: Console) -> int:
         console.error(f"cannot write output: {exc.strerror or exc}"
                       + (f": {exc.filename}" if exc.filename else ""))
         return EXIT_CANTCREAT
-    _report_written(console, result, program.animated)
+    _report_written(console, result, program.animated, show)
     rendered = len(result.indices) - len(result.reused)
     console.info(f"rendered {rendered} frame{'s' * (rendered != 1)} in "
                  f"{time.perf_counter() - started:.2f} s")

@@ -75,6 +75,9 @@ class Displayer:
         self.note = note
         self.allow_viewer = allow_viewer
         self.count = 0
+        self.written: list[Path] = []  # every file a display wrote, in order
+        self.noted: set[Path] = set()  # those a note has said were written
+        self._told_why: str | None = None  # the reason no viewer opens, once said
 
     def __call__(self, image: np.ndarray) -> Path | None:
         self.count += 1
@@ -86,7 +89,16 @@ class Displayer:
             return None
         name = "display.png" if self.count == 1 else f"display-{self.count}.png"
         path = images.write_image(image, self.output_dir / name, root=self.output_dir)
-        if self.note is not None:
-            shown = open_file(path) if self.allow_viewer else "no viewer from the API"
-            self.note(f"display: wrote {path}; {shown}")
+        self.written.append(path)
+        if self.note is None:
+            return path
+        command, why = _viewer_command() if self.allow_viewer else (None, "no viewer from the API")
+        if command is not None:
+            self.note(f"display: wrote {path}; {open_file(path)}")
+        elif why != self._told_why:  # no screen: said once a render, not once a frame
+            self._told_why = why
+            self.note(f"display: wrote {path}; did not open it: {why}")
+        else:
+            return path
+        self.noted.add(path)
         return path
