@@ -79,3 +79,10 @@ def test_every_drawing_command_has_a_picture_in_the_reference() -> None:
         assert len(section) == 2, f"no section for {command}"
         body = section[1].split("\n### ", 1)[0]
         assert "```mdl" in body and "](images/" in body, f"{command} has no example picture"
+
+
+def test_the_tutorial_sets_up_in_a_virtual_environment_as_the_readme_does() -> None:
+    setup = "python3 -m venv .venv && . .venv/bin/activate && pip install -e ."
+    tutorial = [code for where, code in blocks("sh") if where.startswith("tutorial.md")]
+    assert tutorial and tutorial[0].strip() == setup
+    assert setup in (ROOT / "README.md").read_text(encoding="utf-8")
