@@ -59,3 +59,17 @@ def test_example_matches_golden(script: Path, tmp_path: Path) -> None:
     else:
         for i in range(0, len(result.frames), max(1, len(result.frames) // 4)):
             _compare(f"{script.stem}-{i:03d}", result.frames[i])
+
+
+def test_the_animation_example_loops_without_a_jump_or_a_repeated_frame() -> None:
+    """From the last frame back to the first is a step like any other: no larger than the
+    largest step between frames (no jump), and no smaller than the smallest (no repeated
+    frame, as a full turn from 0 to 1 over frames 0 to 59 would give)."""
+    frames = moviola.render_file(ROOT / "examples" / "07_animation.mdl", steps=16,
+                                 workers=1).frames
+
+    def step(a: np.ndarray, b: np.ndarray) -> float:
+        return float(np.abs(a.astype(np.int16) - b.astype(np.int16)).mean())
+
+    steps = [step(a, b) for a, b in zip(frames, frames[1:], strict=False)]
+    assert min(steps) <= step(frames[-1], frames[0]) <= max(steps)
