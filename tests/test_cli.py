@@ -188,3 +188,49 @@ def test_resume_is_accepted_with_a_warning_and_a_rerun_keeps_frames(tmp_path: Pa
     assert "warning: --resume is no longer needed" in again.stderr
     assert "kept 3 frames already current" in again.stderr
     assert "rendered 0 frames" in again.stderr
+
+
+def test_mp4_without_its_extra_is_a_set_up_problem_not_the_scripts(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec",
+                        lambda name, *a: None if name == "imageio_ffmpeg" else real(name, *a))
+    script = tmp_path / "spin.mdl"
+    script.write_text("screen 20 20\nframes 2\nbasename spin\nsphere 10 10 0 5\n")
+    out = tmp_path / "out"
+    code = cli.main(["render", str(script), "-o", str(out), "--format", "mp4", "--no-color"])
+    stderr = capsys.readouterr().err
+    assert code == cli.EXIT_USAGE, stderr
+    assert stderr.startswith("error: MP4 output needs the mp4 extra"), stderr
+    assert "1 error" not in stderr and "nothing was rendered" not in stderr
+    assert not out.exists() or list(out.rglob("*")) == []
+
+
+def test_display_without_a_screen_is_said_once_per_render(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    still = tmp_path / "still.mdl"
+    still.write_text("screen 20 20\nsphere 10 10 0 5\ndisplay\n")
+    assert cli.main(["render", str(still), "-o", str(tmp_path / "o1"), "--no-color"]) == 0
+    lines = capsys.readouterr().err.splitlines()
+    shown = str(tmp_path / "o1" / "display.png")
+    assert [line for line in lines if shown in line] == [
+        f"display: wrote {shown}; did not open it: no screen here (DISPLAY is not set)"]
+    anim = tmp_path / "anim.mdl"
+    anim.write_text("screen 20 20\nframes 6\nbasename a\nvary k 0 5 0 1\n"
+                    "sphere 10 10 0 5\ndisplay\n")
+    out = tmp_path / "o2"
+    assert cli.main(["render", str(anim), "-o", str(out), "--no-color"]) == 0
+    lines = capsys.readouterr().err.splitlines()
+    assert [line for line in lines if "display" in line.replace(str(tmp_path), "")] == [
+        f"display: wrote {out / 'display.png'}; did not open it: no screen here "
+        "(DISPLAY is not set)",
+        f"wrote 5 more displays: {out / 'display-2.png'} … display-6.png"]
+    assert sorted(p.name for p in out.glob("display*.png")) == [
+        "display-2.png", "display-3.png", "display-4.png", "display-5.png", "display-6.png",
+        "display.png"]

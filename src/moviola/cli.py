@@ -28,6 +28,7 @@ from moviola.signals import Sigterm, Terminated, sigterm_stops_cleanly
 
 if typing.TYPE_CHECKING:
     from moviola import engine
+    from moviola.display import Displayer
 
 # Exit codes (sysexits.h where one fits).
 EXIT_OK = 0
@@ -40,10 +41,10 @@ EXIT_CANTCREAT = 73  # an output file cannot be written
 EXIT_INTERRUPTED = 130  # Ctrl-C (SIGINT): 128 + 2, as shells report it
 EXIT_TERMINATED = 143  # SIGTERM (kill, a job scheduler's time limit): 128 + 15
 
-EPILOG = """exit codes: 0 ok, 2 bad command line, 65 errors in the script, 66 script not readable,
-69 cluster unavailable or a frame failed on it, 70 internal error, 73 output not
-writable, 130 interrupted (Ctrl-C), 143 terminated (SIGTERM); watch: 130 or 143 when
-stopped, as render"""
+EPILOG = """exit codes: 0 ok, 2 bad command line (or the extra it needs, e.g. mp4, is missing),
+65 errors in the script, 66 script not readable, 69 cluster unavailable or a frame failed on
+it, 70 internal error, 73 output not writable, 130 interrupted (Ctrl-C), 143 terminated
+(SIGTERM); watch and serve: 130 or 143 when stopped, as render"""
 
 
 class Console:
@@ -342,7 +343,7 @@ def _main(argv: Sequence[str] | None, sigterm: Sigterm) -> int:
         return cmd_tokens(args, console)
     except KeyboardInterrupt as stop:
         terminated = isinstance(stop, Terminated) or sigterm.received
-        if args.command != "watch":  # watch has said "stopped watching"
+        if args.command not in ("watch", "serve"):  # they have said "stopped watching/serving"
             console.error("terminated" if terminated else "interrupted")
         return EXIT_TERMINATED if terminated else EXIT_INTERRUPTED
     except BrokenPipeError:
@@ -456,16 +457,23 @@ def _progress(console: Console, frames: int) -> tuple[object, object]:
 
 
 def _report_written(console: Console, result: engine.RenderResult, animated: bool,
-                    pattern: str | None) -> None:
+                    pattern: str | None, show: Displayer) -> None:
     frames = [p for p in result.written if animated and naming.is_frame_file(p, pattern)]
+    shown = [p for p in show.written if p not in show.noted]  # the display's note said the rest
     if result.reused:
         kept = result.reused
         console.info(f"kept {len(kept)} frames already current (first: frame {kept[0]}); "
                      "--force renders them again")
-    framed = set(frames)  # a set: a list's "in" made 10,000 frames take half a minute
+    # A set: a list's "in" made 10,000 frames take half a minute.
+    framed = set(frames) | set(show.written)
     for path in result.written:
         if path not in framed:
             console.info(f"wrote {path}")
+    if len(shown) == 1:
+        console.info(f"wrote {shown[0]}")
+    elif shown:
+        more = " more" if show.noted else ""
+        console.info(f"wrote {len(shown)}{more} displays: {shown[0]} … {shown[-1].name}")
     if frames:
         console.info(f"wrote {len(frames)} frames: {frames[0]} … {frames[-1].name}")
     for note in result.notes:
@@ -499,6 +507,10 @@ def cmd_render(args: argparse.Namespace, console: Console) -> int:
                                skip_unknown=getattr(args, "skip_unknown", False),
                                allow_anywhere=settings.allow_anywhere)
         settings = naming.resolve(program, settings, args.format)
+        extra = engine.missing_extra(program, settings)
+        if extra is not None:  # the set-up's problem, not the script's
+            console.diagnostics([extra], {})
+            return EXIT_USAGE
         engine.preflight(program, settings)
     except naming.NamingError as exc:
         console.error(str(exc))
@@ -538,7 +550,7 @@ def cmd_render(args: argparse.Namespace, console: Console) -> int:
         console.error(f"cannot write output: {exc.strerror or exc}"
                       + (f": {exc.filename}" if exc.filename else ""))
         return EXIT_CANTCREAT
-    _report_written(console, result, program.animated, settings.output_name)
+    _report_written(console, result, program.animated, settings.output_name, show)
     rendered = len(result.indices) - len(result.reused)
     console.info(f"rendered {rendered} frame{'s' * (rendered != 1)} in "
                  f"{time.perf_counter() - started:.2f} s")
