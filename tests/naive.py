@@ -274,6 +274,25 @@ def naive_mesh(points: Sequence[Point], faces: Sequence[Sequence[int]]
     return out
 
 
+def naive_mesh_counts(points: Sequence[Point], faces: Sequence[Sequence[int]], width: int,
+                      height: int) -> tuple[int, int, int, int]:
+    """(faces drawn, culled, non-finite, pixels written) of an indexed mesh whose every
+    covering of a pixel passes the z-test (all z equal: ties go to the later face). A face is
+    non-finite if a coordinate is, else drawn if front, else culled; each on-canvas pixel of
+    a drawn face is one write (overdraw counts each time)."""
+    counts = [0, 0, 0, 0]
+    for face in faces:
+        tri = [points[i] for i in face]
+        if not all(math.isfinite(c) for p in tri for c in p):
+            counts[2] += 1
+        elif not is_front(tri):
+            counts[1] += 1
+        else:
+            counts[0] += 1
+            counts[3] += sum(0 <= x < width and 0 <= y < height for x, y in naive_pixels(tri))
+    return counts[0], counts[1], counts[2], counts[3]
+
+
 def _plane_point(p: Point, q: Point, near: float) -> tuple[float, float, float]:
     """Where the edge p -> q meets the plane d = -z = near, walking from p (z set exactly)."""
     dp, dq = -p[2], -q[2]

@@ -10,20 +10,23 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from moviola.render.canvas import Canvas
-from moviola.render.raster import draw_segments
+from moviola.render.raster import draw_segments, new_counts
 from naive import naive_line, naive_line_z
 from render.drawing import assert_guards_clean, guarded_canvas, lit, literal, picture
 
 W, H = 23, 17  # not square, so a swapped width/height shows
 
 
-def draw(canvas: Canvas, *segments: tuple[float, ...]) -> None:
-    """Draw (x0, y0, x1, y1) or (x0, y0, z0, x1, y1, z1) segments in white, one batch."""
+def draw(canvas: Canvas, *segments: tuple[float, ...]) -> np.ndarray:
+    """Draw (x0, y0, x1, y1) or (x0, y0, z0, x1, y1, z1) segments in white, one batch;
+    returns the counts (``raster.COUNTS``)."""
     rows = []
     for s in segments:
         x0, y0, z0, x1, y1, z1 = s if len(s) == 6 else (s[0], s[1], 0.0, s[2], s[3], 0.0)
         rows.append([[x0, y0, z0], [x1, y1, z1]])
-    draw_segments(canvas, np.array(rows, dtype=np.float64), np.array([255, 255, 255]))
+    counts = new_counts()
+    draw_segments(canvas, np.array(rows, dtype=np.float64), np.array([255, 255, 255]), counts)
+    return counts
 
 
 def seven(*segments: tuple[float, ...]) -> str:
@@ -182,11 +185,13 @@ coordinate = st.one_of(
 def check_against_naive(x0: float, y0: float, z0: float, x1: float, y1: float,
                         z1: float) -> None:
     canvas, color_big, zbuf_big = guarded_canvas(W, H)
-    draw(canvas, (x0, y0, z0, x1, y1, z1))
+    counts = draw(canvas, (x0, y0, z0, x1, y1, z1))
     assert_guards_clean(color_big, zbuf_big)
     expected = {(x, y): z for x, y, z in naive_line_z(x0, y0, z0, x1, y1, z1)
                 if 0 <= x < W and 0 <= y < H}
     assert lit(canvas) == set(expected)
+    # One segment on an empty canvas: each of its on-canvas pixels is written once.
+    assert counts.tolist() == [0, 0, 0, len(expected), 1]
     for (x, y), z in expected.items():
         assert canvas.zbuf[H - 1 - y, x] == pytest.approx(z, rel=1e-12, abs=1e-12)
         assert tuple(canvas.color[H - 1 - y, x]) == (255, 255, 255)
@@ -255,8 +260,9 @@ def test_non_finite_segments_are_skipped(bad: float, slot: int) -> None:
     canvas, color_big, zbuf_big = guarded_canvas(W, H)
     coords = [1.0, 1.0, 0.0, 9.0, 5.0, 0.0]
     coords[slot] = bad
-    draw(canvas, tuple(coords), (0, 0, 0, 0))
+    counts = draw(canvas, tuple(coords), (0, 0, 0, 0))
     assert lit(canvas) == {(0, 0)}
+    assert counts.tolist() == [0, 0, 0, 1, 1]  # the skipped segment is not drawn
     assert_guards_clean(color_big, zbuf_big)
 
 

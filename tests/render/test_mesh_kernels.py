@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 
 from moviola.render import _kernels, lighting, raster
 from moviola.render.canvas import Canvas
-from naive import naive_mesh
+from naive import naive_mesh, naive_mesh_counts
 from render.drawing import assert_guards_clean, face_normals, guarded_canvas, lit, tolerance
 
 SCENE = lighting.scene_of([40, 50, 60], [[0.48, 0.6, 0.64], [-0.6, 0.0, 0.8]],
@@ -27,18 +27,21 @@ W, H = 24, 20
 MODES = ["wireframe", "flat", "gouraud", "phong"]
 
 
-def draw(canvas: Canvas, mode: str, points: np.ndarray, faces: np.ndarray) -> int:
-    """The mesh in ``mode``, normals as the rasterizer takes them; returns the dropped faces."""
+def draw(canvas: Canvas, mode: str, points: np.ndarray, faces: np.ndarray,
+         counts: np.ndarray | None = None) -> int:
+    """The mesh in ``mode``, normals as the rasterizer takes them; returns the dropped faces
+    (and adds to ``counts``, if given)."""
     with np.errstate(all="ignore"):
         if mode == "wireframe":
-            return raster.draw_wireframe(canvas, points, faces, np.array([255, 255, 255]))
+            return raster.draw_wireframe(canvas, points, faces, np.array([255, 255, 255]),
+                                         counts)
         if mode == "flat":
-            return raster.fill_flat(canvas, points, points, faces, SCENE, MATERIAL)
+            return raster.fill_flat(canvas, points, points, faces, SCENE, MATERIAL, counts)
         normals = lighting.vertex_normals(points, faces)
         if mode == "gouraud":
             colors = lighting.shade(normals, SCENE, MATERIAL)
-            return raster.fill_gouraud(canvas, points, faces, colors)
-        return raster.fill_phong(canvas, points, faces, normals, SCENE, MATERIAL)
+            return raster.fill_gouraud(canvas, points, faces, colors, counts)
+        return raster.fill_phong(canvas, points, faces, normals, SCENE, MATERIAL, counts)
 
 
 def _numpy_vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -96,6 +99,27 @@ def test_fills_match_the_naive_mesh(mode: str, mesh: tuple[np.ndarray, np.ndarra
             assert canvas.color[H - 1 - y, x].tolist() == colors[f].astype(np.uint8).tolist()
 
 
+@pytest.mark.parametrize("mode", ["flat", "gouraud", "phong"])
+@settings(max_examples=60, deadline=None)
+@given(mesh=meshes(finite))
+def test_counts_match_the_naive_count(mode: str, mesh: tuple[np.ndarray, np.ndarray]) -> None:
+    """Faces drawn, culled, non-finite and pixels written; z all equal, so that every covering
+    of a pixel passes the z-test (ties go to the later face) whatever the rounding."""
+    points, faces = mesh
+    points[:, 2] = 3.0
+    counts = raster.new_counts()
+    draw(Canvas(W, H), mode, points, faces, counts)
+    assert tuple(counts[:4]) == naive_mesh_counts(points.tolist(), faces.tolist(), W, H)
+    assert counts[4] == 0
+
+
+def test_counts_must_be_a_five_slot_int64_array() -> None:
+    points = np.array([[0.0, 0, 0], [4, 0, 0], [0, 4, 0]])
+    for bad in (np.zeros(5), np.zeros(4, np.int64), np.zeros(10, np.int64)[::2]):
+        with pytest.raises(ValueError, match="counts"):
+            draw(Canvas(W, H), "flat", points, np.array([[0, 1, 2]]), bad)
+
+
 @pytest.mark.parametrize("mode", MODES)
 @settings(max_examples=60, deadline=None)
 @given(mesh=meshes())
@@ -103,21 +127,28 @@ def test_hostile_meshes_draw_face_by_face_and_count_what_they_drop(
         mode: str, mesh: tuple[np.ndarray, np.ndarray]) -> None:
     points, faces = mesh
     canvas, color_big, zbuf_big = guarded_canvas(W, H)
-    dropped = draw(canvas, mode, points, faces)
+    counts = raster.new_counts()
+    dropped = draw(canvas, mode, points, faces, counts)
     assert_guards_clean(color_big, zbuf_big)
-    assert dropped == int((~np.isfinite(points[faces]).all(axis=(1, 2))).sum())
-    one_by_one = Canvas(W, H)
+    finite = np.isfinite(points[faces]).all(axis=(1, 2))
+    assert dropped == counts[2] == int((~finite).sum())
+    front = _front(points[faces])
+    assert counts[:2].tolist() == [int((finite & front).sum()), int((finite & ~front).sum())]
+    assert counts[4] == 0
+    one_by_one, single_counts = Canvas(W, H), raster.new_counts()
     with np.errstate(all="ignore"):
         normals = lighting.vertex_normals(points, faces)
         colors = lighting.shade(normals, SCENE, MATERIAL)
     for face in faces:
         single = face[None]
         if mode == "gouraud":  # the vertex normals of the whole mesh, not of the one face
-            raster.fill_gouraud(one_by_one, points, single, colors)
+            raster.fill_gouraud(one_by_one, points, single, colors, single_counts)
         elif mode == "phong":
-            raster.fill_phong(one_by_one, points, single, normals, SCENE, MATERIAL)
+            raster.fill_phong(one_by_one, points, single, normals, SCENE, MATERIAL,
+                              single_counts)
         else:
-            draw(one_by_one, mode, points, single)
+            draw(one_by_one, mode, points, single, single_counts)
+    assert single_counts.tolist() == counts.tolist()
     np.testing.assert_array_equal(canvas.color, one_by_one.color)
     np.testing.assert_array_equal(canvas.zbuf, one_by_one.zbuf)
 
@@ -133,10 +164,12 @@ def _front(tris: np.ndarray) -> np.ndarray:
 def test_wireframe_is_the_edges_of_the_front_faces(mesh: tuple[np.ndarray, np.ndarray]) -> None:
     points, faces = mesh
     got, want = Canvas(W, H), Canvas(W, H)
-    draw(got, "wireframe", points, faces)
+    got_counts, want_counts = raster.new_counts(), raster.new_counts()
+    draw(got, "wireframe", points, faces, got_counts)
     tris = points[faces]
     edges = tris[_front(tris)][:, [[0, 1], [1, 2], [2, 0]]].reshape(-1, 2, 3)
-    raster.draw_segments(want, edges, np.array([255, 255, 255], np.uint8))
+    raster.draw_segments(want, edges, np.array([255, 255, 255], np.uint8), want_counts)
+    assert got_counts[3] == want_counts[3]  # the same pixels written, overdraw included
     np.testing.assert_array_equal(got.color, want.color)
     np.testing.assert_array_equal(got.zbuf, want.zbuf)
 

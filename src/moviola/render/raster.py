@@ -8,7 +8,8 @@ Knows: the shapes and dtypes each kernel expects; the drawing rules are document
 ``_kernels`` (Bresenham with z, half-open scanline fill, z-test ``z >= zbuf``, back faces
 culled: a face is drawn when counter-clockwise seen from +z).
 Output: the canvas's ``color`` and ``zbuf`` written in place, one kernel call per batch; the
-mesh calls return how many faces had a non-finite screen coordinate (not drawn).
+mesh calls return how many faces had a non-finite screen coordinate (not drawn). Given
+``counts`` (``new_counts()``), every call adds what it did to it, by the ``COUNTS`` names.
 """
 
 from __future__ import annotations
@@ -18,6 +19,24 @@ import numpy as np
 from moviola.render import _kernels
 from moviola.render.canvas import Canvas
 from moviola.render.lighting import LightingScene
+
+# What ``counts`` holds, in order: faces drawn (finite, front), culled (finite back faces),
+# with a non-finite coordinate; pixels written (the z-test passed; overdraw counts each
+# time); segments drawn (finite; a wireframe's edges are its faces').
+COUNTS = ("faces_drawn", "faces_culled", "faces_non_finite", "pixels", "segments")
+
+
+def new_counts() -> np.ndarray:
+    """Zeroed ``counts (5,) int64`` for the drawing calls to add to."""
+    return np.zeros(len(COUNTS), dtype=np.int64)
+
+
+def _counts(counts: np.ndarray | None) -> np.ndarray | None:
+    """``counts`` if the kernels can add to it in place, or a ValueError."""
+    if counts is not None and (counts.dtype != np.int64 or counts.shape != (len(COUNTS),)
+                               or not counts.flags.c_contiguous or not counts.flags.writeable):
+        raise ValueError(f"counts must be a writable ({len(COUNTS)},) int64 array")
+    return counts
 
 
 def _batch(name: str, array: np.ndarray, tail: tuple[int, ...]) -> np.ndarray:
@@ -44,7 +63,8 @@ def _target(canvas: Canvas) -> tuple[np.ndarray, np.ndarray]:
     return color, zbuf
 
 
-def draw_segments(canvas: Canvas, edges_screen: np.ndarray, colors: np.ndarray) -> None:
+def draw_segments(canvas: Canvas, edges_screen: np.ndarray, colors: np.ndarray,
+                  counts: np.ndarray | None = None) -> None:
     """Draw ``edges_screen (n, 2, 3) float64`` with ``colors (n, 3)`` or one ``(3,)`` colour.
 
     Colours are 0-255; non-uint8 input is clipped to that range and truncated.
@@ -60,7 +80,8 @@ def draw_segments(canvas: Canvas, edges_screen: np.ndarray, colors: np.ndarray) 
         rgb = np.broadcast_to(rgb, (n, 3))
     if rgb.shape != (n, 3):
         raise ValueError(f"colors must have shape (3,) or ({n}, 3), got {rgb.shape}")
-    _kernels.segments_kernel(*_target(canvas), edges, np.ascontiguousarray(rgb))
+    _kernels.segments_kernel(*_target(canvas), edges, np.ascontiguousarray(rgb),
+                             _counts(counts))
 
 
 def _points(name: str, array: np.ndarray, n: int | None = None) -> np.ndarray:
@@ -96,7 +117,8 @@ def _lights(scene: LightingScene, material: np.ndarray
 
 
 def fill_flat(canvas: Canvas, screen: np.ndarray, view: np.ndarray, faces: np.ndarray,
-              scene: LightingScene, material: np.ndarray) -> int:
+              scene: LightingScene, material: np.ndarray,
+              counts: np.ndarray | None = None) -> int:
     """Fill the front faces of a mesh, each in one colour: lit by its face normal.
 
     ``screen (V, 3)`` and ``view (V, 3)`` are the vertices in screen space (where culling and
@@ -107,31 +129,34 @@ def fill_flat(canvas: Canvas, screen: np.ndarray, view: np.ndarray, faces: np.nd
     pts = _points("screen", screen)
     v = pts if view is screen else _points("view", view, len(pts))
     return int(_kernels.flat_kernel(*_target(canvas), pts, v, _faces(faces),
-                                    *_lights(scene, material)))
+                                    *_lights(scene, material), _counts(counts)))
 
 
 def fill_gouraud(canvas: Canvas, screen: np.ndarray, faces: np.ndarray,
-                 vertex_colors: np.ndarray) -> int:
+                 vertex_colors: np.ndarray, counts: np.ndarray | None = None) -> int:
     """Fill the front faces interpolating ``vertex_colors (V, 3)`` (0-255; the fill truncates
     and clamps each pixel's colour)."""
     pts = _points("screen", screen)
     colors = _points("vertex_colors", vertex_colors, len(pts))
-    return int(_kernels.gouraud_kernel(*_target(canvas), pts, _faces(faces), colors))
+    return int(_kernels.gouraud_kernel(*_target(canvas), pts, _faces(faces), colors,
+                                       _counts(counts)))
 
 
 def fill_phong(canvas: Canvas, screen: np.ndarray, faces: np.ndarray,
-               vertex_normals: np.ndarray, scene: LightingScene, material: np.ndarray) -> int:
+               vertex_normals: np.ndarray, scene: LightingScene, material: np.ndarray,
+               counts: np.ndarray | None = None) -> int:
     """Fill the front faces lighting every pixel from its interpolated, renormalised normal,
     ``vertex_normals (V, 3)`` (view-space directions, any length; V = (0, 0, 1))."""
     pts = _points("screen", screen)
     normals = _points("vertex_normals", vertex_normals, len(pts))
     return int(_kernels.phong_kernel(*_target(canvas), pts, _faces(faces), normals,
-                                     *_lights(scene, material)))
+                                     *_lights(scene, material), _counts(counts)))
 
 
 def draw_wireframe(canvas: Canvas, screen: np.ndarray, faces: np.ndarray,
-                   rgb: np.ndarray) -> int:
+                   rgb: np.ndarray, counts: np.ndarray | None = None) -> int:
     """Draw the edges of the front faces in one colour ``rgb (3,)`` (0-255)."""
     pts = _points("screen", screen)
     color = np.ascontiguousarray(np.asarray(rgb, dtype=np.uint8).reshape(3))
-    return int(_kernels.wireframe_kernel(*_target(canvas), pts, _faces(faces), color))
+    return int(_kernels.wireframe_kernel(*_target(canvas), pts, _faces(faces), color,
+                                         _counts(counts)))

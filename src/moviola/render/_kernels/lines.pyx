@@ -73,7 +73,7 @@ cdef inline bint _preclip(double* p, double lim) noexcept nogil:
     return True
 
 
-cdef inline void _run(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, int64_t major0,
+cdef inline int64_t _run(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, int64_t major0,
                       int64_t minor0, double z0, int64_t n, int64_t dminor, double z1,
                       bint steep, uint8_t r, uint8_t g, uint8_t b) noexcept nogil:
     """Midpoint steps i = 0..n along the major axis (x, or y when ``steep``), clipped exactly.
@@ -81,7 +81,8 @@ cdef inline void _run(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, int64_t maj
     At step i the minor offset k and the decision variable are, in closed form,
     k = floor((2 i m + n - 1) / (2 n)) (the nearest pixel, ties to the smaller offset) and
     d = 2 m (i + 1) - n (2 k + 1) — what the incremental loop would hold after i steps.
-    (Every operand of ``//`` is non-negative: C and Python division agree.)
+    (Every operand of ``//`` is non-negative: C and Python division agree.) Returns the
+    pixels written (z-test passed).
     """
     cdef int64_t h = zbuf.shape[0], w = zbuf.shape[1]
     cdef int64_t major_size = h if steep else w
@@ -90,10 +91,10 @@ cdef inline void _run(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, int64_t maj
     cdef int64_t m = dminor if dminor >= 0 else -dminor
     cdef int64_t i_lo = 0 if major0 >= 0 else -major0
     cdef int64_t i_hi = n if n < major_size - 1 - major0 else major_size - 1 - major0
-    cdef int64_t k, d, i, minor, row, col
+    cdef int64_t k, d, i, minor, row, col, written = 0
     cdef double dz, zs, z
     if i_lo > i_hi:
-        return
+        return 0
     k = 0 if n == 0 else (2 * i_lo * m + n - 1) // (2 * n)
     d = 2 * m * (i_lo + 1) - n * (2 * k + 1)
     dz = (z1 - z0) / <double>n if n > 0 else 0.0
@@ -109,28 +110,31 @@ cdef inline void _run(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, int64_t maj
                 color[row, col, 0] = r
                 color[row, col, 1] = g
                 color[row, col, 2] = b
+                written += 1
         elif (sign > 0 and minor >= minor_size) or (sign < 0 and minor < 0):
-            return  # the minor coordinate only moves further off the canvas
+            break  # the minor coordinate only moves further off the canvas
         if d > 0:
             k += 1
             d -= 2 * n
         d += 2 * m
+    return written
 
 
-cdef void _segment(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, double x0, double y0,
-                   double z0, double x1, double y1, double z1, uint8_t r, uint8_t g,
-                   uint8_t b) noexcept nogil:
-    """One segment: skip non-finite input, pre-clip far-out coordinates, round, run."""
+cdef int64_t _segment(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, double x0, double y0,
+                      double z0, double x1, double y1, double z1, uint8_t r, uint8_t g,
+                      uint8_t b) noexcept nogil:
+    """One segment: skip non-finite input, pre-clip far-out coordinates, round, run.
+    Returns the pixels written, -1 for a segment skipped as non-finite."""
     cdef double p[6]
     cdef int64_t ix0, iy0, ix1, iy1, ti
     cdef double tz
     if not (fabs(x0) <= MAX_COORD and fabs(y0) <= MAX_COORD and fabs(z0) <= MAX_COORD
             and fabs(x1) <= MAX_COORD and fabs(y1) <= MAX_COORD and fabs(z1) <= MAX_COORD):
-        return  # NaN fails every comparison, so it is skipped too
+        return -1  # NaN fails every comparison, so it is skipped too
     if max(fabs(x0), fabs(y0), fabs(x1), fabs(y1)) > COORD_LIMIT:
         p[0], p[1], p[2], p[3], p[4], p[5] = x0, y0, z0, x1, y1, z1
         if not _preclip(p, COORD_LIMIT):
-            return
+            return 0
         x0, y0, z0, x1, y1, z1 = p[0], p[1], p[2], p[3], p[4], p[5]
     # |coordinates| <= 2**28 here: the conversions are exact and cannot overflow.
     ix0 = <int64_t>floor(x0 + 0.5)
@@ -140,23 +144,35 @@ cdef void _segment(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, double x0, dou
     if _iabs(ix1 - ix0) >= _iabs(iy1 - iy0):
         if ix0 > ix1:
             ix0, iy0, z0, ix1, iy1, z1 = ix1, iy1, z1, ix0, iy0, z0
-        _run(color, zbuf, ix0, iy0, z0, ix1 - ix0, iy1 - iy0, z1, False, r, g, b)
+        return _run(color, zbuf, ix0, iy0, z0, ix1 - ix0, iy1 - iy0, z1, False, r, g, b)
     else:
         if iy0 > iy1:
             ix0, iy0, z0, ix1, iy1, z1 = ix1, iy1, z1, ix0, iy0, z0
-        _run(color, zbuf, iy0, ix0, z0, iy1 - iy0, ix1 - ix0, z1, True, r, g, b)
+        return _run(color, zbuf, iy0, ix0, z0, iy1 - iy0, ix1 - ix0, z1, True, r, g, b)
 
 
 def segments_kernel(uint8_t[:, :, ::1] color, double[:, ::1] zbuf,
-                    const double[:, :, ::1] edges, const uint8_t[:, ::1] colors) -> None:
-    """Draw ``edges: (n, 2, 3) float64`` with ``colors: (n, 3) uint8``."""
+                    const double[:, :, ::1] edges, const uint8_t[:, ::1] colors,
+                    int64_t[::1] counts=None) -> None:
+    """Draw ``edges: (n, 2, 3) float64`` with ``colors: (n, 3) uint8``; given ``counts (5,)
+    int64``, add the pixels written to counts[3] and the segments drawn (those with finite
+    coordinates) to counts[4] (the layout of ``triangles``' counts)."""
     cdef Py_ssize_t e, n = edges.shape[0]
+    cdef int64_t written, pixels = 0, drawn = 0
     if color.shape[0] != zbuf.shape[0] or color.shape[1] != zbuf.shape[1] or color.shape[2] != 3:
         raise ValueError("color must be (H, W, 3) for a zbuf (H, W)")
     if edges.shape[1] != 2 or edges.shape[2] != 3 or colors.shape[0] < n or colors.shape[1] != 3:
         raise ValueError("edges must be (n, 2, 3) with colors (n, 3)")
+    if counts is not None and counts.shape[0] < 5:
+        raise ValueError("counts must be (5,) int64")
     with nogil:
         for e in range(n):
-            _segment(color, zbuf, edges[e, 0, 0], edges[e, 0, 1], edges[e, 0, 2],
-                     edges[e, 1, 0], edges[e, 1, 1], edges[e, 1, 2],
-                     colors[e, 0], colors[e, 1], colors[e, 2])
+            written = _segment(color, zbuf, edges[e, 0, 0], edges[e, 0, 1], edges[e, 0, 2],
+                               edges[e, 1, 0], edges[e, 1, 1], edges[e, 1, 2],
+                               colors[e, 0], colors[e, 1], colors[e, 2])
+            if written >= 0:
+                drawn += 1
+                pixels += written
+    if counts is not None:
+        counts[3] += pixels
+        counts[4] += drawn

@@ -1,6 +1,7 @@
 """The face helpers every mesh kernel shares, inline so that the fills inline them: gather
 face ``f`` of ``faces (F, 3) int32`` from ``points (V, 3)`` into a scratch ``out[9]`` (corner
-v, coordinate c at ``3 v + c``; no (F, 3, 3) arrays), its cross product, and gather-and-cull."""
+v, coordinate c at ``3 v + c``; no (F, 3, 3) arrays), its cross product, and gather-and-cull
+(counting faces drawn, culled, non-finite)."""
 
 from libc.math cimport isfinite
 from libc.stdint cimport int32_t, int64_t
@@ -40,17 +41,23 @@ cdef inline Vec3 _cross(const double* t) noexcept nogil:
 
 
 cdef inline bint _face(const double[:, ::1] screen, const int32_t[:, ::1] faces, int64_t f,
-                       double* tri, int64_t* bad) noexcept nogil:
-    """Gather face ``f`` into ``tri``: drawn? ``bad[0]`` += 1 if it has a non-finite coordinate.
+                       double* tri, int64_t* n) noexcept nogil:
+    """Gather face ``f`` into ``tri``: drawn? Counts it in ``n``: ``n[0]`` drawn (finite and
+    front), ``n[1]`` culled (finite, a back face), ``n[2]`` with a non-finite coordinate (a
+    face with a bad index is in none).
 
     Drawn: its indices are good and it is counter-clockwise seen from +z (z of
-    (p1 - p0) x (p2 - p0) > 0, False for NaN).
+    (p1 - p0) x (p2 - p0) > 0, False for NaN); a non-finite face may pass (the fills reject
+    it, the wireframe draws its finite edges).
     """
     cdef int c
+    cdef bint front
     if not _gather(screen, faces, f, tri):
         return False
+    front = _cross(tri).z > 0.0
     for c in range(9):
         if not isfinite(tri[c]):
-            bad[0] += 1
-            break
-    return _cross(tri).z > 0.0
+            n[2] += 1
+            return front
+    n[0 if front else 1] += 1
+    return front

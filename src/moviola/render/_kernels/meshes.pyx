@@ -14,26 +14,37 @@ from moviola.render._kernels.lines cimport _segment
 
 def wireframe_kernel(uint8_t[:, :, ::1] color, double[:, ::1] zbuf,
                      const double[:, ::1] screen, const int32_t[:, ::1] faces,
-                     const uint8_t[::1] rgb) -> int:
+                     const uint8_t[::1] rgb, int64_t[::1] counts=None) -> int:
     """Draw the edges 0-1, 1-2, 2-0 of each front face in ``rgb (3,) uint8``; returns the
-    count of faces with a non-finite screen coordinate (their non-finite edges are skipped)."""
+    count of faces with a non-finite screen coordinate (their non-finite edges are skipped).
+    Given ``counts (5,) int64``, adds to counts[0:4] the faces drawn, culled, non-finite and
+    the pixels written (the layout of ``triangles``' counts)."""
     cdef double tri[9]
-    cdef int64_t f, dropped = 0
+    cdef int64_t f, written
+    cdef int64_t n[4]
     cdef int e, p, q
     if color.shape[0] != zbuf.shape[0] or color.shape[1] != zbuf.shape[1] or color.shape[2] != 3:
         raise ValueError("color must be (H, W, 3) for a zbuf (H, W)")
     if screen.shape[1] != 3 or faces.shape[1] != 3 or rgb.shape[0] != 3:
         raise ValueError("screen must be (V, 3), faces (F, 3) and rgb (3,)")
+    if counts is not None and counts.shape[0] < 5:
+        raise ValueError("counts must be (5,) int64")
     cdef uint8_t r = rgb[0], g = rgb[1], b = rgb[2]
+    n[0] = n[1] = n[2] = n[3] = 0
     with nogil:
         for f in range(faces.shape[0]):
-            if _face(screen, faces, f, tri, &dropped):
+            if _face(screen, faces, f, tri, n):
                 for e in range(3):
                     p = e
                     q = (e + 1) % 3
-                    _segment(color, zbuf, tri[3 * p], tri[3 * p + 1], tri[3 * p + 2],
-                             tri[3 * q], tri[3 * q + 1], tri[3 * q + 2], r, g, b)
-    return dropped
+                    written = _segment(color, zbuf, tri[3 * p], tri[3 * p + 1], tri[3 * p + 2],
+                                       tri[3 * q], tri[3 * q + 1], tri[3 * q + 2], r, g, b)
+                    if written > 0:
+                        n[3] += written
+    if counts is not None:
+        for e in range(4):
+            counts[e] += n[e]
+    return n[2]
 
 
 cdef void _normals(const double[:, ::1] vertices, const int32_t[:, ::1] faces,

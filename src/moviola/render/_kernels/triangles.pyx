@@ -118,14 +118,14 @@ cdef inline bint _span(const Setup* s, double y, int64_t w, int64_t* lo,
     return lo[0] <= hi[0]
 
 
-cdef inline void _fill_flat(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, const double* tri,
-                            uint8_t r, uint8_t g, uint8_t bl) noexcept nogil:
-    """One triangle ``tri`` in one colour."""
-    cdef int64_t h = zbuf.shape[0], w = zbuf.shape[1], j, i, lo, hi, row
+cdef inline int64_t _fill_flat(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, const double* tri,
+                               uint8_t r, uint8_t g, uint8_t bl) noexcept nogil:
+    """One triangle ``tri`` in one colour; returns the pixels written (z-test passed)."""
+    cdef int64_t h = zbuf.shape[0], w = zbuf.shape[1], j, i, lo, hi, row, written = 0
     cdef double y, z_row, z
     cdef Setup s
     if not _setup(tri, h, &s):
-        return
+        return 0
     for j in range(s.row_lo, s.row_hi + 1):
         y = <double>j
         if not _span(&s, y, w, &lo, &hi):
@@ -139,6 +139,8 @@ cdef inline void _fill_flat(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, const
                 color[row, i, 0] = r
                 color[row, i, 1] = g
                 color[row, i, 2] = bl
+                written += 1
+    return written
 
 
 cdef inline Vec3 _phong(double nx, double ny, double nz, const double[::1] ambient,
@@ -176,20 +178,21 @@ cdef inline Vec3 _phong(double nx, double ny, double nz, const double[::1] ambie
     return c
 
 
-cdef inline void _fill_interpolated(uint8_t[:, :, ::1] color, double[:, ::1] zbuf,
-                                    const double* tri, const double* va, bint lit,
-                                    const double[::1] ambient, const double[:, ::1] lights,
-                                    const double[:, ::1] material) noexcept nogil:
+cdef inline int64_t _fill_interpolated(uint8_t[:, :, ::1] color, double[:, ::1] zbuf,
+                                       const double* tri, const double* va, bint lit,
+                                       const double[::1] ambient, const double[:, ::1] lights,
+                                       const double[:, ::1] material) noexcept nogil:
     """One triangle ``tri`` interpolating three values per vertex ``va`` (as gathered): the
     colour (0-255) itself, or (``lit``) a normal lit per pixel by ``_phong``. Inlined, so each
-    caller's constant ``lit`` leaves one branch in its pixel loop."""
-    cdef int64_t h = zbuf.shape[0], w = zbuf.shape[1], j, i, lo, hi, row
+    caller's constant ``lit`` leaves one branch in its pixel loop. Returns the pixels
+    written."""
+    cdef int64_t h = zbuf.shape[0], w = zbuf.shape[1], j, i, lo, hi, row, written = 0
     cdef double y, dy, dx, z_row, z, a0, a1, a2, c0, c1, c2
     cdef double d0dx, d0dy, d1dx, d1dy, d2dx, d2dy
     cdef Setup s
     cdef Vec3 lc
     if not _setup(tri, h, &s):
-        return
+        return 0
     cdef int b = 3 * s.b, m = 3 * s.m, t = 3 * s.t
     _gradient(&s, va[b], va[m], va[t], &d0dx, &d0dy)
     _gradient(&s, va[b + 1], va[m + 1], va[t + 1], &d1dx, &d1dy)
@@ -214,12 +217,16 @@ cdef inline void _fill_interpolated(uint8_t[:, :, ::1] color, double[:, ::1] zbu
                 color[row, i, 0] = _byte(c0)
                 color[row, i, 1] = _byte(c1)
                 color[row, i, 2] = _byte(c2)
+                written += 1
+    return written
 
 
 # --- The fill kernels: one per shading model, over the faces of an indexed mesh ------------
 # ``screen (V, 3)`` points, ``faces (F, 3) int32``; each face is gathered, culled (kept if
 # counter-clockwise seen from +z) and filled. Each returns how many faces have a non-finite
-# screen coordinate (they are not drawn). Lighting arguments: ``ambient (3,)``,
+# screen coordinate (they are not drawn); given ``counts (5,) int64``, it adds to
+# counts[0:4] the faces drawn, culled (back faces), non-finite, and the pixels written
+# (z-test passed, overdraw included; counts[4] is the segments': ``lines``). Lighting arguments: ``ambient (3,)``,
 # ``lights (L, 6)`` (unit direction towards the light, colour), ``material (3, 3)`` rows ka,
 # kd, ks; the view vector is (0, 0, 1).
 
@@ -233,6 +240,17 @@ cdef _check(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, const double[:, ::1] 
         raise ValueError("points must be (V, 3) and faces (F, 3)")
 
 
+cdef _add_counts(int64_t[::1] counts, const int64_t* n, int k):
+    """counts[0:k] += n[0:k], if there are ``counts``; a ValueError if it is too short."""
+    cdef int c
+    if counts is None:
+        return
+    if counts.shape[0] < 5:
+        raise ValueError("counts must be (5,) int64")
+    for c in range(k):
+        counts[c] += n[c]
+
+
 cdef _check_lights(const double[::1] ambient, const double[:, ::1] lights,
                    const double[:, ::1] material):
     """ValueError unless the lighting arguments have the shapes ``_phong`` indexes by."""
@@ -244,78 +262,88 @@ cdef _check_lights(const double[::1] ambient, const double[:, ::1] lights,
 cdef int64_t _flat(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, const double[:, ::1] screen,
                    const double[:, ::1] view, const int32_t[:, ::1] faces,
                    const double[::1] ambient, const double[:, ::1] lights,
-                   const double[:, ::1] material) noexcept nogil:
-    """The loop of ``flat_kernel``; returns the count of faces with a non-finite coordinate."""
+                   const double[:, ::1] material, int64_t* n) noexcept nogil:
+    """The loop of ``flat_kernel``, counting into ``n[0:4]`` (see above)."""
     cdef double tri[9]
     cdef double tv[9]
-    cdef int64_t f, dropped = 0
-    cdef Vec3 n, c
+    cdef int64_t f
+    cdef Vec3 nv, c
     for f in range(faces.shape[0]):
         # view has screen's rows (checked): its gather cannot fail where screen's did not.
-        if _face(screen, faces, f, tri, &dropped) and _gather(view, faces, f, tv):
-            n = _cross(tv)
-            c = _phong(n.x, n.y, n.z, ambient, lights, material)
-            _fill_flat(color, zbuf, tri, _byte(c.x), _byte(c.y), _byte(c.z))
-    return dropped
+        if _face(screen, faces, f, tri, n) and _gather(view, faces, f, tv):
+            nv = _cross(tv)
+            c = _phong(nv.x, nv.y, nv.z, ambient, lights, material)
+            n[3] += _fill_flat(color, zbuf, tri, _byte(c.x), _byte(c.y), _byte(c.z))
 
 
 def flat_kernel(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, const double[:, ::1] screen,
                 const double[:, ::1] view, const int32_t[:, ::1] faces,
                 const double[::1] ambient, const double[:, ::1] lights,
-                const double[:, ::1] material) -> int:
+                const double[:, ::1] material, int64_t[::1] counts=None) -> int:
     """Each front face in one colour, lit by its normal taken in ``view (V, 3)`` space (the
     same vertices as ``screen``; may be the same array)."""
     _check(color, zbuf, screen, faces, view)
     _check_lights(ambient, lights, material)
     if view.shape[0] != screen.shape[0]:
         raise ValueError("view must have a row per screen vertex")
-    cdef int64_t dropped
+    _add_counts(counts, NULL, 0)
+    cdef int64_t n[4]
+    n[0] = n[1] = n[2] = n[3] = 0
     with nogil:
-        dropped = _flat(color, zbuf, screen, view, faces, ambient, lights, material)
-    return dropped
+        _flat(color, zbuf, screen, view, faces, ambient, lights, material, n)
+    _add_counts(counts, n, 4)
+    return n[2]
 
 
 cdef int64_t _interpolated(uint8_t[:, :, ::1] color, double[:, ::1] zbuf,
                            const double[:, ::1] screen, const int32_t[:, ::1] faces,
                            const double[:, ::1] per_vertex, bint lit, const double[::1] ambient,
                            const double[:, ::1] lights,
-                           const double[:, ::1] material) noexcept nogil:
-    """The loop of ``flat_kernel``; returns the count of faces with a non-finite coordinate."""
+                           const double[:, ::1] material, int64_t* n) noexcept nogil:
+    """The loop of ``gouraud_kernel`` and ``phong_kernel``, counting into ``n[0:4]``."""
     cdef double tri[9]
     cdef double vt[9]
-    cdef int64_t f, dropped = 0
+    cdef int64_t f
     for f in range(faces.shape[0]):
-        if _face(screen, faces, f, tri, &dropped) and _gather(per_vertex, faces, f, vt):
+        if _face(screen, faces, f, tri, n) and _gather(per_vertex, faces, f, vt):
             if lit:
-                _fill_interpolated(color, zbuf, tri, vt, True, ambient, lights, material)
+                n[3] += _fill_interpolated(color, zbuf, tri, vt, True, ambient, lights,
+                                           material)
             else:
-                _fill_interpolated(color, zbuf, tri, vt, False, ambient, lights, material)
-    return dropped
+                n[3] += _fill_interpolated(color, zbuf, tri, vt, False, ambient, lights,
+                                           material)
 
 
 def gouraud_kernel(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, const double[:, ::1] screen,
-                   const int32_t[:, ::1] faces, const double[:, ::1] vertex_colors) -> int:
+                   const int32_t[:, ::1] faces, const double[:, ::1] vertex_colors,
+                   int64_t[::1] counts=None) -> int:
     """Each front face interpolating ``vertex_colors (V, 3)`` (0-255)."""
     _check(color, zbuf, screen, faces, vertex_colors)
     # Unlit: the lighting arguments are never read.
     cdef const double[::1] ambient = np.zeros(3)
     cdef const double[:, ::1] lights = np.zeros((0, 6)), material = np.zeros((3, 3))
-    cdef int64_t dropped
+    _add_counts(counts, NULL, 0)
+    cdef int64_t n[4]
+    n[0] = n[1] = n[2] = n[3] = 0
     with nogil:
-        dropped = _interpolated(color, zbuf, screen, faces, vertex_colors, False, ambient,
-                                lights, material)
-    return dropped
+        _interpolated(color, zbuf, screen, faces, vertex_colors, False, ambient, lights,
+                      material, n)
+    _add_counts(counts, n, 4)
+    return n[2]
 
 
 def phong_kernel(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, const double[:, ::1] screen,
                  const int32_t[:, ::1] faces, const double[:, ::1] vertex_normals,
                  const double[::1] ambient, const double[:, ::1] lights,
-                 const double[:, ::1] material) -> int:
+                 const double[:, ::1] material, int64_t[::1] counts=None) -> int:
     """Each front face lit per pixel from the interpolated ``vertex_normals (V, 3)``."""
     _check(color, zbuf, screen, faces, vertex_normals)
     _check_lights(ambient, lights, material)
-    cdef int64_t dropped
+    _add_counts(counts, NULL, 0)
+    cdef int64_t n[4]
+    n[0] = n[1] = n[2] = n[3] = 0
     with nogil:
-        dropped = _interpolated(color, zbuf, screen, faces, vertex_normals, True, ambient,
-                                lights, material)
-    return dropped
+        _interpolated(color, zbuf, screen, faces, vertex_normals, True, ambient, lights,
+                      material, n)
+    _add_counts(counts, n, 4)
+    return n[2]
