@@ -17,7 +17,7 @@ import tempfile
 import time
 import warnings
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -26,6 +26,7 @@ from moviola import naming
 from moviola.diagnostics import Diagnostic
 from moviola.program.ops import Program
 from moviola.settings import DEFAULT_FPS, QUALITY, Limits, RenderSettings
+from moviola.stats import RenderStats
 
 
 @dataclass(repr=False)
@@ -43,6 +44,7 @@ class Rendering:
     indices: list[int] = field(default_factory=list)  # the frame number of each of frames
     reused: list[int] = field(default_factory=list)  # frames current on disk, not rendered
     notes: list[str] = field(default_factory=list)  # e.g. why no animation file was written
+    stats: RenderStats = field(default_factory=RenderStats)  # what was drawn, the times
 
     @property
     def image(self) -> np.ndarray:
@@ -171,9 +173,17 @@ def render_program(program: Program, output_dir: str | Path | None = None, *,
     started = time.perf_counter()
     result = engine.render(program, settings, show, cluster=cluster,
                            shared_dir=Path(shared_dir) if shared_dir is not None else None)
+    seconds = time.perf_counter() - started
     return Rendering(result.frames, result.written, (*program.warnings, *notes), settings.fps,
-                     result.dropped, time.perf_counter() - started, result.indices,
-                     result.reused, result.notes)
+                     result.dropped, seconds, result.indices, result.reused, result.notes,
+                     RenderStats(tuple(result.stats.values()), 0.0, seconds))
+
+
+def _compiled_in(rendering: Rendering, seconds: float) -> Rendering:
+    """``rendering`` with the compile time in its stats (and in their wall time)."""
+    stats = rendering.stats
+    return replace(rendering, stats=replace(stats, compile_seconds=seconds,
+                                            wall_seconds=stats.wall_seconds + seconds))
 
 
 def render_source(text: str, output_dir: str | Path | None = None, *,
@@ -188,11 +198,13 @@ def render_source(text: str, output_dir: str | Path | None = None, *,
 
     limits = options.get("limits", Limits())
     assert isinstance(limits, Limits), "limits= takes a moviola.settings.Limits"
+    started = time.perf_counter()
     program = compile_source(text, filename, mesh_path=mesh_path, skip_unknown=skip_unknown,
                              allow_anywhere=allow_anywhere, max_frames=limits.max_frames,
                              max_pixels=limits.max_pixels)
-    return render_program(program, output_dir, allow_anywhere=allow_anywhere,
-                          **options)  # type: ignore[arg-type]
+    compiled = time.perf_counter() - started
+    return _compiled_in(render_program(program, output_dir, allow_anywhere=allow_anywhere,
+                                       **options), compiled)  # type: ignore[arg-type]
 
 
 def render_file(path: str | Path, output_dir: str | Path | None = None, *,
@@ -206,8 +218,10 @@ def render_file(path: str | Path, output_dir: str | Path | None = None, *,
 
     limits = options.get("limits", Limits())
     assert isinstance(limits, Limits), "limits= takes a moviola.settings.Limits"
+    started = time.perf_counter()
     program = compile_file(path, mesh_path=mesh_path, skip_unknown=skip_unknown,
                            allow_anywhere=allow_anywhere, max_frames=limits.max_frames,
                            max_pixels=limits.max_pixels)
-    return render_program(program, output_dir, allow_anywhere=allow_anywhere,
-                          **options)  # type: ignore[arg-type]
+    compiled = time.perf_counter() - started
+    return _compiled_in(render_program(program, output_dir, allow_anywhere=allow_anywhere,
+                                       **options), compiled)  # type: ignore[arg-type]

@@ -219,6 +219,9 @@ def _add_render_flags(render: argparse.ArgumentParser) -> None:
                         "size, 20 steps), medium (the script as written), high (twice the "
                         "size, 200 steps, 2x2 samples); --size and --steps override it")
     render.add_argument("--quiet", action="store_true", help="print only errors")
+    render.add_argument("--stats", action="store_true",
+                        help="print render statistics at the end: triangles, pixels, time "
+                             "per stage (printed even with --quiet)")
     render.add_argument("--no-color", action="store_true", help=argparse.SUPPRESS)
 
 
@@ -492,6 +495,7 @@ def cmd_render(args: argparse.Namespace, console: Console) -> int:
     except naming.NamingError as exc:
         console.error(str(exc))
         return EXIT_USAGE
+    began = time.perf_counter()
     try:
         program = compile_file(args.script, max_frames=settings.limits.max_frames,
                                max_pixels=settings.limits.max_pixels,
@@ -507,6 +511,7 @@ def cmd_render(args: argparse.Namespace, console: Console) -> int:
         console.diagnostics(err.diagnostics, err.sources)
         console.info(f"{args.script}: {summary(err.diagnostics)}; nothing was rendered")
         return EXIT_DATAERR
+    compiled = time.perf_counter() - began
     sources = {str(args.script): _read_script(args.script, console) or ""}
     console.diagnostics(program.warnings, sources)
     console.diagnostics(flags.notes(program, settings, chosen(args)), sources)
@@ -554,4 +559,9 @@ def cmd_render(args: argparse.Namespace, console: Console) -> int:
         console.info("nothing written: the script has no save or display")
     if program.warnings:
         console.info(summary(program.warnings))
+    if getattr(args, "stats", False):
+        from moviola.stats import RenderStats
+
+        print(RenderStats(tuple(result.stats.values()), compiled,
+                          time.perf_counter() - began).table(), file=sys.stderr)
     return EXIT_OK

@@ -20,6 +20,7 @@ import importlib.util
 import itertools
 import os
 import threading
+import time
 from collections import deque
 from collections.abc import Callable, Generator, Iterator, Sequence
 from dataclasses import dataclass, field, replace
@@ -37,6 +38,7 @@ from moviola.render import camera, lighting
 from moviola.render.canvas import Canvas
 from moviola.renderers import renderer_for
 from moviola.settings import RenderSettings
+from moviola.stats import FrameStats
 
 
 class RenderError(Exception):
@@ -50,6 +52,7 @@ class FrameResult:
     image: np.ndarray
     outputs: tuple[OutputRequest, ...]
     dropped: int = 0  # triangles and segments not drawn: non-finite coordinates
+    stats: FrameStats | None = None  # what was drawn, how long it took
 
 
 @dataclass
@@ -63,6 +66,7 @@ class RenderResult:
     indices: list[int] = field(default_factory=list)  # the frames of the range
     reused: list[int] = field(default_factory=list)  # current on disk: not rendered again
     notes: list[str] = field(default_factory=list)  # what the user should know (no GIF …)
+    stats: dict[int, FrameStats] = field(default_factory=dict)  # the frames rendered here
 
 
 def canvas_size(program: ops.Program, settings: RenderSettings) -> tuple[int, int]:
@@ -89,6 +93,7 @@ def draw(program: ops.Program, index: int, knobs: dict[str, float], settings: Re
     a fifth of the render); the image returned is then that canvas's array, valid until the
     canvas is drawn on again.
     """
+    started = time.perf_counter()
     width, height = canvas_size(program, settings)
     if canvas is None or (canvas.width, canvas.height, canvas.background) != (
             width, height, settings.background):
@@ -108,7 +113,9 @@ def draw(program: ops.Program, index: int, knobs: dict[str, float], settings: Re
     with np.errstate(all="ignore"):
         outputs = interpreter.run(program, knobs)
         renderer.finish()
-    return FrameResult(index, canvas.image(), tuple(outputs), renderer.dropped)
+    fill = renderer.fill_seconds
+    stats = FrameStats.of(renderer.counts, time.perf_counter() - started - fill, fill)
+    return FrameResult(index, canvas.image(), tuple(outputs), renderer.dropped, stats)
 
 
 @functools.lru_cache(maxsize=8)
@@ -141,7 +148,7 @@ def _frames_on(program: ops.Program, indices: Sequence[int], settings: RenderSet
     for k, index in enumerate(indices):
         frame = render_frame(program, index, settings, canvas)
         if canvas_reused_after or k + 1 < len(indices):
-            frame = FrameResult(frame.index, frame.image.copy(), frame.outputs, frame.dropped)
+            frame = replace(frame, image=frame.image.copy())
         yield frame
 
 
@@ -265,12 +272,16 @@ def render(program: ops.Program, settings: RenderSettings,
                                            if isinstance(r.op, ops.Display)])
             if frame.dropped:
                 result.dropped[frame.index] = frame.dropped
+            if isinstance(frame, FrameResult) and frame.stats is not None:
+                result.stats[frame.index] = frame.stats
             shown.update(displays.flush())
             done += 1
             if progress is not None and program.animated:
                 progress(done, len(indices))
         if writer is not None:
             by_frame, animation = writer.close()
+            result.stats = {i: replace(s, write_seconds=writer.seconds.get(i, 0.0))
+                            for i, s in sorted(result.stats.items())}
     for i in todo:
         result.written.extend([*by_frame.get(i, ()), *shown.get(i, ())])
     if animation is not None:

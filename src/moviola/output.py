@@ -16,6 +16,7 @@ Output: the paths written, by frame, and the animation's path.
 
 from __future__ import annotations
 
+import time
 from collections import deque
 from collections.abc import Callable, Collection, Sequence
 from dataclasses import dataclass
@@ -163,6 +164,7 @@ class Writer:
         self._max_jobs = 2 * workers + 2
         self._jobs: deque[Future[Any]] = deque()  # on the pool, oldest first
         self._files: dict[int, Future[Any] | _Done] = {}
+        self.seconds: dict[int, float] = {}  # frame → time its files took to encode and write
         self._anim = None if self.animation is None else Animation(
             program, settings, self.animation, self._pixels_source, self._run)
 
@@ -242,7 +244,10 @@ class Writer:
         return job
 
     def _encode_and_write(self, frame: FrameResult, key: str | None) -> tuple[Path, ...]:
-        return self._write(encode_frame(self.program, frame, key, self.settings).files)
+        started = time.perf_counter()
+        paths = self._write(encode_frame(self.program, frame, key, self.settings).files)
+        self.seconds[frame.index] = time.perf_counter() - started  # one key per frame
+        return paths
 
     def _write(self, encoded: Sequence[tuple[str, bytes]]) -> tuple[Path, ...]:
         """Write each file atomically, in order (the frame file, last, marks it whole)."""

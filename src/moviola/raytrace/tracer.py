@@ -12,12 +12,14 @@ perspective), like the rasterizer's.
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from moviola.program.ops import Material, ShadingMode
 from moviola.raytrace import scene as scenes
 from moviola.raytrace._kernels.trace import trace_kernel
-from moviola.render import camera, lighting
+from moviola.render import camera, lighting, raster
 from moviola.render.canvas import Canvas
 from moviola.render.overlay import Overlay
 from moviola.render.rasterizer import Rasterizer
@@ -60,10 +62,22 @@ class RayTracer:
         self.builder = scenes.SceneBuilder()
         self.traced = False
         self.scene_dropped = 0
+        self.scene_counts = raster.new_counts()  # the traced triangles and pixels
+        self.trace_seconds = 0.0
 
     @property
     def dropped(self) -> int:
         return self.raster.dropped + self.scene_dropped
+
+    @property
+    def counts(self) -> np.ndarray:
+        """What was drawn (``raster.COUNTS``): the triangles traced as drawn (none culled),
+        every pixel of the canvas written once, and the overlay's."""
+        return self.scene_counts + self.raster.counts
+
+    @property
+    def fill_seconds(self) -> float:
+        return self.trace_seconds + self.raster.fill_seconds
 
     def draw_mesh(self, vertices_world: np.ndarray, faces: np.ndarray, material: Material,
                   shading: ShadingMode) -> None:
@@ -84,8 +98,14 @@ class RayTracer:
             return
         scene = self.builder.build()
         self.scene_dropped = scene.dropped
+        started = time.perf_counter()
         trace(self.canvas, self.view, self.lights, scene, self.aa, self.max_depth, self.threads)
+        self.trace_seconds += time.perf_counter() - started
+        self.scene_counts[:] = 0
+        self.scene_counts[0], self.scene_counts[2] = len(scene.tris), scene.dropped
+        self.scene_counts[3] = self.canvas.width * self.canvas.height
         self.raster.dropped = 0
+        self.raster.counts[:] = 0
         self.overlay.draw_on(self.raster)
         self.traced = True
 

@@ -4,7 +4,8 @@ Input: meshes ``vertices (V, 3) float64`` + ``faces (F, 3) int32`` and edges ``(
 space, a material and a shading mode per call.
 Knows: the view (world → view → screen), near-plane clipping, which normals each shading model
 needs and how to light them, and which fill draws each model (the ``FILLS`` table).
-Output: pixels and depths written into the ``Canvas``, one batched kernel call per shape.
+Output: pixels and depths written into the ``Canvas``, one batched kernel call per shape;
+what was drawn (``counts``, ``raster.COUNTS``) and the time spent in the fills.
 
 Every mesh takes the same path: to view space; in a perspective view, clipped at the near plane
 (crossing faces become new faces with new vertices, ``camera.clip_near``); to screen space; then
@@ -13,6 +14,7 @@ the one indexed fill of its shading model (back faces are culled inside the kern
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Protocol
@@ -74,31 +76,32 @@ class ViewMesh:
         return normals if self.clip is None else self.clip.extend(normals)
 
 
-Fill = Callable[[Canvas, ViewMesh, lighting.LightingScene, Material], int]
+# A fill draws the mesh and adds to the counts (``raster.COUNTS``) given last.
+Fill = Callable[[Canvas, ViewMesh, lighting.LightingScene, Material, np.ndarray], int]
 
 
 def _wireframe(canvas: Canvas, mesh: ViewMesh, scene: lighting.LightingScene,
-               material: Material) -> int:
-    return raster.draw_wireframe(canvas, mesh.screen, mesh.faces, WHITE)
+               material: Material, counts: np.ndarray) -> int:
+    return raster.draw_wireframe(canvas, mesh.screen, mesh.faces, WHITE, counts)
 
 
 def _flat(canvas: Canvas, mesh: ViewMesh, scene: lighting.LightingScene,
-          material: Material) -> int:
+          material: Material, counts: np.ndarray) -> int:
     return raster.fill_flat(canvas, mesh.screen, mesh.view, mesh.faces, scene,
-                            lighting.kernel_material(material))
+                            lighting.kernel_material(material), counts)
 
 
 def _gouraud(canvas: Canvas, mesh: ViewMesh, scene: lighting.LightingScene,
-             material: Material) -> int:
+             material: Material, counts: np.ndarray) -> int:
     colors = lighting.shade(mesh.vertex_normals(), scene, lighting.material_array(material),
                             material.shine)
-    return raster.fill_gouraud(canvas, mesh.screen, mesh.faces, colors)
+    return raster.fill_gouraud(canvas, mesh.screen, mesh.faces, colors, counts)
 
 
 def _phong(canvas: Canvas, mesh: ViewMesh, scene: lighting.LightingScene,
-           material: Material) -> int:
+           material: Material, counts: np.ndarray) -> int:
     return raster.fill_phong(canvas, mesh.screen, mesh.faces, mesh.vertex_normals(), scene,
-                             lighting.kernel_material(material))
+                             lighting.kernel_material(material), counts)
 
 
 # The one place a shading mode is looked at: each fill returns the faces it dropped. A solid
@@ -120,6 +123,8 @@ class Rasterizer:
         # stretched so that sub-pixel centres sit at integer coordinates (``--aa``).
         self.samples = samples
         self.dropped = 0  # triangles/segments dropped for non-finite coordinates
+        self.counts = raster.new_counts()  # what the kernels drew (``raster.COUNTS``)
+        self.fill_seconds = 0.0  # spent filling and drawing (the rest is the interpreter's)
 
     def draw_mesh(self, vertices_world: np.ndarray, faces: np.ndarray, material: Material,
                   shading: ShadingMode) -> None:
@@ -130,7 +135,9 @@ class Rasterizer:
         if self.samples > 1:
             mesh = ViewMesh(self._stretch(mesh.screen), mesh.view, mesh.faces, mesh.source_view,
                             mesh.source_faces, mesh.clip)
-        self.dropped += fill(self.canvas, mesh, self.scene, material)
+        started = time.perf_counter()
+        self.dropped += fill(self.canvas, mesh, self.scene, material, self.counts)
+        self.fill_seconds += time.perf_counter() - started
 
     def _stretch(self, screen: np.ndarray) -> np.ndarray:
         """Screen x, y -> sub-pixel x, y: pixel i's sub-pixel k (of n) has its centre at
@@ -175,4 +182,7 @@ class Rasterizer:
             edges_view = camera.clip_segments_near(edges_view, NEAR)
         edges_screen = camera.view_to_screen(self.view, edges_view)
         self.dropped += _count_non_finite(edges_screen)  # the kernel skips these
-        raster.draw_segments(self.canvas, edges_screen, np.asarray(rgb, dtype=np.uint8))
+        started = time.perf_counter()
+        raster.draw_segments(self.canvas, edges_screen, np.asarray(rgb, dtype=np.uint8),
+                             self.counts)
+        self.fill_seconds += time.perf_counter() - started

@@ -46,6 +46,15 @@ class Supersampled:
     def dropped(self) -> int:
         return self.fine.dropped + self.coarse.dropped
 
+    @property
+    def counts(self) -> np.ndarray:
+        """What was drawn (``raster.COUNTS``): solids' pixels are samples."""
+        return self.fine.counts + self.coarse.counts
+
+    @property
+    def fill_seconds(self) -> float:
+        return self.fine.fill_seconds + self.coarse.fill_seconds
+
     def draw_mesh(self, vertices_world: np.ndarray, faces: np.ndarray, material: Material,
                   shading: ShadingMode) -> None:
         if shading == "wireframe":
@@ -65,6 +74,7 @@ class Supersampled:
         self.canvas.color[...] = color
         self.canvas.zbuf[...] = depth
         self.coarse.dropped = 0
+        self.coarse.counts[:] = 0
         self.overlay.draw_on(self.coarse)
         self.done = True
 
