@@ -57,7 +57,9 @@ ROWS: tuple[tuple[str, str, bool], ...] = (
 @dataclass(frozen=True)
 class RenderStats:
     """A run's statistics: ``frames`` are the frames rendered in this run, in frame order
-    (frames kept from an earlier run, or rendered on a cluster, have none)."""
+    (frames kept from an earlier run, or rendered on a cluster, have none). Stage times are
+    each frame's own: frames on worker threads overlap, so their sum may exceed the wall
+    time."""
 
     frames: tuple[FrameStats, ...] = ()
     compile_seconds: float = 0.0
