@@ -14,14 +14,15 @@ import functools
 import math
 import re
 from collections.abc import Callable
-from typing import Any
-
-from lark import Token, Tree
+from typing import TYPE_CHECKING, Any
 
 from moviola.compiler import nodes
 from moviola.compiler.animation import resolve_easing
 from moviola.compiler.commands import BY_NAME, RESERVED, SHADING_MODES, SIGNATURES, args_of
 from moviola.diagnostics import Diagnostic, Severity, Span
+
+if TYPE_CHECKING:  # Lark is imported only where it parses (the fast path needs it not)
+    from lark import Token, Tree
 
 # (field, first child, number of children, kind, optional default, as a tuple, the field that
 # gets the token's span or "")
@@ -83,6 +84,8 @@ class Builder:
     def transform(self, tree: Tree[Token]) -> list[nodes.Command]:
         """The commands of a ``start`` tree (``?command`` is inlined: its children are the
         commands' own trees; the last may be ``stop``, or None)."""
+        from lark import Tree  # loaded already: a tree was parsed
+
         out = []
         for sub in tree.children:
             if not isinstance(sub, Tree):

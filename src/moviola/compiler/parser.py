@@ -1,69 +1,35 @@
 """The MDL parser: source text → ``Script`` (AST) or every syntax error at once.
 
 Input: the text of a script and its file name (for spans).
-Knows: how to drive the grammar (``grammar``) over a whole file and when to stop; the AST is
-built by ``builder``, errors are explained by ``recovery``.
+Knows: which lines go to which path: plain, correct commands take the fast path
+(``fastpath``); Lark parses the lines of the others (``larkpath``, imported only then, so a
+plain script never loads Lark).
 Output: ``Script``; or ``CompileError`` holding every syntax error of the file. ``tokenize`` gives
 the token stream for ``moviola tokens``.
-
-How errors are recovered: Lark parses from a position until it meets an error. The commands before
-the broken one are complete, so their tokens are fed to a fresh parser to get their tree; the
-broken command is explained from its tokens; parsing resumes at the next command keyword.
-Plain, correct commands take the fast path (``fastpath``); Lark parses the lines of the others.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-from lark import Token, Tree
-from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedToken
-from lark.utils import TextSlice
-
 from moviola.compiler import fastpath, nodes
-from moviola.compiler.builder import Builder, short
+from moviola.compiler.builder import short
 from moviola.compiler.commands import COMMANDS
-from moviola.compiler.grammar import lark_parser, parse_from
-from moviola.compiler.recovery import Run, TokenInfo, recover
-from moviola.diagnostics import CompileError, Diagnostic, Severity, Span
+from moviola.diagnostics import CompileError, Diagnostic, Span
 
 __all__ = ["COMMANDS", "Parsed", "TokenInfo", "format_tokens", "parse", "parse_all", "tokenize"]
 
-MAX_ERRORS = 50
 # Editors on Windows start UTF-8 files with a byte-order mark; it is not part of the script.
 BOM = "\ufeff"
 
 
-def _run(text: str, filename: str, want_tokens: bool = False,
-         skip_unknown: bool = False, start: int = 0) -> Run:
-    """Lark's parse of ``text`` from ``start`` (a command keyword, or 0) to its end."""
-    run = Run(text, filename, [], [], [], want_tokens, skip_unknown)
-    if not want_tokens:
-        try:  # a script without syntax errors is parsed in one go
-            run.trees.append(lark_parser().parse(TextSlice(text, start, len(text))))
-            return run
-        except (UnexpectedToken, UnexpectedCharacters):
-            pass
-    pos = start
-    while True:
-        tokens, tree, err = parse_from(text, pos)
-        if err is None:
-            for tok in tokens:
-                run.keep(tok)
-            if tree is not None:
-                run.trees.append(tree)
-            return run
-        resume = recover(run, tokens, err)
-        if run.errors >= MAX_ERRORS:
-            run.diagnostics.append(Diagnostic(
-                Severity.NOTE, f"stopped after {run.errors} errors; fix these and run again"))
-            return run
-        if resume >= len(text):
-            return run
-        pos = max(resume, pos + 1)
+@dataclass(frozen=True)
+class TokenInfo:
+    """One token for ``moviola tokens``: Lark's terminal name, the text, where it is."""
 
-
-# --- public -------------------------------------------------------------------------------
+    type: str
+    text: str
+    span: Span
 
 
 @dataclass(frozen=True)
@@ -89,10 +55,12 @@ def parse_all(text: str, filename: str = "<string>", *,
     reader = fastpath.Reader(text, filename)
     commands, where, stopped = reader.read(0)
     while stopped is not None:
+        from moviola.compiler import larkpath  # Lark is loaded only for the lines it reads
+
         start = _give_back(reader, commands, where, stopped)
         stop = reader.resume(stopped)
-        part = None if stop is None else _quiet_part(text, filename, start, stop,
-                                                     reader.line_of(start))
+        part = None if stop is None else larkpath.quiet_part(text, filename, start, stop,
+                                                             reader.line_of(start))
         if part is None or stop is None:
             return _lark_from(text, filename, commands, start, skip_unknown)
         commands.extend(part)
@@ -114,35 +82,13 @@ def _give_back(reader: fastpath.Reader, commands: list[nodes.Command],
     return start
 
 
-def _quiet_part(text: str, filename: str, start: int, stop: int, first_line: int
-                ) -> list[nodes.Command] | None:
-    """The commands of the lines ``text[start:stop]`` by Lark, if they parse and build with
-    nothing to say (no error, warning, ``quit``, stray word); else None."""
-    try:
-        tree = lark_parser().parse(text[start:stop])
-    except (UnexpectedToken, UnexpectedCharacters, UnexpectedEOF):
-        return None
-    if any(isinstance(c, Tree) and c.data == "stop" for c in tree.children):
-        return None  # `quit` ends the script: what follows is Lark's to judge
-    for tok in tree.scan_values(lambda v: isinstance(v, Token)):
-        tok.line = (tok.line or 1) + first_line - 1
-        tok.end_line = (tok.end_line or 1) + first_line - 1
-    diagnostics: list[Diagnostic] = []
-    broken: list[tuple[str | None, Span]] = []
-    strays: list[Token] = []
-    built = Builder(filename, diagnostics, broken, strays.append).transform(tree)
-    return None if diagnostics or broken or strays else built
-
-
 def _lark_from(text: str, filename: str, commands: list[nodes.Command], start: int,
                skip_unknown: bool) -> Parsed:
     """``commands`` and Lark's parse of ``text`` from ``start`` to the end."""
-    run = _run(text, filename, skip_unknown=skip_unknown, start=start)
-    builder = Builder(filename, run.diagnostics, run.broken, run.unknown_word)
-    for tree in run.trees:
-        commands.extend(builder.transform(tree))
-    return Parsed(nodes.Script(filename, tuple(commands)),
-                  sorted(run.diagnostics, key=lambda d: d.position), run.broken)
+    from moviola.compiler import larkpath
+
+    diagnostics, broken = larkpath.lark_from(text, filename, commands, start, skip_unknown)
+    return Parsed(nodes.Script(filename, tuple(commands)), diagnostics, broken)
 
 
 def parse(text: str, filename: str = "<string>", *, skip_unknown: bool = False) -> nodes.Script:
@@ -155,7 +101,9 @@ def parse(text: str, filename: str = "<string>", *, skip_unknown: bool = False) 
 
 def tokenize(text: str, filename: str = "<string>") -> list[TokenInfo]:
     """Every token of ``text`` in order, lexed as the parser lexes it (even around errors)."""
-    tokens = _run(text.removeprefix(BOM), filename, want_tokens=True).tokens
+    from moviola.compiler import larkpath
+
+    tokens = larkpath.run(text.removeprefix(BOM), filename, want_tokens=True).tokens
     return sorted(tokens, key=lambda t: (t.span.line, t.span.col))
 
 

@@ -26,17 +26,8 @@ from moviola.compiler.commands import (
     Signature,
 )
 from moviola.compiler.grammar import tree_of
+from moviola.compiler.parser import TokenInfo
 from moviola.diagnostics import Diagnostic, Severity, Span, closest
-
-
-@dataclass(frozen=True)
-class TokenInfo:
-    """One token for ``moviola tokens``: Lark's terminal name, the text, where it is."""
-
-    type: str
-    text: str
-    span: Span
-
 
 # A crude scanner used only while skipping a broken command: it needs to find the next command
 # keyword and to count the numbers on the way, never to parse. Keep its patterns in step with
