@@ -87,13 +87,13 @@ def test_steps_are_bounded_by_the_command_line(tmp_path: Path) -> None:
 SMALL_MESH_LIMIT = """
 import sys
 from dataclasses import dataclass
-from moviola import cli, settings
+from moviola import arguments, cli, settings
 
 @dataclass(frozen=True)
 class Small(settings.Limits):
     max_mesh_triangles: int = 1
 
-cli.Limits = Small
+arguments.Limits = Small  # the flags and their settings are made there
 sys.exit(cli.main(sys.argv[1:]))
 """
 
