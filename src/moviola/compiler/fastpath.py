@@ -1,11 +1,12 @@
-"""The parser's fast path: a script of plain, correct commands → ``nodes`` in one regex pass.
+"""The parser's fast path: a script of plain, correct commands → ``nodes``, a regex a command.
 
 Input: the text of a script and its file name.
-Knows: the command table (``commands``) and the terminals of ``mdl.lark``, from which it makes
-one compiled regex that matches a whole command of the common kinds (every command whose
-arguments are numbers, names, an axis, a shading mode or a file name) with its separators
-(blanks and line comments); and which token texts Lark would lex differently (a keyword
-where a name may stand, a number where a name may stand), so it never takes them.
+Knows: the command table (``commands``) and the terminals of ``mdl.lark``, from which it makes,
+on a command's first use, a compiled regex that matches the whole command (for the common
+kinds: every command whose arguments are numbers, names, an axis, a shading mode or a file
+name) with its separators (blanks and line comments); and which token texts Lark would lex
+differently (a keyword where a name may stand, a number where a name may stand), so it never
+takes them.
 Output: the commands of the script up to the first unusual one (an error, an unknown command,
 ``mesh``, ``texture``, an easing, ``quit``, a block comment, a name that is a reserved word, a
 number out of range), the very nodes ``builder`` makes from Lark's tree, and where the Lark
@@ -32,6 +33,7 @@ from moviola.compiler.commands import (
     SHADING_MODES,
     STOP_WORDS,
     TABLE,
+    Arg,
     Command,
     args_of,
 )
@@ -45,16 +47,20 @@ _NUMBER = r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?" + _WORD_END
 _SEP = r"(?>(?:\s|//[^\n]*|\#[^\n]*)+)"
 # A block comment is no separator here: where one starts, the fast path stops (so it never
 # reads into one; ``/*`` inside a line comment or a file name is no comment for Lark either).
-_KEYWORD = "(?i:(?:{}){})".format("|".join((*(c.name for c in TABLE), *STOP_WORDS)),
-                                  _WORD_END)
-# A name where Lark would lex a name: not a number (NUMBER has the higher priority), not a
-# keyword (a keyword ends the command before it; elsewhere Lark would lex it as a name and
-# the builder would refuse it: the fast path leaves both to Lark).
-_NAME = rf"(?!{_NUMBER})(?!{_KEYWORD})[A-Za-z_.][A-Za-z0-9_.]*"
+# A name where Lark would lex a name. Lark's lexer prefers NUMBER and a keyword to a name: a
+# token here that lexes as either is refused after the match (``_name``: the line goes to Lark),
+# not by a look-ahead in the pattern, which made every pattern ten times as long to compile.
+_NAME = r"[A-Za-z_.][A-Za-z0-9_.]*"
 _MODE = "(?i:{}){}".format("|".join(sorted(SHADING_MODES, key=len, reverse=True)), _WORD_END)
 _FILENAME = r"(?!//|\#|/\*)\S+"  # at a comment's start, Lark lexes the comment
 _TOKEN = {"NUMBER": _NUMBER, "NAME": _NAME, "AXIS": _NAME, "MODE": _MODE,
           "FILENAME": _FILENAME}
+# A command's keyword as Lark lexes one (ASCII; anything else goes to Lark), and a name that
+# Lark would lex as a number.
+_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*" + _WORD_END)
+_NUMBER_AT = re.compile(_NUMBER)
+_RUN = re.compile(f"{_SEP}({_NUMBER})")  # the numbers of a run with comments between them
+_KEYWORDS = frozenset(c.name for c in TABLE) | frozenset(STOP_WORDS)
 _LEAD = re.compile(r"(?>(?:\s|//[^\n]*|\#[^\n]*)*)")
 
 # How one command's match becomes its node: the node class, its arguments with what is fixed
@@ -70,37 +76,66 @@ def _supported(cmd: Command) -> bool:
     return not cmd.rule and kinds <= {*_TOKEN, "EASING"}
 
 
-def _pattern(cmd: Command, number: int) -> tuple[str, list[str | None]]:
-    """The regex of ``cmd`` (its groups named ``c{number}_{child}``) and, per child of its
-    rule, its group's name."""
+def _pattern(cmd: Command, number: int, trailing: bool) -> tuple[str, list[str | None]]:
+    """The regex of ``cmd`` (its groups named ``c{number}_{child}``; without its trailing
+    optional name unless ``trailing``) and, per child of its rule, its group's name."""
     parts = [f"(?P<c{number}_0>(?i:{cmd.name}){_WORD_END})"]
     groups: list[str | None] = []
-    for arg in args_of(cmd.syntax):
-        if arg.kind == "EASING":  # left out: a word after vary's numbers goes to Lark
+    args = args_of(cmd.syntax)
+    for arg in args:
+        if arg.kind == "EASING" or (not trailing and arg is args[-1] and _trails(arg)):
+            # left out: a word after vary's numbers goes to Lark
             groups.append(None)
             continue
-        piece = ""
-        for _ in range(arg.count):
-            name = f"c{number}_{len(groups) + 1}"
+        name = f"c{number}_{len(groups) + 1}"
+        if arg.count > 1:  # a run of numbers, one group (unrolled, it took 5x as long to compile)
+            groups += [name] + [None] * (arg.count - 1)
+            piece = f"(?P<{name}>(?:{_SEP}{_TOKEN[arg.kind]}){{{arg.count}}})"
+        else:
             groups.append(name)
-            piece += f"{_SEP}(?P<{name}>{_TOKEN[arg.kind]})"
+            piece = f"{_SEP}(?P<{name}>{_TOKEN[arg.kind]})"
         parts.append(f"(?:{piece})?" if arg.optional else piece)
     return f"(?P<c{number}>{''.join(parts)}(?:{_SEP}|\\Z))", groups
 
 
+def _trails(arg: Arg) -> bool:
+    return arg.kind == "NAME" and arg.optional and arg.count == 1
+
+
+_SUPPORTED = {c.name: c for c in TABLE if _supported(c)}
+
+
 @functools.cache
-def _grammar() -> tuple[re.Pattern[str], dict[str, Plan]]:
-    """The one regex of every supported command, and how each alternative becomes a node."""
-    patterns, named = [], {}
-    for number, cmd in enumerate(c for c in TABLE if _supported(c)):
-        pattern, groups = _pattern(cmd, number)
-        patterns.append(pattern)
-        named[f"c{number}"] = (cmd.name, groups)
-    regex = re.compile("|".join(patterns))
-    plans = {alternative: _plan(name, [None if g is None else regex.groupindex[g]
-                                       for g in groups], regex.groupindex[alternative + "_0"])
-             for alternative, (name, groups) in named.items()}
-    return regex, plans
+def _grammar(name: str, trailing: bool) -> tuple[re.Pattern[str], Plan, int]:
+    """The regex of the supported command ``name``, how its match becomes a node, and the
+    group of its trailing optional name (0: none), made on the command's first use (a script
+    uses a few commands; Python's regex compiler is Python, ~1 ms a command)."""
+    pattern, groups = _pattern(_SUPPORTED[name], 0, trailing)
+    regex = re.compile(pattern)
+    index = [None if g is None else regex.groupindex[g] for g in groups]
+    last = index[-1] if index and _trails(args_of(_SUPPORTED[name].syntax)[-1]) else None
+    return regex, _plan(name, index, regex.groupindex["c0_0"]), last or 0
+
+
+def _match(text: str, pos: int) -> tuple[re.Match[str], Plan] | None:
+    """The supported command at ``pos`` and its plan, or None. A trailing optional name that
+    Lark lexes as a keyword or a number is the next command's start (``move 1 2 3 box ...``):
+    the command is matched again without it, as Lark ends it there."""
+    word = _WORD.match(text, pos)
+    if word is None or (name := word.group().lower()) not in _SUPPORTED:
+        return None
+    regex, plan, last = _grammar(name, True)
+    m = regex.match(text, pos)
+    if m is not None and last and (tail := m.group(last)) is not None and _not_a_name(tail):
+        regex, plan, _ = _grammar(name, False)
+        m = regex.match(text, pos)
+    return None if m is None else (m, plan)
+
+
+def _not_a_name(text: str) -> bool:
+    """Whether Lark lexes ``text`` (a match of ``_NAME``) as a keyword or a number."""
+    lower = text.lower()
+    return lower in _KEYWORDS or (lower[0] == "." and _NUMBER_AT.match(lower) is not None)
 
 
 def _plan(name: str, children: list[int | None], keyword: int) -> Plan:
@@ -118,7 +153,7 @@ def _plan(name: str, children: list[int | None], keyword: int) -> Plan:
         template[at[field]] = default
         groups = children[child - 1:child - 1 + count]
         if groups[0] is not None:
-            step_kind = "NUMBERS" if as_tuple else kind
+            step_kind = "RUN" if count > 1 else "NUMBERS" if as_tuple else kind
             steps.append((at[field], step_kind, tuple(g for g in groups if g is not None),
                           at[span_field] if span_field else -1))
     return node, template, at["span"], keyword, tuple(steps)
@@ -157,22 +192,22 @@ class Reader:
 
     def __init__(self, text: str, filename: str) -> None:
         self.text = text
-        self.regex, self.plans = _grammar()
         self.lines = _Lines(text, filename)
 
     def read(self, pos: int) -> tuple[list[nodes.Command], list[tuple[int, int]], int | None]:
         """The commands from ``pos`` on, where each starts and ends, and the position of the
         first command it cannot take (None: it read to the end)."""
-        text, regex, plans = self.text, self.regex, self.plans
+        text = self.text
         pos, end = _LEAD.match(text, pos).end(), len(text)  # type: ignore[union-attr]
         out: list[nodes.Command] = []
         where: list[tuple[int, int]] = []
         try:
             while pos < end:
-                m = regex.match(text, pos)
-                if m is None:
+                found = _match(text, pos)
+                if found is None:
                     return out, where, pos
-                out.append(_node(m, plans[m.lastgroup], self.lines))  # type: ignore[index]
+                m, plan = found
+                out.append(_node(m, plan, self.lines))
                 where.append((pos, m.end()))
                 pos = m.end()
         except _Bail:
@@ -192,7 +227,7 @@ class Reader:
         start = text.find("\n", pos) + 1
         while 0 < start < end:
             first = _LEAD.match(text, start).end()  # type: ignore[union-attr]
-            if first < end and self.regex.match(text, first) is not None:
+            if first < end and _match(text, first) is not None:
                 return start
             start = text.find("\n", max(first, start)) + 1
         return None
@@ -219,6 +254,13 @@ def _node(m: re.Match[str], plan: Plan, lines: _Lines) -> Any:
     start = m.start(keyword)
     values[span_at] = lines.span(start, m.end(keyword) - start)
     for at, kind, groups, token_span_at in steps:
+        if kind == "RUN":
+            run = m.group(groups[0])
+            if run is not None:  # blanks alone between them, mostly: split is exact then
+                texts = (run.split() if "/" not in run and "#" not in run
+                         else _RUN.findall(run))
+                values[at] = _numbers(tuple(texts))
+            continue
         if kind == "NUMBERS":
             texts = m.group(*groups)
             if texts[0] is not None:
@@ -248,6 +290,6 @@ def _numbers(texts: tuple[str, ...]) -> tuple[float, ...]:
 
 def _name(text: str, pos: int, lines: _Lines, axis: bool) -> nodes.Name:
     lower = text.lower()
-    if lower in RESERVED or (axis and lower not in ("x", "y", "z")):
+    if lower in RESERVED or (axis and lower not in ("x", "y", "z")) or _not_a_name(text):
         raise _Bail
     return nodes.Name(lower if axis else text, lines.span(pos, len(text)))
