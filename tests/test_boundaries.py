@@ -49,3 +49,29 @@ def test_a_plain_still_compiles_without_lark() -> None:
                                     "sphere 0 0 0 10\nquit\n", "sphere 0 0\n"])
 def test_an_unusual_line_loads_lark(script: str) -> None:
     assert _loads_lark(script)
+
+
+def _loaded_after(code: str, prefixes: tuple[str, ...]) -> list[str]:
+    """The modules starting with ``prefixes`` that a fresh process has loaded after ``code``."""
+    probe = (f"{code}\nimport sys\n"
+             f"print(','.join(sorted(m for m in sys.modules if m.startswith({prefixes!r}))))")
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                         check=True, timeout=120)
+    return [m for m in out.stdout.strip().split(",") if m]
+
+
+def test_the_command_loads_numpy_only_once_it_runs() -> None:
+    """``moviola.cli.run`` asks OpenBLAS for one thread before NumPy loads: importing the
+    command's module must not load NumPy (it did once, and a still burnt ~0.1 s of CPU on
+    OpenBLAS's threads)."""
+    assert _loaded_after("import moviola.cli", ("numpy",)) == []
+
+
+def test_a_rasterized_still_loads_neither_ray_tracer_nor_server() -> None:
+    script = ROOT / "examples" / "06_robot.mdl"
+    code = ("import sys, tempfile\nfrom moviola import cli\n"
+            f"sys.argv = ['moviola', 'render', {str(script)!r}, '--quiet', '-o', "
+            "tempfile.mkdtemp()]\ncli.main(sys.argv[1:])")
+    # the serve subcommand's flags (moviola.serve.command, .limits) are part of the parser
+    web = ("moviola.serve.app", "moviola.serve.session", "moviola.serve.render", "starlette")
+    assert _loaded_after(code, ("moviola.raytrace", "secrets", "lark", *web)) == []

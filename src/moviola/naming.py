@@ -17,9 +17,12 @@ import argparse
 import re
 from dataclasses import replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from moviola.program import ops
 from moviola.settings import ANIMATION_SUFFIX, STILL_FORMATS, RenderSettings
+
+if TYPE_CHECKING:  # the command imports this before NumPy's thread settings are made
+    from moviola.program import ops
 
 _RUN = re.compile(r"#+")
 FORMAT_OF_SUFFIX = {suffix: fmt for fmt, suffix in ANIMATION_SUFFIX.items()}

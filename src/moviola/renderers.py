@@ -10,14 +10,17 @@ Output: a ``Renderer`` with a ``dropped`` count.
 from __future__ import annotations
 
 import os
+from typing import TYPE_CHECKING
 
 from moviola.program import ops
-from moviola.raytrace.tracer import RayTracer
 from moviola.render import camera, lighting
 from moviola.render.canvas import Canvas
 from moviola.render.rasterizer import Rasterizer
 from moviola.render.supersample import Supersampled
 from moviola.settings import RenderSettings
+
+if TYPE_CHECKING:
+    from moviola.raytrace.tracer import RayTracer
 
 
 def ray_traced(program: ops.Program) -> bool:
@@ -28,6 +31,8 @@ def renderer_for(program: ops.Program, canvas: Canvas, view: camera.View,
                  lights: lighting.LightingScene, settings: RenderSettings
                  ) -> Rasterizer | Supersampled | RayTracer:
     if ray_traced(program):
+        from moviola.raytrace.tracer import RayTracer  # a rasterized still never loads it
+
         serial = program.frames == 1 or settings.workers == 1
         threads = (os.cpu_count() or 1) if serial else 1
         return RayTracer(canvas, view, lights, settings.aa, settings.max_depth, threads)

@@ -11,7 +11,6 @@ Output: a running server until Ctrl-C; ``None``, or a message saying why it cann
 from __future__ import annotations
 
 import argparse
-import secrets
 import sys
 from dataclasses import replace
 from pathlib import Path
@@ -70,6 +69,8 @@ def loopback(host: str) -> bool:
 
 def run(args: argparse.Namespace) -> str | None:
     """Serve until interrupted; or say why the server cannot start."""
+    import secrets  # here: a render never needs it (random, hmac: ~5 ms of start-up)
+
     token = secrets.token_urlsafe(16) if args.token == "random" else args.token
     if not loopback(args.host) and not token:
         return (f"--host {args.host} makes the playground reachable from other machines: "
