@@ -76,15 +76,13 @@ def _supported(cmd: Command) -> bool:
     return not cmd.rule and kinds <= {*_TOKEN, "EASING"}
 
 
-def _pattern(cmd: Command, number: int, trailing: bool) -> tuple[str, list[str | None]]:
-    """The regex of ``cmd`` (its groups named ``c{number}_{child}``; without its trailing
-    optional name unless ``trailing``) and, per child of its rule, its group's name."""
+def _pattern(cmd: Command, number: int) -> tuple[str, list[str | None]]:
+    """The regex of ``cmd`` (its groups named ``c{number}_{child}``) and, per child of its
+    rule, its group's name."""
     parts = [f"(?P<c{number}_0>(?i:{cmd.name}){_WORD_END})"]
     groups: list[str | None] = []
-    args = args_of(cmd.syntax)
-    for arg in args:
-        if arg.kind == "EASING" or (not trailing and arg is args[-1] and _trails(arg)):
-            # left out: a word after vary's numbers goes to Lark
+    for arg in args_of(cmd.syntax):
+        if arg.kind == "EASING":  # left out: a word after vary's numbers goes to Lark
             groups.append(None)
             continue
         name = f"c{number}_{len(groups) + 1}"
@@ -106,30 +104,32 @@ _SUPPORTED = {c.name: c for c in TABLE if _supported(c)}
 
 
 @functools.cache
-def _grammar(name: str, trailing: bool) -> tuple[re.Pattern[str], Plan, int]:
+def _grammar(name: str) -> tuple[re.Pattern[str], Plan, int]:
     """The regex of the supported command ``name``, how its match becomes a node, and the
     group of its trailing optional name (0: none), made on the command's first use (a script
     uses a few commands; Python's regex compiler is Python, ~1 ms a command)."""
-    pattern, groups = _pattern(_SUPPORTED[name], 0, trailing)
+    pattern, groups = _pattern(_SUPPORTED[name], 0)
     regex = re.compile(pattern)
     index = [None if g is None else regex.groupindex[g] for g in groups]
     last = index[-1] if index and _trails(args_of(_SUPPORTED[name].syntax)[-1]) else None
     return regex, _plan(name, index, regex.groupindex["c0_0"]), last or 0
 
 
-def _match(text: str, pos: int) -> tuple[re.Match[str], Plan] | None:
-    """The supported command at ``pos`` and its plan, or None. A trailing optional name that
-    Lark lexes as a keyword or a number is the next command's start (``move 1 2 3 box ...``):
-    the command is matched again without it, as Lark ends it there."""
+def _match(text: str, pos: int) -> tuple[re.Match[str], Plan, int, int] | None:
+    """The supported command at ``pos``: its match, plan, end, and the group of its match
+    that is not its own (0: none); or None. A trailing optional name that Lark lexes as a
+    keyword or a number is the next command's start (``move 1 2 3`` then ``rotate``): the
+    command ends before it, as Lark ends it there (after the blanks before it)."""
     word = _WORD.match(text, pos)
     if word is None or (name := word.group().lower()) not in _SUPPORTED:
         return None
-    regex, plan, last = _grammar(name, True)
+    regex, plan, last = _grammar(name)
     m = regex.match(text, pos)
-    if m is not None and last and (tail := m.group(last)) is not None and _not_a_name(tail):
-        regex, plan, _ = _grammar(name, False)
-        m = regex.match(text, pos)
-    return None if m is None else (m, plan)
+    if m is None:
+        return None
+    if last and (tail := m.group(last)) is not None and _not_a_name(tail):
+        return m, plan, m.start(last), last
+    return m, plan, m.end(), 0
 
 
 def _not_a_name(text: str) -> bool:
@@ -206,10 +206,10 @@ class Reader:
                 found = _match(text, pos)
                 if found is None:
                     return out, where, pos
-                m, plan = found
-                out.append(_node(m, plan, self.lines))
-                where.append((pos, m.end()))
-                pos = m.end()
+                m, plan, stop, skip = found
+                out.append(_node(m, plan, self.lines, skip))
+                where.append((pos, stop))
+                pos = stop
         except _Bail:
             return out, where, pos
         return out, where, None
@@ -247,8 +247,9 @@ def parse(text: str, filename: str) -> tuple[list[nodes.Command], int | None]:
     return out, where[-1][0]
 
 
-def _node(m: re.Match[str], plan: Plan, lines: _Lines) -> Any:
-    """The node of one matched command, as ``Builder.command`` makes it from Lark's tree."""
+def _node(m: re.Match[str], plan: Plan, lines: _Lines, skip: int) -> Any:
+    """The node of one matched command, as ``Builder.command`` makes it from Lark's tree
+    (group ``skip`` left out: it is the next command's)."""
     node, template, span_at, keyword, steps = plan
     values = template.copy()
     start = m.start(keyword)
@@ -267,7 +268,7 @@ def _node(m: re.Match[str], plan: Plan, lines: _Lines) -> Any:
                 values[at] = _numbers(texts)
             continue
         text = m.group(groups[0])
-        if text is None:
+        if text is None or groups[0] == skip:
             continue
         if kind == "NUMBER":
             values[at] = _numbers((text,))[0]
