@@ -11,6 +11,7 @@ import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
+from typing import NamedTuple
 
 ECHO_LIMIT = 80  # characters of a name or path the user wrote, echoed in a message
 _WORD_LIMIT = 240  # any other run of non-blank characters (an absolute path in a hint)
@@ -40,9 +41,10 @@ class Severity(StrEnum):
     NOTE = "note"
 
 
-@dataclass(frozen=True, slots=True)
-class Span:
-    """A region of a source file. Lines and columns are 1-based; ``end_col`` is exclusive."""
+class Span(NamedTuple):
+    """A region of a source file. Lines and columns are 1-based; ``end_col`` is exclusive.
+    A named tuple, not a dataclass: a script of a million lines makes two million of them,
+    and a tuple is made in 40% of a frozen dataclass's time."""
 
     file: str
     line: int
