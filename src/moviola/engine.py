@@ -48,6 +48,8 @@ class RenderError(Exception):
 
 @dataclass(frozen=True)
 class FrameResult:
+    """One finished frame: its pixels, what to write, what was left out, its statistics."""
+
     index: int
     image: np.ndarray
     outputs: tuple[OutputRequest, ...]

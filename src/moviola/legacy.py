@@ -23,12 +23,16 @@ from moviola.render.rasterizer import Renderer
 
 @dataclass
 class _Edges:
+    """Edges of one colour, in world space."""
+
     edges_world: np.ndarray  # (n, 2, 3)
     rgb: np.ndarray  # (3,) uint8
 
 
 @dataclass
 class _Mesh:
+    """Triangles of one material, in world space."""
+
     vertices_world: np.ndarray  # (V, 3)
     faces: np.ndarray  # (F, 3) int32
     material: Material

@@ -67,6 +67,8 @@ class Limits:
 
 @dataclass(frozen=True)
 class RenderSettings:
+    """How to render: where, how large, how many workers, which frames and formats."""
+
     output_dir: Path = Path(".")
     steps: int = DEFAULT_STEPS
     workers: int | None = None  # None: all cores for animations, 1 for stills

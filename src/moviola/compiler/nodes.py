@@ -29,16 +29,22 @@ class Name:
 
 @dataclass(frozen=True, slots=True)
 class Push:
+    """``push``: a copy of the top coordinate system."""
+
     span: Span
 
 
 @dataclass(frozen=True, slots=True)
 class Pop:
+    """``pop``: back to the coordinate system below."""
+
     span: Span
 
 
 @dataclass(frozen=True, slots=True)
 class Move:
+    """``move x y z [knob]``."""
+
     offset: Num3
     knob: Name | None
     span: Span
@@ -46,6 +52,8 @@ class Move:
 
 @dataclass(frozen=True, slots=True)
 class Scale:
+    """``scale x y z [knob]``."""
+
     factors: Num3
     knob: Name | None
     span: Span
@@ -53,6 +61,8 @@ class Scale:
 
 @dataclass(frozen=True, slots=True)
 class Rotate:
+    """``rotate axis degrees [knob]``."""
+
     axis: Name
     degrees: float
     knob: Name | None
@@ -61,6 +71,8 @@ class Rotate:
 
 @dataclass(frozen=True, slots=True)
 class SaveCoordSystem:
+    """``save_coord_system name``: the current top kept under ``name``."""
+
     name: Name
     span: Span
 
@@ -82,6 +94,8 @@ class Shape:
 
 @dataclass(frozen=True, slots=True)
 class Line:
+    """``line [constants] x0 y0 z0 [cs0] x1 y1 z1 [cs1]``."""
+
     material: Name | None
     start: Num3
     start_coords: Name | None
@@ -92,6 +106,8 @@ class Line:
 
 @dataclass(frozen=True, slots=True)
 class Mesh:
+    """``mesh [constants] :file [cs]``: ``path`` without the colon."""
+
     material: Name | None
     path: str
     path_span: Span
@@ -104,6 +120,8 @@ class Mesh:
 
 @dataclass(frozen=True, slots=True)
 class Circle:
+    """``circle x y z r``."""
+
     center: Num3
     radius: float
     span: Span
@@ -147,6 +165,8 @@ class Light:
 
 @dataclass(frozen=True, slots=True)
 class Ambient:
+    """``ambient r g b``."""
+
     color: Num3
     span: Span
 
@@ -258,17 +278,23 @@ class Tween:
 
 @dataclass(frozen=True, slots=True)
 class Save:
+    """``save file``."""
+
     path: str
     span: Span
 
 
 @dataclass(frozen=True, slots=True)
 class Display:
+    """``display``."""
+
     span: Span
 
 
 @dataclass(frozen=True, slots=True)
 class Screen:
+    """``screen width height``."""
+
     width: float
     height: float
     span: Span
@@ -276,6 +302,8 @@ class Screen:
 
 @dataclass(frozen=True, slots=True)
 class Camera:
+    """``camera eye aim``."""
+
     eye: Num3
     aim: Num3
     span: Span
@@ -283,6 +311,8 @@ class Camera:
 
 @dataclass(frozen=True, slots=True)
 class Focal:
+    """``focal length``."""
+
     length: float
     span: Span
 
@@ -309,16 +339,22 @@ class NoEffect:
 
 @dataclass(frozen=True, slots=True)
 class Ident:
+    """``ident``: the top coordinate system made the identity (course engines)."""
+
     span: Span
 
 
 @dataclass(frozen=True, slots=True)
 class Apply:
+    """``apply``: accepted and ignored, as the course engines do."""
+
     span: Span
 
 
 @dataclass(frozen=True, slots=True)
 class Clear:
+    """``clear``: accepted and ignored, as the course engines do."""
+
     span: Span
 
 
@@ -338,5 +374,7 @@ DRAWING = (Shape, Line, Mesh,
 
 @dataclass(frozen=True, slots=True)
 class Script:
+    """A whole script: its file name and its commands in order."""
+
     filename: str
     commands: tuple[Command, ...]

@@ -173,6 +173,8 @@ class Mesh:
 
 @dataclass(frozen=True, slots=True)
 class Line:
+    """A segment from ``start`` to ``end``, each in its saved coordinate system or the top."""
+
     start: Vec3
     end: Vec3
     start_coords: str | None = None
@@ -183,6 +185,8 @@ class Line:
 
 @dataclass(frozen=True, slots=True)
 class Circle:
+    """A circle of ``radius`` about ``center``, in the x-y plane."""
+
     center: Vec3
     radius: float
     span: Span | None = field(default=None, compare=False)
@@ -225,6 +229,8 @@ class QBezier:
 
 @dataclass(frozen=True, slots=True)
 class SetShading:
+    """The shading mode from here on."""
+
     mode: ShadingMode
     span: Span | None = field(default=None, compare=False)
 
@@ -239,6 +245,8 @@ class Save:
 
 @dataclass(frozen=True, slots=True)
 class Display:
+    """Show the frame (``display``)."""
+
     span: Span | None = field(default=None, compare=False)
 
 

@@ -26,6 +26,8 @@ class Target(Protocol):
 
 @dataclass
 class Overlay:
+    """The edge and wireframe calls of a frame, in order, to be made again on its picture."""
+
     calls: list[tuple[np.ndarray, np.ndarray, Material | None, ShadingMode | None]] = field(
         default_factory=list)
 
