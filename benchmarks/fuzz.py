@@ -61,12 +61,16 @@ def fuzz(cases: int, seconds: float, folder: Path) -> tuple[int, int, bytes | No
     deadline = time.monotonic() + seconds
     counts = {"ran": 0, "rendered": 0}
     failing: list[bytes] = []
+    start = time.monotonic()
     while counts["ran"] < cases and time.monotonic() < deadline:
         try:
             _batch(min(BATCH, cases - counts["ran"]), deadline, folder, counts, failing)
         except Exception:
             traceback.print_exc()
             return counts["ran"], counts["rendered"], failing[-1] if failing else b""
+        if counts["ran"] % (BATCH * 25) == 0:  # a line every 5,000 cases: a night is long
+            print(f"{counts['ran']} cases ({counts['rendered']} rendered), "
+                  f"{time.monotonic() - start:.0f} s", flush=True)
     return counts["ran"], counts["rendered"], None
 
 
