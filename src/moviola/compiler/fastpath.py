@@ -61,6 +61,7 @@ _WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*" + _WORD_END)
 _NUMBER_AT = re.compile(_NUMBER)
 _RUN = re.compile(f"{_SEP}({_NUMBER})")  # the numbers of a run with comments between them
 _KEYWORDS = frozenset(c.name for c in TABLE) | frozenset(STOP_WORDS)
+_REFUSED = _KEYWORDS | RESERVED  # a keyword, or a name the builder refuses
 _LEAD = re.compile(r"(?>(?:\s|//[^\n]*|\#[^\n]*)*)")
 
 # How one command's match becomes its node: the node class, its arguments with what is fixed
@@ -115,15 +116,25 @@ def _grammar(name: str) -> tuple[re.Pattern[str], Plan, int]:
     return regex, _plan(name, index, regex.groupindex["c0_0"]), last or 0
 
 
-def _match(text: str, pos: int) -> tuple[re.Match[str], Plan, int, int] | None:
+class _Known(dict[str, "tuple[re.Pattern[str], Plan, int] | None"]):
+    """A command's regex, plan and trailing group by its keyword as written (None: no command
+    the fast path takes); looked up once a keyword, not lowered and hashed each command."""
+
+    def __missing__(self, word: str) -> tuple[re.Pattern[str], Plan, int] | None:
+        name = word.lower()
+        self[word] = found = _grammar(name) if name in _SUPPORTED else None
+        return found
+
+
+def _match(text: str, pos: int, known: _Known) -> tuple[re.Match[str], Plan, int, int] | None:
     """The supported command at ``pos``: its match, plan, end, and the group of its match
     that is not its own (0: none); or None. A trailing optional name that Lark lexes as a
     keyword or a number is the next command's start (``move 1 2 3`` then ``rotate``): the
     command ends before it, as Lark ends it there (after the blanks before it)."""
     word = _WORD.match(text, pos)
-    if word is None or (name := word.group().lower()) not in _SUPPORTED:
+    if word is None or (found := known[word.group()]) is None:
         return None
-    regex, plan, last = _grammar(name)
+    regex, plan, last = found
     m = regex.match(text, pos)
     if m is None:
         return None
@@ -193,17 +204,18 @@ class Reader:
     def __init__(self, text: str, filename: str) -> None:
         self.text = text
         self.lines = _Lines(text, filename)
+        self.known = _Known()
 
     def read(self, pos: int) -> tuple[list[nodes.Command], list[tuple[int, int]], int | None]:
         """The commands from ``pos`` on, where each starts and ends, and the position of the
         first command it cannot take (None: it read to the end)."""
-        text = self.text
+        text, known = self.text, self.known
         pos, end = _LEAD.match(text, pos).end(), len(text)  # type: ignore[union-attr]
         out: list[nodes.Command] = []
         where: list[tuple[int, int]] = []
         try:
             while pos < end:
-                found = _match(text, pos)
+                found = _match(text, pos, known)
                 if found is None:
                     return out, where, pos
                 m, plan, stop, skip = found
@@ -227,7 +239,7 @@ class Reader:
         start = text.find("\n", pos) + 1
         while 0 < start < end:
             first = _LEAD.match(text, start).end()  # type: ignore[union-attr]
-            if first < end and _match(text, first) is not None:
+            if first < end and _match(text, first, self.known) is not None:
                 return start
             start = text.find("\n", max(first, start)) + 1
         return None
@@ -291,6 +303,7 @@ def _numbers(texts: tuple[str, ...]) -> tuple[float, ...]:
 
 def _name(text: str, pos: int, lines: _Lines, axis: bool) -> nodes.Name:
     lower = text.lower()
-    if lower in RESERVED or (axis and lower not in ("x", "y", "z")) or _not_a_name(text):
+    if lower in _REFUSED or (axis and lower not in ("x", "y", "z")) or (
+            text[0] == "." and _NUMBER_AT.match(text) is not None):  # Lark's NUMBER
         raise _Bail
     return nodes.Name(lower if axis else text, lines.span(pos, len(text)))

@@ -26,7 +26,7 @@ import inspect
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from typing import Any, TypeVar
 
 import numpy as np
@@ -88,6 +88,16 @@ class SolidKind:
     params: tuple[tuple[str, int], ...]
     steps: bool
 
+    @cached_property  # in the instance's __dict__: frozen does not stop it
+    def sizes(self) -> tuple[int, ...]:
+        """Where the sizes are among the numbers (the parameters that are not points)."""
+        at, where = 0, list[int]()
+        for name, n in self.params:
+            if name not in _POINTS:
+                where.extend(range(at, at + n))
+            at += n
+        return tuple(where)
+
     @property
     def count(self) -> int:
         """How many numbers the solid takes."""
@@ -96,6 +106,8 @@ class SolidKind:
     def suspicious(self, numbers: Sequence[float]) -> list[str]:
         """Sizes the script may not mean (negative or zero), each with what is drawn instead:
         the compiler's warnings. Points (``center``, ``corner``, ``base``) may be anything."""
+        if all(numbers[i] > 0 for i in self.sizes):  # the usual case, in a tenth of the time
+            return []
         notes: list[str] = []
         at = 0
         for name, n in self.params:
