@@ -24,6 +24,8 @@ import dataclasses
 import functools
 import math
 import re
+from array import array
+from collections.abc import Sequence
 from typing import Any
 
 from moviola.compiler import nodes
@@ -206,25 +208,26 @@ class Reader:
         self.lines = _Lines(text, filename)
         self.known = _Known()
 
-    def read(self, pos: int) -> tuple[list[nodes.Command], list[tuple[int, int]], int | None]:
-        """The commands from ``pos`` on, where each starts and ends, and the position of the
-        first command it cannot take (None: it read to the end)."""
+    def read(self, pos: int) -> tuple[list[nodes.Command], array[int], int | None]:
+        """The commands from ``pos`` on, where each starts (each ends where the next starts,
+        the last where reading stopped), and the position of the first command it cannot
+        take (None: it read to the end)."""
         text, known = self.text, self.known
         pos, end = _LEAD.match(text, pos).end(), len(text)  # type: ignore[union-attr]
         out: list[nodes.Command] = []
-        where: list[tuple[int, int]] = []
+        starts = array("q")  # not a tuple a command: 8 bytes, not 100
         try:
             while pos < end:
                 found = _match(text, pos, known)
                 if found is None:
-                    return out, where, pos
+                    return out, starts, pos
                 m, plan, stop, skip = found
                 out.append(_node(m, plan, self.lines, skip))
-                where.append((pos, stop))
+                starts.append(pos)
                 pos = stop
         except _Bail:
-            return out, where, pos
-        return out, where, None
+            return out, starts, pos
+        return out, starts, None
 
     def line_start(self, pos: int) -> int:
         return self.text.rfind("\n", 0, pos) + 1
@@ -250,13 +253,13 @@ def parse(text: str, filename: str) -> tuple[list[nodes.Command], int | None]:
     nowhere, the fast path read it all). At the first command it cannot take, it stops and
     gives back the command before it too (Lark might read that one on: ``sphere 0 0 0 5 k``
     then ``-1``), so Lark starts at a command keyword both paths agree is one."""
-    out, where, stopped = Reader(text, filename).read(0)
+    out, starts, stopped = Reader(text, filename).read(0)
     if stopped is None:
         return out, None
     if not out:
         return out, 0
     out.pop()
-    return out, where[-1][0]
+    return out, starts[-1]
 
 
 def _node(m: re.Match[str], plan: Plan, lines: _Lines, skip: int) -> Any:
@@ -270,9 +273,8 @@ def _node(m: re.Match[str], plan: Plan, lines: _Lines, skip: int) -> Any:
         if kind == "RUN":
             run = m.group(groups[0])
             if run is not None:  # blanks alone between them, mostly: split is exact then
-                texts = (run.split() if "/" not in run and "#" not in run
-                         else _RUN.findall(run))
-                values[at] = _numbers(tuple(texts))
+                values[at] = _numbers(run.split() if "/" not in run and "#" not in run
+                                      else _RUN.findall(run))
             continue
         if kind == "NUMBERS":
             texts = m.group(*groups)
@@ -283,7 +285,9 @@ def _node(m: re.Match[str], plan: Plan, lines: _Lines, skip: int) -> Any:
         if text is None or groups[0] == skip:
             continue
         if kind == "NUMBER":
-            values[at] = _numbers((text,))[0]
+            if (number := float(text)) - number != 0:  # inf or nan: out of range
+                raise _Bail
+            values[at] = number
         elif kind == "NAME" or kind == "AXIS":
             values[at] = _name(text, m.start(groups[0]), lines, kind == "AXIS")
         else:  # MODE, FILENAME
@@ -293,7 +297,7 @@ def _node(m: re.Match[str], plan: Plan, lines: _Lines, skip: int) -> Any:
     return node(*values)
 
 
-def _numbers(texts: tuple[str, ...]) -> tuple[float, ...]:
+def _numbers(texts: Sequence[str]) -> tuple[float, ...]:
     values = tuple(map(float, texts))
     total = sum(values)
     if total - total != 0 and not all(map(math.isfinite, values)):  # inf or nan: one is

@@ -10,6 +10,7 @@ the token stream for ``moviola tokens``.
 
 from __future__ import annotations
 
+from array import array
 from dataclasses import dataclass
 
 from moviola.compiler import fastpath, nodes
@@ -53,32 +54,34 @@ def parse_all(text: str, filename: str = "<string>", *,
     Lark parses everything from that line on and gives every diagnostic."""
     text = text.removeprefix(BOM)
     reader = fastpath.Reader(text, filename)
-    commands, where, stopped = reader.read(0)
+    commands, starts, stopped = reader.read(0)
     while stopped is not None:
         from moviola.compiler import larkpath  # Lark is loaded only for the lines it reads
 
-        start = _give_back(reader, commands, where, stopped)
+        start = _give_back(reader, commands, starts, stopped)
         stop = reader.resume(stopped)
         part = None if stop is None else larkpath.quiet_part(text, filename, start, stop,
                                                              reader.line_of(start))
         if part is None or stop is None:
             return _lark_from(text, filename, commands, start, skip_unknown)
         commands.extend(part)
-        more, where, stopped = reader.read(stop)
+        more, starts, stopped = reader.read(stop)
         commands.extend(more)
     return Parsed(nodes.Script(filename, tuple(commands)), [], [])
 
 
 def _give_back(reader: fastpath.Reader, commands: list[nodes.Command],
-               where: list[tuple[int, int]], stopped: int) -> int:
+               starts: array[int], stopped: int) -> int:
     """Where Lark starts: the start of the line of the command before the one the fast path
-    stopped at (Lark might read that one on); the fast path's commands from there on (the
-    last ``len(where)`` of ``commands``) are given back."""
-    start = reader.line_start(where[-1][0] if where else stopped)
-    while where and where[-1][1] > start:
-        begin, _ = where.pop()
+    stopped at (Lark might read that one on); the fast path's commands from there on (of the
+    last ``len(starts)`` of ``commands``, each ending where the next starts and the last at
+    ``stopped``) are given back."""
+    start = reader.line_start(starts[-1] if starts else stopped)
+    end = stopped
+    while starts and end > start:
+        end = starts.pop()
         commands.pop()
-        start = min(start, reader.line_start(begin))
+        start = min(start, reader.line_start(end))
     return start
 
 
