@@ -12,12 +12,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from moviola.diagnostics import Span
+from moviola.record import Record
 
 Num3 = tuple[float, float, float]
 
 
-@dataclass(frozen=True, slots=True)
-class Name:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Name(Record):
     """An identifier (constants, light, knob, coordinate system, knob list, axis)."""
 
     text: str
@@ -27,22 +28,22 @@ class Name:
 # --- coordinate stack ---------------------------------------------------------------------
 
 
-@dataclass(frozen=True, slots=True)
-class Push:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Push(Record):
     """``push``: a copy of the top coordinate system."""
 
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Pop:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Pop(Record):
     """``pop``: back to the coordinate system below."""
 
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Move:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Move(Record):
     """``move x y z [knob]``."""
 
     offset: Num3
@@ -50,8 +51,8 @@ class Move:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Scale:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Scale(Record):
     """``scale x y z [knob]``."""
 
     factors: Num3
@@ -59,8 +60,8 @@ class Scale:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Rotate:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Rotate(Record):
     """``rotate axis degrees [knob]``."""
 
     axis: Name
@@ -69,8 +70,8 @@ class Rotate:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class SaveCoordSystem:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class SaveCoordSystem(Record):
     """``save_coord_system name``: the current top kept under ``name``."""
 
     name: Name
@@ -80,8 +81,8 @@ class SaveCoordSystem:
 # --- shapes ----------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True, slots=True)
-class Shape:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Shape(Record):
     """A solid written ``keyword [constants] numbers [coord_system]`` (sphere, box, ...):
     ``command`` is the keyword, ``numbers`` as many as its table entry takes."""
 
@@ -92,8 +93,8 @@ class Shape:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Line:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Line(Record):
     """``line [constants] x0 y0 z0 [cs0] x1 y1 z1 [cs1]``."""
 
     material: Name | None
@@ -104,8 +105,8 @@ class Line:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Mesh:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Mesh(Record):
     """``mesh [constants] :file [cs]``: ``path`` without the colon."""
 
     material: Name | None
@@ -118,8 +119,8 @@ class Mesh:
 # --- curves ----------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True, slots=True)
-class Circle:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Circle(Record):
     """``circle x y z r``."""
 
     center: Num3
@@ -127,24 +128,24 @@ class Circle:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Hermite:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Hermite(Record):
     """x0 y0 x1 y1 rx0 ry0 rx1 ry1, as written."""
 
     numbers: tuple[float, ...]
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Bezier:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Bezier(Record):
     """x0 y0 x1 y1 x2 y2 x3 y3, as written."""
 
     numbers: tuple[float, ...]
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class QBezier:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class QBezier(Record):
     """x0 y0 x1 y1 x2 y2, as written."""
 
     numbers: tuple[float, ...]
@@ -154,8 +155,8 @@ class QBezier:
 # --- lighting and materials ----------------------------------------------------------------
 
 
-@dataclass(frozen=True, slots=True)
-class Light:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Light(Record):
     """Six numbers in the order written; which triple is the colour is the analyzer's call."""
 
     name: Name | None
@@ -163,16 +164,16 @@ class Light:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Ambient:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Ambient(Record):
     """``ambient r g b``."""
 
     color: Num3
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Constants:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Constants(Record):
     """``numbers``: kar kdr ksr kag kdg ksg kab kdb ksb; ``extra``: the optional r g b."""
 
     name: Name
@@ -181,8 +182,8 @@ class Constants:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Finish:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Finish(Record):
     """``finish NAME [reflect R] [transmit T] [ior N] [shine E]``: ``words`` are the tokens
     after the name as written (a property's name as text, or a number), each with its span;
     pairing and checking them is the analyzer's job."""
@@ -192,8 +193,8 @@ class Finish:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Shading:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Shading(Record):
     """``mode`` lower-cased as written (``goroud`` and ``raytrace`` included)."""
 
     mode: str
@@ -203,24 +204,24 @@ class Shading:
 # --- animation -----------------------------------------------------------------------------
 
 
-@dataclass(frozen=True, slots=True)
-class Frames:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Frames(Record):
     """``count`` as written; the analyzer checks it is a whole number within the limit."""
 
     count: float
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Basename:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Basename(Record):
     """``name`` as written (a file name, so any run of non-blank characters)."""
 
     name: str
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Vary:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Vary(Record):
     """``knob`` goes from ``start_value`` at ``start_frame`` to ``end_value`` at
     ``end_frame`` (numbers as written; pass 1 checks the range against the frames)."""
 
@@ -234,8 +235,8 @@ class Vary:
     easing_span: Span | None = None  # where the easing was written (None when it was not)
 
 
-@dataclass(frozen=True, slots=True)
-class SetKnob:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class SetKnob(Record):
     """The value of a knob that no ``vary`` drives."""
 
     knob: Name
@@ -243,24 +244,24 @@ class SetKnob:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class SetKnobs:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class SetKnobs(Record):
     """The value of every knob that no ``vary`` drives."""
 
     value: float
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class SaveKnobs:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class SaveKnobs(Record):
     """Every knob's value so far, remembered under ``name`` for ``tween``."""
 
     name: Name
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Tween:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Tween(Record):
     """Every knob of the two saved lists goes from its value in ``start_list`` to its value
     in ``end_list`` over ``start_frame``..``end_frame``."""
 
@@ -276,23 +277,23 @@ class Tween:
 # --- output, view and the rest ---------------------------------------------------------------
 
 
-@dataclass(frozen=True, slots=True)
-class Save:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Save(Record):
     """``save file``."""
 
     path: str
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Display:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Display(Record):
     """``display``."""
 
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Screen:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Screen(Record):
     """``screen width height``."""
 
     width: float
@@ -300,8 +301,8 @@ class Screen:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Camera:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Camera(Record):
     """``camera eye aim``."""
 
     eye: Num3
@@ -309,23 +310,23 @@ class Camera:
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Focal:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Focal(Record):
     """``focal length``."""
 
     length: float
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Rayfiles:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Rayfiles(Record):
     """``generate_rayfiles``: also write each frame as a POV-Ray scene."""
 
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class NoEffect:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class NoEffect(Record):
     """``web``, ``texture …``: accepted, warned about, not executed."""
 
     command: str
@@ -337,22 +338,22 @@ class NoEffect:
 # --- earlier assignments (before the stack): one global matrix, an edge/polygon list ----------
 
 
-@dataclass(frozen=True, slots=True)
-class Ident:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Ident(Record):
     """``ident``: the top coordinate system made the identity (course engines)."""
 
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Apply:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Apply(Record):
     """``apply``: accepted and ignored, as the course engines do."""
 
     span: Span
 
 
-@dataclass(frozen=True, slots=True)
-class Clear:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Clear(Record):
     """``clear``: accepted and ignored, as the course engines do."""
 
     span: Span
@@ -372,8 +373,8 @@ DRAWING = (Shape, Line, Mesh,
            Circle, Hermite, Bezier, QBezier)
 
 
-@dataclass(frozen=True, slots=True)
-class Script:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Script(Record):
     """A whole script: its file name and its commands in order."""
 
     filename: str

@@ -21,6 +21,7 @@ import numpy as np
 
 from moviola import settings
 from moviola.diagnostics import Diagnostic, Span
+from moviola.record import Record
 
 Vec3 = tuple[float, float, float]
 Axis = Literal["x", "y", "z"]
@@ -30,8 +31,8 @@ DEFAULT_SHINE = 4.0  # the course's specular exponent
 DEFAULT_IOR = 1.5  # glass
 
 
-@dataclass(frozen=True, slots=True)
-class Material:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Material(Record):
     """Reflection coefficients per channel (r, g, b) for ambient, diffuse and specular light,
     and the ``finish`` of the constants: mirror fraction ``reflect`` and transmitted fraction
     ``transmit`` (each 0–1, summing to at most 1; the ray tracer's), index of refraction
@@ -50,8 +51,8 @@ class Material:
 DEFAULT_MATERIAL = Material("default", (0.2, 0.2, 0.2), (0.5, 0.5, 0.5), (0.5, 0.5, 0.5))
 
 
-@dataclass(frozen=True, slots=True)
-class Light:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Light(Record):
     """A directional light. ``direction`` points towards the light and is a unit vector."""
 
     name: str
@@ -76,8 +77,8 @@ DEFAULT_LIGHT = Light("default", (0.3713906763541037, 0.5570860145311556, 0.7427
 DEFAULT_AMBIENT: Vec3 = (50.0, 50.0, 50.0)
 
 
-@dataclass(frozen=True, slots=True)
-class Camera:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Camera(Record):
     """Perspective view from ``eye`` towards ``aim`` (up +y); ``focal`` is the focal length."""
 
     eye: Vec3
@@ -88,22 +89,22 @@ class Camera:
 # --- Coordinate stack -------------------------------------------------------------------------
 
 
-@dataclass(frozen=True, slots=True)
-class Push:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Push(Record):
     """Push a copy of the top of the coordinate stack."""
 
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True, slots=True)
-class Pop:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Pop(Record):
     """Remove the top (the analyzer made sure one is left)."""
 
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True, slots=True)
-class Move:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Move(Record):
     """Post-multiply the top by a translation by ``offset`` (each number times the knob)."""
 
     offset: Vec3
@@ -111,8 +112,8 @@ class Move:
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True, slots=True)
-class Scale:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Scale(Record):
     """Post-multiply the top by a scaling by ``factors`` (each times the knob)."""
 
     factors: Vec3
@@ -120,8 +121,8 @@ class Scale:
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True, slots=True)
-class Rotate:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Rotate(Record):
     """Post-multiply the top by a turn of ``degrees`` (times the knob) about ``axis``, as the
     course's engines turn (``geometry.transforms.rotate``)."""
 
@@ -131,8 +132,8 @@ class Rotate:
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True, slots=True)
-class SaveCoordSystem:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class SaveCoordSystem(Record):
     """Remember a copy of the top under ``name`` for the shapes that name it."""
 
     name: str
@@ -143,8 +144,8 @@ class SaveCoordSystem:
 # ``coords`` names a saved coordinate system that replaces the stack top for this shape.
 
 
-@dataclass(frozen=True, slots=True)
-class Solid:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Solid(Record):
     """A solid named by its MDL keyword (sphere, torus, box, cylinder, cone, pyramid), with
     its numbers as the script writes them (``docs/mdl.md``): sphere x y z r, torus x y z r0 r1
     (tube, ring; the ring in the x–z plane), box x y z w h d (left-top-front corner; +x by w,
@@ -158,8 +159,8 @@ class Solid:
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True, slots=True)
-class Mesh:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Mesh(Record):
     """``path`` is the resolved, existing file (OBJ, STL, PLY or OFF)."""
 
     material: Material
@@ -171,8 +172,8 @@ class Mesh:
 # --- Lines and curves (drawn as segments, white unless a material says otherwise) -------------
 
 
-@dataclass(frozen=True, slots=True)
-class Line:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Line(Record):
     """A segment from ``start`` to ``end``, each in its saved coordinate system or the top."""
 
     start: Vec3
@@ -183,8 +184,8 @@ class Line:
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True, slots=True)
-class Circle:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Circle(Record):
     """A circle of ``radius`` about ``center``, in the x-y plane."""
 
     center: Vec3
@@ -192,8 +193,8 @@ class Circle:
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True, slots=True)
-class Hermite:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Hermite(Record):
     """Endpoints p0, p1 and the rates r0, r1 at them (all in the x–y plane, z = 0)."""
 
     p0: tuple[float, float]
@@ -203,8 +204,8 @@ class Hermite:
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True, slots=True)
-class Bezier:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Bezier(Record):
     """Cubic: ends p0, p3 and control points p1, p2 (z = 0)."""
 
     p0: tuple[float, float]
@@ -214,8 +215,8 @@ class Bezier:
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True, slots=True)
-class QBezier:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class QBezier(Record):
     """Quadratic: ends p0, p2 and control point p1 (z = 0)."""
 
     p0: tuple[float, float]
@@ -227,24 +228,24 @@ class QBezier:
 # --- State and output -------------------------------------------------------------------------
 
 
-@dataclass(frozen=True, slots=True)
-class SetShading:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class SetShading(Record):
     """The shading mode from here on."""
 
     mode: ShadingMode
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True, slots=True)
-class Save:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Save(Record):
     """``path`` is relative to the output folder and always has an extension."""
 
     path: str
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True, slots=True)
-class Display:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Display(Record):
     """Show the frame (``display``)."""
 
     span: Span | None = field(default=None, compare=False)
@@ -254,22 +255,22 @@ class Display:
 # --- Earlier assignments: one global matrix T and an edge/polygon list (``Program.legacy``) ---
 
 
-@dataclass(frozen=True, slots=True)
-class Ident:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Ident(Record):
     """T becomes the identity."""
 
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True, slots=True)
-class Apply:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Apply(Record):
     """Everything in the list is transformed by T (T itself is kept)."""
 
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True, slots=True)
-class Clear:
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Clear(Record):
     """A legacy script empties its list; a stack script wipes the canvas and z-buffer."""
 
     span: Span | None = field(default=None, compare=False)

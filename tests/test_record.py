@@ -1,0 +1,67 @@
+"""``Record``'s ``==``, ``hash`` and ``repr`` are the ones ``dataclass`` would have generated:
+checked for every class of the syntax tree and the program against a twin made by
+``dataclasses.make_dataclass`` with the same fields (and the generated methods)."""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import inspect
+from typing import Any
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from moviola.compiler import nodes
+from moviola.program import ops
+from moviola.record import Record
+
+CLASSES = sorted({c for module in (nodes, ops) for _, c in inspect.getmembers(module)
+                  if isinstance(c, type) and issubclass(c, Record) and c is not Record},
+                 key=lambda c: (c.__module__, c.__qualname__))
+VALUES = st.one_of(st.none(), st.integers(-2, 2), st.sampled_from(["a", "b"]),
+                   st.tuples(st.integers(0, 1), st.integers(0, 1)))
+
+
+@functools.cache
+def _twin(cls: type) -> type:
+    """The same fields as a plain frozen dataclass, whose methods ``dataclass`` generates."""
+    fields = [(f.name, Any, dataclasses.field(compare=f.compare, repr=f.repr))
+              for f in dataclasses.fields(cls)]
+    return dataclasses.make_dataclass(cls.__qualname__, fields, frozen=True)
+
+
+def _pair(cls: type, values: list[Any]) -> tuple[Any, Any]:
+    names = [f.name for f in dataclasses.fields(cls)]
+    kwargs = dict(zip(names, values, strict=False))
+    # A record checks nothing in __init__, so any values stand in for its fields.
+    return cls(**kwargs), _twin(cls)(**kwargs)
+
+
+def test_every_record_is_a_frozen_dataclass_without_generated_methods() -> None:
+    assert len(CLASSES) > 50
+    for cls in CLASSES:
+        params = cls.__dataclass_params__  # type: ignore[attr-defined]
+        assert params.frozen and not params.eq and not params.repr, cls
+
+
+@pytest.mark.parametrize("cls", CLASSES, ids=lambda c: f"{c.__module__}.{c.__qualname__}")
+@settings(max_examples=30, deadline=None)
+@given(left=st.lists(VALUES, min_size=12, max_size=12),
+       right=st.lists(VALUES, min_size=12, max_size=12))
+def test_like_dataclass(cls: type, left: list[Any], right: list[Any]) -> None:
+    a, twin_a = _pair(cls, left)
+    b, twin_b = _pair(cls, right)
+    assert repr(a) == repr(twin_a)
+    assert (a == b) == (twin_a == twin_b)
+    assert hash(a) == hash(twin_a)
+    assert a == a and (a != b) == (twin_a != twin_b)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        setattr(a, dataclasses.fields(cls)[0].name, None)
+
+
+def test_another_class_is_never_equal() -> None:
+    span = None
+    assert nodes.Push(span) != nodes.Pop(span)  # type: ignore[arg-type]
+    assert nodes.Push(span) != (span,)  # type: ignore[arg-type]
