@@ -2,6 +2,7 @@
 
     python benchmarks/startup.py --c-engine /tmp/mdl-c/mdl --c-convert /tmp/mdl-c-convert/mdl
     python benchmarks/startup.py --c-engine /tmp/mdl-c/mdl --runs 15 --cold-runs 5
+    python benchmarks/startup.py --c-engine /tmp/mdl-c/mdl --runs 3 --instructions  # valgrind
 
 Input: the C engine's binaries (built in temporary folders from its public sources, never
 committed: see benchmarks/README.md), each invoked as ``ENGINE script.mdl`` in a temporary
@@ -215,6 +216,35 @@ def targets(cases: list[Case]) -> str:
     return "\n".join(out)
 
 
+def instructions(case: Case, work: Path) -> int:
+    """Machine instructions the case executes, its child processes included (``convert``),
+    counted by valgrind's callgrind: the same number every run, where the wall time of this
+    shared machine moves by a third from one minute to the next."""
+    with tempfile.TemporaryDirectory(dir=work) as d:
+        cmd, env, cwd = case.prepare(Path(d))
+        counts = Path(d) / "counts"
+        counts.mkdir()
+        subprocess.run(["valgrind", "--tool=callgrind", "--trace-children=yes",
+                        f"--callgrind-out-file={counts}/cg.%p", *cmd], env=env, cwd=cwd,
+                       check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        total = 0
+        for out in counts.iterdir():
+            for line in out.read_text(errors="replace").splitlines():
+                if line.startswith(("summary:", "totals:")):
+                    total += int(line.split()[1])
+                    break
+        return total
+
+
+def instruction_table(cases: list[Case], work: Path) -> str:
+    """Instructions of Moviola's warm still against each C row, and their ratio."""
+    rows = [c for c in cases if c.label == "moviola, warm caches" or c.label.startswith("C ")]
+    counts = {c.label: instructions(c, work) for c in rows}
+    mine = counts["moviola, warm caches"]
+    return "\n".join(f"{label:<32}{n / 1e6:>10.1f} M instructions   moviola / this "
+                     f"{mine / n:4.2f}x" for label, n in counts.items())
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--c-engine", type=Path, required=True,
@@ -225,6 +255,8 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=7, help="rounds (default 7)")
     parser.add_argument("--cold-runs", type=int, default=3,
                         help="rounds that include the first-after-install case (default 3)")
+    parser.add_argument("--instructions", action="store_true",
+                        help="also count each engine's instructions with valgrind (callgrind)")
     args = parser.parse_args()
     engines = [args.c_engine.resolve()]
     if args.c_convert is not None:
@@ -243,8 +275,11 @@ def main() -> None:
                     cmd, env, cwd = case.prepare(Path(d))
                     time_process(cmd, env, cwd)
         run_rounds(cases, args.runs, min(args.cold_runs, args.runs), work)
+        counted = instruction_table(cases, work) if args.instructions else None
     print(table(cases))
     print(targets(cases))
+    if counted is not None:
+        print(counted)
     print(f"scene {args.scene.name}; C engine {', '.join(map(str, engines))}; Python "
           f"{sys.version.split()[0]}; best/C, median/C, cpu/C: against the first C row")
 
