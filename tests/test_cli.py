@@ -234,3 +234,20 @@ def test_display_without_a_screen_is_said_once_per_render(
     assert sorted(p.name for p in out.glob("display*.png")) == [
         "display-2.png", "display-3.png", "display-4.png", "display-5.png", "display-6.png",
         "display.png"]
+
+
+@pytest.mark.parametrize("argv", [
+    ["render", "a.mdl", "-o", "out", "--size", "64x48", "--aa", "2", "--quiet"],
+    ["--no-color", "watch", "a.mdl", "--steps", "12", "--format", "gif"],
+    ["check", "a.mdl", "b.mdl", "--mesh-path", "m", "--skip-unknown"],
+    ["tokens", "a.mdl"],
+    ["serve", "--port", "8123", "--workers", "3", "--token", "random"],
+])
+def test_the_parser_made_for_one_subcommand_reads_it_as_the_whole_parser_does(
+        argv: list[str]) -> None:
+    from moviola.cli import build_parser
+
+    assert build_parser(argv).parse_args(argv) == build_parser().parse_args(argv)
+    with pytest.raises(SystemExit):  # and what belongs to another subcommand is refused
+        build_parser(argv).parse_args([*argv, "--port" if argv[-1] != "random" else "--aa",
+                                       "1"])

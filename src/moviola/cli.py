@@ -65,8 +65,8 @@ class Console:
             print(render_all(diags, sources, color=self.color), file=sys.stderr)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    return arguments.build_parser(EPILOG)
+def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
+    return arguments.build_parser(EPILOG, argv)
 
 
 def _console(args: argparse.Namespace) -> Console:
@@ -118,7 +118,8 @@ def run() -> typing.NoReturn:
 
 
 def _main(argv: Sequence[str] | None, sigterm: Sigterm) -> int:
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else argv
+    parser = build_parser(argv)
     args = parser.parse_args(argv)
     console = _console(args)
     if args.command is None:

@@ -22,9 +22,8 @@ from moviola.serve.limits import ServeLimits
 REPO_EXAMPLES = Path(moviola.__file__).resolve().parents[2] / "examples"
 
 
-def add_parser(sub: argparse._SubParsersAction) -> None:
-    serve = sub.add_parser("serve", help="the playground: a web page that renders MDL as "
-                           "you type (needs the serve extra)")
+def add_flags(serve: argparse.ArgumentParser) -> None:
+    """The flags of ``moviola serve`` on its subparser."""
     serve.add_argument("--host", default="127.0.0.1",
                        help="address to listen on (default 127.0.0.1: this machine only; any "
                             "other needs --token)")
