@@ -16,11 +16,11 @@ from moviola.program import ops
 from moviola.render import camera, lighting
 from moviola.render.canvas import Canvas
 from moviola.render.rasterizer import Rasterizer
-from moviola.render.supersample import Supersampled
 from moviola.settings import RenderSettings
 
 if TYPE_CHECKING:
     from moviola.raytrace.tracer import RayTracer
+    from moviola.render.supersample import Supersampled
 
 
 def ray_traced(program: ops.Program) -> bool:
@@ -37,5 +37,7 @@ def renderer_for(program: ops.Program, canvas: Canvas, view: camera.View,
         threads = (os.cpu_count() or 1) if serial else 1
         return RayTracer(canvas, view, lights, settings.aa, settings.max_depth, threads)
     if settings.aa > 1:
+        from moviola.render.supersample import Supersampled  # and its overlay: --aa only
+
         return Supersampled(canvas, view, lights, settings.aa)
     return Rasterizer(canvas, view, lights)
