@@ -67,6 +67,7 @@ class Analyzer:
         self.handlers: dict[type, Callable[[Any], None]] = {
             c.node: getattr(self, c.handler) for c in TABLE}
         self.legacy = False  # set by run(): the earlier assignments' form (compiler/legacy.py)
+        self.kinds: set[type] = set()  # set by run(): the node classes the script uses
 
     # -- reporting -----------------------------------------------------------------------------
     def error(self, message: str, span: Span | None, hint: str | None = None) -> None:
@@ -83,28 +84,31 @@ class Analyzer:
 
     # -- the walk ------------------------------------------------------------------------------
     def run(self) -> ops.Program:
-        first_use = legacy.first_use(self.script.commands)
+        commands = self.script.commands
+        self.kinds = kinds = set(map(type, commands))  # the passes for rare commands skipped
+        first_use = legacy.first_use(commands) if kinds & {nodes.Ident, nodes.Apply} else None
         if first_use is not None:
             self.legacy = True
             for kind in legacy.STACK_ONLY:
                 self.handlers[kind] = lambda c: self.diagnostics.append(
                     legacy.no_stack(c, first_use))
-        finished, diags = finishes.read(self.script.commands)
+        finished, diags = finishes.read(commands) if nodes.Finish in kinds else ({}, [])
         self.diagnostics.extend(diags)
-        for i, cmd in enumerate(self.script.commands):
-            if isinstance(cmd, nodes.Constants):
+        for i, cmd in enumerate(commands):
+            # nodes are never subclassed: ``type(...) is`` is isinstance, sooner
+            if type(cmd) is nodes.Constants:
                 material = finishes.apply(_material(cmd), finished.get(cmd.name.text))
                 self.symbols.define_material(material, Definition(i, cmd.name.span))
-            elif isinstance(cmd, nodes.SaveCoordSystem):
+            elif type(cmd) is nodes.SaveCoordSystem:
                 self.symbols.define_coord_system(cmd.name, i)
-        for index, cmd in enumerate(self.script.commands):
+        for index, cmd in enumerate(commands):
             self.index = index
             self.handlers[type(cmd)](cmd)
         return self.finish()
 
     def finish(self) -> ops.Program:
         scene = self.scene
-        written = any(isinstance(c, nodes.Frames) for c in self.script.commands)
+        written = nodes.Frames in self.kinds
         table, diags = knob_table(scene.frames, self.knob_cmds, self.symbols.knobs, written)
         self.diagnostics.extend(diags)
         basename = scene.basename
