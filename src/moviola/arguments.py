@@ -207,8 +207,8 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser(epilog: str, argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
     """The ``moviola`` command's parser; ``epilog`` (the exit codes) ends each help. Given the
-    command line, only the subcommand it names gets its flags (a still's start-up spent ~30M
-    instructions, 3%, making the flags of all five); the others are still listed."""
+    command line, only the subcommand it names gets its flags (a still's start-up spent 14M
+    instructions, 1.6%, making the flags of all five); the others are still listed."""
     parser = _Parser(
         prog="moviola", description="Compile and render MDL scene and animation scripts.",
         epilog=epilog, formatter_class=argparse.RawDescriptionHelpFormatter)

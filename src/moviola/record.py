@@ -6,8 +6,8 @@ Output: ``==``, ``hash`` and ``repr`` exactly as ``dataclass`` would generate th
 only; the fields with ``compare=True``, as a tuple; ``Name(field=value, ...)``).
 
 Why: ``dataclass`` writes and compiles those three methods for every class, ~40% of making
-one; a still loads ~60 of these classes, so that was ~10 ms of a ~0.2 s process. Here they are
-written once, and each class's field names are looked up on its first comparison.
+one; a still loads the 61 classes, so that was 63M of its 940M instructions (7%). Here they
+are written once, and each class's compared fields are looked up on its first comparison.
 """
 
 from __future__ import annotations
