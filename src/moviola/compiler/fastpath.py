@@ -49,6 +49,7 @@ _NUMBER = r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?" + _WORD_END
 _SEP = r"(?>(?:\s|//[^\n]*|\#[^\n]*)+)"
 # A block comment is no separator here: where one starts, the fast path stops (so it never
 # reads into one; ``/*`` inside a line comment or a file name is no comment for Lark either).
+
 # A name where Lark would lex a name. Lark's lexer prefers NUMBER and a keyword to a name: a
 # token here that lexes as either is refused after the match (``_name``: the line goes to Lark),
 # not by a look-ahead in the pattern, which made every pattern ten times as long to compile.
