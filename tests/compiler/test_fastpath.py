@@ -135,3 +135,12 @@ def test_after_the_lines_lark_parses_the_fast_path_goes_on(monkeypatch: pytest.M
         "Shape", "NoEffect", "Frames", "Vary", "Mesh", "Shape"]
     assert parsed == alone
     assert parsed.script.commands[-1].span == parser.Span("f.mdl", 5, 1, 5, 7)
+
+
+@pytest.mark.parametrize("text", ["save /*x\npush\n*/ pop",
+                                  "sphere 0 0 0 5 /* a\nbox 1 2 3 4 5 6\n*/ pop",
+                                  "push /*\nmove 1 2 3\n*/\npop"])
+def test_a_block_comment_over_lines_the_fast_path_would_resume_at(text: str) -> None:
+    """Found by review: the fast path resumed at a line inside a block comment that began in
+    the stretch Lark read, so Lark read ``save /*x`` alone and the file name was ``/*x``."""
+    assert parser.parse_all(text, "f.mdl") == lark_alone(text, "f.mdl")

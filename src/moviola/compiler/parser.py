@@ -60,6 +60,8 @@ def parse_all(text: str, filename: str = "<string>", *,
 
         start = _give_back(reader, commands, starts, stopped)
         stop = reader.resume(stopped)
+        if stop is not None and text.find("/*", start, stop) >= 0:
+            stop = None  # a block comment may run past ``stop``: Lark reads on to the end
         part = None if stop is None else larkpath.quiet_part(text, filename, start, stop,
                                                              reader.line_of(start))
         if part is None or stop is None:
