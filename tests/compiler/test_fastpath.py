@@ -139,8 +139,20 @@ def test_after_the_lines_lark_parses_the_fast_path_goes_on(monkeypatch: pytest.M
 
 @pytest.mark.parametrize("text", ["save /*x\npush\n*/ pop",
                                   "sphere 0 0 0 5 /* a\nbox 1 2 3 4 5 6\n*/ pop",
-                                  "push /*\nmove 1 2 3\n*/\npop"])
+                                  "push /*\nmove 1 2 3\n*/\npop",
+                                  "/* a robot\n  by me */\npush\n/* x */ pop /*/ y */ box 1 2 3 4 5"
+                                  " 6"])
 def test_a_block_comment_over_lines_the_fast_path_would_resume_at(text: str) -> None:
     """Found by review: the fast path resumed at a line inside a block comment that began in
     the stretch Lark read, so Lark read ``save /*x`` alone and the file name was ``/*x``."""
     assert parser.parse_all(text, "f.mdl") == lark_alone(text, "f.mdl")
+
+
+def test_a_closed_block_comment_leaves_the_rest_to_the_fast_path() -> None:
+    text = "/* a robot,\n   by me */\n" + "sphere 0 0 0 5\n" * 200
+    reader = fastpath.Reader(text, "f.mdl")
+    commands, _, stopped = reader.read(0)
+    assert not commands and stopped == 0
+    assert reader.resume(0) == text.index("sphere")
+    assert not parser._open_comment(text, 0, text.index("sphere"))
+    assert parser._open_comment("save /*x\npush", 0, 9)

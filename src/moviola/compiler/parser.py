@@ -60,8 +60,8 @@ def parse_all(text: str, filename: str = "<string>", *,
 
         start = _give_back(reader, commands, starts, stopped)
         stop = reader.resume(stopped)
-        if stop is not None and text.find("/*", start, stop) >= 0:
-            stop = None  # a block comment may run past ``stop``: Lark reads on to the end
+        if stop is not None and _open_comment(text, start, stop):
+            stop = None  # Lark reads on to the end: its comment does not end at ``stop``
         part = None if stop is None else larkpath.quiet_part(text, filename, start, stop,
                                                              reader.line_of(start))
         if part is None or stop is None:
@@ -70,6 +70,14 @@ def parse_all(text: str, filename: str = "<string>", *,
         more, starts, stopped = reader.read(stop)
         commands.extend(more)
     return Parsed(nodes.Script(filename, tuple(commands)), [], [])
+
+
+def _open_comment(text: str, start: int, stop: int) -> bool:
+    """Whether a block comment may be open at ``stop``: the last ``/*`` from ``start`` on has no
+    ``*/`` after it before ``stop`` (they do not nest, so then every comment opened there
+    is closed). A ``/*`` in a line comment or a file name counts too: Lark then reads on."""
+    opened = text.rfind("/*", start, stop)
+    return opened >= 0 and text.find("*/", opened + 2, stop) < 0
 
 
 def _give_back(reader: fastpath.Reader, commands: list[nodes.Command],
