@@ -67,7 +67,6 @@ class Analyzer:
         self.handlers: dict[type, Callable[[Any], None]] = {
             c.node: getattr(self, c.handler) for c in TABLE}
         self.legacy = False  # set by run(): the earlier assignments' form (compiler/legacy.py)
-        self.kinds: set[type] = set()  # set by run(): the node classes the script uses
 
     # -- reporting -----------------------------------------------------------------------------
     def error(self, message: str, span: Span | None, hint: str | None = None) -> None:
@@ -85,7 +84,7 @@ class Analyzer:
     # -- the walk ------------------------------------------------------------------------------
     def run(self) -> ops.Program:
         commands = self.script.commands
-        self.kinds = kinds = set(map(type, commands))  # the passes for rare commands skipped
+        kinds = set(map(type, commands))  # the node classes used: rare commands' passes skipped
         first_use = legacy.first_use(commands) if kinds & {nodes.Ident, nodes.Apply} else None
         if first_use is not None:
             self.legacy = True
@@ -104,11 +103,11 @@ class Analyzer:
         for index, cmd in enumerate(commands):
             self.index = index
             self.handlers[type(cmd)](cmd)
-        return self.finish()
+        return self.finish(written=nodes.Frames in kinds)
 
-    def finish(self) -> ops.Program:
+    def finish(self, written: bool) -> ops.Program:
+        """The program, once every command is walked (``written``: the script has ``frames``)."""
         scene = self.scene
-        written = nodes.Frames in self.kinds
         table, diags = knob_table(scene.frames, self.knob_cmds, self.symbols.knobs, written)
         self.diagnostics.extend(diags)
         basename = scene.basename

@@ -64,7 +64,6 @@ _WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*" + _WORD_END)
 _NUMBER_AT = re.compile(_NUMBER)
 _RUN = re.compile(f"{_SEP}({_NUMBER})")  # the numbers of a run with comments between them
 _KEYWORDS = frozenset(c.name for c in TABLE) | frozenset(STOP_WORDS)
-_REFUSED = _KEYWORDS | RESERVED  # a keyword, or a name the builder refuses
 _LEAD = re.compile(r"(?>(?:\s|//[^\n]*|\#[^\n]*)*)")
 
 # How one command's match becomes its node: the node class, its arguments with what is fixed
@@ -141,14 +140,14 @@ def _match(text: str, pos: int, known: _Known) -> tuple[re.Match[str], Plan, int
     m = regex.match(text, pos)
     if m is None:
         return None
-    if last and (tail := m.group(last)) is not None and _not_a_name(tail):
+    if last and (tail := m.group(last)) is not None and _not_a_name(tail.lower()):
         return m, plan, m.start(last), last
     return m, plan, m.end(), 0
 
 
-def _not_a_name(text: str) -> bool:
-    """Whether Lark lexes ``text`` (a match of ``_NAME``) as a keyword or a number."""
-    lower = text.lower()
+def _not_a_name(lower: str) -> bool:
+    """Whether Lark lexes ``lower`` (a match of ``_NAME``, lower-cased) as a keyword or a
+    number."""
     return lower in _KEYWORDS or (lower[0] == "." and _NUMBER_AT.match(lower) is not None)
 
 
@@ -308,7 +307,6 @@ def _numbers(texts: Sequence[str]) -> tuple[float, ...]:
 
 def _name(text: str, pos: int, lines: _Lines, axis: bool) -> nodes.Name:
     lower = text.lower()
-    if lower in _REFUSED or (axis and lower not in ("x", "y", "z")) or (
-            text[0] == "." and _NUMBER_AT.match(text) is not None):  # Lark's NUMBER
+    if lower in RESERVED or (axis and lower not in ("x", "y", "z")) or _not_a_name(lower):
         raise _Bail
     return nodes.Name(lower if axis else text, lines.span(pos, len(text)))
