@@ -92,7 +92,7 @@ def test_mp4_without_its_extra_is_refused_before_drawing(tmp_path: Path,
     import importlib.util
 
     from moviola.diagnostics import CompileError
-    from moviola.engine import preflight
+    from moviola.preflight import check as preflight
 
     real = importlib.util.find_spec
     monkeypatch.setattr(importlib.util, "find_spec",

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from moviola import engine, keys
+from moviola import engine, keys, preflight
 from moviola.compiler import compile_source
 from moviola.settings import RenderSettings
 
@@ -161,7 +161,7 @@ def test_a_range_past_the_end_is_refused_before_drawing(tmp_path: Path) -> None:
 
     program = compile_source(SCRIPT.format(shift=10))
     with pytest.raises(CompileError, match="start at 8, after the animation's last frame"):
-        engine.preflight(program, _settings(tmp_path, frame_range=(8, 9)))
+        preflight.check(program, _settings(tmp_path, frame_range=(8, 9)))
 
 
 def test_an_unchanged_animation_file_is_kept_and_a_changed_one_rebuilt(tmp_path: Path) -> None:

@@ -155,7 +155,7 @@ def render_program(program: Program, output_dir: str | Path | None = None, *,
     ``frames=range(a, b)`` or ``frame=n``. ``cluster``: a Dask scheduler's address,
     ``"local:N"`` or a ``distributed.Client`` (needs an output folder); ``shared_dir``: the
     output folder as the cluster's workers see it."""
-    from moviola import engine, flags
+    from moviola import engine, flags, preflight
     from moviola.display import Displayer
 
     if cluster is not None and output_dir is None:
@@ -168,7 +168,7 @@ def render_program(program: Program, output_dir: str | Path | None = None, *,
 
         if in_notebook():
             show = Displayer(settings.output_dir, allow_viewer=False)
-    engine.preflight(program, settings)
+    preflight.check(program, settings)
     notes = flags.notes(program, settings, options.keys())
     started = time.perf_counter()
     result = engine.render(program, settings, show, cluster=cluster,

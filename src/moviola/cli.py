@@ -260,7 +260,7 @@ def _shown(written: Sequence[Path], animated: bool, pattern: str | None) -> Path
 
 
 def cmd_render(args: argparse.Namespace, console: Console) -> int:
-    from moviola import engine, flags
+    from moviola import engine, flags, preflight
     from moviola.compiler import compile_file
     from moviola.display import Displayer, open_file
     from moviola.geometry.meshes import MeshError
@@ -281,11 +281,11 @@ def cmd_render(args: argparse.Namespace, console: Console) -> int:
                                skip_unknown=getattr(args, "skip_unknown", False),
                                allow_anywhere=settings.allow_anywhere)
         settings = naming.resolve(program, settings, args.format)
-        extra = engine.missing_extra(program, settings)
+        extra = preflight.missing_extra(program, settings)
         if extra is not None:  # the set-up's problem, not the script's
             console.diagnostics([extra], {})
             return EXIT_USAGE
-        engine.preflight(program, settings)
+        preflight.check(program, settings)
     except naming.NamingError as exc:
         console.error(str(exc))
         return EXIT_USAGE

@@ -114,7 +114,7 @@ def run_safely(job: Job) -> dict[str, Any]:
 
 def run(job: Job) -> dict[str, Any]:
     """Compile and render ``job.source``; a result dictionary (see the module docstring)."""
-    from moviola import engine
+    from moviola import engine, preflight
     from moviola.compiler import compile_source
     from moviola.geometry.meshes import MeshError
     from moviola.settings import RenderSettings
@@ -127,7 +127,7 @@ def run(job: Job) -> dict[str, Any]:
             job.source, SCRIPT_NAME, script_dir=job.page_dir, cwd=job.page_dir,
             mesh_path=(job.models_dir,) if job.models_dir is not None else (),
             max_frames=limits.max_frames, max_pixels=limits.max_pixels)
-        engine.preflight(program, settings)
+        preflight.check(program, settings)
         images = [frame.image.copy() for frame in engine.frames(program, settings)]
     except CompileError as err:
         return {"ok": False, "diagnostics": [diagnostic_json(d) for d in err.diagnostics]}

@@ -1,0 +1,122 @@
+"""The checks before a render draws anything: what only the engine's side can check.
+
+Input: a compiled ``Program`` and the ``RenderSettings`` it will be rendered with.
+Knows: the canvas and memory limits, how many frames a render holds at once (``engine``'s
+workers and the writer's formats), where the outputs go (``output``) and what confines them
+(``files``), that mesh files must load, that MP4 needs its extra.
+Output: nothing, or ``CompileError`` with every problem pointing at the script; for the
+CLI, the missing-extra diagnostic alone (a set-up problem, exit 2).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import importlib.util
+from pathlib import Path
+
+from moviola import files, output
+from moviola.diagnostics import CompileError, Diagnostic, Severity, Span
+from moviola.engine import canvas_size, frame_indices, worker_count
+from moviola.interpreter import mesh_file
+from moviola.output import frame_path
+from moviola.program import ops
+from moviola.settings import RenderSettings
+
+
+def _wants_mp4(program: ops.Program, settings: RenderSettings) -> bool:
+    return program.animated and settings.write_files and settings.format == "mp4"
+
+
+def _escapes(program: ops.Program, settings: RenderSettings) -> list[Diagnostic]:
+    """The output paths that would leave the output folder through a symbolic link, or
+    replace a link (the compiler refused ``..`` and absolute paths already)."""
+    paths: list[tuple[Path, Span | None]] = []
+    for op in program.ops:
+        if isinstance(op, ops.Save):
+            rel = output.numbered(op.path, 0, program.frames) if program.animated else op.path
+            paths.append((settings.output_dir / rel, op.span))
+    if output.still_name(program, settings.output_name):
+        paths.append((settings.output_dir / settings.output_name, None))  # type: ignore[operator]
+    if program.animated:
+        paths.append((frame_path(program, settings, 0), None))
+        animation = output.animation_path(program, settings)
+        if animation is not None:
+            paths.append((animation, None))
+    out = []
+    for path, span in paths:
+        try:
+            files.confined(settings.output_dir, path)
+        except files.EscapeError as exc:
+            out.append(Diagnostic(Severity.ERROR, str(exc), span,
+                                  "--allow-anywhere lifts this"))
+        except OSError as exc:  # a name the system refuses (too long, a loop of links)
+            out.append(Diagnostic(Severity.ERROR, f"cannot write '{path}': "
+                                  f"{exc.strerror or exc}", span))
+    return out
+
+
+def frames_held(program: ops.Program, settings: RenderSettings) -> int:
+    """How many frames a render holds in memory at once, at most: every frame when there
+    are no files to read them back from or Pillow writes the animation (APNG, WebP); else
+    the runs under way on the workers and the writer's jobs (the GIF encoder keeps what
+    it holds within the limit by itself)."""
+    count = len(frame_indices(program, settings))
+    if not settings.write_files or settings.format in ("apng", "webp"):
+        return program.frames if settings.write_files else count
+    workers = worker_count(settings, count)
+    return min(count, 10 * workers + 4)
+
+
+def missing_extra(program: ops.Program, settings: RenderSettings) -> Diagnostic | None:
+    """The error for an output format whose optional package is not installed: a problem of
+    the set-up, not of the script (the CLI exits 2 for it, not 65)."""
+    if _wants_mp4(program, settings) and importlib.util.find_spec("imageio_ffmpeg") is None:
+        return Diagnostic(Severity.ERROR, "MP4 output needs the mp4 extra (imageio-ffmpeg)",
+                          hint="install it: pip install -e '.[mp4]' in a checkout, or "
+                               "pip install 'moviola[mp4]'; or choose --format gif")
+    return None
+
+
+def check(program: ops.Program, settings: RenderSettings) -> None:
+    """Check what only the engine can check before anything is drawn: mesh files load, the
+    canvas size override and the animation's memory are within limits. Raises
+    ``CompileError`` pointing at the script."""
+    from moviola.geometry.meshes import MeshError
+
+    diags: list[Diagnostic] = []
+    width, height = canvas_size(program, settings)
+    if width * height > settings.limits.max_pixels:
+        diags.append(Diagnostic(Severity.ERROR, f"canvas {width}x{height} is larger than the "
+                                f"limit of {settings.limits.max_pixels} pixels",
+                                hint="raise it with --max-pixels"))
+    held = frames_held(program, settings)
+    gib = held * width * height * 3 / 2**30
+    if program.animated and gib > settings.limits.max_animation_gib:
+        diags.append(Diagnostic(
+            Severity.ERROR, f"{held} frames of {width}x{height} held at once need {gib:.1f} "
+            f"GiB of memory, more than the limit of {settings.limits.max_animation_gib:g} GiB",
+            hint="render fewer frames or a smaller canvas (or with fewer workers, or to "
+                 "files: GIF, MP4 or frames), or raise it with --max-animation-gib"))
+    if program.animated and settings.frame_range is not None and not frame_indices(
+            program, settings):
+        start = settings.frame_range[0]
+        diags.append(Diagnostic(Severity.ERROR, f"the frames asked for start at {start}, after "
+                                f"the animation's last frame ({program.frames - 1})"))
+    for op in program.ops:
+        if isinstance(op, ops.Mesh):
+            try:
+                mesh_file(op.path, settings.limits.max_mesh_triangles)
+            except MeshError as exc:
+                diags.append(Diagnostic(Severity.ERROR, str(exc), op.span))
+    if settings.write_files and not settings.allow_anywhere:
+        diags.extend(_escapes(program, settings))
+    extra = missing_extra(program, settings)
+    if extra is not None:
+        diags.append(extra)
+    if diags:
+        sources = {}
+        if program.source_path is not None:
+            with contextlib.suppress(OSError):
+                sources[program.source_path] = Path(program.source_path).read_text(
+                    encoding="utf-8", errors="replace")
+        raise CompileError(diags, sources)
