@@ -4,7 +4,9 @@ scripts, so the property below compares something."""
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import gc
 import pickle
 from pathlib import Path
 
@@ -20,7 +22,8 @@ CORPUS = sorted((Path(__file__).parent / "course_corpus").glob("*.mdl"))
 # Arguments: plain ones the fast path takes, and the ones Lark lexes otherwise.
 ARGS = ["0", "1", "-2.5", ".5", "4.", "+3", "1e-3", "250", "1e999", "x", "y", "Z", "k",
         "shiny", "s.x", ".a", "_b", "flat", "Phong", "box", "BOX", "quit", "end", "linear",
-        "ease_in", "a/b.png", "out.ppm", "#c", "//c", ":", "1-2", "3x", "é", "ease_in out"]
+        "ease_in", "a/b.png", "out.ppm", "#c", "//c", ":", "1-2", "3x", "é", "ease_in out",
+        "1e", "1.2.3", "+-1", "-.e1", "e5", "E", "1e+", "5."]
 SEPARATORS = [" ", "  ", "\n", "\t", " // note\n", " # note\n", "\r\n", "\n\n", "",
               "/* block */"]
 
@@ -156,3 +159,21 @@ def test_a_closed_block_comment_leaves_the_rest_to_the_fast_path() -> None:
     assert reader.resume(0) == text.index("sphere")
     assert not parser._open_comment(text, 0, text.index("sphere"))
     assert parser._open_comment("save /*x\npush", 0, 9)
+
+
+@pytest.mark.parametrize("legacy", [False, True])
+def test_compiling_leaves_no_cyclic_garbage(legacy: bool) -> None:
+    """Found measuring 1M lines: the analyzer kept a dict of its own bound methods, a cycle
+    that held the whole syntax tree until the cyclic collector walked millions of objects
+    (a tenth of the compile). Every object of a compile is freed by its reference count."""
+    text = "constants c 1 1 1 1 1 1 1 1 1\npush move 1 2 3 k sphere c 0 0 0 5 pop\n" * 20
+    if legacy:
+        text = "ident\n" + text
+    gc.collect()
+    gc.disable()
+    try:
+        with contextlib.suppress(CompileError):
+            compile_source(text + "vary k 0 1 0 1 frames 2 basename b")
+        assert gc.collect() == 0
+    finally:
+        gc.enable()

@@ -63,9 +63,6 @@ class Analyzer:
         self.depth = 1
         self.first_drawing: Span | None = None
         self.index = 0
-        # The command table names each node's method; two commands may share one (curves).
-        self.handlers: dict[type, Callable[[Any], None]] = {
-            c.node: getattr(self, c.handler) for c in TABLE}
         self.legacy = False  # set by run(): the earlier assignments' form (compiler/legacy.py)
 
     # -- reporting -----------------------------------------------------------------------------
@@ -86,11 +83,7 @@ class Analyzer:
         commands = self.script.commands
         kinds = set(map(type, commands))  # the node classes used: rare commands' passes skipped
         first_use = legacy.first_use(commands) if kinds & {nodes.Ident, nodes.Apply} else None
-        if first_use is not None:
-            self.legacy = True
-            for kind in legacy.STACK_ONLY:
-                self.handlers[kind] = lambda c: self.diagnostics.append(
-                    legacy.no_stack(c, first_use))
+        handlers = self.handlers(first_use)
         finished, diags = finishes.read(commands) if nodes.Finish in kinds else ({}, [])
         self.diagnostics.extend(diags)
         for i, cmd in enumerate(commands):
@@ -102,8 +95,23 @@ class Analyzer:
                 self.symbols.define_coord_system(cmd.name, i)
         for index, cmd in enumerate(commands):
             self.index = index
-            self.handlers[type(cmd)](cmd)
+            handlers[type(cmd)](cmd)
         return self.finish(written=nodes.Frames in kinds)
+
+    def handlers(self, first_use: nodes.Ident | nodes.Apply | None
+                 ) -> dict[type, Callable[[Any], None]]:
+        """Each node class's method, as the command table names it (two commands may share
+        one: curves); with ``first_use``, the stack commands are refused (legacy form). Kept
+        by ``run`` alone: a dict of bound methods on the analyzer would be a reference cycle,
+        and the whole syntax tree would then wait for the cyclic collector to be freed."""
+        handlers: dict[type, Callable[[Any], None]] = {
+            c.node: getattr(self, c.handler) for c in TABLE}
+        if first_use is not None:
+            self.legacy = True
+            for kind in legacy.STACK_ONLY:
+                handlers[kind] = lambda c: self.diagnostics.append(
+                    legacy.no_stack(c, first_use))
+        return handlers
 
     def finish(self, written: bool) -> ops.Program:
         """The program, once every command is walked (``written``: the script has ``frames``)."""

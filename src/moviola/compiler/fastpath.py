@@ -44,9 +44,14 @@ from moviola.diagnostics import Span
 # The terminals of mdl.lark, as they lex between blanks (NUMBER ends before a name character).
 _WORD_END = r"(?![A-Za-z0-9_.])"
 _NUMBER = r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?" + _WORD_END
+# A number where one may stand: a run of the characters NUMBER is made of, one character-class
+# loop (NUMBER's alternation inside a counted group was three quarters of a command's match);
+# ``float`` refuses what is no NUMBER (over these characters its syntax is NUMBER's) and the
+# command goes to Lark. A separator or the end must follow, so NUMBER's word end holds.
+_DIGITS = r"[-+.0-9eE]+"
 # WS and COMMENT, taken whole as Lark's lexer takes them (atomic: a comment never gives back
-# its tail to be read as a name).
-_SEP = r"(?>(?:\s|//[^\n]*|\#[^\n]*)+)"
+# its tail to be read as a name); blanks before a token, the common case, by a loop of their own.
+_SEP = r"(?:[ \t]++(?![\s/\#])|(?>(?:\s|//[^\n]*|\#[^\n]*)+))"
 # A block comment is no separator here: where one starts, the fast path stops (so it never
 # reads into one; ``/*`` inside a line comment or a file name is no comment for Lark either).
 
@@ -56,22 +61,23 @@ _SEP = r"(?>(?:\s|//[^\n]*|\#[^\n]*)+)"
 _NAME = r"[A-Za-z_.][A-Za-z0-9_.]*"
 _MODE = "(?i:{}){}".format("|".join(sorted(SHADING_MODES, key=len, reverse=True)), _WORD_END)
 _FILENAME = r"(?!//|\#|/\*)\S+"  # at a comment's start, Lark lexes the comment
-_TOKEN = {"NUMBER": _NUMBER, "NAME": _NAME, "AXIS": _NAME, "MODE": _MODE,
+_TOKEN = {"NUMBER": _DIGITS, "NAME": _NAME, "AXIS": _NAME, "MODE": _MODE,
           "FILENAME": _FILENAME}
 # A command's keyword as Lark lexes one (ASCII; anything else goes to Lark), and a name that
 # Lark would lex as a number.
 _WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*" + _WORD_END)
 _NUMBER_AT = re.compile(_NUMBER)
-_RUN = re.compile(f"{_SEP}({_NUMBER})")  # the numbers of a run with comments between them
+_RUN = re.compile(f"{_SEP}({_DIGITS})")  # the numbers of a run with comments between them
 _KEYWORDS = frozenset(c.name for c in TABLE) | frozenset(STOP_WORDS)
 _LEAD = re.compile(r"(?>(?:\s|//[^\n]*|\#[^\n]*)*)")
 
 # How one command's match becomes its node: the node class, its arguments with what is fixed
 # filled in (defaults, the command's name), where the keyword's span goes and the keyword's
-# group, and a step per argument read from the match: (argument, kind, groups, where the
-# token's span goes or -1).
-Step = tuple[int, str, tuple[int, ...], int]
-Plan = tuple[type, list[Any], int, int, tuple[Step, ...]]
+# group; then per kind of argument (a loop each: no test of the kind per argument), where it
+# goes and its group: runs of numbers, single numbers, names (and whether an axis), and modes
+# and file names (whether lowered, where the token's span goes or -1).
+Plan = tuple[type, list[Any], int, int, tuple[tuple[int, int], ...], tuple[tuple[int, int], ...],
+             tuple[tuple[int, int, bool], ...], tuple[tuple[int, int, bool, int], ...]]
 
 
 def _supported(cmd: Command) -> bool:
@@ -161,15 +167,22 @@ def _plan(name: str, children: list[int | None], keyword: int) -> Plan:
                            for f in fields]
     if "command" in at:
         template[at["command"]] = name
-    steps = []
-    for field, child, count, kind, default, as_tuple, span_field in slots:
+    runs, numbers, names, others = [], [], [], []
+    for field, child, count, kind, default, _as_tuple, span_field in slots:
         template[at[field]] = default
-        groups = children[child - 1:child - 1 + count]
-        if groups[0] is not None:
-            step_kind = "RUN" if count > 1 else "NUMBERS" if as_tuple else kind
-            steps.append((at[field], step_kind, tuple(g for g in groups if g is not None),
-                          at[span_field] if span_field else -1))
-    return node, template, at["span"], keyword, tuple(steps)
+        group = children[child - 1]
+        if group is None:  # an easing: not in the pattern
+            continue
+        if count > 1:  # every run of numbers is a tuple (commands.Arg.as_tuple)
+            runs.append((at[field], group))
+        elif kind == "NUMBER":
+            numbers.append((at[field], group))
+        elif kind in ("NAME", "AXIS"):
+            names.append((at[field], group, kind == "AXIS"))
+        else:  # MODE, FILENAME
+            others.append((at[field], group, kind == "MODE", at[span_field] if span_field else -1))
+    return (node, template, at["span"], keyword, tuple(runs), tuple(numbers), tuple(names),
+            tuple(others))
 
 
 class _Lines:
@@ -265,40 +278,34 @@ def parse(text: str, filename: str) -> tuple[list[nodes.Command], int | None]:
 def _node(m: re.Match[str], plan: Plan, lines: _Lines, skip: int) -> Any:
     """The node of one matched command, as ``Builder.command`` makes it from Lark's tree
     (group ``skip`` left out: it is the next command's)."""
-    node, template, span_at, keyword, steps = plan
-    values = template.copy()
+    node, values, span_at, keyword, runs, numbers, names, others = plan
+    texts = (None, *m.groups())  # by group number
+    values = values.copy()
     start = m.start(keyword)
     values[span_at] = lines.span(start, m.end(keyword) - start)
-    for at, kind, groups, token_span_at in steps:
-        if kind == "RUN":
-            run = m.group(groups[0])
-            if run is not None:  # blanks alone between them, mostly: split is exact then
-                values[at] = _numbers(run.split() if "/" not in run and "#" not in run
-                                      else _RUN.findall(run))
-            continue
-        if kind == "NUMBERS":
-            texts = m.group(*groups)
-            if texts[0] is not None:
-                values[at] = _numbers(texts)
-            continue
-        text = m.group(groups[0])
-        if text is None or groups[0] == skip:
-            continue
-        if kind == "NUMBER":
-            if (number := float(text)) - number != 0:  # inf or nan: out of range
-                raise _Bail
-            values[at] = number
-        elif kind == "NAME" or kind == "AXIS":
-            values[at] = _name(text, m.start(groups[0]), lines, kind == "AXIS")
-        else:  # MODE, FILENAME
-            values[at] = text.lower() if kind == "MODE" else text
-        if token_span_at >= 0:
-            values[token_span_at] = lines.span(m.start(groups[0]), len(text))
+    for at, group in runs:
+        if (run := texts[group]) is not None:  # blanks alone between them, mostly: split is exact
+            values[at] = _numbers(run.split() if "/" not in run and "#" not in run
+                                  else _RUN.findall(run))
+    for at, group in numbers:
+        if (text := texts[group]) is not None:
+            values[at] = _numbers((text,))[0]
+    for at, group, axis in names:
+        if (text := texts[group]) is not None and group != skip:
+            values[at] = _name(text, m.start(group), lines, axis)
+    for at, group, lower, span_at in others:
+        if (text := texts[group]) is not None:
+            values[at] = text.lower() if lower else text
+            if span_at >= 0:
+                values[span_at] = lines.span(m.start(group), len(text))
     return node(*values)
 
 
 def _numbers(texts: Sequence[str]) -> tuple[float, ...]:
-    values = tuple(map(float, texts))
+    try:
+        values = tuple(map(float, texts))
+    except ValueError:  # no NUMBER ('1-2', 'e'): Lark lexes it and says what it is
+        raise _Bail from None
     total = sum(values)
     if total - total != 0 and not all(map(math.isfinite, values)):  # inf or nan: one is
         raise _Bail  # out of range (Lark's path says so)
