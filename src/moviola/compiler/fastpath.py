@@ -25,8 +25,8 @@ import functools
 import math
 import re
 from array import array
-from collections.abc import Sequence
-from typing import Any
+from collections.abc import Callable
+from typing import Any, cast
 
 from moviola.compiler import nodes
 from moviola.compiler.builder import layout
@@ -69,16 +69,8 @@ _WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*" + _WORD_END)
 _NUMBER_AT = re.compile(_NUMBER)
 _RUN = re.compile(f"{_SEP}({_DIGITS})")  # the numbers of a run with comments between them
 _KEYWORDS = frozenset(c.name for c in TABLE) | frozenset(STOP_WORDS)
+_NOT_NAMES = _KEYWORDS | RESERVED  # lowered: where a name stands, Lark's path decides
 _LEAD = re.compile(r"(?>(?:\s|//[^\n]*|\#[^\n]*)*)")
-
-# How one command's match becomes its node: the node class, its arguments with what is fixed
-# filled in (defaults, the command's name), where the keyword's span goes and the keyword's
-# group; then per kind of argument (a loop each: no test of the kind per argument), where it
-# goes and its group: runs of numbers, single numbers, names (and whether an axis), and modes
-# and file names (whether lowered, where the token's span goes or -1).
-Plan = tuple[type, list[Any], int, int, tuple[tuple[int, int], ...], tuple[tuple[int, int], ...],
-             tuple[tuple[int, int, bool], ...], tuple[tuple[int, int, bool, int], ...]]
-
 
 def _supported(cmd: Command) -> bool:
     kinds = {a.kind for a in args_of(cmd.syntax)}
@@ -112,43 +104,29 @@ def _trails(arg: Arg) -> bool:
 _SUPPORTED = {c.name: c for c in TABLE if _supported(c)}
 
 
+# A command's reader: at a position of the text (where its keyword is), its node and where it
+# ends; or None when its regex does not match there. It may raise ``_Bail``.
+Read = Callable[[str, int, "_Lines"], "tuple[Any, int] | None"]
+
+
 @functools.cache
-def _grammar(name: str) -> tuple[re.Pattern[str], Plan, int]:
-    """The regex of the supported command ``name``, how its match becomes a node, and the
-    group of its trailing optional name (0: none), made on the command's first use (a script
-    uses a few commands; Python's regex compiler is Python, ~1 ms a command)."""
+def _grammar(name: str) -> tuple[re.Pattern[str], Read]:
+    """The regex of the supported command ``name`` and its reader, made on the command's first
+    use (a script uses a few commands; Python's regex compiler is Python, ~1 ms a command)."""
     pattern, groups = _pattern(_SUPPORTED[name], 0)
     regex = re.compile(pattern)
     index = [None if g is None else regex.groupindex[g] for g in groups]
-    last = index[-1] if index and _trails(args_of(_SUPPORTED[name].syntax)[-1]) else None
-    return regex, _plan(name, index, regex.groupindex["c0_0"]), last or 0
+    return regex, _reader(name, regex, index)
 
 
-class _Known(dict[str, "tuple[re.Pattern[str], Plan, int] | None"]):
-    """A command's regex, plan and trailing group by its keyword as written (None: no command
-    the fast path takes); looked up once a keyword, not lowered and hashed each command."""
+class _Known(dict[str, "tuple[re.Pattern[str], Read] | None"]):
+    """A command's regex and reader by its keyword as written (None: no command the fast
+    path takes); looked up once a keyword, not lowered and hashed each command."""
 
-    def __missing__(self, word: str) -> tuple[re.Pattern[str], Plan, int] | None:
+    def __missing__(self, word: str) -> tuple[re.Pattern[str], Read] | None:
         name = word.lower()
         self[word] = found = _grammar(name) if name in _SUPPORTED else None
         return found
-
-
-def _match(text: str, pos: int, known: _Known) -> tuple[re.Match[str], Plan, int, int] | None:
-    """The supported command at ``pos``: its match, plan, end, and the group of its match
-    that is not its own (0: none); or None. A trailing optional name that Lark lexes as a
-    keyword or a number is the next command's start (``move 1 2 3`` then ``rotate``): the
-    command ends before it, as Lark ends it there (after the blanks before it)."""
-    word = _WORD.match(text, pos)
-    if word is None or (found := known[word.group()]) is None:
-        return None
-    regex, plan, last = found
-    m = regex.match(text, pos)
-    if m is None:
-        return None
-    if last and (tail := m.group(last)) is not None and _not_a_name(tail.lower()):
-        return m, plan, m.start(last), last
-    return m, plan, m.end(), 0
 
 
 def _not_a_name(lower: str) -> bool:
@@ -157,55 +135,41 @@ def _not_a_name(lower: str) -> bool:
     return lower in _KEYWORDS or (lower[0] == "." and _NUMBER_AT.match(lower) is not None)
 
 
-def _plan(name: str, children: list[int | None], keyword: int) -> Plan:
-    """``name``'s plan (``Plan``), from ``builder.layout``: the same fields from the same
-    children as ``Builder.command`` fills them."""
-    node, slots, _named = layout(name)
-    fields = dataclasses.fields(node)
-    at = {f.name: i for i, f in enumerate(fields)}
-    template: list[Any] = [None if f.default is dataclasses.MISSING else f.default
-                           for f in fields]
-    if "command" in at:
-        template[at["command"]] = name
-    runs, numbers, names, others = [], [], [], []
-    for field, child, count, kind, default, _as_tuple, span_field in slots:
-        template[at[field]] = default
-        group = children[child - 1]
-        if group is None:  # an easing: not in the pattern
-            continue
-        if count > 1:  # every run of numbers is a tuple (commands.Arg.as_tuple)
-            runs.append((at[field], group))
-        elif kind == "NUMBER":
-            numbers.append((at[field], group))
-        elif kind in ("NAME", "AXIS"):
-            names.append((at[field], group, kind == "AXIS"))
-        else:  # MODE, FILENAME
-            others.append((at[field], group, kind == "MODE", at[span_field] if span_field else -1))
-    return (node, template, at["span"], keyword, tuple(runs), tuple(numbers), tuple(names),
-            tuple(others))
-
-
 class _Lines:
-    """Line and column of positions met in increasing order, in time linear in the text."""
+    """Line and column of positions met mostly in increasing order, in time linear in the
+    text: the line of the last one is kept (its start and end), so a position on it or on the
+    next line costs no count."""
+
+    __slots__ = ("end", "filename", "line", "start", "text")
 
     def __init__(self, text: str, filename: str) -> None:
         self.text, self.filename = text, filename
-        self.pos, self.line, self.start = 0, 1, 0
+        self.line, self.start, self.end = 1, 0, self._end(0)
 
     def span(self, pos: int, length: int) -> Span:
-        if pos < self.pos:  # a position earlier in the same command: count from its start
-            self.pos, self.line, self.start = self._back(pos)
-        elif (newline := self.text.rfind("\n", self.pos, pos)) >= 0:
-            self.line += self.text.count("\n", self.pos, newline + 1)
-            self.start = newline + 1
-        self.pos = pos
+        if not self.start <= pos <= self.end:
+            self._seek(pos)
         col = pos - self.start + 1
-        return Span(self.filename, self.line, col, self.line, col + length)
+        return _new_span(Span, (self.filename, self.line, col, self.line, col + length))
 
-    def _back(self, pos: int) -> tuple[int, int, int]:
-        newlines = self.text.count("\n", pos, self.pos)
-        start = self.start if not newlines else self.text.rfind("\n", 0, pos) + 1
-        return pos, self.line - newlines, start
+    def _end(self, pos: int) -> int:
+        end = self.text.find("\n", pos)
+        return len(self.text) if end < 0 else end
+
+    def _seek(self, pos: int) -> None:
+        text = self.text
+        if pos < self.start:  # back: an earlier position (``line_of``, ``resume``)
+            self.line -= text.count("\n", pos, self.start)
+        elif pos <= (end := self._end(self.end + 1)):  # the next line, the usual case
+            self.line, self.start, self.end = self.line + 1, self.end + 1, end
+            return
+        else:
+            self.line += text.count("\n", self.end, pos)
+        self.start, self.end = text.rfind("\n", 0, pos) + 1, self._end(pos)
+
+
+# A span made as the tuple it is (Span's own __new__ is Python: a frame a span).
+_new_span = cast(Callable[[type[Span], tuple[str, int, int, int, int]], Span], tuple.__new__)
 
 
 class _Bail(Exception):
@@ -225,19 +189,20 @@ class Reader:
         """The commands from ``pos`` on, where each starts (each ends where the next starts,
         the last where reading stopped), and the position of the first command it cannot
         take (None: it read to the end)."""
-        text, known = self.text, self.known
+        text, known, lines = self.text, self.known, self.lines
         pos, end = _LEAD.match(text, pos).end(), len(text)  # type: ignore[union-attr]
         out: list[nodes.Command] = []
         starts = array("q")  # not a tuple a command: 8 bytes, not 100
         try:
             while pos < end:
-                found = _match(text, pos, known)
-                if found is None:
+                word = _WORD.match(text, pos)
+                if word is None or (found := known[word.group()]) is None:
                     return out, starts, pos
-                m, plan, stop, skip = found
-                out.append(_node(m, plan, self.lines, skip))
+                if (made := found[1](text, pos, lines)) is None:
+                    return out, starts, pos
+                out.append(made[0])
                 starts.append(pos)
-                pos = stop
+                pos = made[1]
         except _Bail:
             return out, starts, pos
         return out, starts, None
@@ -248,6 +213,12 @@ class Reader:
     def line_of(self, pos: int) -> int:
         return self.lines.span(pos, 0).line
 
+    def takes(self, pos: int) -> bool:
+        """Whether the regex of a command the fast path takes matches at ``pos``."""
+        word = _WORD.match(self.text, pos)
+        found = None if word is None else self.known[word.group()]
+        return found is not None and found[0].match(self.text, pos) is not None
+
     def resume(self, pos: int) -> int | None:
         """The start of the first line after ``pos``'s whose first command the fast path
         takes, or None."""
@@ -255,7 +226,7 @@ class Reader:
         start = text.find("\n", pos) + 1
         while 0 < start < end:
             first = _LEAD.match(text, start).end()  # type: ignore[union-attr]
-            if first < end and _match(text, first, self.known) is not None:
+            if first < end and self.takes(first):
                 return start
             start = text.find("\n", max(first, start)) + 1
         return None
@@ -275,45 +246,89 @@ def parse(text: str, filename: str) -> tuple[list[nodes.Command], int | None]:
     return out, starts[-1]
 
 
-def _node(m: re.Match[str], plan: Plan, lines: _Lines, skip: int) -> Any:
-    """The node of one matched command, as ``Builder.command`` makes it from Lark's tree
-    (group ``skip`` left out: it is the next command's)."""
-    node, values, span_at, keyword, runs, numbers, names, others = plan
-    texts = (None, *m.groups())  # by group number
-    values = values.copy()
-    start = m.start(keyword)
-    values[span_at] = lines.span(start, m.end(keyword) - start)
-    for at, group in runs:
-        if (run := texts[group]) is not None:  # blanks alone between them, mostly: split is exact
-            values[at] = _numbers(run.split() if "/" not in run and "#" not in run
-                                  else _RUN.findall(run))
-    for at, group in numbers:
-        if (text := texts[group]) is not None:
-            values[at] = _numbers((text,))[0]
-    for at, group, axis in names:
-        if (text := texts[group]) is not None and group != skip:
-            values[at] = _name(text, m.start(group), lines, axis)
-    for at, group, lower, span_at in others:
-        if (text := texts[group]) is not None:
-            values[at] = text.lower() if lower else text
-            if span_at >= 0:
-                values[span_at] = lines.span(m.start(group), len(text))
-    return node(*values)
-
-
-def _numbers(texts: Sequence[str]) -> tuple[float, ...]:
+def _run(text: str) -> tuple[float, ...]:
+    """The numbers of a run (blanks alone between them, mostly: then split is exact)."""
     try:
-        values = tuple(map(float, texts))
+        values = tuple(map(float, text.split() if "/" not in text and "#" not in text
+                           else _RUN.findall(text)))
     except ValueError:  # no NUMBER ('1-2', 'e'): Lark lexes it and says what it is
         raise _Bail from None
-    total = sum(values)
-    if total - total != 0 and not all(map(math.isfinite, values)):  # inf or nan: one is
-        raise _Bail  # out of range (Lark's path says so)
+    if _may_overflow(text) and not all(map(math.isfinite, values)):
+        raise _Bail  # out of range: Lark's path says so
     return values
+
+
+def _number(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise _Bail from None
+    if _may_overflow(text) and not math.isfinite(value):
+        raise _Bail
+    return value
+
+
+def _may_overflow(text: str) -> bool:
+    """Whether a number of ``text`` may be too large for a float: only with an exponent or
+    more than 308 digits (``float`` gives inf, never nan, for a NUMBER)."""
+    return len(text) > 300 or "e" in text or "E" in text
 
 
 def _name(text: str, pos: int, lines: _Lines, axis: bool) -> nodes.Name:
     lower = text.lower()
-    if lower in RESERVED or (axis and lower not in ("x", "y", "z")) or _not_a_name(lower):
+    if lower in _NOT_NAMES or (lower[0] == "." and _NUMBER_AT.match(lower) is not None
+                               ) or (axis and lower not in ("x", "y", "z")):
         raise _Bail
     return nodes.Name(lower if axis else text, lines.span(pos, len(text)))
+
+
+def _trailing(text: str, pos: int, lines: _Lines) -> nodes.Name | None:
+    """A trailing optional name, or None where Lark lexes it as a keyword or a number: the
+    next command starts there (``move 1 2 3`` then ``rotate``)."""
+    return None if _not_a_name(text.lower()) else _name(text, pos, lines, False)
+
+
+def _reader(name: str, regex: re.Pattern[str], index: list[int | None]) -> Read:
+    """``name``'s reader (``Read``), written as Python and compiled once, as ``dataclasses``
+    writes an ``__init__``: each field of the node in a statement from its group, the same
+    fields from the same children as ``Builder.command`` fills them from Lark's (by
+    ``builder.layout``); a loop over a plan of the fields was a third of the fast path. A
+    trailing optional name that Lark lexes as a keyword or a number is the next command's
+    start (``move 1 2 3`` then ``rotate``): the command ends before it, as Lark ends it."""
+    node, slots, _named = layout(name)
+    last = index[-1] if index and _trails(args_of(_SUPPORTED[name].syntax)[-1]) else None
+    env: dict[str, Any] = {"_match": regex.match, "_node": node, "_run": _run, "_name": _name,
+                           "_number": _number, "_trailing": _trailing}
+    values = {f.name: None if f.default is dataclasses.MISSING else f.default
+              for f in dataclasses.fields(node)}
+    values["command"] = name
+    code = {field: f"d_{field}" for field in values}
+    code["span"] = "span"
+    body = ["m = _match(text, pos)", "if m is None:", "    return None", "g = m.groups()",
+            "stop = m.end()", f"span = lines.span(pos, len(g[{regex.groupindex['c0_0'] - 1}]))"]
+    for field, child, count, kind, default, _as_tuple, span_field in slots:
+        values[field], group = default, index[child - 1]
+        if group is None:  # an easing: not in the pattern
+            continue
+        raw, code[field] = f"g[{group - 1}]", f"v_{field}"
+        made = ("_run(t)" if count > 1 else "_number(t)" if kind == "NUMBER"
+                else f"_name(t, m.start({group}), lines, {kind == 'AXIS'})" if kind != "MODE"
+                and kind != "FILENAME" else "t.lower()" if kind == "MODE" else "t")
+        body.append(f"t = {raw}")
+        if group == last:  # Lark ends the command before it (after the blanks before it)
+            body += ["if t is None:", f"    v_{field} = d_{field}",
+                     f"elif (v_{field} := _trailing(t, m.start({group}), lines)) is None:",
+                     f"    stop, v_{field} = m.start({group}), d_{field}"]
+        else:
+            body.append(f"v_{field} = d_{field} if t is None else {made}")
+        if span_field:
+            code[span_field] = f"v_{span_field}"
+            body.append(f"v_{span_field} = d_{span_field} if t is None else "
+                        f"lines.span(m.start({group}), len(t))")
+    env.update((f"d_{field}", value) for field, value in values.items())
+    fields = ", ".join(code[f.name] for f in dataclasses.fields(node))
+    source = "\n    ".join([f"def read_{name}(text, pos, lines):", *body,
+                           f"return _node({fields}), stop"])
+    exec(source, env)  # noqa: S102 (our own source, from the command table)
+    reader: Read = env[f"read_{name}"]
+    return reader

@@ -65,6 +65,8 @@ class SymbolTable:
         if not defs:
             return DEFAULT_MATERIAL, self._once("constants", name, lambda: _undefined(
                 "constants", name, list(self.materials), "the default material is used"))
+        if len(defs) == 1:  # the usual case
+            return defs[0][1], None
         # Definitions are made in script order: the one in effect is found by bisection (a
         # scan would make a script that redefines one name on every line quadratic).
         above = bisect.bisect_left(defs, index, key=lambda entry: entry[0].index)

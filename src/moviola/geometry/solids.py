@@ -106,7 +106,7 @@ class SolidKind:
     def suspicious(self, numbers: Sequence[float]) -> list[str]:
         """Sizes the script may not mean (negative or zero), each with what is drawn instead:
         the compiler's warnings. Points (``center``, ``corner``, ``base``) may be anything."""
-        if all(numbers[i] > 0 for i in self.sizes):  # the usual case, in a tenth of the time
+        if min(map(numbers.__getitem__, self.sizes), default=1) > 0:  # the usual case, fast
             return []
         notes: list[str] = []
         at = 0
