@@ -48,19 +48,23 @@ _NUMBER = r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?" + _WORD_END
 # loop (NUMBER's alternation inside a counted group was three quarters of a command's match);
 # ``float`` refuses what is no NUMBER (over these characters its syntax is NUMBER's) and the
 # command goes to Lark. A separator or the end must follow, so NUMBER's word end holds.
-_DIGITS = r"[-+.0-9eE]+"
+_DIGITS = r"[-+.0-9eE]++"
 # WS and COMMENT, taken whole as Lark's lexer takes them (atomic: a comment never gives back
-# its tail to be read as a name); blanks before a token, the common case, by a loop of their own.
-_SEP = r"(?:[ \t]++(?![\s/\#])|(?>(?:\s|//[^\n]*|\#[^\n]*)+))"
+# its tail to be read as a name).
+_SEP = r"(?>(?:\s|//[^\n]*|\#[^\n]*)+)"
+# The separator before a token: blanks alone first, the common case, one character-class loop
+# (a token starts with none of \s, ``//``, ``#``: where it matches after them, they were the
+# whole separator); else the whole separator.
+_GAP = rf"(?:[ \t]++|{_SEP})"
 # A block comment is no separator here: where one starts, the fast path stops (so it never
 # reads into one; ``/*`` inside a line comment or a file name is no comment for Lark either).
 
 # A name where Lark would lex a name. Lark's lexer prefers NUMBER and a keyword to a name: a
 # token here that lexes as either is refused after the match (``_name``: the line goes to Lark),
 # not by a look-ahead in the pattern, which made every pattern ten times as long to compile.
-_NAME = r"[A-Za-z_.][A-Za-z0-9_.]*"
+_NAME = r"[A-Za-z_.][A-Za-z0-9_.]*+"
 _MODE = "(?i:{}){}".format("|".join(sorted(SHADING_MODES, key=len, reverse=True)), _WORD_END)
-_FILENAME = r"(?!//|\#|/\*)\S+"  # at a comment's start, Lark lexes the comment
+_FILENAME = r"(?!//|\#|/\*)\S++"  # at a comment's start, Lark lexes the comment
 _TOKEN = {"NUMBER": _DIGITS, "NAME": _NAME, "AXIS": _NAME, "MODE": _MODE,
           "FILENAME": _FILENAME}
 # A command's keyword as Lark lexes one (ASCII; anything else goes to Lark), and a name that
@@ -77,24 +81,25 @@ def _supported(cmd: Command) -> bool:
     return not cmd.rule and kinds <= {*_TOKEN, "EASING"}
 
 
-def _pattern(cmd: Command, number: int) -> tuple[str, list[str | None]]:
-    """The regex of ``cmd`` (its groups named ``c{number}_{child}``) and, per child of its
-    rule, its group's name."""
-    parts = [f"(?P<c{number}_0>(?i:{cmd.name}){_WORD_END})"]
+def _pattern(cmd: Command) -> tuple[str, list[str | None]]:
+    """The regex of ``cmd`` (the keyword's group named ``kw``, the others ``a{child}``; a
+    token is followed by a separator or the end, so its loop never gives back) and, per child
+    of its rule, its group's name."""
+    parts = [f"(?P<kw>(?i:{cmd.name}){_WORD_END})"]
     groups: list[str | None] = []
     for arg in args_of(cmd.syntax):
         if arg.kind == "EASING":  # left out: a word after vary's numbers goes to Lark
             groups.append(None)
             continue
-        name = f"c{number}_{len(groups) + 1}"
+        name = f"a{len(groups) + 1}"
         if arg.count > 1:  # a run of numbers, one group (unrolled, it took 5x as long to compile)
             groups += [name] + [None] * (arg.count - 1)
-            piece = f"(?P<{name}>(?:{_SEP}{_TOKEN[arg.kind]}){{{arg.count}}})"
+            piece = f"(?P<{name}>(?:{_GAP}{_TOKEN[arg.kind]}){{{arg.count}}})"
         else:
             groups.append(name)
-            piece = f"{_SEP}(?P<{name}>{_TOKEN[arg.kind]})"
+            piece = f"{_GAP}(?P<{name}>{_TOKEN[arg.kind]})"
         parts.append(f"(?:{piece})?" if arg.optional else piece)
-    return f"(?P<c{number}>{''.join(parts)}(?:{_SEP}|\\Z))", groups
+    return f"{''.join(parts)}(?:{_SEP}|\\Z)", groups
 
 
 def _trails(arg: Arg) -> bool:
@@ -113,7 +118,7 @@ Read = Callable[[str, int, "_Lines"], "tuple[Any, int] | None"]
 def _grammar(name: str) -> tuple[re.Pattern[str], Read]:
     """The regex of the supported command ``name`` and its reader, made on the command's first
     use (a script uses a few commands; Python's regex compiler is Python, ~1 ms a command)."""
-    pattern, groups = _pattern(_SUPPORTED[name], 0)
+    pattern, groups = _pattern(_SUPPORTED[name])
     regex = re.compile(pattern)
     index = [None if g is None else regex.groupindex[g] for g in groups]
     return regex, _reader(name, regex, index)
@@ -305,7 +310,7 @@ def _reader(name: str, regex: re.Pattern[str], index: list[int | None]) -> Read:
     code = {field: f"d_{field}" for field in values}
     code["span"] = "span"
     body = ["m = _match(text, pos)", "if m is None:", "    return None", "g = m.groups()",
-            "stop = m.end()", f"span = lines.span(pos, len(g[{regex.groupindex['c0_0'] - 1}]))"]
+            "stop = m.end()", f"span = lines.span(pos, len(g[{regex.groupindex['kw'] - 1}]))"]
     for field, child, count, kind, default, _as_tuple, span_field in slots:
         values[field], group = default, index[child - 1]
         if group is None:  # an easing: not in the pattern
