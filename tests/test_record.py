@@ -65,3 +65,39 @@ def test_another_class_is_never_equal() -> None:
     span = None
     assert nodes.Push(span) != nodes.Pop(span)  # type: ignore[arg-type]
     assert nodes.Push(span) != (span,)  # type: ignore[arg-type]
+
+
+def _plain_signature(function: Any) -> list[tuple[str, Any, Any]]:
+    return [(p.name, p.kind, p.default) for p in
+            inspect.signature(function, follow_wrapped=False).parameters.values()]
+
+
+@pytest.mark.parametrize("cls", CLASSES, ids=lambda c: f"{c.__module__}.{c.__qualname__}")
+def test_the_faster_init_takes_what_the_dataclass_one_takes(cls: type) -> None:
+    """On a class's first instance its ``__init__`` becomes one setting the slots directly
+    (``record._slot_init``): the same parameters, in order, with the same defaults; the same
+    fields however it is called. Only a class with a default factory keeps the generated one
+    (which the faster one keeps as ``__wrapped__``)."""
+    fields = dataclasses.fields(cls)
+    values = [object() for _ in fields]
+    by_position = cls(*values)
+    by_keyword = cls(**{f.name: v for f, v in zip(fields, values, strict=True)})
+    assert [getattr(by_position, f.name) for f in fields] == values
+    assert [getattr(by_keyword, f.name) for f in fields] == values
+    init = cls.__dict__["__init__"]
+    generated = getattr(init, "__wrapped__", init)
+    code = generated.__code__
+    assert "__dataclass_builtins_object__" in code.co_names + code.co_freevars
+    factory = any(f.default_factory is not dataclasses.MISSING for f in fields)
+    assert (init is generated) == factory
+    assert _plain_signature(init) == _plain_signature(generated)
+    required = [f for f in fields if f.default is dataclasses.MISSING
+                and f.default_factory is dataclasses.MISSING]
+    if required:
+        with pytest.raises(TypeError, match="missing"):
+            cls()
+    with pytest.raises(TypeError):
+        cls(*values, None)
+    defaulted = cls(*values[:len(required)])
+    assert all(getattr(defaulted, f.name) == f.default for f in fields[len(required):]
+               if f.default_factory is dataclasses.MISSING)
