@@ -109,9 +109,10 @@ def _trails(arg: Arg) -> bool:
 _SUPPORTED = {c.name: c for c in TABLE if _supported(c)}
 
 
-# A command's reader: at a position of the text (where its keyword is), its node and where it
-# ends; or None when its regex does not match there. It may raise ``_Bail``.
-Read = Callable[[str, int, "_Lines"], "tuple[Any, int] | None"]
+# A command's reader: at a position of the text (where its keyword is), it appends its node to
+# the list and gives where the command ends; or -1 when its regex does not match there. It may
+# raise ``_Bail``.
+Read = Callable[[str, int, "_Lines", list[Any]], int]
 
 
 @functools.cache
@@ -124,20 +125,14 @@ def _grammar(name: str) -> tuple[re.Pattern[str], Read]:
     return regex, _reader(name, regex, index)
 
 
-class _Known(dict[str, "tuple[re.Pattern[str], Read] | None"]):
-    """A command's regex and reader by its keyword as written (None: no command the fast
-    path takes); looked up once a keyword, not lowered and hashed each command."""
+class _Known(dict[str, "Read | None"]):
+    """A command's reader by its keyword as written (None: no command the fast path takes);
+    looked up once a keyword, not lowered and hashed each command."""
 
-    def __missing__(self, word: str) -> tuple[re.Pattern[str], Read] | None:
+    def __missing__(self, word: str) -> Read | None:
         name = word.lower()
-        self[word] = found = _grammar(name) if name in _SUPPORTED else None
+        self[word] = found = _grammar(name)[1] if name in _SUPPORTED else None
         return found
-
-
-def _not_a_name(lower: str) -> bool:
-    """Whether Lark lexes ``lower`` (a match of ``_NAME``, lower-cased) as a keyword or a
-    number."""
-    return lower in _KEYWORDS or (lower[0] == "." and _NUMBER_AT.match(lower) is not None)
 
 
 class _Lines:
@@ -152,7 +147,9 @@ class _Lines:
         self.line, self.start, self.end = 1, 0, self._end(0)
 
     def span(self, pos: int, length: int) -> Span:
-        if not self.start <= pos <= self.end:
+        if pos > self.end and pos <= (end := self._end(self.end + 1)):  # the next line
+            self.line, self.start, self.end = self.line + 1, self.end + 1, end
+        elif not self.start <= pos <= self.end:
             self._seek(pos)
         col = pos - self.start + 1
         return _new_span(Span, (self.filename, self.line, col, self.line, col + length))
@@ -162,12 +159,11 @@ class _Lines:
         return len(self.text) if end < 0 else end
 
     def _seek(self, pos: int) -> None:
+        """To the line of ``pos``, before the current one (``line_of``, ``resume``) or more than
+        one line after it."""
         text = self.text
-        if pos < self.start:  # back: an earlier position (``line_of``, ``resume``)
+        if pos < self.start:
             self.line -= text.count("\n", pos, self.start)
-        elif pos <= (end := self._end(self.end + 1)):  # the next line, the usual case
-            self.line, self.start, self.end = self.line + 1, self.end + 1, end
-            return
         else:
             self.line += text.count("\n", self.end, pos)
         self.start, self.end = text.rfind("\n", 0, pos) + 1, self._end(pos)
@@ -201,13 +197,12 @@ class Reader:
         try:
             while pos < end:
                 word = _WORD.match(text, pos)
-                if word is None or (found := known[word.group()]) is None:
+                if word is None or (read := known[word.group()]) is None:
                     return out, starts, pos
-                if (made := found[1](text, pos, lines)) is None:
+                if (stop := read(text, pos, lines, out)) < 0:
                     return out, starts, pos
-                out.append(made[0])
                 starts.append(pos)
-                pos = made[1]
+                pos = stop
         except _Bail:
             return out, starts, pos
         return out, starts, None
@@ -221,8 +216,8 @@ class Reader:
     def takes(self, pos: int) -> bool:
         """Whether the regex of a command the fast path takes matches at ``pos``."""
         word = _WORD.match(self.text, pos)
-        found = None if word is None else self.known[word.group()]
-        return found is not None and found[0].match(self.text, pos) is not None
+        name = "" if word is None else word.group().lower()
+        return name in _SUPPORTED and _grammar(name)[0].match(self.text, pos) is not None
 
     def resume(self, pos: int) -> int | None:
         """The start of the first line after ``pos``'s whose first command the fast path
@@ -290,7 +285,12 @@ def _name(text: str, pos: int, lines: _Lines, axis: bool) -> nodes.Name:
 def _trailing(text: str, pos: int, lines: _Lines) -> nodes.Name | None:
     """A trailing optional name, or None where Lark lexes it as a keyword or a number: the
     next command starts there (``move 1 2 3`` then ``rotate``)."""
-    return None if _not_a_name(text.lower()) else _name(text, pos, lines, False)
+    lower = text.lower()
+    if lower in _KEYWORDS or (lower[0] == "." and _NUMBER_AT.match(lower) is not None):
+        return None
+    if lower in RESERVED:
+        raise _Bail
+    return nodes.Name(text, lines.span(pos, len(text)))
 
 
 def _reader(name: str, regex: re.Pattern[str], index: list[int | None]) -> Read:
@@ -309,7 +309,7 @@ def _reader(name: str, regex: re.Pattern[str], index: list[int | None]) -> Read:
     values["command"] = name
     code = {field: f"d_{field}" for field in values}
     code["span"] = "span"
-    body = ["m = _match(text, pos)", "if m is None:", "    return None", "g = m.groups()",
+    body = ["m = _match(text, pos)", "if m is None:", "    return -1", "g = m.groups()",
             "stop = m.end()", f"span = lines.span(pos, len(g[{regex.groupindex['kw'] - 1}]))"]
     for field, child, count, kind, default, _as_tuple, span_field in slots:
         values[field], group = default, index[child - 1]
@@ -332,8 +332,8 @@ def _reader(name: str, regex: re.Pattern[str], index: list[int | None]) -> Read:
                         f"lines.span(m.start({group}), len(t))")
     env.update((f"d_{field}", value) for field, value in values.items())
     fields = ", ".join(code[f.name] for f in dataclasses.fields(node))
-    source = "\n    ".join([f"def read_{name}(text, pos, lines):", *body,
-                           f"return _node({fields}), stop"])
+    source = "\n    ".join([f"def read_{name}(text, pos, lines, out):", *body,
+                           f"out.append(_node({fields}))", "return stop"])
     exec(source, env)  # noqa: S102 (our own source, from the command table)
     reader: Read = env[f"read_{name}"]
     return reader
