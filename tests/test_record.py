@@ -101,3 +101,32 @@ def test_the_faster_init_takes_what_the_dataclass_one_takes(cls: type) -> None:
     defaulted = cls(*values[:len(required)])
     assert all(getattr(defaulted, f.name) == f.default for f in fields[len(required):]
                if f.default_factory is dataclasses.MISSING)
+
+
+def test_a_kept_first_init_and_a_field_named_self() -> None:
+    """Found by review: an ``__init__`` kept from before the first instance still works (and
+    puts the faster one in place once); a field named ``self`` keeps dataclass's own."""
+
+    @dataclasses.dataclass(frozen=True, slots=True, eq=False, repr=False)
+    class Pair(Record):
+        """Two values."""
+
+        left: int
+        right: int = 2
+
+    @dataclasses.dataclass(frozen=True, slots=True, eq=False, repr=False)
+    class Odd(Record):
+        """A field named self."""
+
+        self: int
+
+    kept = Pair.__init__
+    first = Pair(1)
+    faster = Pair.__dict__["__init__"]
+    assert faster is not kept and faster.__name__ == "__init__"
+    again = object.__new__(Pair)
+    kept(again, 3, right=4)
+    assert (first.left, first.right, again.left, again.right) == (1, 2, 3, 4)
+    assert Pair.__dict__["__init__"] is faster
+    assert Odd(self=5).self == 5 and "__dataclass_builtins_object__" in (
+        Odd.__dict__["__init__"].__code__.co_freevars + Odd.__dict__["__init__"].__code__.co_names)

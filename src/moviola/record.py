@@ -65,11 +65,16 @@ def _upgrading(cls: type) -> Any:
     its first call: a class a run never makes costs nothing."""
     generated = cls.__dict__["__init__"]
 
-    def __init__(self: Any, *args: Any, **kwargs: Any) -> None:
-        init = _slot_init(cls) or generated
-        setattr(cls, "__init__", init)  # noqa: B010
+    def __init__(self: Any, /, *args: Any, **kwargs: Any) -> None:
+        init = cls.__dict__["__init__"]
+        if getattr(init, "_upgrading", False):  # not yet put in place (or a kept reference)
+            init = _slot_init(cls) or generated
+            setattr(cls, "__init__", init)  # noqa: B010
         init(self, *args, **kwargs)
 
+    # Marked, not compared with itself: a function naming itself is a cycle (garbage once
+    # replaced, for the cyclic collector).
+    __init__._upgrading = True  # type: ignore[attr-defined]
     __init__.__wrapped__ = generated  # type: ignore[attr-defined]  # its signature, for help()
     __init__.__qualname__ = generated.__qualname__
     return __init__
@@ -78,20 +83,23 @@ def _upgrading(cls: type) -> Any:
 def _slot_init(cls: type) -> Any:
     """``cls``'s ``__init__`` setting its slots by their descriptors (its fields in order, with
     their defaults), or None where ``dataclass``'s must stay (a field with a factory, one not
-    in ``__init__`` or keyword-only, an ``InitVar``, ``__post_init__``, a field not a slot,
-    more fields than there are templates)."""
+    in ``__init__`` or keyword-only, an ``InitVar``, ``__post_init__``, a field not a slot
+    or named ``self``, more fields than there are templates)."""
     fields = dataclasses.fields(cls)
     plain = all(f.init and not f.kw_only and f.default_factory is dataclasses.MISSING
                 and f.name in cls.__dict__["__slots__"] for f in fields)
     if (not plain or len(fields) != len(cls.__dict__["__dataclass_fields__"])
-            or not 0 < len(fields) <= len(_TEMPLATES) or hasattr(cls, "__post_init__")):
+            or not 0 < len(fields) <= len(_TEMPLATES) or hasattr(cls, "__post_init__")
+            or "self" in (f.name for f in fields)):
         return None
     init = _TEMPLATES[len(fields) - 1](*[cls.__dict__[f.name].__set__ for f in fields])
     # The template's parameters renamed to the fields (they are called by keyword too).
-    init.__code__ = init.__code__.replace(co_varnames=("self", *(f.name for f in fields)))
+    init.__code__ = init.__code__.replace(co_varnames=("self", *(f.name for f in fields)),
+                                          co_name="__init__")
     init.__defaults__ = tuple(f.default for f in fields
                               if f.default is not dataclasses.MISSING) or None
-    init.__qualname__ = f"{cls.__qualname__}.__init__"
+    init.__name__, init.__qualname__ = "__init__", f"{cls.__qualname__}.__init__"
+    init.__module__ = cls.__module__
     init.__wrapped__ = cls.__dict__["__init__"].__wrapped__  # the generated one, for help()
     return init
 

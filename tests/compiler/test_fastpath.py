@@ -177,3 +177,19 @@ def test_compiling_leaves_no_cyclic_garbage(legacy: bool) -> None:
         assert gc.collect() == 0
     finally:
         gc.enable()
+
+
+@pytest.mark.parametrize("text", ["ſphere 0 0 0 1", "conſtants c 1 1", "move 1 2 3 ſphere",
+                                  "quıt", "ſhading flat", "shading ſlat", "\u212aelvin",
+                                  "frames 2 basename b vary k 0 1 0 1 eaſe_in"])
+def test_letters_that_fold_to_ascii_are_no_keywords(text: str) -> None:
+    """Found by review: Python's case-insensitive regexes take ``ſ`` for ``s``, ``ı`` for
+    ``i``, the Kelvin sign for ``k``; so ``ſphere`` was a sphere and ``conſtants`` a
+    traceback (KeyError). The course's lexer is ASCII: they are unknown words, with the word
+    as written in the message; both paths agree."""
+    with pytest.raises(CompileError) as err:
+        compile_source(text, "f.mdl")
+    assert all(d.span is not None for d in err.value.diagnostics if d.is_error)
+    assert parser.parse_all(text, "f.mdl") == lark_alone(text, "f.mdl")
+    if text.startswith("con"):
+        assert "unknown command 'conſtants'" in str(err.value)

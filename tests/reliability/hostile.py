@@ -144,6 +144,10 @@ def _scripts(folder: Path) -> dict[str, Case]:
         "ten-mb-line": _check(folder, "push move 1 2 3 box 0 0 0 1 1 1 pop " * 300_000, {0}),
         "million-lines": _check(folder, "box 0 0 0 1 1 1\n" * 1_000_000, {0}),
         "million-errors": _render(folder, "sphre 1 2 3\n" * 1_000_000),
+        # A command that fails at its end after wide separators: found by review, the fast
+        # path's regex tried each separator two ways (2^k tries), ~15 s here; now ~0.1 s.
+        "wide-gaps": _render(folder, "push\n" + ("constants c" + (" " * 200 + "1") * 9
+                                                  + "x\n") * 2000),
         "control-bytes": _render(folder, b"sphere 0 0 0 5 \x00\x1b[2J\x07\x9b"),
         "not-utf8": _render(folder, b"sphere 0 0 0 5\n\xff\xfe\xfd"),
         "huge-steps": _render(folder, "sphere 5 5 0 3", "--steps", "2000000", codes={2}),

@@ -234,30 +234,32 @@ def _rule_body(arg: Arg) -> str:
 def grammar_rules() -> str:
     """The Lark text of every command: ``?command``, one rule each, the keyword terminals.
 
-    Keywords are case-insensitive regexes that end at a word boundary (so ``spheres`` is a
-    name): Lark's own ``"sphere"i`` would lex ``spheres`` as ``sphere`` + ``s`` in the parser
-    states that accept a keyword but no name. Priority 2 makes a keyword win over NAME."""
+    Keywords are case-insensitive regexes, in ASCII only (``ſphere`` is no ``sphere``: Python's
+    full case folding takes ``ſ`` for ``s``, the course's lexer does not), that end at a word
+    boundary (so ``spheres`` is a name): Lark's own ``"sphere"i`` would lex ``spheres`` as
+    ``sphere`` + ``s`` in the parser states that accept a keyword but no name. Priority 2
+    makes a keyword win over NAME."""
     lines = ["?command: " + " | ".join(COMMANDS)]
     for cmd in TABLE:
         body = " ".join(_rule_body(a) for a in args_of(cmd.syntax))
         lines.append(f"{cmd.name}: " + (cmd.rule or f"{cmd.name.upper()} {body}".rstrip()))
     for name in COMMANDS:
-        lines.append(f"{name.upper()}.2: /{name}{_WORD_END}/i")
+        lines.append(f"{name.upper()}.2: /(?ai:{name}){_WORD_END}/")
     # The word after `mesh` (a file, or the constants before `:FILE`): any run of non-blank
     # characters but `:` that is not a keyword (`mesh` then `sphere …` is a mesh with no file).
     # Accepted only right after `mesh`; the low priority keeps it out of the tokens Lark's
     # fallback lexer makes for an error message (there FILENAME, the same run, wins).
     keywords = "|".join((*COMMANDS, *STOP_WORDS))
-    lines.append(f"MESH_WORD.-2: /(?!(?:{keywords}){_WORD_END})[^\\s:]+/i")
+    lines.append(f"MESH_WORD.-2: /(?!(?ai:{keywords}){_WORD_END})[^\\s:]+/")
     # Longest first: `ease_in_out` must not lex as `ease_in` + `_out`.
     alternatives = "|".join(sorted(SHADING_MODES, key=len, reverse=True))
-    lines.append(f"SHADING_MODE.2: /({alternatives}){_WORD_END}/i")
+    lines.append(f"SHADING_MODE.2: /(?ai:{alternatives}){_WORD_END}/")
     # Any word after vary's numbers: the animation pass resolves it (unknown: a warning).
     # Its pattern is shorter than NAME's, so elsewhere a word still lexes as NAME.
     # A direction may follow as a second word on the same line (`sine inout`, `bounce out`).
     # Priority -1: where a NAME could stand too (the lexer recovery uses), the word is a NAME.
-    lines.append("EASING.-1: /[A-Za-z_][A-Za-z0-9_-]*"
-                 f"([ \\t]+(in_out|in-out|inout|in|out){_WORD_END})?/i")
+    lines.append("EASING.-1: /(?ai:[A-Za-z_][A-Za-z0-9_-]*"
+                 f"([ \\t]+(in_out|in-out|inout|in|out){_WORD_END})?)/")
     return "\n".join(lines) + "\n"
 
 

@@ -52,10 +52,10 @@ _DIGITS = r"[-+.0-9eE]++"
 # WS and COMMENT, taken whole as Lark's lexer takes them (atomic: a comment never gives back
 # its tail to be read as a name).
 _SEP = r"(?>(?:\s|//[^\n]*|\#[^\n]*)+)"
-# The separator before a token: blanks alone first, the common case, one character-class loop
-# (a token starts with none of \s, ``//``, ``#``: where it matches after them, they were the
-# whole separator); else the whole separator.
-_GAP = rf"(?:[ \t]++|{_SEP})"
+# The separator before a token, as ``_SEP`` takes it, but blanks, the common case, first by a
+# character-class loop of their own. Atomic: were it not, the regex would try each separator
+# two ways where a command fails late (found by review: 2^k tries for k separators).
+_GAP = rf"(?>[ \t]++(?:{_SEP})?|{_SEP})"
 # A block comment is no separator here: where one starts, the fast path stops (so it never
 # reads into one; ``/*`` inside a line comment or a file name is no comment for Lark either).
 
@@ -63,7 +63,7 @@ _GAP = rf"(?:[ \t]++|{_SEP})"
 # token here that lexes as either is refused after the match (``_name``: the line goes to Lark),
 # not by a look-ahead in the pattern, which made every pattern ten times as long to compile.
 _NAME = r"[A-Za-z_.][A-Za-z0-9_.]*+"
-_MODE = "(?i:{}){}".format("|".join(sorted(SHADING_MODES, key=len, reverse=True)), _WORD_END)
+_MODE = "(?ai:{}){}".format("|".join(sorted(SHADING_MODES, key=len, reverse=True)), _WORD_END)
 _FILENAME = r"(?!//|\#|/\*)\S++"  # at a comment's start, Lark lexes the comment
 _TOKEN = {"NUMBER": _DIGITS, "NAME": _NAME, "AXIS": _NAME, "MODE": _MODE,
           "FILENAME": _FILENAME}
@@ -85,7 +85,7 @@ def _pattern(cmd: Command) -> tuple[str, list[str | None]]:
     """The regex of ``cmd`` (the keyword's group named ``kw``, the others ``a{child}``; a
     token is followed by a separator or the end, so its loop never gives back) and, per child
     of its rule, its group's name."""
-    parts = [f"(?P<kw>(?i:{cmd.name}){_WORD_END})"]
+    parts = [f"(?P<kw>(?ai:{cmd.name}){_WORD_END})"]  # ASCII: as Lark's keywords
     groups: list[str | None] = []
     for arg in args_of(cmd.syntax):
         if arg.kind == "EASING":  # left out: a word after vary's numbers goes to Lark
@@ -270,7 +270,8 @@ def _number(text: str) -> float:
 
 def _may_overflow(text: str) -> bool:
     """Whether a number of ``text`` may be too large for a float: only with an exponent or
-    more than 308 digits (``float`` gives inf, never nan, for a NUMBER)."""
+    more than 308 digits, so never in 300 characters without one (``float`` gives inf, never
+    nan, for a NUMBER)."""
     return len(text) > 300 or "e" in text or "E" in text
 
 
@@ -306,17 +307,18 @@ def _reader(name: str, regex: re.Pattern[str], index: list[int | None]) -> Read:
                            "_number": _number, "_trailing": _trailing}
     values = {f.name: None if f.default is dataclasses.MISSING else f.default
               for f in dataclasses.fields(node)}
-    values["command"] = name
+    if "command" in values:
+        values["command"] = name
     code = {field: f"d_{field}" for field in values}
     code["span"] = "span"
     body = ["m = _match(text, pos)", "if m is None:", "    return -1", "g = m.groups()",
             "stop = m.end()", f"span = lines.span(pos, len(g[{regex.groupindex['kw'] - 1}]))"]
-    for field, child, count, kind, default, _as_tuple, span_field in slots:
+    for field, child, count, kind, default, as_tuple, span_field in slots:
         values[field], group = default, index[child - 1]
         if group is None:  # an easing: not in the pattern
             continue
         raw, code[field] = f"g[{group - 1}]", f"v_{field}"
-        made = ("_run(t)" if count > 1 else "_number(t)" if kind == "NUMBER"
+        made = ("_run(t)" if count > 1 or as_tuple else "_number(t)" if kind == "NUMBER"
                 else f"_name(t, m.start({group}), lines, {kind == 'AXIS'})" if kind != "MODE"
                 and kind != "FILENAME" else "t.lower()" if kind == "MODE" else "t")
         body.append(f"t = {raw}")

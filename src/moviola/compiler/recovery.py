@@ -281,10 +281,19 @@ def _unterminated(run: Run, span: Span) -> None:
               "everything after it is ignored; close it with */")
 
 
+def _whole_word(text: str, tok: Token) -> str:
+    """The token's text; where a character that is not ASCII follows it without a blank (a
+    name lexes ASCII only: ``conſtants`` is ``con`` then ``ſ``), the whole word, as written."""
+    end = tok.end_pos
+    if end is None or end >= len(text) or text[end].isascii() or text[end].isspace():
+        return str(tok)
+    return text[tok.start_pos:].split(None, 1)[0]
+
+
 def _explain_stray(run: Run, before: list[Token], bad: Token) -> None:
     """An error where a command should start."""
     span = token_span(run.filename, bad)
-    value = str(bad)
+    value = _whole_word(run.text, bad)
     last_cmd = next((t for t in reversed(before) if t.type in COMMAND_TYPES), None)
     if (bad.type == "NAME" and last_cmd is not None and last_cmd.line == bad.line
           and not _misspelt_command(run, bad)):
