@@ -53,9 +53,10 @@ _DIGITS = r"[-+.0-9eE]++"
 # its tail to be read as a name).
 _SEP = r"(?>(?:\s|//[^\n]*|\#[^\n]*)+)"
 # The separator before a token, as ``_SEP`` takes it, but blanks, the common case, first by a
-# character-class loop of their own. Atomic: were it not, the regex would try each separator
-# two ways where a command fails late (found by review: 2^k tries for k separators).
-_GAP = rf"(?>[ \t]++(?:{_SEP})?|{_SEP})"
+# character-class loop of their own (when what follows them is no separator, they are all
+# of it). Atomic: were it not, the regex would try each separator two ways where a command
+# fails late (found by review: 2^k tries for k separators).
+_GAP = rf"(?>[ \t]++(?![\s/\#])|{_SEP})"
 # A block comment is no separator here: where one starts, the fast path stops (so it never
 # reads into one; ``/*`` inside a line comment or a file name is no comment for Lark either).
 
