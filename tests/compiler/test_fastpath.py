@@ -102,12 +102,13 @@ def test_course_scripts_agree(path: Path, monkeypatch: pytest.MonkeyPatch) -> No
 def test_plain_scripts_take_it_and_odd_ones_do_not() -> None:
     plain = ("constants shiny 0.2 0.5 0.8 0.2 0.5 0.8 0.2 0.5 0.8\npush move 1 2 3 k "
              "rotate Y 30 sphere shiny 0 0 0 5 cs // note\n# note\nbox 1 2 3 4 5 6 pop "
-             "save out/a.png shading FLAT frames 3 basename spin vary k 0 2 0 1")
+             "save out/a.png shading FLAT frames 3 basename spin vary k 0 2 0 1 vary k 0 2 0 1 "
+             "Ease_In")
     nodes, lark_from = fastpath.parse(plain, "f.mdl")
     assert lark_from is None and [type(n).__name__ for n in nodes] == [
         "Constants", "Push", "Move", "Rotate", "Shape", "Shape", "Pop", "Save", "Shading",
-        "Frames", "Basename", "Vary"]
-    for odd in ("sphere 0 0 0 5 1", "move 1-2 3", "vary k 0 2 0 1 ease_in", "box flat 1 2 3 4 5 6",
+        "Frames", "Basename", "Vary", "Vary"]
+    for odd in ("sphere 0 0 0 5 1", "move 1-2 3", "vary k 0 2 0 1 sine in", "box flat 1 2 3 4 5 6",
                 "sphere 0 0 0 1e999", "/* c */ push", "push quit", "mesh :a.obj", "texture 1",
                 "rotate w 30", "sphere 0 0 0 5 cs1 cs2", "sphre 0 0 0 5"):
         assert fastpath.parse(odd, "f.mdl") == ([], 0), odd

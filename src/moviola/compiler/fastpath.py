@@ -8,9 +8,10 @@ name) with its separators (blanks and line comments); and which token texts Lark
 differently (a keyword where a name may stand, a number where a name may stand), so it never
 takes them.
 Output: the commands of the script up to the first unusual one (an error, an unknown command,
-``mesh``, ``texture``, an easing, ``quit``, a block comment, a name that is a reserved word, a
-number out of range), the very nodes ``builder`` makes from Lark's tree, and where the Lark
-parser must take over: it parses the rest and gives every diagnostic
+``mesh``, ``texture``, an easing of two words or one it does not know, ``quit``, a block
+comment, a name that is a reserved word, a number out of range), the very nodes ``builder``
+makes from Lark's tree, and where the Lark parser must take over: it parses the rest and
+gives every diagnostic
 (tests/compiler/test_fastpath checks that the result is the same as Lark's alone).
 
 Why: Lark's lexer and LALR parser spend ~40 µs a command in Python; this takes a few, and it
@@ -29,6 +30,7 @@ from collections.abc import Callable
 from typing import Any, cast
 
 from moviola.compiler import nodes
+from moviola.compiler.animation import resolve_easing
 from moviola.compiler.builder import layout
 from moviola.compiler.commands import (
     RESERVED,
@@ -66,6 +68,9 @@ _GAP = rf"(?>[ \t]++(?![\s/\#])|{_SEP})"
 _NAME = r"[A-Za-z_.][A-Za-z0-9_.]*+"
 _MODE = "(?ai:{}){}".format("|".join(sorted(SHADING_MODES, key=len, reverse=True)), _WORD_END)
 _FILENAME = r"(?!//|\#|/\*)\S++"  # at a comment's start, Lark lexes the comment
+# An easing as the fast path takes one: a word of name characters alone (Lark's EASING takes
+# ``-`` and a second word, ``sine in``: there the next word is no command, so Lark reads it).
+_EASING = r"[A-Za-z_][A-Za-z0-9_]*+"
 _TOKEN = {"NUMBER": _DIGITS, "NAME": _NAME, "AXIS": _NAME, "MODE": _MODE,
           "FILENAME": _FILENAME}
 # A command's keyword as Lark lexes one (ASCII; anything else goes to Lark), and a name that
@@ -89,10 +94,11 @@ def _pattern(cmd: Command) -> tuple[str, list[str | None]]:
     parts = [f"(?P<kw>(?ai:{cmd.name}){_WORD_END})"]  # ASCII: as Lark's keywords
     groups: list[str | None] = []
     for arg in args_of(cmd.syntax):
-        if arg.kind == "EASING":  # left out: a word after vary's numbers goes to Lark
-            groups.append(None)
-            continue
         name = f"a{len(groups) + 1}"
+        if arg.kind == "EASING":  # one word on the command's line (``_easing``); else Lark's
+            groups.append(name)
+            parts.append(f"(?:[ \\t]++(?P<{name}>{_EASING}))?")
+            continue
         if arg.count > 1:  # a run of numbers, one group (unrolled, it took 5x as long to compile)
             groups += [name] + [None] * (arg.count - 1)
             piece = f"(?P<{name}>(?:{_GAP}{_TOKEN[arg.kind]}){{{arg.count}}})"
@@ -295,6 +301,18 @@ def _trailing(text: str, pos: int, lines: _Lines) -> nodes.Name | None:
     return nodes.Name(text, lines.span(pos, len(text)))
 
 
+def _easing(text: str) -> str | None:
+    """The easing as Lark's path keeps it (lowered); None where the word is a keyword (the
+    next command starts there: Lark's keywords win over EASING); an easing that
+    ``resolve_easing`` does not know goes to Lark (its path decides what the word is)."""
+    lower = text.lower()
+    if lower in _KEYWORDS:
+        return None
+    if resolve_easing(text) is None:
+        raise _Bail
+    return lower
+
+
 def _reader(name: str, regex: re.Pattern[str], index: list[int | None]) -> Read:
     """``name``'s reader (``Read``), written as Python and compiled once, as ``dataclasses``
     writes an ``__init__``: each field of the node in a statement from its group, the same
@@ -305,7 +323,7 @@ def _reader(name: str, regex: re.Pattern[str], index: list[int | None]) -> Read:
     node, slots, _named = layout(name)
     last = index[-1] if index and _trails(args_of(_SUPPORTED[name].syntax)[-1]) else None
     env: dict[str, Any] = {"_match": regex.match, "_node": node, "_run": _run, "_name": _name,
-                           "_number": _number, "_trailing": _trailing}
+                           "_number": _number, "_trailing": _trailing, "_easing": _easing}
     values = {f.name: None if f.default is dataclasses.MISSING else f.default
               for f in dataclasses.fields(node)}
     if "command" in values:
@@ -316,13 +334,16 @@ def _reader(name: str, regex: re.Pattern[str], index: list[int | None]) -> Read:
             "stop = m.end()", f"span = lines.span(pos, len(g[{regex.groupindex['kw'] - 1}]))"]
     for field, child, count, kind, default, as_tuple, span_field in slots:
         values[field], group = default, index[child - 1]
-        if group is None:  # an easing: not in the pattern
-            continue
+        assert group is not None  # a slot's first child has a group (a run's others none)
         raw, code[field] = f"g[{group - 1}]", f"v_{field}"
         made = ("_run(t)" if count > 1 or as_tuple else "_number(t)" if kind == "NUMBER"
                 else f"_name(t, m.start({group}), lines, {kind == 'AXIS'})" if kind != "MODE"
                 and kind != "FILENAME" else "t.lower()" if kind == "MODE" else "t")
         body.append(f"t = {raw}")
+        if kind == "EASING":  # last; a keyword there is the next command's
+            body += ["if t is not None and (t := _easing(t)) is None:",
+                     f"    stop = m.start({group})"]
+            made = "t"
         if group == last:  # Lark ends the command before it (after the blanks before it)
             body += ["if t is None:", f"    v_{field} = d_{field}",
                      f"elif (v_{field} := _trailing(t, m.start({group}), lines)) is None:",
