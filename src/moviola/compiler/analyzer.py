@@ -12,18 +12,17 @@ Output: ``Program``; or ``CompileError`` carrying every error (and warning) at o
 from __future__ import annotations
 
 import math
-import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from moviola import files, settings
+from moviola import settings
 from moviola.compiler import finishes, legacy, light_forms, nodes
 from moviola.compiler.animation import KnobCommand, knob_table
 from moviola.compiler.builder import short
 from moviola.compiler.commands import TABLE
-from moviola.compiler.places import Places
+from moviola.compiler.places import Places, names_folder, unwritable
 from moviola.compiler.symbols import Definition, SymbolTable
 from moviola.diagnostics import CompileError, Diagnostic, Severity, Span, closest
 from moviola.geometry.solids import SOLIDS
@@ -71,6 +70,12 @@ class Analyzer:
 
     def warn(self, message: str, span: Span | None, hint: str | None = None) -> None:
         self.diagnostics.append(Diagnostic(Severity.WARNING, message, span, hint))
+
+    def refused(self, problem: Diagnostic | None) -> bool:
+        """Whether there is a problem (an error, reported)."""
+        if problem is not None:
+            self.diagnostics.append(problem)
+        return problem is not None
 
     def integer(self, value: float, what: str, span: Span) -> int | None:
         if not value.is_integer():
@@ -295,51 +300,25 @@ class Analyzer:
             self.scene.frames = count
 
     def _basename(self, c: nodes.Basename) -> None:
-        if self._leaves(c.name, "basename", c.span):
+        if self.refused(self.places.leaving(c.name, "basename", c.span)):
             return
-        if _names_folder(c.name):  # `basename .` would write `..gif` and `anim/.000.png`
+        if names_folder(c.name):  # `basename .` would write `..gif` and `anim/.000.png`
             self.error(f"basename '{short(c.name)}' names a folder, not a file name", c.span,
                        "write a name, e.g. basename spin")
             return
-        if self._too_long(c.name, "basename", c.span):
+        if self.refused(unwritable(c.name, "basename", c.span)):
             return
         if self.scene.basename is not None:
             self.warn(f"basename is given again; '{c.name}' replaces '{self.scene.basename}'",
                       c.span)
         self.scene.basename = c.name
 
-    def _leaves(self, written: str, command: str, span: Span) -> bool:
-        """An output path that leaves the output folder on its face is an error (MDL.md),
-        unless ``--allow-anywhere``; links are checked when the files are made."""
-        if self.places.allow_anywhere or not files.leaves(written):
-            return False
-        self.error(f"{command} '{short(written)}' would write outside the output folder", span,
-                   "output paths are relative to the output folder (-o) and stay inside it; "
-                   "--allow-anywhere lifts this")
-        return True
-
-    def _too_long(self, written: str, command: str, span: Span) -> bool:
-        """A part of an output path longer than file systems allow (255 bytes; the frame
-        number and suffix added later count too), or a NUL in it, is an error here, not at
-        the write."""
-        if "\x00" in written:  # no file system takes it (Python refuses it outright)
-            self.error(f"{command} '{short(written)}' has a NUL byte in its name", span)
-            return True
-        longest = max(len(part.encode("utf-8", "surrogatepass"))
-                      for part in re.split(r"[/\\]", written))
-        if longest + _ADDED <= _NAME_MAX:
-            return False
-        self.error(f"{command} '{short(written)}' has a name longer than a file's name may "
-                   f"be ({longest} bytes)", span,
-                   f"each folder and file name has at most {_NAME_MAX - _ADDED} bytes here")
-        return True
-
     def _save(self, c: nodes.Save) -> None:
-        if self._leaves(c.path, "save", c.span):
+        if self.refused(self.places.leaving(c.path, "save", c.span)):
             return
-        if self._too_long(c.path, "save", c.span):
+        if self.refused(unwritable(c.path, "save", c.span)):
             return
-        if _names_folder(c.path):  # `save .` would write `..png`
+        if names_folder(c.path):  # `save .` would write `..png`
             self.error(f"save '{short(c.path)}' names a folder, not a file", c.span,
                        "write a file name, e.g. save pictures/ball.png")
             return
@@ -409,16 +388,6 @@ def _material(c: nodes.Constants) -> ops.Material:
     n = c.numbers
     return ops.Material(c.name.text, (n[0], n[3], n[6]), (n[1], n[4], n[7]), (n[2], n[5], n[8]))
 
-
-
-_NAME_MAX = 255  # bytes of one file name on Linux, macOS and Windows file systems
-_ADDED = 32  # room for what Moviola adds: a frame number, '.png', the temporary file's parts
-
-
-def _names_folder(written: str) -> bool:
-    """An output path whose last part, as written, is no file name: empty (``out/``), ``.``
-    or ``..`` (``Path`` would drop a trailing ``/.`` and name the folder itself)."""
-    return re.split(r"[/\\]", written)[-1] in ("", ".", "..")
 
 
 def analyze(script: nodes.Script, places: Places) -> ops.Program:

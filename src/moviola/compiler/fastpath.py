@@ -266,13 +266,7 @@ def _run(text: str) -> tuple[float, ...]:
 
 
 def _number(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise _Bail from None
-    if _may_overflow(text) and not math.isfinite(value):
-        raise _Bail
-    return value
+    return _run(text)[0]  # a run of one
 
 
 def _may_overflow(text: str) -> bool:

@@ -1,4 +1,5 @@
-"""Where a script's files are found: the mesh lookup, and the limits the analyzer enforces.
+"""Where a script's files are found and written: the mesh lookup, the output names a script
+may write, and the limits the analyzer enforces.
 
 Input: the script's folder, the current folder, the ``--mesh-path`` folders, a ``mesh :FILE``
 name as written.
@@ -7,20 +8,27 @@ is tried in the script's folder, the current folder, their subfolders ``obj``, `
 ``models``, ``meshes``, ``mesh`` (where students keep their models), then the ``--mesh-path``
 folders, and the first existing file wins; failing that, a file whose name differs only in
 case (with a warning).
+An output name (``save``, ``basename``) may not leave the output folder on its face (MDL.md;
+links are checked when the files are made), hold a NUL or a part longer than file systems
+take, or name a folder.
 Output: the file's absolute path and a Diagnostic (unsupported type; not found, listing every
-place tried; found by its name's other case).
+place tried; found by its name's other case); for an output name, the error or None.
 """
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from moviola import settings
+from moviola import files, settings
+from moviola.compiler.builder import short
 from moviola.diagnostics import Diagnostic, Severity, Span
 
 MESH_EXTENSIONS = settings.MESH_FORMATS
 MESH_SUBFOLDERS = ("obj", "objs", "models", "meshes", "mesh")
+_NAME_MAX = 255  # bytes of one file name on Linux, macOS and Windows file systems
+_ADDED = 32  # room for what Moviola adds: a frame number, '.png', the temporary file's parts
 
 
 @dataclass(frozen=True)
@@ -84,6 +92,16 @@ class Places:
                     "of the name differs)", span, f"write :{other.name}")
         return None, None
 
+    def leaving(self, written: str, command: str, span: Span) -> Diagnostic | None:
+        """The error when an output path leaves the output folder on its face, unless
+        ``--allow-anywhere``."""
+        if self.allow_anywhere or not files.leaves(written):
+            return None
+        return Diagnostic(
+            Severity.ERROR, f"{command} '{short(written)}' would write outside the output "
+            "folder", span, "output paths are relative to the output folder (-o) and stay "
+            "inside it; --allow-anywhere lifts this")
+
     def _may_read(self, found: Path) -> bool:
         """Inside the script's folder, the current folder or a ``--mesh-path`` folder (links
         resolved), or anywhere with ``--allow-anywhere``."""
@@ -106,3 +124,25 @@ def _other_case(path: Path) -> Path | None:
     except (OSError, ValueError):
         return None
     return matches[0] if len(matches) == 1 else None
+
+
+def unwritable(written: str, command: str, span: Span) -> Diagnostic | None:
+    """The error when a part of an output path is longer than file systems allow (255 bytes;
+    the frame number and suffix added later count too) or it holds a NUL: said here, not at
+    the write."""
+    if "\x00" in written:  # no file system takes it (Python refuses it outright)
+        return Diagnostic(Severity.ERROR, f"{command} '{short(written)}' has a NUL byte in its "
+                          "name", span)
+    longest = max(len(part.encode("utf-8", "surrogatepass"))
+                  for part in re.split(r"[/\\]", written))
+    if longest + _ADDED <= _NAME_MAX:
+        return None
+    return Diagnostic(Severity.ERROR, f"{command} '{short(written)}' has a name longer than a "
+                      f"file's name may be ({longest} bytes)", span,
+                      f"each folder and file name has at most {_NAME_MAX - _ADDED} bytes here")
+
+
+def names_folder(written: str) -> bool:
+    """An output path whose last part, as written, is no file name: empty (``out/``), ``.``
+    or ``..`` (``Path`` would drop a trailing ``/.`` and name the folder itself)."""
+    return re.split(r"[/\\]", written)[-1] in ("", ".", "..")
