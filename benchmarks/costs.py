@@ -86,7 +86,7 @@ def measure_frames(frames: int) -> dict[str, float]:
     """In this process: render ``frames`` frames at 2x2 to a temporary folder (PNG frames
     and the GIF): the whole render's time, and when its last frame was done (the progress
     callback's last call), so what comes after it (the animation file, the report) shows."""
-    from moviola import engine
+    from moviola import job
     from moviola.compiler import compile_source
     from moviola.settings import RenderSettings
 
@@ -96,7 +96,7 @@ def measure_frames(frames: int) -> dict[str, float]:
     with tempfile.TemporaryDirectory() as out:
         settings = RenderSettings(output_dir=Path(out), steps=8, workers=1)
         start, cpu = time.perf_counter(), time.process_time()
-        engine.render(program, settings, progress=lambda i, n: done.append(time.perf_counter()))
+        job.render(program, settings, {}, progress=lambda i, n: done.append(time.perf_counter()))
         total, cpu = time.perf_counter() - start, time.process_time() - cpu
     return {"frames": frames, "seconds": total, "cpu": cpu, "last_frame": done[-1] - start,
             "peak_mib": _peak_mib()}

@@ -37,7 +37,7 @@ import numpy as np
 
 from moviola import engine
 from moviola.compiler import compile_source
-from moviola.export import pov
+from moviola.output import pov
 from moviola.raytrace._kernels.trace import nearest_kernel
 from moviola.settings import RenderSettings
 
@@ -116,10 +116,7 @@ def traced_rows(repeat: int) -> list[str]:
             settings = RenderSettings(aa=aa, workers=1)
             ours, ours_cpu = best_both(
                 lambda: engine.render_frame(program, 0, settings), repeat)  # noqa: B023
-            view = engine._view(program.camera, program.width, program.height,
-                                (program.width, program.height))
-            lights = engine._lighting(program.lights, program.ambient)
-            text, _ = pov.frame_text(program, program.knobs.at(0), settings, view, lights)
+            text = pov.frame_text(program, 0, settings, {})
             triangles = len(_primary_rays(program, program.width, program.height)[0])
             wall, wall_cpu = povray(text, program.width, program.height, aa * aa, repeat)
             process, process_cpu = moviola_process(path, aa, repeat)
@@ -133,9 +130,9 @@ def traced_rows(repeat: int) -> list[str]:
 
 def _primary_rays(program, width: int, height: int):  # noqa: ANN001, ANN202
     """The frame's triangles in view space and one orthographic ray per pixel centre."""
-    from moviola.raytrace.scene import SceneBuilder
+    from moviola.raytrace.build import SceneBuilder
 
-    view = engine._view(program.camera, width, height, (width, height))
+    view = engine.view_of(program, width, height)
     collector = pov.Collector(view)
     from moviola.interpreter import Interpreter
 

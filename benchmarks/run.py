@@ -24,10 +24,11 @@ from pathlib import Path
 
 import numpy as np
 
-from moviola import engine, images
+from moviola import engine, job
 from moviola.compiler import compile_source
 from moviola.geometry.solids import TriMesh
 from moviola.interpreter import FrameState, Interpreter
+from moviola.output import images
 from moviola.program import ops
 from moviola.render import lighting
 from moviola.render.canvas import Canvas
@@ -84,11 +85,12 @@ def moviola_times(program: ops.Program, settings: RenderSettings, frames: Sequen
     """(render only, render + PNG encode) ms per frame, one thread, drawing on one canvas
     cleared per frame as the engine's frame loop does."""
     canvas = Canvas(*engine.canvas_size(program, settings))
-    engine.render_frame(program, 0, settings, canvas)  # warm-up: tessellation cache, pages
-    render = time_per_frame(lambda i: engine.render_frame(program, i, settings, canvas), frames)
+    engine.render_frame(program, 0, settings, None, canvas)  # warm-up: tessellation cache, pages
+    render = time_per_frame(
+        lambda i: engine.render_frame(program, i, settings, None, canvas), frames)
     encode = time_per_frame(
-        lambda i: images.encode_still(engine.render_frame(program, i, settings, canvas).image,
-                                      ".png"),
+        lambda i: images.encode_still(
+            engine.render_frame(program, i, settings, None, canvas).image, ".png"),
         frames)
     return render, encode
 
@@ -107,7 +109,7 @@ def pipeline_times(program: ops.Program, settings: RenderSettings, repeats: int 
             with tempfile.TemporaryDirectory() as out:
                 s = replace(settings, output_dir=Path(out), workers=workers, write_files=True)
                 start = time.perf_counter()
-                engine.render(program, s)
+                job.render(program, s, {})
                 ms = (time.perf_counter() - start) * 1000 / program.frames
                 best[workers] = min(best[workers], ms)
     return best[1], best[2] if program.frames > 1 else best[1]

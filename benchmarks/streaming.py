@@ -20,7 +20,7 @@ import tempfile
 CHILD = r"""
 import json, resource, sys, time
 from pathlib import Path
-from moviola import engine
+from moviola import engine, job
 from moviola.compiler import compile_source
 from moviola.settings import RenderSettings
 
@@ -35,7 +35,7 @@ def timed(*args, **kw):
 
 engine.frames = timed
 started = time.perf_counter()
-result = engine.render(program, RenderSettings(output_dir=out, format=fmt, steps=20, quiet=True))
+result = job.render(program, RenderSettings(output_dir=out, format=fmt, steps=20, quiet=True), {})
 ended = time.perf_counter()
 print(json.dumps({"render": last[0] - started, "tail": ended - last[0],
                   "rss_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,

@@ -11,7 +11,8 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 
 DRAWING_MODULES = ["moviola.program", "moviola.render.rasterizer", "moviola.interpreter",
-                   "moviola.engine", "moviola.images", "moviola.scene", "moviola.output"]
+                   "moviola.engine", "moviola.output.images", "moviola.scene",
+                   "moviola.output.writer"]
 
 
 @pytest.mark.parametrize("module", DRAWING_MODULES)
@@ -73,5 +74,5 @@ def test_a_rasterized_still_loads_neither_ray_tracer_nor_server() -> None:
             f"sys.argv = ['moviola', 'render', {str(script)!r}, '--quiet', '-o', "
             "tempfile.mkdtemp()]\ncli.main(sys.argv[1:])")
     # the serve subcommand's flags (moviola.serve.command, .limits) are part of the parser
-    web = ("moviola.serve.app", "moviola.serve.session", "moviola.serve.render", "starlette")
+    web = ("moviola.serve.app", "moviola.serve.session", "moviola.serve.pool", "starlette")
     assert _loaded_after(code, ("moviola.raytrace", "secrets", "lark", *web)) == []

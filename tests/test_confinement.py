@@ -9,8 +9,9 @@ from pathlib import Path
 
 import pytest
 
-from moviola import files, render_file, render_source
+from moviola import render_file, render_source
 from moviola.diagnostics import CompileError
+from moviola.output import files
 from test_cli import run
 
 TRIANGLE = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"

@@ -8,8 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import run_job
 from moviola import engine
 from moviola.compiler import compile_source
+from moviola.errors import RenderError
+from moviola.output import paths
 from moviola.settings import RenderSettings
 
 SPIN = """
@@ -27,7 +30,7 @@ def _settings(tmp_path: Path, **kw: object) -> RenderSettings:
 
 def test_still_draws_a_lit_box(tmp_path: Path) -> None:
     program = compile_source("screen 20 20\nbox 5 15 0 10 10 10\nsave b.png")
-    result = engine.render(program, _settings(tmp_path))
+    result = run_job.render(program, _settings(tmp_path))
     image = result.frames[0]
     assert result.written == [tmp_path / "b.png"]
     assert image.shape == (20, 20, 3)
@@ -39,7 +42,7 @@ def test_still_draws_a_lit_box(tmp_path: Path) -> None:
 
 def test_fresh_canvas_every_frame(tmp_path: Path) -> None:
     program = compile_source(SPIN)
-    serial = engine.render(program, _settings(tmp_path, workers=1, write_files=False))
+    serial = run_job.render(program, _settings(tmp_path, workers=1, write_files=False))
     again = engine.render_frame(program, 3, _settings(tmp_path))
     assert np.array_equal(serial.frames[3], again.image)
     assert not np.array_equal(serial.frames[0], serial.frames[1])
@@ -48,8 +51,8 @@ def test_fresh_canvas_every_frame(tmp_path: Path) -> None:
 def test_parallel_and_serial_give_identical_bytes(tmp_path: Path) -> None:
     program = compile_source(SPIN)
     a, b = tmp_path / "a", tmp_path / "b"
-    engine.render(program, _settings(a, workers=1))
-    engine.render(program, _settings(b, workers=2))
+    run_job.render(program, _settings(a, workers=1))
+    run_job.render(program, _settings(b, workers=2))
     names = sorted(p.relative_to(a) for p in a.rglob("*") if p.is_file())
     assert Path("spin.gif") in names and Path("anim/spin005.png") in names
     for name in names:
@@ -59,14 +62,14 @@ def test_parallel_and_serial_give_identical_bytes(tmp_path: Path) -> None:
 def test_a_rerun_keeps_current_frames_and_renders_the_missing(tmp_path: Path) -> None:
     program = compile_source(SPIN)
     full, part = tmp_path / "full", tmp_path / "part"
-    engine.render(program, _settings(full, workers=1))
-    engine.render(program, _settings(part, workers=1))
+    run_job.render(program, _settings(full, workers=1))
+    run_job.render(program, _settings(part, workers=1))
     for i in (2, 4):
         (part / "anim" / f"spin00{i}.png").unlink()
     (part / "spin.gif").unlink()
     kept = part / "anim" / "spin000.png"
     stamp = kept.stat().st_mtime_ns, kept.stat().st_ino
-    result = engine.render(program, _settings(part, workers=1))
+    result = run_job.render(program, _settings(part, workers=1))
     assert (kept.stat().st_mtime_ns, kept.stat().st_ino) == stamp
     assert result.reused == [0, 1, 3, 5]
     for p in full.rglob("*.*"):
@@ -75,14 +78,14 @@ def test_a_rerun_keeps_current_frames_and_renders_the_missing(tmp_path: Path) ->
 
 def test_frame_names_grow_digits_past_1000() -> None:
     program = compile_source("frames 1001 basename f vary k 0 1000 0 1 move 0 0 0 k")
-    assert engine.frame_path(program, RenderSettings(), 7).name == "f0007.png"
+    assert paths.frame_path(program, RenderSettings(), 7).name == "f0007.png"
     small = compile_source("frames 1000 basename f vary k 0 999 0 1 move 0 0 0 k")
-    assert engine.frame_path(small, RenderSettings(), 7).name == "f007.png"
+    assert paths.frame_path(small, RenderSettings(), 7).name == "f007.png"
 
 
 def test_save_inside_an_animation_is_numbered(tmp_path: Path) -> None:
     program = compile_source("frames 2 basename g vary k 0 1 0 1 move 0 0 0 k save pic.png")
-    result = engine.render(program, _settings(tmp_path, workers=1))
+    result = run_job.render(program, _settings(tmp_path, workers=1))
     assert tmp_path / "pic000.png" in result.written
     assert tmp_path / "pic001.png" in result.written
 
@@ -106,8 +109,8 @@ def test_mp4_without_its_extra_is_refused_before_drawing(tmp_path: Path,
 
 def test_an_animation_with_files_is_read_back_not_held(tmp_path: Path) -> None:
     program = compile_source(SPIN)
-    held = engine.render(program, _settings(tmp_path / "none", write_files=False))
-    lazy = engine.render(program, _settings(tmp_path / "files"))
+    held = run_job.render(program, _settings(tmp_path / "none", write_files=False))
+    lazy = run_job.render(program, _settings(tmp_path / "files"))
     assert len(lazy.frames) == len(held.frames) == 6
     assert lazy.frames._kept == {}  # type: ignore[attr-defined]
     for a, b in zip(lazy.frames, held.frames, strict=True):
@@ -121,12 +124,12 @@ def test_a_cluster_without_its_extra_says_how_to_install_it(
 
     monkeypatch.setitem(sys.modules, "distributed", None)  # as if not installed
     program = compile_source(SPIN)
-    with pytest.raises(engine.RenderError, match=r"pip install 'moviola\[cluster\]'"):
-        engine.render(program, _settings(tmp_path), cluster="local:2")
+    with pytest.raises(RenderError, match=r"pip install 'moviola\[cluster\]'"):
+        run_job.render(program, _settings(tmp_path), cluster="local:2")
     assert not (tmp_path / "anim").exists() or not list((tmp_path / "anim").iterdir())
 
 
 def test_a_bad_local_cluster_size_is_refused(tmp_path: Path) -> None:
     program = compile_source(SPIN)
-    with pytest.raises(engine.RenderError, match="expected local:N"):
-        engine.render(program, _settings(tmp_path), cluster="local:zero")
+    with pytest.raises(RenderError, match="expected local:N"):
+        run_job.render(program, _settings(tmp_path), cluster="local:zero")

@@ -10,10 +10,10 @@ from pathlib import Path
 
 import pytest
 
-from moviola import files
 from moviola.compiler import compile_source, grammar
-from moviola.engine import render
+from moviola.output import files
 from moviola.settings import RenderSettings
+from run_job import render
 
 ANIMATION = ("screen 12 10 frames 5 basename a vary k 0 4 0 1 move 2 0 0 k "
              "sphere 5 5 0 3 save s.ppm")

@@ -12,7 +12,7 @@ from hypothesis.extra.numpy import arrays
 from PIL import Image
 
 import ppm
-from moviola import files, images
+from moviola.output import files, images
 
 small_images = st.tuples(st.integers(1, 9), st.integers(1, 9)).flatmap(
     lambda hw: arrays(np.uint8, (hw[0], hw[1], 3)))

@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from PIL import Image
 
 import moviola
-from moviola import naming
+from moviola.output import naming
 from reliability.subprocesses import assert_clean_failure, run_cli
 
 STILL = """screen 40 30

@@ -10,7 +10,7 @@ import pytest
 from moviola import cli, settings
 from moviola.api import Rendering
 from moviola.compiler import compile_source
-from moviola.images import encode_still
+from moviola.output.images import encode_still
 from moviola.program.ops import Program
 from moviola.scene import Scene
 

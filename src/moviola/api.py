@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from moviola import naming
 from moviola.diagnostics import Diagnostic
+from moviola.output import naming
 from moviola.program.ops import Program
 from moviola.settings import DEFAULT_FPS, QUALITY, Limits, RenderSettings
 from moviola.stats import RenderStats
@@ -61,7 +61,7 @@ class Rendering:
     def save(self, path: str | Path) -> Path:
         """Write the still (format by extension, ``.png`` if none) or the animation
         (``.gif``, ``.png`` for APNG, ``.webp``, ``.mp4``) to ``path``, atomically."""
-        from moviola.images import write_animation, write_image
+        from moviola.output.images import write_animation, write_image
 
         path = Path(path)
         if len(self.frames) == 1:
@@ -94,7 +94,7 @@ class Rendering:
     def _repr_png_(self) -> bytes | None:
         if len(self.frames) != 1:
             return None
-        from moviola.images import encode_still
+        from moviola.output.images import encode_still
 
         return encode_still(self.image, ".png")
 
@@ -155,8 +155,9 @@ def render_program(program: Program, output_dir: str | Path | None = None, *,
     ``frames=range(a, b)`` or ``frame=n``. ``cluster``: a Dask scheduler's address,
     ``"local:N"`` or a ``distributed.Client`` (needs an output folder); ``shared_dir``: the
     output folder as the cluster's workers see it."""
-    from moviola import engine, flags, preflight
+    from moviola import job, preflight
     from moviola.display import Displayer
+    from moviola.output import caveats
 
     if cluster is not None and output_dir is None:
         raise ValueError("a cluster render writes its frames: give it an output folder")
@@ -168,10 +169,10 @@ def render_program(program: Program, output_dir: str | Path | None = None, *,
 
         if in_notebook():
             show = Displayer(settings.output_dir, allow_viewer=False)
-    preflight.check(program, settings)
-    notes = flags.notes(program, settings, options.keys())
+    assets = preflight.check(program, settings)
+    notes = caveats.notes(program, settings, options.keys())
     started = time.perf_counter()
-    result = engine.render(program, settings, show, cluster=cluster,
+    result = job.render(program, settings, assets, show, cluster=cluster,
                            shared_dir=Path(shared_dir) if shared_dir is not None else None)
     seconds = time.perf_counter() - started
     return Rendering(result.frames, result.written, (*program.warnings, *notes), settings.fps,

@@ -16,9 +16,10 @@ from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
 
-from moviola import __version__, naming
+from moviola import __version__
 from moviola import settings as defaults
 from moviola.diagnostics import closest
+from moviola.output import naming
 from moviola.settings import Limits, RenderSettings
 
 

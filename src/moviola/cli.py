@@ -18,13 +18,14 @@ import typing
 from collections.abc import Sequence
 from pathlib import Path
 
-from moviola import arguments, naming
+from moviola import arguments
 from moviola.arguments import chosen, mesh_folders, settings_from
 from moviola.diagnostics import CompileError, Diagnostic, bounded, render_all, summary
+from moviola.output import naming
 from moviola.signals import Sigterm, Terminated, sigterm_stops_cleanly
 
 if typing.TYPE_CHECKING:
-    from moviola import engine
+    from moviola import job
     from moviola.display import Displayer
 
 # Exit codes (sysexits.h where one fits).
@@ -229,7 +230,7 @@ def _progress(console: Console, frames: int) -> tuple[object, object]:
     return bar, lambda done, total: bar.update(task, completed=done, total=total)
 
 
-def _report_written(console: Console, result: engine.RenderResult, animated: bool,
+def _report_written(console: Console, result: job.RenderResult, animated: bool,
                     pattern: str | None, show: Displayer) -> None:
     frames = [p for p in result.written if animated and naming.is_frame_file(p, pattern)]
     shown = [p for p in show.written if p not in show.noted]  # the display's note said the rest
@@ -260,10 +261,12 @@ def _shown(written: Sequence[Path], animated: bool, pattern: str | None) -> Path
 
 
 def cmd_render(args: argparse.Namespace, console: Console) -> int:
-    from moviola import engine, flags, preflight
+    from moviola import job, preflight
     from moviola.compiler import compile_file
     from moviola.display import Displayer, open_file
+    from moviola.errors import RenderError
     from moviola.geometry.meshes import MeshError
+    from moviola.output import caveats
 
     if not args.script.is_file():
         console.error(f"cannot read {args.script}: {_why_unreadable(args.script)}")
@@ -285,7 +288,7 @@ def cmd_render(args: argparse.Namespace, console: Console) -> int:
         if extra is not None:  # the set-up's problem, not the script's
             console.diagnostics([extra], {})
             return EXIT_USAGE
-        preflight.check(program, settings)
+        assets = preflight.check(program, settings)
     except naming.NamingError as exc:
         console.error(str(exc))
         return EXIT_USAGE
@@ -296,7 +299,7 @@ def cmd_render(args: argparse.Namespace, console: Console) -> int:
     compiled = time.perf_counter() - began
     sources = {str(args.script): _read_script(args.script, console) or ""}
     console.diagnostics(program.warnings, sources)
-    console.diagnostics(flags.notes(program, settings, chosen(args)), sources)
+    console.diagnostics(caveats.notes(program, settings, chosen(args)), sources)
     bar, progress = _progress(console, program.frames)
     show = Displayer(settings.output_dir, note=console.info)
     started = time.perf_counter()
@@ -311,14 +314,15 @@ def cmd_render(args: argparse.Namespace, console: Console) -> int:
     try:
         if bar is not None:
             with bar:  # type: ignore[attr-defined]
-                result = engine.render(program, settings, show, progress,  # type: ignore[arg-type]
+                result = job.render(program, settings, assets, show,
+                                    progress,  # type: ignore[arg-type]
                                        **where)
         else:
-            result = engine.render(program, settings, show, **where)
+            result = job.render(program, settings, assets, show, **where)
     except MeshError as exc:
         console.error(str(exc))
         return EXIT_DATAERR
-    except engine.RenderError as exc:  # the cluster is gone, or a frame failed on it
+    except RenderError as exc:  # the cluster is gone, or a frame failed on it
         console.error(str(exc))
         return EXIT_UNAVAILABLE
     except OSError as exc:

@@ -1,13 +1,14 @@
 """Frames on a Dask cluster: each frame a task, the program sent to the workers once.
 
-Input: a ``Program``, ``RenderSettings``, the frames to render (in the order the writer wants
-them), their keys, and where the cluster is: a scheduler's address (``tcp://host:8786``),
+Input: a ``Program``, ``RenderSettings``, its ``Assets``, the frames to render (in the order
+the writer wants them), their keys, and where the cluster is: a scheduler's address (``tcp://host:8786``),
 ``local:N`` (a ``LocalCluster`` of N single-threaded worker processes, started and stopped
 here), or a ``distributed.Client`` the caller made.
 Knows: that a frame is a pure function of (program, index), so any worker may render any
-frame, in any order, and the bytes are those of a local render; the program is scattered to
-the workers once (``broadcast``) and each task names it; workers send back the encoded files
-(``output.EncodedFrame``) or, with a shared folder, write them there; at most a few tasks
+frame, in any order, and the bytes are those of a local render; the program and the files
+it draws from are scattered to the workers once (``broadcast``) and each task names them;
+workers send back the encoded files (``EncodedFrame``) or, with a shared folder, write them
+there; at most a few tasks
 per worker are in flight, so neither the workers' results nor the client's memory grow with
 the number of frames. Faults: a worker that dies mid-frame loses nothing (the scheduler
 gives its task to another; ``KilledWorker`` once that happened to the same frame as often as
@@ -24,7 +25,11 @@ from collections.abc import Generator, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
-from moviola import engine, files, output
+from moviola import engine
+from moviola.assets import Assets
+from moviola.errors import RenderError
+from moviola.output import files
+from moviola.output.writer import EncodedFrame, encode_frame
 from moviola.program import ops
 from moviola.settings import RenderSettings
 
@@ -36,12 +41,14 @@ INSTALL_HINT = ("--cluster needs the cluster extra: pip install 'moviola[cluster
                 "pip install -e '.[cluster]' in a checkout)")
 
 
-def render_task(program: ops.Program, settings: RenderSettings, index: int, key: str | None,
-                shared_dir: str | None) -> output.EncodedFrame:
-    """On a worker: frame ``index``, encoded; with ``shared_dir``, written there (each file
-    atomically, the frame file last) and sent back without its bytes."""
-    encoded = output.encode_frame(program, engine.render_frame(program, index, settings), key,
-                                  settings)
+def render_task(work: tuple[ops.Program, Assets], settings: RenderSettings, index: int,
+                key: str | None, shared_dir: str | None) -> EncodedFrame:
+    """On a worker: frame ``index`` of the program (with the files it draws from), encoded;
+    with ``shared_dir``, written there (each file atomically, the frame file last) and sent
+    back without its bytes."""
+    program, assets = work
+    frame = engine.render_frame(program, index, settings, assets)
+    encoded = encode_frame(program, frame, key, settings, assets)
     if shared_dir is None:
         return encoded
     root = Path(shared_dir)
@@ -49,7 +56,7 @@ def render_task(program: ops.Program, settings: RenderSettings, index: int, key:
         path = root / rel
         files.write_atomic(path if settings.allow_anywhere else files.confined(root, path),
                            data, root=None if settings.allow_anywhere else root)
-    return output.EncodedFrame(index, tuple((rel, b"") for rel, _ in encoded.files),
+    return EncodedFrame(index, tuple((rel, b"") for rel, _ in encoded.files),
                                encoded.displays, encoded.dropped, shared=True)
 
 
@@ -59,7 +66,7 @@ def connect(target: object) -> Iterator[Any]:
     try:
         from distributed import Client, LocalCluster
     except ImportError as exc:
-        raise engine.RenderError(INSTALL_HINT) from exc
+        raise RenderError(INSTALL_HINT) from exc
     if isinstance(target, Client):
         yield target
         return
@@ -77,7 +84,7 @@ def connect(target: object) -> Iterator[Any]:
         try:
             client = stack.enter_context(Client(where, timeout=CONNECT_TIMEOUT_S))
         except (OSError, TimeoutError) as exc:
-            raise engine.RenderError(f"cannot reach the Dask scheduler at {address}: "
+            raise RenderError(f"cannot reach the Dask scheduler at {address}: "
                                      f"{exc}") from None
         yield client
 
@@ -85,23 +92,24 @@ def connect(target: object) -> Iterator[Any]:
 def _local_workers(address: str) -> int:
     count = address.removeprefix("local:")
     if not count.isdigit() or int(count) < 1:
-        raise engine.RenderError(f"--cluster {address}: expected local:N with N at least 1 "
+        raise RenderError(f"--cluster {address}: expected local:N with N at least 1 "
                                  "(worker processes)")
     return int(count)
 
 
-def frames(program: ops.Program, settings: RenderSettings, order: Sequence[int],
-           frame_keys: Sequence[str] | None, target: object, shared_dir: Path | None = None
-           ) -> Generator[output.EncodedFrame, None, None]:
+def frames(program: ops.Program, settings: RenderSettings, assets: Assets,
+           order: Sequence[int], frame_keys: Sequence[str] | None, target: object,
+           shared_dir: Path | None = None) -> Generator[EncodedFrame, None, None]:
     """The frames ``order`` rendered on the cluster ``target``, as they finish."""
     with connect(target) as client:
-        yield from _run(client, program, settings, list(order), frame_keys,
+        yield from _run(client, (program, assets), settings, list(order), frame_keys,
                         None if shared_dir is None else str(shared_dir))
 
 
-def _run(client: Any, program: ops.Program, settings: RenderSettings, order: list[int],
+def _run(client: Any, work: tuple[ops.Program, Assets], settings: RenderSettings,
+         order: list[int],
          frame_keys: Sequence[str] | None, shared_dir: str | None
-         ) -> Generator[output.EncodedFrame, None, None]:
+         ) -> Generator[EncodedFrame, None, None]:
     from distributed import as_completed
     from distributed.comm.core import CommClosedError
 
@@ -109,14 +117,14 @@ def _run(client: Any, program: ops.Program, settings: RenderSettings, order: lis
     try:
         client.wait_for_workers(1, timeout=WORKERS_TIMEOUT_S)
     except TimeoutError:
-        raise engine.RenderError(f"no Dask worker joined the scheduler at {address} within "
+        raise RenderError(f"no Dask worker joined the scheduler at {address} within "
                                  f"{WORKERS_TIMEOUT_S} s (start some: dask worker "
                                  f"{address})") from None
     try:
         threads = sum(client.nthreads().values()) or 1
-        scattered = client.scatter(program, broadcast=True, hash=False)
+        scattered = client.scatter(work, broadcast=True, hash=False)
     except (OSError, TimeoutError, CommClosedError) as exc:
-        raise engine.RenderError(_lost(address, str(exc) or type(exc).__name__)) from None
+        raise RenderError(_lost(address, str(exc) or type(exc).__name__)) from None
     waiting = iter(order)
     running: dict[Any, int] = {}
     # Results fetched as tasks finish, in the background: a result() per frame would be a
@@ -147,7 +155,7 @@ def _run(client: Any, program: ops.Program, settings: RenderSettings, order: lis
                 client.cancel(list(running))
 
 
-def _result(outcome: object, index: int, address: str) -> output.EncodedFrame:
+def _result(outcome: object, index: int, address: str) -> EncodedFrame:
     """The frame a finished task made, or ``RenderError`` saying why it has none
     (``outcome``: the task's result, or ``sys.exc_info()`` of its error)."""
     from concurrent.futures import CancelledError
@@ -160,20 +168,20 @@ def _result(outcome: object, index: int, address: str) -> output.EncodedFrame:
     try:
         if isinstance(outcome, BaseException):
             raise outcome
-        assert isinstance(outcome, output.EncodedFrame), outcome
+        assert isinstance(outcome, EncodedFrame), outcome
         return outcome
     except KilledWorker as exc:
-        raise engine.RenderError(f"frame {index} failed: the workers rendering it died "
+        raise RenderError(f"frame {index} failed: the workers rendering it died "
                                  f"each time ({exc})") from None
     except CancelledError as exc:
         if "connection" in str(exc):
-            raise engine.RenderError(_lost(address, "the connection was lost")) from None
-        raise engine.RenderError(f"frame {index} was cancelled on the cluster: "
+            raise RenderError(_lost(address, "the connection was lost")) from None
+        raise RenderError(f"frame {index} was cancelled on the cluster: "
                                  f"{exc}") from None
     except (OSError, TimeoutError, CommClosedError) as exc:
-        raise engine.RenderError(_lost(address, str(exc) or type(exc).__name__)) from None
+        raise RenderError(_lost(address, str(exc) or type(exc).__name__)) from None
     except Exception as exc:  # the task's own error, after Dask's retries
-        raise engine.RenderError(f"frame {index} failed after {MAX_ATTEMPTS} attempts: "
+        raise RenderError(f"frame {index} failed after {MAX_ATTEMPTS} attempts: "
                                  f"{type(exc).__name__}: {exc}") from None
 
 

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from moviola import images
+from moviola.output import images
 
 # A viewer that fails (a broken $DISPLAY) does so at once; one that works keeps running.
 _VIEWER_GRACE_S = 0.5

@@ -1,47 +1,36 @@
 """The engine, animation pass 3: a program's frames, rendered on worker threads, as they come.
 
-Input: a compiled ``Program`` and ``RenderSettings`` (and, for a cluster, its address).
-Knows: that a frame is a pure function of (program, frame index) — fresh canvas, stack and
-z-buffer each time — so frames can render on all cores (or a Dask cluster:
-``moviola.cluster``) and give byte-identical output; which frames of the range need
-rendering (those whose frame file does not hold their key: ``moviola.keys``; all with
-``force``); how ``display`` acts. Files are the writer's (``moviola.output``): ``render``
-feeds it each frame as it finishes, so nothing grows with the number of frames.
-Output: ``frames()``, the rendered frames (index, image, outputs); ``render()``, a
-``RenderResult``: the frames (read back from their files when there are files), the paths
-written, the frames kept from an earlier run.
+Input: a compiled ``Program``, ``RenderSettings`` and the render's ``Assets`` (its mesh files,
+loaded by their contents).
+Knows: that a frame is a pure function of (program, assets, frame index): fresh canvas, stack
+and z-buffer each time. So frames can render on all cores (or a Dask cluster:
+``moviola.cluster``) and give byte-identical output. It knows nothing of files: what is
+written, and which frames are current already, is decided above it (``moviola.job``).
+Output: ``frames()``, the rendered frames (index, image, outputs) in the order asked for;
+``render_frame``, one frame.
 """
 
 from __future__ import annotations
 
-import contextlib
 import functools
 import itertools
 import os
 import threading
 import time
 from collections import deque
-from collections.abc import Callable, Generator, Iterator, Sequence
-from dataclasses import dataclass, field, replace
-from pathlib import Path
+from collections.abc import Generator, Iterator, Sequence
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from moviola import keys, output
-from moviola.animation import FrameImages, read_png
+from moviola.assets import Assets
 from moviola.interpreter import Interpreter, OutputRequest
-from moviola.output import frame_path
 from moviola.program import ops
 from moviola.render import camera, lighting
 from moviola.render.canvas import Canvas
 from moviola.renderers import renderer_for
 from moviola.settings import RenderSettings
 from moviola.stats import FrameStats
-
-
-class RenderError(Exception):
-    """The render stopped for a reason outside the script: the cluster went away, or a
-    frame failed on it as often as it may (the message says which and why)."""
 
 
 @dataclass(frozen=True)
@@ -55,20 +44,6 @@ class FrameResult:
     stats: FrameStats | None = None  # what was drawn, how long it took
 
 
-@dataclass
-class RenderResult:
-    """``frames[k]`` is frame ``indices[k]``: from memory, or read back from its frame file
-    when the render wrote one (so a long animation is not held in memory)."""
-
-    frames: Sequence[np.ndarray] = field(default_factory=list)
-    written: list[Path] = field(default_factory=list)
-    dropped: dict[int, int] = field(default_factory=dict)  # frame → primitives not drawn
-    indices: list[int] = field(default_factory=list)  # the frames of the range
-    reused: list[int] = field(default_factory=list)  # current on disk: not rendered again
-    notes: list[str] = field(default_factory=list)  # what the user should know (no GIF …)
-    stats: dict[int, FrameStats] = field(default_factory=dict)  # the frames rendered here
-
-
 def canvas_size(program: ops.Program, settings: RenderSettings) -> tuple[int, int]:
     """``--size`` if given, else the script's ``screen`` times ``settings.scale``."""
     if settings.size is not None:
@@ -78,13 +53,13 @@ def canvas_size(program: ops.Program, settings: RenderSettings) -> tuple[int, in
 
 
 def render_frame(program: ops.Program, index: int, settings: RenderSettings,
-                 canvas: Canvas | None = None) -> FrameResult:
+                 assets: Assets | None = None, canvas: Canvas | None = None) -> FrameResult:
     """Frame ``index``: ``draw`` with that frame's knob values (see there for ``canvas``)."""
-    return draw(program, index, program.knobs.at(index), settings, canvas)
+    return draw(program, index, program.knobs.at(index), settings, assets, canvas)
 
 
 def draw(program: ops.Program, index: int, knobs: dict[str, float], settings: RenderSettings,
-         canvas: Canvas | None = None) -> FrameResult:
+         assets: Assets | None = None, canvas: Canvas | None = None) -> FrameResult:
     """Run every op once with the ``knobs`` values on a fresh canvas, stack and z-buffer
     (a frame is a pure function of them: what a frame cache or a cluster keys on).
 
@@ -100,14 +75,10 @@ def draw(program: ops.Program, index: int, knobs: dict[str, float], settings: Re
         canvas = Canvas(width, height, settings.background)
     else:
         canvas.clear()
-    view = _view(program.camera, width, height, (program.width, program.height))
-    lights = _lighting(program.lights, program.ambient)
-    if settings.write_files and (program.rayfiles or settings.format == "pov"):
-        from moviola.export import pov  # the frame as a POV-Ray scene, beside its image
-
-        pov.write_frame(program, index, knobs, settings, view, lights)
+    view = view_of(program, width, height)
+    lights = lights_of(program)
     renderer = renderer_for(program, canvas, view, lights, settings)
-    interpreter = Interpreter(renderer, settings.steps, settings.limits.max_mesh_triangles)
+    interpreter = Interpreter(renderer, settings.steps, assets)
     # Overflow to inf/NaN is expected from hostile transforms: such primitives are counted
     # and skipped, so NumPy's warnings would only be noise.
     with np.errstate(all="ignore"):
@@ -116,6 +87,16 @@ def draw(program: ops.Program, index: int, knobs: dict[str, float], settings: Re
     fill = renderer.fill_seconds
     stats = FrameStats.of(renderer.counts, time.perf_counter() - started - fill, fill)
     return FrameResult(index, canvas.image(), tuple(outputs), renderer.dropped, stats)
+
+
+def view_of(program: ops.Program, width: int, height: int) -> camera.View:
+    """The view of ``program`` on a ``width`` x ``height`` canvas."""
+    return _view(program.camera, width, height, (program.width, program.height))
+
+
+def lights_of(program: ops.Program) -> lighting.LightingScene:
+    """The lights of ``program``, packed."""
+    return _lighting(program.lights, program.ambient)
 
 
 @functools.lru_cache(maxsize=8)
@@ -137,7 +118,7 @@ def _lighting(lights: tuple[ops.Light, ...], ambient: ops.Vec3) -> lighting.Ligh
 
 
 def _frames_on(program: ops.Program, indices: Sequence[int], settings: RenderSettings,
-               canvases: threading.local, canvas_reused_after: bool = True
+               assets: Assets, canvases: threading.local, canvas_reused_after: bool = True
                ) -> Iterator[FrameResult]:
     """Frames ``indices``, rendered on one canvas (``canvases.canvas``, one per thread for
     the whole run). Images drawn on it are copies, as it is drawn on again; the last one is
@@ -146,15 +127,15 @@ def _frames_on(program: ops.Program, indices: Sequence[int], settings: RenderSet
                                                           settings.background)
     canvases.canvas = canvas
     for k, index in enumerate(indices):
-        frame = render_frame(program, index, settings, canvas)
+        frame = render_frame(program, index, settings, assets, canvas)
         if canvas_reused_after or k + 1 < len(indices):
             frame = replace(frame, image=frame.image.copy())
         yield frame
 
 
 def _chunk_job(program: ops.Program, indices: Sequence[int], settings: RenderSettings,
-               canvases: threading.local) -> list[FrameResult]:
-    return list(_frames_on(program, indices, settings, canvases))
+               assets: Assets, canvases: threading.local) -> list[FrameResult]:
+    return list(_frames_on(program, indices, settings, assets, canvases))
 
 
 def worker_count(settings: RenderSettings, frames: int) -> int:
@@ -171,7 +152,7 @@ def _chunks(indices: list[int], workers: int, frame_bytes: int) -> list[list[int
     return [indices[i:i + size] for i in range(0, len(indices), size)]
 
 
-def frames(program: ops.Program, settings: RenderSettings,
+def frames(program: ops.Program, settings: RenderSettings, assets: Assets | None = None,
            order: Sequence[int] | None = None) -> Generator[FrameResult, None, None]:
     """Frames ``order`` (default: every frame, in order), each once, in that order,
     rendered serially or on worker threads (same bytes either way).
@@ -184,9 +165,10 @@ def frames(program: ops.Program, settings: RenderSettings,
     error) drops the frames not yet started and waits for the running ones.
     """
     order = list(range(program.frames)) if order is None else list(order)
+    assets = {} if assets is None else assets
     workers = worker_count(settings, len(order))
     if workers == 1:
-        yield from _frames_on(program, order, settings, threading.local(),
+        yield from _frames_on(program, order, settings, assets, threading.local(),
                               canvas_reused_after=False)
         return
     from concurrent.futures import Future, ThreadPoolExecutor  # not imported for stills
@@ -198,11 +180,13 @@ def frames(program: ops.Program, settings: RenderSettings,
         chunks = iter(_chunks(order, workers, width * height * 3))
         jobs: deque[Future[list[FrameResult]]] = deque()
         for chunk in itertools.islice(chunks, 2 * workers):
-            jobs.append(pool.submit(_chunk_job, program, chunk, settings, canvases))
+            jobs.append(pool.submit(_chunk_job, program, chunk, settings, assets,
+                                    canvases))
         while jobs:
             done = jobs.popleft().result()
             for chunk in itertools.islice(chunks, 1):
-                jobs.append(pool.submit(_chunk_job, program, chunk, settings, canvases))
+                jobs.append(pool.submit(_chunk_job, program, chunk, settings, assets,
+                                        canvases))
             yield from done
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
@@ -216,119 +200,3 @@ def frame_indices(program: ops.Program, settings: RenderSettings) -> list[int]:
     return list(range(max(0, start), min(stop, program.frames)))
 
 
-def render(program: ops.Program, settings: RenderSettings,
-           show: Callable[[np.ndarray], Path | None] | None = None,
-           progress: Callable[[int, int], None] | None = None,
-           cluster: object | None = None, shared_dir: Path | None = None) -> RenderResult:
-    """Render the frames of the range whose files are not current (all with ``force``),
-    feeding the writer (if the settings write files) and ``show`` (each ``display``, in
-    frame order). ``cluster``: a Dask scheduler's address, ``local:N`` or a
-    ``distributed.Client``: an animation's frames then render there (``moviola.cluster``);
-    ``shared_dir``: the output folder as the workers see it, to write frame files there."""
-    indices = frame_indices(program, settings)
-    on_disk = settings.write_files and program.animated
-    frame_keys = keys.frame_keys(program, settings) if on_disk else None
-    current: set[int] = set()
-    if frame_keys is not None:
-        whole = output.animation_path(program, settings) is not None
-        current = keys.current_frames(program, settings, frame_keys, set(
-            range(program.frames) if whole else indices) - set(
-            indices if settings.force else ()))
-    todo = [i for i in indices if i not in current]
-    result = RenderResult(indices=indices, reused=[i for i in indices if i in current])
-    kept: dict[int, np.ndarray] = {}
-    by_frame: dict[int, tuple[Path, ...]] = {}
-    shown: dict[int, list[Path]] = {}
-    animation = None
-    with contextlib.ExitStack() as stack:
-        writer = None
-        if settings.write_files:
-            # On a cluster this machine only writes: its threads encode and write files.
-            threads = worker_count(settings if cluster is None else replace(
-                settings, workers=None), len(todo))
-            writer = stack.enter_context(output.Writer(
-                program, settings, threads, frame_keys, current, todo))
-            if writer.missing:
-                result.notes.append(_no_animation(program, settings, writer.missing))
-            if writer.animation_kept:
-                result.notes.append(f"{output.animation_path(program, settings)} is current: "
-                                    "kept")
-        order = writer.order(todo) if writer is not None else todo
-        stream = stack.enter_context(contextlib.closing(
-            _stream(program, settings, order, frame_keys, cluster, shared_dir)))
-        displays = _Displays(todo, show)
-        done = len(result.reused)
-        for frame in stream:
-            if isinstance(frame, output.EncodedFrame):
-                if writer is not None:
-                    writer.add_encoded(frame)
-                displays.add(frame.index, [read_png(d) for d in frame.displays])
-            else:
-                if writer is not None:
-                    writer.add(frame)
-                if not on_disk:
-                    kept[frame.index] = frame.image
-                displays.add(frame.index, [r.image for r in frame.outputs
-                                           if isinstance(r.op, ops.Display)])
-            if frame.dropped:
-                result.dropped[frame.index] = frame.dropped
-            if isinstance(frame, FrameResult) and frame.stats is not None:
-                result.stats[frame.index] = frame.stats
-            shown.update(displays.flush())
-            done += 1
-            if progress is not None and program.animated:
-                progress(done, len(indices))
-        if writer is not None:
-            by_frame, animation = writer.close()
-            result.stats = {i: replace(s, write_seconds=writer.seconds.get(i, 0.0))
-                            for i, s in sorted(result.stats.items())}
-    for i in todo:
-        result.written.extend([*by_frame.get(i, ()), *shown.get(i, ())])
-    if animation is not None:
-        result.written.append(animation)
-    result.frames = FrameImages(indices, kept, functools.partial(frame_path, program, settings)
-                                if on_disk else None)
-    return result
-
-
-def _stream(program: ops.Program, settings: RenderSettings, order: list[int],
-            frame_keys: Sequence[str] | None, cluster: object | None,
-            shared_dir: Path | None
-            ) -> Generator[FrameResult | output.EncodedFrame, None, None]:
-    """The frames of ``order`` as they finish: here, or on the cluster (an animation's)."""
-    if cluster is None or not program.animated or not settings.write_files or not order:
-        yield from frames(program, settings, order)
-        return
-    from moviola import cluster as dask_cluster
-
-    yield from dask_cluster.frames(program, settings, order, frame_keys, cluster, shared_dir)
-
-
-class _Displays:
-    """The ``display`` images of the frames, shown in frame order as the frames come."""
-
-    def __init__(self, indices: Sequence[int], show: Callable[[np.ndarray], Path | None] | None
-                 ) -> None:
-        self._order, self._next, self._show = sorted(indices), 0, show
-        self._waiting: dict[int, list[np.ndarray]] = {}
-
-    def add(self, index: int, images: list[np.ndarray]) -> None:
-        self._waiting[index] = images if self._show is not None else []
-
-    def flush(self) -> dict[int, list[Path]]:
-        """Show the frames now in order; the files the displays wrote, by frame."""
-        shown: dict[int, list[Path]] = {}
-        while self._next < len(self._order) and self._order[self._next] in self._waiting:
-            index = self._order[self._next]
-            paths = [self._show(image) for image in self._waiting.pop(index)
-                     ] if self._show is not None else []
-            shown[index] = [p for p in paths if p is not None]
-            self._next += 1
-        return shown
-
-
-def _no_animation(program: ops.Program, settings: RenderSettings, missing: list[int]) -> str:
-    path = output.animation_path(program, settings)
-    return (f"{path} not written: {len(missing)} of its {program.frames} frames (first: "
-            f"{missing[0]}) are not rendered yet; render them (frames already current are "
-            "kept) and it is")

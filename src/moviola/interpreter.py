@@ -1,24 +1,26 @@
 """The interpreter: runs a program's operations for one frame.
 
-Input: a ``Program``, the frame's knob values, a ``Renderer``, the tessellation step count.
+Input: a ``Program``, the frame's knob values, a ``Renderer``, the tessellation step count
+and the render's ``Assets`` (the mesh files, loaded by their contents).
 Knows: the coordinate stack, saved coordinate systems, the current shading mode, how each op
 becomes world-space geometry (generate in object space, multiply by the stack top). A legacy
 program (the earlier assignments' one global matrix) sends transforms and shapes to a
-``legacy.Picture`` instead, which draws its list at ``save``/``display`` and at the end.
+``Picture`` instead, which draws its list at ``save``/``display`` and at the end.
 Output: calls on the renderer, and the list of outputs (save/display) the frame asked for.
 """
 
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from moviola import legacy
-from moviola.geometry import curves, meshes, solids, transforms
+from moviola.assets import Asset
+from moviola.geometry import curves, solids, transforms
+from moviola.picture import Picture
 from moviola.program import ops
 from moviola.render.rasterizer import Renderer
 
@@ -42,17 +44,17 @@ class FrameState:
     coord_systems: dict[str, np.ndarray] = field(default_factory=dict)
     shading: ops.ShadingMode = "flat"
     outputs: list[OutputRequest] = field(default_factory=list)
-    picture: legacy.Picture | None = None  # a legacy program's matrix and list
+    picture: Picture | None = None  # a legacy program's matrix and list
 
 
 class Interpreter:
     """Executes ops against a renderer. One instance may run many frames (state is per call)."""
 
-    def __init__(self, renderer: Renderer, steps: int, max_mesh_triangles: int | None = None
+    def __init__(self, renderer: Renderer, steps: int, assets: Mapping[str, Asset] | None = None
                  ) -> None:
         self.renderer = renderer
         self.steps = steps
-        self.max_mesh_triangles = max_mesh_triangles
+        self.assets = {} if assets is None else assets
         self._dispatch: dict[type, Callable[[Any, FrameState], None]] = {
             ops.Push: lambda op, st: st.stack.push(),
             ops.Pop: lambda op, st: st.stack.pop(),
@@ -76,7 +78,7 @@ class Interpreter:
             self._dispatch[solid] = self._solid
 
     def run(self, program: ops.Program, knobs: dict[str, float]) -> list[OutputRequest]:
-        state = FrameState(knobs=knobs, picture=legacy.Picture() if program.legacy else None)
+        state = FrameState(knobs=knobs, picture=Picture() if program.legacy else None)
         for op in program.ops:
             self._dispatch[type(op)](op, state)
         if state.picture is not None:  # the frame's image is the list as it ends
@@ -143,7 +145,7 @@ class Interpreter:
 
     # --- drawing ------------------------------------------------------------------------------
 
-    def _target(self, state: FrameState) -> Renderer | legacy.Picture:
+    def _target(self, state: FrameState) -> Renderer | Picture:
         """Where shapes go: drawn at once, or listed by a legacy program (its stack top stays
         the identity, so they are listed in world coordinates as written)."""
         return self.renderer if state.picture is None else state.picture
@@ -167,7 +169,7 @@ class Interpreter:
     def _object_mesh(self, op: ops.Solid | ops.Mesh) -> solids.TriMesh:
         """The solid of ``op`` in object space (before the stack top is applied)."""
         if isinstance(op, ops.Mesh):
-            return mesh_file(op.path, self.max_mesh_triangles)
+            return self.assets[op.path].mesh
         return solid_mesh(op, self.steps)
 
 
@@ -179,12 +181,6 @@ def solid_mesh(op: ops.Solid, steps: int) -> solids.TriMesh:
     mesh = solids.SOLIDS[op.kind].mesh(op.numbers, steps)
     mesh.vertices.flags.writeable = False
     return mesh
-
-
-@functools.lru_cache(maxsize=32)
-def mesh_file(path: str, max_triangles: int | None) -> solids.TriMesh:
-    """A mesh file is read once per process, not once per frame."""
-    return meshes.load_mesh(path, max_triangles)
 
 
 def _curve_edges(op: ops.Circle | ops.Hermite | ops.Bezier | ops.QBezier, steps: int

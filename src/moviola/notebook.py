@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from moviola import images
+from moviola.output import images
 
 MAX_FRAMES = 150  # a notebook player of more frames shows every k-th one
 WEBP_QUALITY = 80

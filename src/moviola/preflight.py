@@ -14,11 +14,10 @@ import contextlib
 import importlib.util
 from pathlib import Path
 
-from moviola import files, output
+from moviola import assets
 from moviola.diagnostics import CompileError, Diagnostic, Severity, Span
 from moviola.engine import canvas_size, frame_indices, worker_count
-from moviola.interpreter import mesh_file
-from moviola.output import frame_path
+from moviola.output import files, paths
 from moviola.program import ops
 from moviola.settings import RenderSettings
 
@@ -30,20 +29,20 @@ def _wants_mp4(program: ops.Program, settings: RenderSettings) -> bool:
 def _escapes(program: ops.Program, settings: RenderSettings) -> list[Diagnostic]:
     """The output paths that would leave the output folder through a symbolic link, or
     replace a link (the compiler refused ``..`` and absolute paths already)."""
-    paths: list[tuple[Path, Span | None]] = []
+    wanted: list[tuple[Path, Span | None]] = []
     for op in program.ops:
         if isinstance(op, ops.Save):
-            rel = output.numbered(op.path, 0, program.frames) if program.animated else op.path
-            paths.append((settings.output_dir / rel, op.span))
-    if output.still_name(program, settings.output_name):
-        paths.append((settings.output_dir / settings.output_name, None))  # type: ignore[operator]
+            rel = paths.numbered(op.path, 0, program.frames) if program.animated else op.path
+            wanted.append((settings.output_dir / rel, op.span))
+    if paths.still_name(program, settings.output_name):
+        wanted.append((settings.output_dir / settings.output_name, None))  # type: ignore[operator]
     if program.animated:
-        paths.append((frame_path(program, settings, 0), None))
-        animation = output.animation_path(program, settings)
+        wanted.append((paths.frame_path(program, settings, 0), None))
+        animation = paths.animation_path(program, settings)
         if animation is not None:
-            paths.append((animation, None))
+            wanted.append((animation, None))
     out = []
-    for path, span in paths:
+    for path, span in wanted:
         try:
             files.confined(settings.output_dir, path)
         except files.EscapeError as exc:
@@ -77,12 +76,10 @@ def missing_extra(program: ops.Program, settings: RenderSettings) -> Diagnostic 
     return None
 
 
-def check(program: ops.Program, settings: RenderSettings) -> None:
+def check(program: ops.Program, settings: RenderSettings) -> assets.Assets:
     """Check what only the engine can check before anything is drawn: mesh files load, the
-    canvas size override and the animation's memory are within limits. Raises
-    ``CompileError`` pointing at the script."""
-    from moviola.geometry.meshes import MeshError
-
+    canvas size override and the animation's memory are within limits. Returns the files
+    the program draws from, loaded; raises ``CompileError`` pointing at the script."""
     diags: list[Diagnostic] = []
     width, height = canvas_size(program, settings)
     if width * height > settings.limits.max_pixels:
@@ -102,12 +99,7 @@ def check(program: ops.Program, settings: RenderSettings) -> None:
         start = settings.frame_range[0]
         diags.append(Diagnostic(Severity.ERROR, f"the frames asked for start at {start}, after "
                                 f"the animation's last frame ({program.frames - 1})"))
-    for op in program.ops:
-        if isinstance(op, ops.Mesh):
-            try:
-                mesh_file(op.path, settings.limits.max_mesh_triangles)
-            except MeshError as exc:
-                diags.append(Diagnostic(Severity.ERROR, str(exc), op.span))
+    loaded = _load(program, settings, diags)
     if settings.write_files and not settings.allow_anywhere:
         diags.extend(_escapes(program, settings))
     extra = missing_extra(program, settings)
@@ -120,3 +112,19 @@ def check(program: ops.Program, settings: RenderSettings) -> None:
                 sources[program.source_path] = Path(program.source_path).read_text(
                     encoding="utf-8", errors="replace")
         raise CompileError(diags, sources)
+    return loaded
+
+
+def _load(program: ops.Program, settings: RenderSettings, diags: list[Diagnostic]
+          ) -> assets.Assets:
+    """The files the program draws from; a diagnostic at each ``mesh`` whose file fails."""
+    from moviola.geometry.meshes import MeshError
+
+    loaded: dict[str, assets.Asset] = {}
+    for op in program.ops:
+        if isinstance(op, ops.Mesh) and op.path not in loaded:
+            try:
+                loaded[op.path] = assets.load_file(op.path, settings.limits.max_mesh_triangles)
+            except MeshError as exc:
+                diags.append(Diagnostic(Severity.ERROR, str(exc), op.span))
+    return loaded

@@ -337,12 +337,12 @@ class Scene:
 
     def save(self, path: str | Path) -> Path:
         """Write the image; the format follows the extension (``.png`` when there is none)."""
-        from moviola.images import write_image
+        from moviola.output.images import write_image
 
         return write_image(self.image(), path)
 
     def _repr_png_(self) -> bytes:
-        from moviola.images import encode_still
+        from moviola.output.images import encode_still
 
         return encode_still(self.image(), DEFAULT_STILL_SUFFIX)
 

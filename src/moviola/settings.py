@@ -77,7 +77,7 @@ class RenderSettings:
     size: tuple[int, int] | None = None  # overrides the script's canvas size
     scale: float = 1.0  # without size: the script's canvas times this (--quality)
     write_files: bool = True
-    # Frames whose frame file holds their key (moviola.keys) are kept; force renders them all.
+    # Frames whose frame file holds their key (output.keys) are kept; force renders them all.
     force: bool = False
     # Only frames start..stop-1 (the knob table is still the whole script's); None: all.
     frame_range: tuple[int, int] | None = None
@@ -90,7 +90,7 @@ class RenderSettings:
     aa: int = 1  # N x N samples per pixel (--aa), rasterizer and ray tracer alike
     max_depth: int = DEFAULT_MAX_DEPTH  # the ray tracer's recursion (--max-depth)
     # A file name or frame pattern in output_dir (-o pic.png, movie.gif, frame_####.png;
-    # moviola.naming); None: the script's save names and anim/NAME000.png.
+    # moviola.output.naming); None: the script's save names and anim/NAME000.png.
     output_name: str | None = None
     background: tuple[int, int, int] = (0, 0, 0)  # the canvas is cleared to it (--background)
     transparent: bool = False  # the background has alpha 0 where the format has alpha

@@ -1,6 +1,6 @@
 """Render statistics (``--stats``, ``Rendering.stats``), like POV-Ray's at the end of a render.
 
-Input: per frame, the renderer's counts (``raster.COUNTS``) and the time of each stage; the
+Input: per frame, the renderer's counts (``primitives.COUNTS``) and the time of each stage; the
 compile time and the wall time of the whole run.
 Knows: what each number means; how to total them and to sum them up per frame (mean, min,
 max); how to lay them out as plain aligned text (no colour, no terminal needed).
@@ -39,7 +39,7 @@ class FrameStats:
     @classmethod
     def of(cls, counts: np.ndarray, interpret_seconds: float,
            fill_seconds: float) -> FrameStats:
-        """From a renderer's ``counts (5,)`` (``raster.COUNTS``) and times."""
+        """From a renderer's ``counts (5,)`` (``primitives.COUNTS``) and times."""
         drawn, culled, non_finite, pixels, segments = (int(c) for c in counts)
         return cls(drawn, culled, non_finite, pixels, segments, interpret_seconds,
                    fill_seconds)

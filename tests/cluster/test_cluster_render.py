@@ -3,7 +3,6 @@ only what changed, a frame that fails named with its error."""
 
 from __future__ import annotations
 
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -11,9 +10,11 @@ import pytest
 
 import moviola
 from cluster.scenes import SPIN, files_of, stamps
-from moviola import engine
+from moviola import job
+from moviola.assets import Asset
 from moviola.compiler import compile_source
-from moviola.settings import Limits, RenderSettings
+from moviola.errors import RenderError
+from moviola.settings import RenderSettings
 
 
 @pytest.mark.parametrize("fmt", ["gif", "apng", "frames"])
@@ -63,10 +64,10 @@ def test_a_frame_that_keeps_failing_is_named_with_its_error(client: Any, tmp_pat
     mesh.write_text("v 0 0 0\nv 30 0 0\nv 0 30 0\nv 30 30 0\nf 1 2 3\nf 2 4 3\n")
     program = compile_source("frames 3 basename m vary k 0 2 0 1 move 0 0 0 k\n"
                              f"mesh :{mesh}\n", allow_anywhere=True)
-    # Past the preflight (which would refuse it): every worker's load of the mesh raises.
-    settings = RenderSettings(output_dir=tmp_path, allow_anywhere=True,
-                              limits=replace(Limits(), max_mesh_triangles=1))
-    with pytest.raises(engine.RenderError, match=r"frame \d failed after 3 attempts: "
-                                                 r"MeshError: .*tri\.obj"):
-        engine.render(program, settings, cluster=client)
+    # Past the preflight (which loads the mesh): every worker is sent a mesh that is none.
+    settings = RenderSettings(output_dir=tmp_path, allow_anywhere=True)
+    broken = {str(mesh): Asset("0" * 64, None)}  # type: ignore[arg-type]
+    with pytest.raises(RenderError, match=r"frame \d failed after 3 attempts: "
+                                          r"AttributeError: .*vertices"):
+        job.render(program, settings, broken, cluster=client)
     assert not (tmp_path / "m.gif").exists() and not list(tmp_path.rglob("*.part"))

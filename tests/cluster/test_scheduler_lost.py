@@ -16,7 +16,8 @@ from pathlib import Path
 import pytest
 
 from cluster.scenes import SLOW, files_of, stamps
-from moviola import cli, keys
+from moviola import cli
+from moviola.output import keys
 from reliability.subprocesses import assert_clean_failure, cli_env, moviola_command, run_cli
 
 

@@ -12,7 +12,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from moviola.compiler import CompileError, compile_file, compile_source
-from moviola.compiler.animation import EASINGS, Segment, ease, resolve_easing, segment_values
+from moviola.compiler.knobs import EASINGS, Segment, ease, resolve_easing, segment_values
 from moviola.program import ops
 from naive import NAIVE_EASINGS, naive_ease
 

@@ -10,9 +10,9 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import moviola
-from moviola import flags
 from moviola.compiler import compile_source
-from moviola.images import gif_delay_cs
+from moviola.output import caveats
+from moviola.output.images import gif_delay_cs
 from moviola.settings import RenderSettings
 from reliability.subprocesses import run_cli
 
@@ -22,7 +22,7 @@ STILL = "box 200 300 0 100 100 100\nsave still.png\n"
 
 def messages(script: str, chosen: set[str], **settings: object) -> list[str]:
     program = compile_source(script)
-    return [d.message for d in flags.notes(program, RenderSettings(**settings), chosen)]
+    return [d.message for d in caveats.notes(program, RenderSettings(**settings), chosen)]
 
 
 def test_the_defaults_are_honoured_silently() -> None:

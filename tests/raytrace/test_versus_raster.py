@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import moviola
-from moviola.raytrace import scene as scenes
+from moviola.raytrace import build as scenes
 from moviola.raytrace.tracer import trace
 from moviola.render import camera, lighting
 from moviola.render.canvas import Canvas

@@ -7,7 +7,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from moviola.program import ops
-from moviola.raytrace import scene as scenes
+from moviola.raytrace import build as scenes
 from moviola.raytrace.tracer import trace
 from moviola.render import camera, lighting
 from moviola.render.canvas import Canvas

@@ -20,7 +20,8 @@ import pytest
 from PIL import Image
 
 import moviola
-from moviola import cli, files, images
+from moviola import cli
+from moviola.output import files, images
 from reliability.subprocesses import assert_clean_failure, run_cli
 
 DATA = Path(__file__).resolve().parent.parent / "data"

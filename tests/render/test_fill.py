@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 
 from moviola.render.canvas import Canvas
 from moviola.render.lighting import scene_of, shade
-from moviola.render.raster import fill_flat, fill_gouraud, fill_phong
+from moviola.render.primitives import fill_flat, fill_gouraud, fill_phong
 from naive import interpolate, is_degenerate, naive_fill, naive_pixels
 from render.drawing import (
     assert_guards_clean,

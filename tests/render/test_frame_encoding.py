@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from PIL import Image
 
-from moviola import images
+from moviola.output import images
 
 
 @settings(max_examples=40, deadline=None)

@@ -18,7 +18,7 @@ from moviola.render.lighting import (
     shade,
     vertex_normals,
 )
-from moviola.render.raster import fill_phong
+from moviola.render.primitives import fill_phong
 from render.drawing import face_normals
 
 MATERIAL = np.array([[0.1, 0.2, 0.3],   # ka

@@ -10,7 +10,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from moviola.render.canvas import Canvas
-from moviola.render.raster import draw_segments, new_counts
+from moviola.render.primitives import draw_segments, new_counts
 from naive import naive_line, naive_line_z
 from render.drawing import assert_guards_clean, guarded_canvas, lit, literal, picture
 
@@ -19,7 +19,7 @@ W, H = 23, 17  # not square, so a swapped width/height shows
 
 def draw(canvas: Canvas, *segments: tuple[float, ...]) -> np.ndarray:
     """Draw (x0, y0, x1, y1) or (x0, y0, z0, x1, y1, z1) segments in white, one batch;
-    returns the counts (``raster.COUNTS``)."""
+    returns the counts (``primitives.COUNTS``)."""
     rows = []
     for s in segments:
         x0, y0, z0, x1, y1, z1 = s if len(s) == 6 else (s[0], s[1], 0.0, s[2], s[3], 0.0)

@@ -15,7 +15,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from moviola.render import _kernels, lighting, raster
+from moviola.render import _kernels, lighting, primitives
 from moviola.render.canvas import Canvas
 from naive import naive_mesh, naive_mesh_counts
 from render.drawing import assert_guards_clean, face_normals, guarded_canvas, lit, tolerance
@@ -33,15 +33,15 @@ def draw(canvas: Canvas, mode: str, points: np.ndarray, faces: np.ndarray,
     (and adds to ``counts``, if given)."""
     with np.errstate(all="ignore"):
         if mode == "wireframe":
-            return raster.draw_wireframe(canvas, points, faces, np.array([255, 255, 255]),
+            return primitives.draw_wireframe(canvas, points, faces, np.array([255, 255, 255]),
                                          counts)
         if mode == "flat":
-            return raster.fill_flat(canvas, points, points, faces, SCENE, MATERIAL, counts)
+            return primitives.fill_flat(canvas, points, points, faces, SCENE, MATERIAL, counts)
         normals = lighting.vertex_normals(points, faces)
         if mode == "gouraud":
             colors = lighting.shade(normals, SCENE, MATERIAL)
-            return raster.fill_gouraud(canvas, points, faces, colors, counts)
-        return raster.fill_phong(canvas, points, faces, normals, SCENE, MATERIAL, counts)
+            return primitives.fill_gouraud(canvas, points, faces, colors, counts)
+        return primitives.fill_phong(canvas, points, faces, normals, SCENE, MATERIAL, counts)
 
 
 def _numpy_vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -107,7 +107,7 @@ def test_counts_match_the_naive_count(mode: str, mesh: tuple[np.ndarray, np.ndar
     of a pixel passes the z-test (ties go to the later face) whatever the rounding."""
     points, faces = mesh
     points[:, 2] = 3.0
-    counts = raster.new_counts()
+    counts = primitives.new_counts()
     draw(Canvas(W, H), mode, points, faces, counts)
     assert tuple(counts[:4]) == naive_mesh_counts(points.tolist(), faces.tolist(), W, H)
     assert counts[4] == 0
@@ -127,7 +127,7 @@ def test_hostile_meshes_draw_face_by_face_and_count_what_they_drop(
         mode: str, mesh: tuple[np.ndarray, np.ndarray]) -> None:
     points, faces = mesh
     canvas, color_big, zbuf_big = guarded_canvas(W, H)
-    counts = raster.new_counts()
+    counts = primitives.new_counts()
     dropped = draw(canvas, mode, points, faces, counts)
     assert_guards_clean(color_big, zbuf_big)
     finite = np.isfinite(points[faces]).all(axis=(1, 2))
@@ -135,16 +135,16 @@ def test_hostile_meshes_draw_face_by_face_and_count_what_they_drop(
     front = _front(points[faces])
     assert counts[:2].tolist() == [int((finite & front).sum()), int((finite & ~front).sum())]
     assert counts[4] == 0
-    one_by_one, single_counts = Canvas(W, H), raster.new_counts()
+    one_by_one, single_counts = Canvas(W, H), primitives.new_counts()
     with np.errstate(all="ignore"):
         normals = lighting.vertex_normals(points, faces)
         colors = lighting.shade(normals, SCENE, MATERIAL)
     for face in faces:
         single = face[None]
         if mode == "gouraud":  # the vertex normals of the whole mesh, not of the one face
-            raster.fill_gouraud(one_by_one, points, single, colors, single_counts)
+            primitives.fill_gouraud(one_by_one, points, single, colors, single_counts)
         elif mode == "phong":
-            raster.fill_phong(one_by_one, points, single, normals, SCENE, MATERIAL,
+            primitives.fill_phong(one_by_one, points, single, normals, SCENE, MATERIAL,
                               single_counts)
         else:
             draw(one_by_one, mode, points, single, single_counts)
@@ -164,11 +164,11 @@ def _front(tris: np.ndarray) -> np.ndarray:
 def test_wireframe_is_the_edges_of_the_front_faces(mesh: tuple[np.ndarray, np.ndarray]) -> None:
     points, faces = mesh
     got, want = Canvas(W, H), Canvas(W, H)
-    got_counts, want_counts = raster.new_counts(), raster.new_counts()
+    got_counts, want_counts = primitives.new_counts(), primitives.new_counts()
     draw(got, "wireframe", points, faces, got_counts)
     tris = points[faces]
     edges = tris[_front(tris)][:, [[0, 1], [1, 2], [2, 0]]].reshape(-1, 2, 3)
-    raster.draw_segments(want, edges, np.array([255, 255, 255], np.uint8), want_counts)
+    primitives.draw_segments(want, edges, np.array([255, 255, 255], np.uint8), want_counts)
     assert got_counts[3] == want_counts[3]  # the same pixels written, overdraw included
     np.testing.assert_array_equal(got.color, want.color)
     np.testing.assert_array_equal(got.zbuf, want.zbuf)
@@ -191,8 +191,8 @@ def test_flat_normal_is_taken_in_view_space_not_screen_space() -> None:
     view[:, 2] = [0.0, 0.0, 10.0]  # tilted in view space: lit differently
     faces = np.array([[0, 1, 2]], dtype=np.int32)
     flat, tilted = Canvas(W, H), Canvas(W, H)
-    raster.fill_flat(flat, screen, screen, faces, SCENE, MATERIAL)
-    raster.fill_flat(tilted, screen, view, faces, SCENE, MATERIAL)
+    primitives.fill_flat(flat, screen, screen, faces, SCENE, MATERIAL)
+    primitives.fill_flat(tilted, screen, view, faces, SCENE, MATERIAL)
     expected = lighting.shade(face_normals(view[faces]), SCENE, MATERIAL)
     assert tilted.color[H - 1 - 3, 3].tolist() == expected.astype(np.uint8)[0].tolist()
     assert flat.color[H - 1 - 3, 3].tolist() != tilted.color[H - 1 - 3, 3].tolist()
@@ -216,11 +216,11 @@ def test_faces_with_bad_indices_are_skipped_not_read(mode: str) -> None:
         assert _kernels.phong_kernel(canvas.color, canvas.zbuf, points, faces, points,
                                      SCENE.ambient, SCENE.lights, MATERIAL) == 0
     if mode == "gouraud":
-        raster.fill_gouraud(only_good, points, faces[:1], colors)
+        primitives.fill_gouraud(only_good, points, faces[:1], colors)
     elif mode == "phong":
-        raster.fill_phong(only_good, points, faces[:1], points, SCENE, MATERIAL)
+        primitives.fill_phong(only_good, points, faces[:1], points, SCENE, MATERIAL)
     elif mode == "wireframe":
-        raster.draw_wireframe(only_good, points, faces[:1], np.array([1, 2, 3]))
+        primitives.draw_wireframe(only_good, points, faces[:1], np.array([1, 2, 3]))
     else:
         draw(only_good, mode, points, faces[:1])
     np.testing.assert_array_equal(canvas.color, only_good.color)

@@ -7,7 +7,7 @@ import pytest
 
 from moviola.render.canvas import Canvas
 from moviola.render.lighting import LightingScene, scene_of
-from moviola.render.raster import (
+from moviola.render.primitives import (
     draw_segments,
     draw_wireframe,
     fill_flat,

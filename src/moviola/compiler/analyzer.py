@@ -18,10 +18,10 @@ from pathlib import Path
 from typing import Any
 
 from moviola import settings
-from moviola.compiler import finishes, legacy, light_forms, nodes
-from moviola.compiler.animation import KnobCommand, knob_table
+from moviola.compiler import finishes, forms, light_forms, nodes
 from moviola.compiler.builder import short
 from moviola.compiler.commands import TABLE
+from moviola.compiler.knobs import KnobCommand, knob_table
 from moviola.compiler.places import Places, names_folder, unwritable
 from moviola.compiler.symbols import Definition, SymbolTable
 from moviola.diagnostics import CompileError, Diagnostic, Severity, Span, closest
@@ -62,7 +62,7 @@ class Analyzer:
         self.depth = 1
         self.first_drawing: Span | None = None
         self.index = 0
-        self.legacy = False  # set by run(): the earlier assignments' form (compiler/legacy.py)
+        self.legacy = False  # set by run(): the earlier assignments' form (compiler/forms.py)
 
     # -- reporting -----------------------------------------------------------------------------
     def error(self, message: str, span: Span | None, hint: str | None = None) -> None:
@@ -87,7 +87,7 @@ class Analyzer:
     def run(self) -> ops.Program:
         commands = self.script.commands
         kinds = set(map(type, commands))  # the node classes used: rare commands' passes skipped
-        first_use = legacy.first_use(commands) if kinds & {nodes.Ident, nodes.Apply} else None
+        first_use = forms.first_use(commands) if kinds & {nodes.Ident, nodes.Apply} else None
         handlers = self.handlers(first_use)
         finished, diags = finishes.read(commands) if nodes.Finish in kinds else ({}, [])
         self.diagnostics.extend(diags)
@@ -113,9 +113,9 @@ class Analyzer:
             c.node: getattr(self, c.handler) for c in TABLE}
         if first_use is not None:
             self.legacy = True
-            for kind in legacy.STACK_ONLY:
+            for kind in forms.STACK_ONLY:
                 handlers[kind] = lambda c: self.diagnostics.append(
-                    legacy.no_stack(c, first_use))
+                    forms.no_stack(c, first_use))
         return handlers
 
     def finish(self, written: bool) -> ops.Program:

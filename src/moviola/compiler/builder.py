@@ -17,8 +17,8 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 from moviola.compiler import nodes
-from moviola.compiler.animation import resolve_easing
 from moviola.compiler.commands import BY_NAME, RESERVED, SHADING_MODES, SIGNATURES, args_of
+from moviola.compiler.knobs import resolve_easing
 from moviola.diagnostics import Diagnostic, Severity, Span
 
 if TYPE_CHECKING:  # Lark is imported only where it parses (the fast path needs it not)

@@ -30,7 +30,6 @@ from collections.abc import Callable
 from typing import Any, cast
 
 from moviola.compiler import nodes
-from moviola.compiler.animation import resolve_easing
 from moviola.compiler.builder import layout
 from moviola.compiler.commands import (
     RESERVED,
@@ -41,6 +40,7 @@ from moviola.compiler.commands import (
     Command,
     args_of,
 )
+from moviola.compiler.knobs import resolve_easing
 from moviola.diagnostics import Span
 
 # The terminals of mdl.lark, as they lex between blanks (NUMBER ends before a name character).

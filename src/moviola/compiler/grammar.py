@@ -21,7 +21,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedTok
 from lark.utils import TextSlice
 
 from moviola.compiler.commands import grammar_rules
-from moviola.files import atomic_open
+from moviola.output.files import atomic_open
 
 _OPTIONS = {"parser": "lalr", "lexer": "contextual", "maybe_placeholders": True}
 

@@ -21,7 +21,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from moviola import files, settings
+from moviola import settings
 from moviola.compiler.builder import short
 from moviola.diagnostics import Diagnostic, Severity, Span
 
@@ -95,7 +95,7 @@ class Places:
     def leaving(self, written: str, command: str, span: Span) -> Diagnostic | None:
         """The error when an output path leaves the output folder on its face, unless
         ``--allow-anywhere``."""
-        if self.allow_anywhere or not files.leaves(written):
+        if self.allow_anywhere or not leaves(written):
             return None
         return Diagnostic(
             Severity.ERROR, f"{command} '{short(written)}' would write outside the output "
@@ -146,3 +146,10 @@ def names_folder(written: str) -> bool:
     """An output path whose last part, as written, is no file name: empty (``out/``), ``.``
     or ``..`` (``Path`` would drop a trailing ``/.`` and name the folder itself)."""
     return re.split(r"[/\\]", written)[-1] in ("", ".", "..")
+
+
+def leaves(written: str) -> bool:
+    """Whether a path as a script writes it leaves the folder it is relative to on its face:
+    absolute, or with a ``..`` part (symbolic links are checked where the file is made)."""
+    path = Path(written)
+    return path.is_absolute() or path.drive != "" or ".." in path.parts

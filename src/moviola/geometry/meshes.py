@@ -31,12 +31,12 @@ class MeshError(Exception):
     """A mesh file that cannot be used; the message is one line and names the file."""
 
 
-def _parse(path: Path, file_type: str) -> tuple[np.ndarray, np.ndarray]:
-    """Raw ``(vertices, faces)`` as trimesh reads them: no merging, no reordering."""
+def _parse(path: Path, data: bytes, file_type: str) -> tuple[np.ndarray, np.ndarray]:
+    """Raw ``(vertices, faces)`` as trimesh reads them from ``data`` (the file's bytes): no
+    merging, no reordering."""
     import trimesh  # imported here: it takes most of a second and most scripts have no meshes
 
     try:
-        data = path.read_bytes()
         if file_type in ("obj", "off") or (file_type == "stl" and not _binary_stl(data)):
             data = _as_utf8(path, data, file_type)
         loaded = trimesh.load(io.BytesIO(data), file_type=file_type, force="mesh",
@@ -75,23 +75,17 @@ def _as_utf8(path: Path, data: bytes, file_type: str) -> bytes:
     return data.decode("latin-1").encode("utf-8")
 
 
-def _declared_faces(path: Path, suffix: str) -> int:
-    """How many faces the file says it has, read without parsing it (0 if it does not say).
-
-    A lower bound on its triangles (fanning only adds), so a file over the limit is refused
-    before trimesh reads — and allocates for — all of it. Streams the file: O(1) memory.
-    """
-    with path.open("rb") as handle:
-        if suffix == ".obj":
-            return sum(1 for line in handle if line.lstrip()[:2] in (b"f ", b"f\t"))
-        head = handle.read(4096)
+def _declared_faces(data: bytes, suffix: str) -> int:
+    """How many faces the file says it has, counted without parsing it (0 if it does not
+    say). A lower bound on its triangles (fanning only adds), so a file over the limit is
+    refused before trimesh reads, and allocates for, all of it."""
+    if suffix == ".obj":
+        return sum(1 for _ in _OBJ_FACE.finditer(data))
     if suffix == ".stl":
-        if len(head) >= 84 and path.stat().st_size == 84 + 50 * int.from_bytes(head[80:84],
-                                                                            "little"):
-            return int.from_bytes(head[80:84], "little")  # binary STL: the count is in the header
-        with path.open("rb") as handle:
-            return sum(1 for line in handle if line.lstrip().startswith(b"facet"))
-    words = [line.split(b"#")[0].split() for line in head.splitlines()]
+        if _binary_stl(data):
+            return int.from_bytes(data[80:84], "little")  # binary STL: the count is in the header
+        return sum(1 for _ in _STL_FACET.finditer(data))
+    words = [line.split(b"#")[0].split() for line in data[:4096].splitlines()]
     words = [w for w in words if w]
     if suffix == ".ply":
         counts = [w[2] for w in words if len(w) == 3 and w[:2] == [b"element", b"face"]]
@@ -99,6 +93,10 @@ def _declared_faces(path: Path, suffix: str) -> int:
         flat = [x for w in words for x in w]
         counts = flat[2:3] if flat[:1] and flat[0].endswith(b"OFF") else flat[1:2]
     return int(counts[0]) if counts and counts[0].isdigit() else 0
+
+
+_OBJ_FACE = re.compile(rb"^[ \t]*f[ \t]", re.M)
+_STL_FACET = re.compile(rb"^\s*facet", re.M)
 
 
 def _weld(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -110,8 +108,9 @@ def _weld(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return unique[order], rank[inverse.reshape(-1)][faces]
 
 
-def load_mesh(path: str | Path, max_triangles: int | None = None) -> TriMesh:
-    """Read an OBJ, STL, PLY or OFF file as a ``TriMesh`` (read-only arrays).
+def read_mesh(path: str | Path, max_triangles: int | None = None) -> tuple[bytes, TriMesh]:
+    """The bytes of an OBJ, STL, PLY or OFF file, read once, and the ``TriMesh`` they hold
+    (read-only arrays): what is drawn is exactly what the bytes say.
 
     Raises :class:`MeshError` for an unsupported extension, a missing file, a corrupt or
     unparseable file, a file with no triangles, non-finite coordinates, face indices out of
@@ -125,15 +124,27 @@ def load_mesh(path: str | Path, max_triangles: int | None = None) -> TriMesh:
     if not path.is_file():
         what = "is a folder, not a file" if path.is_dir() else "file not found"
         raise MeshError(f"{path}: {what}")
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise MeshError(f"{path}: cannot read the file: {exc.strerror or exc}") from None
+    return data, mesh_of(path, data, max_triangles)
+
+
+def load_mesh(path: str | Path, max_triangles: int | None = None) -> TriMesh:
+    """The ``TriMesh`` of a mesh file (``read_mesh`` without the bytes)."""
+    return read_mesh(path, max_triangles)[1]
+
+
+def mesh_of(path: Path, data: bytes, max_triangles: int | None) -> TriMesh:
+    """The ``TriMesh`` that ``data``, the bytes of the mesh file ``path``, hold."""
+    suffix = path.suffix.lower()
     if max_triangles is not None:
-        try:
-            declared = _declared_faces(path, suffix)
-        except OSError as exc:
-            raise MeshError(f"{path}: cannot read the file: {exc.strerror or exc}") from None
+        declared = _declared_faces(data, suffix)
         if declared > max_triangles:
             raise MeshError(f"{path}: {declared:,} faces is more than the limit of "
                             f"{max_triangles:,} triangles (raise it with --max-mesh-triangles)")
-    vertices, faces = _parse(path, suffix[1:])
+    vertices, faces = _parse(path, data, suffix[1:])
     if faces.ndim != 2 or faces.shape[1] != 3 or len(faces) == 0:
         raise MeshError(f"{path}: the mesh is empty (no triangles could be read)")
     if max_triangles is not None and len(faces) > max_triangles:

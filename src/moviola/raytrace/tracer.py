@@ -17,9 +17,9 @@ import time
 import numpy as np
 
 from moviola.program.ops import Material, ShadingMode
-from moviola.raytrace import scene as scenes
+from moviola.raytrace import build as scenes
 from moviola.raytrace._kernels.trace import trace_kernel
-from moviola.render import camera, lighting, raster
+from moviola.render import camera, lighting, primitives
 from moviola.render.canvas import Canvas
 from moviola.render.overlay import Overlay
 from moviola.render.rasterizer import Rasterizer
@@ -62,7 +62,7 @@ class RayTracer:
         self.builder = scenes.SceneBuilder()
         self.traced = False
         self.scene_dropped = 0
-        self.scene_counts = raster.new_counts()  # the traced triangles and pixels
+        self.scene_counts = primitives.new_counts()  # the traced triangles and pixels
         self.trace_seconds = 0.0
 
     @property
@@ -71,7 +71,7 @@ class RayTracer:
 
     @property
     def counts(self) -> np.ndarray:
-        """What was drawn (``raster.COUNTS``): the triangles traced as drawn (none culled),
+        """What was drawn (``primitives.COUNTS``): the triangles traced as drawn (none culled),
         every pixel of the canvas written once, and the overlay's."""
         return self.scene_counts + self.raster.counts
 

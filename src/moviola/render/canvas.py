@@ -10,7 +10,7 @@ Knows: the screen conventions every drawing routine shares —
     default; ``--background``), and a pixel still at ``-inf`` is background (``--transparent``
     makes those alpha 0: ``coverage``).
 Output: ``color: (H, W, 3) uint8`` and ``zbuf: (H, W) float64``, written in place by the kernels
-in ``_kernels`` (through ``raster.py``) and by ``plot``.
+in ``_kernels`` (through ``primitives.py``) and by ``plot``.
 """
 
 from __future__ import annotations

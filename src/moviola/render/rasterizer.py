@@ -5,7 +5,7 @@ space, a material and a shading mode per call.
 Knows: the view (world → view → screen), near-plane clipping, which normals each shading model
 needs and how to light them, and which fill draws each model (the ``FILLS`` table).
 Output: pixels and depths written into the ``Canvas``, one batched kernel call per shape;
-what was drawn (``counts``, ``raster.COUNTS``) and the time spent in the fills.
+what was drawn (``counts``, ``primitives.COUNTS``) and the time spent in the fills.
 
 Every mesh takes the same path: to view space; in a perspective view, clipped at the near plane
 (crossing faces become new faces with new vertices, ``camera.clip_near``); to screen space; then
@@ -22,7 +22,7 @@ from typing import Protocol
 import numpy as np
 
 from moviola.program.ops import Material, ShadingMode
-from moviola.render import camera, lighting, raster
+from moviola.render import camera, lighting, primitives
 from moviola.render.canvas import Canvas
 
 WHITE = np.array([255, 255, 255], dtype=np.uint8)
@@ -76,18 +76,18 @@ class ViewMesh:
         return normals if self.clip is None else self.clip.extend(normals)
 
 
-# A fill draws the mesh and adds to the counts (``raster.COUNTS``) given last.
+# A fill draws the mesh and adds to the counts (``primitives.COUNTS``) given last.
 Fill = Callable[[Canvas, ViewMesh, lighting.LightingScene, Material, np.ndarray], int]
 
 
 def _wireframe(canvas: Canvas, mesh: ViewMesh, scene: lighting.LightingScene,
                material: Material, counts: np.ndarray) -> int:
-    return raster.draw_wireframe(canvas, mesh.screen, mesh.faces, WHITE, counts)
+    return primitives.draw_wireframe(canvas, mesh.screen, mesh.faces, WHITE, counts)
 
 
 def _flat(canvas: Canvas, mesh: ViewMesh, scene: lighting.LightingScene,
           material: Material, counts: np.ndarray) -> int:
-    return raster.fill_flat(canvas, mesh.screen, mesh.view, mesh.faces, scene,
+    return primitives.fill_flat(canvas, mesh.screen, mesh.view, mesh.faces, scene,
                             lighting.kernel_material(material), counts)
 
 
@@ -95,12 +95,12 @@ def _gouraud(canvas: Canvas, mesh: ViewMesh, scene: lighting.LightingScene,
              material: Material, counts: np.ndarray) -> int:
     colors = lighting.shade(mesh.vertex_normals(), scene, lighting.material_array(material),
                             material.shine)
-    return raster.fill_gouraud(canvas, mesh.screen, mesh.faces, colors, counts)
+    return primitives.fill_gouraud(canvas, mesh.screen, mesh.faces, colors, counts)
 
 
 def _phong(canvas: Canvas, mesh: ViewMesh, scene: lighting.LightingScene,
            material: Material, counts: np.ndarray) -> int:
-    return raster.fill_phong(canvas, mesh.screen, mesh.faces, mesh.vertex_normals(), scene,
+    return primitives.fill_phong(canvas, mesh.screen, mesh.faces, mesh.vertex_normals(), scene,
                              lighting.kernel_material(material), counts)
 
 
@@ -123,7 +123,7 @@ class Rasterizer:
         # stretched so that sub-pixel centres sit at integer coordinates (``--aa``).
         self.samples = samples
         self.dropped = 0  # triangles/segments dropped for non-finite coordinates
-        self.counts = raster.new_counts()  # what the kernels drew (``raster.COUNTS``)
+        self.counts = primitives.new_counts()  # what the kernels drew (``primitives.COUNTS``)
         self.fill_seconds = 0.0  # spent filling and drawing (the rest is the interpreter's)
 
     def draw_mesh(self, vertices_world: np.ndarray, faces: np.ndarray, material: Material,
@@ -183,6 +183,6 @@ class Rasterizer:
         edges_screen = camera.view_to_screen(self.view, edges_view)
         self.dropped += _count_non_finite(edges_screen)  # the kernel skips these
         started = time.perf_counter()
-        raster.draw_segments(self.canvas, edges_screen, np.asarray(rgb, dtype=np.uint8),
+        primitives.draw_segments(self.canvas, edges_screen, np.asarray(rgb, dtype=np.uint8),
                              self.counts)
         self.fill_seconds += time.perf_counter() - started

@@ -48,7 +48,7 @@ class Supersampled:
 
     @property
     def counts(self) -> np.ndarray:
-        """What was drawn (``raster.COUNTS``): solids' pixels are samples."""
+        """What was drawn (``primitives.COUNTS``): solids' pixels are samples."""
         return self.fine.counts + self.coarse.counts
 
     @property

@@ -28,12 +28,14 @@ from starlette.routing import Mount, Route, WebSocketRoute
 from starlette.staticfiles import StaticFiles
 from starlette.websockets import WebSocket
 
-from moviola import files, settings
+from moviola import settings
+from moviola.compiler.places import leaves
+from moviola.output import files
 from moviola.serve import session
-from moviola.serve.job import Job
 from moviola.serve.limits import ServeLimits
 from moviola.serve.pages import Pages
-from moviola.serve.render import Renderer
+from moviola.serve.pool import Renderer
+from moviola.serve.worker import Job
 
 STATIC = Path(__file__).resolve().parent / "static"
 # The page runs only its own script, talks only to this server, and is framed by no one
@@ -154,7 +156,7 @@ async def upload(request: Request) -> Response:
     if not authorized(request) or page is None:
         return _denied()
     name = request.path_params["name"]
-    if files.leaves(name) or "/" in name or "\\" in name or name.startswith("."):
+    if leaves(name) or "/" in name or "\\" in name or name.startswith("."):
         return PlainTextResponse(f"'{name}' is not a plain file name", status_code=400)
     if Path(name).suffix.lower() not in settings.MESH_FORMATS:
         return PlainTextResponse("mesh files are " + ", ".join(settings.MESH_FORMATS),

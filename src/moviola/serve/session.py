@@ -21,10 +21,10 @@ from typing import Any
 
 from starlette.websockets import WebSocket, WebSocketDisconnect
 
-from moviola.serve.job import Job
 from moviola.serve.limits import ServeLimits
 from moviola.serve.pages import Page
-from moviola.serve.render import Renderer
+from moviola.serve.pool import Renderer
+from moviola.serve.worker import Job
 
 
 async def run(ws: WebSocket, page: Page, renderer: Renderer, models_dir: Path | None,

@@ -14,9 +14,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from moviola import engine, images
+from moviola import engine
 from moviola.compiler import compile_source
-from moviola.serve import job  # noqa: F401  (the render process's body, loaded once here)
+from moviola.output import images
+from moviola.serve import worker  # noqa: F401  (the render process's body, loaded once here)
 from moviola.settings import RenderSettings
 
 _SCENE = """screen 16 16

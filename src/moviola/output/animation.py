@@ -21,7 +21,8 @@ from typing import Any, overload
 
 import numpy as np
 
-from moviola import files, images
+from moviola.engine import canvas_size
+from moviola.output import files, images
 from moviola.program import ops
 from moviola.settings import RenderSettings
 
@@ -81,8 +82,6 @@ class Animation:
     def __init__(self, program: ops.Program, settings: RenderSettings, path: Path,
                  source: Callable[[int], Path | None],
                  run: Callable[..., Any]) -> None:
-        from moviola.engine import canvas_size  # the engine feeds this module
-
         width, height = canvas_size(program, settings)
         self.frames, self.path, self.settings = program.frames, path, settings
         self._source, self._run = source, run

@@ -1,29 +1,27 @@
 """POV-Ray export: a frame as a POV-Ray 3.7 scene (``generate_rayfiles``, ``--format pov``).
 
-Input: a program, a frame's knob values and the render settings (a frame's solids are
-collected by running its ops, as the ray tracer collects them: ``raytrace.scene``).
+Input: a program, a frame's index, the render settings and assets (a frame's solids are
+collected by running its ops, as the ray tracer collects them: ``raytrace.build``).
 Knows: POV-Ray's left-handed axes (Moviola's view space with z negated); the cameras —
 orthographic for the default view, perspective from the eye — placed so that pixel centres
 fall where Moviola's do; the course's Phong terms in POV-Ray's words (pigment kd, diffuse 1,
 ambient ka / kd against ``ambient_light``, phong mean(ks) with phong_size shine; lights as
-parallel light sources; colours / 255); a finish's reflection, transmission and ior; where the
-files go (beside a still's ``save`` files, ``anim/NAME000.pov``… for an animation).
-Output: the scene text (``scene_text``) and the files (``write_frame``). Lines and curves are
+parallel light sources; colours / 255); a finish's reflection, transmission and ior.
+Output: the scene text (``scene_text``, ``frame_text``); the writer writes it. Lines and curves are
 not exported (POV-Ray draws no lines). Render with ``povray +IFILE +W… +H… -A File_Gamma=1``.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from pathlib import Path
 
 import numpy as np
 
-from moviola import files
-from moviola.interpreter import Interpreter, OutputRequest
-from moviola.output import frame_path
+from moviola import engine
+from moviola.assets import Assets
+from moviola.interpreter import Interpreter
 from moviola.program import ops
-from moviola.raytrace import scene as scenes
+from moviola.raytrace import build as scenes
 from moviola.raytrace.tracer import traced_space
 from moviola.render import camera, lighting
 from moviola.settings import RenderSettings
@@ -152,40 +150,13 @@ def scene_text(scene: scenes.TraceScene, materials: list[ops.Material], view: ca
     return "\n".join(head) + "\n" + "".join(_groups(scene, materials, shear))
 
 
-def frame_text(program: ops.Program, knobs: dict[str, float], settings: RenderSettings,
-               view: camera.View, lights: lighting.LightingScene
-               ) -> tuple[str, list[OutputRequest]]:
-    """The scene of a frame (its solids as they stand at the end of the frame), and the
-    frame's outputs (for the file names)."""
+def frame_text(program: ops.Program, index: int, settings: RenderSettings,
+               assets: Assets) -> str:
+    """The scene of frame ``index``: its solids as they stand at the end of the frame."""
+    view = engine.view_of(program, *engine.canvas_size(program, settings))
     collector = Collector(view)
     with np.errstate(all="ignore"):
-        outputs = Interpreter(collector, settings.steps,
-                              settings.limits.max_mesh_triangles).run(program, knobs)
+        Interpreter(collector, settings.steps, assets).run(program, program.knobs.at(index))
     built = collector.builder.build()
-    return (scene_text(built, list(collector.builder.materials), view, lights,
-                       settings.max_depth), outputs)
-
-
-def paths(program: ops.Program, settings: RenderSettings, index: int,
-          outputs: Sequence[OutputRequest]) -> list[Path]:
-    """Where a frame's scene goes: ``anim/NAME000.pov``… in an animation, else beside each
-    of the still's ``save`` files."""
-    if program.animated:
-        return [frame_path(program, settings, index).with_suffix(".pov")]
-    return [(settings.output_dir / request.op.path).with_suffix(".pov")
-            for request in outputs if isinstance(request.op, ops.Save)]
-
-
-def write_frame(program: ops.Program, index: int, knobs: dict[str, float],
-                settings: RenderSettings, view: camera.View,
-                lights: lighting.LightingScene) -> list[Path]:
-    """Write frame ``index`` as POV-Ray scenes; returns the paths written."""
-    text, outputs = frame_text(program, knobs, settings, view, lights)
-    written = []
-    for path in paths(program, settings, index, outputs):
-        path.parent.mkdir(parents=True, exist_ok=True)
-        if not settings.allow_anywhere:
-            files.confined(settings.output_dir, path)
-        written.append(files.write_atomic(path, text.encode("utf-8"),
-                                          root=settings.write_root))
-    return written
+    return scene_text(built, list(collector.builder.materials), view,
+                      engine.lights_of(program), settings.max_depth)

@@ -205,13 +205,6 @@ def _unlink(folder: int | Path, tmp: str) -> None:
         os.unlink(tmp, dir_fd=folder)
 
 
-def leaves(written: str) -> bool:
-    """Whether a path as a script writes it leaves the folder it is relative to on its face:
-    absolute, or with a ``..`` part (symbolic links are checked where the file is made)."""
-    path = Path(written)
-    return path.is_absolute() or path.drive != "" or ".." in path.parts
-
-
 def confined(root: Path, path: Path) -> Path:
     """``path``, checked to be inside ``root`` once symbolic links are resolved, and not itself
     a symbolic link; else ``EscapeError``. The check before rendering, to refuse early with a

@@ -1,14 +1,14 @@
 """The writer: every file of one render, fed finished frames one at a time, in any order.
 
-Input: the program, the settings, the frame keys, the frames already current on disk, and
-finished frames: rendered here (``engine.frames``: index, image, outputs) or encoded
-elsewhere (``EncodedFrame``, from a cluster worker).
-Knows: where files go (``save`` paths, numbered in an animation; ``anim/NAME000.png`` with
-its key; the animation ``NAME.gif`` …; or the ``-o`` name: a still's file, the animation's
-file, the frames' pattern, ``moviola.naming``); that a frame's ``save`` files are written before its
-frame file, so a frame file with a key means the frame is whole; the animation's encoding as
-frames come (``moviola.animation``), which holds only the frames it needs next and reads
-others back from their files. With more than one worker, encoding and writing run on its
+Input: the program, the settings, the assets, the frame keys, the frames already current on
+disk, and finished frames: rendered here (``engine.frames``: index, image, outputs) or
+encoded elsewhere (``EncodedFrame``, from a cluster worker).
+Knows: which files a frame makes (its ``save`` files, its frame file with its key, its
+POV-Ray scenes with ``generate_rayfiles`` or ``--format pov``) and where they go
+(``paths``); that a frame's other files are written before its frame file, so a frame file
+with a key means the frame is whole; the animation's encoding as frames come
+(``animation``), which holds only the frames it needs next and reads others back from
+their files. With more than one worker, encoding and writing run on its
 own threads (zlib, Pillow and the LZW kernel release the GIL) while the engine renders, at
 most a few jobs ahead; the bytes do not depend on the worker count or the order.
 Output: the paths written, by frame, and the animation's path.
@@ -23,58 +23,16 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from moviola import files, images, keys, naming
+from moviola.assets import Assets
+from moviola.output import files, images, keys
+from moviola.output.paths import animation_path, frame_path, frame_rel, save_rels, still_name
 from moviola.program import ops
-from moviola.settings import ANIMATION_SUFFIX, RenderSettings
+from moviola.settings import RenderSettings
 
 if TYPE_CHECKING:
     from concurrent.futures import Future, ThreadPoolExecutor
 
     from moviola.engine import FrameResult
-
-
-def frame_rel(program: ops.Program, index: int, name: str | None = None) -> str:
-    """``anim/NAME000.png`` …, with more digits when there are more than 1000 frames; with a
-    pattern ``name`` (``frame_####.png``), that pattern's file."""
-    if naming.is_pattern(name):
-        return naming.expand(name, index, program.frames)  # type: ignore[arg-type]
-    return "anim/" + numbered(f"{program.basename or 'frame'}.png", index, program.frames)
-
-
-def frame_path(program: ops.Program, settings: RenderSettings, index: int) -> Path:
-    return settings.output_dir / frame_rel(program, index, settings.output_name)
-
-
-def save_rels(program: ops.Program, index: int, name: str | None = None) -> list[str]:
-    """The ``save`` files of frame ``index`` (every save runs in every frame). A still's
-    ``name`` (``-o pic.png``) replaces the name of its last ``save``."""
-    rels = [numbered(op.path, index, program.frames) if program.animated else op.path
-            for op in program.ops if isinstance(op, ops.Save)]
-    if rels and still_name(program, name):
-        rels[-1] = name  # type: ignore[assignment]
-    return rels
-
-
-def still_name(program: ops.Program, name: str | None) -> bool:
-    """Whether ``name`` is where a still's picture goes (resolved: no pattern is left)."""
-    return name is not None and not program.animated and not naming.is_pattern(name)
-
-
-def numbered(path: str, index: int, frames: int) -> str:
-    """In an animation ``save out.png`` writes ``out000.png``, ``out001.png``, …"""
-    digits = max(3, len(str(frames - 1)))
-    stem, dot, ext = path.rpartition(".")
-    return f"{stem}{index:0{digits}d}{dot}{ext}" if dot else f"{path}{index:0{digits}d}"
-
-
-def animation_path(program: ops.Program, settings: RenderSettings) -> Path | None:
-    """``NAME.gif`` (or ``.png``, ``.webp``, ``.mp4``); None for a still or ``frames``."""
-    if not program.animated or settings.format not in ANIMATION_SUFFIX:
-        return None
-    if settings.output_name is not None and not naming.is_pattern(settings.output_name):
-        return settings.output_dir / settings.output_name
-    return settings.output_dir / ((program.basename or "frame")
-                                  + ANIMATION_SUFFIX[settings.format])
 
 
 @dataclass(frozen=True)
@@ -90,27 +48,41 @@ class EncodedFrame:
 
 
 def encode_frame(program: ops.Program, frame: FrameResult, key: str | None,
-                 settings: RenderSettings | None = None) -> EncodedFrame:
-    """The bytes of every file of ``frame`` (what a cluster worker sends back); ``settings``
-    give the ``output_name`` and the transparent colour."""
-    name = settings.output_name if settings else None
-    clear = settings.background if settings and settings.transparent else None
+                 settings: RenderSettings, assets: Assets) -> EncodedFrame:
+    """The bytes of every file of ``frame`` (what a cluster worker sends back), the frame
+    file last; ``settings`` give the ``output_name`` and the transparent colour."""
+    name = settings.output_name
+    clear = settings.background if settings.transparent else None
     encoded = []
-    displays = []
     saves = [r for r in frame.outputs if isinstance(r.op, ops.Save)]
-    for request, rel in zip(saves, save_rels(program, frame.index, name), strict=True):
+    rels = save_rels(program, frame.index, name)
+    for request, rel in zip(saves, rels, strict=True):
         encoded.append((rel, images.encode_still(request.image, Path(rel).suffix, clear)))
     if not saves and name is not None and still_name(program, name):
         # No save: the picture as the script ends.
+        rels = [name]
         encoded.append((name, images.encode_still(frame.image, Path(name).suffix, clear)))
-    for request in frame.outputs:
-        if isinstance(request.op, ops.Display):
-            displays.append(images.encode_png(request.image))
+    if program.rayfiles or settings.format == "pov":
+        encoded.extend(_scenes(program, frame, settings, assets, rels))
+    displays = tuple(images.encode_png(request.image) for request in frame.outputs
+                     if isinstance(request.op, ops.Display))
     if program.animated:
         png = images.encode_png(frame.image, clear)
         encoded.append((frame_rel(program, frame.index, name),
                         keys.with_key(png, key) if key else png))
-    return EncodedFrame(frame.index, tuple(encoded), tuple(displays), frame.dropped)
+    return EncodedFrame(frame.index, tuple(encoded), displays, frame.dropped)
+
+
+def _scenes(program: ops.Program, frame: FrameResult, settings: RenderSettings,
+            assets: Assets, rels: list[str]) -> list[tuple[str, bytes]]:
+    """The frame as a POV-Ray scene: ``anim/NAME000.pov`` in an animation, else one beside
+    each of the still's pictures."""
+    from moviola.output import pov  # a rasterized still never loads the ray tracer
+
+    text = pov.frame_text(program, frame.index, settings, assets).encode("utf-8")
+    if program.animated:
+        rels = [frame_rel(program, frame.index, settings.output_name)]
+    return [(str(Path(rel).with_suffix(".pov")), text) for rel in rels]
 
 
 class _Done:
@@ -135,12 +107,12 @@ class Writer:
     files are on disk and current; ``coming``: the frames this run renders. The animation is
     written only if every frame is one or the other."""
 
-    def __init__(self, program: ops.Program, settings: RenderSettings, workers: int = 1,
-                 frame_keys: Sequence[str] | None = None, current: Collection[int] = (),
-                 coming: Collection[int] | None = None) -> None:
-        from moviola.animation import Animation
+    def __init__(self, program: ops.Program, settings: RenderSettings, assets: Assets,
+                 workers: int = 1, frame_keys: Sequence[str] | None = None,
+                 current: Collection[int] = (), coming: Collection[int] | None = None) -> None:
+        from moviola.output.animation import Animation
 
-        self.program, self.settings = program, settings
+        self.program, self.settings, self.assets = program, settings, assets
         self.keys = frame_keys
         self._current = set(current)
         coming = range(program.frames) if coming is None else coming
@@ -201,7 +173,7 @@ class Writer:
             pixels = None
             if self._anim.wants_pixels and not frame.shared:
                 # Decoded on the writer's threads (Pillow lets go of the GIL), not here.
-                from moviola.animation import read_png
+                from moviola.output.animation import read_png
 
                 pixels = self._run(read_png, frame.files[-1][1])
             self._anim.add(frame.index, pixels)
@@ -245,7 +217,8 @@ class Writer:
 
     def _encode_and_write(self, frame: FrameResult, key: str | None) -> tuple[Path, ...]:
         started = time.perf_counter()
-        paths = self._write(encode_frame(self.program, frame, key, self.settings).files)
+        paths = self._write(encode_frame(self.program, frame, key, self.settings,
+                                         self.assets).files)
         self.seconds[frame.index] = time.perf_counter() - started  # one key per frame
         return paths
 

@@ -1,10 +1,11 @@
 """Frame keys: a content address for every frame, so a rerun never repeats nor reuses wrongly.
 
-Input: a ``Program`` and ``RenderSettings``; frame files on disk.
+Input: a ``Program``, ``RenderSettings`` and the render's ``Assets``; frame files on disk.
 Knows: everything that determines a frame's pixels and files — every op with its fields (not
-its source position), the values of the knobs the ops read at that frame, the contents of
-the mesh files, the canvas size, the lights, ambient light and camera, the legacy flag, the
-render settings that change pixels (``PIXEL_SETTINGS``) and the engine's version
+its source position), the values of the knobs the ops read at that frame, the digests of the
+files it draws from (``Assets``), the canvas size, the lights, ambient light and camera, the
+legacy flag, every render setting but those that cannot change a frame's pixels
+(``UNSEEN_SETTINGS``: a new setting is in the key unless it is named there), the engine's version
 (``moviola.__version__`` and ``RENDER_EPOCH``, raised whenever the same inputs would give
 other pixels). The key is stored in the frame's own PNG, as a ``tEXt`` chunk before the
 pixels (``moviola-key``), written by the same atomic rename: no manifest can disagree with
@@ -28,14 +29,20 @@ from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
+from moviola.assets import Assets
+from moviola.engine import canvas_size
+from moviola.output.paths import frame_path, save_rels
 from moviola.program import ops
 from moviola.settings import RenderSettings
 
 # Raised when a change to the engine gives other pixels for the same script and settings.
 RENDER_EPOCH = 1
-# RenderSettings fields that change a frame's pixels (a new one belongs here).
-# (``samples``: the ray tracer's anti-aliasing, once it is a setting.)
-PIXEL_SETTINGS = ("steps", "size", "scale", "aa", "max_depth", "background", "transparent")
+# RenderSettings fields that cannot change a frame's pixels or its files' bytes: where files
+# go and which of them are made, how many workers, what is printed, the limits (a limit
+# refuses a render, it never changes one), the animation file's own settings (in its key).
+UNSEEN_SETTINGS = frozenset({
+    "output_dir", "output_name", "write_files", "force", "frame_range", "workers", "quiet",
+    "color", "limits", "allow_anywhere", "fps", "format"})
 KEY_CHUNK = b"moviola-key"
 _SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
@@ -65,7 +72,7 @@ def _canonical(value: Any) -> Iterator[str]:
         raise TypeError(f"no frame-key form for {type(value).__name__}")
 
 
-def _file_digest(path: str) -> str:
+def _file_digest(path: str | Path) -> str:
     digest = hashlib.sha256()
     with open(path, "rb") as fh:
         while block := fh.read(1 << 20):
@@ -73,10 +80,10 @@ def _file_digest(path: str) -> str:
     return digest.hexdigest()
 
 
-def program_digest(program: ops.Program, settings: RenderSettings) -> hashlib._Hash:
+def program_digest(program: ops.Program, settings: RenderSettings, assets: Assets
+                   ) -> hashlib._Hash:
     """The hash of what every frame shares (each frame's key adds its knob values)."""
     from moviola import __version__
-    from moviola.engine import canvas_size
 
     digest = hashlib.sha256()
 
@@ -88,15 +95,12 @@ def program_digest(program: ops.Program, settings: RenderSettings) -> hashlib._H
     feed(f"moviola {__version__} epoch {RENDER_EPOCH}", canvas_size(program, settings),
          (program.width, program.height),
          program.lights, program.ambient, program.camera, program.legacy)
-    feed(*[(name, getattr(settings, name)) for name in PIXEL_SETTINGS
-           if hasattr(settings, name)])
-    meshes: dict[str, str] = {}
+    feed(*[(f.name, getattr(settings, f.name)) for f in dataclasses.fields(settings)
+           if f.name not in UNSEEN_SETTINGS])
     for op in program.ops:
         feed(op)
         if isinstance(op, ops.Mesh):
-            if op.path not in meshes:
-                meshes[op.path] = _file_digest(op.path)
-            feed(meshes[op.path])
+            feed(assets[op.path].digest)
     return digest
 
 
@@ -110,9 +114,9 @@ def knobs_read(program: ops.Program) -> list[str]:
     return list(names)
 
 
-def frame_keys(program: ops.Program, settings: RenderSettings) -> list[str]:
+def frame_keys(program: ops.Program, settings: RenderSettings, assets: Assets) -> list[str]:
     """Every frame's key (hex SHA-256): equal keys, equal pixels and files."""
-    base = program_digest(program, settings)
+    base = program_digest(program, settings, assets)
     names = knobs_read(program)
     keys = []
     for index in range(program.frames):
@@ -165,9 +169,6 @@ def current_frames(program: ops.Program, settings: RenderSettings, frame_keys: S
                    indices: Iterable[int]) -> set[int]:
     """The frames of ``indices`` whose files are on disk and current: the frame file is an
     intact PNG of this size holding the frame's key, and every ``save`` file is there."""
-    from moviola.engine import canvas_size
-    from moviola.output import frame_path, save_rels
-
     size = canvas_size(program, settings)
     dir_ = settings.output_dir
     current = set()

@@ -6,7 +6,7 @@ Knows: how a render is fenced in: the process's address space is capped (``RLIMI
 server kills it past the time limit); for each job the current folder is the page's own, and
 the compiler looks meshes up only there and in the models folder (``Places`` refuses anything
 that resolves elsewhere); nothing is written to disk but an MP4 download, inside the page's
-folder (ffmpeg writes a file), and the mesh cache is emptied after each job. Diagnostics
+folder (ffmpeg writes a file). Diagnostics
 become plain dictionaries with 1-based line/column spans for the editor's underlines.
 Output: a ``dict`` sent back over a pipe: for a preview, the page's result message as JSON
 text (``diagnostics``, every frame as base64 PNG, the knob values of each frame); for a
@@ -95,7 +95,6 @@ def reply(job: Job, result: dict[str, Any]) -> dict[str, Any]:
 
 def run_safely(job: Job) -> dict[str, Any]:
     """``run``, with every failure turned into an error result for the page."""
-    from moviola import interpreter
 
     try:
         os.chdir(job.page_dir)
@@ -106,8 +105,6 @@ def run_safely(job: Job) -> dict[str, Any]:
     except Exception as exc:  # a bug in Moviola: reported to the page, never a traceback
         return error(f"internal error: {type(exc).__name__}: {exc}")
     finally:
-        # A page may upload a new mesh under an old name; and cached meshes cost memory.
-        interpreter.mesh_file.cache_clear()
         with contextlib.suppress(OSError):
             os.chdir("/")
 
@@ -127,8 +124,8 @@ def run(job: Job) -> dict[str, Any]:
             job.source, SCRIPT_NAME, script_dir=job.page_dir, cwd=job.page_dir,
             mesh_path=(job.models_dir,) if job.models_dir is not None else (),
             max_frames=limits.max_frames, max_pixels=limits.max_pixels)
-        preflight.check(program, settings)
-        images = [frame.image.copy() for frame in engine.frames(program, settings)]
+        assets = preflight.check(program, settings)
+        images = [frame.image.copy() for frame in engine.frames(program, settings, assets)]
     except CompileError as err:
         return {"ok": False, "diagnostics": [diagnostic_json(d) for d in err.diagnostics]}
     except (MeshError, ValueError, OSError) as exc:  # a mesh file that does not load
@@ -141,7 +138,7 @@ def run(job: Job) -> dict[str, Any]:
 
 def _preview(program: Program, images: list[np.ndarray], warnings: list[dict[str, Any]],
              fps: float) -> dict[str, Any]:
-    from moviola.images import encode_png
+    from moviola.output.images import encode_png
 
     height, width, _ = images[0].shape
     return {"ok": True, "diagnostics": warnings, "width": width, "height": height,
@@ -152,7 +149,7 @@ def _preview(program: Program, images: list[np.ndarray], warnings: list[dict[str
 
 
 def _animation(job: Job, images: list[np.ndarray], fps: float) -> bytes:
-    from moviola.images import encode_animation, write_mp4
+    from moviola.output.images import encode_animation, write_mp4
 
     if job.kind == "gif":
         return encode_animation(images, "gif", fps)

@@ -27,7 +27,7 @@ from multiprocessing.connection import Connection
 from multiprocessing.process import BaseProcess
 from typing import Any
 
-from moviola.serve import job as jobs
+from moviola.serve import worker as jobs
 from moviola.serve.limits import ServeLimits
 
 PRELOAD = ["moviola.serve.warm"]

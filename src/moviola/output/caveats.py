@@ -16,7 +16,7 @@ from collections.abc import Collection
 from pathlib import Path
 
 from moviola.diagnostics import Diagnostic, Severity
-from moviola.images import gif_delay_cs
+from moviola.output.images import gif_delay_cs
 from moviola.program import ops
 from moviola.settings import RenderSettings
 
@@ -47,7 +47,7 @@ def _opaque(program: ops.Program, settings: RenderSettings) -> list[str]:
     """--transparent for files whose format has no alpha (only PNG, APNG and WebP have)."""
     if not settings.transparent:
         return []
-    from moviola.output import animation_path, save_rels
+    from moviola.output.paths import animation_path, save_rels
 
     names = save_rels(program, 0, settings.output_name)
     animation = animation_path(program, settings)

@@ -1,7 +1,7 @@
 """Image files: PPM (P3/P6), PNG and the other still formats, animations.
 
 Input: images as ``(H, W, 3) uint8`` arrays, row 0 the top row; paths.
-Knows: the file formats (encoders give bytes); every write goes through ``moviola.files``, so
+Knows: the file formats (encoders give bytes); every write goes through ``moviola.output.files``, so
 an interrupted or failed save never leaves a truncated file behind.
 Output: bytes, and files on disk.
 """
@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from moviola.files import atomic_path, write_atomic
+from moviola.output.files import atomic_path, write_atomic
 from moviola.settings import DEFAULT_STILL_SUFFIX, STILL_FORMATS
 
 _PILLOW_NAMES = {
