@@ -110,3 +110,28 @@ def test_display_in_a_notebook_with_an_output_folder_writes_no_display_png(
 def test_display_without_a_notebook_writes_display_png(tmp_path: Path) -> None:
     result = moviola.render_source("screen 20 20 display box 5 15 0 10 10 10 display", tmp_path)
     assert result.written == [tmp_path / "display.png", tmp_path / "display-2.png"]
+
+
+def test_every_error_moviola_raises_on_purpose_shares_one_base(tmp_path: Path) -> None:
+    from moviola.errors import RenderError
+    from moviola.geometry.meshes import MeshError
+    from moviola.geometry.transforms import StackError
+    from moviola.output.files import EscapeError
+    from moviola.output.naming import NamingError
+
+    for error in (moviola.CompileError, MeshError, StackError, EscapeError, NamingError,
+                  RenderError):
+        assert issubclass(error, moviola.MoviolaError), error
+    with pytest.raises(moviola.MoviolaError):
+        moviola.render_source("sphre 0 0 0 1")
+    with pytest.raises(moviola.MoviolaError):
+        moviola.render_source("sphere 0 0 0 1", tmp_path / "a#b" / "x.png")
+
+
+@pytest.mark.parametrize(("options", "error"), [
+    ({"frame": -1}, ValueError), ({"frame": 1.5}, ValueError), ({"frame": True}, ValueError),
+    ({"limits": 3}, TypeError), ({"frames": [3, 1]}, ValueError)])
+def test_bad_arguments_raise_value_or_type_errors(options: dict[str, object],
+                                                  error: type[Exception]) -> None:
+    with pytest.raises(error):
+        moviola.render_source("frames 4 vary k 0 3 0 1 sphere 0 0 0 10", **options)

@@ -23,6 +23,8 @@ _EXPORTS = {
     "render_program": "moviola.api",
     "Rendering": "moviola.api",
     "CompileError": "moviola.diagnostics",
+    "MoviolaError": "moviola.errors",
+    "RenderError": "moviola.errors",
     "RenderSettings": "moviola.settings",
     "Scene": "moviola.scene",
 }

@@ -114,7 +114,8 @@ def _frame_range(options: dict[str, object]) -> tuple[int, int] | None:
     """``frames=range(10, 21)`` (or any run of consecutive ints) or ``frame=15``."""
     frame, frames = options.pop("frame", None), options.pop("frames", None)
     if frame is not None:
-        assert isinstance(frame, int) and frame >= 0, "frame= takes a frame number"
+        if isinstance(frame, bool) or not isinstance(frame, int) or frame < 0:
+            raise ValueError(f"frame= takes a frame number (0 or more), got {frame!r}")
         return frame, frame + 1
     if frames is None:
         return None
@@ -198,7 +199,8 @@ def render_source(text: str, output_dir: str | Path | None = None, *,
     from moviola.compiler import compile_source
 
     limits = options.get("limits", Limits())
-    assert isinstance(limits, Limits), "limits= takes a moviola.settings.Limits"
+    if not isinstance(limits, Limits):
+        raise TypeError(f"limits= takes a moviola.settings.Limits, got {type(limits).__name__}")
     started = time.perf_counter()
     program = compile_source(text, filename, mesh_path=mesh_path, skip_unknown=skip_unknown,
                              allow_anywhere=allow_anywhere, max_frames=limits.max_frames,
@@ -218,7 +220,8 @@ def render_file(path: str | Path, output_dir: str | Path | None = None, *,
     from moviola.compiler import compile_file
 
     limits = options.get("limits", Limits())
-    assert isinstance(limits, Limits), "limits= takes a moviola.settings.Limits"
+    if not isinstance(limits, Limits):
+        raise TypeError(f"limits= takes a moviola.settings.Limits, got {type(limits).__name__}")
     started = time.perf_counter()
     program = compile_file(path, mesh_path=mesh_path, skip_unknown=skip_unknown,
                            allow_anywhere=allow_anywhere, max_frames=limits.max_frames,

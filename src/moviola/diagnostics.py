@@ -13,6 +13,8 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import NamedTuple
 
+from moviola.errors import MoviolaError
+
 ECHO_LIMIT = 80  # characters of a name or path the user wrote, echoed in a message
 _WORD_LIMIT = 240  # any other run of non-blank characters (an absolute path in a hint)
 # Control characters (C0 and C1, DEL) but the tab and newline a message may hold.
@@ -81,7 +83,7 @@ class Diagnostic:
 
 
 @dataclass
-class CompileError(Exception):
+class CompileError(MoviolaError):
     """Raised when a script cannot be compiled; carries every diagnostic of the run."""
 
     diagnostics: list[Diagnostic]

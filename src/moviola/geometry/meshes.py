@@ -22,12 +22,13 @@ from pathlib import Path
 
 import numpy as np
 
+from moviola.errors import MoviolaError
 from moviola.geometry.solids import TriMesh
 
 SUPPORTED_SUFFIXES = (".obj", ".stl", ".ply", ".off")
 
 
-class MeshError(Exception):
+class MeshError(MoviolaError):
     """A mesh file that cannot be used; the message is one line and names the file."""
 
 

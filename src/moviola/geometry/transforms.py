@@ -29,10 +29,12 @@ from typing import Literal
 
 import numpy as np
 
+from moviola.errors import MoviolaError
+
 Axis = Literal["x", "y", "z"]
 
 
-class StackError(Exception):
+class StackError(MoviolaError):
     """Raised when the coordinate stack would become empty (pop on the last matrix)."""
 
 

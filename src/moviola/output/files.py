@@ -27,6 +27,8 @@ import stat
 from collections.abc import Iterator
 from pathlib import Path
 
+from moviola.errors import MoviolaError
+
 # Outputs are not secret: the mode open() gives a new file, 0666 less the umask.
 FILE_MODE = 0o666
 _DIR_FLAGS = os.O_RDONLY | getattr(os, "O_DIRECTORY", 0) | getattr(os, "O_CLOEXEC", 0)
@@ -35,7 +37,7 @@ _NOFOLLOW = getattr(os, "O_NOFOLLOW", 0)
 _HELD = {os.open, os.rename, os.mkdir, os.unlink, os.stat} <= os.supports_dir_fd
 
 
-class EscapeError(PermissionError):
+class EscapeError(MoviolaError, PermissionError):
     """A path that would leave the folder it must stay in (MDL.md: output paths)."""
 
 

@@ -19,6 +19,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from moviola.errors import MoviolaError
 from moviola.settings import ANIMATION_SUFFIX, STILL_FORMATS, RenderSettings
 
 if TYPE_CHECKING:  # the command imports this before NumPy's thread settings are made
@@ -28,7 +29,7 @@ _RUN = re.compile(r"#+")
 FORMAT_OF_SUFFIX = {suffix: fmt for fmt, suffix in ANIMATION_SUFFIX.items()}
 
 
-class NamingError(ValueError):
+class NamingError(MoviolaError, ValueError):
     """An output name that cannot be honoured (bad pattern, suffix or format)."""
 
 
