@@ -5,10 +5,12 @@ the command, and nothing is created outside."""
 from __future__ import annotations
 
 import os
+import re
 from pathlib import Path
 
 import pytest
 
+import moviola
 from moviola import render_file, render_source
 from moviola.diagnostics import CompileError
 from moviola.output import files
@@ -82,6 +84,26 @@ def test_meshes_outside_the_scripts_folders_are_refused(tmp_path: Path) -> None:
             render_file(script, mesh_path=[elsewhere])  # or that folder allowed
         finally:
             os.chdir(cwd)
+
+
+def test_a_mesh_outside_gets_the_same_answer_whether_it_exists_or_not(tmp_path: Path) -> None:
+    """No oracle: what a script is told about a place outside its folders does not depend on
+    what is there (nor shows its real case or where a link leads)."""
+    scripts, elsewhere = tmp_path / "scripts", tmp_path / "elsewhere"
+    scripts.mkdir()
+    elsewhere.mkdir()
+    (elsewhere / "Tri.obj").write_text(TRIANGLE)
+    (scripts / "link.obj").symlink_to(elsewhere / "Tri.obj")
+    (scripts / "dangling.obj").symlink_to(elsewhere / "none.obj")
+    said = set()
+    for written in (f"{elsewhere}/tri.obj", f"{elsewhere}/none.obj", "../elsewhere/tri.obj",
+                    "../elsewhere/none.obj", "link.obj", "dangling.obj"):
+        with pytest.raises(CompileError) as err:
+            moviola.compile_source(f"mesh :{written}\n", script_dir=scripts, cwd=scripts)
+        (diag,) = err.value.diagnostics
+        assert "Tri" not in f"{diag.message} {diag.hint}"
+        said.add((re.sub(r"'[^']*'", "NAME", diag.message), diag.hint))
+    assert len(said) == 1 and "outside the folders a script may read" in said.pop()[0]
 
 
 def test_allow_anywhere_lifts_it(tmp_path: Path) -> None:

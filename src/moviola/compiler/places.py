@@ -7,16 +7,20 @@ Knows: MDL's lookup (MDL.md, Leniency): a name with no extension gets ``.obj``; 
 is tried in the script's folder, the current folder, their subfolders ``obj``, ``objs``,
 ``models``, ``meshes``, ``mesh`` (where students keep their models), then the ``--mesh-path``
 folders, and the first existing file wins; failing that, a file whose name differs only in
-case (with a warning).
+case (with a warning). Unless ``--allow-anywhere``, a place that resolves outside the folders a
+script may read (through ``..``, an absolute path or a symbolic link) is not tried at all, so
+what a script is told never depends on what exists outside them.
 An output name (``save``, ``basename``) may not leave the output folder on its face (MDL.md;
 links are checked when the files are made), hold a NUL or a part longer than file systems
 take, or name a folder.
-Output: the file's absolute path and a Diagnostic (unsupported type; not found, listing every
-place tried; found by its name's other case); for an output name, the error or None.
+Output: the file's absolute path and a Diagnostic (unsupported type; outside the readable
+folders, named as written; not found, listing every place tried; found by its name's other
+case); for an output name, the error or None.
 """
 
 from __future__ import annotations
 
+import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -64,17 +68,20 @@ class Places:
             candidates = [path]
         else:
             candidates = [folder / path for folder in self.mesh_folders()]
-        found, note = self._first(candidates, written, span)
-        if found is None:
-            tried = ", ".join(str(p) for p in candidates)
-            return None, Diagnostic(Severity.ERROR, f"mesh file '{written}' not found", span,
-                                    f"tried: {tried}")
-        if not self._may_read(found):
+        # Decided before anything is looked up, so that the answer is the same whether or not
+        # a file exists there.
+        readable = [p for p in candidates if self.allow_anywhere or self._resolves_inside(p)]
+        found, note = self._first(readable, written, span)
+        if found is not None and self._may_read(found):
+            return str(found), note
+        if found is not None or len(readable) < len(candidates):
             return None, Diagnostic(
                 Severity.ERROR, f"mesh file '{written}' is outside the folders a script may "
-                f"read ({found})", span, "scripts read meshes from their own folder, the current "
-                "folder and --mesh-path folders; --allow-anywhere lifts this")
-        return str(found), note
+                "read", span, "scripts read meshes from their own folder, the current folder "
+                "and --mesh-path folders; --allow-anywhere lifts this")
+        tried = ", ".join(str(p) for p in readable)
+        return None, Diagnostic(Severity.ERROR, f"mesh file '{written}' not found", span,
+                                f"tried: {tried}")
 
     @staticmethod
     def _first(candidates: list[Path], written: str, span: Span
@@ -101,6 +108,14 @@ class Places:
             Severity.ERROR, f"{command} '{short(written)}' would write outside the output "
             "folder", span, "output paths are relative to the output folder (-o) and stay "
             "inside it; --allow-anywhere lifts this")
+
+    def _resolves_inside(self, place: Path) -> bool:
+        """Whether ``place``, its links resolved as far as they exist, is in a folder a script
+        may read (a name no file system takes is let through: it is found nowhere)."""
+        try:
+            return self._may_read(Path(os.path.realpath(place)))
+        except (OSError, ValueError):
+            return True
 
     def _may_read(self, found: Path) -> bool:
         """Inside the script's folder, the current folder or a ``--mesh-path`` folder (links
