@@ -43,13 +43,22 @@ const START = "// Type MDL here: the picture follows as you type.\n" +
   "  sphere shiny 0 0 0 120\npop\n";
 
 const page = { id: null, seq: 0, shown: -1, drawn: -1, sent: null, frames: [], pngs: [],
-  index: 0, fps: 50, knobs: null, timer: null, socket: null, mp4: false, debounce: null };
+  index: 0, fps: 50, knobs: null, timer: null, socket: null, mp4: false, debounce: null,
+  initial: null, closed: null };
 window.moviola = page; // for the browser tests and the curious
+
+// A page opened with ?script=… shows that script, and the server drew its first picture into
+// the HTML (#initial): it stays, with no "rendering…", until this page's own render replaces
+// it (so that a headless browser's screenshot of the page shows the picture).
+if ($("initial").getAttribute("src")) {
+  page.initial = params.get("script");
+  status("rendered", "ok");
+}
 
 const view = new EditorView({
   parent: $("editor"),
   state: EditorState.create({
-    doc: localStorage.getItem(STORED) ?? START,
+    doc: params.get("script") ?? localStorage.getItem(STORED) ?? START,
     extensions: [basicSetup, mdl, lintGutter(), EditorView.lineWrapping,
       EditorView.updateListener.of((u) => { if (u.docChanged) scheduleEdit(); })],
   }),
@@ -66,6 +75,7 @@ function scheduleEdit() {
 function sendEdit() {
   const source = view.state.doc.toString();
   localStorage.setItem(STORED, source);
+  if (page.closed !== null) { connect(); return; } // closed idle or for room: open it again
   if (!page.socket || page.socket.readyState !== WebSocket.OPEN) return;
   // The server closes a connection whose message passes its cap (JSON adds a little).
   if (page.limits && source.length * 1.1 + 100 > page.limits.message_bytes) {
@@ -77,17 +87,30 @@ function sendEdit() {
   page.sent = source;
   page.sentAt = performance.now();
   page.socket.send(JSON.stringify({ type: "edit", seq: page.seq, source }));
-  status("rendering…", "busy");
+  if (!(source === page.initial && page.drawn < 0)) status("rendering…", "busy");
 }
 
+// Close codes of the server (pages.py): idle and for room are not reopened until the next
+// edit; a full server is tried again after a while; anything else soon.
+const CLOSED_IDLE = 4001, CLOSED_FOR_ROOM = 4002, TRY_LATER = 1013;
+
 function connect() {
+  page.closed = null;
   const proto = location.protocol === "https:" ? "wss:" : "ws:";
   const socket = new WebSocket(withToken(`${proto}//${location.host}/ws`));
   page.socket = socket;
   socket.onmessage = (event) => onMessage(JSON.parse(event.data));
   socket.onclose = (event) => {
-    status(`disconnected (${event.reason || event.code}); reconnecting…`, "bad");
-    setTimeout(connect, 2000);
+    if (socket !== page.socket) return;
+    const why = event.reason || `code ${event.code}`;
+    if (event.code === CLOSED_IDLE || event.code === CLOSED_FOR_ROOM) {
+      page.closed = event.code;
+      status(why, "bad");
+      return;
+    }
+    const wait = event.code === TRY_LATER ? 15000 : 2000;
+    status(`disconnected (${why}); connecting again in ${wait / 1000} s…`, "bad");
+    setTimeout(connect, wait);
   };
 }
 
@@ -101,13 +124,13 @@ function onMessage(msg) {
   } else if (msg.type === "result" && msg.seq >= page.shown && msg.seq === page.seq) {
     page.shown = msg.seq;
     showDiagnostics(msg.diagnostics);
-    if (msg.ok) showFrames(msg); else page.drawn = msg.seq; // drawn: the result shown whole
-    const errors = msg.diagnostics.filter((d) => d.severity === "error").length;
-    const warnings = msg.diagnostics.length - errors;
     const took = `${Math.round(performance.now() - page.sentAt)} ms`;
-    if (!msg.ok) status(`${errors} error${errors === 1 ? "" : "s"}: not rendered`, "bad");
-    else status(`rendered in ${took}` + (warnings ? ` (${warnings} warning` +
-      `${warnings === 1 ? "" : "s"})` : ""), "ok");
+    if (msg.ok) {
+      showResult(msg, took);
+    } else {
+      page.drawn = msg.seq; // drawn: the result shown whole
+      report(msg, took);
+    }
   } else if (msg.type === "error") {
     status(msg.message, "bad");
   }
@@ -140,13 +163,50 @@ function showDiagnostics(list) {
   }));
 }
 
+// A result's frames: in the message (base64 PNGs), or, for a large one, fetched from
+// frames_url, their PNGs one after the other (frame_bytes long each).
+async function frameBlobs(msg) {
+  if (!msg.frames_url) {
+    return msg.frames.map((b64) => new Blob([Uint8Array.from(atob(b64),
+      (c) => c.charCodeAt(0))], { type: "image/png" }));
+  }
+  status("fetching the frames…", "busy");
+  const r = await fetch(withToken(msg.frames_url));
+  if (!r.ok) throw new Error(await r.text());
+  const all = await r.arrayBuffer();
+  let at = 0;
+  return msg.frame_bytes.map((n) => {
+    const blob = new Blob([all.slice(at, at + n)], { type: "image/png" });
+    at += n;
+    return blob;
+  });
+}
+
+function report(msg, took) {
+  const errors = msg.diagnostics.filter((d) => d.severity === "error").length;
+  const warnings = msg.diagnostics.length - errors;
+  if (!msg.ok) status(`${errors} error${errors === 1 ? "" : "s"}: not rendered`, "bad");
+  else status(`rendered in ${took}` + (warnings ? ` (${warnings} warning` +
+    `${warnings === 1 ? "" : "s"})` : ""), "ok");
+}
+
+async function showResult(msg, took) {
+  try {
+    await showFrames(msg);
+    if (msg.seq === page.drawn) report(msg, took);
+  } catch (err) {
+    if (msg.seq === page.shown) status(`the frames did not come: ${err.message}`, "bad");
+  }
+}
+
 async function showFrames(msg) {
   const seq = msg.seq;
-  const blobs = msg.frames.map((b64) => new Blob([Uint8Array.from(atob(b64),
-    (c) => c.charCodeAt(0))], { type: "image/png" }));
+  const blobs = await frameBlobs(msg);
+  if (seq !== page.shown) return; // a newer result arrived meanwhile
   const bitmaps = await Promise.all(blobs.map((b) => createImageBitmap(b)));
   if (seq !== page.shown) return; // a newer result arrived while decoding
   stop();
+  $("initial").hidden = true;
   page.frames = bitmaps; page.pngs = blobs; page.fps = msg.fps; page.knobs = msg.knobs;
   page.drawn = seq;
   const canvas = $("view");

@@ -21,7 +21,7 @@ from websockets.exceptions import InvalidStatus
 from websockets.sync.client import connect
 
 from serve.client import TIMEOUT, edit, errors, open_page
-from serve.server import REPO, Server
+from serve.server import REPO, Server, descendants
 
 STILL = "screen 60 40\nbox 10 30 0 20 20 10\n"
 # A white box on black: its pixels are known without a renderer.
@@ -85,13 +85,17 @@ HEAVY = "frames 300\nvary k 0 299 0 1\n" + "torus 250 250 0 100 200 k\n" * 300
 
 def test_a_newer_edit_cancels_the_running_render(server: Server) -> None:
     with open_page(server.ws) as (ws, _):
-        ws.send(json.dumps({"type": "edit", "seq": 1, "source": HEAVY}))
+        assert edit(ws, 1, STILL)["ok"]
+        before = descendants(server.process.pid)  # the fork server and the render processes
+        ws.send(json.dumps({"type": "edit", "seq": 2, "source": HEAVY}))
         time.sleep(0.5)  # it is rendering now
-        assert httpx.get(server.url + "/api/health").json()["rendering"] == 1
-        result = edit(ws, 2, STILL)  # fails if a result for seq 1 comes first
+        result = edit(ws, 3, STILL)  # fails if a result for seq 2 comes first
         assert result["ok"]
-        # Its process was killed when the edit came: nothing renders any more.
-        assert httpx.get(server.url + "/api/health").json()["rendering"] == 0
+        # Its process was killed when the edit came (and a fresh one forked in its place).
+        deadline = time.monotonic() + TIMEOUT
+        while not before - descendants(server.process.pid) and time.monotonic() < deadline:
+            time.sleep(0.05)  # killed at once, reaped by the fork server soon after
+        assert len(before - descendants(server.process.pid)) == 1
         with pytest.raises(TimeoutError):  # and the cancelled render never answers
             ws.recv(timeout=1)
 
@@ -218,6 +222,7 @@ def test_broken_websocket_frames_close_only_that_connection(server: Server) -> N
             raise ConnectionResetError
     with open_page(server.ws) as (ws, _):
         assert edit(ws, 1, STILL)["ok"]
+    assert "Traceback" not in server.log_text()
 
 
 def test_nothing_is_written_outside_the_temporary_folders(server: Server) -> None:

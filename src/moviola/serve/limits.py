@@ -3,8 +3,9 @@
 Input: the ``moviola serve`` flags (or defaults).
 Knows: every bound the server enforces, stated once: what a script may draw (frames, pixels,
 steps, mesh triangles, the animation's memory), what a render may take (seconds of wall time,
-bytes of address space), how much a client may send (body and message sizes, renders per
-second), and how many renders run at once.
+bytes of address space), how much a client may send and hold (body and message sizes, renders
+per second, pages, uploads, a result), how long a page or a connection may sit idle, and how
+many renders run at once.
 Output: one immutable ``ServeLimits``; ``render_limits()`` is the engine's ``Limits`` of it.
 """
 
@@ -28,15 +29,24 @@ class ServeLimits:
     render_seconds: float = 15.0  # wall time of one render, then its process is killed
     memory_mib: int = 1024  # address space of a render process (RLIMIT_AS)
     max_body_bytes: int = 4 * 1024 * 1024  # an HTTP body (a mesh upload)
+    upload_seconds: float = 60.0  # to send one upload's body, then it is refused (408)
     max_message_bytes: int = 256 * 1024  # a websocket message (a script and its wrapping)
     max_uploads_bytes: int = 16 * 1024 * 1024  # all of one page's uploads together
+    # A result's pictures (PNG): up to inline_bytes they ride in the websocket message; above,
+    # they wait on disk in the page's folder (the latest result only) for the page to fetch.
+    inline_bytes: int = 512 * 1024
+    max_result_bytes: int = 64 * 1024 * 1024
     renders_per_second: float = 8.0  # per page; edits beyond it wait and coalesce
     burst: int = 8
     max_pages: int = 200  # open pages (websockets) at once
-    # Per address: a class behind one router shares one, so it is generous; it stops one
-    # client from holding every page (and a page's share of the render processes).
+    # Per client (an address; an IPv6 /64) and per token when several are given: a class
+    # behind one router shares an address, so it is generous; it stops one client from
+    # holding every page. A full server closes the oldest-idle page of the client holding the
+    # most, when that client holds more than the newcomer would.
     max_pages_per_client: int = 60
-    concurrency: int = max(1, os.cpu_count() or 1)  # render processes at once
+    idle_seconds: float = 15 * 60.0  # a page without an edit, upload or download is closed
+    header_seconds: float = 10.0  # to send a request's head (the websocket's handshake too)
+    concurrency: int = max(1, os.cpu_count() or 1)  # renders by turns; one more is kept free
 
     def render_limits(self) -> Limits:
         return Limits(max_frames=self.max_frames, max_pixels=self.max_pixels,

@@ -1,15 +1,17 @@
 """Renders for ``moviola serve``, off the event loop: a pool of warm, killable processes.
 
-Input: ``Job``s from the pages (a script to preview, or an animation to encode).
+Input: ``Job``s from the pages (a script to preview, or an animation to encode), each for a
+client.
 Knows: that a render must never block the event loop nor outlive its welcome. Renders run in
-``concurrency`` long-lived processes, forked from the multiprocessing fork server, which loaded
+``concurrency + 1`` long-lived processes (the last free one is kept for a client with no render
+running: ``turns``), forked from the multiprocessing fork server, which loaded
 and warmed the compiler, the engine and the kernels once (``moviola.serve.warm``); a process
 runs one job at a time and then the next, so a still edit costs its render (about 20 ms for the
 robot), not a process start (measured: 150-220 ms a job when each render forked its own). A
 process can be killed, which a thread cannot: when a newer edit supersedes its render (the
 page's task is cancelled), when it runs past the time limit, or when it dies (its memory cap,
-``job.fence``); a fresh one is forked in its place. Jobs wait for a free process in arrival
-order.
+``worker.fence``); a fresh one is forked in its place. Jobs wait for a free process by turns
+of clients (``turns.Turns``).
 Output: the job's result dictionary, or an error result (timed out, out of memory).
 """
 
@@ -29,6 +31,7 @@ from typing import Any
 
 from moviola.serve import worker as jobs
 from moviola.serve.limits import ServeLimits
+from moviola.serve.turns import Turns
 
 PRELOAD = ["moviola.serve.warm"]
 
@@ -58,33 +61,38 @@ def _start_fork_server() -> None:
 
 
 class Renderer:
-    """Runs jobs in ``limits.concurrency`` warm, fenced, killable processes."""
+    """Runs jobs in ``limits.concurrency + 1`` warm, fenced, killable processes."""
 
     def __init__(self, limits: ServeLimits) -> None:
         self.limits = limits
         self._context = multiprocessing.get_context("forkserver")
         self._context.set_forkserver_preload(PRELOAD)
-        self._idle: asyncio.Queue[Worker] = asyncio.Queue()
+        self._turns: Turns[Worker] = Turns()
         self._all: set[Worker] = set()
-        self.running = 0  # jobs in a process now
+
+    @property
+    def running(self) -> int:
+        """Jobs in a process now."""
+        return sum(self._turns.running.values())
 
     async def start(self) -> None:
         """Start the fork server (it imports and warms ``PRELOAD``) and the processes."""
         loop = asyncio.get_running_loop()
         await loop.run_in_executor(None, _start_fork_server)
-        for _ in range(self.limits.concurrency):
+        for _ in range(self.limits.concurrency + 1):
             await self._replace()
 
     async def stop(self) -> None:
         for worker in list(self._all):
+            self._turns.drop(worker)
             self._kill(worker)
 
-    async def run(self, job: jobs.Job) -> dict[str, Any]:
-        """The job's result; cancelling the caller kills the process running it."""
-        worker = await self._idle.get()
+    async def run(self, job: jobs.Job, client: str) -> dict[str, Any]:
+        """The job's result, once it is ``client``'s turn; cancelling the caller kills the
+        process running it."""
+        worker = await self._take(client)
         reading: asyncio.Future[Any] | None = None
         healthy = False
-        self.running += 1
         try:
             worker.conn.send(job)  # a few kB: the pipe takes it without waiting
             async with asyncio.timeout(self.limits.render_seconds):
@@ -104,12 +112,23 @@ class Renderer:
                               "of memory a page may use, and was stopped",
                               "use fewer frames, a smaller canvas or fewer shapes")
         finally:
-            self.running -= 1
+            self._turns.done(client)
             if healthy:
-                self._idle.put_nowait(worker)
+                self._turns.give(worker)
             else:
                 self._kill(worker, reading)
                 asyncio.get_running_loop().create_task(self._replace())
+
+    async def _take(self, client: str) -> Worker:
+        """A free process, at ``client``'s turn."""
+        waiting = self._turns.wait(client)
+        try:
+            return await waiting
+        except asyncio.CancelledError:
+            if waiting.done() and not waiting.cancelled():  # given just as it was cancelled
+                self._turns.done(client)
+                self._turns.give(waiting.result())
+            raise
 
     async def _replace(self) -> None:
         """Fork a new render process and add it to the idle ones."""
@@ -121,7 +140,7 @@ class Renderer:
         sender.close()
         worker = Worker(process, receiver)
         self._all.add(worker)
-        self._idle.put_nowait(worker)
+        self._turns.give(worker)
 
     def _kill(self, worker: Worker, reading: asyncio.Future[Any] | None = None) -> None:
         """Kill the process, reap it on a thread, close its pipe once no read uses it."""

@@ -1,16 +1,19 @@
 """Renders of ``moviola serve``, as they run inside a render process (``serve`` is its body).
 
 Input: ``Job``s over a pipe (the page's script, its folder, the models folder, the limits,
-what to make).
+what to make, the file name a large output gets).
 Knows: how a render is fenced in: the process's address space is capped (``RLIMIT_AS``; the
 server kills it past the time limit); for each job the current folder is the page's own, and
 the compiler looks meshes up only there and in the models folder (``Places`` refuses anything
-that resolves elsewhere); nothing is written to disk but an MP4 download, inside the page's
-folder (ffmpeg writes a file). Diagnostics
-become plain dictionaries with 1-based line/column spans for the editor's underlines.
-Output: a ``dict`` sent back over a pipe: for a preview, the page's result message as JSON
-text (``diagnostics``, every frame as base64 PNG, the knob values of each frame); for a
-download, ``diagnostics`` and the file's bytes.
+that resolves elsewhere, and its messages call the folders "uploads" and "models", never their
+paths on the server); nothing is written to disk but a large result and a download, in the
+page's folder under the name the server chose. Diagnostics become plain dictionaries with
+1-based line/column spans for the editor's underlines.
+Output: a ``dict`` sent back over a pipe, never larger than ``inline_bytes`` and its JSON: for
+a preview, the page's result message as JSON text (``diagnostics``, the knob values of each
+frame, and every frame as base64 PNG, or, past ``inline_bytes``, each frame's size and the
+``file`` holding them one after the other); for a download, ``diagnostics`` and its ``file``;
+for a picture (the page's first, drawn by the server into its HTML), the first frame's PNG.
 """
 
 from __future__ import annotations
@@ -29,25 +32,31 @@ from typing import Any
 import numpy as np
 
 from moviola.diagnostics import CompileError, Diagnostic, Severity
+from moviola.output import files
 from moviola.program.ops import Program
 from moviola.serve.limits import ServeLimits
 
 SCRIPT_NAME = "page.mdl"  # the name diagnostics carry (the script never touches the disk)
+SMALLER = "use fewer frames, a smaller canvas or fewer shapes"
+Names = tuple[tuple[str, str], ...]  # (a folder on the server, the page's name for it)
 
 
 @dataclass(frozen=True)
 class Job:
-    kind: str  # "preview", "gif" or "mp4"
+    kind: str  # "preview", "picture", "gif" or "mp4"
     source: str
     page_dir: Path
     models_dir: Path | None
     limits: ServeLimits
+    file: str = ""  # the name in page_dir a large preview or a download is written to
 
 
-def diagnostic_json(diag: Diagnostic) -> dict[str, Any]:
-    """A diagnostic as the page shows it: 1-based line and column, end column exclusive."""
-    out: dict[str, Any] = {"severity": diag.severity.value, "message": diag.message,
-                           "hint": diag.hint}
+def diagnostic_json(diag: Diagnostic, names: Names = ()) -> dict[str, Any]:
+    """A diagnostic as the page shows it: 1-based line and column, end column exclusive;
+    folders named as the page knows them (``names``)."""
+    hint = None if diag.hint is None else as_the_page_knows(diag.hint, names)
+    out: dict[str, Any] = {"severity": diag.severity.value,
+                           "message": as_the_page_knows(diag.message, names), "hint": hint}
     if diag.span is not None:
         out.update(line=diag.span.line, col=diag.span.col,
                    end_line=diag.span.end_line or diag.span.line,
@@ -80,30 +89,44 @@ def serve(conn: Connection, limits: ServeLimits) -> None:
             job = conn.recv()
         except (EOFError, OSError):
             return
-        conn.send(reply(job, run_safely(job)))
+        conn.send(run_safely(job))
 
 
 def reply(job: Job, result: dict[str, Any]) -> dict[str, Any]:
-    """What goes back to the server: a preview as the JSON text of the page's message, its
-    frames in base64 (encoded here, in the render process, so that the server's event loop
-    only prefixes it: a long animation is tens of megabytes); a download as it is."""
+    """What goes back to the server: a preview as the JSON text of the page's message (made
+    here, in the render process, so that the server's event loop only prefixes it), its
+    frames in base64 or, past ``inline_bytes``, in a file of the page's folder for the page
+    to fetch; a download or a picture as it is."""
     if job.kind != "preview":
         return result
-    frames = [base64.b64encode(f).decode("ascii") for f in result.get("frames", [])]
+    pngs: list[bytes] = result.pop("frames", [])
+    size = sum(len(png) for png in pngs)
+    if size > job.limits.max_result_bytes:
+        result = error(f"the pictures of this animation are {size / 2**20:.0f} MiB of PNG, "
+                       f"more than the {job.limits.max_result_bytes / 2**20:.0f} MiB a page "
+                       "may hold", SMALLER)
+    elif size > job.limits.inline_bytes:
+        with files.atomic_open(job.page_dir / job.file, mode=0o600, root=job.page_dir) as out:
+            for png in pngs:
+                out.write(png)
+        result["frame_bytes"] = [len(png) for png in pngs]
+        return {"ok": True, "file": job.file, "json": json.dumps(result)}
+    frames = [base64.b64encode(png).decode("ascii") for png in pngs]
     return {"ok": result["ok"], "json": json.dumps({**result, "frames": frames})}
 
 
 def run_safely(job: Job) -> dict[str, Any]:
-    """``run``, with every failure turned into an error result for the page."""
-
+    """``run`` and its ``reply``, with every failure turned into an error result for the
+    page."""
     try:
         os.chdir(job.page_dir)
-        return run(job)
+        return reply(job, run(job))
     except MemoryError:
-        return error(f"the render needs more memory than the {job.limits.memory_mib} MiB a "
-                     "page may use", "use fewer frames, a smaller canvas or fewer shapes")
-    except Exception as exc:  # a bug in Moviola: reported to the page, never a traceback
-        return error(f"internal error: {type(exc).__name__}: {exc}")
+        return reply(job, error(f"the render needs more memory than the "
+                                f"{job.limits.memory_mib} MiB a page may use", SMALLER))
+    except Exception as exc:  # a bug in Moviola (or a full disk): said, never a traceback
+        return reply(job, error(as_the_page_knows(f"internal error: {type(exc).__name__}: "
+                                                  f"{exc}", folder_names(job))))
     finally:
         with contextlib.suppress(OSError):
             os.chdir("/")
@@ -117,23 +140,49 @@ def run(job: Job) -> dict[str, Any]:
     from moviola.settings import RenderSettings
 
     limits = job.limits.render_limits()
+    models = (job.models_dir,) if job.models_dir is not None else ()
+    names = folder_names(job)
     settings = RenderSettings(output_dir=job.page_dir, steps=job.limits.steps, workers=1,
                               write_files=False, quiet=True, limits=limits)
     try:
         program = compile_source(
             job.source, SCRIPT_NAME, script_dir=job.page_dir, cwd=job.page_dir,
-            mesh_path=(job.models_dir,) if job.models_dir is not None else (),
-            max_frames=limits.max_frames, max_pixels=limits.max_pixels)
+            mesh_path=models, max_frames=limits.max_frames, max_pixels=limits.max_pixels)
         assets = preflight.check(program, settings)
-        images = [frame.image.copy() for frame in engine.frames(program, settings, assets)]
+        order = [0] if job.kind == "picture" else None
+        images = [frame.image.copy()
+                  for frame in engine.frames(program, settings, assets, order=order)]
     except CompileError as err:
-        return {"ok": False, "diagnostics": [diagnostic_json(d) for d in err.diagnostics]}
+        return {"ok": False, "diagnostics": [diagnostic_json(d, names) for d in err.diagnostics]}
     except (MeshError, ValueError, OSError) as exc:  # a mesh file that does not load
-        return error(str(exc))
-    warnings = [diagnostic_json(d) for d in program.warnings]
+        return error(as_the_page_knows(str(exc), names))
+    warnings = [diagnostic_json(d, names) for d in program.warnings]
     if job.kind == "preview":
         return _preview(program, images, warnings, settings.fps)
-    return {"ok": True, "diagnostics": warnings, "data": _animation(job, images, settings.fps)}
+    if job.kind == "picture":
+        from moviola.output.images import encode_png
+
+        return {"ok": True, "diagnostics": warnings, "png": encode_png(images[0])}
+    _animation(job, images, settings.fps)
+    return {"ok": True, "diagnostics": warnings, "file": job.file}
+
+
+def folder_names(job: Job) -> Names:
+    """The server's folders a render reads, as written and resolved, with the names the page
+    knows them by: its own folder is its uploads, the models folder is the models."""
+    folders = [(job.page_dir, "uploads")]
+    if job.models_dir is not None:
+        folders.append((job.models_dir, "models"))
+    names = {str(path): name for folder, name in folders
+             for path in (folder, folder.resolve())}
+    return tuple(sorted(names.items(), key=lambda pair: -len(pair[0])))  # the longest first
+
+
+def as_the_page_knows(text: str, names: Names) -> str:
+    """``text`` with every server folder of ``names`` replaced by the page's name for it."""
+    for folder, name in names:
+        text = text.replace(f"{folder}/", f"{name}/").replace(folder, name)
+    return text
 
 
 def _preview(program: Program, images: list[np.ndarray], warnings: list[dict[str, Any]],
@@ -148,13 +197,13 @@ def _preview(program: Program, images: list[np.ndarray], warnings: list[dict[str
             "frames": [encode_png(image) for image in images]}
 
 
-def _animation(job: Job, images: list[np.ndarray], fps: float) -> bytes:
+def _animation(job: Job, images: list[np.ndarray], fps: float) -> None:
+    """The download, written to ``job.file`` in the page's folder."""
     from moviola.output.images import encode_animation, write_mp4
 
+    path = job.page_dir / job.file
     if job.kind == "gif":
-        return encode_animation(images, "gif", fps)
-    path = write_mp4(images, job.page_dir / "download.mp4", fps, root=job.page_dir)
-    try:
-        return path.read_bytes()
-    finally:
-        path.unlink()
+        files.write_atomic(path, encode_animation(images, "gif", fps), mode=0o600,
+                           root=job.page_dir)
+    else:
+        write_mp4(images, path, fps, root=job.page_dir)

@@ -1,0 +1,285 @@
+"""A hostile client against the shared real server: rebinding, quota races, slow and half-open
+connections, bad bytes, and probes for files. Each gets a clear answer, the server's log gets
+no traceback, and nothing is stored or held past its bound."""
+
+from __future__ import annotations
+
+import base64
+import io
+import json
+import re
+import socket
+import threading
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import httpx
+import numpy as np
+import pytest
+from PIL import Image
+
+from serve.client import TIMEOUT, edit, errors, open_page
+from serve.server import Server
+
+STILL = "screen 60 40\nbox 10 30 0 20 20 10\n"
+
+
+@pytest.fixture
+def quiet_log(server: Server) -> Iterator[None]:
+    """The test leaves no traceback in the server's log."""
+    yield
+    assert "Traceback" not in server.log_text(), server.log_text()
+
+
+def raw_request(server: Server, head: str, wait: float = TIMEOUT) -> bytes:
+    """What the server answers to ``head`` sent as it is, until it closes the connection."""
+    with socket.create_connection(("127.0.0.1", server.port), timeout=wait) as raw:
+        raw.sendall(head.replace("\n", "\r\n").encode())
+        answer = b""
+        while chunk := raw.recv(65536):
+            answer += chunk
+    return answer
+
+
+REBINDING = """GET /ws HTTP/1.1
+Host: evil.example:{port}
+Origin: http://evil.example:{port}
+Connection: Upgrade
+Upgrade: websocket
+Sec-WebSocket-Version: 13
+Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==
+
+"""
+
+
+def test_a_rebinding_request_is_refused_before_the_websocket_opens(
+        server: Server, quiet_log: None) -> None:
+    answer = raw_request(server, REBINDING.format(port=server.port))
+    assert answer.startswith(b"HTTP/1.1 403 "), answer[:200]
+    assert b"does not answer to the host name 'evil.example:" in answer
+    assert b"101" not in answer.split(b"\r\n", 1)[0]
+    for path in ("/", "/api/health", "/api/examples", "/static/editor.js"):
+        r = httpx.get(server.url + path, headers={"Host": f"evil.example:{server.port}"})
+        assert r.status_code == 403 and "does not answer" in r.text, path
+
+
+@pytest.mark.parametrize("host", ["localhost", "127.0.0.1", "127.0.0.9", "[::1]",
+                                  "class.localhost", "LOCALHOST."])
+def test_loopback_names_and_addresses_are_served(server: Server, host: str) -> None:
+    r = httpx.get(server.url + "/", headers={"Host": f"{host}:{server.port}"})
+    assert r.status_code == 200
+
+
+@pytest.mark.parametrize(("host", "origin"), [
+    ("127.0.0.1:{port}", "http://evil.example"),
+    ("127.0.0.1:{port}", "http://127.0.0.1:1"),  # another program's page on this machine
+    ("127.0.0.1:{port}", "null"),
+    ("127.0.0.1.evil.example:{port}", "http://127.0.0.1.evil.example:{port}"),
+    ("", ""),
+])
+def test_other_sites_and_odd_hosts_are_refused_on_every_route(
+        server: Server, host: str, origin: str, quiet_log: None) -> None:
+    headers = {"Host": host.format(port=server.port)}
+    if origin:
+        headers["Origin"] = origin.format(port=server.port)
+    for method, path in (("GET", "/"), ("POST", "/api/pages/x/uploads/a.obj")):
+        r = httpx.request(method, server.url + path, headers=headers, content=b"v 0 0 0\n")
+        assert r.status_code == 403, (method, path, r.text)
+
+
+def test_health_says_nothing_about_the_pages(server: Server) -> None:
+    with open_page(server.ws), open_page(server.ws):
+        assert httpx.get(server.url + "/api/health").json() == {"ok": True}
+
+
+def test_half_open_connections_are_closed(server: Server, quiet_log: None) -> None:
+    # A connection that never says anything, and a head that never ends: both closed (after
+    # the 10 s a head may take), neither answered.
+    with socket.create_connection(("127.0.0.1", server.port), timeout=TIMEOUT) as silent:
+        assert raw_request(server, "GET / HTTP/1.1\nHost: 127.0.0.1") == b""
+        assert silent.recv(1) == b""
+
+
+def page_folder(server: Server, page: str) -> Path:
+    (folder,) = server.tmp.glob(f"moviola-serve-*/{page}")
+    return folder
+
+
+def slow_body(chunks: int, size: int = 512 * 1024, pause: float = 0.05) -> Iterator[bytes]:
+    for _ in range(chunks):
+        time.sleep(pause)
+        yield b"v 0 0 0\n" * (size // 8)
+
+
+@pytest.mark.parametrize("declared", [True, False], ids=["content-length", "chunked"])
+def test_uploads_at_once_cannot_pass_the_quota(server: Server, declared: bool,
+                                               quiet_log: None) -> None:
+    with open_page(server.ws) as (_, hello):
+        answers: list[int] = []
+
+        def upload(n: int) -> None:
+            headers = {"Content-Length": str(4 * 2**20)} if declared else {}
+            url = f"{server.url}/api/pages/{hello['page']}/uploads/m{n}.obj"
+            try:
+                answers.append(httpx.post(url, content=slow_body(8), headers=headers,
+                                          timeout=TIMEOUT).status_code)
+            except httpx.TransportError:  # refused, and cut off while its body still came
+                answers.append(413)
+
+        threads = [threading.Thread(target=upload, args=(n,)) for n in range(12)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join(timeout=TIMEOUT)
+        assert sorted(answers) == [200] * 4 + [413] * 8, answers
+        stored = [p for p in page_folder(server, hello["page"]).iterdir() if p.is_file()]
+        assert len(stored) == 4 and sum(p.stat().st_size for p in stored) == 16 * 2**20
+
+
+def test_an_upload_streams_to_disk_and_a_cut_one_leaves_nothing(server: Server,
+                                                                quiet_log: None) -> None:
+    with open_page(server.ws) as (ws, hello):
+        folder = page_folder(server, hello["page"])
+        seen: list[int] = []
+
+        def body() -> Iterator[bytes]:
+            yield from slow_body(4)
+            deadline = time.monotonic() + TIMEOUT
+            while not seen and time.monotonic() < deadline:  # on disk while it comes
+                seen.extend(size for p in folder.glob(".big.obj.*.part")
+                            if (size := p.stat().st_size) >= 2**20)
+                time.sleep(0.05)
+            yield from slow_body(2)
+
+        url = f"{server.url}/api/pages/{hello['page']}/uploads/big.obj"
+        assert httpx.post(url, content=body(), timeout=TIMEOUT).status_code == 200
+        assert seen
+        assert (folder / "big.obj").stat().st_size == 3 * 2**20
+        # A body cut off mid-way: no file, no temporary file, and the quota is whole again.
+        with socket.create_connection(("127.0.0.1", server.port), timeout=TIMEOUT) as raw:
+            raw.sendall(f"POST /api/pages/{hello['page']}/uploads/cut.obj HTTP/1.1\r\n"
+                        f"Host: 127.0.0.1\r\nContent-Length: {2**20}\r\n\r\n".encode()
+                        + b"v 0 0 0\n" * 1000)
+        assert edit(ws, 1, STILL)["ok"]
+        deadline = time.monotonic() + TIMEOUT
+        while any(folder.glob(".cut.obj*")) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert sorted(p.name for p in folder.iterdir()) == ["big.obj"]
+        r = httpx.post(f"{server.url}/api/pages/{hello['page']}/uploads/next.obj",
+                       content=b"v 0 0 0\n" * (2**20 // 8))
+        assert r.status_code == 200  # 3 MiB stored: 13 left
+
+
+@pytest.mark.parametrize(("name", "said"), [
+    ("a%00b.obj", "'a\\x00b.obj' is not a plain file name"),
+    ("a%0Ab.obj", "not a plain file name"),
+    ("a%7Fb.obj", "not a plain file name"),
+    ("x" * 300 + ".obj", "not a plain file name"),
+    ("evil.sh", "mesh files are"),
+])
+def test_bad_upload_names_get_400_and_their_reason(server: Server, name: str, said: str,
+                                                   quiet_log: None) -> None:
+    with open_page(server.ws) as (_, hello):
+        r = httpx.post(f"{server.url}/api/pages/{hello['page']}/uploads/{name}",
+                       content=b"v 0 0 0\n")
+    assert r.status_code == 400 and said in r.text, r.text
+
+
+def pictures(result: dict, fetched: bytes) -> list[np.ndarray]:
+    out, at = [], 0
+    for size in result["frame_bytes"]:
+        out.append(np.asarray(Image.open(io.BytesIO(fetched[at:at + size]))))
+        at += size
+    assert at == len(fetched)
+    return out
+
+
+# Forty frames of nine turning tori: about 1 MB of PNG, twice what a message may carry.
+SPINNING = ("screen 400 400\nframes 40\nbasename spin\nvary k 0 39 0 1\nshading phong\n"
+            "move 200 200 0\nrotate y 360 k\n"
+            + "".join(f"torus {x} {y} 0 20 40\n" for x in (-120, 0, 120) for y in (-120, 0, 120)))
+
+
+def test_a_large_result_is_fetched_over_http_and_dropped_when_superseded(
+        server: Server, quiet_log: None) -> None:
+    with open_page(server.ws) as (ws, hello):
+        result = edit(ws, 1, SPINNING)
+        assert result["ok"] and "frames" not in result, result.get("diagnostics")
+        assert sum(result["frame_bytes"]) > 512 * 1024 and len(result["frame_bytes"]) == 40
+        url = server.url + result["frames_url"]
+        frames = pictures(result, httpx.get(url, timeout=TIMEOUT).content)
+        assert all(f.shape == (400, 400, 3) for f in frames) and frames[0].max() > 0
+        assert not np.array_equal(frames[0], frames[10])  # it turns
+        small = edit(ws, 2, STILL)
+        assert len(small["frames"]) == 1 and "frames_url" not in small
+        assert httpx.get(url).status_code == 404
+        assert list((page_folder(server, hello["page"]) / ".results").iterdir()) == []
+        other = f"{server.url}/api/pages/{hello['page']}/frames/../../../etc/passwd"
+        assert httpx.get(other).status_code == 404
+
+
+def test_bad_messages_get_an_error_reply_and_the_session_goes_on(server: Server,
+                                                                  quiet_log: None) -> None:
+    with open_page(server.ws) as (ws, _):
+        for bad, said in (("[" * 1000 + "]" * 1000, "must be JSON"),
+                          ('{"a":' * 1000 + "1" + "}" * 1000, "must be JSON"),
+                          ('{"type": "edit", "seq": NaN, "source": ""}', "integer seq"),
+                          (b"\xff\xfe{not utf-8", "must be UTF-8"),
+                          ('{"type": "edit", "seq": 1, "source": "\\ud800"}', "")):
+            ws.send(bad, text=True)
+            reply = json.loads(ws.recv(timeout=TIMEOUT))
+            if said:
+                assert reply["type"] == "error" and said in reply["message"], reply
+            else:  # an escaped lone surrogate is JSON's own: a script, with an error in it
+                assert reply["type"] == "result" and not reply["ok"]
+        assert edit(ws, 2, STILL)["ok"]
+
+
+def test_a_file_outside_gets_the_same_answer_whether_it_exists_or_not(
+        server: Server, quiet_log: None) -> None:
+    root = server.cwd.parent
+    secret = root / "Secret.off"  # found, if at all, only by its other case
+    secret.write_text("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")
+    (server.models / "link-in.off").symlink_to(secret)
+    (server.models / "dangling.off").symlink_to(root / "missing.off")
+    probes = [f"{root}/secret.off", f"{root}/missing.off", "../../../secret.off",
+              "../../../missing.off", "link-in.off", "dangling.off"]
+    try:
+        with open_page(server.ws) as (ws, _):
+            said = []
+            for n, name in enumerate(probes):
+                (error,) = errors(edit(ws, n + 1, f"mesh :{name}\n"))
+                said.append((re.sub(r"'[^']*'", "NAME", error["message"]), error["hint"]))
+                shown = json.dumps({**error, "message": said[-1][0]})
+                assert str(root) not in shown and "Secret" not in shown, shown
+        assert len(set(said)) == 1, said
+        assert "outside the folders a script may read" in said[0][0]
+    finally:
+        for path in (secret, server.models / "link-in.off", server.models / "dangling.off"):
+            path.unlink()
+
+
+def test_messages_name_files_as_the_page_knows_them(server: Server, quiet_log: None) -> None:
+    with open_page(server.ws) as (ws, hello):
+        (missing,) = errors(edit(ws, 1, "mesh :nowhere.obj\n"))
+        assert "uploads/nowhere.obj" in missing["hint"] and "models/nowhere.obj" in missing["hint"]
+        r = httpx.post(f"{server.url}/api/pages/{hello['page']}/uploads/broken.obj",
+                       content=b"v 0 0 0\nf 1 2 3\n")
+        assert r.status_code == 200
+        (broken,) = errors(edit(ws, 2, "mesh :broken.obj\n"))
+        assert broken["message"].startswith("uploads/broken.obj: "), broken
+        for said in (missing, broken):
+            text = json.dumps(said)
+            assert str(server.tmp) not in text and str(server.models) not in text
+            assert "moviola-serve-" not in text
+
+
+def test_a_picture_drawn_for_the_page_address(server: Server) -> None:
+    html = httpx.get(server.url + "/", params={"script": STILL}, timeout=TIMEOUT).text
+    src = html.split('<img id="initial" src="', 1)[1].split('"', 1)[0]
+    png = base64.b64decode(src.removeprefix("data:image/png;base64,"))
+    image = np.asarray(Image.open(io.BytesIO(png)))
+    assert image.shape == (40, 60, 3) and image[20, 20].max() > 0 and image[0, 0].max() == 0
+    plain = httpx.get(server.url + "/", params={"script": "bxo 1 2 3"}).text
+    assert '<img id="initial" hidden' in plain  # a script with errors: the page says them
