@@ -42,7 +42,8 @@ EXIT_TERMINATED = 143  # SIGTERM (kill, a job scheduler's time limit): 128 + 15
 EPILOG = """exit codes: 0 ok, 2 bad command line (or the extra it needs, e.g. mp4, is missing),
 65 errors in the script, 66 script not readable, 69 cluster unavailable or a frame failed on
 it, 70 internal error, 73 output not writable, 130 interrupted (Ctrl-C), 143 terminated
-(SIGTERM); watch and serve: 130 or 143 when stopped, as render"""
+(SIGTERM); watch and serve: 130 or 143 when stopped, as render; serve: 2 also when it
+cannot listen (its port is taken)"""
 
 
 class Console:
