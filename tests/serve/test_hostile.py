@@ -5,6 +5,7 @@ no traceback, and nothing is stored or held past its bound."""
 from __future__ import annotations
 
 import base64
+import contextlib
 import io
 import json
 import re
@@ -101,6 +102,36 @@ def test_half_open_connections_are_closed(server: Server, quiet_log: None) -> No
         assert silent.recv(1) == b""
 
 
+def test_a_flood_of_connections_from_one_client_is_cut_at_its_cap(
+        server: Server, quiet_log: None) -> None:
+    with contextlib.ExitStack() as held:
+        for _ in range(256):
+            held.enter_context(socket.create_connection(("127.0.0.1", server.port),
+                                                        source_address=("127.0.0.6", 0)))
+        with socket.create_connection(("127.0.0.1", server.port), timeout=5,
+                                      source_address=("127.0.0.6", 0)) as extra:
+            assert extra.recv(1) == b""  # closed as it opened, not after the head's 10 s
+        with open_page(server.ws, "127.0.0.7") as (ws, _):  # another client: served
+            assert edit(ws, 1, STILL)["ok"]
+
+
+def test_a_peer_that_pings_and_never_reads_is_cut_off(server: Server, quiet_log: None) -> None:
+    raw = socket.socket()
+    raw.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+    raw.connect(("127.0.0.1", server.port))
+    with raw:
+        raw.sendall(b"GET /ws HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\n"
+                    b"Connection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
+                    b"Sec-WebSocket-Version: 13\r\n\r\n")
+        ping = b"\x89\xfd" + b"\x00" * 4 + b"p" * 125  # a masked ping, 125 bytes, mask 0
+        raw.settimeout(TIMEOUT)
+        with pytest.raises(OSError):  # reset, once the server stops holding its pongs
+            for _ in range(100_000):
+                raw.sendall(ping * 64)
+    with open_page(server.ws) as (ws, _):
+        assert edit(ws, 1, STILL)["ok"]
+
+
 def page_folder(server: Server, page: str) -> Path:
     (folder,) = server.tmp.glob(f"moviola-serve-*/{page}")
     return folder
@@ -184,6 +215,16 @@ def test_bad_upload_names_get_400_and_their_reason(server: Server, name: str, sa
         r = httpx.post(f"{server.url}/api/pages/{hello['page']}/uploads/{name}",
                        content=b"v 0 0 0\n")
     assert r.status_code == 400 and said in r.text, r.text
+
+
+def test_a_page_uploads_so_many_files(server: Server, quiet_log: None) -> None:
+    with open_page(server.ws) as (_, hello):
+        base = f"{server.url}/api/pages/{hello['page']}/uploads"
+        with httpx.Client() as client:
+            codes = [client.post(f"{base}/m{n}.obj", content=b"v 0 0 0\n").status_code
+                     for n in range(65)]
+            again = client.post(f"{base}/m0.obj", content=b"v 1 1 1\n")  # replaces one
+        assert codes == [200] * 64 + [413] and again.status_code == 200
 
 
 def pictures(result: dict, fetched: bytes) -> list[np.ndarray]:

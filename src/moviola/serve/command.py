@@ -177,6 +177,16 @@ def _bind_problem(exc: OSError, host: str, port: int, chosen: bool) -> str:
     return f"cannot listen on {host}:{port}: {exc.strerror or exc}"
 
 
+def _most_descriptors() -> None:
+    """As many open files as the system lets this process have: every connection is one."""
+    import resource
+
+    soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
+    wanted = hard if hard != resource.RLIM_INFINITY else 1 << 20
+    if soft != resource.RLIM_INFINITY and soft < wanted:
+        resource.setrlimit(resource.RLIMIT_NOFILE, (wanted, hard))
+
+
 def run(args: argparse.Namespace) -> str | None:
     """Serve until interrupted; or say why the server cannot start."""
     tokens = _tokens(args.token)
@@ -226,7 +236,8 @@ def _serve(args: argparse.Namespace, tokens: tuple[str, ...]) -> str | None:
                          examples_dir=examples, limits=limits, hosts=AllowedHosts.of(names),
                          ready=f"Moviola playground: open http://{shown}:{port}{query} "
                                "(Ctrl-C to stop)")
-    http, ws = protocols(limits.header_seconds)
+    http, ws = protocols(limits)
+    _most_descriptors()
     print("starting the render processes…", file=sys.stderr)
     # uvicorn.Server, not uvicorn.run: run swallows the KeyboardInterrupt of Ctrl-C (and of
     # SIGTERM, see moviola.signals), and the CLI needs it for the exit code (130, 143).

@@ -32,6 +32,7 @@ class ServeLimits:
     upload_seconds: float = 60.0  # to send one upload's body, then it is refused (408)
     max_message_bytes: int = 256 * 1024  # a websocket message (a script and its wrapping)
     max_uploads_bytes: int = 16 * 1024 * 1024  # all of one page's uploads together
+    max_uploads: int = 64  # files one page may upload (each name once; again replaces it)
     # A result's pictures (PNG): up to inline_bytes they ride in the websocket message; above,
     # they wait on disk in the page's folder (the latest result only) for the page to fetch.
     inline_bytes: int = 512 * 1024
@@ -46,6 +47,9 @@ class ServeLimits:
     max_pages_per_client: int = 60
     idle_seconds: float = 15 * 60.0  # a page without an edit, upload or download is closed
     header_seconds: float = 10.0  # to send a request's head (the websocket's handshake too)
+    # Open connections of one client: its pages' websockets and its browsers' HTTP ones (a
+    # class of thirty behind one router: about 7 each).
+    max_connections_per_client: int = 256
     concurrency: int = max(1, os.cpu_count() or 1)  # renders by turns; one more is kept free
 
     def render_limits(self) -> Limits:

@@ -2,7 +2,8 @@
 
 Input: the upload's request (its body as it streams in), the page and the name it is for.
 Knows: that a name must be a plain file name (no folder part, no leading dot, no control
-character or NUL, at most 255 bytes) with a mesh suffix; that the bytes a body may bring are
+character or NUL, at most 255 bytes) with a mesh suffix, one of at most ``max_uploads``
+(uploading a name again replaces it); that the bytes a body may bring are
 reserved against the page's quota before the first one is read (its Content-Length, or all
 the room left), so uploads at once cannot together pass the quota; that the body goes to a
 temporary file inside the page's folder chunk by chunk (never whole in memory) and replaces
@@ -47,6 +48,9 @@ async def receive(request: Request, page: Page, name: str) -> Response:
     problem = name_problem(name)
     if problem is not None:
         return PlainTextResponse(problem, status_code=400)
+    if name not in page.uploads and len(page.uploads) >= page.limits.max_uploads:
+        return PlainTextResponse(f"a page may upload {page.limits.max_uploads} files",
+                                 status_code=413)
     room = page.upload_room()
     declared = request.headers.get("content-length", "")
     wanted = int(declared) if declared.isdigit() else room
