@@ -43,7 +43,7 @@ def test_a_still_edit_renders_its_picture(server: Server) -> None:
     image = picture(result)
     assert image.shape == (40, 60, 3)
     assert image[BOX_PIXELS].min() > 0 and image[0, 0].max() == 0
-    assert hello["limits"]["seconds"] == 4
+    assert hello["limits"]["seconds"] == 8
 
 
 def test_twenty_pages_editing_at_once_all_get_their_renders(server: Server) -> None:
@@ -76,7 +76,7 @@ def test_an_endless_animation_is_stopped_and_others_still_render(server: Server)
         while (message := json.loads(ws.recv(timeout=TIMEOUT)))["type"] != "result":
             pass
         assert not message["ok"]
-        assert "longer than 4 s" in errors(message)[0]["message"]
+        assert "longer than 8 s" in errors(message)[0]["message"]
         assert edit(ws, 3, STILL)["ok"]  # the page goes on
 
 

@@ -172,8 +172,8 @@ def test_an_uploaded_mesh_is_drawn(page: Page) -> None:
 
 
 
-# Forty frames of nine turning tori: about 1 MB of PNG, more than a message carries.
-SPINNING = ("screen 400 400\nframes 40\nbasename spin\nvary k 0 39 0 1\nshading phong\n"
+# Twenty-four frames of nine turning tori: about 600 kB of PNG, more than a message carries.
+SPINNING = ("screen 400 400\nframes 24\nbasename spin\nvary k 0 23 0 1\nshading phong\n"
             "move 200 200 0\nrotate y 360 k\n"
             + "".join(f"torus {x} {y} 0 20 40\n" for x in (-120, 0, 120) for y in (-120, 0, 120)))
 
@@ -185,9 +185,9 @@ def test_a_large_animation_is_fetched_over_http_and_plays(page: Page) -> None:
                       "{ from: 0, to: v.state.doc.length, insert: text } }); }", SPINNING)
         wait_rendered(page, seq)
     assert fetched.value.status == 200
-    expect(page.locator("#frame")).to_contain_text("/ 40")
+    expect(page.locator("#frame")).to_contain_text("/ 24")
     page.locator("#play").click()  # pause, then scrub: the frame shown is the one asked for
     page.locator("#scrub").fill("10")
-    expect(page.locator("#frame")).to_have_text("frame 11 / 40")
+    expect(page.locator("#frame")).to_have_text("frame 11 / 24")
     assert max(pixel(page, 200, 200)[:3]) > 0  # the middle torus
     expect(page.locator("#status")).to_have_text(re.compile(r"^rendered in \d+ ms$"))

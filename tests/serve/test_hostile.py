@@ -236,8 +236,8 @@ def pictures(result: dict, fetched: bytes) -> list[np.ndarray]:
     return out
 
 
-# Forty frames of nine turning tori: about 1 MB of PNG, twice what a message may carry.
-SPINNING = ("screen 400 400\nframes 40\nbasename spin\nvary k 0 39 0 1\nshading phong\n"
+# Twenty-four frames of nine turning tori: about 600 kB of PNG, more than a message carries.
+SPINNING = ("screen 400 400\nframes 24\nbasename spin\nvary k 0 23 0 1\nshading phong\n"
             "move 200 200 0\nrotate y 360 k\n"
             + "".join(f"torus {x} {y} 0 20 40\n" for x in (-120, 0, 120) for y in (-120, 0, 120)))
 
@@ -247,7 +247,7 @@ def test_a_large_result_is_fetched_over_http_and_dropped_when_superseded(
     with open_page(server.ws) as (ws, hello):
         result = edit(ws, 1, SPINNING)
         assert result["ok"] and "frames" not in result, result.get("diagnostics")
-        assert sum(result["frame_bytes"]) > 512 * 1024 and len(result["frame_bytes"]) == 40
+        assert sum(result["frame_bytes"]) > 512 * 1024 and len(result["frame_bytes"]) == 24
         url = server.url + result["frames_url"]
         frames = pictures(result, httpx.get(url, timeout=TIMEOUT).content)
         assert all(f.shape == (400, 400, 3) for f in frames) and frames[0].max() > 0

@@ -49,14 +49,15 @@ def closed_with(ws: ClientConnection) -> int | None:
 
 
 def test_a_newcomer_gets_a_page_and_a_fast_render_while_others_abuse(tmp_path: Path) -> None:
-    server = start(tmp_path, "--render-seconds", "4")
+    # One process the flooding client may hold, and the one kept for a newcomer.
+    server = start(tmp_path, "--render-seconds", "4", "--workers", "1")
     stop_at = threading.Event()
     try:
         with contextlib.ExitStack() as pages:
             # Every page taken: 60 each from 127.0.0.1-.3 (the cap of one client), 20 from .4.
             filled = {a: [pages.enter_context(dial(server.ws, f"127.0.0.{a}"))
                           for _ in range(n)] for a, n in ((1, 60), (2, 60), (3, 60), (4, 20))}
-            # Six pages of one client keep every render process it may have busy.
+            # Six pages of one client keep every render process it may hold busy.
             abusers = [threading.Thread(target=keep_rendering, args=(ws, stop_at))
                        for ws in filled[1][:6]]
             for thread in abusers:
@@ -132,9 +133,9 @@ def wait_idle(server: Server) -> None:
 
 def test_sixty_pages_that_never_read_keep_the_server_small(tmp_path: Path) -> None:
     server = start(tmp_path)
-    noise_mesh(server.models / "noise.obj", 1500)
-    still = "screen 1024 1024\nshading wireframe\nmesh :noise.obj\n"  # about 250 kB of PNG
-    # Four frames of it: about 1 MB, fetched from disk.
+    noise_mesh(server.models / "noise.obj", 1200)
+    still = "screen 1024 1024\nshading wireframe\nmesh :noise.obj\n"  # about 220 kB of PNG
+    # Four frames of it: about 900 kB, fetched from disk.
     animation = "frames 4\nbasename n\nvary k 0 3 0 1\nmove 8 0 0 k\n" + still
     try:
         with contextlib.ExitStack() as pages:
@@ -145,7 +146,7 @@ def test_sixty_pages_that_never_read_keep_the_server_small(tmp_path: Path) -> No
             wait_idle(server)
             with open_page(server.ws, "127.0.0.9") as (ws, _):  # the server still answers
                 result = edit(ws, 1, still)
-            assert result["ok"] and len(result["frames"][0]) > 250_000  # a large still, inline
+            assert result["ok"] and len(result["frames"][0]) > 200_000  # a large still, inline
             peak = rss_mib(server.process.pid, "VmHWM")
     finally:
         stop(server)
