@@ -220,3 +220,16 @@ def test_a_websocket_of_a_client_over_its_cap_hears_too_many_pages(server: Serve
         with open_page(server.ws, "127.0.0.8") as (ws, _):  # another client: welcome
             assert edit(ws, 1, "box 0 0 0 1 1 1\n")["ok"]
     assert "Traceback" not in server.log_text()
+
+
+def test_a_server_full_of_equal_clients_says_too_many_pages(server: Server) -> None:
+    with contextlib.ExitStack() as pages:
+        for n in range(200):  # one page each for two hundred clients: no one holds more
+            pages.enter_context(dial(server.ws, f"127.0.{1 + n // 250}.{1 + n % 250}"))
+        with dial(server.ws, "127.0.3.1") as extra, pytest.raises(ConnectionClosed) as closed:
+            while True:
+                extra.recv(timeout=TIMEOUT)
+    assert closed.value.rcvd is not None and closed.value.rcvd.code == 1013
+    assert "too many pages open on this server (200)" in closed.value.rcvd.reason
+    with open_page(server.ws, "127.0.3.1") as (ws, _):  # room again once they left
+        assert edit(ws, 1, "box 0 0 0 1 1 1\n")["ok"]
