@@ -4,8 +4,8 @@ Input: ``Job``s from the pages (a script to preview, or an animation to encode),
 client.
 Knows: that a render must never block the event loop nor outlive its welcome. Renders run in
 ``concurrency + 1`` long-lived processes (the last free one is kept for a client with no render
-running: ``turns``), forked from the multiprocessing fork server, which loaded
-and warmed the compiler, the engine and the kernels once (``moviola.serve.warm``); a process
+running: ``turns``), forked from the multiprocessing fork server, which loaded and warmed the
+compiler, the engine and the kernels once (``moviola.serve.warm``); a process
 runs one job at a time and then the next, so a still edit costs its render (about 20 ms for the
 robot), not a process start (measured: 150-220 ms a job when each render forked its own). A
 process can be killed, which a thread cannot: when a newer edit supersedes its render (the

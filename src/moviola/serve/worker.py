@@ -5,11 +5,12 @@ what to make, the file name a large output gets).
 Knows: how a render is fenced in: the process's address space is capped (``RLIMIT_AS``; the
 server kills it past the time limit); for each job the current folder is the page's own, and
 the compiler looks meshes up only there and in the models folder (``Places`` refuses anything
-that resolves elsewhere, and its messages call the folders "uploads" and "models", never their
-paths on the server); nothing is written to disk but a large result and a download, in the
-page's folder under the name the server chose. Diagnostics become plain dictionaries with
-1-based line/column spans for the editor's underlines.
-Output: a ``dict`` sent back over a pipe, never larger than ``inline_bytes`` and its JSON: for
+that resolves elsewhere); every message names those folders as the page knows them,
+"uploads/" and "models/", never by their paths on the server; nothing is written to disk but
+a large result and a download, in the page's folder under the name the server chose.
+Diagnostics become plain dictionaries with 1-based line/column spans for the editor's
+underlines.
+Output: a ``dict`` sent back over a pipe, its frames at most ``inline_bytes``: for
 a preview, the page's result message as JSON text (``diagnostics``, the knob values of each
 frame, and every frame as base64 PNG, or, past ``inline_bytes``, each frame's size and the
 ``file`` holding them one after the other); for a download, ``diagnostics`` and its ``file``;
