@@ -21,7 +21,7 @@ other cache (none in the user's cache folder); (c') the same without the built p
 before the parser was built at install (the first render builds it); (a) again from the
 package where this interpreter finds it, with the environment as it is (an editable
 checkout). Moviola runs as its console script does
-(``moviola.cli.run``). Also the floors: the interpreter alone and the imports of numpy and
+(``moviola.process.run``). Also the floors: the interpreter alone and the imports of numpy and
 lark, each as a whole process.
 Output: a table on stdout: best and median wall seconds of each, their ratios to the C
 engine's, and the best CPU seconds (user + system, all threads) with its ratio; then the two
@@ -75,8 +75,8 @@ def time_process(cmd: list[str], env: dict[str, str], cwd: Path) -> tuple[float,
 
 
 def moviola_cmd(script: Path, out: Path) -> list[str]:
-    """``moviola render`` as the console script an install makes runs it (``cli.run``)."""
-    head = [sys.executable, "-c", "import sys; from moviola.cli import run; "
+    """``moviola render`` as the console script an install makes runs it (``process.run``)."""
+    head = [sys.executable, "-c", "import sys; from moviola.process import run; "
             "sys.argv[0] = 'moviola'; run()"]
     return [*head, "render", str(script), "-o", str(out), "--quiet"]
 

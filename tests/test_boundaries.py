@@ -62,7 +62,7 @@ def _loaded_after(code: str, prefixes: tuple[str, ...]) -> list[str]:
 
 
 def test_the_command_loads_numpy_only_once_it_runs() -> None:
-    """``moviola.cli.run`` asks OpenBLAS for one thread before NumPy loads: importing the
+    """``moviola.process.run`` asks OpenBLAS for one thread before NumPy loads: importing the
     command's module must not load NumPy (it did once, and a still burnt ~0.1 s of CPU on
     OpenBLAS's threads)."""
     assert _loaded_after("import moviola.cli", ("numpy",)) == []

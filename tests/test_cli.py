@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -178,18 +179,6 @@ def test_frames_and_frame_choose_a_range_both_ends_included() -> None:
             parse(["render", "a.mdl", "--frames", bad])
 
 
-def test_resume_is_accepted_with_a_warning_and_a_rerun_keeps_frames(tmp_path: Path) -> None:
-    script = tmp_path / "a.mdl"
-    script.write_text("screen 20 20 frames 3 basename a vary k 0 2 0 1 move 5 5 0 k "
-                      "sphere 5 5 0 4")
-    assert run("render", script, "-o", tmp_path, "--quiet").returncode == 0
-    again = run("render", script, "-o", tmp_path, "--resume")
-    assert again.returncode == 0, again.stderr
-    assert "warning: --resume is no longer needed" in again.stderr
-    assert "kept 3 frames already current" in again.stderr
-    assert "rendered 0 frames" in again.stderr
-
-
 def test_mp4_without_its_extra_is_a_set_up_problem_not_the_scripts(
         tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -218,7 +207,7 @@ def test_display_without_a_screen_is_said_once_per_render(
     still.write_text("screen 20 20\nsphere 10 10 0 5\ndisplay\n")
     assert cli.main(["render", str(still), "-o", str(tmp_path / "o1"), "--no-color"]) == 0
     lines = capsys.readouterr().err.splitlines()
-    shown = str(tmp_path / "o1" / "display.png")
+    shown = cli.echoed(tmp_path / "o1" / "display.png")
     assert [line for line in lines if shown in line] == [
         f"display: wrote {shown}; did not open it: no screen here (DISPLAY is not set)"]
     anim = tmp_path / "anim.mdl"
@@ -227,10 +216,10 @@ def test_display_without_a_screen_is_said_once_per_render(
     out = tmp_path / "o2"
     assert cli.main(["render", str(anim), "-o", str(out), "--no-color"]) == 0
     lines = capsys.readouterr().err.splitlines()
-    assert [line for line in lines if "display" in line.replace(str(tmp_path), "")] == [
-        f"display: wrote {out / 'display.png'}; did not open it: no screen here "
+    assert [line for line in lines if "display" in line.split("/")[-1]] == [
+        f"display: wrote {cli.echoed(out / 'display.png')}; did not open it: no screen here "
         "(DISPLAY is not set)",
-        f"wrote 5 more displays: {out / 'display-2.png'} … display-6.png"]
+        f"wrote 5 more displays: {cli.echoed(out / 'display-2.png')} … display-6.png"]
     assert sorted(p.name for p in out.glob("display*.png")) == [
         "display-2.png", "display-3.png", "display-4.png", "display-5.png", "display-6.png",
         "display.png"]
@@ -251,3 +240,76 @@ def test_the_parser_made_for_one_subcommand_reads_it_as_the_whole_parser_does(
     with pytest.raises(SystemExit):  # and what belongs to another subcommand is refused
         build_parser(argv).parse_args([*argv, "--port" if argv[-1] != "random" else "--aa",
                                        "1"])
+
+
+def test_a_frame_range_on_a_still_is_a_command_line_error(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    for flags in (["--frame", "1"], ["--frames", "0:3"]):
+        done = run("render", ROOT / "examples" / "06_robot.mdl", "-o", out, *flags)
+        assert done.returncode == 2, done.stderr
+        assert done.stderr.startswith("error: --frame and --frames choose frames of an "
+                                      "animation;"), done.stderr
+        assert "is a still" in done.stderr and "rendered" not in done.stderr
+        assert not out.exists()
+
+
+@pytest.mark.parametrize(("extra", "missing", "argv"), [
+    ("mp4", "imageio_ffmpeg", ["render", "{anim}", "-o", "{out}", "--format", "mp4"]),
+    ("cluster", "distributed", ["render", "{anim}", "-o", "{out}", "--cluster", "local:1"]),
+    ("serve", "uvicorn", ["serve", "--port", "1"]),
+])
+def test_every_missing_extra_is_exit_2_with_both_ways_to_install_it(
+        extra: str, missing: str, argv: list[str], tmp_path: Path,
+        monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    monkeypatch.setitem(sys.modules, missing, None)  # as if not installed
+    anim = tmp_path / "spin.mdl"
+    anim.write_text("screen 20 20\nframes 2\nbasename spin\nsphere 10 10 0 5\n")
+    out = tmp_path / "out"
+    args = [a.format(anim=anim, out=out) for a in argv]
+    code = cli.main([*args, "--no-color"] if argv[0] == "render" else args)
+    stderr = capsys.readouterr().err
+    assert code == cli.EXIT_USAGE, stderr
+    assert f"needs the {extra} extra" in stderr
+    assert f"pip install -e '.[{extra}]' in a checkout, or pip install 'moviola[{extra}]'" \
+        in stderr, stderr
+    assert not out.exists()
+
+
+def test_the_frames_and_pov_scenes_written_are_counted_in_words(tmp_path: Path) -> None:
+    script = tmp_path / "spin.mdl"
+    script.write_text("frames 3\nbasename spin\nvary k 0 2 0 1\nscreen 30 30\n"
+                      "push move 15 15 0 rotate y 90 k box -5 5 5 10 10 10 pop\n")
+    one = run("render", script, "-o", "one", "--frame", "1", cwd=tmp_path)
+    assert "wrote 1 frame: one/anim/spin001.png\n" in one.stderr, one.stderr
+    pov = run("render", script, "-o", "pov", "--format", "pov", cwd=tmp_path)
+    assert "wrote 3 frames: pov/anim/spin000.png … spin002.png\n" in pov.stderr, pov.stderr
+    assert "wrote 3 POV-Ray scenes: pov/anim/spin000.pov … spin002.pov\n" in pov.stderr
+
+
+def test_a_long_script_path_is_echoed_cut_to_its_last_80_characters(tmp_path: Path) -> None:
+    deep = tmp_path / ("folder_" * 30) / "and_a_long_name.mdl"
+    deep.parent.mkdir(parents=True)
+    deep.write_text("screen 20 20\nsphre 10 10 0 5\n")
+    for argv in (["render", deep, "-o", tmp_path], ["check", deep],
+                 ["render", deep.with_name("missing.mdl")]):
+        done = run(*argv)
+        assert done.returncode in (65, 66), done.stderr
+        assert str(deep.parent) not in done.stderr, done.stderr
+        cut = [w for w in done.stderr.split() if w.startswith("…")]
+        paths = [re.sub(r"(:\d+)*:$", "", w) for w in cut]  # no line, column, colon
+        assert paths and all(len(p) <= 80 for p in paths), done.stderr
+    assert f"…{str(deep)[-79:]}:2:1: error: unknown command 'sphre'" in run(
+        "check", deep).stderr
+
+
+def test_output_on_a_device_or_under_a_file_names_what_is_in_the_way(tmp_path: Path) -> None:
+    still = ROOT / "examples" / "03_solids.mdl"
+    device = run("render", still, "-o", "/dev/full")
+    assert device.returncode == 73, device.stderr
+    assert device.stderr == ("error: cannot write /dev/full/03_solids.png: /dev/full is a "
+                             "device or a pipe, not a folder\n")
+    (tmp_path / "a").write_text("a file")
+    under = run("render", still, "-o", Path("a") / "b" / "pic.png", cwd=tmp_path)
+    assert under.returncode == 73, under.stderr
+    assert under.stderr == "error: cannot write a/b/pic.png: a is a file, not a folder\n"
+    assert "File exists" not in device.stderr + under.stderr

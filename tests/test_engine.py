@@ -124,7 +124,8 @@ def test_a_cluster_without_its_extra_says_how_to_install_it(
 
     monkeypatch.setitem(sys.modules, "distributed", None)  # as if not installed
     program = compile_source(SPIN)
-    with pytest.raises(RenderError, match=r"pip install 'moviola\[cluster\]'"):
+    with pytest.raises(RenderError, match=r"pip install -e '\.\[cluster\]' in a checkout, "
+                       r"or pip install 'moviola\[cluster\]'"):
         run_job.render(program, _settings(tmp_path), cluster="local:2")
     assert not (tmp_path / "anim").exists() or not list((tmp_path / "anim").iterdir())
 

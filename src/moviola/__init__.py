@@ -10,9 +10,6 @@ The names below load lazily, so ``import moviola`` (and the CLI's start-up) stay
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
-
 __version__ = "0.1.0"
 
 _EXPORTS = {
@@ -32,7 +29,9 @@ _EXPORTS = {
 __all__ = ["__version__", *_EXPORTS]
 
 
-def __getattr__(name: str) -> Any:
+def __getattr__(name: str) -> object:
     if name in _EXPORTS:
+        import importlib  # here: the command's start-up imports nothing it need not
+
         return getattr(importlib.import_module(_EXPORTS[name]), name)
     raise AttributeError(f"module 'moviola' has no attribute {name!r}")

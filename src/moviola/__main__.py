@@ -1,5 +1,5 @@
 """``python -m moviola``: the same as the ``moviola`` command."""
 
-from moviola.cli import run
+from moviola.process import run
 
 run()

@@ -15,7 +15,6 @@ import os
 import sys
 import tempfile
 import time
-import warnings
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -134,9 +133,6 @@ def _settings(output_dir: str | Path | None, **options: object) -> RenderSetting
         preset = QUALITY[str(quality)]
         options.setdefault("steps", preset.steps)
         options.setdefault("scale", preset.scale)
-    if options.pop("resume", None) is not None:
-        warnings.warn("resume= is no longer needed: frames whose files are current are always "
-                      "kept (force=True renders them again)", DeprecationWarning, stacklevel=3)
     options["frame_range"] = _frame_range(options)
     if options.get("background") is not None:
         options["background"] = tuple(options["background"])  # type: ignore[arg-type]

@@ -120,8 +120,8 @@ def _add_render_flags(render: argparse.ArgumentParser) -> None:
     render.add_argument("--background", type=naming.background, metavar="R,G,B",
                         help="the canvas colour before anything is drawn (default 0,0,0)")
     render.add_argument("--transparent", action="store_true",
-                        help="the background is transparent (PNG, APNG, WebP; GIF: a "
-                        "transparent colour)")
+                        help="the background is transparent (PNG, APNG, WebP; other formats, "
+                        "GIF among them, are written opaque, with a warning)")
     render.add_argument("--size", type=_size, metavar="WxH", help="override the canvas size")
     render.add_argument("--workers", type=_positive_int, metavar="N",
                         help="worker threads for animation frames (default: all cores)")
@@ -141,7 +141,6 @@ def _add_render_flags(render: argparse.ArgumentParser) -> None:
                         f"(default {defaults.DEFAULT_MAX_DEPTH})")
     render.add_argument("--force", action="store_true",
                         help="render every frame, even those whose files are current")
-    render.add_argument("--resume", action="store_true", help=argparse.SUPPRESS)
     render.add_argument("--frames", type=_frame_range, metavar="FIRST:LAST",
                         dest="frame_range",
                         help="render only frames FIRST to LAST, both included (either may be "
@@ -158,7 +157,8 @@ def _add_render_flags(render: argparse.ArgumentParser) -> None:
                         metavar="N", help=f"refuse more frames (default {Limits.max_frames})")
     render.add_argument("--max-pixels", type=_positive_int, default=Limits.max_pixels,
                         metavar="N",
-                        help=f"refuse larger canvases (default {Limits.max_pixels} pixels)")
+                        help="refuse larger canvases: pixels times the --aa samples of each "
+                        f"(default {Limits.max_pixels})")
     render.add_argument("--max-mesh-triangles", type=_positive_int,
                         default=Limits.max_mesh_triangles, metavar="N",
                         help=f"refuse bigger mesh files (default {Limits.max_mesh_triangles})")

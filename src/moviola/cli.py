@@ -9,24 +9,34 @@ Output: files rendered, messages on stderr, an exit code.
 from __future__ import annotations
 
 import argparse
-import gc
-import importlib.util
 import os
+import re
 import sys
 import time
 import typing
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 
 from moviola import arguments
 from moviola.arguments import chosen, mesh_folders, settings_from
-from moviola.diagnostics import CompileError, Diagnostic, bounded, render_all, summary
+from moviola.diagnostics import (
+    ECHO_LIMIT,
+    CompileError,
+    Diagnostic,
+    bounded,
+    render_all,
+    summary,
+)
 from moviola.output import naming
 from moviola.signals import Sigterm, Terminated, sigterm_stops_cleanly
 
 if typing.TYPE_CHECKING:
     from moviola import job
+    from moviola.assets import Assets
     from moviola.display import Displayer
+    from moviola.program import ops
+    from moviola.settings import RenderSettings
 
 # Exit codes (sysexits.h where one fits).
 EXIT_OK = 0
@@ -35,20 +45,43 @@ EXIT_DATAERR = 65  # the script (or a file it names) has errors
 EXIT_NOINPUT = 66  # the script file cannot be read
 EXIT_UNAVAILABLE = 69  # the cluster cannot be reached or went away, or a frame failed on it
 EXIT_SOFTWARE = 70  # a bug in Moviola
+EXIT_OSERR = 71  # the system refused the memory a render needs
 EXIT_CANTCREAT = 73  # an output file cannot be written
 EXIT_INTERRUPTED = 130  # Ctrl-C (SIGINT): 128 + 2, as shells report it
 EXIT_TERMINATED = 143  # SIGTERM (kill, a job scheduler's time limit): 128 + 15
 
-EPILOG = """exit codes: 0 ok, 2 bad command line (or the extra it needs, e.g. mp4, is missing),
-65 errors in the script, 66 script not readable, 69 cluster unavailable or a frame failed on
-it, 70 internal error, 73 output not writable, 130 interrupted (Ctrl-C), 143 terminated
-(SIGTERM); watch and serve: 130 or 143 when stopped, as render; serve: 2 also when it
-cannot listen (its port is taken)"""
+EPILOG = """exit codes: 0 ok, 2 bad command line (or an extra it needs, mp4, serve or cluster,
+is not installed), 65 errors in the script, 66 script not readable, 69 cluster unavailable or
+a frame failed on it, 70 internal error, 71 out of memory, 73 output not writable,
+130 interrupted (Ctrl-C), 143 terminated (SIGTERM); watch and serve: 130 or 143 when
+stopped, as render; serve: 2 also when it cannot listen (its port is taken)"""
+
+
+_LONG = re.compile(rf"[^\s'…]{{{ECHO_LIMIT + 1},}}")  # a long path in a message
+
+
+def echoed(path: Path | str) -> str:
+    """A path as messages echo it: at most ``ECHO_LIMIT`` characters, a longer one cut at
+    its start (``…`` and its end: the file name is what tells it apart)."""
+    text = str(path)
+    return text if len(text) <= ECHO_LIMIT else "…" + text[-(ECHO_LIMIT - 1):]
+
+
+def _cut(message: str) -> str:
+    """A message as shown: each path in it longer than ``ECHO_LIMIT`` ``echoed``, then
+    ``bounded`` (control characters escaped, a long quoted name cut)."""
+    return bounded(_LONG.sub(_echo_word, message))
+
+
+def _echo_word(found: re.Match[str]) -> str:
+    word = found.group()
+    path = word.rstrip(":;,")  # the punctuation after a path stays
+    return echoed(path) + word[len(path):]
 
 
 class Console:
     """Where messages go: stderr, coloured only on a terminal (and never with --no-color);
-    what they echo of the user's input is ``bounded`` (cut, control characters escaped)."""
+    what they echo of the user's input is cut (``_cut``)."""
 
     def __init__(self, color: bool, quiet: bool) -> None:
         self.color = color
@@ -56,15 +89,23 @@ class Console:
 
     def info(self, message: str) -> None:
         if not self.quiet:
-            print(bounded(message), file=sys.stderr)
+            print(_cut(message), file=sys.stderr)
 
     def error(self, message: str) -> None:
         prefix = "\x1b[1;31merror:\x1b[0m" if self.color else "error:"
-        print(f"{prefix} {bounded(message)}", file=sys.stderr)
+        print(f"{prefix} {_cut(message)}", file=sys.stderr)
 
     def diagnostics(self, diags: Sequence[Diagnostic], sources: dict[str, str]) -> None:
-        if diags:
-            print(render_all(diags, sources, color=self.color), file=sys.stderr)
+        """The diagnostics, each file named as ``echoed`` names it."""
+        if not diags:
+            return
+        names = {d.span.file for d in diags if d.span is not None}
+        if any(len(name) > ECHO_LIMIT for name in names):
+            short = {name: echoed(name) for name in names}
+            diags = [replace(d, span=d.span._replace(file=short[d.span.file]))
+                     if d.span is not None else d for d in diags]
+            sources = {short.get(name, name): text for name, text in sources.items()}
+        print(render_all(diags, sources, color=self.color), file=sys.stderr)
 
 
 def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
@@ -78,45 +119,22 @@ def _console(args: argparse.Namespace) -> Console:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """The command's run, its exit code returned; a Ctrl-C (or SIGTERM) at any moment of it,
+    parsing the command line included, is its one line and 130 (143), never a traceback."""
     with sigterm_stops_cleanly() as sigterm:
-        code = _main(argv, sigterm)
-    # Nothing is left to free that matters: skipping the final collection of every object the
-    # render made shortens a short command's exit by about a tenth of a second.
-    gc.freeze()
-    return code
-
-
-def run() -> typing.NoReturn:
-    """The ``moviola`` command as a process (the console script, ``python -m moviola``):
-    ``main``, then the exit without the interpreter's teardown.
-
-    Freeing every module and object of a render at exit is ~35 ms of a ~0.3 s still, for
-    nothing: the OS frees it all. So once the exit handlers have run and stdout and stderr
-    are flushed and closed (a failed flush, e.g. a closed pipe, is exit code 120, as in
-    Python's own exit), the process ends with ``os._exit``. Files are closed by then: every
-    writer closes its own. If a thread that Python's exit would wait for is still running,
-    the ordinary exit is taken.
-
-    OpenBLAS, which NumPy loads, starts a thread per core at import (~25 ms of CPU in a still);
-    Moviola's matrix products are small and its frames already run on every core, so the
-    command asks for one unless the user's environment says otherwise.
-    """
-    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-    code = main()
-    import atexit
-    import threading
-
-    if any(t.is_alive() and not t.daemon for t in threading.enumerate()
-           if t is not threading.main_thread()):
-        raise SystemExit(code)
-    atexit._run_exitfuncs()
-    for stream in (sys.stdout, sys.stderr):
         try:
-            stream.flush()
-            stream.close()
-        except (OSError, ValueError):
-            code = code or 120
-    os._exit(code)
+            return _main(argv, sigterm)
+        except KeyboardInterrupt as stop:  # before a command's own handler is in place
+            return _stopped(stop, sigterm, None, Console(color=False, quiet=False))
+
+
+def _stopped(stop: KeyboardInterrupt, sigterm: Sigterm, command: str | None,
+             console: Console) -> int:
+    """The line and exit code of a Ctrl-C or SIGTERM (watch and serve have said theirs)."""
+    terminated = isinstance(stop, Terminated) or sigterm.received
+    if command not in ("watch", "serve"):
+        console.error("terminated" if terminated else "interrupted")
+    return EXIT_TERMINATED if terminated else EXIT_INTERRUPTED
 
 
 def _main(argv: Sequence[str] | None, sigterm: Sigterm) -> int:
@@ -140,12 +158,13 @@ def _main(argv: Sequence[str] | None, sigterm: Sigterm) -> int:
             return cmd_serve(args, console)
         return cmd_tokens(args, console)
     except KeyboardInterrupt as stop:
-        terminated = isinstance(stop, Terminated) or sigterm.received
-        if args.command not in ("watch", "serve"):  # they have said "stopped watching/serving"
-            console.error("terminated" if terminated else "interrupted")
-        return EXIT_TERMINATED if terminated else EXIT_INTERRUPTED
+        return _stopped(stop, sigterm, args.command, console)
     except BrokenPipeError:
         return EXIT_OK
+    except MemoryError:
+        console.error("out of memory: the system refused the memory this needs (a smaller "
+                      "--size or --aa, or fewer --workers, need less)")
+        return EXIT_OSERR
     except Exception as exc:  # a bug in Moviola, never the user's fault
         if os.environ.get("MOVIOLA_DEBUG"):
             raise
@@ -231,26 +250,38 @@ def _progress(console: Console, frames: int) -> tuple[object, object]:
     return bar, lambda done, total: bar.update(task, completed=done, total=total)
 
 
+def _plural(count: int, word: str) -> str:
+    return f"{count} {word}{'s' * (count != 1)}"
+
+
 def _report_written(console: Console, result: job.RenderResult, animated: bool,
                     pattern: str | None, show: Displayer) -> None:
-    frames = [p for p in result.written if animated and naming.is_frame_file(p, pattern)]
+    """Every file written: one line each, the frames and their POV-Ray scenes as a run."""
+    framed = [p for p in result.written if animated and naming.is_frame_file(p, pattern)]
+    runs = {"frame": [p for p in framed if p.suffix != ".pov"],
+            "POV-Ray scene": [p for p in framed if p.suffix == ".pov"]}
     shown = [p for p in show.written if p not in show.noted]  # the display's note said the rest
     if result.reused:
         kept = result.reused
-        console.info(f"kept {len(kept)} frames already current (first: frame {kept[0]}); "
-                     "--force renders them again")
+        console.info(f"kept {_plural(len(kept), 'frame')} already current (first: frame "
+                     f"{kept[0]}); --force renders them again")
     # A set: a list's "in" made 10,000 frames take half a minute.
-    framed = set(frames) | set(show.written)
+    listed = set(framed) | set(show.written)
     for path in result.written:
-        if path not in framed:
+        if path not in listed:
             console.info(f"wrote {path}")
     if len(shown) == 1:
         console.info(f"wrote {shown[0]}")
     elif shown:
         more = " more" if show.noted else ""
-        console.info(f"wrote {len(shown)}{more} displays: {shown[0]} … {shown[-1].name}")
-    if frames:
-        console.info(f"wrote {len(frames)} frames: {frames[0]} … {frames[-1].name}")
+        console.info(f"wrote {len(shown)}{more} displays: {shown[0]} … "
+                     f"{shown[-1].name}")
+    for word, paths in runs.items():
+        if len(paths) == 1:
+            console.info(f"wrote 1 {word}: {paths[0]}")
+        elif paths:
+            console.info(f"wrote {_plural(len(paths), word)}: {paths[0]} … "
+                         f"{paths[-1].name}")
     for note in result.notes:
         console.info(f"note: {note}")
 
@@ -261,35 +292,42 @@ def _shown(written: Sequence[Path], animated: bool, pattern: str | None) -> Path
     return (whole or list(written))[-1]
 
 
-def cmd_render(args: argparse.Namespace, console: Console) -> int:
-    from moviola import job, preflight
-    from moviola.compiler import compile_file
-    from moviola.display import Displayer, open_file
-    from moviola.errors import RenderError
-    from moviola.geometry.meshes import MeshError
-    from moviola.output import caveats
+def _unwritable(exc: OSError) -> str:
+    """Why an output file cannot be written, in words: a folder on its way that is a file
+    or a device (``-o /dev/full``) is named as such, not as "File exists"."""
+    name = Path(exc.filename) if exc.filename else None
+    if isinstance(exc, FileExistsError | NotADirectoryError) and name is not None:
+        for folder in name.parents:
+            if folder.exists() and not folder.is_dir():
+                kind = "a file" if folder.is_file() else "a device or a pipe"
+                return f"cannot write {name}: {folder} is {kind}, not a folder"
+    where = f": {name}" if name is not None else ""
+    return f"cannot write output: {exc.strerror or exc}{where}"
 
-    if not args.script.is_file():
-        console.error(f"cannot read {args.script}: {_why_unreadable(args.script)}")
-        return EXIT_NOINPUT
+
+def _compile(args: argparse.Namespace, console: Console
+             ) -> tuple[ops.Program, RenderSettings, Assets] | int:
+    """The script compiled and checked for this render, or the exit code of why not."""
+    from moviola import preflight
+    from moviola.compiler import compile_file
+
     try:
         settings = settings_from(args)
-    except naming.NamingError as exc:
-        console.error(str(exc))
-        return EXIT_USAGE
-    began = time.perf_counter()
-    try:
         program = compile_file(args.script, max_frames=settings.limits.max_frames,
                                max_pixels=settings.limits.max_pixels,
                                mesh_path=mesh_folders(args),
                                skip_unknown=getattr(args, "skip_unknown", False),
                                allow_anywhere=settings.allow_anywhere)
         settings = naming.resolve(program, settings, args.format)
-        extra = preflight.missing_extra(program, settings)
+        if settings.frame_range is not None and not program.animated:
+            console.error(f"--frame and --frames choose frames of an animation; "
+                          f"{args.script} is a still (it has no frames command)")
+            return EXIT_USAGE
+        extra = preflight.missing_extra(program, settings, args.cluster)
         if extra is not None:  # the set-up's problem, not the script's
             console.diagnostics([extra], {})
             return EXIT_USAGE
-        assets = preflight.check(program, settings)
+        return program, settings, preflight.check(program, settings)
     except naming.NamingError as exc:
         console.error(str(exc))
         return EXIT_USAGE
@@ -297,29 +335,27 @@ def cmd_render(args: argparse.Namespace, console: Console) -> int:
         console.diagnostics(err.diagnostics, err.sources)
         console.info(f"{args.script}: {summary(err.diagnostics)}; nothing was rendered")
         return EXIT_DATAERR
-    compiled = time.perf_counter() - began
-    sources = {str(args.script): _read_script(args.script, console) or ""}
-    console.diagnostics(program.warnings, sources)
-    console.diagnostics(caveats.notes(program, settings, chosen(args)), sources)
+
+
+def _render(args: argparse.Namespace, console: Console, program: ops.Program,
+            settings: RenderSettings, assets: Assets, show: Displayer) -> job.RenderResult | int:
+    """The render job, with a progress bar on a terminal; or the exit code of its failure."""
+    from moviola import job
+    from moviola.errors import RenderError
+    from moviola.geometry.meshes import MeshError
+
     bar, progress = _progress(console, program.frames)
-    show = Displayer(settings.output_dir, note=console.info)
-    started = time.perf_counter()
-    if args.resume:
-        console.info("warning: --resume is no longer needed: frames whose files are current "
-                     "are always kept (--force renders them again)")
     where = {"cluster": args.cluster, "shared_dir": args.shared_dir}
-    if args.cluster is not None and importlib.util.find_spec("distributed") is not None:
+    if args.cluster is not None and program.animated:
         from moviola.cluster import quiet_logs
 
         quiet_logs()
     try:
-        if bar is not None:
-            with bar:  # type: ignore[attr-defined]
-                result = job.render(program, settings, assets, show,
-                                    progress,  # type: ignore[arg-type]
-                                       **where)
-        else:
-            result = job.render(program, settings, assets, show, **where)
+        if bar is None:
+            return job.render(program, settings, assets, show, **where)
+        with bar:  # type: ignore[attr-defined]
+            return job.render(program, settings, assets, show,
+                              progress, **where)  # type: ignore[arg-type]
     except MeshError as exc:
         console.error(str(exc))
         return EXIT_DATAERR
@@ -327,16 +363,38 @@ def cmd_render(args: argparse.Namespace, console: Console) -> int:
         console.error(str(exc))
         return EXIT_UNAVAILABLE
     except OSError as exc:
-        console.error(f"cannot write output: {exc.strerror or exc}"
-                      + (f": {exc.filename}" if exc.filename else ""))
+        console.error(_unwritable(exc))
         return EXIT_CANTCREAT
+
+
+def cmd_render(args: argparse.Namespace, console: Console) -> int:
+    from moviola.display import Displayer, open_file
+    from moviola.output import caveats
+
+    if not args.script.is_file():
+        console.error(f"cannot read {args.script}: {_why_unreadable(args.script)}")
+        return EXIT_NOINPUT
+    began = time.perf_counter()
+    compiled = _compile(args, console)
+    if isinstance(compiled, int):
+        return compiled
+    program, settings, assets = compiled
+    compiled_seconds = time.perf_counter() - began
+    sources = {str(args.script): _read_script(args.script, console) or ""}
+    console.diagnostics(program.warnings, sources)
+    console.diagnostics(caveats.notes(program, settings, chosen(args)), sources)
+    show = Displayer(settings.output_dir, note=console.info)
+    started = time.perf_counter()
+    result = _render(args, console, program, settings, assets, show)
+    if isinstance(result, int):
+        return result
     _report_written(console, result, program.animated, settings.output_name, show)
     rendered = len(result.indices) - len(result.reused)
-    console.info(f"rendered {rendered} frame{'s' * (rendered != 1)} in "
+    console.info(f"rendered {_plural(rendered, 'frame')} in "
                  f"{time.perf_counter() - started:.2f} s")
     if args.open and result.written:
         console.info(open_file(_shown(result.written, program.animated,
-                                             settings.output_name)))
+                                      settings.output_name)))
     if result.dropped:
         total = sum(result.dropped.values())
         console.info(f"warning: {total} triangles or lines with infinite or NaN coordinates "
@@ -349,6 +407,6 @@ def cmd_render(args: argparse.Namespace, console: Console) -> int:
     if getattr(args, "stats", False):
         from moviola.stats import RenderStats
 
-        print(RenderStats(tuple(result.stats.values()), compiled,
+        print(RenderStats(tuple(result.stats.values()), compiled_seconds,
                           time.perf_counter() - began).table(), file=sys.stderr)
     return EXIT_OK

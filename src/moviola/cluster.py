@@ -27,7 +27,7 @@ from typing import Any
 
 from moviola import engine
 from moviola.assets import Assets
-from moviola.errors import RenderError
+from moviola.errors import MissingExtra, RenderError
 from moviola.output import files
 from moviola.output.writer import EncodedFrame, encode_frame
 from moviola.program import ops
@@ -37,8 +37,6 @@ MAX_ATTEMPTS = 3  # tries of one frame that raises, in all (Dask's retries= is o
 TASKS_PER_WORKER = 4  # in flight per worker thread: enough to hide the round trips
 CONNECT_TIMEOUT_S = 10
 WORKERS_TIMEOUT_S = 60  # a render waits this long for a first worker
-INSTALL_HINT = ("--cluster needs the cluster extra: pip install 'moviola[cluster]' (or "
-                "pip install -e '.[cluster]' in a checkout)")
 
 
 def render_task(work: tuple[ops.Program, Assets], settings: RenderSettings, index: int,
@@ -66,7 +64,7 @@ def connect(target: object) -> Iterator[Any]:
     try:
         from distributed import Client, LocalCluster
     except ImportError as exc:
-        raise RenderError(INSTALL_HINT) from exc
+        raise MissingExtra("--cluster", "cluster", "distributed") from exc
     if isinstance(target, Client):
         yield target
         return

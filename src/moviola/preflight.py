@@ -3,7 +3,7 @@
 Input: a compiled ``Program`` and the ``RenderSettings`` it will be rendered with.
 Knows: the canvas and memory limits, how many frames a render holds at once (``engine``'s
 workers and the writer's formats), where the outputs go (``output``) and what confines them
-(``files``), that mesh files must load, that MP4 needs its extra.
+(``files``), that mesh files must load, that MP4 and a cluster need their extras.
 Output: nothing, or ``CompileError`` with every problem pointing at the script; for the
 CLI, the missing-extra diagnostic alone (a set-up problem, exit 2).
 """
@@ -17,6 +17,7 @@ from pathlib import Path
 from moviola import assets
 from moviola.diagnostics import CompileError, Diagnostic, Severity, Span
 from moviola.engine import canvas_size, frame_indices, worker_count
+from moviola.errors import MissingExtra
 from moviola.output import files, paths
 from moviola.program import ops
 from moviola.settings import RenderSettings
@@ -66,13 +67,20 @@ def frames_held(program: ops.Program, settings: RenderSettings) -> int:
     return min(count, 10 * workers + 4)
 
 
-def missing_extra(program: ops.Program, settings: RenderSettings) -> Diagnostic | None:
-    """The error for an output format whose optional package is not installed: a problem of
-    the set-up, not of the script (the CLI exits 2 for it, not 65)."""
-    if _wants_mp4(program, settings) and importlib.util.find_spec("imageio_ffmpeg") is None:
-        return Diagnostic(Severity.ERROR, "MP4 output needs the mp4 extra (imageio-ffmpeg)",
-                          hint="install it: pip install -e '.[mp4]' in a checkout, or "
-                               "pip install 'moviola[mp4]'; or choose --format gif")
+def missing_extra(program: ops.Program, settings: RenderSettings,
+                  cluster: object | None = None) -> Diagnostic | None:
+    """The error for a render whose optional packages are not installed (MP4 output, an
+    animation on a cluster): a problem of the set-up, not of the script (the CLI exits 2
+    for it, not 65)."""
+    needs = []
+    if _wants_mp4(program, settings):
+        needs.append(("MP4 output", "mp4", "imageio_ffmpeg", "; or choose --format gif"))
+    if cluster is not None and program.animated and settings.write_files:
+        needs.append(("--cluster", "cluster", "distributed", ""))
+    for what, extra, module, other in needs:
+        if importlib.util.find_spec(module) is None:
+            problem = MissingExtra(what, extra, module.replace("_", "-"))
+            return Diagnostic(Severity.ERROR, problem.problem, hint=problem.hint + other)
     return None
 
 

@@ -1,17 +1,20 @@
-"""Ctrl-C in the middle of a real render, then ``--resume``: clean stop, complete files, same bytes.
+"""Ctrl-C in the middle of a real render, then the same command again: clean stop, complete files,
+same bytes.
 
 A 40-frame lit, shaded animation renders on two worker processes; once a few frames exist the
 test sends SIGINT to the ``moviola`` process (as a terminal's Ctrl-C reaches the parent; the
-workers ignore it), then resumes and compares every file with an uninterrupted render.
+workers ignore it), then runs it again and compares every file with an uninterrupted render.
 """
 
 from __future__ import annotations
 
 import signal
 import subprocess
+import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 from PIL import Image
 
@@ -43,7 +46,7 @@ def _interrupt_after_frames(out: Path, frames: int) -> subprocess.CompletedProce
     return subprocess.CompletedProcess(proc.args, proc.returncode, stdout, stderr)
 
 
-def test_ctrl_c_stops_cleanly_and_resume_gives_identical_bytes(tmp_path: Path) -> None:
+def test_ctrl_c_stops_cleanly_and_a_rerun_gives_identical_bytes(tmp_path: Path) -> None:
     interrupted, reference = tmp_path / "interrupted", tmp_path / "reference"
     # The uninterrupted render first: the reference bytes.
     assert run_cli("render", SCRIPT, "-o", reference, *FLAGS).returncode == 0
@@ -60,7 +63,7 @@ def test_ctrl_c_stops_cleanly_and_resume_gives_identical_bytes(tmp_path: Path) -
             im.load()  # decodes every row: a truncated file raises here
             assert im.size == (320, 240)
 
-    resumed = run_cli("render", SCRIPT, "-o", interrupted, "--resume", *FLAGS)
+    resumed = run_cli("render", SCRIPT, "-o", interrupted, *FLAGS)
     assert resumed.returncode == 0, resumed.stderr
     got, want = _files(interrupted), _files(reference)
     assert sorted(got) == sorted(want) and len(want) == 42  # 40 frames, GIF, its key
@@ -70,7 +73,7 @@ def test_ctrl_c_stops_cleanly_and_resume_gives_identical_bytes(tmp_path: Path) -
 ANIM = "screen 20 20 frames 4 basename a vary k 0 3 0 1 move 5 5 0 k sphere 5 5 0 4"
 
 
-def test_resume_re_renders_frames_that_do_not_decode(tmp_path: Path) -> None:
+def test_a_rerun_renders_frames_that_do_not_decode_again(tmp_path: Path) -> None:
     script = tmp_path / "a.mdl"
     script.write_text(ANIM)
     assert run_cli("render", script, "-o", tmp_path / "ref", "--quiet").returncode == 0
@@ -79,17 +82,17 @@ def test_resume_re_renders_frames_that_do_not_decode(tmp_path: Path) -> None:
     (anim / "a000.png").write_bytes(b"")
     (anim / "a001.png").write_bytes(b"garbage")
     (anim / "a002.png").write_bytes((anim / "a002.png").read_bytes()[:100])  # truncated
-    out = run_cli("render", script, "-o", tmp_path / "out", "--resume", "--workers", "1")
+    out = run_cli("render", script, "-o", tmp_path / "out", "--workers", "1")
     assert out.returncode == 0, out.stderr
     assert _files(tmp_path / "out") == _files(tmp_path / "ref")
 
 
-def test_resume_with_another_size_renders_those_frames_again(tmp_path: Path) -> None:
+def test_a_rerun_with_another_size_renders_those_frames_again(tmp_path: Path) -> None:
     script = tmp_path / "a.mdl"
     script.write_text(ANIM)
     assert run_cli("render", script, "-o", tmp_path, "--quiet").returncode == 0
     (tmp_path / "anim" / "a003.png").unlink()
-    out = run_cli("render", script, "-o", tmp_path, "--resume", "--size", "30x30")
+    out = run_cli("render", script, "-o", tmp_path, "--size", "30x30")
     assert out.returncode == 0, out.stderr
     with Image.open(tmp_path / "a.gif") as gif:
         assert gif.size == (30, 30)
@@ -119,3 +122,54 @@ def test_a_second_ctrl_c_still_stops_the_render(tmp_path: Path) -> None:
         pytest.fail("the render hung after a second Ctrl-C")
     assert proc.returncode == 130 and "Traceback" not in stderr, stderr
     assert not list(tmp_path.rglob("*.part"))
+
+
+# SIGINT at the Nth Python call after ``moviola.process.run`` begins (the command's entry):
+# a deterministic way to land a Ctrl-C anywhere, from its first import to its exit.
+_AT_CALL = """
+import os, signal, sys
+N = int(sys.argv.pop(1))
+calls = -1
+def count(frame, event, arg):
+    global calls
+    if event != "call":
+        return
+    if calls < 0:
+        if frame.f_code.co_name == "run" and frame.f_code.co_filename.endswith("process.py"):
+            calls = 0
+        return
+    calls += 1
+    if calls == N:
+        os.kill(os.getpid(), signal.SIGINT)
+sys.setprofile(count)
+import atexit
+atexit.register(lambda: N == 0 and print("calls", calls, file=sys.stderr))
+from moviola.process import run
+sys.argv[0] = "moviola"
+run()
+"""
+
+
+def _interrupted_at(call: int, *args: str | Path) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-c", _AT_CALL, str(call), *map(str, args)],
+                          capture_output=True, text=True, env=cli_env(), timeout=120)
+
+
+def test_ctrl_c_at_any_moment_is_one_line_and_130_never_a_traceback(tmp_path: Path) -> None:
+    still = ("render", Path(__file__).parents[2] / "examples" / "06_robot.mdl", "-o",
+             tmp_path)
+    whole = _interrupted_at(0, *still)
+    assert whole.returncode == 0, whole.stderr
+    total = int(whole.stderr.split("calls ")[-1])
+    # While the command's modules load, parse, compile, draw, write and exit, and among
+    # them in a weak reference's callback, where an exception would be lost (call 1287
+    # when this was written): each of these once.
+    moments = sorted({*np.geomspace(1, 0.95 * total, 24).astype(int), *range(1280, 1296)})
+    for call in moments:
+        done = _interrupted_at(call, *still)
+        assert "Traceback" not in done.stderr and "Exception ignored" not in done.stderr, (
+            call, done.stderr)
+        # -2: after the command is done, Ctrl-C ends the process as it ends any other
+        assert done.returncode in (130, -2), (call, done.returncode, done.stderr)
+        if done.returncode == 130:
+            assert done.stderr.strip().endswith("error: interrupted"), (call, done.stderr)

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from moviola.errors import MissingExtra
 from moviola.output.files import atomic_path, write_atomic
 from moviola.settings import DEFAULT_STILL_SUFFIX, STILL_FORMATS
 
@@ -256,7 +257,7 @@ def write_mp4(frames: Iterable[np.ndarray], path: Path, fps: float, root: Path |
     try:
         import imageio_ffmpeg
     except ImportError as exc:
-        raise RuntimeError("MP4 output needs the mp4 extra: pip install 'moviola[mp4]'") from exc
+        raise MissingExtra("MP4 output", "mp4", "imageio-ffmpeg") from exc
     with atomic_path(path, suffix=".mp4", root=root) as tmp:  # ffmpeg picks the format by it
         writer = None
         try:

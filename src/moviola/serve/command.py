@@ -28,6 +28,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import moviola
+from moviola.errors import MissingExtra
 from moviola.serve.limits import ServeLimits
 
 # The repository's examples, next to src/ in a checkout (an editable install).
@@ -215,8 +216,7 @@ def _serve(args: argparse.Namespace, tokens: tuple[str, ...]) -> str | None:
         from moviola.serve.hosts import AllowedHosts
         from moviola.serve.protocols import protocols
     except ImportError as exc:
-        return (f"moviola serve needs the serve extra ({exc.name} is missing): "
-                "pip install 'moviola[serve]'")
+        return str(MissingExtra("moviola serve", "serve", exc.name or "starlette"))
     examples = args.examples or (REPO_EXAMPLES if REPO_EXAMPLES.is_dir() else None)
     models = args.models or (examples / "models" if examples is not None
                              and (examples / "models").is_dir() else None)

@@ -1,0 +1,59 @@
+"""The ``moviola`` command as a process: the entry of the console script and of
+``python -m moviola``.
+
+Input: the process's command line and environment.
+Knows: what only a whole process may decide, and library code leaves alone: OpenBLAS's
+threads (NumPy's BLAS starts one per core at import, ~25 ms of CPU in a still, for matrix
+products too small to share, in frames that already run on every core: one is asked for,
+before NumPy loads, unless the environment says otherwise); a Ctrl-C at any moment — while
+the command's modules load, or once it is done — is one line and exit code 130, never a
+traceback; the garbage collector at exit (the objects a render made are frozen out of it, so
+the interpreter's exit does not collect them once more before freeing them: 8% of a still's
+whole process, ``benchmarks/README.md``).
+Output: the exit status; ``moviola.cli`` decides every code.
+"""
+
+from __future__ import annotations
+
+import gc
+import os
+import sys
+
+
+def run() -> None:
+    """Run the command and exit with its code (never returns). Nothing is imported before
+    the ``try`` but what the interpreter has loaded already (not even ``typing``)."""
+    try:
+        sys.unraisablehook = _interrupt_again
+        os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+        from moviola import cli
+
+        code = cli.main()
+    except KeyboardInterrupt:  # while the command's modules load, or between its handlers
+        print("error: interrupted", file=sys.stderr)
+        code = 130  # cli.EXIT_INTERRUPTED (cli may not be loaded yet)
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_DFL)  # from now on Ctrl-C just ends the process
+    gc.freeze()
+    raise SystemExit(code)
+
+
+def _interrupt_again(unraisable: sys.UnraisableHookArgs) -> None:
+    """``sys.unraisablehook``: a Ctrl-C (or SIGTERM) that struck in code whose exceptions
+    are ignored (a weak reference's callback, a finalizer) would be lost and print a
+    traceback; its signal is sent again instead, to stop the command where it can."""
+    if unraisable.exc_type is None or not issubclass(unraisable.exc_type, KeyboardInterrupt):
+        sys.__unraisablehook__(unraisable)
+        return
+    import signal
+    import threading
+
+    from moviola.signals import Terminated
+
+    sent = signal.SIGTERM if issubclass(unraisable.exc_type, Terminated) else signal.SIGINT
+    # A moment later, from another thread: a signal raised here would be handled, and lost,
+    # in this hook itself; then it comes where the command is, at its next line of Python.
+    later = threading.Timer(0.01, os.kill, (os.getpid(), sent))
+    later.daemon = True
+    later.start()
