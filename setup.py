@@ -4,8 +4,14 @@ Ahead of time, by Cython and the platform's C compiler, so that a render loads m
 never waits for a JIT (project issue "First picture fast"; the measurements that decided it are
 in ``benchmarks/README.md``). Everything else about the package is in ``pyproject.toml``.
 
+The six kernels are translated by Cython and compiled by the C compiler in parallel, one job
+per core (``cythonize``'s ``nthreads``, ``build_ext``'s ``parallel``): pip shows nothing while
+they build, and on a 2-core machine the build is most of the first install (README).
+
 Flags every kernel is built with, and why:
 * ``-O3``: the fill loops are scalar; measured no slower than ``-O2``.
+* ``-g0``: no debug information (Python's own flags ask for ``-g``): it does not change the
+  code, and compiling the large C files Cython writes took a third longer with it.
 * ``-ffp-contract=off``: no fused multiply-add, so every platform computes the same IEEE
   operations in the same order and pictures are bit-identical everywhere.
 * no ``-ffast-math``: results are deterministic and equal to the slow twins in ``tests/naive.py``.
@@ -31,7 +37,10 @@ from pathlib import Path
 
 from Cython.Build import cythonize
 from setuptools import Extension, setup
+from setuptools.command.build_ext import build_ext
 from setuptools.command.build_py import build_py
+
+JOBS = os.cpu_count() or 1
 
 _PARSER = """import sys
 from pathlib import Path
@@ -56,13 +65,22 @@ class BuildPy(build_py):
                   file=sys.stderr)
 
 
+class BuildExt(build_ext):
+    """The extensions compiled at once, one per core, unless ``--parallel`` says otherwise."""
+
+    def finalize_options(self) -> None:
+        super().finalize_options()
+        if not self.parallel:
+            self.parallel = JOBS
+
+
 def _extensions() -> list[Extension]:
     checked = os.environ.get("MOVIOLA_BOUNDSCHECK") == "1"
     modules = [
         Extension(
             ".".join(pyx.relative_to("src").with_suffix("").parts),
             [str(pyx)],
-            extra_compile_args=["-O3", "-ffp-contract=off"],
+            extra_compile_args=["-O3", "-g0", "-ffp-contract=off"],
         )
         for pyx in sorted(Path("src").glob("moviola/**/_kernels/*.pyx"))
     ]
@@ -77,7 +95,8 @@ def _extensions() -> list[Extension]:
             "embedsignature": True,
         },
         build_dir="build/cython-checked" if checked else "build/cython",
+        nthreads=JOBS if JOBS > 1 else 0,
     )
 
 
-setup(ext_modules=_extensions(), cmdclass={"build_py": BuildPy})
+setup(ext_modules=_extensions(), cmdclass={"build_py": BuildPy, "build_ext": BuildExt})
