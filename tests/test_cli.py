@@ -313,3 +313,52 @@ def test_output_on_a_device_or_under_a_file_names_what_is_in_the_way(tmp_path: P
     assert under.returncode == 73, under.stderr
     assert under.stderr == "error: cannot write a/b/pic.png: a is a file, not a folder\n"
     assert "File exists" not in device.stderr + under.stderr
+
+
+def test_aa_samples_count_against_the_pixel_and_memory_limits(tmp_path: Path) -> None:
+    still = ROOT / "examples" / "06_robot.mdl"
+    big = ("render", still, "-o", tmp_path, "--size", "8192x8192", "--aa", "16")
+    pixels = run(*big)
+    assert pixels.returncode == 65, pixels.stderr
+    assert "at 16x16 samples a pixel (17179869184 samples) is larger than the limit" in \
+        pixels.stderr
+    memory = run(*big, "--max-pixels", "100000000000")
+    assert memory.returncode == 65, memory.stderr
+    assert "a 8192x8192 still at 16x16 samples needs 176.9 GiB of memory" in memory.stderr
+    for done in (pixels, memory):
+        assert "internal error" not in done.stderr and "MemoryError" not in done.stderr
+    assert not list(tmp_path.iterdir())
+
+
+def test_memory_the_system_refuses_is_exit_71_not_an_internal_error(tmp_path: Path) -> None:
+    import resource
+
+    def two_gib() -> None:
+        resource.setrlimit(resource.RLIMIT_AS, (2 << 30, 2 << 30))
+
+    env = dict(os.environ, NO_COLOR="1", OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
+    done = subprocess.run(
+        [sys.executable, "-m", "moviola", "render", str(ROOT / "examples" / "06_robot.mdl"),
+         "-o", str(tmp_path), "--size", "4096x4096", "--aa", "8", "--max-pixels", str(2**40),
+         "--max-animation-gib", "1000"], capture_output=True, text=True, env=env,
+        preexec_fn=two_gib, timeout=300)
+    assert done.returncode == 71, done.stderr
+    assert done.stderr.startswith("error: out of memory:"), done.stderr
+    assert "Traceback" not in done.stderr and not list(tmp_path.iterdir())
+
+
+def test_the_memory_estimate_of_aa_holds_what_a_render_takes(tmp_path: Path) -> None:
+    from moviola import preflight
+    from moviola.compiler import compile_file
+    from moviola.settings import RenderSettings
+
+    still = ROOT / "examples" / "06_robot.mdl"
+    estimate = preflight.render_bytes(compile_file(still), RenderSettings(aa=16))
+    proc = subprocess.Popen([sys.executable, "-m", "moviola", "render", str(still), "-o",
+                             str(tmp_path), "--aa", "16", "--quiet"])
+    _, status, usage = os.wait4(proc.pid, 0)
+    proc.returncode = os.waitstatus_to_exitcode(status)  # waited for: Popen need not
+    assert proc.returncode == 0
+    peak = usage.ru_maxrss * 1024  # kilobytes on Linux
+    # Python, NumPy and the rest of a still take ~50 MB; the samples take the estimate.
+    assert 0.8 * estimate < peak < estimate + (200 << 20), (peak, estimate)

@@ -164,8 +164,9 @@ def _add_render_flags(render: argparse.ArgumentParser) -> None:
                         help=f"refuse bigger mesh files (default {Limits.max_mesh_triangles})")
     render.add_argument("--max-animation-gib", type=_positive_float,
                         default=Limits.max_animation_gib, metavar="GIB",
-                        help="refuse renders that would hold more frames in memory at once "
-                             f"(default {Limits.max_animation_gib:g})")
+                        help="refuse renders that would hold more in memory at once: frames, "
+                        "and canvases with their --aa samples (default "
+                        f"{Limits.max_animation_gib:g})")
     _add_mesh_path(render)
     _add_skip_unknown(render)
     render.add_argument("--open", action="store_true",

@@ -1,9 +1,10 @@
 """The checks before a render draws anything: what only the engine's side can check.
 
 Input: a compiled ``Program`` and the ``RenderSettings`` it will be rendered with.
-Knows: the canvas and memory limits, how many frames a render holds at once (``engine``'s
-workers and the writer's formats), where the outputs go (``output``) and what confines them
-(``files``), that mesh files must load, that MP4 and a cluster need their extras.
+Knows: the canvas and memory limits (a pixel's --aa samples counted in both), how many frames
+a render holds at once (``engine``'s workers and the writer's formats), where the outputs go
+(``output``) and what confines them (``files``), that mesh files must load, that MP4 and a
+cluster need their extras.
 Output: nothing, or ``CompileError`` with every problem pointing at the script; for the
 CLI, the missing-extra diagnostic alone (a set-up problem, exit 2).
 """
@@ -67,6 +68,52 @@ def frames_held(program: ops.Program, settings: RenderSettings) -> int:
     return min(count, 10 * workers + 4)
 
 
+# Bytes a render's canvas holds per sample: colour (3) and z-buffer (8); the rasterizer's
+# --aa draws every sample, then averages them into a canvas of the picture's size.
+CANVAS_BYTES = 3 + 8
+
+
+def render_bytes(program: ops.Program, settings: RenderSettings) -> int:
+    """The memory one frame's render holds at once: its canvas, and with the rasterizer's
+    --aa the canvas of every sample (the ray tracer takes its samples one ray at a time)."""
+    from moviola.renderers import ray_traced
+
+    width, height = canvas_size(program, settings)
+    fine = settings.aa ** 2 if settings.aa > 1 and not ray_traced(program) else 0
+    return width * height * (1 + fine) * CANVAS_BYTES
+
+
+def _size_and_memory(program: ops.Program, settings: RenderSettings) -> list[Diagnostic]:
+    """The canvas within ``max_pixels`` (each pixel's --aa samples counted), and what the
+    render holds at once within ``max_animation_gib``: the frames held, and the canvas of
+    each render under way."""
+    width, height = canvas_size(program, settings)
+    aa, limits = settings.aa, settings.limits
+    samples = width * height * aa * aa
+    if samples > limits.max_pixels:
+        what = f"canvas {width}x{height}" + (
+            f" at {aa}x{aa} samples a pixel ({samples} samples)" if aa > 1 else "")
+        return [Diagnostic(Severity.ERROR, f"{what} is larger than the limit of "
+                           f"{limits.max_pixels} pixels", hint="lower --size or --aa, or raise "
+                           "the limit with --max-pixels" if aa > 1 else
+                           "raise it with --max-pixels")]
+    held = frames_held(program, settings)
+    renders = worker_count(settings, len(frame_indices(program, settings)))
+    gib = (held * width * height * 3 + renders * render_bytes(program, settings)) / 2**30
+    if gib <= limits.max_animation_gib:
+        return []
+    if program.animated:
+        what = f"{held} frames of {width}x{height} held at once"
+        hint = ("render fewer frames or a smaller canvas (or with fewer workers, or to "
+                "files: GIF, MP4 or frames), or raise it with --max-animation-gib")
+    else:
+        what = f"a {width}x{height} still" + (f" at {aa}x{aa} samples" if aa > 1 else "")
+        hint = "lower --size or --aa, or raise it with --max-animation-gib"
+    return [Diagnostic(Severity.ERROR, f"{what} need{'s' * (not program.animated)} "
+                       f"{gib:.1f} GiB of memory, more than the limit of "
+                       f"{limits.max_animation_gib:g} GiB", hint=hint)]
+
+
 def missing_extra(program: ops.Program, settings: RenderSettings,
                   cluster: object | None = None) -> Diagnostic | None:
     """The error for a render whose optional packages are not installed (MP4 output, an
@@ -88,20 +135,7 @@ def check(program: ops.Program, settings: RenderSettings) -> assets.Assets:
     """Check what only the engine can check before anything is drawn: mesh files load, the
     canvas size override and the animation's memory are within limits. Returns the files
     the program draws from, loaded; raises ``CompileError`` pointing at the script."""
-    diags: list[Diagnostic] = []
-    width, height = canvas_size(program, settings)
-    if width * height > settings.limits.max_pixels:
-        diags.append(Diagnostic(Severity.ERROR, f"canvas {width}x{height} is larger than the "
-                                f"limit of {settings.limits.max_pixels} pixels",
-                                hint="raise it with --max-pixels"))
-    held = frames_held(program, settings)
-    gib = held * width * height * 3 / 2**30
-    if program.animated and gib > settings.limits.max_animation_gib:
-        diags.append(Diagnostic(
-            Severity.ERROR, f"{held} frames of {width}x{height} held at once need {gib:.1f} "
-            f"GiB of memory, more than the limit of {settings.limits.max_animation_gib:g} GiB",
-            hint="render fewer frames or a smaller canvas (or with fewer workers, or to "
-                 "files: GIF, MP4 or frames), or raise it with --max-animation-gib"))
+    diags: list[Diagnostic] = [*_size_and_memory(program, settings)]
     if program.animated and settings.frame_range is not None and not frame_indices(
             program, settings):
         start = settings.frame_range[0]

@@ -23,7 +23,8 @@ from moviola.render.rasterizer import Rasterizer
 def box_filter(color: np.ndarray, zbuf: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
     """``color (nH, nW, 3) uint8``, ``zbuf (nH, nW)`` -> ``(H, W, 3) uint8``, ``(H, W)``."""
     h, w = color.shape[0] // n, color.shape[1] // n
-    blocks = color.reshape(h, n, w, n, 3).astype(np.int64).sum(axis=(1, 3))
+    # Summed as uint32 (at most 255 * 16 * 16) as it is read: no copy of the samples.
+    blocks = color.reshape(h, n, w, n, 3).sum(axis=(1, 3), dtype=np.uint32)
     depth = zbuf.reshape(h, n, w, n).max(axis=(1, 3))
     return (blocks // (n * n)).astype(np.uint8), depth
 
