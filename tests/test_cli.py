@@ -362,3 +362,23 @@ def test_the_memory_estimate_of_aa_holds_what_a_render_takes(tmp_path: Path) -> 
     peak = usage.ru_maxrss * 1024  # kilobytes on Linux
     # Python, NumPy and the rest of a still take ~50 MB; the samples take the estimate.
     assert 0.8 * estimate < peak < estimate + (200 << 20), (peak, estimate)
+
+
+def test_a_garbage_binary_stl_is_one_line_of_ours_not_the_mesh_librarys(
+        tmp_path: Path) -> None:
+    import random
+    import struct
+
+    triangles = 20
+    garbage = random.Random(2).randbytes(50 * triangles)  # NaNs among them: NumPy warns
+    (tmp_path / "junk.stl").write_bytes(b"\0" * 80 + struct.pack("<I", triangles) + garbage)
+    script = tmp_path / "m.mdl"
+    script.write_text("mesh :junk.stl\n")
+    done = run("render", script, "-o", tmp_path / "out", cwd=tmp_path)
+    assert done.returncode == 65, done.stderr
+    assert done.stderr.splitlines() == [
+        f"{script}:1:1: error: {tmp_path / 'junk.stl'}: vertex coordinates must be finite "
+        "3-D numbers",
+        "    1 | mesh :junk.stl",
+        "      | ^~~~",
+        f"{script}: 1 error; nothing was rendered"], done.stderr

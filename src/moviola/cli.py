@@ -305,6 +305,17 @@ def _unwritable(exc: OSError) -> str:
     return f"cannot write output: {exc.strerror or exc}{where}"
 
 
+def _quiet_mesh_library(program: ops.Program) -> None:
+    """trimesh's log lines (a file's normals it could not read, with a traceback) are not
+    the command's to show: a mesh that cannot be used has its one line (``MeshError``)."""
+    from moviola.program import ops
+
+    if any(isinstance(op, ops.Mesh) for op in program.ops):
+        import logging
+
+        logging.getLogger("trimesh").setLevel(logging.CRITICAL + 1)
+
+
 def _compile(args: argparse.Namespace, console: Console
              ) -> tuple[ops.Program, RenderSettings, Assets] | int:
     """The script compiled and checked for this render, or the exit code of why not."""
@@ -319,6 +330,7 @@ def _compile(args: argparse.Namespace, console: Console
                                skip_unknown=getattr(args, "skip_unknown", False),
                                allow_anywhere=settings.allow_anywhere)
         settings = naming.resolve(program, settings, args.format)
+        _quiet_mesh_library(program)
         if settings.frame_range is not None and not program.animated:
             console.error(f"--frame and --frames choose frames of an animation; "
                           f"{args.script} is a still (it has no frames command)")

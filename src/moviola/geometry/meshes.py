@@ -11,7 +11,9 @@ into triangles. STL stores loose triangles, so its coincident corners are welded
 occurrence order) to give smooth vertex normals like the indexed formats. The arrays are
 read-only: a loaded mesh may be cached and shared between frames.
 
-Every failure is a :class:`MeshError` with a one-line message; no trimesh exception escapes.
+Every failure is a :class:`MeshError` with a one-line message; no trimesh exception escapes,
+and no NumPy warning from inside trimesh is shown (trimesh's own log lines are the host's to
+show or not: the command line does not).
 """
 
 from __future__ import annotations
@@ -40,8 +42,12 @@ def _parse(path: Path, data: bytes, file_type: str) -> tuple[np.ndarray, np.ndar
     try:
         if file_type in ("obj", "off") or (file_type == "stl" and not _binary_stl(data)):
             data = _as_utf8(path, data, file_type)
-        loaded = trimesh.load(io.BytesIO(data), file_type=file_type, force="mesh",
-                              process=False)
+        # NumPy's warnings inside trimesh (a garbage binary STL's floats: "invalid value
+        # encountered in cast", with trimesh's paths) are not shown: the checks below give
+        # the one line that says what is wrong (the state is NumPy's context-local one).
+        with np.errstate(all="ignore"):
+            loaded = trimesh.load(io.BytesIO(data), file_type=file_type, force="mesh",
+                                  process=False)
         if not isinstance(loaded, trimesh.Trimesh):
             raise MeshError(f"{path}: not a triangle mesh (trimesh read a {type(loaded).__name__})")
         return np.asarray(loaded.vertices, dtype=np.float64), np.asarray(loaded.faces)
