@@ -382,3 +382,19 @@ def test_a_garbage_binary_stl_is_one_line_of_ours_not_the_mesh_librarys(
         "    1 | mesh :junk.stl",
         "      | ^~~~",
         f"{script}: 1 error; nothing was rendered"], done.stderr
+
+
+@pytest.mark.parametrize(("save", "output"), [("anim/a.png", "out"),
+                                               ("f_.png", "out/f_###.png")])
+def test_a_save_that_would_be_overwritten_by_a_frame_file_is_an_error_at_the_command(
+        save: str, output: str, tmp_path: Path) -> None:
+    script = tmp_path / "a.mdl"
+    script.write_text(f"frames 3\nbasename a\nscreen 20 20\nsphere 10 10 0 5\nsave {save}\n")
+    done = run("render", script, "-o", output, cwd=tmp_path)
+    assert done.returncode == 65, done.stderr
+    frame = "anim/a000.png" if save.startswith("anim") else "f_000.png"
+    assert done.stderr.startswith(f"{script}:5:1: error: save {save} writes {frame}, which "
+                                  "is a frame file of the animation"), done.stderr
+    assert not (tmp_path / "out").exists()
+    fine = run("render", script, "-o", "elsewhere/g_###.png", cwd=tmp_path)
+    assert fine.returncode == 0, fine.stderr

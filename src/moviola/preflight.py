@@ -56,6 +56,30 @@ def _escapes(program: ops.Program, settings: RenderSettings) -> list[Diagnostic]
     return out
 
 
+def _frame_collisions(program: ops.Program, settings: RenderSettings) -> list[Diagnostic]:
+    """The ``save`` commands of an animation whose numbered files are frame files (``save
+    anim/a.png`` with ``basename a`` writes ``anim/a000.png``, the frame file, which the
+    frame would then overwrite)."""
+    if not program.animated:
+        return []
+    frame_files = {paths.frame_rel(program, i, settings.output_name)
+                   for i in range(program.frames)}
+    out = []
+    for op in program.ops:
+        if not isinstance(op, ops.Save):
+            continue
+        hit = next((i for i in range(program.frames)
+                    if paths.numbered(op.path, i, program.frames) in frame_files), None)
+        if hit is not None:
+            name = paths.numbered(op.path, hit, program.frames)
+            out.append(Diagnostic(
+                Severity.ERROR, f"save {op.path} writes {name}, which is a frame file of the "
+                "animation: the frame would overwrite it", op.span,
+                "save to another name or folder (the frames are anim/NAME000.png …, NAME "
+                "from basename, or the files of -o's pattern)"))
+    return out
+
+
 def frames_held(program: ops.Program, settings: RenderSettings) -> int:
     """How many frames a render holds in memory at once, at most: every frame when there
     are no files to read them back from or Pillow writes the animation (APNG, WebP); else
@@ -142,6 +166,8 @@ def check(program: ops.Program, settings: RenderSettings) -> assets.Assets:
         diags.append(Diagnostic(Severity.ERROR, f"the frames asked for start at {start}, after "
                                 f"the animation's last frame ({program.frames - 1})"))
     loaded = _load(program, settings, diags)
+    if settings.write_files:
+        diags.extend(_frame_collisions(program, settings))
     if settings.write_files and not settings.allow_anywhere:
         diags.extend(_escapes(program, settings))
     extra = missing_extra(program, settings)
