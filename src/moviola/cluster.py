@@ -74,9 +74,17 @@ def connect(target: object) -> Iterator[Any]:
             workers = _local_workers(address)
             import logging
 
-            where: Any = stack.enter_context(LocalCluster(
-                n_workers=workers, threads_per_worker=1, processes=True,
-                dashboard_address=None, silence_logs=logging.ERROR))
+            try:
+                # No dashboard; the scheduler's HTTP server (which it starts all the same)
+                # on a free port, not 8787, where a second cluster would warn of the first.
+                where: Any = stack.enter_context(LocalCluster(
+                    n_workers=workers, threads_per_worker=1, processes=True,
+                    dashboard_address=None, scheduler_kwargs={"dashboard_address": ":0"},
+                    silence_logs=logging.ERROR))
+            except Exception as exc:  # Dask's, whatever its kind: "Nanny failed to start"
+                raise RenderError(f"cannot start a local Dask cluster of {workers} workers: "
+                                  f"its processes died as they started ({type(exc).__name__}: "
+                                  f"{exc})") from None
         else:
             where = address
         try:
@@ -174,8 +182,9 @@ def _result(outcome: object, index: int, address: str) -> EncodedFrame:
     except CancelledError as exc:
         if "connection" in str(exc):
             raise RenderError(_lost(address, "the connection was lost")) from None
-        raise RenderError(f"frame {index} was cancelled on the cluster: "
-                                 f"{exc}") from None
+        # The scheduler drops ("forgets") a frame whose workers all died.
+        raise RenderError(f"frame {index} failed: the workers rendering it died each time "
+                          f"(the cluster cancelled it: {exc})") from None
     except (OSError, TimeoutError, CommClosedError) as exc:
         raise RenderError(_lost(address, str(exc) or type(exc).__name__)) from None
     except Exception as exc:  # the task's own error, after Dask's retries
