@@ -124,3 +124,36 @@ def test_max_depth_bounds_the_bounces() -> None:
     for depth, seen in ((0, False), (1, True), (5, True)):
         color, _ = render([(*mirror, silver), (*target, RED)], 100, max_depth=depth)
         assert bool((color[..., 0] > 0).any()) == seen, depth
+
+
+SKY = (40, 80, 160)
+
+
+@pytest.mark.parametrize("reflect", [1.0, 0.5])
+def test_a_mirror_ball_reflects_the_background_its_rays_go_off_to(reflect: float) -> None:
+    """Orthographic rays down -z reflect off a lone (convex) ball away from it: each of its
+    pixels, up to those of its rim, is its local shading (ambient only: A * ka) times
+    1 - reflect plus the background times reflect, exactly (on the silhouette a ray grazing a
+    facet's edge may meet the next facet); the rays that miss it see the background."""
+    size, ambient, ka = 60, 200.0, 0.2
+    ball = solids.SOLIDS["sphere"].mesh((30.0, 30.0, 0.0, 20.0), 80)
+    mirror = glow("mirror", (ka, ka, ka), reflect=reflect)
+    color, zbuf = render([(ball.vertices, ball.faces, mirror)], size, ambient=ambient,
+                         background=SKY)
+    hit = np.isfinite(zbuf)
+    inside = hit & ~outline(hit)
+    assert inside.sum() > 1000 and (~hit).sum() > 1000
+    want = np.floor([(1.0 - reflect) * (ambient * ka) + reflect * c for c in SKY])
+    assert np.array_equal(np.unique(color[inside], axis=0), [want]), np.unique(
+        color[inside], axis=0)
+    assert np.all(color[~hit] == SKY)
+
+
+def test_a_glass_pane_and_an_empty_scene_show_the_background_through_and_around() -> None:
+    pane = quad((10, 10, 0), (40, 0, 0), (0, 40, 0))
+    glass = glow("glass", (0.0, 0.0, 0.0), transmit=1.0, ior=1.5)
+    color, zbuf = render([(*pane, glass)], 60, background=SKY)
+    assert np.isfinite(zbuf).sum() > 1500  # the pane: 41 x 41 pixel centres
+    assert np.all(color == SKY)
+    empty, depth = render([], 20, background=SKY)
+    assert np.all(empty == SKY) and np.all(np.isneginf(depth))

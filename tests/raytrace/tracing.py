@@ -29,16 +29,17 @@ def quad(corner: Sequence[float], u: Sequence[float], v: Sequence[float]
 
 def render(meshes: Sequence[tuple[np.ndarray, np.ndarray, ops.Material]], size: int = 100,
            ambient: float = 255.0, lights: Sequence[tuple[Sequence[float], float]] = (),
-           aa: int = 1, max_depth: int = 5, threads: int = 1) -> tuple[np.ndarray, np.ndarray]:
-    """Trace ``meshes`` (view space = world, the default view) on a ``size`` square canvas;
-    returns colour (H, W, 3) and zbuf (H, W)."""
+           aa: int = 1, max_depth: int = 5, threads: int = 1,
+           background: tuple[int, int, int] = (0, 0, 0)) -> tuple[np.ndarray, np.ndarray]:
+    """Trace ``meshes`` (view space = world, the default view) on a ``size`` square canvas
+    of ``background``; returns colour (H, W, 3) and zbuf (H, W)."""
     builder = scenes.SceneBuilder()
     for vertices, faces, material in meshes:
         builder.add(vertices, faces, material, smooth=False)
     dirs = [np.asarray(d, dtype=np.float64) / np.linalg.norm(d) for d, _ in lights]
     light_scene = lighting.scene_of([ambient] * 3, np.array(dirs).reshape(-1, 3),
                                     [[c, c, c] for _, c in lights])
-    canvas = Canvas(size, size)
+    canvas = Canvas(size, size, background)
     trace(canvas, camera.orthographic(size, size), light_scene, builder.build(), aa,
           max_depth, threads)
     return canvas.color, canvas.zbuf

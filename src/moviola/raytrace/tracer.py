@@ -35,17 +35,17 @@ def traced_space(view: camera.View, vertices_world: np.ndarray) -> np.ndarray:
 
 def trace(canvas: Canvas, view: camera.View, lights: lighting.LightingScene,
           scene: scenes.TraceScene, aa: int = 1, max_depth: int = 5, threads: int = 1) -> None:
-    """Trace ``scene`` into ``canvas`` (every pixel written), ``aa`` x ``aa`` samples each."""
+    """Trace ``scene`` into ``canvas`` (every pixel written), ``aa`` x ``aa`` samples each; a
+    ray that hits nothing sees the canvas's background."""
     if aa < 1 or max_depth < 0:
         raise ValueError(f"aa must be >= 1 and max_depth >= 0, got {aa}, {max_depth}")
     trace_kernel(canvas.color, canvas.zbuf, scene.tris, scene.normals, scene.mat,
                  scene.materials, scene.bounds, scene.links,
                  np.ascontiguousarray(lights.lights, dtype=np.float64).reshape(-1, 6),
                  np.ascontiguousarray(lights.ambient, dtype=np.float64),
-                 scene.eps, max_depth, aa, int(view.perspective), float(view.focal),
+                 np.asarray(canvas.background, dtype=np.float64), scene.eps, max_depth, aa,
+                 int(view.perspective), float(view.focal),
                  scene.z_max + 1.0 + 1e-3 * abs(scene.z_max), max(1, threads))
-    if any(canvas.background):  # the kernel writes misses black; no ray hit: background
-        canvas.color[np.isneginf(canvas.zbuf)] = canvas.background
 
 
 class RayTracer:

@@ -8,12 +8,14 @@ Input (all C-contiguous; view space, x right, y up, the viewer looking down -z):
 ``tris (T, 9)`` and ``normals (T, 9)`` (three vertices, three vertex normals, in the BVH's
 order), ``mat (T,) int32`` into ``mats (M, 13)`` (ka rgb, kd rgb, ks rgb, reflect, transmit,
 ior, shine), the BVH ``bounds (N, 6)``, ``links (N, 2) int32`` (``bvh.pyx``), ``lights (L, 6)``
-(unit direction towards the light, colour), ``ambient (3,)``.
+(unit direction towards the light, colour), ``ambient (3,)``, ``background (3,)`` (the colour a
+ray that hits nothing sees, 0-255).
 Knows: the course's Phong equation with a shadow ray per light (a transmitting surface passes
 its ``transmit`` fraction of the light, without bending it); a surface's colour is
 ``(1 - reflect - transmit) * phong + reflect * mirror + transmit * refracted``, Snell's law with
-total internal reflection (its share goes to the mirror ray); rays recurse to ``max_depth``
-(beyond it they see black). Triangles are two-sided: the normals are turned to face the ray, so
+total internal reflection (its share goes to the mirror ray); a ray that hits nothing — a
+primary, a reflected or a refracted one — sees the background (as POV-Ray's do); rays recurse
+to ``max_depth`` (beyond it they see black). Triangles are two-sided: the normals are turned to face the ray, so
 the back faces of glass refract the right way. Secondary and shadow rays start ``eps`` off the
 surface along its geometric normal (no acne). Primary rays: ``perspective`` 0 — orthographic
 along -z from z = ``z_start`` through (column, world row); 1 — from the eye at the origin,
@@ -46,6 +48,7 @@ cdef struct Scene:
     const double* lights
     int nlights
     double ambient[3]
+    double background[3]
     double eps
     int max_depth
     bint glass  # some material transmits (shadow rays must look past such surfaces)
@@ -276,7 +279,8 @@ cdef void _phong(const Scene* s, const double* m, const double* p, const double*
 
 cdef bint _radiance(const Scene* s, const double* o, const double* d, double tmin, int depth,
                     double* out, double* t_hit) noexcept nogil:
-    """The colour seen along o + t d (black if nothing is hit); the hit's t in ``t_hit``."""
+    """The colour seen along o + t d (the background if nothing is hit: then False); the
+    hit's t in ``t_hit``."""
     cdef Hit h
     cdef double p[3]
     cdef double n[3]
@@ -290,8 +294,8 @@ cdef bint _radiance(const Scene* s, const double* o, const double* d, double tmi
     cdef const double* vn
     cdef int c
     cdef bint entering
-    out[0] = out[1] = out[2] = 0.0
     if not _nearest(s, o, d, tmin, &h):
+        out[0], out[1], out[2] = s.background[0], s.background[1], s.background[2]
         return False
     t_hit[0] = h.t
     m = &s.mats[_MAT * s.mat[h.tri]]
@@ -381,13 +385,15 @@ def trace_kernel(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, const double[:, 
                  const double[:, ::1] normals, const int32_t[::1] mat,
                  const double[:, ::1] mats, const double[:, ::1] bounds,
                  const int32_t[:, ::1] links, const double[:, ::1] lights,
-                 const double[::1] ambient, double eps, int max_depth, int aa,
+                 const double[::1] ambient, const double[::1] background, double eps,
+                 int max_depth, int aa,
                  int perspective, double focal, double z_start, int threads):
     """Trace every pixel of ``color``/``zbuf`` (see the module docstring)."""
     cdef Scene s
     cdef int row, height = color.shape[0]
     if tris.shape[0] == 0:
-        color[:, :, :] = 0
+        for row in range(3):
+            color[:, :, row] = <uint8_t>background[row]
         zbuf[:, :] = -INFINITY
         return
     s.tris, s.normals, s.mat, s.mats = &tris[0, 0], &normals[0, 0], &mat[0], &mats[0, 0]
@@ -395,6 +401,8 @@ def trace_kernel(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, const double[:, 
     s.lights = &lights[0, 0] if lights.shape[0] > 0 else NULL
     s.nlights = lights.shape[0]
     s.ambient[0], s.ambient[1], s.ambient[2] = ambient[0], ambient[1], ambient[2]
+    for row in range(3):
+        s.background[row] = background[row]
     s.eps, s.max_depth = eps, max_depth
     s.glass = False
     for row in range(mats.shape[0]):
