@@ -288,8 +288,9 @@ def _report_written(console: Console, result: job.RenderResult, animated: bool,
 
 def _shown(written: Sequence[Path], animated: bool, pattern: str | None) -> Path:
     """What ``--open`` opens: the animation file, else the last still written."""
-    whole = [p for p in written if not (animated and naming.is_frame_file(p, pattern))]
-    return (whole or list(written))[-1]
+    pictures = [p for p in written if p.suffix not in (".pov", ".ini")]
+    whole = [p for p in pictures if not (animated and naming.is_frame_file(p, pattern))]
+    return (whole or pictures or list(written))[-1]
 
 
 def _unwritable(exc: OSError) -> str:

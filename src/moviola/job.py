@@ -77,6 +77,8 @@ def render(program: ops.Program, settings: RenderSettings, assets: Assets,
                             for i, s in sorted(result.stats.items())}
     for i in todo:
         result.written.extend([*by_frame.get(i, ()), *shown.get(i, ())])
+    if writer is not None:
+        result.written.extend(writer.scenes)
     if animation is not None:
         result.written.append(animation)
     result.frames = FrameImages(indices, kept, functools.partial(

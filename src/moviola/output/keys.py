@@ -31,7 +31,7 @@ from typing import Any
 
 from moviola.assets import Assets
 from moviola.engine import canvas_size
-from moviola.output.paths import frame_path, save_rels
+from moviola.output.paths import frame_path, save_rels, scene_rels, scenes_wanted
 from moviola.program import ops
 from moviola.settings import RenderSettings
 
@@ -44,6 +44,7 @@ UNSEEN_SETTINGS = frozenset({
     "output_dir", "output_name", "write_files", "force", "frame_range", "workers", "quiet",
     "color", "limits", "allow_anywhere", "fps", "format"})
 KEY_CHUNK = b"moviola-key"
+SCENE_KEY = "// moviola-key: "  # a POV-Ray scene's second line: the key of its frame
 _SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 
@@ -168,17 +169,32 @@ def stored_key(path: Path, size: tuple[int, int]) -> str | None:
 def current_frames(program: ops.Program, settings: RenderSettings, frame_keys: Sequence[str],
                    indices: Iterable[int]) -> set[int]:
     """The frames of ``indices`` whose files are on disk and current: the frame file is an
-    intact PNG of this size holding the frame's key, and every ``save`` file is there."""
+    intact PNG of this size holding the frame's key, every ``save`` file is there, and so is
+    each POV-Ray scene the render exports, holding the key too."""
     size = canvas_size(program, settings)
-    dir_ = settings.output_dir
+    dir_, name = settings.output_dir, settings.output_name
+    scenes = scenes_wanted(program, settings)
     current = set()
     for index in indices:
         path = frame_path(program, settings, index)
-        if (not path.is_symlink() and stored_key(path, size) == frame_keys[index]
-                and all((dir_ / rel).is_file() for rel in save_rels(program, index,
-                                                               settings.output_name))):
+        key = frame_keys[index]
+        if (not path.is_symlink() and stored_key(path, size) == key
+                and all((dir_ / rel).is_file() for rel in save_rels(program, index, name))
+                and (not scenes or all(scene_key(dir_ / rel) == key
+                                       for rel in scene_rels(program, index, name)))):
             current.add(index)
     return current
+
+
+def scene_key(path: Path) -> str | None:
+    """The key on the second line of the POV-Ray scene ``path`` (None if none)."""
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(256).decode("ascii", errors="replace").split("\n")
+    except OSError:
+        return None
+    found = len(head) > 2 and head[1].startswith(SCENE_KEY)
+    return head[1][len(SCENE_KEY):].strip() if found else None
 
 
 def animation_key(frame_keys: Sequence[str], fmt: str, fps: float) -> str:

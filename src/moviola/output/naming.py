@@ -60,10 +60,17 @@ def split(path: str | Path) -> tuple[Path, str | None]:
 
 def expand(pattern: str, index: int, frames: int) -> str:
     """``frame_####.png`` → ``frame_0007.png``; more digits when ``frames`` needs them."""
+    before, digits, after = pattern_parts(pattern, frames)
+    return f"{before}{index:0{digits}d}{after}"
+
+
+def pattern_parts(pattern: str, frames: int) -> tuple[str, int, str]:
+    """``frame_####.png`` → ``("frame_", 4, ".png")``: before the frame number, its digits
+    (more when ``frames`` needs them), after it."""
     run = _RUN.search(pattern)
     assert run is not None, pattern
     digits = max(len(run.group()), len(str(max(frames - 1, 0))))
-    return f"{pattern[:run.start()]}{index:0{digits}d}{pattern[run.end():]}"
+    return pattern[:run.start()], digits, pattern[run.end():]
 
 
 def resolve(program: ops.Program, settings: RenderSettings, chosen_format: str | None
@@ -96,13 +103,14 @@ def resolve(program: ops.Program, settings: RenderSettings, chosen_format: str |
 
 
 def is_frame_file(path: Path, pattern: str | None) -> bool:
-    """Whether ``path`` is a frame file (``anim/NAME000.png``, or the -o pattern's)."""
+    """Whether ``path`` is a frame file (``anim/NAME000.png``, or the -o pattern's), or a
+    frame's file of another kind beside it (its POV-Ray scene, ``anim/NAME000.pov``)."""
     if pattern is not None and is_pattern(pattern):
-        run = _RUN.search(pattern)
-        assert run is not None, pattern
-        name = re.escape(pattern[:run.start()]) + r"\d+" + re.escape(pattern[run.end():])
+        before, _, after = pattern_parts(pattern, 1)  # after: ….png (patterns are PNG)
+        name = re.escape(before) + r"\d+" + re.escape(after[:-len(".png")]) + r"\.(png|pov)"
         return re.fullmatch(name, path.name) is not None
-    return path.parent.name == "anim"
+    return path.parent.name == "anim" and path.stem[-1:].isdigit() and path.suffix in (
+        ".png", ".pov")
 
 
 def background(text: str) -> tuple[int, int, int]:

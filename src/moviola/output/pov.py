@@ -6,20 +6,32 @@ Knows: POV-Ray's left-handed axes (Moviola's view space with z negated); the cam
 orthographic for the default view, perspective from the eye — placed so that pixel centres
 fall where Moviola's do; the course's Phong terms in POV-Ray's words (pigment kd, diffuse 1,
 ambient ka / kd against ``ambient_light``, phong mean(ks) with phong_size shine; lights as
-parallel light sources; colours / 255); a finish's reflection, transmission and ior.
-Output: the scene text (``scene_text``, ``frame_text``); the writer writes it. Lines and curves are
-not exported (POV-Ray draws no lines). Render with ``povray +IFILE +W… +H… -A File_Gamma=1``.
+parallel light sources; colours / 255); a finish's reflection, transmission and ior; the
+background; that Moviola's arithmetic is POV-Ray's with ``assumed_gamma srgb`` (its colour
+values are the picture's own, as displayed): POV-Ray's default sRGB output then writes them
+unchanged. POV-Ray takes the picture's size, anti-aliasing and frames from an INI file, never
+from the scene (Debian's default is 800x600): ``NAME.ini`` beside each scene says them, so
+``povray NAME.ini`` in its folder renders the picture Moviola draws (to ``NAME-povray.png``);
+an animation's ``NAME.ini`` renders every frame through one scene, ``NAME.pov``, that includes
+frame ``frame_number``'s scene. POV-Ray's anti-aliasing (method 1, threshold 0, no jitter)
+traces a pixel's N x N grid and its centre too, so edge pixels differ slightly at ``--aa`` N > 1.
+Output: the scene text (``scene_text``, ``frame_text``), the INI files (``still_ini``,
+``animation_ini``) and the scene of every frame (``every_frame``); the writer writes them.
+Lines and curves are not exported (POV-Ray draws no lines).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from pathlib import Path
 
 import numpy as np
 
 from moviola import engine
 from moviola.assets import Assets
 from moviola.interpreter import Interpreter
+from moviola.output.keys import SCENE_KEY
+from moviola.output.paths import frame_rel_parts
 from moviola.program import ops
 from moviola.raytrace import build as scenes
 from moviola.raytrace.tracer import traced_space
@@ -89,11 +101,15 @@ def _shear(view: camera.View) -> np.ndarray:
 
 
 def _texture(m: ops.Material) -> str:
+    """A material's texture. Moviola's surface is (1 - R - T) Phong + R mirror + T refracted;
+    POV-Ray's is (1 - T) local + R reflected + T behind: the local terms are scaled to match."""
+    local = (1.0 - m.reflect - m.transmit) / (1.0 - m.transmit) if m.transmit < 1 else 0.0
     kd = np.maximum(np.asarray(m.kd, dtype=np.float64), 1e-6)
     ambient = np.asarray(m.ka) / kd
+    kd = kd * local
     glass = f" transmit {m.transmit:.6g}" if m.transmit else ""
     pigment = f"pigment {{ color rgb <{kd[0]:.6g}, {kd[1]:.6g}, {kd[2]:.6g}>{glass} }}"
-    finish = (f"finish {{ ambient {_rgb(ambient)} diffuse 1 phong {np.mean(m.ks):.6g} "
+    finish = (f"finish {{ ambient {_rgb(ambient)} diffuse 1 phong {local * np.mean(m.ks):.6g} "
               f"phong_size {m.shine:.6g}" + (f" reflection {m.reflect:.6g}" if m.reflect
                                              else "") + " }")
     interior = f" interior {{ ior {m.ior:.6g} }}" if m.transmit else ""
@@ -136,13 +152,16 @@ def _groups(scene: scenes.TraceScene, materials: list[ops.Material], shear: np.n
 
 
 def scene_text(scene: scenes.TraceScene, materials: list[ops.Material], view: camera.View,
-               lights: lighting.LightingScene, max_depth: int) -> str:
-    """The POV-Ray 3.7 scene of a traced frame."""
+               lights: lighting.LightingScene, max_depth: int,
+               background: Sequence[int] = (0, 0, 0), key: str | None = None) -> str:
+    """The POV-Ray 3.7 scene of a traced frame (``key``: the frame's, in a comment, so a
+    rerun knows the scene is current)."""
     shear = _shear(view)
     head = ["#version 3.7;",
-            f"global_settings {{ assumed_gamma 1.0 max_trace_level {max_depth + 1} "
+            *([f"{SCENE_KEY}{key}"] if key else []),
+            f"global_settings {{ assumed_gamma srgb max_trace_level {max_depth + 1} "
             f"ambient_light {_rgb(lights.ambient / 255.0)} }}",
-            "background { color rgb <0, 0, 0> }",
+            f"background {{ color {_rgb(np.asarray(background) / 255.0)} }}",
             _camera(view, scene.z_max + 1.0 + 1e-3 * abs(scene.z_max))]
     for direction, color in zip(lights.light_dirs @ shear.T, lights.light_colors, strict=True):
         head.append(f"light_source {{ {_vec(direction * 1e7)} color {_rgb(color / 255.0)} "
@@ -151,7 +170,7 @@ def scene_text(scene: scenes.TraceScene, materials: list[ops.Material], view: ca
 
 
 def frame_text(program: ops.Program, index: int, settings: RenderSettings,
-               assets: Assets) -> str:
+               assets: Assets, key: str | None = None) -> str:
     """The scene of frame ``index``: its solids as they stand at the end of the frame."""
     view = engine.view_of(program, *engine.canvas_size(program, settings))
     collector = Collector(view)
@@ -159,4 +178,55 @@ def frame_text(program: ops.Program, index: int, settings: RenderSettings,
         Interpreter(collector, settings.steps, assets).run(program, program.knobs.at(index))
     built = collector.builder.build()
     return scene_text(built, list(collector.builder.materials), view,
-                      engine.lights_of(program), settings.max_depth)
+                      engine.lights_of(program), settings.max_depth, settings.background, key)
+
+
+def _ini(scene: str, picture: str, program: ops.Program, settings: RenderSettings,
+         more: Sequence[str] = ()) -> str:
+    """An INI file that renders ``scene`` (a file name in the INI's folder) to ``picture``."""
+    width, height = engine.canvas_size(program, settings)
+    aa = settings.aa
+    antialias = (["Antialias=On", "Sampling_Method=1", "Antialias_Threshold=0.0",
+                  f"Antialias_Depth={aa}", "Jitter=Off"] if aa > 1 else ["Antialias=Off"])
+    return "\n".join([
+        f"; Made by Moviola: 'povray {Path(scene).stem}.ini' in this folder renders {scene} "
+        f"as Moviola draws it, to {picture}",
+        f'Input_File_Name="{scene}"', f'Output_File_Name="{picture}"', "Output_File_Type=N",
+        "Output_Alpha=Off", f"Width={width}", f"Height={height}", *antialias,
+        "File_Gamma=sRGB", *more, ""])
+
+
+def still_ini(scene_rel: str, program: ops.Program, settings: RenderSettings) -> str:
+    """The INI file beside a still's scene ``scene_rel`` (``pic.pov`` → ``pic-povray.png``)."""
+    name = Path(scene_rel).name
+    return _ini(name, f"{Path(name).stem}-povray.png", program, settings)
+
+
+def animation_ini(scene_rel: str, program: ops.Program, settings: RenderSettings) -> str:
+    """The INI file that renders every frame of an animation through ``every_frame``'s scene
+    ``scene_rel`` (POV-Ray numbers its pictures ``NAME-povray0.png`` …; with ``--frames`` the
+    frames of the range)."""
+    name = Path(scene_rel).name
+    last = program.frames - 1
+    frames = ["Initial_Frame=0", f"Final_Frame={last}", "Initial_Clock=0",
+              f"Final_Clock={last}"]  # clock: the frame number too
+    if settings.frame_range is not None:
+        start, stop = settings.frame_range
+        frames += [f"Subset_Start_Frame={start}",
+                   f"Subset_End_Frame={min(stop, program.frames) - 1}"]
+    return _ini(name, f"{Path(name).stem}-povray.png", program, settings, frames)
+
+
+def every_frame(program: ops.Program, name: str | None) -> str:
+    """The scene of every frame: frame ``frame_number``'s scene, included (the frames'
+    scenes are in the same folder: ``NAME000.pov`` …)."""
+    before, digits, after = frame_rel_parts(program, name)  # after: ….png
+    return ("#version 3.7;\n// Made by Moviola: frame frame_number of the animation, rendered "
+            "by the .ini beside it\n"
+            f"#include concat({_string(Path(before).name)}, str(frame_number, -{digits}, 0), "
+            f"{_string(after[:-len('.png')] + '.pov')})\n")
+
+
+def _string(text: str) -> str:
+    """A POV-Ray string literal of ``text`` (a file name may hold quotes or backslashes)."""
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'

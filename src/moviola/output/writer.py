@@ -4,14 +4,15 @@ Input: the program, the settings, the assets, the frame keys, the frames already
 disk, and finished frames: rendered here (``engine.frames``: index, image, outputs) or
 encoded elsewhere (``EncodedFrame``, from a cluster worker).
 Knows: which files a frame makes (its ``save`` files, its frame file with its key, its
-POV-Ray scenes with ``generate_rayfiles`` or ``--format pov``) and where they go
-(``paths``); that a frame's other files are written before its frame file, so a frame file
-with a key means the frame is whole; the animation's encoding as frames come
-(``animation``), which holds only the frames it needs next and reads others back from
-their files. With more than one worker, encoding and writing run on its
+POV-Ray scenes with ``generate_rayfiles`` or ``--format pov``, a still's each with its INI
+file) and where they go (``paths``); that an animation's export ends with the scene of every
+frame and its INI file (``pov``); that a frame's other files are written before its frame
+file, so a frame file with a key means the frame is whole; the animation's encoding as
+frames come (``animation``), which holds only the frames it needs next and reads others back
+from their files. With more than one worker, encoding and writing run on its
 own threads (zlib, Pillow and the LZW kernel release the GIL) while the engine renders, at
 most a few jobs ahead; the bytes do not depend on the worker count or the order.
-Output: the paths written, by frame, and the animation's path.
+Output: the paths written, by frame, the animation's path, and the export's ``scenes``.
 """
 
 from __future__ import annotations
@@ -25,7 +26,16 @@ from typing import TYPE_CHECKING, Any
 
 from moviola.assets import Assets
 from moviola.output import files, images, keys
-from moviola.output.paths import animation_path, frame_path, frame_rel, save_rels, still_name
+from moviola.output.paths import (
+    animation_path,
+    animation_scene_rels,
+    frame_path,
+    frame_rel,
+    save_rels,
+    scene_rels,
+    scenes_wanted,
+    still_name,
+)
 from moviola.program import ops
 from moviola.settings import RenderSettings
 
@@ -62,8 +72,8 @@ def encode_frame(program: ops.Program, frame: FrameResult, key: str | None,
         # No save: the picture as the script ends.
         rels = [name]
         encoded.append((name, images.encode_still(frame.image, Path(name).suffix, clear)))
-    if program.rayfiles or settings.format == "pov":
-        encoded.extend(_scenes(program, frame, settings, assets, rels))
+    if scenes_wanted(program, settings):
+        encoded.extend(_scenes(program, frame, settings, assets, key))
     displays = tuple(images.encode_png(request.image) for request in frame.outputs
                      if isinstance(request.op, ops.Display))
     if program.animated:
@@ -74,15 +84,19 @@ def encode_frame(program: ops.Program, frame: FrameResult, key: str | None,
 
 
 def _scenes(program: ops.Program, frame: FrameResult, settings: RenderSettings,
-            assets: Assets, rels: list[str]) -> list[tuple[str, bytes]]:
-    """The frame as a POV-Ray scene: ``anim/NAME000.pov`` in an animation, else one beside
-    each of the still's pictures."""
+            assets: Assets, key: str | None) -> list[tuple[str, bytes]]:
+    """The frame as a POV-Ray scene (``paths.scene_rels``), with its key; a still's each with
+    the INI file beside it that renders it."""
     from moviola.output import pov  # a rasterized still never loads the ray tracer
 
-    text = pov.frame_text(program, frame.index, settings, assets).encode("utf-8")
-    if program.animated:
-        rels = [frame_rel(program, frame.index, settings.output_name)]
-    return [(str(Path(rel).with_suffix(".pov")), text) for rel in rels]
+    text = pov.frame_text(program, frame.index, settings, assets, key).encode("utf-8")
+    out = []
+    for rel in scene_rels(program, frame.index, settings.output_name):
+        out.append((rel, text))
+        if not program.animated:
+            out.append((str(Path(rel).with_suffix(".ini")),
+                        pov.still_ini(rel, program, settings).encode("utf-8")))
+    return out
 
 
 class _Done:
@@ -137,6 +151,7 @@ class Writer:
         self._jobs: deque[Future[Any]] = deque()  # on the pool, oldest first
         self._files: dict[int, Future[Any] | _Done] = {}
         self.seconds: dict[int, float] = {}  # frame → time its files took to encode and write
+        self.scenes: list[Path] = []  # an animation's POV-Ray scene of every frame, its INI
         self._anim = None if self.animation is None else Animation(
             program, settings, self.animation, self._pixels_source, self._run)
 
@@ -186,9 +201,12 @@ class Writer:
             self._anim.advance()
 
     def close(self) -> tuple[dict[int, tuple[Path, ...]], Path | None]:
-        """Wait for every file; finish the animation. Returns the paths by frame (in frame
+        """Wait for every file; write an animation's POV-Ray scene of every frame and its
+        INI file (``scenes``); finish the animation. Returns the paths by frame (in frame
         order) and the animation's path (None if there is none)."""
         written = {i: self._files[i].result() for i in sorted(self._files)}
+        if self.program.animated and scenes_wanted(self.program, self.settings) and written:
+            self.scenes = self._animation_scenes()
         if self._anim is None:
             return written, None
         path = self._anim.finish()
@@ -197,6 +215,16 @@ class Writer:
                                keys.animation_key_text(path, self.animation_key),
                                root=self._root)
         return written, path
+
+    def _animation_scenes(self) -> list[Path]:
+        """``anim/NAME.pov``, the scene of every frame, and ``anim/NAME.ini``, which renders
+        them with POV-Ray."""
+        from moviola.output import pov
+
+        scene, ini = animation_scene_rels(self.program, self.settings.output_name)
+        texts = [(scene, pov.every_frame(self.program, self.settings.output_name)),
+                 (ini, pov.animation_ini(scene, self.program, self.settings))]
+        return list(self._write([(rel, text.encode("utf-8")) for rel, text in texts]))
 
     def _pixels_source(self, index: int) -> Path | None:
         """Where frame ``index``'s pixels can be read back: its frame file, once written
