@@ -20,7 +20,9 @@ Flags every kernel is built with, and why:
 The MDL parser is built here too (``build_py``): Lark's tables, pickled into the package's
 ``compiler/__pycache__`` where ``compiler/grammar.py`` looks first, so that the first render
 after installing a wheel loads them instead of spending ~0.15 s building them. If that fails
-(no Lark or NumPy at build time), the build goes on and the first render builds the parser.
+(no Lark or NumPy at build time), the build goes on and the first render builds the parser. An
+editable install (``pip install -e .``) skips it: its files are the sources', and the first
+render builds the parser beside them.
 
 ``MOVIOLA_BOUNDSCHECK=1`` at build time turns Cython's bounds and wrap-around checks on: an
 index outside an array then raises ``IndexError`` instead of writing memory. CI builds such a
@@ -57,6 +59,8 @@ class BuildPy(build_py):
 
     def run(self) -> None:
         super().run()
+        if getattr(self, "editable_mode", False):
+            return  # an editable install runs the sources: its first render builds the parser
         folder = Path(self.build_lib) / "moviola" / "compiler" / "__pycache__"
         env = {**os.environ, "PYTHONPATH": str(Path("src").resolve())}
         done = subprocess.run([sys.executable, "-c", _PARSER, str(folder)], env=env, check=False)

@@ -398,3 +398,9 @@ def test_a_save_that_would_be_overwritten_by_a_frame_file_is_an_error_at_the_com
     assert not (tmp_path / "out").exists()
     fine = run("render", script, "-o", "elsewhere/g_###.png", cwd=tmp_path)
     assert fine.returncode == 0, fine.stderr
+
+
+def test_the_help_of_transparent_says_gif_is_written_opaque() -> None:
+    helped = run("render", "--help").stdout
+    flag = " ".join(helped[helped.index("\n  --transparent"):].split("--size")[0].split())
+    assert "GIF" in flag and "opaque" in flag and "transparent colour" not in flag, flag

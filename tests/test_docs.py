@@ -86,3 +86,36 @@ def test_the_tutorial_sets_up_in_a_virtual_environment_as_the_readme_does() -> N
     tutorial = [code for where, code in blocks("sh") if where.startswith("tutorial.md")]
     assert tutorial and tutorial[0].strip() == setup
     assert setup in (ROOT / "README.md").read_text(encoding="utf-8")
+
+
+def test_the_ray_tracing_page_shows_the_lines_of_the_example_it_names() -> None:
+    text = (DOCS / "raytrace.md").read_text(encoding="utf-8")
+    named = re.search(r"The picture is `(examples/[\w.]+\.mdl)`", text)
+    assert named is not None
+    shown = FENCE.search(text, named.end())
+    assert shown is not None and shown.group(1) == "mdl"
+    lines = [line for line in (ROOT / named.group(1)).read_text().splitlines()]
+    at = 0
+    for line in shown.group(2).splitlines():  # each line of the file's, in its order
+        assert line in lines[at:], line
+        at = lines.index(line, at) + 1
+
+
+def test_the_api_page_lists_every_shading_mode() -> None:
+    from moviola.program import ops
+
+    text = (DOCS / "api.md").read_text(encoding="utf-8")
+    row = re.search(r"\| `shading MODE` \| `shading\(mode\)` \(([^)]*)\) \|", text)
+    assert row is not None
+    assert tuple(row.group(1).split(", ")) == ops.SHADING_MODES
+
+
+def test_the_readme_lists_every_exit_code_of_the_command() -> None:
+    from moviola import cli
+
+    codes = {value for name, value in vars(cli).items() if name.startswith("EXIT_")}
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    table = readme[readme.index("Exit codes:"):readme.index("`watch` and `serve` end with")]
+    assert {int(code) for code in re.findall(r"^\| (\d+) \|", table, re.M)} == codes
+    for code in codes:  # and so does `moviola --help`
+        assert re.search(rf"\b{code} ", cli.EPILOG), code
