@@ -404,3 +404,13 @@ def test_the_help_of_transparent_says_gif_is_written_opaque() -> None:
     helped = run("render", "--help").stdout
     flag = " ".join(helped[helped.index("\n  --transparent"):].split("--size")[0].split())
     assert "GIF" in flag and "opaque" in flag and "transparent colour" not in flag, flag
+
+
+def test_tokens_of_a_file_that_is_not_utf8_is_the_compilers_error_and_65(
+        tmp_path: Path) -> None:
+    script = tmp_path / "latin.mdl"
+    script.write_bytes(b"sphere 1 2 3 4\nbox \xff\xfe 1\n")
+    tokens, check = run("tokens", script), run("check", script)
+    assert tokens.returncode == check.returncode == 65, tokens.stderr
+    assert f"{script}:2:5: error: the file is not UTF-8 text" in tokens.stderr
+    assert tokens.stdout == ""
