@@ -43,9 +43,9 @@ def test_compile_errors_point_at_the_source(tmp_path: Path) -> None:
     out = run("render", script, "-o", tmp_path)
     assert out.returncode == 65
     assert "Traceback" not in out.stderr
-    assert f"{script}:2:1: error:" in out.stderr
+    assert f"{cli.echoed(script)}:2:1: error:" in out.stderr
     assert "sphere" in out.stderr  # did you mean
-    assert f"{script}:3:" in out.stderr  # every error of the file, in one run
+    assert f"{cli.echoed(script)}:3:" in out.stderr  # every error of the file, in one run
     assert "^" in out.stderr
     assert not (tmp_path / "out.png").exists()
 
@@ -157,10 +157,11 @@ def test_skip_unknown_turns_a_student_command_into_a_warning(tmp_path: Path) -> 
     script = tmp_path / "own.mdl"
     script.write_text("push\ntetra 1 2 3\nsphere 250 250 0 100\npop\nsave out.png\n")
     strict = run("check", script)
-    assert strict.returncode == 65 and f"{script}:2:1: error: unknown command" in strict.stderr
+    assert strict.returncode == 65
+    assert f"{cli.echoed(script)}:2:1: error: unknown command" in strict.stderr
     lenient = run("check", "--skip-unknown", script)
     assert lenient.returncode == 0, lenient.stderr
-    assert f"{script}:2:1: warning: unknown command 'tetra' skipped" in lenient.stderr
+    assert f"{cli.echoed(script)}:2:1: warning: unknown command 'tetra' skipped" in lenient.stderr
     rendered = run("render", "--skip-unknown", script, "-o", tmp_path)
     assert rendered.returncode == 0, rendered.stderr
     assert (tmp_path / "out.png").read_bytes().startswith(b"\x89PNG")
@@ -377,11 +378,11 @@ def test_a_garbage_binary_stl_is_one_line_of_ours_not_the_mesh_librarys(
     done = run("render", script, "-o", tmp_path / "out", cwd=tmp_path)
     assert done.returncode == 65, done.stderr
     assert done.stderr.splitlines() == [
-        f"{script}:1:1: error: {tmp_path / 'junk.stl'}: vertex coordinates must be finite "
-        "3-D numbers",
+        f"{cli.echoed(script)}:1:1: error: {tmp_path / 'junk.stl'}: vertex coordinates must "
+        "be finite 3-D numbers",
         "    1 | mesh :junk.stl",
         "      | ^~~~",
-        f"{script}: 1 error; nothing was rendered"], done.stderr
+        f"{cli.echoed(script)}: 1 error; nothing was rendered"], done.stderr
 
 
 @pytest.mark.parametrize(("save", "output"), [("anim/a.png", "out"),
@@ -393,8 +394,8 @@ def test_a_save_that_would_be_overwritten_by_a_frame_file_is_an_error_at_the_com
     done = run("render", script, "-o", output, cwd=tmp_path)
     assert done.returncode == 65, done.stderr
     frame = "anim/a000.png" if save.startswith("anim") else "f_000.png"
-    assert done.stderr.startswith(f"{script}:5:1: error: save {save} writes {frame}, which "
-                                  "is a frame file of the animation"), done.stderr
+    assert done.stderr.startswith(f"{cli.echoed(script)}:5:1: error: save {save} writes "
+                                  f"{frame}, which is a frame file of the animation"), done.stderr
     assert not (tmp_path / "out").exists()
     fine = run("render", script, "-o", "elsewhere/g_###.png", cwd=tmp_path)
     assert fine.returncode == 0, fine.stderr
@@ -412,5 +413,5 @@ def test_tokens_of_a_file_that_is_not_utf8_is_the_compilers_error_and_65(
     script.write_bytes(b"sphere 1 2 3 4\nbox \xff\xfe 1\n")
     tokens, check = run("tokens", script), run("check", script)
     assert tokens.returncode == check.returncode == 65, tokens.stderr
-    assert f"{script}:2:5: error: the file is not UTF-8 text" in tokens.stderr
+    assert f"{cli.echoed(script)}:2:5: error: the file is not UTF-8 text" in tokens.stderr
     assert tokens.stdout == ""
