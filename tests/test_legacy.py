@@ -17,6 +17,7 @@ from hypothesis import strategies as st
 from moviola import engine
 from moviola.compiler import CompileError, compile_source
 from moviola.diagnostics import Severity
+from moviola.geometry.textures import Skin
 from moviola.interpreter import Interpreter
 from moviola.program import Material, ops
 from moviola.settings import RenderSettings
@@ -33,7 +34,7 @@ class Recorder:
         self.clears = 0
 
     def draw_mesh(self, vertices_world: np.ndarray, faces: np.ndarray, material: Material,
-                  shading: ops.ShadingMode) -> None:
+                  shading: ops.ShadingMode, skin: Skin | None = None) -> None:
         self.meshes.append(vertices_world.copy())
 
     def draw_edges(self, edges_world: np.ndarray, rgb: np.ndarray) -> None:

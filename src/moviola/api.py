@@ -167,7 +167,8 @@ def render_program(program: Program, output_dir: str | Path | None = None, *,
         if in_notebook():
             show = Displayer(settings.output_dir, allow_viewer=False)
     assets = preflight.check(program, settings)
-    notes = caveats.notes(program, settings, options.keys())
+    notes = [*preflight.asset_notes(program, assets),
+             *caveats.notes(program, settings, options.keys())]
     started = time.perf_counter()
     result = job.render(program, settings, assets, show, cluster=cluster,
                            shared_dir=Path(shared_dir) if shared_dir is not None else None)

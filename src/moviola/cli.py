@@ -391,6 +391,7 @@ def _render(args: argparse.Namespace, console: Console, program: ops.Program,
 
 
 def cmd_render(args: argparse.Namespace, console: Console) -> int:
+    from moviola import preflight
     from moviola.display import Displayer, open_file
     from moviola.output import caveats
 
@@ -405,7 +406,8 @@ def cmd_render(args: argparse.Namespace, console: Console) -> int:
     compiled_seconds = time.perf_counter() - began
     sources = {str(args.script): _read_script(args.script, console) or ""}
     console.diagnostics(program.warnings, sources)
-    console.diagnostics(caveats.notes(program, settings, chosen(args)), sources)
+    console.diagnostics([*preflight.asset_notes(program, assets),
+                         *caveats.notes(program, settings, chosen(args))], sources)
     show = Displayer(settings.output_dir, note=console.info)
     started = time.perf_counter()
     result = _render(args, console, program, settings, assets, show)

@@ -1,9 +1,11 @@
 """The interpreter: runs a program's operations for one frame.
 
 Input: a ``Program``, the frame's knob values, a ``Renderer``, the tessellation step count
-and the render's ``Assets`` (the mesh files, loaded by their contents).
+and the render's ``Assets`` (the mesh and image files, loaded by their contents).
 Knows: the coordinate stack, saved coordinate systems, the current shading mode, how each op
-becomes world-space geometry (generate in object space, multiply by the stack top). A legacy
+becomes world-space geometry (generate in object space, multiply by the stack top; a
+``texture`` is its four corners as two triangles with the image's ``Skin``; a mesh takes its
+file's skin unless a constants name was given). A legacy
 program (the earlier assignments' one global matrix) sends transforms and shapes to a
 ``Picture`` instead, which draws its list at ``save``/``display`` and at the end.
 Output: calls on the renderer, and the list of outputs (save/display) the frame asked for.
@@ -19,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from moviola.assets import Asset
-from moviola.geometry import curves, solids, transforms
+from moviola.geometry import curves, solids, textures, transforms
 from moviola.picture import Picture
 from moviola.program import ops
 from moviola.render.rasterizer import Renderer
@@ -73,6 +75,7 @@ class Interpreter:
             ops.Hermite: self._curve,
             ops.Bezier: self._curve,
             ops.QBezier: self._curve,
+            ops.Texture: self._texture,
         }
         for solid in ops.SOLIDS:
             self._dispatch[solid] = self._solid
@@ -154,7 +157,18 @@ class Interpreter:
         mesh = self._object_mesh(op)
         matrix = self._matrix(op.coords, state)
         vertices_world = transforms.apply(matrix, mesh.vertices)
-        self._target(state).draw_mesh(vertices_world, mesh.faces, op.material, state.shading)
+        skin = None
+        if isinstance(op, ops.Mesh) and op.file_materials:
+            skin = self.assets[op.path].skin
+        self._target(state).draw_mesh(vertices_world, mesh.faces, op.material, state.shading,
+                                      skin)
+
+    def _texture(self, op: ops.Texture, state: FrameState) -> None:
+        texture = self.assets[op.path].texture
+        assert texture is not None, "preflight loads every texture's image"
+        corners_world = transforms.apply(state.stack.top, np.array(op.corners))
+        self._target(state).draw_mesh(corners_world, textures.QUAD_FACES, ops.DEFAULT_MATERIAL,
+                                      state.shading, textures.quad_skin(texture))
 
     def _line(self, op: ops.Line, state: FrameState) -> None:
         start = transforms.apply(self._matrix(op.start_coords, state), np.array([op.start]))
@@ -169,7 +183,9 @@ class Interpreter:
     def _object_mesh(self, op: ops.Solid | ops.Mesh) -> solids.TriMesh:
         """The solid of ``op`` in object space (before the stack top is applied)."""
         if isinstance(op, ops.Mesh):
-            return self.assets[op.path].mesh
+            mesh = self.assets[op.path].mesh
+            assert mesh is not None, "preflight loads every mesh file"
+            return mesh
         return solid_mesh(op, self.steps)
 
 

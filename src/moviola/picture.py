@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from moviola.geometry import transforms
+from moviola.geometry.textures import Skin
 from moviola.program.ops import Material, ShadingMode
 from moviola.render.rasterizer import Renderer
 
@@ -37,6 +38,7 @@ class _Mesh:
     faces: np.ndarray  # (F, 3) int32
     material: Material
     shading: ShadingMode  # the mode in force when the shape was added
+    skin: Skin | None = None  # its faces' own materials or texture
 
 
 class Picture:
@@ -58,9 +60,9 @@ class Picture:
         self.transform = np.asarray(matrix, dtype=np.float64) @ self.transform
 
     def draw_mesh(self, vertices_world: np.ndarray, faces: np.ndarray, material: Material,
-                  shading: ShadingMode) -> None:
+                  shading: ShadingMode, skin: Skin | None = None) -> None:
         self._items.append(_Mesh(np.array(vertices_world, dtype=np.float64), faces, material,
-                                 shading))
+                                 shading, skin))
 
     def draw_edges(self, edges_world: np.ndarray, rgb: np.ndarray) -> None:
         self._items.append(_Edges(np.array(edges_world, dtype=np.float64), rgb))
@@ -84,4 +86,4 @@ class Picture:
                 renderer.draw_edges(item.edges_world, item.rgb)
             else:
                 renderer.draw_mesh(item.vertices_world, item.faces, item.material,
-                                   item.shading)
+                                   item.shading, item.skin)

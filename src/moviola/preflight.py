@@ -3,10 +3,12 @@
 Input: a compiled ``Program`` and the ``RenderSettings`` it will be rendered with.
 Knows: the canvas and memory limits (a pixel's --aa samples counted in both), how many frames
 a render holds at once (``engine``'s workers and the writer's formats), where the outputs go
-(``output``) and what confines them (``files``), that mesh files must load, that MP4 and a
-cluster need their extras.
-Output: nothing, or ``CompileError`` with every problem pointing at the script; for the
-CLI, the missing-extra diagnostic alone (a set-up problem, exit 2).
+(``output``) and what confines them (``files``), that mesh and image files must load (an
+image within the pixel limit), that MP4 and a cluster need their extras.
+Output: the loaded ``Assets``, or ``CompileError`` with every problem pointing at the
+script; the warnings about parts of them left out (``asset_notes``: an OBJ's missing
+material library); for the CLI, the missing-extra diagnostic alone (a set-up problem,
+exit 2).
 """
 
 from __future__ import annotations
@@ -156,9 +158,9 @@ def missing_extra(program: ops.Program, settings: RenderSettings,
 
 
 def check(program: ops.Program, settings: RenderSettings) -> assets.Assets:
-    """Check what only the engine can check before anything is drawn: mesh files load, the
-    canvas size override and the animation's memory are within limits. Returns the files
-    the program draws from, loaded; raises ``CompileError`` pointing at the script."""
+    """Check what only the engine can check before anything is drawn: mesh and image files
+    load, the canvas size override and the animation's memory are within limits. Returns the
+    files the program draws from, loaded; raises ``CompileError`` pointing at the script."""
     diags: list[Diagnostic] = [*_size_and_memory(program, settings)]
     if program.animated and settings.frame_range is not None and not frame_indices(
             program, settings):
@@ -185,14 +187,33 @@ def check(program: ops.Program, settings: RenderSettings) -> assets.Assets:
 
 def _load(program: ops.Program, settings: RenderSettings, diags: list[Diagnostic]
           ) -> assets.Assets:
-    """The files the program draws from; a diagnostic at each ``mesh`` whose file fails."""
+    """The files the program draws from; a diagnostic at each ``mesh`` or ``texture`` whose
+    file fails."""
     from moviola.geometry.meshes import MeshError
+    from moviola.geometry.textures import TextureError
 
+    limits = settings.limits
+    loader = assets.Loader(limits.max_mesh_triangles, limits.max_pixels,
+                           None if settings.allow_anywhere else program.read_from)
     loaded: dict[str, assets.Asset] = {}
     for op in program.ops:
-        if isinstance(op, ops.Mesh) and op.path not in loaded:
+        if isinstance(op, ops.Mesh | ops.Texture) and op.path not in loaded:
             try:
-                loaded[op.path] = assets.load_file(op.path, settings.limits.max_mesh_triangles)
-            except MeshError as exc:
+                loaded[op.path] = (loader.mesh(op.path) if isinstance(op, ops.Mesh)
+                                   else loader.texture(op.path))
+            except (MeshError, TextureError) as exc:
                 diags.append(Diagnostic(Severity.ERROR, str(exc), op.span))
     return loaded
+
+
+def asset_notes(program: ops.Program, loaded: assets.Assets) -> list[Diagnostic]:
+    """A warning at the first ``mesh`` of each file for each part of it that is not drawn
+    (a material library or image missing, refused or broken)."""
+    out: list[Diagnostic] = []
+    seen: set[str] = set()
+    for op in program.ops:
+        if isinstance(op, ops.Mesh) and op.path in loaded and op.path not in seen:
+            seen.add(op.path)
+            out.extend(Diagnostic(Severity.WARNING, note, op.span)
+                       for note in loaded[op.path].notes)
+    return out

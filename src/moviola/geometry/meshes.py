@@ -1,9 +1,11 @@
-"""Mesh files (OBJ, STL, PLY, OFF) → ``TriMesh``, through trimesh.
+"""Mesh files (OBJ, STL, PLY, OFF) → ``TriMesh``: OBJ by ``geometry.obj``, the others through
+trimesh.
 
 Input: the path of an existing mesh file (finding it is the compiler's job) and an optional limit
 on the triangle count.
 Knows: which formats are accepted, how trimesh reads them without reordering anything, and every
-way a file can be wrong.
+way a file can be wrong. An OBJ also says how its faces are coloured (``vt``, ``usemtl``,
+``mtllib``: ``ObjLook``); finding and reading its material libraries is ``assets``'.
 Output: :class:`~moviola.geometry.solids.TriMesh` in object space — ``vertices: (V, 3) float64``,
 ``faces: (F, 3) int32`` with the file's own vertex order and winding (counter-clockwise seen from
 outside, if the file follows the usual convention); faces with more than 3 vertices are fanned
@@ -20,11 +22,13 @@ from __future__ import annotations
 
 import io
 import re
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from moviola.errors import MoviolaError
+from moviola.geometry import obj
 from moviola.geometry.solids import TriMesh
 
 SUPPORTED_SUFFIXES = (".obj", ".stl", ".ply", ".off")
@@ -34,13 +38,34 @@ class MeshError(MoviolaError):
     """A mesh file that cannot be used; the message is one line and names the file."""
 
 
-def _parse(path: Path, data: bytes, file_type: str) -> tuple[np.ndarray, np.ndarray]:
-    """Raw ``(vertices, faces)`` as trimesh reads them from ``data`` (the file's bytes): no
-    merging, no reordering."""
+@dataclass(frozen=True, eq=False)
+class ObjLook:
+    """What an OBJ file says of its faces' colours: ``uv (F, 3, 2)`` (None: no ``vt``),
+    ``face_material (F,) int32`` into ``materials`` (-1: none named), its ``libraries``
+    (``obj.ObjContents``)."""
+
+    uv: np.ndarray | None
+    face_material: np.ndarray
+    materials: tuple[str, ...]
+    libraries: tuple[str, ...]
+
+
+def _parse(path: Path, data: bytes, file_type: str
+           ) -> tuple[np.ndarray, np.ndarray, ObjLook | None]:
+    """Raw ``(vertices, faces)`` as ``data`` (the file's bytes) hold them, no merging, no
+    reordering (OBJ: with its look)."""
+    if file_type == "obj":
+        try:
+            contents = obj.parse_obj(_as_utf8(path, data, file_type).decode("utf-8"))
+        except (ValueError, OverflowError) as exc:  # a word that is no number, or too large
+            detail = " ".join(str(exc).split())[:120]
+            raise MeshError(f"{path}: corrupt or unreadable OBJ file ({detail})") from None
+        return contents.vertices, contents.faces, ObjLook(
+            contents.uv, contents.face_material, contents.materials, contents.libraries)
     import trimesh  # imported here: it takes most of a second and most scripts have no meshes
 
     try:
-        if file_type in ("obj", "off") or (file_type == "stl" and not _binary_stl(data)):
+        if file_type == "off" or (file_type == "stl" and not _binary_stl(data)):
             data = _as_utf8(path, data, file_type)
         # NumPy's warnings inside trimesh (a garbage binary STL's floats: "invalid value
         # encountered in cast", with trimesh's paths) are not shown: the checks below give
@@ -50,7 +75,7 @@ def _parse(path: Path, data: bytes, file_type: str) -> tuple[np.ndarray, np.ndar
                                   process=False)
         if not isinstance(loaded, trimesh.Trimesh):
             raise MeshError(f"{path}: not a triangle mesh (trimesh read a {type(loaded).__name__})")
-        return np.asarray(loaded.vertices, dtype=np.float64), np.asarray(loaded.faces)
+        return np.asarray(loaded.vertices, dtype=np.float64), np.asarray(loaded.faces), None
     except MeshError:
         raise
     except OSError as exc:
@@ -123,6 +148,13 @@ def read_mesh(path: str | Path, max_triangles: int | None = None) -> tuple[bytes
     unparseable file, a file with no triangles, non-finite coordinates, face indices out of
     range, or more than ``max_triangles`` triangles.
     """
+    data, mesh, _ = read_model(path, max_triangles)
+    return data, mesh
+
+
+def read_model(path: str | Path, max_triangles: int | None = None
+               ) -> tuple[bytes, TriMesh, ObjLook | None]:
+    """``read_mesh``, and for an OBJ what it says of its faces' colours."""
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix not in SUPPORTED_SUFFIXES:
@@ -135,7 +167,8 @@ def read_mesh(path: str | Path, max_triangles: int | None = None) -> tuple[bytes
         data = path.read_bytes()
     except OSError as exc:
         raise MeshError(f"{path}: cannot read the file: {exc.strerror or exc}") from None
-    return data, mesh_of(path, data, max_triangles)
+    mesh, look = model_of(path, data, max_triangles)
+    return data, mesh, look
 
 
 def load_mesh(path: str | Path, max_triangles: int | None = None) -> TriMesh:
@@ -145,13 +178,19 @@ def load_mesh(path: str | Path, max_triangles: int | None = None) -> TriMesh:
 
 def mesh_of(path: Path, data: bytes, max_triangles: int | None) -> TriMesh:
     """The ``TriMesh`` that ``data``, the bytes of the mesh file ``path``, hold."""
+    return model_of(path, data, max_triangles)[0]
+
+
+def model_of(path: Path, data: bytes, max_triangles: int | None
+             ) -> tuple[TriMesh, ObjLook | None]:
+    """``mesh_of``, and for an OBJ its look."""
     suffix = path.suffix.lower()
     if max_triangles is not None:
         declared = _declared_faces(data, suffix)
         if declared > max_triangles:
             raise MeshError(f"{path}: {declared:,} faces is more than the limit of "
                             f"{max_triangles:,} triangles (raise it with --max-mesh-triangles)")
-    vertices, faces = _parse(path, data, suffix[1:])
+    vertices, faces, look = _parse(path, data, suffix[1:])
     if faces.ndim != 2 or faces.shape[1] != 3 or len(faces) == 0:
         raise MeshError(f"{path}: the mesh is empty (no triangles could be read)")
     if max_triangles is not None and len(faces) > max_triangles:
@@ -161,9 +200,11 @@ def mesh_of(path: Path, data: bytes, max_triangles: int | None) -> TriMesh:
         raise MeshError(f"{path}: vertex coordinates must be finite 3-D numbers")
     if faces.min() < 0 or faces.max() >= len(vertices):
         raise MeshError(f"{path}: a face refers to a vertex that does not exist")
+    if look is not None and look.uv is not None and not np.all(np.isfinite(look.uv)):
+        raise MeshError(f"{path}: texture coordinates must be finite numbers")
     if suffix == ".stl":
         vertices, faces = _weld(vertices, faces)
     mesh = TriMesh(vertices.copy(), faces.astype(np.int32))
     mesh.vertices.flags.writeable = False
     mesh.faces.flags.writeable = False
-    return mesh
+    return mesh, look

@@ -3,21 +3,27 @@
 Input: a program, a frame's index, the render settings and assets (a frame's solids are
 collected by running its ops, as the ray tracer collects them: ``raytrace.build``).
 Knows: POV-Ray's left-handed axes (Moviola's view space with z negated); the cameras —
-orthographic for the default view, perspective from the eye — placed so that pixel centres
-fall where Moviola's do; the course's Phong terms in POV-Ray's words (pigment kd, diffuse 1,
-ambient ka / kd against ``ambient_light``, phong mean(ks) with phong_size shine; lights as
-parallel light sources; colours / 255); a finish's reflection, transmission and ior; the
-background; that Moviola's arithmetic is POV-Ray's with ``assumed_gamma srgb`` (its colour
-values are the picture's own, as displayed): POV-Ray's default sRGB output then writes them
-unchanged. POV-Ray takes the picture's size, anti-aliasing and frames from an INI file, never
-from the scene (Debian's default is 800x600): ``NAME.ini`` beside each scene says them, so
-``povray NAME.ini`` in its folder renders the picture Moviola draws (to ``NAME-povray.png``);
-an animation's ``NAME.ini`` renders every frame through one scene, ``NAME.pov``, that includes
-frame ``frame_number``'s scene. POV-Ray's anti-aliasing (method 1, threshold 0, no jitter)
-traces a pixel's N x N grid and its centre too, so edge pixels differ slightly at ``--aa`` N > 1.
-Output: the scene text (``scene_text``, ``frame_text``), the INI files (``still_ini``,
-``animation_ini``) and the scene of every frame (``every_frame``); the writer writes them.
-Lines and curves are not exported (POV-Ray draws no lines).
+orthographic for the default view, perspective from the eye — placed so that pixel centres fall
+where Moviola's do; the course's Phong terms in POV-Ray's words (pigment kd, diffuse 1, ambient
+ka / kd against ``ambient_light``, phong mean(ks) with phong_size shine; lights as parallel
+light sources; colours / 255); a finish's reflection, transmission and ior; a texture as the
+mesh's ``uv_vectors``/``uv_indices`` and an ``image_map`` with ``uv_mapping`` (bilinear;
+``gamma srgb``, the scene's own, so its bytes are taken as they are) of a PNG of the image's
+texels, named by its digest (``texture_name``) and written beside the scene, so POV-Ray reads
+the very texels Moviola samples (POV-Ray has no mip levels: a texture seen smaller than its
+texels may alias there); the background; that Moviola's arithmetic is POV-Ray's with
+``assumed_gamma srgb`` (its colour values are the picture's own, as displayed): POV-Ray's
+default sRGB output then writes them unchanged. POV-Ray takes the picture's size, anti-aliasing
+and frames from an INI file, never from the scene (Debian's default is 800x600): ``NAME.ini``
+beside each scene says them, so ``povray NAME.ini`` in its folder renders the picture Moviola
+draws (to ``NAME-povray.png``); an animation's ``NAME.ini`` renders every frame through one
+scene, ``NAME.pov``, that includes frame ``frame_number``'s scene. POV-Ray's anti-aliasing
+(method 1, threshold 0, no jitter) traces a pixel's N x N grid and its centre too, so edge
+pixels differ slightly at ``--aa`` N > 1.
+Output: the scene text and the textures it names (``scene_text``, ``frame_scene``,
+``frame_text``), the INI files (``still_ini``, ``animation_ini``) and the scene of every frame
+(``every_frame``); the writer writes them. Lines and curves are not exported (POV-Ray draws no
+lines).
 """
 
 from __future__ import annotations
@@ -29,6 +35,7 @@ import numpy as np
 
 from moviola import engine
 from moviola.assets import Assets
+from moviola.geometry.textures import Skin, Texture
 from moviola.interpreter import Interpreter
 from moviola.output.keys import SCENE_KEY
 from moviola.output.paths import frame_rel_parts
@@ -48,10 +55,10 @@ class Collector:
         self.builder = scenes.SceneBuilder()
 
     def draw_mesh(self, vertices_world: np.ndarray, faces: np.ndarray, material: ops.Material,
-                  shading: ops.ShadingMode) -> None:
+                  shading: ops.ShadingMode, skin: Skin | None = None) -> None:
         if shading != "wireframe" and len(faces):
             self.builder.add(traced_space(self.view, vertices_world), faces, material,
-                             smooth=shading != "flat")
+                             smooth=shading != "flat", skin=skin)
 
     def draw_edges(self, edges_world: np.ndarray, rgb: np.ndarray) -> None:
         """Not exported."""
@@ -116,30 +123,57 @@ def _texture(m: ops.Material) -> str:
     return f"texture {{ {pigment} {finish} }}{interior}"
 
 
-def _mesh(tris: np.ndarray, normals: np.ndarray | None, material: ops.Material) -> str:
-    """One ``mesh2`` of ``tris (n, 3, 3)`` (vertices not shared; normals ``(n, 3, 3)``)."""
+def texture_name(texture: Texture) -> str:
+    """The file a scene names for ``texture``, beside it: by its digest, so every frame
+    and scene of a render shares one."""
+    return f"texture-{texture.digest[:16]}.png"
+
+
+def _image_map(m: ops.Material, texture: Texture) -> str:
+    """A textured surface: the texel is ka and kd (ambient 1, diffuse 1 against the image)."""
+    image = f'image_map {{ png "{texture_name(texture)}" gamma srgb interpolate 2 }}'
+    finish = (f"finish {{ ambient rgb <1, 1, 1> diffuse 1 phong {np.mean(m.ks):.6g} "
+              f"phong_size {m.shine:.6g} }}")
+    return f"texture {{ uv_mapping pigment {{ {image} }} {finish} }}"
+
+
+def _mesh(tris: np.ndarray, normals: np.ndarray | None, material: ops.Material,
+          uvs: np.ndarray | None = None, texture: Texture | None = None) -> str:
+    """One ``mesh2`` of ``tris (n, 3, 3)`` (vertices not shared; normals ``(n, 3, 3)``;
+    with a ``texture``, the corners' ``uvs (n, 6)``)."""
     vertices = ",\n".join(_vec(p) for p in tris.reshape(-1, 3))
     faces = ",\n".join(f"<{3 * i}, {3 * i + 1}, {3 * i + 2}>" for i in range(len(tris)))
     parts = [f"vertex_vectors {{ {3 * len(tris)},\n{vertices} }}"]
     if normals is not None:
         parts.append(f"normal_vectors {{ {3 * len(tris)},\n"
                      + ",\n".join(_vec(n) for n in normals.reshape(-1, 3)) + " }")
+    if texture is not None and uvs is not None:
+        parts.append(f"uv_vectors {{ {3 * len(tris)},\n"
+                     + ",\n".join(f"<{u:.10g}, {v:.10g}>" for u, v in uvs.reshape(-1, 2))
+                     + " }")
     parts.append(f"face_indices {{ {len(tris)},\n{faces} }}")
-    return "mesh2 {\n" + "\n".join(parts) + f"\n{_texture(material)}\n}}\n"
+    if texture is not None:
+        parts.append(f"uv_indices {{ {len(tris)},\n{faces} }}")
+    look = _texture(material) if texture is None else _image_map(material, texture)
+    return "mesh2 {\n" + "\n".join(parts) + f"\n{look}\n}}\n"
 
 
 def _groups(scene: scenes.TraceScene, materials: list[ops.Material], shear: np.ndarray
             ) -> list[str]:
-    """A ``mesh2`` per material and kind of normals; degenerate triangles are left out (they
-    draw nothing in either renderer; POV-Ray would warn about them)."""
+    """A ``mesh2`` per material, texture and kind of normals; degenerate triangles are left
+    out (they draw nothing in either renderer; POV-Ray would warn about them)."""
     tris = scene.tris.reshape(-1, 3, 3) @ shear.T
     normals = scene.normals.reshape(-1, 3, 3) @ np.linalg.inv(shear)
     face = np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
     area = np.linalg.norm(face, axis=1)
     out = []
-    for index, material in enumerate(materials):
+    kinds = sorted(set(zip(scene.mat.tolist(), scene.texture.tolist(), strict=True)))
+    for index, slot in kinds:
+        material = materials[index]
+        texture = scene.textures[slot] if slot >= 0 else None
         for smooth in (False, True):
-            pick = (scene.mat == index) & (scene.smooth == smooth) & (area > 0)
+            pick = ((scene.mat == index) & (scene.texture == slot) & (scene.smooth == smooth)
+                    & (area > 0))
             if not pick.any():
                 continue
             n = None
@@ -147,7 +181,7 @@ def _groups(scene: scenes.TraceScene, materials: list[ops.Material], shear: np.n
                 n = normals[pick].copy()
                 zero = np.linalg.norm(n, axis=2) == 0
                 n[zero] = np.repeat((face[pick] / area[pick, None])[:, None, :], 3, axis=1)[zero]
-            out.append(_mesh(tris[pick], n, material))
+            out.append(_mesh(tris[pick], n, material, scene.uvs[pick], texture))
     return out
 
 
@@ -169,16 +203,24 @@ def scene_text(scene: scenes.TraceScene, materials: list[ops.Material], view: ca
     return "\n".join(head) + "\n" + "".join(_groups(scene, materials, shear))
 
 
-def frame_text(program: ops.Program, index: int, settings: RenderSettings,
-               assets: Assets, key: str | None = None) -> str:
-    """The scene of frame ``index``: its solids as they stand at the end of the frame."""
+def frame_scene(program: ops.Program, index: int, settings: RenderSettings,
+                assets: Assets, key: str | None = None) -> tuple[str, tuple[Texture, ...]]:
+    """The scene of frame ``index`` (its solids as they stand at the end of the frame) and
+    the textures it names (each to be written as ``texture_name`` beside it)."""
     view = engine.view_of(program, *engine.canvas_size(program, settings))
     collector = Collector(view)
     with np.errstate(all="ignore"):
         Interpreter(collector, settings.steps, assets).run(program, program.knobs.at(index))
     built = collector.builder.build()
     return scene_text(built, list(collector.builder.materials), view,
-                      engine.lights_of(program), settings.max_depth, settings.background, key)
+                      engine.lights_of(program), settings.max_depth, settings.background,
+                      key), built.textures
+
+
+def frame_text(program: ops.Program, index: int, settings: RenderSettings,
+               assets: Assets, key: str | None = None) -> str:
+    """The scene of frame ``index`` (``frame_scene`` without its textures)."""
+    return frame_scene(program, index, settings, assets, key)[0]
 
 
 def _ini(scene: str, picture: str, program: ops.Program, settings: RenderSettings,

@@ -86,17 +86,20 @@ def encode_frame(program: ops.Program, frame: FrameResult, key: str | None,
 def _scenes(program: ops.Program, frame: FrameResult, settings: RenderSettings,
             assets: Assets, key: str | None) -> list[tuple[str, bytes]]:
     """The frame as a POV-Ray scene (``paths.scene_rels``), with its key; a still's each with
-    the INI file beside it that renders it."""
+    the INI file beside it that renders it; the images of its textures beside each scene."""
     from moviola.output import pov  # a rasterized still never loads the ray tracer
 
-    text = pov.frame_text(program, frame.index, settings, assets, key).encode("utf-8")
-    out = []
+    scene, textures = pov.frame_scene(program, frame.index, settings, assets, key)
+    text = scene.encode("utf-8")
+    pictures = [(pov.texture_name(t), images.encode_png(t.level(0))) for t in textures]
+    out: dict[str, bytes] = {}
     for rel in scene_rels(program, frame.index, settings.output_name):
-        out.append((rel, text))
+        out.update((str(Path(rel).parent / name), data) for name, data in pictures)
+        out[rel] = text
         if not program.animated:
-            out.append((str(Path(rel).with_suffix(".ini")),
-                        pov.still_ini(rel, program, settings).encode("utf-8")))
-    return out
+            out[str(Path(rel).with_suffix(".ini"))] = pov.still_ini(rel, program,
+                                                                    settings).encode("utf-8")
+    return list(out.items())
 
 
 class _Done:

@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Literal
 
 import numpy as np
@@ -84,6 +85,15 @@ class Camera(Record):
     eye: Vec3
     aim: Vec3
     focal: float
+
+
+def readable(path: str | Path, folders: Sequence[str | Path] | None) -> bool:
+    """Whether a script may read the file ``path``: inside one of ``folders`` once symbolic
+    links are resolved (None: anywhere). The one rule for meshes, images and libraries."""
+    if folders is None:
+        return True
+    found = Path(path).resolve()
+    return any(found.is_relative_to(Path(folder).resolve()) for folder in folders)
 
 
 # --- Coordinate stack -------------------------------------------------------------------------
@@ -161,11 +171,26 @@ class Solid(Record):
 
 @dataclass(frozen=True, slots=True, eq=False, repr=False)
 class Mesh(Record):
-    """``path`` is the resolved, existing file (OBJ, STL, PLY or OFF)."""
+    """``path`` is the resolved, existing file (OBJ, STL, PLY or OFF). ``file_materials``:
+    the faces take the file's own materials where it has them (an OBJ's ``mtllib``), as no
+    constants name was given (one given wins: ``material``)."""
 
     material: Material
     path: str
     coords: str | None = None
+    span: Span | None = field(default=None, compare=False)
+    file_materials: bool = True
+
+
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Texture(Record):
+    """The image ``path`` (resolved, existing) on the quadrilateral ``corners`` P0…P3 in the
+    current coordinate system: its bottom-left at P0, bottom-right at P1, top-right at P2,
+    top-left at P3; drawn as the triangles (P0, P1, P2) and (P0, P2, P3), lit with
+    ka = kd = the texel's colour and the default material's ks."""
+
+    path: str
+    corners: tuple[Vec3, Vec3, Vec3, Vec3]
     span: Span | None = field(default=None, compare=False)
 
 
@@ -278,7 +303,7 @@ class Clear(Record):
 
 Op = (
     Push | Pop | Move | Scale | Rotate | SaveCoordSystem
-    | Solid | Mesh
+    | Solid | Mesh | Texture
     | Line | Circle | Hermite | Bezier | QBezier
     | SetShading | Save | Display
     | Ident | Apply | Clear
@@ -325,6 +350,10 @@ class Program:
     # left-multiply one global matrix, shapes collect in a list that apply transforms and
     # save/display draw on a fresh canvas. Otherwise: the coordinate stack.
     legacy: bool = False
+    # The folders the files a mesh names (an OBJ's material libraries and their images) may
+    # be read from: the script's, the current one, --mesh-path's. None: anywhere
+    # (--allow-anywhere; a program built in Python).
+    read_from: tuple[str, ...] | None = None
 
     @property
     def animated(self) -> bool:

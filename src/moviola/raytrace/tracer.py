@@ -16,6 +16,7 @@ import time
 
 import numpy as np
 
+from moviola.geometry.textures import Skin
 from moviola.program.ops import Material, ShadingMode
 from moviola.raytrace import build as scenes
 from moviola.raytrace._kernels.trace import trace_kernel
@@ -40,7 +41,8 @@ def trace(canvas: Canvas, view: camera.View, lights: lighting.LightingScene,
     if aa < 1 or max_depth < 0:
         raise ValueError(f"aa must be >= 1 and max_depth >= 0, got {aa}, {max_depth}")
     trace_kernel(canvas.color, canvas.zbuf, scene.tris, scene.normals, scene.mat,
-                 scene.materials, scene.bounds, scene.links,
+                 scene.materials, scene.bounds, scene.links, scene.uvs, scene.tex,
+                 scene.texels, scene.levels,
                  np.ascontiguousarray(lights.lights, dtype=np.float64).reshape(-1, 6),
                  np.ascontiguousarray(lights.ambient, dtype=np.float64),
                  np.asarray(canvas.background, dtype=np.float64), scene.eps, max_depth, aa,
@@ -80,12 +82,12 @@ class RayTracer:
         return self.trace_seconds + self.raster.fill_seconds
 
     def draw_mesh(self, vertices_world: np.ndarray, faces: np.ndarray, material: Material,
-                  shading: ShadingMode) -> None:
+                  shading: ShadingMode, skin: Skin | None = None) -> None:
         if shading == "wireframe":
             self.overlay.mesh(vertices_world, faces, material, shading)
         elif len(faces):
             self.builder.add(traced_space(self.view, vertices_world), faces, material,
-                             smooth=shading != "flat")
+                             smooth=shading != "flat", skin=skin)
         self.traced = False
 
     def draw_edges(self, edges_world: np.ndarray, rgb: np.ndarray) -> None:

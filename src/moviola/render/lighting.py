@@ -12,6 +12,8 @@ the specular term is taken as it falls out of the formula with R.V clamped at 0 
 A zero (or non-finite) normal is treated as (0, 0, 1).
 ``_kernels.triangles._phong`` evaluates the very same operations per pixel, in the same order, so
 a Phong pixel equals ``shade`` of its interpolated normal bit for bit.
+A textured surface reflects its texel t with ka = kd = t / 255 and the default ks:
+``light_terms`` splits the equation into what t multiplies and what it does not.
 Output: colours ``(n, 3) float64`` in [0, 255]; the scene packed for the kernels
 (``LightingScene``: lights as one ``(L, 6)`` array); vertex normals (the sums run in
 ``_kernels.vertex_normals_kernel``: one pass, no ``np.add.at``).
@@ -24,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from moviola.geometry.textures import Skin, Texture
 from moviola.program import ops
 from moviola.render import _kernels
 
@@ -73,6 +76,34 @@ def kernel_material(material: ops.Material) -> np.ndarray:
     return np.vstack([rows, [material.shine, 0.0, 0.0]])
 
 
+def painted(faces: int, material: ops.Material, skin: Skin | None
+            ) -> list[tuple[np.ndarray, ops.Material, Texture | None]]:
+    """The faces of a mesh of ``faces`` faces drawn in ``material`` with ``skin``, by what
+    colours them: (face indices ``(k,) int64``, material, texture or None). A paint's colour
+    Kd is ka and kd, its ks and exponent ``material``'s (MDL.md, Textures); a texture's
+    faces take ka = kd = the texel there; faces of no paint (-1) are in ``material``."""
+    if skin is None:
+        return [(np.arange(faces), material, None)]
+    out: list[tuple[np.ndarray, ops.Material, Texture | None]] = []
+    for index in range(-1, len(skin.groups)):
+        picked = np.flatnonzero(skin.face_group == index)
+        if len(picked) == 0:
+            continue
+        if index < 0:
+            out.append((picked, material, None))
+            continue
+        paint = skin.groups[index]
+        own = ops.Material(paint.name, paint.color, paint.color, material.ks,
+                           shine=material.shine)
+        out.append((picked, own, paint.texture))
+    return out
+
+
+def specular(material: ops.Material) -> np.ndarray:
+    """``(4,)``: ks (r, g, b) and the exponent, what a textured fill takes of ``material``."""
+    return np.array([*material.ks, material.shine], dtype=np.float64)
+
+
 def scene_from(lights: Sequence[ops.Light], ambient: Sequence[float]) -> LightingScene:
     """Pack lights into arrays, normalising directions (a zero direction is dropped)."""
     dirs = np.array([light.direction for light in lights], dtype=np.float64).reshape(-1, 3)
@@ -116,6 +147,29 @@ def shade(normals: np.ndarray, scene: LightingScene, material: np.ndarray,
             out[:, c] = out[:, c] + lc[c] * kd[c] * diffuse
             out[:, c] = out[:, c] + lc[c] * ks[c] * spec
     return np.clip(out, 0.0, 255.0)
+
+
+def light_terms(normals: np.ndarray, scene: LightingScene, ks: np.ndarray,
+                shine: float = ops.DEFAULT_SHINE) -> np.ndarray:
+    """``(n, 6) float64`` per normal: A (3), the light a texel's colour reflects,
+    ``ambient + sum of C max(N.L, 0)``, and S (3), the specular ``sum of C ks max(R.V, 0)^E``:
+    a textured pixel is ``t / 255 * A + S`` (ka = kd = t / 255; not clamped here). The
+    operations of ``_kernels.triangles._light_terms``, in its order."""
+    normals = np.asarray(normals, dtype=np.float64).reshape(-1, 3)
+    nx, ny, nz = _unit(normals)
+    out = np.zeros((normals.shape[0], 6), dtype=np.float64)
+    out[:, :3] = scene.ambient
+    for lx, ly, lz, *lc in scene.lights:
+        ndl = nx * lx + ny * ly + nz * lz
+        rv = 2.0 * ndl * nz - lz
+        diffuse = np.where(ndl > 0.0, ndl, 0.0)
+        t = np.where(rv > 0.0, rv, 0.0)
+        t2 = t * t
+        spec = t2 * t2 if shine == ops.DEFAULT_SHINE else t ** shine
+        for c in range(3):
+            out[:, c] = out[:, c] + lc[c] * diffuse
+            out[:, 3 + c] = out[:, 3 + c] + lc[c] * ks[c] * spec
+    return out
 
 
 def vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from moviola.geometry.textures import Texture
 from moviola.render import _kernels
 from moviola.render.canvas import Canvas
 from moviola.render.lighting import LightingScene
@@ -151,6 +152,29 @@ def fill_phong(canvas: Canvas, screen: np.ndarray, faces: np.ndarray,
     normals = _points("vertex_normals", vertex_normals, len(pts))
     return int(_kernels.phong_kernel(*_target(canvas), pts, _faces(faces), normals,
                                      *_lights(scene, material), _counts(counts)))
+
+
+def fill_textured(canvas: Canvas, screen: np.ndarray, faces: np.ndarray, uvq: np.ndarray,
+                  shading: np.ndarray, scene: LightingScene, specular: np.ndarray,
+                  texture: Texture, counts: np.ndarray | None = None) -> int:
+    """Fill the front faces with ``texture``: ``uvq (V, 3)`` each vertex's (u q, v q, q),
+    q = 1 / depth in a perspective view (its screen z), else 1 (so u and v are interpolated
+    perspective-correct); lit by ``shading (V, 6)`` (``lighting.light_terms`` per vertex,
+    interpolated) or ``shading (V, 3)`` (vertex normals, lit per pixel with ``specular (4,)``:
+    ks r, g, b and the exponent)."""
+    pts = _points("screen", screen)
+    coords = _points("uvq", uvq, len(pts))
+    shades = np.ascontiguousarray(shading, dtype=np.float64)
+    if shades.ndim != 2 or shades.shape[0] != len(pts) or shades.shape[1] not in (3, 6):
+        raise ValueError(f"shading must be ({len(pts)}, 3) or ({len(pts)}, 6), "
+                         f"got {shades.shape}")
+    ambient, lights, _ = _lights(scene, np.zeros((3, 3)))
+    spec = np.ascontiguousarray(specular, dtype=np.float64).reshape(4)
+    texels = np.ascontiguousarray(texture.texels, dtype=np.uint8).reshape(-1)
+    levels = np.ascontiguousarray(texture.levels, dtype=np.int64)
+    return int(_kernels.textured_kernel(*_target(canvas), pts, _faces(faces), coords, shades,
+                                        ambient, lights, spec, texels, levels,
+                                        _counts(counts)))
 
 
 def draw_wireframe(canvas: Canvas, screen: np.ndarray, faces: np.ndarray,

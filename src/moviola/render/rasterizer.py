@@ -1,9 +1,12 @@
 """The rasterizing renderer: world-space geometry in, pixels on a canvas out.
 
 Input: meshes ``vertices (V, 3) float64`` + ``faces (F, 3) int32`` and edges ``(n, 2, 3)`` in world
-space, a material and a shading mode per call.
+space, a material and a shading mode per call, and a mesh's ``Skin`` where its faces have
+materials or a texture of their own.
 Knows: the view (world → view → screen), near-plane clipping, which normals each shading model
-needs and how to light them, and which fill draws each model (the ``FILLS`` table).
+needs and how to light them, and which fill draws each model (the ``FILLS`` table); a skinned
+mesh is drawn material by material with the normals of the whole mesh, its textured faces by
+the textured fill (``_textured``).
 Output: pixels and depths written into the ``Canvas``, one batched kernel call per shape;
 what was drawn (``counts``, ``primitives.COUNTS``) and the time spent in the fills.
 
@@ -21,6 +24,7 @@ from typing import Protocol
 
 import numpy as np
 
+from moviola.geometry.textures import Skin, Texture
 from moviola.program.ops import Material, ShadingMode
 from moviola.render import camera, lighting, primitives
 from moviola.render.canvas import Canvas
@@ -33,7 +37,7 @@ class Renderer(Protocol):
     """What the interpreter draws with; a ray tracer could implement it as well."""
 
     def draw_mesh(self, vertices_world: np.ndarray, faces: np.ndarray, material: Material,
-                  shading: ShadingMode) -> None: ...
+                  shading: ShadingMode, skin: Skin | None = None) -> None: ...
 
     def draw_edges(self, edges_world: np.ndarray, rgb: np.ndarray) -> None: ...
 
@@ -127,17 +131,64 @@ class Rasterizer:
         self.fill_seconds = 0.0  # spent filling and drawing (the rest is the interpreter's)
 
     def draw_mesh(self, vertices_world: np.ndarray, faces: np.ndarray, material: Material,
-                  shading: ShadingMode) -> None:
+                  shading: ShadingMode, skin: Skin | None = None) -> None:
         if len(faces) == 0:
             return
-        fill = FILLS[shading]
-        mesh = self._to_screen(vertices_world, faces)
+        started = time.perf_counter()
+        vertices_view = self._to_view(vertices_world)
+        if skin is None or shading == "wireframe":
+            self._fill(self._to_screen(vertices_view, faces, faces), material, shading)
+        else:
+            self._painted(vertices_view, faces, material, shading, skin)
+        self.fill_seconds += time.perf_counter() - started
+
+    def _fill(self, mesh: ViewMesh, material: Material, shading: ShadingMode) -> None:
         if self.samples > 1:
             mesh = ViewMesh(self._stretch(mesh.screen), mesh.view, mesh.faces, mesh.source_view,
                             mesh.source_faces, mesh.clip)
-        started = time.perf_counter()
-        self.dropped += fill(self.canvas, mesh, self.scene, material, self.counts)
-        self.fill_seconds += time.perf_counter() - started
+        self.dropped += FILLS[shading](self.canvas, mesh, self.scene, material, self.counts)
+
+    def _painted(self, vertices_view: np.ndarray, faces: np.ndarray, material: Material,
+                 shading: ShadingMode, skin: Skin) -> None:
+        """A mesh whose faces have materials or a texture of their own, group by group;
+        smooth normals are the whole mesh's, so no seam shows where materials meet."""
+        normals = None
+        if shading != "flat":
+            normals = lighting.vertex_normals(vertices_view, faces)
+        for picked, own, texture in lighting.painted(len(faces), material, skin):
+            if texture is None:
+                self._fill(self._to_screen(vertices_view, faces[picked], faces), own, shading)
+            else:
+                self._textured(vertices_view, faces[picked], skin.uv[picked], normals, own,
+                               shading, texture)
+
+    def _textured(self, vertices_view: np.ndarray, faces: np.ndarray, uv: np.ndarray,
+                  vertex_normals: np.ndarray | None, material: Material, shading: ShadingMode,
+                  texture: Texture) -> None:
+        """Faces ``(n, 3)`` with the coordinates ``uv (n, 3, 2)`` of their corners, each
+        corner its own vertex (a corner's uv is its face's): clipped, projected, filled."""
+        corners = vertices_view[faces].reshape(-1, 3)
+        tris = np.arange(len(corners), dtype=np.int32).reshape(-1, 3)
+        if vertex_normals is None:  # flat: each corner its face's normal (view space)
+            c = corners.reshape(-1, 3, 3)
+            normals = np.repeat(np.cross(c[:, 1] - c[:, 0], c[:, 2] - c[:, 0]), 3, axis=0)
+        else:
+            normals = vertex_normals[faces].reshape(-1, 3)
+        per_corner = np.concatenate([uv.reshape(-1, 2), normals], axis=1)
+        if self.view.perspective and not np.all(-corners[:, 2] >= NEAR):
+            clip = camera.clip_near(corners, tris, NEAR)
+            corners, tris, per_corner = clip.vertices_view, clip.faces, clip.extend(per_corner)
+        screen = camera.view_to_screen(self.view, corners)
+        q = screen[:, 2] if self.view.perspective else np.ones(len(screen))
+        uvq = np.stack([per_corner[:, 0] * q, per_corner[:, 1] * q, q], axis=1)
+        normals = per_corner[:, 2:]
+        shade = normals if shading in ("phong", "raytrace") else lighting.light_terms(
+            normals, self.scene, np.asarray(material.ks), material.shine)
+        if self.samples > 1:
+            screen = self._stretch(screen)
+        self.dropped += primitives.fill_textured(
+            self.canvas, screen, tris, uvq, shade, self.scene, lighting.specular(material),
+            texture, self.counts)
 
     def _stretch(self, screen: np.ndarray) -> np.ndarray:
         """Screen x, y -> sub-pixel x, y: pixel i's sub-pixel k (of n) has its centre at
@@ -147,23 +198,30 @@ class Rasterizer:
         out[:, :2] = n * (out[:, :2] + 0.5) - 0.5
         return out
 
-    def _to_screen(self, vertices_world: np.ndarray, faces: np.ndarray) -> ViewMesh:
-        """The mesh in view and screen space, clipped at the near plane where it reaches it."""
+    def _to_view(self, vertices_world: np.ndarray) -> np.ndarray:
+        """World -> view space (world space itself in the orthographic view: no copy)."""
+        if not self.view.perspective:
+            return np.ascontiguousarray(vertices_world, dtype=np.float64)
+        return camera.to_view(self.view, vertices_world)
+
+    def _to_screen(self, vertices_view: np.ndarray, faces: np.ndarray,
+                   normal_faces: np.ndarray) -> ViewMesh:
+        """The faces of a mesh in view and screen space, clipped at the near plane where
+        they reach it; vertex normals come from ``normal_faces`` (the whole mesh's)."""
         if self.view.identity:
             # Orthographic at the script's size: view and screen space are world space.
-            pts = np.ascontiguousarray(vertices_world, dtype=np.float64)
-            return ViewMesh(pts, pts, faces, pts, faces, None)
+            return ViewMesh(vertices_view, vertices_view, faces, vertices_view, normal_faces,
+                            None)
         if not self.view.perspective:
-            pts = np.ascontiguousarray(vertices_world, dtype=np.float64)
-            return ViewMesh(camera.view_to_screen(self.view, pts), pts, faces, pts, faces, None)
-        vertices_view = camera.to_view(self.view, vertices_world)
+            return ViewMesh(camera.view_to_screen(self.view, vertices_view), vertices_view,
+                            faces, vertices_view, normal_faces, None)
         clip = None
         view, clipped_faces = vertices_view, faces
         if not np.all(-vertices_view[:, 2] >= NEAR):  # also NaN depths
             clip = camera.clip_near(vertices_view, faces, NEAR)
             view, clipped_faces = clip.vertices_view, clip.faces
         screen = camera.view_to_screen(self.view, view)
-        return ViewMesh(screen, view, clipped_faces, vertices_view, faces, clip)
+        return ViewMesh(screen, view, clipped_faces, vertices_view, normal_faces, clip)
 
     def snapshot(self) -> np.ndarray:
         return self.canvas.image().copy()

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from moviola.geometry.textures import Skin
 from moviola.program.ops import Material, ShadingMode
 from moviola.render import camera, lighting
 from moviola.render.canvas import Canvas
@@ -57,11 +58,11 @@ class Supersampled:
         return self.fine.fill_seconds + self.coarse.fill_seconds
 
     def draw_mesh(self, vertices_world: np.ndarray, faces: np.ndarray, material: Material,
-                  shading: ShadingMode) -> None:
+                  shading: ShadingMode, skin: Skin | None = None) -> None:
         if shading == "wireframe":
             self.overlay.mesh(vertices_world, faces, material, shading)
         else:
-            self.fine.draw_mesh(vertices_world, faces, material, shading)
+            self.fine.draw_mesh(vertices_world, faces, material, shading, skin)
         self.done = False
 
     def draw_edges(self, edges_world: np.ndarray, rgb: np.ndarray) -> None:

@@ -9,14 +9,21 @@ Input (all C-contiguous; view space, x right, y up, the viewer looking down -z):
 order), ``mat (T,) int32`` into ``mats (M, 13)`` (ka rgb, kd rgb, ks rgb, reflect, transmit,
 ior, shine), the BVH ``bounds (N, 6)``, ``links (N, 2) int32`` (``bvh.pyx``), ``lights (L, 6)``
 (unit direction towards the light, colour), ``ambient (3,)``, ``background (3,)`` (the colour a
-ray that hits nothing sees, 0-255).
+ray that hits nothing sees, 0-255); textures: ``uvs (T, 6)`` each triangle's corners' (u, v),
+``tex (T, 2) int32`` its texture's first level in ``levels`` and how many (-1, 0: none), the
+texture pyramids ``texels`` and ``levels (L, 3) int64`` as ``render/_kernels/texels.pxd`` reads
+them.
 Knows: the course's Phong equation with a shadow ray per light (a transmitting surface passes
 its ``transmit`` fraction of the light, without bending it); a surface's colour is
 ``(1 - reflect - transmit) * phong + reflect * mirror + transmit * refracted``, Snell's law with
-total internal reflection (its share goes to the mirror ray); a ray that hits nothing — a
-primary, a reflected or a refracted one — sees the background (as POV-Ray's do); rays recurse
-to ``max_depth`` (beyond it they see black). Triangles are two-sided: the normals are turned to face the ray, so
-the back faces of glass refract the right way. Secondary and shadow rays start ``eps`` off the
+total internal reflection (its share goes to the mirror ray); on a textured triangle
+ka = kd = the texel / 255, sampled as the rasterizer samples it, at the hit's barycentric
+(u, v), for a primary ray's footprint from the derivatives of (u, v) across the screen (the
+rasterizer's), for a reflected or refracted one from a cone that has grown with the distance
+travelled as the primary ray's footprint grows; a ray that hits nothing — a primary, a
+reflected or a refracted one — sees the background (as POV-Ray's do); rays recurse to
+``max_depth`` (beyond it they see black). Triangles are two-sided: the normals are turned to
+face the ray, so the back faces of glass refract the right way. Secondary and shadow rays start ``eps`` off the
 surface along its geometric normal (no acne). Primary rays: ``perspective`` 0 — orthographic
 along -z from z = ``z_start`` through (column, world row); 1 — from the eye at the origin,
 direction ((x - W/2) / F, (y - H/2) / F, -1), hits nearer than depth 1 (the rasterizer's near
@@ -29,8 +36,10 @@ alone, in a fixed order, so the picture is the same for any number of threads.
 """
 
 from cython.parallel cimport prange
-from libc.math cimport INFINITY, pow, sqrt
-from libc.stdint cimport int32_t, uint8_t
+from libc.math cimport INFINITY, fabs, pow, sqrt
+from libc.stdint cimport int32_t, int64_t, uint8_t
+
+from moviola.render._kernels.texels cimport _check_image, _footprint, _sample
 
 cdef enum:
     _STACK = 64
@@ -52,6 +61,23 @@ cdef struct Scene:
     double eps
     int max_depth
     bint glass  # some material transmits (shadow rays must look past such surfaces)
+    const double* uvs
+    const int32_t* tex
+    const uint8_t* texels
+    const int64_t* levels
+    # The primary rays' camera, for a footprint: perspective or not, F, the canvas, samples.
+    int perspective
+    double focal, width, height, aa
+
+
+cdef struct Sample:
+    # Where a ray's footprint comes from: the screen position of its primary ray (x, y)
+    # and, once it has bounced, the cone: its width where the ray starts and its growth
+    # per unit of distance.
+    double x
+    double y
+    double width
+    double spread
 
 
 cdef struct Hit:
@@ -244,6 +270,97 @@ cdef double _light_through(const Scene* s, const double* p, const double* l) noe
     return 0.0
 
 
+cdef void _screen(const Scene* s, const double* p, double* out) noexcept nogil:
+    """Screen x, y and q (1 / depth in perspective, else 1) of the traced-space point p."""
+    if s.perspective:
+        out[2] = -1.0 / p[2]
+        out[0] = s.width / 2.0 + s.focal * p[0] * out[2]
+        out[1] = s.height / 2.0 + s.focal * p[1] * out[2]
+    else:
+        out[0], out[1], out[2] = p[0], p[1], 1.0
+
+
+cdef double _primary_rho2(const Scene* s, int tri, const Sample* at, double u,
+                          double v) noexcept nogil:
+    """The footprint of a primary ray's sample on textured triangle ``tri`` (``texels.pxd``):
+    the derivatives of (u, v) across the screen at the sample, as the rasterizer takes
+    them (u q, v q and q are linear in screen space), over ``aa`` samples a pixel side."""
+    cdef const double* p = &s.tris[9 * tri]
+    cdef const double* uv = &s.uvs[6 * tri]
+    cdef const int64_t* lv = &s.levels[3 * s.tex[2 * tri]]
+    cdef double c0[3]
+    cdef double c1[3]
+    cdef double c2[3]
+    cdef double gx[3]
+    cdef double gy[3]
+    cdef double a0, a1, a2, q, det, ex1, ey1, ex2, ey2
+    cdef int k
+    _screen(s, p, c0)
+    _screen(s, p + 3, c1)
+    _screen(s, p + 6, c2)
+    ex1, ey1, ex2, ey2 = c1[0] - c0[0], c1[1] - c0[1], c2[0] - c0[0], c2[1] - c0[1]
+    det = ex1 * ey2 - ex2 * ey1
+    if det == 0.0:
+        return 0.0
+    for k in range(3):  # k = 0: u q, 1: v q, 2: q
+        a0 = c0[2] * uv[k] if k < 2 else c0[2]
+        a1 = c1[2] * uv[2 + k] if k < 2 else c1[2]
+        a2 = c2[2] * uv[4 + k] if k < 2 else c2[2]
+        gx[k] = ((a1 - a0) * ey2 - (a2 - a0) * ey1) / det
+        gy[k] = ((a2 - a0) * ex1 - (a1 - a0) * ex2) / det
+    q = c0[2] + gx[2] * (at.x - c0[0]) + gy[2] * (at.y - c0[1])
+    return _footprint((gx[0] - u * gx[2]) / q, (gx[1] - v * gx[2]) / q,
+                      (gy[0] - u * gy[2]) / q, (gy[1] - v * gy[2]) / q,
+                      <double>lv[1], <double>lv[2]) / (s.aa * s.aa)
+
+
+cdef double _cone_rho2(const Scene* s, int tri, double width, const double* d,
+                       const double* ng) noexcept nogil:
+    """The footprint of a cone ``width`` wide arriving along ``d`` on triangle ``tri``: its
+    width over the cosine, in texels (the square root of the image's area on the triangle
+    over the triangle's)."""
+    cdef const double* p = &s.tris[9 * tri]
+    cdef const double* uv = &s.uvs[6 * tri]
+    cdef const int64_t* lv = &s.levels[3 * s.tex[2 * tri]]
+    cdef double e1[3]
+    cdef double e2[3]
+    cdef double c[3]
+    cdef double area, uv_area, cosine, rho
+    cdef int k
+    for k in range(3):
+        e1[k] = p[3 + k] - p[k]
+        e2[k] = p[6 + k] - p[k]
+    _cross(e1, e2, c)
+    area = sqrt(_dot(c, c))
+    uv_area = fabs((uv[2] - uv[0]) * (uv[5] - uv[1]) - (uv[4] - uv[0]) * (uv[3] - uv[1]))
+    cosine = fabs(_dot(d, ng)) / sqrt(_dot(d, d))
+    if not (area > 0.0 and cosine > 1e-6):
+        return INFINITY
+    rho = width / cosine * sqrt(uv_area * <double>lv[1] * <double>lv[2] / area)
+    return rho * rho
+
+
+cdef void _texel(const Scene* s, const Hit* h, const Sample* at, int depth, double travelled,
+                 const double* d, const double* ng, double* m) noexcept nogil:
+    """A textured hit's ka and kd into ``m[0:6]``: the texel at its barycentric (u, v),
+    over 255."""
+    cdef const double* uv = &s.uvs[6 * h.tri]
+    cdef double a = 1.0 - h.u - h.v
+    cdef double u = a * uv[0] + h.u * uv[2] + h.v * uv[4]
+    cdef double v = a * uv[1] + h.u * uv[3] + h.v * uv[5]
+    cdef double rho2
+    cdef double t[3]
+    cdef int c
+    if depth == 0:
+        rho2 = _primary_rho2(s, h.tri, at, u, v)
+    else:
+        rho2 = _cone_rho2(s, h.tri, at.width + (travelled + h.t) * at.spread, d, ng)
+    _sample(s.texels, &s.levels[3 * s.tex[2 * h.tri]], s.tex[2 * h.tri + 1], u, v, rho2, t)
+    for c in range(3):
+        m[c] = t[c] / 255.0
+        m[3 + c] = m[c]
+
+
 cdef void _phong(const Scene* s, const double* m, const double* p, const double* n,
                  const double* ng, const double* v, double* out) noexcept nogil:
     """The course's Phong equation at ``p`` (shading normal n, geometric ng, both facing the
@@ -278,9 +395,11 @@ cdef void _phong(const Scene* s, const double* m, const double* p, const double*
 
 
 cdef bint _radiance(const Scene* s, const double* o, const double* d, double tmin, int depth,
-                    double* out, double* t_hit) noexcept nogil:
+                    const Sample* at, double travelled, double* out,
+                    double* t_hit) noexcept nogil:
     """The colour seen along o + t d (the background if nothing is hit: then False); the
-    hit's t in ``t_hit``."""
+    hit's t in ``t_hit``. ``at``: the sample the ray serves, ``travelled`` the distance its
+    path has come."""
     cdef Hit h
     cdef double p[3]
     cdef double n[3]
@@ -289,7 +408,8 @@ cdef bint _radiance(const Scene* s, const double* o, const double* d, double tmi
     cdef double rd[3]
     cdef double q[3]
     cdef double sub[3]
-    cdef double ignored, w_local, w_mirror, w_glass, cosi, eta, k2, a, b, c0
+    cdef double own[_MAT]
+    cdef double ignored, w_local, w_mirror, w_glass, cosi, eta, k2, a, b, c0, far
     cdef const double* m
     cdef const double* vn
     cdef int c
@@ -314,6 +434,11 @@ cdef bint _radiance(const Scene* s, const double* o, const double* d, double tmi
         for c in range(3):
             ng[c] = -ng[c]
             n[c] = -n[c]
+    if s.tex[2 * h.tri] >= 0:
+        for c in range(_MAT):
+            own[c] = m[c]
+        _texel(s, &h, at, depth, travelled, d, ng, own)
+        m = own
     _phong(s, m, p, n, ng, v, out)
     w_mirror, w_glass = m[9], m[10]
     if w_mirror + w_glass == 0.0:
@@ -324,6 +449,7 @@ cdef bint _radiance(const Scene* s, const double* o, const double* d, double tmi
     if depth >= s.max_depth:
         return True  # the mirror and refracted rays would go deeper: they see black
     cosi = _dot(n, v)
+    far = travelled + h.t * sqrt(_dot(d, d))
     if w_glass > 0.0:
         eta = 1.0 / m[11] if entering else m[11]
         k2 = 1.0 - eta * eta * (1.0 - cosi * cosi)
@@ -334,14 +460,14 @@ cdef bint _radiance(const Scene* s, const double* o, const double* d, double tmi
                 rd[c] = -eta * v[c] + (eta * cosi - sqrt(k2)) * n[c]
                 q[c] = p[c] - s.eps * ng[c]
             _unit(rd)
-            _radiance(s, q, rd, 0.0, depth + 1, sub, &ignored)
+            _radiance(s, q, rd, 0.0, depth + 1, at, far, sub, &ignored)
             for c in range(3):
                 out[c] += w_glass * sub[c]
     if w_mirror > 0.0:
         for c in range(3):
             rd[c] = 2.0 * cosi * n[c] - v[c]
             q[c] = p[c] + s.eps * ng[c]
-        _radiance(s, q, rd, 0.0, depth + 1, sub, &ignored)
+        _radiance(s, q, rd, 0.0, depth + 1, at, far, sub, &ignored)
         for c in range(3):
             out[c] += w_mirror * sub[c]
     return True
@@ -355,6 +481,11 @@ cdef void _row(const Scene* s, int row, uint8_t[:, :, ::1] color, double[:, ::1]
     cdef double rgb[3]
     cdef double acc[3]
     cdef double x, y, t, z, best
+    cdef Sample at
+    # A sub-pixel's footprint: 1 / aa pixels wide, orthographic; a cone from the eye that
+    # grows by a pixel per focal length of distance, in perspective (secondary rays).
+    at.width = 0.0 if perspective else 1.0 / aa
+    at.spread = 1.0 / (focal * aa) if perspective else 0.0
     for col in range(width):
         acc[0] = acc[1] = acc[2] = 0.0
         best = -INFINITY
@@ -362,16 +493,17 @@ cdef void _row(const Scene* s, int row, uint8_t[:, :, ::1] color, double[:, ::1]
             for b in range(aa):
                 x = col + (b + 0.5) / aa - 0.5
                 y = (height - 1 - row) + (aa - a - 0.5) / aa - 0.5
+                at.x, at.y = x, y
                 if perspective:
                     o[0] = o[1] = o[2] = 0.0
                     d[0], d[1], d[2] = (x - width / 2.0) / focal, (y - height / 2.0) / focal, -1.0
-                    if _radiance(s, o, d, 1.0, 0, rgb, &t):
+                    if _radiance(s, o, d, 1.0, 0, &at, 0.0, rgb, &t):
                         z = 1.0 / t
                         best = z if z > best else best
                 else:
                     o[0], o[1], o[2] = x, y, z_start
                     d[0], d[1], d[2] = 0.0, 0.0, -1.0
-                    if _radiance(s, o, d, 0.0, 0, rgb, &t):
+                    if _radiance(s, o, d, 0.0, 0, &at, 0.0, rgb, &t):
                         z = z_start - t
                         best = z if z > best else best
                 for c in range(3):
@@ -384,13 +516,23 @@ cdef void _row(const Scene* s, int row, uint8_t[:, :, ::1] color, double[:, ::1]
 def trace_kernel(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, const double[:, ::1] tris,
                  const double[:, ::1] normals, const int32_t[::1] mat,
                  const double[:, ::1] mats, const double[:, ::1] bounds,
-                 const int32_t[:, ::1] links, const double[:, ::1] lights,
+                 const int32_t[:, ::1] links, const double[:, ::1] uvs,
+                 const int32_t[:, ::1] tex, const uint8_t[::1] texels,
+                 const int64_t[:, ::1] levels, const double[:, ::1] lights,
                  const double[::1] ambient, const double[::1] background, double eps,
                  int max_depth, int aa,
                  int perspective, double focal, double z_start, int threads):
     """Trace every pixel of ``color``/``zbuf`` (see the module docstring)."""
     cdef Scene s
     cdef int row, height = color.shape[0]
+    cdef Py_ssize_t k
+    if uvs.shape[0] != tris.shape[0] or uvs.shape[1] != 6 or tex.shape[0] != tris.shape[0] \
+            or tex.shape[1] != 2:
+        raise ValueError("uvs must be (T, 6) and tex (T, 2) for tris (T, 9)")
+    _check_image(texels, levels)
+    for k in range(tex.shape[0]):
+        if tex[k, 0] >= 0 and not (tex[k, 1] >= 1 and tex[k, 0] + tex[k, 1] <= levels.shape[0]):
+            raise ValueError(f"triangle {k}'s texture is not in levels")
     if tris.shape[0] == 0:
         for row in range(3):
             color[:, :, row] = <uint8_t>background[row]
@@ -404,6 +546,9 @@ def trace_kernel(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, const double[:, 
     for row in range(3):
         s.background[row] = background[row]
     s.eps, s.max_depth = eps, max_depth
+    s.uvs, s.tex, s.texels, s.levels = &uvs[0, 0], &tex[0, 0], &texels[0], &levels[0, 0]
+    s.perspective, s.focal, s.aa = perspective, focal, aa
+    s.width, s.height = color.shape[1], color.shape[0]
     s.glass = False
     for row in range(mats.shape[0]):
         if mats[row, 10] != 0.0:

@@ -11,11 +11,12 @@ Knows: the conventions of ``canvas.py``; nothing about shapes, cameras or the op
 Output: pixels written where ``z >= zbuf`` (ties go to the later draw), clipped to the canvas.
 
 One module per loop: ``lines`` (Bresenham with z), ``triangles`` (scanline fill of a mesh's
-faces: one kernel each for flat, Gouraud and Phong), ``meshes`` (the faces of an indexed mesh:
-gather and cull, wireframe, vertex normals), ``gif`` (the GIF LZW encoder, a hot loop of the
-animation pipeline); ``scalars.pxd`` holds the limits and scalar helpers they share,
-``meshes.pxd`` the face helpers (inline, compiled into each caller) and ``lines.pxd`` the
-segment the wireframe draws.
+faces: one kernel each for flat, Gouraud and Phong, and one textured), ``meshes`` (the faces
+of an indexed mesh: gather and cull, wireframe, vertex normals), ``gif`` (the GIF LZW
+encoder, a hot loop of the animation pipeline); ``scalars.pxd`` holds the limits and scalar
+helpers they share, ``meshes.pxd`` the face helpers (inline, compiled into each caller),
+``lines.pxd`` the segment the wireframe draws and ``texels.pxd`` the texture sampling (the
+ray tracer's too).
 
 Layout: each idea once — one triangle setup (``_setup``), one span (``_span``), one fill per
 kind of pixel (``_fill_flat``; ``_fill_interpolated`` for Gouraud and Phong), one lighting of
@@ -37,11 +38,16 @@ try:
     from moviola.render._kernels.gif import gif_lzw_kernel
     from moviola.render._kernels.lines import segments_kernel
     from moviola.render._kernels.meshes import vertex_normals_kernel, wireframe_kernel
-    from moviola.render._kernels.triangles import flat_kernel, gouraud_kernel, phong_kernel
+    from moviola.render._kernels.triangles import (
+        flat_kernel,
+        gouraud_kernel,
+        phong_kernel,
+        textured_kernel,
+    )
 except ModuleNotFoundError as missing:  # a checkout whose extensions were never built
     raise ImportError(
         "Moviola's compiled kernels are not built: run `pip install -e .` in the checkout "
         "(or `python setup.py build_ext --inplace`); a C compiler is needed") from missing
 
 __all__ = ["flat_kernel", "gif_lzw_kernel", "gouraud_kernel", "phong_kernel", "segments_kernel",
-           "vertex_normals_kernel", "wireframe_kernel"]
+           "textured_kernel", "vertex_normals_kernel", "wireframe_kernel"]

@@ -9,9 +9,19 @@
   * z, colours and normals are linear in screen space: ``a = a_B + da/dy (y - yB) + da/dx
     (x - xB)``, gradients per triangle, evaluated per pixel (no accumulated drift).
 
-One fill per kind of pixel, for one gathered triangle ``tri[9]``: ``_fill_flat`` (one colour)
-and ``_fill_interpolated`` (colours interpolated, or normals interpolated and lit per pixel);
-the kernels at the end loop over a mesh's faces and call them.
+One fill per kind of pixel, for one gathered triangle ``tri[9]``: ``_fill_flat`` (one colour),
+``_fill_interpolated`` (colours interpolated, or normals interpolated and lit per pixel) and
+``_fill_textured`` (an image sampled per pixel, perspective-correct, and lit); the kernels at
+the end loop over a mesh's faces and call them.
+
+Textured pixels: each vertex carries (u q, v q, q) with q = 1 / depth in a perspective view
+(its screen z) and 1 in the orthographic one; those are linear in screen space, so
+u = (u q) / q is the perspective-correct coordinate, and its derivatives along x and y
+(d u = (d(u q) - u d q) / q) give the sample's footprint for the mip level (``texels.pxd``).
+The texel t (0-255) is the surface's colour: ka = kd = t / 255, so a pixel is
+``t / 255 * A + S`` per channel, with A = ambient + sum of C max(N.L, 0) and
+S = sum of C ks max(R.V, 0)^E (``lighting.light_terms``), A and S interpolated from the
+vertices (flat, Gouraud) or taken per pixel from the interpolated normal (Phong).
 """
 
 import numpy as np
@@ -21,6 +31,7 @@ from libc.stdint cimport int32_t, int64_t, uint8_t
 
 from moviola.render._kernels.meshes cimport Vec3, _cross, _face, _gather
 from moviola.render._kernels.scalars cimport MAX_COORD, SCALE_FROM, _byte, _clampf
+from moviola.render._kernels.texels cimport _check_image, _footprint, _sample
 
 
 cdef struct Setup:
@@ -221,6 +232,98 @@ cdef inline int64_t _fill_interpolated(uint8_t[:, :, ::1] color, double[:, ::1] 
     return written
 
 
+cdef inline void _light_terms(double nx, double ny, double nz, const double[::1] ambient,
+                              const double[:, ::1] lights, const double* specular,
+                              double* out) noexcept nogil:
+    """A and S of ``lighting.light_terms`` for one normal into ``out[0:6]``, operation for
+    operation; ``specular``: ks (r, g, b) and the exponent."""
+    cdef double length = sqrt(nx * nx + ny * ny + nz * nz)
+    cdef double lx, ly, lz, ndl, rv, diffuse, t, t2, spec
+    cdef Py_ssize_t k
+    cdef int c
+    if length > 0.0:
+        nx, ny, nz = nx / length, ny / length, nz / length
+    else:
+        nx, ny, nz = 0.0, 0.0, 1.0
+    for c in range(3):
+        out[c] = ambient[c]
+        out[3 + c] = 0.0
+    for k in range(lights.shape[0]):
+        lx, ly, lz = lights[k, 0], lights[k, 1], lights[k, 2]
+        ndl = nx * lx + ny * ly + nz * lz
+        rv = 2.0 * ndl * nz - lz
+        diffuse = ndl if ndl > 0.0 else 0.0
+        t = rv if rv > 0.0 else 0.0
+        t2 = t * t
+        spec = t2 * t2 if specular[3] == 4.0 else pow(t, specular[3])
+        for c in range(3):
+            out[c] = out[c] + lights[k, 3 + c] * diffuse
+            out[3 + c] = out[3 + c] + lights[k, 3 + c] * specular[c] * spec
+
+
+cdef struct Image:
+    # A texture (``texels.pxd``): its texels, its levels (offset, width, height) and how many.
+    const uint8_t* texels
+    const int64_t* levels
+    int64_t count
+
+
+cdef inline int64_t _fill_textured(uint8_t[:, :, ::1] color, double[:, ::1] zbuf,
+                                   const double* tri, const double* va, int n, bint lit,
+                                   const double[::1] ambient, const double[:, ::1] lights,
+                                   const double* specular, const Image* image) noexcept nogil:
+    """One triangle ``tri`` with ``n`` values per vertex ``va`` (as gathered: u q, v q, q,
+    then A and S, or with ``lit`` a normal), textured (see the module docstring). Returns
+    the pixels written."""
+    cdef int64_t h = zbuf.shape[0], w = zbuf.shape[1], j, i, lo, hi, row, written = 0
+    cdef double y, dy, dx, z_row, z, inv, u, v, rho2
+    cdef double wf = <double>image.levels[1], hf = <double>image.levels[2]
+    cdef double ddx[9]
+    cdef double ddy[9]
+    cdef double a_row[9]
+    cdef double a[9]
+    cdef double tex[3]
+    cdef double light[6]
+    cdef int k, c
+    cdef Setup s
+    if not _setup(tri, h, &s):
+        return 0
+    cdef int b = n * s.b, m = n * s.m, t = n * s.t
+    for k in range(n):
+        _gradient(&s, va[b + k], va[m + k], va[t + k], &ddx[k], &ddy[k])
+    for j in range(s.row_lo, s.row_hi + 1):
+        y = <double>j
+        if not _span(&s, y, w, &lo, &hi):
+            continue
+        dy = y - s.yb
+        z_row = s.zb + s.dzdy * dy
+        for k in range(n):
+            a_row[k] = va[b + k] + ddy[k] * dy
+        row = h - 1 - j
+        for i in range(lo, hi + 1):
+            dx = <double>i - s.xb
+            z = z_row + s.dzdx * dx
+            if z >= zbuf[row, i]:
+                zbuf[row, i] = z
+                for k in range(n):
+                    a[k] = a_row[k] + ddx[k] * dx
+                inv = 1.0 / a[2]
+                u, v = a[0] * inv, a[1] * inv
+                rho2 = _footprint((ddx[0] - u * ddx[2]) * inv, (ddx[1] - v * ddx[2]) * inv,
+                                  (ddy[0] - u * ddy[2]) * inv, (ddy[1] - v * ddy[2]) * inv,
+                                  wf, hf)
+                _sample(image.texels, image.levels, image.count, u, v, rho2, tex)
+                if lit:
+                    _light_terms(a[3], a[4], a[5], ambient, lights, specular, light)
+                else:
+                    for k in range(6):
+                        light[k] = a[3 + k]
+                for c in range(3):
+                    color[row, i, c] = _byte(tex[c] / 255.0 * light[c] + light[3 + c])
+                written += 1
+    return written
+
+
 # --- The fill kernels: one per shading model, over the faces of an indexed mesh ------------
 # ``screen (V, 3)`` points, ``faces (F, 3) int32``; each face is gathered, culled (kept if
 # counter-clockwise seen from +z) and filled. Each returns how many faces have a non-finite
@@ -345,5 +448,60 @@ def phong_kernel(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, const double[:, 
     with nogil:
         _interpolated(color, zbuf, screen, faces, vertex_normals, True, ambient, lights,
                       material, n)
+    _add_counts(counts, n, 4)
+    return n[2]
+
+
+cdef inline void _gather_columns(const double[:, ::1] a, const int32_t[:, ::1] faces,
+                                 int64_t f, int first, int n, double* out) noexcept nogil:
+    """The columns of ``a`` of face ``f``'s corners into ``out[n v + first + c]`` (the
+    indices were checked by ``_face`` on an array of as many rows)."""
+    cdef int v, c
+    cdef int64_t row
+    for v in range(3):
+        row = faces[f, v]
+        for c in range(a.shape[1]):
+            out[n * v + first + c] = a[row, c]
+
+
+def textured_kernel(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, const double[:, ::1] screen,
+                    const int32_t[:, ::1] faces, const double[:, ::1] uvq,
+                    const double[:, ::1] shading, const double[::1] ambient,
+                    const double[:, ::1] lights, const double[::1] specular,
+                    const uint8_t[::1] texels, const int64_t[:, ::1] levels,
+                    int64_t[::1] counts=None) -> int:
+    """Each front face textured: ``uvq (V, 3)`` (u q, v q, q per vertex), the image's
+    ``texels`` and ``levels``; lit by ``shading (V, 6)`` (A and S per vertex) or, per pixel,
+    from ``shading (V, 3)`` (vertex normals) with the lights and ``specular (4,)`` (ks r g b,
+    the exponent)."""
+    _check(color, zbuf, screen, faces, uvq)
+    if uvq.shape[0] != screen.shape[0] or shading.shape[0] != screen.shape[0]:
+        raise ValueError("uvq and shading must have a row per screen vertex")
+    if shading.shape[1] not in (3, 6) or specular.shape[0] != 4:
+        raise ValueError("shading must be (V, 3) or (V, 6) and specular (4,)")
+    if ambient.shape[0] != 3 or lights.shape[1] != 6:
+        raise ValueError("ambient must be (3,) and lights (L, 6)")
+    _check_image(texels, levels)
+    _add_counts(counts, NULL, 0)
+    cdef int64_t n[4]
+    n[0] = n[1] = n[2] = n[3] = 0
+    cdef bint lit = shading.shape[1] == 3
+    cdef int width = 3 + <int>shading.shape[1]
+    cdef double tri[9]
+    cdef double va[27]
+    cdef int64_t f
+    cdef Image image
+    image.texels, image.levels, image.count = &texels[0], &levels[0, 0], levels.shape[0]
+    with nogil:
+        for f in range(faces.shape[0]):
+            if _face(screen, faces, f, tri, n):
+                _gather_columns(uvq, faces, f, 0, width, va)
+                _gather_columns(shading, faces, f, 3, width, va)
+                if lit:
+                    n[3] += _fill_textured(color, zbuf, tri, va, width, True, ambient, lights,
+                                           &specular[0], &image)
+                else:
+                    n[3] += _fill_textured(color, zbuf, tri, va, width, False, ambient,
+                                           lights, &specular[0], &image)
     _add_counts(counts, n, 4)
     return n[2]
