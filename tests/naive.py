@@ -360,3 +360,86 @@ def naive_nearest(tris: Sequence[Sequence[Point]], origin: Point, direction: Poi
     """The nearest t over every triangle, one by one (inf for none): the BVH's twin."""
     hits = [naive_ray_triangle(tri, origin, direction, tmin) for tri in tris]
     return min((t for t in hits if t is not None), default=math.inf)
+
+
+# --- textures: the sampling contract of render/_kernels/texels.pxd, one sample at a time -----
+
+Level = Sequence[Sequence[Sequence[int]]]  # rows (top first) of RGB texels
+
+
+def naive_bilinear(level: Level, u: float, v: float) -> list[float]:
+    """The four texels around (u, v) of one level, weighted by distance, indices wrapped
+    (texel (i, j), column i and row j from the top, centred at ((i + 0.5) / w,
+    1 - (j + 0.5) / h); u and v taken modulo 1)."""
+    h, w = len(level), len(level[0])
+    u = u - math.floor(u) if math.isfinite(u) else 0.0
+    v = v - math.floor(v) if math.isfinite(v) else 0.0
+    x, y = u * w - 0.5, (1.0 - v) * h - 0.5
+    i, j = math.floor(x), math.floor(y)
+    fx, fy = x - i, y - j
+    corners = [((i, j), (1 - fx) * (1 - fy)), ((i + 1, j), fx * (1 - fy)),
+               ((i, j + 1), (1 - fx) * fy), ((i + 1, j + 1), fx * fy)]
+    return [sum(weight * level[b % h][a % w][c] for (a, b), weight in corners)
+            for c in range(3)]
+
+
+def naive_sample(levels: Sequence[Level], u: float, v: float, rho2: float) -> list[float]:
+    """Trilinear: lambda = log2(rho2) / 2 picks the level (0 at or below 0, the last at or
+    beyond it), blending the two levels around it."""
+    if not rho2 > 1.0 or len(levels) == 1:
+        return naive_bilinear(levels[0], u, v)
+    lam = 0.5 * math.log2(rho2)
+    if lam >= len(levels) - 1:
+        return naive_bilinear(levels[-1], u, v)
+    k = math.floor(lam)
+    f = lam - k
+    a, b = naive_bilinear(levels[k], u, v), naive_bilinear(levels[k + 1], u, v)
+    return [(1 - f) * a[c] + f * b[c] for c in range(3)]
+
+
+def naive_light_terms(n: Point, ambient: Point, lights: Sequence[Sequence[float]],
+                      ks: Point, shine: float) -> list[float]:
+    """A = ambient + sum of C max(N.L, 0) and S = sum of C ks max(R.V, 0)^shine for the unit
+    normal along ``n`` ((0, 0, 1) for a zero one), V = (0, 0, 1): the Phong equation with the
+    texel's colour factored out."""
+    length = math.sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2])
+    nx, ny, nz = (n[0] / length, n[1] / length, n[2] / length) if length > 0 else (0, 0, 1)
+    out = [*ambient, 0.0, 0.0, 0.0]
+    for lx, ly, lz, *color in lights:
+        ndl = nx * lx + ny * ly + nz * lz
+        rv = 2 * ndl * nz - lz
+        spec = max(rv, 0.0) ** shine
+        for c in range(3):
+            out[c] += color[c] * max(ndl, 0.0)
+            out[3 + c] += color[c] * ks[c] * spec
+    return out
+
+
+def naive_textured(tri: Sequence[Point], uvq: Sequence[Point], levels: Sequence[Level],
+                   shade: Callable[[list[float]], list[float]],
+                   per_vertex: Sequence[Sequence[float]]) -> dict[tuple[int, int], list[float]]:
+    """Pixel -> colour (0-255 floats, before clamping) of a textured triangle: at each pixel
+    centre u = (u q) / q from the linearly interpolated (u q, v q, q); its derivatives along
+    x and y by the quotient rule on the planes of u q, v q and q (exact: they are linear);
+    the footprint rho2 = the larger squared length of d(u w, v h) along x or along y;
+    ``shade`` turns the interpolated ``per_vertex`` values into (A, S); colour = t / 255 A + S.
+    """
+    w, h = len(levels[0][0]), len(levels[0])
+    out = {}
+    for x, y in naive_pixels(tri):
+        here = interpolate(tri, uvq, x, y)
+        right, up = interpolate(tri, uvq, x + 1, y), interpolate(tri, uvq, x, y + 1)
+        uq, vq, q = here
+        u, v = uq / q, vq / q
+
+        def derivative(other: list[float], uq: float = uq, vq: float = vq, q: float = q,
+                       u: float = u, v: float = v) -> tuple[float, float]:
+            duq, dvq, dq = other[0] - uq, other[1] - vq, other[2] - q
+            return (duq - u * dq) / q, (dvq - v * dq) / q
+
+        (dudx, dvdx), (dudy, dvdy) = derivative(right), derivative(up)
+        rho2 = max((dudx * w) ** 2 + (dvdx * h) ** 2, (dudy * w) ** 2 + (dvdy * h) ** 2)
+        texel = naive_sample(levels, u, v, rho2)
+        light = shade(interpolate(tri, per_vertex, x, y))
+        out[(x, y)] = [texel[c] / 255 * light[c] + light[3 + c] for c in range(3)]
+    return out

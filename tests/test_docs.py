@@ -74,7 +74,7 @@ def test_every_picture_exists_and_the_folder_stays_small() -> None:
 def test_every_drawing_command_has_a_picture_in_the_reference() -> None:
     text = (DOCS / "mdl.md").read_text(encoding="utf-8")
     for command in ("line", "circle", "hermite", "bezier", "qbezier", "box", "sphere",
-                    "torus", "cylinder", "cone", "pyramid", "mesh"):
+                    "torus", "cylinder", "cone", "pyramid", "mesh", "texture"):
         section = text.split(f"\n### {command}\n", 1)
         assert len(section) == 2, f"no section for {command}"
         body = section[1].split("\n### ", 1)[0]

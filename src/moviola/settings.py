@@ -27,6 +27,11 @@ MIN_STEPS = 3
 STILL_FORMATS = (".png", ".ppm", ".gif", ".jpg", ".jpeg", ".bmp", ".tga", ".webp")
 DEFAULT_STILL_SUFFIX = ".png"
 MESH_FORMATS = (".obj", ".stl", ".ply", ".off")
+# Texture images (``texture FILE``, an OBJ material's ``map_Kd``), by suffix; what decodes
+# them is ``geometry.textures.DECODERS``. An OBJ's material libraries (``mtllib``).
+TEXTURE_FORMATS = (".png", ".jpg", ".jpeg", ".ppm", ".pgm", ".pbm", ".pnm", ".gif", ".bmp",
+                   ".tga", ".webp")
+MATERIAL_FORMATS = (".mtl",)
 # Animations: the format names of ``--format`` and the suffix of the file each writes
 # (``frames``: only the frame files, no animation file).
 ANIMATION_SUFFIX = {"gif": ".gif", "apng": ".png", "webp": ".webp", "mp4": ".mp4"}

@@ -68,7 +68,7 @@ def test_every_node_is_made_by_some_command() -> None:
 def test_counts_of_numbers_come_from_the_syntax() -> None:
     assert SIGNATURES["constants"].counts == (9, 12)
     assert SIGNATURES["sphere"].counts == (4,)
-    assert SIGNATURES["texture"].counts == ()
+    assert SIGNATURES["texture"].counts == (12,)
     assert SIGNATURES["mesh"].counts == (0,)
     for cmd in TABLE:
         numbers = sum(a.count for a in args_of(cmd.syntax) if a.kind == "NUMBER")

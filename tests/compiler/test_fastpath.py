@@ -130,13 +130,13 @@ def test_after_the_lines_lark_parses_the_fast_path_goes_on(monkeypatch: pytest.M
     def not_to_the_end(*args: object) -> None:
         raise AssertionError("Lark parsed to the end")
 
-    text = ("box 0 0 0 1 1 1\ntexture 1 k\nframes 9 vary k 0 8 0 1 ease_in\nmesh :a.obj\n"
+    text = ("box 0 0 0 1 1 1\npush /* odd */ pop\nframes 9 vary k 0 8 0 1 ease_in\nmesh :a.obj\n"
             "sphere 0 0 0 5 // the fast path again\n")
     alone = lark_alone(text, "f.mdl")
     monkeypatch.setattr(parser, "_lark_from", not_to_the_end)
     parsed = parser.parse_all(text, "f.mdl")
     assert [type(c).__name__ for c in parsed.script.commands] == [
-        "Shape", "NoEffect", "Frames", "Vary", "Mesh", "Shape"]
+        "Shape", "Push", "Pop", "Frames", "Vary", "Mesh", "Shape"]
     assert parsed == alone
     assert parsed.script.commands[-1].span == parser.Span("f.mdl", 5, 1, 5, 7)
 

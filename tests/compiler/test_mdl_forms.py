@@ -45,7 +45,7 @@ FORMS: list[tuple[str, type]] = [
     ("save out/face.png", nodes.Save), ("save face", nodes.Save), ("display", nodes.Display),
     ("screen 640 480", nodes.Screen), ("camera 0 0 500 0 0 0", nodes.Camera),
     ("focal 300", nodes.Focal), ("generate_rayfiles", nodes.Rayfiles), ("web", nodes.NoEffect),
-    ("texture", nodes.NoEffect), ("texture wood 1 2 .5 grain", nodes.NoEffect),
+    ("texture wall.png 0 0 0 1 0 0 1 1 0 0 1 0", nodes.Texture),
     ("ident", nodes.Ident), ("apply", nodes.Apply), ("clear", nodes.Clear),
 ]
 

@@ -144,7 +144,7 @@ class Analyzer:
             frames=scene.frames or 1, basename=basename, knobs=table,
             lights=tuple(scene.lights) or (ops.DEFAULT_LIGHT,), ambient=scene.ambient,
             camera=camera, rayfiles=scene.rayfiles, source_path=None, warnings=tuple(ordered),
-            legacy=self.legacy)
+            legacy=self.legacy, read_from=self.places.read_from())
 
     # -- resolution helpers --------------------------------------------------------------------
     def material(self, name: nodes.Name | None) -> ops.Material:
@@ -233,7 +233,18 @@ class Analyzer:
         if note is not None:
             self.diagnostics.append(note)
         if path is not None:
-            self.drawing(ops.Mesh(material, path, coords, c.span), c.span)
+            self.drawing(ops.Mesh(material, path, coords, c.span,
+                                  file_materials=c.material is None), c.span)
+
+    def _texture(self, c: nodes.Texture) -> None:
+        path, note = self.places.find_image(c.path, c.path_span)
+        if note is not None:
+            self.diagnostics.append(note)
+        n = c.corners
+        corners = ((n[0], n[1], n[2]), (n[3], n[4], n[5]), (n[6], n[7], n[8]),
+                   (n[9], n[10], n[11]))
+        if path is not None:
+            self.drawing(ops.Texture(path, corners, c.span), c.span)
 
     def _curve(self, c: nodes.Circle | nodes.Hermite | nodes.Bezier | nodes.QBezier) -> None:
         op: ops.Op

@@ -177,8 +177,11 @@ TABLE: tuple[Command, ...] = (
             "generate_rayfiles", "also write each frame as a POV-Ray scene"),
     Command("web", "", nodes.NoEffect, "_no_effect", _NO_NUMBERS, "web",
             "accepted, no effect"),
-    Command("texture", "args:ANY", nodes.NoEffect, "_no_effect", _NO_NUMBERS,
-            "texture [names and numbers]", "accepted, no effect"),
+    Command("texture", "path:FILENAME corners:NUMBER*12", nodes.Texture, "_texture",
+            "x0 y0 z0 x1 y1 z1 x2 y2 z2 x3 y3 z3",
+            "texture file x0 y0 z0 x1 y1 z1 x2 y2 z2 x3 y3 z3",
+            "an image on the quadrilateral of four corners (its bottom-left at the first)",
+            "an image file"),
 )
 
 BY_NAME: dict[str, Command] = {c.name: c for c in TABLE}

@@ -8,7 +8,7 @@ name) with its separators (blanks and line comments); and which token texts Lark
 differently (a keyword where a name may stand, a number where a name may stand), so it never
 takes them.
 Output: the commands of the script up to the first unusual one (an error, an unknown command,
-``mesh``, ``texture``, an easing of two words or one it does not know, ``quit``, a block
+``mesh``, an easing of two words or one it does not know, ``quit``, a block
 comment, a name that is a reserved word, a number out of range), the very nodes ``builder``
 makes from Lark's tree, and where the Lark parser must take over: it parses the rest and
 gives every diagnostic

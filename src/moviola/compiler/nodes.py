@@ -116,6 +116,16 @@ class Mesh(Record):
     span: Span
 
 
+@dataclass(frozen=True, slots=True, eq=False, repr=False)
+class Texture(Record):
+    """``texture file x0 y0 z0 x1 y1 z1 x2 y2 z2 x3 y3 z3``: the image and its four corners."""
+
+    path: str
+    path_span: Span
+    corners: tuple[float, ...]
+    span: Span
+
+
 # --- curves ----------------------------------------------------------------------------------
 
 
@@ -327,7 +337,7 @@ class Rayfiles(Record):
 
 @dataclass(frozen=True, slots=True, eq=False, repr=False)
 class NoEffect(Record):
-    """``web``, ``texture …``: accepted, warned about, not executed."""
+    """``web``: accepted, warned about, not executed."""
 
     command: str
     span: Span
@@ -361,7 +371,7 @@ class Clear(Record):
 
 Command = (
     Push | Pop | Move | Scale | Rotate | SaveCoordSystem
-    | Shape | Line | Mesh
+    | Shape | Line | Mesh | Texture
     | Circle | Hermite | Bezier | QBezier
     | Light | Ambient | Constants | Finish | Shading
     | Frames | Basename | Vary | SetKnob | SetKnobs | SaveKnobs | Tween
@@ -369,7 +379,7 @@ Command = (
     | Ident | Apply | Clear
 )
 
-DRAWING = (Shape, Line, Mesh,
+DRAWING = (Shape, Line, Mesh, Texture,
            Circle, Hermite, Bezier, QBezier)
 
 

@@ -1,14 +1,15 @@
-"""Where a script's files are found and written: the mesh lookup, the output names a script
-may write, and the limits the analyzer enforces.
+"""Where a script's files are found and written: the mesh and image lookup, the output names a
+script may write, and the limits the analyzer enforces.
 
 Input: the script's folder, the current folder, the ``--mesh-path`` folders, a ``mesh :FILE``
-name as written.
-Knows: MDL's lookup (MDL.md, Leniency): a name with no extension gets ``.obj``; a relative path
-is tried in the script's folder, the current folder, their subfolders ``obj``, ``objs``,
+or ``texture FILE`` name as written.
+Knows: MDL's lookup (MDL.md, Leniency): a mesh name with no extension gets ``.obj``; a relative
+path is tried in the script's folder, the current folder, their subfolders ``obj``, ``objs``,
 ``models``, ``meshes``, ``mesh`` (where students keep their models), then the ``--mesh-path``
 folders, and the first existing file wins; failing that, a file whose name differs only in
-case (with a warning). Unless ``--allow-anywhere``, a place that resolves outside the folders a
-script may read (through ``..``, an absolute path or a symbolic link) is not tried at all, so
+case (with a warning). A texture's image is found the same way (MDL.md, Textures). Unless
+``--allow-anywhere``, a place that resolves outside the folders a script may read
+(``read_from``; through ``..``, an absolute path or a symbolic link) is not tried at all, so
 what a script is told never depends on what exists outside them.
 An output name (``save``, ``basename``) may not leave the output folder on its face (MDL.md;
 links are checked when the files are made), hold a NUL or a part longer than file systems
@@ -28,8 +29,10 @@ from pathlib import Path
 from moviola import settings
 from moviola.compiler.builder import short
 from moviola.diagnostics import Diagnostic, Severity, Span
+from moviola.program import ops
 
 MESH_EXTENSIONS = settings.MESH_FORMATS
+IMAGE_EXTENSIONS = settings.TEXTURE_FORMATS
 MESH_SUBFOLDERS = ("obj", "objs", "models", "meshes", "mesh")
 _NAME_MAX = 255  # bytes of one file name on Linux, macOS and Windows file systems
 _ADDED = 32  # room for what Moviola adds: a frame number, '.png', the temporary file's parts
@@ -60,10 +63,18 @@ class Places:
         path = Path(written)
         if not path.suffix:
             path = path.with_name(path.name + ".obj") if path.name else path
-        if path.suffix.lower() not in MESH_EXTENSIONS:
-            return None, Diagnostic(Severity.ERROR, f"unsupported mesh file type "
-                                    f"'{path.suffix}'", span,
-                                    "mesh files are " + ", ".join(MESH_EXTENSIONS))
+        return self._find(path, written, span, "mesh", MESH_EXTENSIONS)
+
+    def find_image(self, written: str, span: Span) -> tuple[str | None, Diagnostic | None]:
+        """The existing image a ``texture FILE`` means, as ``find_mesh`` finds meshes."""
+        return self._find(Path(written), written, span, "image", IMAGE_EXTENSIONS)
+
+    def _find(self, path: Path, written: str, span: Span, what: str,
+              extensions: tuple[str, ...]) -> tuple[str | None, Diagnostic | None]:
+        if path.suffix.lower() not in extensions:
+            shown = f"'{path.suffix}'" if path.suffix else "(no extension)"
+            return None, Diagnostic(Severity.ERROR, f"unsupported {what} file type {shown}",
+                                    span, f"{what} files are " + ", ".join(extensions))
         if path.is_absolute():
             candidates = [path]
         else:
@@ -71,20 +82,27 @@ class Places:
         # Decided before anything is looked up, so that the answer is the same whether or not
         # a file exists there.
         readable = [p for p in candidates if self.allow_anywhere or self._resolves_inside(p)]
-        found, note = self._first(readable, written, span)
-        if found is not None and self._may_read(found):
+        found, note = self._first(readable, written, span, what)
+        if found is not None and ops.readable(found, self.read_from()):
             return str(found), note
         if found is not None or len(readable) < len(candidates):
             return None, Diagnostic(
-                Severity.ERROR, f"mesh file '{written}' is outside the folders a script may "
-                "read", span, "scripts read meshes from their own folder, the current folder "
+                Severity.ERROR, f"{what} file '{written}' is outside the folders a script may "
+                "read", span, "scripts read files from their own folder, the current folder "
                 "and --mesh-path folders; --allow-anywhere lifts this")
         tried = ", ".join(str(p) for p in readable)
-        return None, Diagnostic(Severity.ERROR, f"mesh file '{written}' not found", span,
+        return None, Diagnostic(Severity.ERROR, f"{what} file '{written}' not found", span,
                                 f"tried: {tried}")
 
+    def read_from(self) -> tuple[str, ...] | None:
+        """The folders a script's files may be read from (None: anywhere)."""
+        if self.allow_anywhere:
+            return None
+        return tuple(str(b) for b in (self.script_dir, self.cwd, *self.mesh_path)
+                     if b is not None)
+
     @staticmethod
-    def _first(candidates: list[Path], written: str, span: Span
+    def _first(candidates: list[Path], written: str, span: Span, what: str
                ) -> tuple[Path | None, Diagnostic | None]:
         """The first candidate that is a file (resolved); failing that, the first whose name
         matches but for case, with a warning."""
@@ -95,9 +113,18 @@ class Places:
             other = _other_case(candidate)
             if other is not None:
                 return other.resolve(), Diagnostic(
-                    Severity.WARNING, f"mesh file '{written}' found as '{other.name}' (the case "
-                    "of the name differs)", span, f"write :{other.name}")
+                    Severity.WARNING, f"{what} file '{written}' found as '{other.name}' (the "
+                    "case of the name differs)", span,
+                    f"write :{other.name}" if what == "mesh" else f"write {other.name}")
         return None, None
+
+    def _resolves_inside(self, place: Path) -> bool:
+        """Whether ``place``, its links resolved as far as they exist, is in a folder a script
+        may read (a name no file system takes is let through: it is found nowhere)."""
+        try:
+            return ops.readable(os.path.realpath(place), self.read_from())
+        except (OSError, ValueError):
+            return True
 
     def leaving(self, written: str, command: str, span: Span) -> Diagnostic | None:
         """The error when an output path leaves the output folder on its face, unless
@@ -108,20 +135,6 @@ class Places:
             Severity.ERROR, f"{command} '{short(written)}' would write outside the output "
             "folder", span, "output paths are relative to the output folder (-o) and stay "
             "inside it; --allow-anywhere lifts this")
-
-    def _resolves_inside(self, place: Path) -> bool:
-        """Whether ``place``, its links resolved as far as they exist, is in a folder a script
-        may read (a name no file system takes is let through: it is found nowhere)."""
-        try:
-            return self._may_read(Path(os.path.realpath(place)))
-        except (OSError, ValueError):
-            return True
-
-    def _may_read(self, found: Path) -> bool:
-        """Inside the script's folder, the current folder or a ``--mesh-path`` folder (links
-        resolved), or anywhere with ``--allow-anywhere``."""
-        roots = [b for b in (self.script_dir, self.cwd, *self.mesh_path) if b is not None]
-        return self.allow_anywhere or any(found.is_relative_to(r.resolve()) for r in roots)
 
 
 def _is_file(path: Path) -> bool:
