@@ -35,6 +35,7 @@ from moviola.settings import (
     DEFAULT_WIDTH,
     MESH_FORMATS,
     MIN_STEPS,
+    TEXTURE_FORMATS,
     Limits,
 )
 
@@ -285,6 +286,20 @@ class Scene:
             raise ValueError(f"mesh file {str(file)!r} not found")
         self._append(ops.Mesh(self._material(material), str(file.resolve()),
                               self._coords(coords)))
+
+    def texture(self, path: str | Path, p0: object, p1: object, p2: object, p3: object
+                ) -> None:
+        """The image ``path`` on the quadrilateral of four corners (x, y, z): its bottom-left
+        at ``p0``, bottom-right at ``p1``, top-right at ``p2``, top-left at ``p3`` (MDL
+        ``texture FILE x0 y0 z0 … x3 y3 z3``); lit with ka = kd = the image's colour."""
+        file = Path(path)
+        if file.suffix.lower() not in TEXTURE_FORMATS:
+            raise ValueError(f"unsupported image file type {file.suffix!r}; use one of "
+                             + ", ".join(TEXTURE_FORMATS))
+        if not file.is_file():
+            raise ValueError(f"image file {str(file)!r} not found")
+        p = tuple(_triple(c, f"texture corner {i}") for i, c in enumerate((p0, p1, p2, p3)))
+        self._append(ops.Texture(str(file.resolve()), (p[0], p[1], p[2], p[3])))
 
     # --- lines and curves (white) -------------------------------------------------------------
 

@@ -3,15 +3,15 @@
 Input: a ``Program``, ``RenderSettings`` and the render's ``Assets``; frame files on disk.
 Knows: everything that determines a frame's pixels and files — every op with its fields (not
 its source position), the values of the knobs the ops read at that frame, the digests of the
-files it draws from (``Assets``), the canvas size, the lights, ambient light and camera, the
-legacy flag, every render setting but those that cannot change a frame's pixels
-(``UNSEEN_SETTINGS``: a new setting is in the key unless it is named there), the engine's version
-(``moviola.__version__`` and ``RENDER_EPOCH``, raised whenever the same inputs would give
-other pixels). The key is stored in the frame's own PNG, as a ``tEXt`` chunk before the
-pixels (``moviola-key``), written by the same atomic rename: no manifest can disagree with
-the files, a rerun checks each frame on its own (no index to rewrite per frame, nothing to
-lock when cluster workers write to a shared folder), and the chunks' CRCs tell an intact file
-from a damaged one without decoding it.
+files it draws from (``Assets``: a mesh's covers its materials' files, an image's its bytes),
+the canvas size, the lights, ambient light and camera, the legacy flag, every render setting
+but those that cannot change a frame's pixels (``UNSEEN_SETTINGS``: a new setting is in the key
+unless it is named there), the engine's version (``moviola.__version__`` and ``RENDER_EPOCH``,
+raised whenever the same inputs would give other pixels). The key is stored in the frame's own
+PNG, as a ``tEXt`` chunk before the pixels (``moviola-key``), written by the same atomic
+rename: no manifest can disagree with the files, a rerun checks each frame on its own (no index
+to rewrite per frame, nothing to lock when cluster workers write to a shared folder), and the
+chunks' CRCs tell an intact file from a damaged one without decoding it.
 Output: ``frame_keys`` (one hex key per frame), ``with_key`` (PNG bytes carrying a key),
 ``stored_key`` (the key of an intact frame file of a given size, else None),
 ``current_frames`` (the frames whose files on disk are current); for the animation file,
@@ -100,7 +100,7 @@ def program_digest(program: ops.Program, settings: RenderSettings, assets: Asset
            if f.name not in UNSEEN_SETTINGS])
     for op in program.ops:
         feed(op)
-        if isinstance(op, ops.Mesh):
+        if isinstance(op, ops.Mesh | ops.Texture):
             feed(assets[op.path].digest)
     return digest
 
