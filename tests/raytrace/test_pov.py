@@ -203,3 +203,41 @@ def test_format_pov_on_a_still_writes_the_scene_beside_its_save(tmp_path: Path) 
     assert "warning" not in run.stderr.lower() + run.stdout.lower()
     assert (tmp_path / "out" / "pics" / "ball.pov").read_text().startswith("#version 3.7;")
     assert (tmp_path / "out" / "pics" / "ball.png").is_file()
+
+
+TEXTURED = """
+screen 160 120
+{camera}
+shading raytrace
+push move 80 60 0 rotate x -20 rotate y 25
+texture q.png -50.3 -40.2 0 40.7 -40.2 0 40.7 45.1 0 -50.3 45.1 0
+pop
+generate_rayfiles
+save frame.png
+"""
+
+
+@pytest.mark.parametrize("camera", ["", "camera 60 80 300 80 60 0"])
+def test_povray_renders_the_exported_texture_as_moviola_traces_it(camera: str,
+                                                                  tmp_path: Path) -> None:
+    """The quad's mesh2 has its uv_vectors and uv_indices, its texture an image_map with
+    uv_mapping of the image written beside the scene; POV-Ray's picture is Moviola's within
+    2 per channel on at least 99% of the pixels (the image is magnified: POV-Ray has no mip
+    levels)."""
+    from textured import quadrants
+
+    quadrants(tmp_path / "q.png")
+    ours = moviola.render_source(TEXTURED.format(camera=camera), tmp_path,
+                                 mesh_path=[tmp_path])
+    pov = tmp_path / "frame.pov"
+    text = pov.read_text()
+    for word in ("uv_vectors", "uv_indices", "uv_mapping", "image_map"):
+        assert word in text
+    image = re.search(r'png "([^"]+)"', text)
+    assert image and (tmp_path / image.group(1)) in ours.written
+    theirs, log = _povray(pov, 160, 120)
+    assert not re.search(r"warning:|possible (parse )?error", log, re.IGNORECASE), log
+    diff = np.abs(ours.image.astype(int) - theirs.astype(int)).max(axis=2)
+    drawn = ours.image.any(axis=2) | theirs.any(axis=2)
+    assert drawn.sum() > 4000
+    assert (diff[drawn] <= 2).mean() >= 0.99, (diff[drawn] <= 2).mean()
