@@ -293,3 +293,16 @@ def test_limits_reach_the_texture_loader(tmp_path: Path) -> None:
     with pytest.raises(moviola.CompileError, match="64x64, more than the limit of 1000"):
         moviola.render_source("screen 20 20\ntexture q.png 0 0 0 9 0 0 9 9 0 0 9 0\n",
                               mesh_path=[tmp_path], limits=Limits(max_pixels=1000))
+
+
+def test_the_tutorials_texture_step_draws_its_picture() -> None:
+    """docs/tutorial.md's step 12 is a script and the picture under it: that picture is what
+    the script draws (as the docs render it: 40 steps)."""
+    text = (ROOT / "docs" / "tutorial.md").read_text(encoding="utf-8")
+    step = text.split("## 12. Pictures on surfaces", 1)[1]
+    script = step.split("```mdl\n", 1)[1].split("```", 1)[0]
+    image = moviola.render_source(script, mesh_path=[ROOT], steps=40).image
+    with Image.open(ROOT / "docs" / "images" / "tut_12_textures.png") as im:
+        shown = np.asarray(im.convert("RGB"))
+    differ = np.abs(image.astype(int) - shown.astype(int)).max(axis=2) > 2
+    assert differ.mean() <= 0.001

@@ -32,6 +32,8 @@ MESH_FORMATS = (".obj", ".stl", ".ply", ".off")
 TEXTURE_FORMATS = (".png", ".jpg", ".jpeg", ".ppm", ".pgm", ".pbm", ".pnm", ".gif", ".bmp",
                    ".tga", ".webp")
 MATERIAL_FORMATS = (".mtl",)
+# What a playground page may upload for its scripts to draw from.
+UPLOAD_FORMATS = (*MESH_FORMATS, *MATERIAL_FORMATS, *TEXTURE_FORMATS)
 # Animations: the format names of ``--format`` and the suffix of the file each writes
 # (``frames``: only the frame files, no animation file).
 ANIMATION_SUFFIX = {"gif": ".gif", "apng": ".png", "webp": ".webp", "mp4": ".mp4"}

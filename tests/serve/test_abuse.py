@@ -22,6 +22,7 @@ from websockets.sync.client import connect
 
 from serve.client import TIMEOUT, edit, errors, open_page
 from serve.server import REPO, Server, descendants
+from textured import textured_model
 
 STILL = "screen 60 40\nbox 10 30 0 20 20 10\n"
 # A white box on black: its pixels are known without a renderer.
@@ -172,6 +173,21 @@ def test_meshes_come_from_the_models_folder_and_the_page_uploads(server: Server)
     r = httpx.post(f"{server.url}/api/pages/{page}/uploads/late.obj", content=body)
     assert r.status_code == 403  # the page is closed: its folder is gone
     assert not (server.tmp / "evil.obj").exists()
+
+
+def test_images_and_material_libraries_upload_for_textures(server: Server, tmp_path: Path
+                                                           ) -> None:
+    textured_model(tmp_path)
+    with open_page(server.ws) as (ws, hello):
+        page = hello["page"]
+        for name in ("model.obj", "model.mtl", "quads.png"):
+            r = httpx.post(f"{server.url}/api/pages/{page}/uploads/{name}",
+                           content=(tmp_path / name).read_bytes())
+            assert r.status_code == 200, (name, r.text)
+        reply = edit(ws, 1, "texture quads.png 0 0 0 99 0 0 99 99 0 0 99 0\nmesh :model.obj\n")
+        assert reply["ok"], reply
+        r = httpx.post(f"{server.url}/api/pages/{page}/uploads/run.sh", content=b"#!/bin/sh")
+        assert r.status_code == 400 and ".png" in r.text
 
 
 def test_a_100_mb_body_is_refused_and_the_server_stays_up(server: Server) -> None:

@@ -4,7 +4,7 @@ Input: HTTP requests and websocket messages from the playground page.
 Knows: the routes: ``/`` the page (with ``?script=``, its first picture drawn by the server
 into the HTML, so that a page loaded to be shot shows it at once), ``/static/`` its bundle,
 ``/api/examples`` the example scripts, ``/ws`` a page's session (edits in, renders out),
-``/api/pages/{id}/uploads/{name}`` a mesh upload, ``/api/pages/{id}/frames/{name}`` a large
+``/api/pages/{id}/uploads/{name}`` a mesh or image upload, ``/api/pages/{id}/frames/{name}`` a large
 result's frames, ``/api/pages/{id}/download.gif|mp4`` an animation file; the host names it
 answers to (``hosts``); the tokens every route but the bundle asks for when set (query
 ``token=`` or ``Authorization: Bearer``); the size caps of bodies and messages; that a
@@ -220,7 +220,8 @@ async def example(request: Request) -> Response:
 
 
 async def upload(request: Request) -> Response:
-    """A mesh file for this page's scripts, saved in the page's folder under its plain name."""
+    """A mesh file, material library or image for this page's scripts, saved in the page's
+    folder under its plain name."""
     page = _page(request)
     if page is None:
         return _denied()

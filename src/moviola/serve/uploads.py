@@ -1,8 +1,10 @@
-"""A mesh upload to one page of ``moviola serve``: checked, reserved, streamed to disk.
+"""An upload to one page of ``moviola serve`` (a mesh, an OBJ's material library, an image):
+checked, reserved, streamed to disk.
 
 Input: the upload's request (its body as it streams in), the page and the name it is for.
 Knows: that a name must be a plain file name (no folder part, no leading dot, no control
-character or NUL, at most 255 bytes) with a mesh suffix, one of at most ``max_uploads``
+character or NUL, at most 255 bytes) with a suffix of ``settings.UPLOAD_FORMATS``, one of at
+most ``max_uploads``
 (uploading a name again replaces it); that the bytes a body may bring are
 reserved against the page's quota before the first one is read (its Content-Length, or all
 the room left), so uploads at once cannot together pass the quota; that the body goes to a
@@ -34,8 +36,9 @@ def name_problem(name: str) -> str | None:
             or any(ord(c) < 32 or ord(c) == 127 for c in name)
             or len(name.encode("utf-8", "surrogatepass")) > _NAME_MAX):
         return f"'{bounded(name)}' is not a plain file name"
-    if Path(name).suffix.lower() not in settings.MESH_FORMATS:
-        return "mesh files are " + ", ".join(settings.MESH_FORMATS)
+    if Path(name).suffix.lower() not in settings.UPLOAD_FORMATS:
+        return ("uploads are mesh files, material libraries and images: "
+                + ", ".join(settings.UPLOAD_FORMATS))
     return None
 
 
