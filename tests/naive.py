@@ -422,7 +422,7 @@ def naive_textured(tri: Sequence[Point], uvq: Sequence[Point], levels: Sequence[
     centre u = (u q) / q from the linearly interpolated (u q, v q, q); its derivatives along
     x and y by the quotient rule on the planes of u q, v q and q (exact: they are linear);
     the footprint rho2 = the larger squared length of d(u w, v h) along x or along y;
-    ``shade`` turns the interpolated ``per_vertex`` values into (A, S); colour = t / 255 A + S.
+    ``shade`` turns the interpolated ``per_vertex`` values into (A, S); colour = t A / 255 + S.
     """
     w, h = len(levels[0][0]), len(levels[0])
     out = {}
@@ -441,5 +441,5 @@ def naive_textured(tri: Sequence[Point], uvq: Sequence[Point], levels: Sequence[
         rho2 = max((dudx * w) ** 2 + (dvdx * h) ** 2, (dudy * w) ** 2 + (dvdy * h) ** 2)
         texel = naive_sample(levels, u, v, rho2)
         light = shade(interpolate(tri, per_vertex, x, y))
-        out[(x, y)] = [texel[c] / 255 * light[c] + light[3 + c] for c in range(3)]
+        out[(x, y)] = [texel[c] * light[c] / 255 + light[3 + c] for c in range(3)]
     return out

@@ -23,8 +23,8 @@ SCENE = scene_of([50.0, 40.0, 30.0], [[0.0, 0.0, 1.0], [0.6, 0.0, 0.8]],
 SPECULAR = np.array([0.5, 0.4, 0.3, 4.0])
 UNLIT = scene_of([0.0, 0.0, 0.0], [], [])
 
-coordinate = st.floats(-4, W + 4, allow_nan=False)
-height = st.floats(-4, H + 4, allow_nan=False)
+coordinate = st.floats(-4, W + 4, allow_subnormal=False)  # naive_pixels' edge formula
+height = st.floats(-4, H + 4, allow_subnormal=False)  # divides by differences of these
 point = st.tuples(coordinate, height, st.floats(-5, 5))
 uv = st.floats(-3, 3)
 weight = st.floats(0.25, 4)

@@ -7,8 +7,8 @@ file's contents decide, not its name, and no other Pillow plugin runs); that an 
 is in its header, so one over the limit is refused before its pixels are decoded; that an
 animated image gives its first frame and texels are RGB bytes (alpha dropped, 16-bit grey
 scaled down); the mip pyramid: level 0 is the image, each next level half the size of the one
-before (rounded up, so down to 1 x 1), each of its texels the mean of 2 x 2 texels above
-(rounded; an odd edge borrows the first row or column, as repeat wrap would).
+before (rounded up, so down to 1 x 1), each of its texels the rounded mean of 2 x 2 texels
+above (at an odd edge, of those there are).
 The sampling itself (bilinear within a level, trilinear between two, repeat wrap, v = 0 the
 image's bottom row) is the kernels' (``render/_kernels/texels.pxd``).
 Output: ``Texture`` (its digest and its pyramid as arrays), ``Skin`` and ``Paint``;
@@ -81,10 +81,16 @@ class Skin:
 
 
 def pyramid(image: np.ndarray, digest: str) -> Texture:
-    """The ``Texture`` of ``image (h, w, 3) uint8`` (row 0 the top row)."""
+    """The ``Texture`` of ``image (h, w, 3) uint8`` (row 0 the top row): each level Pillow's
+    ``reduce(2)`` of the one before (a texel the rounded mean of a 2 x 2 block, at an odd edge
+    of the texels the block holds), in C."""
+    from PIL import Image
+
     levels = [np.ascontiguousarray(image, dtype=np.uint8)]
-    while levels[-1].shape[0] > 1 or levels[-1].shape[1] > 1:
-        levels.append(_half(levels[-1]))
+    picture = Image.fromarray(levels[0], "RGB")
+    while picture.size != (1, 1):
+        picture = picture.reduce(2)
+        levels.append(np.asarray(picture, dtype=np.uint8))
     table = np.zeros((len(levels), 3), dtype=np.int64)
     offset = 0
     for k, level in enumerate(levels):
@@ -94,20 +100,6 @@ def pyramid(image: np.ndarray, digest: str) -> Texture:
     texels.flags.writeable = False
     table.flags.writeable = False
     return Texture(digest, texels, table)
-
-
-def _half(level: np.ndarray) -> np.ndarray:
-    """The next mip level: each texel the rounded mean of a 2 x 2 block (a side of 1 stays)."""
-    sums = level.astype(np.uint16)
-    for axis in (1, 0):
-        if sums.shape[axis] == 1:
-            sums = sums * 2
-            continue
-        if sums.shape[axis] % 2:
-            sums = np.concatenate([sums, sums.take([0], axis=axis)], axis=axis)
-        pairs = sums.take(range(0, sums.shape[axis], 2), axis=axis)
-        sums = pairs + sums.take(range(1, sums.shape[axis], 2), axis=axis)
-    return ((sums + 2) // 4).astype(np.uint8)
 
 
 def decode(path: Path | str, data: bytes, max_pixels: int) -> np.ndarray:

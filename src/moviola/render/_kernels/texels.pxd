@@ -19,24 +19,34 @@ The contract (``tests/naive.py`` has its slow twin):
 Colours come out as doubles in 0-255.
 """
 
-from libc.math cimport floor, isfinite, log2
+from libc.math cimport fabs, floor, isfinite, log2
 from libc.stdint cimport int64_t, uint8_t
+
+
+cdef inline double _floor(double v) noexcept nogil:
+    """floor(v) for |v| < 2**62, by truncation (a few instructions, where libm's floor is a
+    call): the same number."""
+    cdef int64_t i = <int64_t>v
+    return <double>(i - 1) if <double>i > v else <double>i
 
 
 cdef inline double _wrapped(double u) noexcept nogil:
     """u modulo 1, in [0, 1] (1 only by rounding: the texel index wraps); NaN or inf: 0."""
+    if fabs(u) < 4e18:
+        return u - _floor(u)
     if not isfinite(u):
         return 0.0
     return u - floor(u)
 
 
-cdef inline void _bilinear(const uint8_t* texels, const int64_t* level, double u, double v,
+cdef inline void _bilinear(const uint8_t* texels, const int64_t* level, double uf, double vf,
                            double* out) noexcept nogil:
-    """The bilinear sample of one level at (u, v) into ``out[0:3]``."""
+    """The bilinear sample of one level at (u, v) already wrapped (``_wrapped``) into
+    ``out[0:3]``."""
     cdef int64_t offset = level[0], w = level[1], h = level[2]
-    cdef double x = _wrapped(u) * <double>w - 0.5
-    cdef double y = (1.0 - _wrapped(v)) * <double>h - 0.5
-    cdef double x0 = floor(x), y0 = floor(y)
+    cdef double x = uf * <double>w - 0.5
+    cdef double y = (1.0 - vf) * <double>h - 0.5
+    cdef double x0 = _floor(x), y0 = _floor(y)
     cdef double fx = x - x0, fy = y - y0
     cdef double w00 = (1.0 - fx) * (1.0 - fy), w10 = fx * (1.0 - fy)
     cdef double w01 = (1.0 - fx) * fy, w11 = fx * fy
@@ -64,19 +74,20 @@ cdef inline void _sample(const uint8_t* texels, const int64_t* levels, int64_t c
     cdef double lam, f
     cdef double a[3]
     cdef double b[3]
+    cdef double uf = _wrapped(u), vf = _wrapped(v)
     cdef int64_t k
     cdef int c
     if count <= 1 or not rho2 > 1.0:
-        _bilinear(texels, levels, u, v, out)
+        _bilinear(texels, levels, uf, vf, out)
         return
     lam = 0.5 * log2(rho2)
     if lam >= <double>(count - 1):
-        _bilinear(texels, levels + 3 * (count - 1), u, v, out)
+        _bilinear(texels, levels + 3 * (count - 1), uf, vf, out)
         return
     k = <int64_t>floor(lam)
     f = lam - <double>k
-    _bilinear(texels, levels + 3 * k, u, v, a)
-    _bilinear(texels, levels + 3 * (k + 1), u, v, b)
+    _bilinear(texels, levels + 3 * k, uf, vf, a)
+    _bilinear(texels, levels + 3 * (k + 1), uf, vf, b)
     for c in range(3):
         out[c] = (1.0 - f) * a[c] + f * b[c]
 

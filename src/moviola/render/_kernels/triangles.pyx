@@ -19,7 +19,7 @@ Textured pixels: each vertex carries (u q, v q, q) with q = 1 / depth in a persp
 u = (u q) / q is the perspective-correct coordinate, and its derivatives along x and y
 (d u = (d(u q) - u d q) / q) give the sample's footprint for the mip level (``texels.pxd``).
 The texel t (0-255) is the surface's colour: ka = kd = t / 255, so a pixel is
-``t / 255 * A + S`` per channel, with A = ambient + sum of C max(N.L, 0) and
+``t A (1 / 255) + S`` per channel (1 / 255 the double nearest it), with A = ambient + sum of C max(N.L, 0) and
 S = sum of C ks max(R.V, 0)^E (``lighting.light_terms``), A and S interpolated from the
 vertices (flat, Gouraud) or taken per pixel from the interpolated normal (Phong).
 """
@@ -261,6 +261,9 @@ cdef inline void _light_terms(double nx, double ny, double nz, const double[::1]
             out[3 + c] = out[3 + c] + lights[k, 3 + c] * specular[c] * spec
 
 
+cdef double _INV255 = 1.0 / 255.0  # the double nearest 1/255
+
+
 cdef struct Image:
     # A texture (``texels.pxd``): its texels, its levels (offset, width, height) and how many.
     const uint8_t* texels
@@ -318,8 +321,8 @@ cdef inline int64_t _fill_textured(uint8_t[:, :, ::1] color, double[:, ::1] zbuf
                 else:
                     for k in range(6):
                         light[k] = a[3 + k]
-                for c in range(3):
-                    color[row, i, c] = _byte(tex[c] / 255.0 * light[c] + light[3 + c])
+                for c in range(3):  # t / 255 A + S, the division a multiplication by 1/255
+                    color[row, i, c] = _byte(tex[c] * light[c] * _INV255 + light[3 + c])
                 written += 1
     return written
 
