@@ -16,7 +16,7 @@ from __future__ import annotations
 import functools
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -164,8 +164,7 @@ class Interpreter:
                                       skin)
 
     def _texture(self, op: ops.Texture, state: FrameState) -> None:
-        texture = self.assets[op.path].texture
-        assert texture is not None, "preflight loads every texture's image"
+        texture = cast(textures.Texture, self.assets[op.path].texture)  # preflight loaded it
         corners_world = transforms.apply(state.stack.top, np.array(op.corners))
         self._target(state).draw_mesh(corners_world, textures.QUAD_FACES, ops.DEFAULT_MATERIAL,
                                       state.shading, textures.quad_skin(texture))
@@ -183,9 +182,7 @@ class Interpreter:
     def _object_mesh(self, op: ops.Solid | ops.Mesh) -> solids.TriMesh:
         """The solid of ``op`` in object space (before the stack top is applied)."""
         if isinstance(op, ops.Mesh):
-            mesh = self.assets[op.path].mesh
-            assert mesh is not None, "preflight loads every mesh file"
-            return mesh
+            return cast(solids.TriMesh, self.assets[op.path].mesh)  # preflight loaded it
         return solid_mesh(op, self.steps)
 
 
