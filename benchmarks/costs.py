@@ -47,11 +47,12 @@ pop
 
 def script(lines: int, one_line: bool = False, odd: bool = False) -> str:
     """About ``lines`` lines of mixed commands (or the same commands on one line; or with a
-    line every 100 the fast path leaves to Lark: ``texture``, ``mesh``, a two-word easing)."""
+    line every 100 the fast path leaves to Lark: a block comment, ``mesh``, a two-word
+    easing)."""
     body = HEADER + BLOCK * max(1, lines // BLOCK.count("\n"))
     if odd:
         rows = body.split("\n")
-        unusual = ("texture 1 2 k", "mesh :tri.obj", "vary k 0 9 0 1 sine inout")
+        unusual = ("/* odd */ scale 1 1 1", "mesh :tri.obj", "vary k 0 9 0 1 sine inout")
         scales = [i for i, row in enumerate(rows) if row == "scale 1 1 1"]
         for n, i in enumerate(scales[::7]):  # one in 7 blocks of 14 lines
             rows[i] = unusual[n % 3]
