@@ -1,7 +1,7 @@
 """The engine, animation pass 3: a program's frames, rendered on worker threads, as they come.
 
-Input: a compiled ``Program``, ``RenderSettings`` and the render's ``Assets`` (its mesh files,
-loaded by their contents).
+Input: a compiled ``Program``, ``RenderSettings`` and the render's ``Assets`` (its mesh and
+image files, loaded by their contents).
 Knows: that a frame is a pure function of (program, assets, frame index): fresh canvas, stack
 and z-buffer each time. So frames can render on all cores (or a Dask cluster:
 ``moviola.cluster``) and give byte-identical output. It knows nothing of files: what is

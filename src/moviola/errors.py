@@ -5,8 +5,8 @@ Output: ``MoviolaError`` (exported as ``moviola.MoviolaError``), ``RenderError``
 ``MissingExtra`` (an optional part whose packages are not installed, with the one way to say
 how to install them: ``install_hint``).
 The others derive from it where they are raised: ``CompileError`` (diagnostics), ``MeshError``
-(geometry.meshes), ``StackError`` (geometry.transforms), ``NamingError`` (output.naming),
-``EscapeError`` (output.files).
+(geometry.meshes), ``TextureError`` (geometry.textures), ``StackError``
+(geometry.transforms), ``NamingError`` (output.naming), ``EscapeError`` (output.files).
 """
 
 from __future__ import annotations
