@@ -247,3 +247,17 @@ def test_nothing_is_written_outside_the_temporary_folders(server: Server) -> Non
     assert files_under(server.cwd) == set()
     # Only the pages' root and the fork server's socket folder.
     assert all(p.name.startswith(("moviola-serve-", "pymp-")) for p in server.tmp.iterdir())
+
+
+def test_a_models_missing_library_is_a_warning_naming_the_uploads(server: Server,
+                                                                 tmp_path: Path) -> None:
+    textured_model(tmp_path)
+    with open_page(server.ws) as (ws, hello):
+        r = httpx.post(f"{server.url}/api/pages/{hello['page']}/uploads/model.obj",
+                       content=(tmp_path / "model.obj").read_bytes())
+        assert r.status_code == 200, r.text
+        reply = edit(ws, 1, "mesh :model.obj\n")
+        assert reply["ok"], reply
+        notes = [d["message"] for d in reply["diagnostics"] if d["severity"] == "warning"]
+        assert any("material library 'model.mtl' not found in uploads" in n for n in notes)
+        assert not any(str(server.tmp) in n for n in notes), notes

@@ -157,7 +157,8 @@ def run(job: Job) -> dict[str, Any]:
         return {"ok": False, "diagnostics": [diagnostic_json(d, names) for d in err.diagnostics]}
     except (MeshError, ValueError, OSError) as exc:  # a mesh file that does not load
         return error(as_the_page_knows(str(exc), names))
-    warnings = [diagnostic_json(d, names) for d in program.warnings]
+    warnings = [diagnostic_json(d, names)
+                for d in (*program.warnings, *preflight.asset_notes(program, assets))]
     if job.kind == "preview":
         return _preview(program, images, warnings, settings.fps)
     if job.kind == "picture":
