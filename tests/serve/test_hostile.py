@@ -207,7 +207,7 @@ def test_an_upload_streams_to_disk_and_a_cut_one_leaves_nothing(server: Server,
     ("a%0Ab.obj", "not a plain file name"),
     ("a%7Fb.obj", "not a plain file name"),
     ("x" * 300 + ".obj", "not a plain file name"),
-    ("evil.sh", "mesh files are"),
+    ("evil.sh", "uploads are mesh files, material libraries and images"),
 ])
 def test_bad_upload_names_get_400_and_their_reason(server: Server, name: str, said: str,
                                                    quiet_log: None) -> None:

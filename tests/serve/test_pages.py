@@ -220,7 +220,7 @@ def test_the_hosts_served(host: str, origin: str | None, refused: str | None) ->
 @pytest.mark.parametrize(("name", "problem"), [
     ("tet.obj", None), ("T e t.STL", None), ("a\x00b.obj", "plain file name"),
     ("a/b.obj", "plain file name"), (".hidden.obj", "plain file name"),
-    ("x" * 252 + ".obj", "plain file name"), ("ok.sh", "mesh files are"), ("", "plain")])
+    ("x" * 252 + ".obj", "plain file name"), ("ok.sh", "uploads are mesh files"), ("", "plain")])
 def test_upload_names(name: str, problem: str | None) -> None:
     said = name_problem(name)
     assert (said is None) if problem is None else (said is not None and problem in said)
