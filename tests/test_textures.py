@@ -306,3 +306,20 @@ def test_the_tutorials_texture_step_draws_its_picture() -> None:
         shown = np.asarray(im.convert("RGB"))
     differ = np.abs(image.astype(int) - shown.astype(int)).max(axis=2) > 2
     assert differ.mean() <= 0.001
+
+
+def test_an_outside_library_is_refused_alike_whether_or_not_it_exists(tmp_path: Path) -> None:
+    """No oracle: a library named outside the script's folders gets the same warning whether
+    a file is there or not."""
+    inside = tmp_path / "inside"
+    inside.mkdir()
+    said = []
+    for exists in (True, False):
+        textured_model(inside, library="../lib.mtl")
+        (inside / "model.mtl").rename(tmp_path / "lib.mtl")
+        if not exists:
+            (tmp_path / "lib.mtl").unlink()
+        script = inside / "s.mdl"
+        script.write_text("mesh :model.obj\n")
+        said.append([w.message for w in moviola.render_file(script).warnings])
+    assert said[0] == said[1] and "outside the folders" in said[0][0]

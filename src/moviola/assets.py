@@ -149,15 +149,27 @@ class Loader:
         there), if it may be read; else None and a note."""
         name = written.replace("\\", "/")
         candidates = [folder / name, folder / Path(name).name]
-        found = next((c for c in candidates if _is_file(c)), None)
-        if found is None:
-            notes.append(f"{what} '{written}' not found in {folder}: drawn without it")
-            return None
-        if not ops.readable(found, self.read_from):
+        # Which places may be read is decided before any is looked at: what the note says
+        # never depends on what exists outside those folders.
+        readable = [c for c in candidates if _readable(c, self.read_from)]
+        found = next((c for c in readable if _is_file(c)), None)
+        if found is not None:
+            return found.resolve()
+        if len(readable) < len(candidates):
             notes.append(f"{what} '{written}' is outside the folders a script may read: "
                          "drawn without it (--allow-anywhere lifts this)")
-            return None
-        return found.resolve()
+        else:
+            notes.append(f"{what} '{written}' not found in {folder}: drawn without it")
+        return None
+
+
+def _readable(place: Path, folders: tuple[str, ...] | None) -> bool:
+    """Whether ``place``, its links resolved as far as they exist, may be read (a name no
+    file system takes is let through: it is found nowhere)."""
+    try:
+        return ops.readable(place, folders)
+    except (OSError, ValueError):
+        return True
 
 
 def _is_file(path: Path) -> bool:
