@@ -221,23 +221,22 @@ save frame.png
 def test_povray_renders_the_exported_texture_as_moviola_traces_it(camera: str,
                                                                   tmp_path: Path) -> None:
     """The quad's mesh2 has its uv_vectors and uv_indices, its texture an image_map with
-    uv_mapping of the image written beside the scene; POV-Ray's picture is Moviola's within
-    2 per channel on at least 99% of the pixels (the image is magnified: POV-Ray has no mip
-    levels)."""
+    uv_mapping of the image written beside the scene; POV-Ray's picture (its INI file, no
+    flag) is Moviola's within 2 per channel on at least 99% of the pixels (the image is
+    magnified: POV-Ray has no mip levels)."""
     from textured import quadrants
 
     quadrants(tmp_path / "q.png")
     ours = moviola.render_source(TEXTURED.format(camera=camera), tmp_path,
                                  mesh_path=[tmp_path])
-    pov = tmp_path / "frame.pov"
-    text = pov.read_text()
+    text = (tmp_path / "frame.pov").read_text()
     for word in ("uv_vectors", "uv_indices", "uv_mapping", "image_map"):
         assert word in text
     image = re.search(r'png "([^"]+)"', text)
     assert image and (tmp_path / image.group(1)) in ours.written
-    theirs, log = _povray(pov, 160, 120)
-    assert not re.search(r"warning:|possible (parse )?error", log, re.IGNORECASE), log
-    diff = np.abs(ours.image.astype(int) - theirs.astype(int)).max(axis=2)
+    _povray("frame.ini", cwd=tmp_path)
+    theirs = _picture(tmp_path / "frame-povray.png")
     drawn = ours.image.any(axis=2) | theirs.any(axis=2)
     assert drawn.sum() > 4000
-    assert (diff[drawn] <= 2).mean() >= 0.99, (diff[drawn] <= 2).mean()
+    assert _within_2(ours.image, theirs) >= 0.99, _within_2(ours.image, theirs)
+    assert _within_2(ours.image[drawn][None], theirs[drawn][None]) >= 0.99  # on the quad too
