@@ -197,7 +197,7 @@ def test_every_setting_is_in_the_keys_unless_it_is_named_unseen() -> None:
     settings = RenderSettings(steps=8)
     base = _keys(program, settings)
     changed = {"steps": 9, "size": (31, 30), "scale": 2.0, "aa": 2, "max_depth": 2,
-               "background": (1, 2, 3), "transparent": True}
+               "background": (1, 2, 3), "transparent": True, "view": "depth"}
     assert set(changed) == names - keys.UNSEEN_SETTINGS
     for name, value in changed.items():
         assert set(_keys(program, replace(settings, **{name: value}))).isdisjoint(base), name

@@ -77,8 +77,14 @@ def draw(program: ops.Program, index: int, knobs: dict[str, float], settings: Re
         canvas.clear()
     view = view_of(program, width, height)
     lights = lights_of(program)
-    renderer = renderer_for(program, canvas, view, lights, settings)
-    interpreter = Interpreter(renderer, settings.steps, assets)
+    if settings.view is None:
+        renderer = renderer_for(program, canvas, view, lights, settings)
+        interpreter = Interpreter(renderer, settings.steps, assets)
+    else:  # a stage of the pipeline instead of the picture
+        from moviola.teach.views import view_renderer
+
+        renderer = viewer = view_renderer(settings.view, canvas, view, lights)
+        interpreter = Interpreter(renderer, settings.steps, assets, on_op=viewer.at)
     # Overflow to inf/NaN is expected from hostile transforms: such primitives are counted
     # and skipped, so NumPy's warnings would only be noise.
     with np.errstate(all="ignore"):

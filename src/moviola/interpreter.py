@@ -8,7 +8,9 @@ becomes world-space geometry (generate in object space, multiply by the stack to
 file's skin unless a constants name was given). A legacy
 program (the earlier assignments' one global matrix) sends transforms and shapes to a
 ``Picture`` instead, which draws its list at ``save``/``display`` and at the end.
-Output: calls on the renderer, and the list of outputs (save/display) the frame asked for.
+Output: calls on the renderer, and the list of outputs (save/display) the frame asked for;
+given ``on_op``, it is called with each op and the frame's state before the op runs (what a
+pipeline view or a pick needs to know of the op that draws: ``moviola.teach``).
 """
 
 from __future__ import annotations
@@ -52,9 +54,10 @@ class FrameState:
 class Interpreter:
     """Executes ops against a renderer. One instance may run many frames (state is per call)."""
 
-    def __init__(self, renderer: Renderer, steps: int, assets: Mapping[str, Asset] | None = None
-                 ) -> None:
+    def __init__(self, renderer: Renderer, steps: int, assets: Mapping[str, Asset] | None = None,
+                 on_op: Callable[[ops.Op, FrameState], None] | None = None) -> None:
         self.renderer = renderer
+        self.on_op = on_op
         self.steps = steps
         self.assets = {} if assets is None else assets
         self._dispatch: dict[type, Callable[[Any, FrameState], None]] = {
@@ -82,8 +85,14 @@ class Interpreter:
 
     def run(self, program: ops.Program, knobs: dict[str, float]) -> list[OutputRequest]:
         state = FrameState(knobs=knobs, picture=Picture() if program.legacy else None)
-        for op in program.ops:
-            self._dispatch[type(op)](op, state)
+        on_op = self.on_op
+        if on_op is None:  # the loop of every render: nothing more in it
+            for op in program.ops:
+                self._dispatch[type(op)](op, state)
+        else:
+            for op in program.ops:
+                on_op(op, state)
+                self._dispatch[type(op)](op, state)
         if state.picture is not None:  # the frame's image is the list as it ends
             state.picture.draw_on(self.renderer)
         return state.outputs

@@ -40,6 +40,9 @@ ANIMATION_SUFFIX = {"gif": ".gif", "apng": ".png", "webp": ".webp", "mp4": ".mp4
 # ``pov``: the frame files, each frame also as a POV-Ray scene (``anim/NAME000.pov``).
 ANIMATION_FORMATS = (*ANIMATION_SUFFIX, "frames", "pov")
 DEFAULT_ANIMATION_FORMAT = "gif"
+# Pipeline views (``--view``, ``view=``): a stage of the pipeline drawn instead of the picture;
+# what each shows is ``moviola.teach.views``'.
+VIEWS = ("depth", "normals", "culling", "edges", "lines")
 
 
 @dataclass(frozen=True)
@@ -101,6 +104,7 @@ class RenderSettings:
     output_name: str | None = None
     background: tuple[int, int, int] = (0, 0, 0)  # the canvas is cleared to it (--background)
     transparent: bool = False  # the background has alpha 0 where the format has alpha
+    view: str | None = None  # one of VIEWS: that stage of the pipeline instead of the picture
 
     @property
     def write_root(self) -> Path | None:
@@ -116,6 +120,8 @@ class RenderSettings:
                 isinstance(c, int) and 0 <= c <= 255 for c in self.background):
             raise ValueError(f"background must be three whole numbers 0 to 255, got "
                              f"{self.background!r}")
+        if self.view is not None and self.view not in VIEWS:
+            raise ValueError(f"unknown view {self.view!r}; use one of " + ", ".join(VIEWS))
         if self.format not in ANIMATION_FORMATS:
             raise ValueError(f"unknown animation format {self.format!r}; use one of "
                              + ", ".join(ANIMATION_FORMATS))

@@ -18,7 +18,7 @@ the one indexed fill of its shading model (back faces are culled inside the kern
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -116,11 +116,13 @@ FILLS: dict[ShadingMode, Fill] = {"wireframe": _wireframe, "flat": _flat,
 
 
 class Rasterizer:
-    """Draws each call at once (the course's immediate mode) on ``canvas``."""
+    """Draws each call at once (the course's immediate mode) on ``canvas``; ``fills`` draws
+    each shading mode (a pipeline view, ``moviola.teach.views``, brings its own)."""
 
     def __init__(self, canvas: Canvas, view: camera.View, scene: lighting.LightingScene,
-                 samples: int = 1) -> None:
+                 samples: int = 1, fills: Mapping[ShadingMode, Fill] = FILLS) -> None:
         self.canvas = canvas
+        self.fills = fills
         self.view = view
         self.scene = scene
         # Sub-pixels per pixel side: the canvas is that much larger, screen x and y are
@@ -146,7 +148,8 @@ class Rasterizer:
         if self.samples > 1:
             mesh = ViewMesh(self._stretch(mesh.screen), mesh.view, mesh.faces, mesh.source_view,
                             mesh.source_faces, mesh.clip)
-        self.dropped += FILLS[shading](self.canvas, mesh, self.scene, material, self.counts)
+        self.dropped += self.fills[shading](self.canvas, mesh, self.scene, material,
+                                            self.counts)
 
     def _painted(self, vertices_view: np.ndarray, faces: np.ndarray, material: Material,
                  shading: ShadingMode, skin: Skin) -> None:
