@@ -6,7 +6,8 @@ output folder is given, and then an animation's frames are read back from them w
 for, not held); the keywords for a part of an animation (``frames=``, ``frame=``) and a
 cluster (``cluster=``, ``shared_dir=``).
 Output: a ``Rendering`` — the frames as ``(H, W, 3) uint8`` arrays, what was written, and the
-warnings; it shows itself inline in a notebook (a still as PNG, an animation as an animated image).
+warnings; it shows itself inline in a notebook (a still as PNG, an animation as an animated
+image); ``pick`` says what drew a pixel (``moviola.teach.picking``).
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -26,6 +28,9 @@ from moviola.output import naming
 from moviola.program.ops import Program
 from moviola.settings import DEFAULT_FPS, QUALITY, Limits, RenderSettings
 from moviola.stats import RenderStats
+
+if TYPE_CHECKING:
+    from moviola.teach.picking import Pick
 
 
 @dataclass(repr=False)
@@ -44,6 +49,28 @@ class Rendering:
     reused: list[int] = field(default_factory=list)  # frames current on disk, not rendered
     notes: list[str] = field(default_factory=list)  # e.g. why no animation file was written
     stats: RenderStats = field(default_factory=RenderStats)  # what was drawn, the times
+    # What a pick draws again: (program, settings, assets, source text); nothing else is kept.
+    pick_from: tuple[Program, RenderSettings, Any, str | None] | None = field(
+        default=None, repr=False)
+    _picker: Any = field(default=None, repr=False, init=False)
+
+    def pick(self, x: int, y: int, frame: int | None = None) -> Pick | None:
+        """What drew pixel (``x``, ``y``) — ``x`` the column, ``y`` the row from the top, as
+        ``image[y, x]`` — of frame ``frame`` (default: the last, a still's only one): the
+        command, its source line, the depth, the normal it was shaded with, the colour and
+        the coordinate system in force (``moviola.teach.picking.Pick``); None where nothing
+        was drawn. The frame is drawn once more, at the first pick in it."""
+        from moviola.teach.picking import Picker
+
+        if self.pick_from is None:
+            raise ValueError("this rendering holds no program to pick in")
+        if frame is not None and frame not in self.indices:
+            raise ValueError(f"frame {frame} is not one of this rendering's frames")
+        k = len(self.frames) - 1 if frame is None else self.indices.index(frame)
+        if self._picker is None:
+            self._picker = Picker(*self.pick_from)
+        picked: Pick | None = self._picker.pick(self.indices[k], self.frames[k], x, y)
+        return picked
 
     @property
     def image(self) -> np.ndarray:
@@ -146,12 +173,13 @@ def _settings(output_dir: str | Path | None, **options: object) -> RenderSetting
 
 def render_program(program: Program, output_dir: str | Path | None = None, *,
                    cluster: object | None = None, shared_dir: str | Path | None = None,
-                   **options: object) -> Rendering:
+                   source: str | None = None, **options: object) -> Rendering:
     """Render a compiled program. Options are ``RenderSettings`` fields (steps, size, fps,
     force, …), ``quality="low"|"medium"|"high"`` (a preset of size, steps and samples),
     ``frames=range(a, b)`` or ``frame=n``. ``cluster``: a Dask scheduler's address,
     ``"local:N"`` or a ``distributed.Client`` (needs an output folder); ``shared_dir``: the
-    output folder as the cluster's workers see it."""
+    output folder as the cluster's workers see it; ``source``: the script's text, which picks
+    quote (read from ``program.source_path`` when not given)."""
     from moviola import job, preflight
     from moviola.display import Displayer
     from moviola.output import caveats
@@ -175,7 +203,8 @@ def render_program(program: Program, output_dir: str | Path | None = None, *,
     seconds = time.perf_counter() - started
     return Rendering(result.frames, result.written, (*program.warnings, *notes), settings.fps,
                      result.dropped, seconds, result.indices, result.reused, result.notes,
-                     RenderStats(tuple(result.stats.values()), 0.0, seconds))
+                     RenderStats(tuple(result.stats.values()), 0.0, seconds),
+                     (program, settings, assets, source))
 
 
 def _compiled_in(rendering: Rendering, seconds: float) -> Rendering:
@@ -204,7 +233,7 @@ def render_source(text: str, output_dir: str | Path | None = None, *,
                              max_pixels=limits.max_pixels)
     compiled = time.perf_counter() - started
     return _compiled_in(render_program(program, output_dir, allow_anywhere=allow_anywhere,
-                                       **options), compiled)  # type: ignore[arg-type]
+                                       source=text, **options), compiled)  # type: ignore[arg-type]
 
 
 def render_file(path: str | Path, output_dir: str | Path | None = None, *,
