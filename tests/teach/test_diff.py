@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from PIL import Image
@@ -57,6 +57,7 @@ def _naive_shares(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
 pictures = arrays(np.uint8, (6, 7, 3), elements=st.sampled_from([0, 0, 0, 1, 3, 100, 255]))
 
 
+@settings(max_examples=60)  # the twin is slow: 42 pixels, each with its neighbours, in Python
 @given(pictures, pictures)
 def test_the_measures_are_the_readmes(a: np.ndarray, b: np.ndarray) -> None:
     found = diff.compare(a, b)
