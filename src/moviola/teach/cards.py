@@ -10,16 +10,16 @@ version) for a script that compiles, or the script's bytes and the names of the 
 folders its meshes are looked up in for one that does not; a card whose key is the stored
 one's is kept (a timed-out or out-of-memory card only under the same limits). A still
 becomes ``picture.png`` and a thumbnail ``thumb.png``; an animation ``picture.gif`` (its
-frames held as PNG bytes until the shared palette is known) and ``thumb.gif`` (at most
-``THUMB_FRAMES`` frames).
+frames held deflated, at zlib's fastest level, until the shared palette is known) and
+``thumb.gif`` (at most ``THUMB_FRAMES`` frames).
 Output: a ``Result``: the ``Card`` (what the site shows, as JSON) and its files' bytes.
 """
 
 from __future__ import annotations
 
 import hashlib
-import io
 import time
+import zlib
 from collections.abc import Callable, Iterator
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
@@ -219,33 +219,34 @@ def _render(program: Any, settings: RenderSettings, assets: Any, card: Card
         return {"picture.png": images.encode_png(image), "thumb.png": images.encode_png(thumb)}
     stride = -(-program.frames // THUMB_FRAMES)
     sample = set(images.palette_indices(program.frames))
-    pngs, thumbs, palette_frames = [], [], []
+    held, thumbs, palette_frames = [], [], []
     for index, image in enumerate(_frames(program, settings, assets)):
-        pngs.append(images.encode_png(image))
+        held.append(zlib.compress(image.tobytes(), 1))
         if index % stride == 0:
             thumbs.append(_small(image))
         if index in sample:
             step = images.palette_step(len(sample), image.shape[1], image.shape[0])
             palette_frames.append(image[::step, ::step].copy())
-    height, width = _decoded(pngs[0]).shape[:2]
+    height, width = _size(program, settings)
     palette = images.palette_of(palette_frames)
     blocks, previous = [], None
-    for png in pngs:
-        image = _decoded(png)
+    for data in held:
+        image = np.frombuffer(zlib.decompress(data), np.uint8).reshape(height, width, 3)
         blocks.append(images.gif_frame(image, palette, settings.fps, previous))
         previous = image
-    card.frames, card.size = len(pngs), (width, height)
+    card.frames, card.size = len(held), (width, height)
     card.thumb_size = (thumbs[0].shape[1], thumbs[0].shape[0])
     card.picture, card.thumb = "picture.gif", "thumb.gif"
     return {"picture.gif": images.gif_file(blocks, palette, width, height),
             "thumb.gif": images.encode_animation(thumbs, "gif", settings.fps / stride)}
 
 
-def _decoded(png: bytes) -> np.ndarray:
-    from PIL import Image
+def _size(program: Any, settings: RenderSettings) -> tuple[int, int]:
+    """(height, width) of the program's frames."""
+    from moviola.engine import canvas_size
 
-    with Image.open(io.BytesIO(png)) as im:
-        return np.asarray(im.convert("RGB"))
+    width, height = canvas_size(program, settings)
+    return height, width
 
 
 def make_card_safely(job: CardJob, on_key: Callable[[str], None] = lambda key: None
