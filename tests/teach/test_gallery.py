@@ -63,6 +63,7 @@ def test_every_script_gets_a_card_and_a_rerun_keeps_them(tmp_path: Path) -> None
         "class/alice/scenes/cube.mdl": "ok", "class/bob/bad.mdl": "errors",
         "class/bob/own.mdl": "warnings"}
     assert "bad.mdl:1:1: error: sphere expects 4 numbers" in cards["class/bob/bad.mdl"].messages
+    assert cards["class/bob/bad.mdl"].headline.startswith("line 1: sphere expects 4 numbers")
     assert "unknown command 'tetra'" in cards["class/bob/own.mdl"].messages
     assert (first.made, first.kept) == (5, 0)
     robot, anim = cards["class/alice/robot.mdl"], cards["class/alice/anim.mdl"]
@@ -101,6 +102,8 @@ def test_a_failed_mesh_lookup_is_tried_again_once_the_mesh_is_there(tmp_path: Pa
     first = gallery.make([tmp_path / "class"], site, BUDGET)
     assert first.cards[0].status == "errors" and "mesh file 'ship' not found" in \
         first.cards[0].messages
+    assert "tried: ship.obj, obj/ship.obj, objs/ship.obj" in first.cards[0].messages  # in the repo
+    assert str(tmp_path) not in first.cards[0].messages
     assert gallery.make([tmp_path / "class"], site, BUDGET).kept == 1
     (folder / "meshes").mkdir()
     (folder / "meshes" / "ship.obj").write_text(CUBE)

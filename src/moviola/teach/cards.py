@@ -67,6 +67,7 @@ class Card:
     name: str
     status: str  # ok, warnings, errors, failed, timeout, memory, crashed
     messages: str = ""  # diagnostics as the terminal shows them
+    headline: str = ""  # the first error in one line, for a card with no picture
     seconds: float = 0.0  # compile and render
     frames: int = 0
     size: tuple[int, int] = (0, 0)  # of the picture
@@ -83,7 +84,8 @@ class Card:
 
     @staticmethod
     def of_json(data: dict[str, Any]) -> Card:
-        data = dict(data)
+        """The card of ``as_json``'s data (fields it does not know are left out)."""
+        data = {k: v for k, v in data.items() if k in Card.__dataclass_fields__}
         data["size"], data["thumb_size"] = tuple(data["size"]), tuple(data["thumb_size"])
         data["budget"] = tuple(data["budget"])
         return Card(**data)
@@ -173,19 +175,34 @@ def make_card(job: CardJob, on_key: Callable[[str], None] = lambda key: None) ->
         if _current(job, card.key):
             return Result(Card.of_json(job.stored or {}), kept=True)
         messages = render_all(err.diagnostics, {job.script: text, **err.sources})
-        return Result(replace(card, status="errors", messages=messages.replace(
-            job.script, job.name), seconds=time.perf_counter() - started))
+        return Result(replace(card, status="errors", messages=_local(messages, job),
+                              headline=_headline(err.diagnostics),
+                              seconds=time.perf_counter() - started))
     card.key = success_key(keys.frame_keys(program, settings, assets), job.budget)
     on_key(card.key)
     if _current(job, card.key):
         return Result(Card.of_json(job.stored or {}), kept=True)
     if program.warnings:
         card.status = "warnings"
-        card.messages = render_all(program.warnings, {job.script: text}).replace(
-            job.script, job.name)
+        card.messages = _local(render_all(program.warnings, {job.script: text}), job)
     files = _render(program, settings, assets, card)
     card.seconds = time.perf_counter() - started
     return Result(card, files)
+
+
+def _local(messages: str, job: CardJob) -> str:
+    """``messages`` with the script named by its name and the files of its repository by
+    their paths in it (the class folder's own place is no news on a card)."""
+    messages = messages.replace(job.script, job.name)
+    return messages.replace(job.root.rstrip("/") + "/", "")
+
+
+def _headline(diagnostics: list[Any]) -> str:
+    """``line 3: sphere expects 4 numbers …``: the first error, in one line."""
+    first = next((d for d in diagnostics if d.is_error), None)
+    if first is None:
+        return ""
+    return (f"line {first.span.line}: " if first.span is not None else "") + first.message
 
 
 def _small(image: np.ndarray) -> np.ndarray:
@@ -267,10 +284,11 @@ def make_card_safely(job: CardJob, on_key: Callable[[str], None] = lambda key: N
         return make_card(job, hear)
     except MemoryError:
         card.key = heard[-1] if heard else None  # the same inputs, the same limits: kept
-        return Result(replace(card, status="memory", messages="the render needs more than "
-                              f"the {job.budget.memory_mib} MiB of memory a card may use"))
+        said = f"the render needs more than the {job.budget.memory_mib} MiB a card may use"
+        return Result(replace(card, status="memory", messages=said, headline=said))
     except MoviolaError as exc:
-        return Result(replace(card, messages=str(exc)))
+        return Result(replace(card, messages=_local(str(exc), job),
+                              headline=_local(str(exc), job)))
     except Exception as exc:  # a bug in Moviola: the card says so, the gallery goes on
-        return Result(replace(card, status="crashed",
-                              messages=f"internal error: {type(exc).__name__}: {exc}"))
+        said = f"internal error: {type(exc).__name__}: {exc}"
+        return Result(replace(card, status="crashed", messages=said, headline=said))

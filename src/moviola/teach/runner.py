@@ -81,8 +81,9 @@ def main() -> None:
 
 
 def _failed(job: CardJob, status: str, message: str, key: str | None) -> Result:
-    return Result(Card(job.slug, job.folder, job.name, status, message, job.budget.seconds,
-                       key=key, budget=(job.budget.seconds, job.budget.memory_mib)))
+    return Result(Card(job.slug, job.folder, job.name, status, message, message,
+                       job.budget.seconds, key=key,
+                       budget=(job.budget.seconds, job.budget.memory_mib)))
 
 
 class Worker:

@@ -39,7 +39,7 @@ main { display: grid; grid-template-columns: repeat(auto-fill, minmax(220px, 1fr
 .shot { display: flex; align-items: center; justify-content: center; height: 200px;
   background: #000; border-radius: 3px; overflow: hidden; }
 .shot img { max-width: 100%; max-height: 200px; image-rendering: auto; }
-.none { color: #f99; padding: 1em; text-align: center; }
+.none { color: #f99; padding: 1em; text-align: center; font-size: .9em; overflow-wrap: anywhere; }
 .card h2 { font-size: 1em; margin: .4em 0 0; overflow-wrap: anywhere; }
 .where, .meta { margin: 0; color: #667; font-size: .9em; overflow-wrap: anywhere; }
 details { margin-top: .3em; } summary { cursor: pointer; font-size: .9em; }
@@ -95,7 +95,8 @@ def _card(card: Card) -> str:
                 f'<img src="{base}{escape(card.thumb)}" width="{w}" height="{h}" '
                 f'loading="lazy" alt="{escape(card.name)}"></a>')
     else:
-        shot = f'<div class="shot"><p class="none">{escape(STATUS_TEXT[card.status])}</p></div>'
+        said = card.headline or STATUS_TEXT[card.status]
+        shot = f'<div class="shot"><p class="none">{escape(said)}</p></div>'
     frames = f"{card.frames} frame{'s' * (card.frames != 1)}"
     size = f" · {card.size[0]}×{card.size[1]}" if card.frames else ""
     meta = f"{STATUS_TEXT[card.status]} · {card.seconds:.2f} s" + (
