@@ -10,8 +10,8 @@ version) for a script that compiles, or the script's bytes and the names of the 
 folders its meshes are looked up in for one that does not; a card whose key is the stored
 one's is kept (a timed-out or out-of-memory card only under the same limits). A still
 becomes ``picture.png`` and a thumbnail ``thumb.png``; an animation ``picture.gif`` (its
-frames held deflated, at zlib's fastest level, until the shared palette is known) and
-``thumb.gif`` (at most ``THUMB_FRAMES`` frames).
+frames held deflated on a ``Reel`` until its shared palette is known) and ``thumb.gif`` (at
+most ``THUMB_FRAMES`` frames).
 Output: a ``Result``: the ``Card`` (what the site shows, as JSON) and its files' bytes.
 """
 
@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import hashlib
 import time
-import zlib
 from collections.abc import Callable, Iterator
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
@@ -28,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from moviola.settings import Limits, RenderSettings
+from moviola.teach.reels import Reel
 
 THUMB = 200  # pixels: the longer side of a thumbnail
 THUMB_FRAMES = 50  # an animation's thumbnail shows at most this many of its frames
@@ -235,35 +235,17 @@ def _render(program: Any, settings: RenderSettings, assets: Any, card: Card
         card.picture, card.thumb = "picture.png", "thumb.png"
         return {"picture.png": images.encode_png(image), "thumb.png": images.encode_png(thumb)}
     stride = -(-program.frames // THUMB_FRAMES)
-    sample = set(images.palette_indices(program.frames))
-    held, thumbs, palette_frames = [], [], []
+    reel, thumbs = Reel(), []
     for index, image in enumerate(_frames(program, settings, assets)):
-        held.append(zlib.compress(image.tobytes(), 1))
+        reel.add(image)
         if index % stride == 0:
             thumbs.append(_small(image))
-        if index in sample:
-            step = images.palette_step(len(sample), image.shape[1], image.shape[0])
-            palette_frames.append(image[::step, ::step].copy())
-    height, width = _size(program, settings)
-    palette = images.palette_of(palette_frames)
-    blocks, previous = [], None
-    for data in held:
-        image = np.frombuffer(zlib.decompress(data), np.uint8).reshape(height, width, 3)
-        blocks.append(images.gif_frame(image, palette, settings.fps, previous))
-        previous = image
-    card.frames, card.size = len(held), (width, height)
+    height, width = reel[0].shape[:2]
+    card.frames, card.size = len(reel), (width, height)
     card.thumb_size = (thumbs[0].shape[1], thumbs[0].shape[0])
     card.picture, card.thumb = "picture.gif", "thumb.gif"
-    return {"picture.gif": images.gif_file(blocks, palette, width, height),
+    return {"picture.gif": images.encode_animation(reel, "gif", settings.fps),
             "thumb.gif": images.encode_animation(thumbs, "gif", settings.fps / stride)}
-
-
-def _size(program: Any, settings: RenderSettings) -> tuple[int, int]:
-    """(height, width) of the program's frames."""
-    from moviola.engine import canvas_size
-
-    width, height = canvas_size(program, settings)
-    return height, width
 
 
 def make_card_safely(job: CardJob, on_key: Callable[[str], None] = lambda key: None
