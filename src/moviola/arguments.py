@@ -176,13 +176,102 @@ def _add_render_flags(render: argparse.ArgumentParser) -> None:
                         "size, 20 steps), medium (the script as written), high (twice the "
                         "size, 200 steps, 2x2 samples); --size and --steps override it")
     render.add_argument("--quiet", action="store_true", help="print only errors")
+    _add_view(render)
     render.add_argument("--stats", action="store_true",
                         help="print render statistics at the end: triangles, pixels, time "
                              "per stage (printed even with --quiet)")
     render.add_argument("--no-color", action="store_true", help=argparse.SUPPRESS)
 
 
-SUBCOMMANDS = ("render", "watch", "check", "tokens", "serve")
+SUBCOMMANDS = ("render", "watch", "check", "tokens", "serve", "steps", "diff", "gallery")
+
+
+def _add_view(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--view", choices=defaults.VIEWS,
+                        help="draw a stage of the pipeline instead of the picture: depth "
+                        "(the z-buffer, near bright), normals (as RGB), culling (back faces "
+                        "in magenta), edges (the triangles' edges over the picture), lines "
+                        "(a colour per source line, with a legend)")
+
+
+def _percent(text: str) -> float:
+    try:
+        value = float(text.rstrip("%"))
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"expected a percentage such as 0.5, got {text!r}"
+                                         ) from exc
+    if not 0 <= value <= 100:
+        raise argparse.ArgumentTypeError("must be between 0 and 100")
+    return value
+
+
+def _add_steps_flags(steps: argparse.ArgumentParser) -> None:
+    steps.add_argument("script", type=Path, help="the .mdl script")
+    steps.add_argument("-o", "--output", type=Path, default=Path("."), metavar="PATH",
+                       help="a folder (the animation is NAME_steps.gif in it; default: the "
+                       "current folder) or the animation's file: .gif, .png (APNG), .webp, "
+                       ".mp4")
+    steps.add_argument("--frame", type=_frame_number, metavar="N", dest="frame_range",
+                       help="for an animation: build frame N (default 0)")
+    steps.add_argument("--fps", type=_positive_float, default=defaults.STEPS_FPS,
+                       help=f"steps a second (default {defaults.STEPS_FPS:g})")
+    steps.add_argument("--size", type=_size, metavar="WxH", help="override the canvas size")
+    steps.add_argument("--steps", type=_steps,
+                       help=f"tessellation steps (default {defaults.DEFAULT_STEPS})")
+    _add_view(steps)
+    _add_mesh_path(steps)
+    _add_skip_unknown(steps)
+    steps.add_argument("--quiet", action="store_true", help="print only errors")
+    steps.add_argument("--no-color", action="store_true", help=argparse.SUPPRESS)
+
+
+def _add_diff_flags(diff: argparse.ArgumentParser) -> None:
+    diff.add_argument("pictures", type=Path, nargs="+", metavar="A",
+                      help="a picture (PNG, PPM, any image), an MDL script (rendered first) "
+                      "or a folder of them (a class: one line each)")
+    diff.add_argument("reference", type=Path, metavar="B",
+                      help="the reference: a picture or a script")
+    diff.add_argument("-o", "--output", type=Path, metavar="PATH",
+                      help="write the differences (red over a faded A) to this picture, or, "
+                      "for several, into this folder")
+    diff.add_argument("--tolerance", type=_percent, default=defaults.DIFF_TOLERANCE,
+                      metavar="PERCENT", help="the share of pixels each measure may miss "
+                      f"(default {defaults.DIFF_TOLERANCE:g}%%: the course's 99.5%%)")
+    diff.add_argument("--frame", type=_frame_number, metavar="N", dest="frame_range",
+                      help="for an animation script: compare frame N (default 0)")
+    _add_mesh_path(diff)
+    _add_skip_unknown(diff)
+    diff.add_argument("--no-color", action="store_true", help=argparse.SUPPRESS)
+
+
+def _add_gallery_flags(gallery: argparse.ArgumentParser) -> None:
+    gallery.add_argument("folders", type=Path, nargs="+", metavar="FOLDER",
+                         help="folders of MDL scripts (a class's repositories)")
+    gallery.add_argument("-o", "--output", type=Path, default=Path("gallery"), metavar="SITE",
+                         help="the site's folder (default: gallery); open SITE/index.html")
+    gallery.add_argument("--workers", type=_positive_int, metavar="N",
+                         help="scripts rendered at once (default: all cores)")
+    gallery.add_argument("--cluster", metavar="ADDRESS",
+                         help="render the scripts on a Dask cluster (tcp://host:8786 or "
+                         "local:N); its workers must see the folders at the same paths")
+    gallery.add_argument("--time-limit", type=_positive_float,
+                         default=defaults.GALLERY_SECONDS, metavar="SECONDS",
+                         help="a script still rendering after this long is stopped (default "
+                         f"{defaults.GALLERY_SECONDS:g})")
+    gallery.add_argument("--memory-mib", type=_positive_int,
+                         default=defaults.GALLERY_MEMORY_MIB, metavar="MIB",
+                         help="memory a script may use (default "
+                         f"{defaults.GALLERY_MEMORY_MIB})")
+    gallery.add_argument("--max-frames", type=_positive_int,
+                         default=defaults.GALLERY_MAX_FRAMES, metavar="N",
+                         help=f"refuse longer animations (default {defaults.GALLERY_MAX_FRAMES})")
+    gallery.add_argument("--steps", type=_steps, default=defaults.DEFAULT_STEPS,
+                         help=f"tessellation steps (default {defaults.DEFAULT_STEPS})")
+    gallery.add_argument("--playground", default=defaults.PLAYGROUND, metavar="URL",
+                         help="the playground the cards' links open (default "
+                         f"{defaults.PLAYGROUND})")
+    gallery.add_argument("--quiet", action="store_true", help="print only errors")
+    gallery.add_argument("--no-color", action="store_true", help=argparse.SUPPRESS)
 
 
 def _add_mesh_path(parser: argparse.ArgumentParser) -> None:
@@ -245,6 +334,18 @@ def build_parser(epilog: str, argv: Sequence[str] | None = None) -> argparse.Arg
         from moviola.serve import command  # the flags only: no web imports
 
         command.add_flags(serve)
+    steps = sub.add_parser("steps", help="the scene built up: an animation with one frame per "
+                           "drawing command", epilog=epilog)
+    if wanted("steps"):
+        _add_steps_flags(steps)
+    diff = sub.add_parser("diff", help="compare a picture (or a script's) with a reference, "
+                          "by the course's measures", epilog=epilog)
+    if wanted("diff"):
+        _add_diff_flags(diff)
+    gallery = sub.add_parser("gallery", help="a class's scripts as a static web page of "
+                             "pictures, warnings and errors", epilog=epilog)
+    if wanted("gallery"):
+        _add_gallery_flags(gallery)
     return parser
 
 
@@ -268,4 +369,4 @@ def settings_from(args: argparse.Namespace) -> RenderSettings:
         format=args.format or defaults.DEFAULT_ANIMATION_FORMAT, size=args.size,
         force=args.force, frame_range=args.frame_range, quiet=args.quiet,
         limits=limits, allow_anywhere=getattr(args, "allow_anywhere", False),
-        aa=args.aa or quality.samples, max_depth=args.max_depth)
+        aa=args.aa or quality.samples, max_depth=args.max_depth, view=args.view)

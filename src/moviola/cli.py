@@ -1,4 +1,4 @@
-"""The ``moviola`` command: render, check, tokens, watch, serve.
+"""The ``moviola`` command: render, check, tokens, watch, serve, steps, diff, gallery.
 
 Input: the command line.
 Knows: the subcommands and their flags, how diagnostics are shown, and every exit code (here, and
@@ -40,6 +40,7 @@ if typing.TYPE_CHECKING:
 
 # Exit codes (sysexits.h where one fits).
 EXIT_OK = 0
+EXIT_DIFFERENT = 1  # diff: a picture differs from its reference (as diff(1) and cmp(1))
 EXIT_USAGE = 2
 EXIT_DATAERR = 65  # the script (or a file it names) has errors
 EXIT_NOINPUT = 66  # the script file cannot be read
@@ -54,7 +55,8 @@ EPILOG = """exit codes: 0 ok, 2 bad command line (or an extra it needs, mp4, ser
 is not installed), 65 errors in the script, 66 script not readable, 69 cluster unavailable or
 a frame failed on it, 70 internal error, 71 out of memory, 73 output not writable,
 130 interrupted (Ctrl-C), 143 terminated (SIGTERM); watch and serve: 130 or 143 when
-stopped, as render; serve: 2 also when it cannot listen (its port is taken)"""
+stopped, as render; serve: 2 also when it cannot listen (its port is taken); diff: 0 the
+pictures match, 1 one differs, 2 one cannot be read or rendered, or the sizes differ"""
 
 
 _LONG = re.compile(rf"[^\s'…]{{{ECHO_LIMIT + 1},}}")  # a long path in a message
@@ -156,6 +158,8 @@ def _main(argv: Sequence[str] | None, sigterm: Sigterm) -> int:
             return cmd_check(args, console)
         if args.command == "serve":
             return cmd_serve(args, console)
+        if args.command in ("steps", "diff", "gallery"):
+            return cmd_teach(args, console)
         return cmd_tokens(args, console)
     except KeyboardInterrupt as stop:
         return _stopped(stop, sigterm, args.command, console)
@@ -223,6 +227,20 @@ def cmd_serve(args: argparse.Namespace, console: Console) -> int:
         console.error(problem)
         return EXIT_USAGE
     return EXIT_OK
+
+
+def cmd_teach(args: argparse.Namespace, console: Console) -> int:
+    """``steps``, ``diff`` and ``gallery`` (``moviola.teach.commands``), each ending's code."""
+    from moviola.teach import commands
+    from moviola.teach.commands import Ending
+
+    run = {"steps": commands.run_steps, "diff": commands.run_diff,
+           "gallery": commands.run_gallery}[args.command]
+    codes = {Ending.OK: EXIT_OK, Ending.DIFFERENT: EXIT_DIFFERENT, Ending.UNUSABLE: EXIT_USAGE,
+             Ending.USAGE: EXIT_USAGE, Ending.SCRIPT: EXIT_DATAERR,
+             Ending.NO_INPUT: EXIT_NOINPUT, Ending.CANNOT_WRITE: EXIT_CANTCREAT,
+             Ending.UNAVAILABLE: EXIT_UNAVAILABLE}
+    return codes[run(args, console)]
 
 
 def cmd_tokens(args: argparse.Namespace, console: Console) -> int:

@@ -43,6 +43,13 @@ DEFAULT_ANIMATION_FORMAT = "gif"
 # Pipeline views (``--view``, ``view=``): a stage of the pipeline drawn instead of the picture;
 # what each shows is ``moviola.teach.views``'.
 VIEWS = ("depth", "normals", "culling", "edges", "lines")
+STEPS_FPS = 2.0  # ``moviola steps``: a build-up shows two commands a second
+# ``moviola gallery``: what one card may take (each has a flag)
+GALLERY_SECONDS = 60.0
+GALLERY_MEMORY_MIB = 2048
+GALLERY_MAX_FRAMES = 1000
+DIFF_TOLERANCE = 0.5  # percent: the share of pixels either of diff's measures may miss
+PLAYGROUND = "http://localhost:8000/"  # where ``moviola serve`` listens by default
 
 
 @dataclass(frozen=True)

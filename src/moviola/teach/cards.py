@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from moviola import settings as defaults
 from moviola.settings import Limits, RenderSettings
 from moviola.teach.reels import Reel
 
@@ -40,10 +41,10 @@ MESH_SUBFOLDERS = ("obj", "objs", "models", "meshes", "mesh")  # MDL.md's mesh l
 class Budget:
     """What a card may take: seconds, memory, frames; and the tessellation steps."""
 
-    seconds: float = 60.0
-    memory_mib: int = 2048
-    max_frames: int = 1000
-    steps: int = 100
+    seconds: float = defaults.GALLERY_SECONDS
+    memory_mib: int = defaults.GALLERY_MEMORY_MIB
+    max_frames: int = defaults.GALLERY_MAX_FRAMES
+    steps: int = defaults.DEFAULT_STEPS
 
 
 @dataclass(frozen=True)

@@ -25,9 +25,10 @@ from pathlib import Path
 import numpy as np
 
 from moviola.errors import MoviolaError
+from moviola.settings import DIFF_TOLERANCE
 
 CHANNEL_TOLERANCE = 2
-DEFAULT_TOLERANCE = 0.005  # the share of pixels either measure may miss
+DEFAULT_TOLERANCE = DIFF_TOLERANCE / 100  # the share of pixels either measure may miss
 RED = np.array([255, 0, 0], dtype=np.uint8)
 SCRIPT_SUFFIXES = ("", ".mdl")  # anything else is read as an image
 
