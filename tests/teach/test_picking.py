@@ -144,3 +144,44 @@ def test_no_pick_asked_costs_nothing() -> None:
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True, timeout=120)
     assert out.stdout.split() == ["False", "None"]
+
+
+def _decoded(b64: str) -> np.ndarray:
+    import base64
+    import io
+
+    from PIL import Image
+
+    with Image.open(io.BytesIO(base64.b64decode(b64))) as im:
+        return np.asarray(im.convert("RGB"))
+
+
+def test_the_pick_maps_say_what_a_pick_says_at_every_pixel() -> None:
+    from moviola import preflight
+    from moviola.compiler import compile_source
+    from moviola.settings import RenderSettings
+    from moviola.teach import views
+    from moviola.teach.pickmaps import DEPTH_LEVELS, pick_maps
+
+    program = compile_source(SPHERE, "ball.mdl")
+    settings = RenderSettings(write_files=False)
+    maps = pick_maps(program, 0, settings, preflight.check(program, settings), SPHERE)
+    ids = views.decode_ids(_decoded(maps["ids"]))
+    depth = _decoded(maps["depth"])
+    normals = views.decode_normals(_decoded(maps["normals"]))
+    lo, hi = maps["depth_range"]
+    rendering = moviola.render_source(SPHERE, filename="ball.mdl")
+    for x, y in [(50, 50), (30, 30), (75, 60), (20, 5), (2, 50)]:
+        picked = rendering.pick(x, y)
+        k = int(ids[y, x])
+        if picked is None:
+            assert k == 0
+            continue
+        row = maps["commands"][k - 1]
+        assert (row["command"], row["line"], row["text"]) == (picked.command, picked.line,
+                                                              picked.text)
+        assert row["coords"] == picked.coords and row["matrix"] == picked.matrix.tolist()
+        z = lo + (int(depth[y, x, 0]) * 256 + int(depth[y, x, 1])) / DEPTH_LEVELS * (hi - lo)
+        assert z == pytest.approx(picked.depth, abs=(hi - lo) / DEPTH_LEVELS)
+        if picked.normal is not None:
+            assert row["normal"] and np.abs(normals[y, x] - picked.normal).max() < 0.02

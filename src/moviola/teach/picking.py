@@ -32,6 +32,7 @@ from moviola.render.canvas import Canvas
 from moviola.render.rasterizer import ViewMesh
 from moviola.settings import RenderSettings
 from moviola.teach import views
+from moviola.teach.excerpts import excerpts
 
 
 @dataclass(frozen=True, eq=False)
@@ -39,7 +40,8 @@ class Pick:
     """What drew pixel (``x``, ``y``) of frame ``frame``.
 
     ``line``/``column``: where the command is in ``file`` (None for a program made without a
-    source); ``text``: that source line, when the source is known; ``command``: its keyword;
+    source); ``text``: the command as written, when the source is known; ``command``: its
+    keyword;
     ``depth``: the pixel's z-buffer value (world z in the default view, larger is nearer;
     1 / distance from the eye with a camera); ``normal``: the unit normal it was shaded with,
     in view space (None for lines, curves and wireframes); ``color``: the pixel's colour in
@@ -118,18 +120,20 @@ def _coords(op: ops.Op, state: views.FrameState) -> tuple[str, np.ndarray]:
 @dataclass(frozen=True, eq=False)
 class PickFrame:
     """A frame drawn for picking: ``ids (H, W)`` (0: nothing), ``zbuf (H, W)``, the drawing
-    ops (id k is ``drawing[k - 1]``) and what each drew."""
+    ops (id k is ``drawing[k - 1]``), what each drew and its text (if the source is known)."""
 
     index: int
     ids: np.ndarray
     zbuf: np.ndarray
     drawing: list[ops.Op]
     drawn: dict[int, Drawn]
+    texts: dict[int, str] = field(default_factory=dict)  # by id
 
 
 def draw_for_picking(program: ops.Program, index: int, settings: RenderSettings,
-                     assets: Assets) -> PickFrame:
-    """Frame ``index`` drawn in the lines view, as ``engine.draw`` draws it."""
+                     assets: Assets, source: str | None = None) -> PickFrame:
+    """Frame ``index`` drawn in the lines view, as ``engine.draw`` draws it; ``source``: the
+    script's text, for the commands' texts."""
     width, height = engine.canvas_size(program, settings)
     canvas = Canvas(width, height, settings.background)
     recorder = Recorder(canvas, engine.view_of(program, width, height),
@@ -139,7 +143,13 @@ def draw_for_picking(program: ops.Program, index: int, settings: RenderSettings,
         interpreter.run(program, program.knobs.at(index))
         recorder.finish()
     assert recorder.ids is not None  # finish made them
-    return PickFrame(index, recorder.ids, canvas.zbuf, recorder.drawing, recorder.drawn)
+    texts: dict[int, str] = {}
+    if source is not None:
+        by_op = excerpts(source, program.ops)
+        place = {id(op): k for k, op in enumerate(program.ops)}
+        texts = {k: by_op[place[id(op)]] for k, op in enumerate(recorder.drawing, 1)
+                 if place.get(id(op)) in by_op}
+    return PickFrame(index, recorder.ids, canvas.zbuf, recorder.drawing, recorder.drawn, texts)
 
 
 def _triangle(mesh: ViewMesh, px: float, py: float, z: float
@@ -183,10 +193,9 @@ def _normal(drawn: Drawn, px: float, py: float, z: float) -> tuple[float, float,
     return (float(n[0]), float(n[1]), float(n[2]))
 
 
-def pick(frame: PickFrame, image: np.ndarray, x: int, y: int, source: str | None = None
-         ) -> Pick | None:
+def pick(frame: PickFrame, image: np.ndarray, x: int, y: int) -> Pick | None:
     """What drew pixel (``x``, ``y``) (``image[y, x]``) of ``frame``; ``image`` is the
-    frame's picture (its colours), ``source`` the script's text, if known."""
+    frame's picture (its colours)."""
     height, width = frame.ids.shape
     if not (0 <= x < width and 0 <= y < height):
         raise ValueError(f"pixel ({x}, {y}) is outside the {width}x{height} picture")
@@ -196,10 +205,7 @@ def pick(frame: PickFrame, image: np.ndarray, x: int, y: int, source: str | None
     op, drawn = frame.drawing[k - 1], frame.drawn[k]
     z = float(frame.zbuf[y, x])
     span = op.span
-    text = None
-    if span is not None and source is not None:
-        lines = source.split("\n")
-        text = lines[span.line - 1].strip() if 0 < span.line <= len(lines) else None
+    text = frame.texts.get(k)
     rgb = image[y, x]
     return Pick(x, y, frame.index, views.command_of(op),
                 span.line if span else None, span.col if span else None,
@@ -229,5 +235,5 @@ class Picker:
             self.frames.clear()  # one frame held at a time: an animation's are many
             settings = replace(self.settings, view="lines", write_files=False)
             self.frames[index] = draw_for_picking(self.program, index, settings,
-                                                  self.assets)
-        return pick(self.frames[index], image, x, y, self.source)
+                                                  self.assets, self.source)
+        return pick(self.frames[index], image, x, y)
