@@ -1,10 +1,12 @@
 // The playground page of `moviola serve`: the editor (CodeMirror 6), the live preview, the
-// animation player, examples, uploads and downloads. Bundled by `npm run build` into
+// animation player, examples, uploads and downloads; the pipeline views, pointing at a pixel
+// to see what drew it, the build-up slider and share links. Bundled by `npm run build` into
 // src/moviola/serve/static/editor.js (committed, so installing Moviola needs no Node).
 import { EditorView, basicSetup } from "codemirror";
 import { StreamLanguage } from "@codemirror/language";
 import { setDiagnostics, lintGutter } from "@codemirror/lint";
-import { EditorState } from "@codemirror/state";
+import { EditorState, StateEffect, StateField } from "@codemirror/state";
+import { Decoration } from "@codemirror/view";
 
 // From moviola.compiler.commands (COMMANDS, SHADING_MODES) and MDL.md's easings.
 const COMMANDS = new Set(("push pop move scale rotate save_coord_system sphere torus box line " +
@@ -44,7 +46,7 @@ const START = "// Type MDL here: the picture follows as you type.\n" +
 
 const page = { id: null, seq: 0, shown: -1, drawn: -1, sent: null, frames: [], pngs: [],
   index: 0, fps: 50, knobs: null, timer: null, socket: null, mp4: false, debounce: null,
-  initial: null, closed: null };
+  initial: null, closed: null, pickSeq: 0, pickmap: null, pickFor: null, picked: null };
 window.moviola = page; // for the browser tests and the curious
 
 // A page opened with ?script=… shows that script, and the server drew its first picture into
@@ -55,12 +57,30 @@ if ($("initial").getAttribute("src")) {
   status("rendered", "ok");
 }
 
+// A line of the editor marked: the one that drew the pixel pointed at, or the build-up's.
+const markLine = StateEffect.define();
+const marked = Decoration.line({ class: "cm-picked" });
+const marking = StateField.define({
+  create: () => Decoration.none,
+  update(lines, tr) {
+    lines = lines.map(tr.changes);
+    for (const e of tr.effects) {
+      if (!e.is(markLine)) continue;
+      const n = e.value;
+      lines = n && n <= tr.state.doc.lines ?
+        Decoration.set([marked.range(tr.state.doc.line(n).from)]) : Decoration.none;
+    }
+    return lines;
+  },
+  provide: (field) => EditorView.decorations.from(field),
+});
+
 const view = new EditorView({
   parent: $("editor"),
   state: EditorState.create({
     doc: params.get("script") ?? localStorage.getItem(STORED) ?? START,
-    extensions: [basicSetup, mdl, lintGutter(), EditorView.lineWrapping,
-      EditorView.updateListener.of((u) => { if (u.docChanged) scheduleEdit(); })],
+    extensions: [basicSetup, mdl, lintGutter(), EditorView.lineWrapping, marking,
+      EditorView.updateListener.of((u) => { if (u.docChanged) { upToLines(); scheduleEdit(); } })],
   }),
 });
 page.view = view;
@@ -86,7 +106,10 @@ function sendEdit() {
   page.seq += 1;
   page.sent = source;
   page.sentAt = performance.now();
-  page.socket.send(JSON.stringify({ type: "edit", seq: page.seq, source }));
+  const upto = $("upto");
+  const untilLine = Number(upto.value) < Number(upto.max) ? Number(upto.value) : null;
+  page.socket.send(JSON.stringify({ type: "edit", seq: page.seq, source,
+    view: $("pipeline").value || null, until_line: untilLine }));
   if (!(source === page.initial && page.drawn < 0)) status("rendering…", "busy");
 }
 
@@ -118,11 +141,14 @@ function onMessage(msg) {
   if (msg.type === "hello") {
     page.id = msg.page; page.mp4 = msg.mp4; page.limits = msg.limits;
     $("get-mp4").hidden = !msg.mp4;
+    const views = $("pipeline");
+    if (views.options.length === 1) for (const v of msg.views) views.add(new Option(v, v));
     $("limits").textContent = `limits: ${msg.limits.frames} frames, ${msg.limits.pixels} ` +
       `pixels, ${msg.limits.seconds} s a render`;
     sendEdit();
   } else if (msg.type === "result" && msg.seq >= page.shown && msg.seq === page.seq) {
     page.shown = msg.seq;
+    page.ok = msg.ok;
     showDiagnostics(msg.diagnostics);
     const took = `${Math.round(performance.now() - page.sentAt)} ms`;
     if (msg.ok) {
@@ -131,6 +157,8 @@ function onMessage(msg) {
       page.drawn = msg.seq; // drawn: the result shown whole
       report(msg, took);
     }
+  } else if (msg.type === "pickmap" && msg.seq === page.pickSeq) {
+    if (msg.ok) readPickmap(msg); // else nothing to pick from until the next picture
   } else if (msg.type === "error") {
     status(msg.message, "bad");
   }
@@ -208,7 +236,8 @@ async function showFrames(msg) {
   stop();
   $("initial").hidden = true;
   page.frames = bitmaps; page.pngs = blobs; page.fps = msg.fps; page.knobs = msg.knobs;
-  page.drawn = seq;
+  page.drawn = seq; page.pickmap = null; page.pickFor = null;
+  $("drawing-lines").replaceChildren(...msg.drawing_lines.map((n) => new Option("", n)));
   const canvas = $("view");
   canvas.width = msg.width; canvas.height = msg.height;
   const animated = bitmaps.length > 1;
@@ -222,6 +251,7 @@ async function showFrames(msg) {
 }
 
 function draw(index) {
+  if (index !== page.index) { page.pickmap = null; page.pickFor = null; }
   page.index = index;
   const canvas = $("view");
   canvas.getContext("2d").drawImage(page.frames[index], 0, 0);
@@ -301,5 +331,167 @@ async function loadExamples() {
   };
 }
 
+// --- the pipeline views and the build-up ----------------------------------------------------
+
+$("pipeline").onchange = () => sendEdit();
+
+// The build-up slider runs over the script's lines; at its end, the whole script.
+function upToLines() {
+  const upto = $("upto");
+  const whole = Number(upto.value) >= Number(upto.max);
+  upto.max = String(view.state.doc.lines);
+  if (whole) upto.value = upto.max;
+  showUpTo();
+}
+
+function showUpTo() {
+  const upto = $("upto");
+  const whole = Number(upto.value) >= Number(upto.max);
+  $("upto-label").textContent = whole ? "the whole script" : `after line ${upto.value}`;
+  view.dispatch({ effects: markLine.of(whole ? null : Number(upto.value)) });
+}
+
+$("upto").oninput = () => { showUpTo(); scheduleEdit(); };
+
+// --- pointing at a pixel: what drew it ----------------------------------------------------------
+
+async function pixels(b64, width, height) {
+  const blob = new Blob([Uint8Array.from(atob(b64), (c) => c.charCodeAt(0))],
+    { type: "image/png" });
+  const bitmap = await createImageBitmap(blob, { colorSpaceConversion: "none",
+    premultiplyAlpha: "none" });
+  const canvas = new OffscreenCanvas(width, height);
+  const g = canvas.getContext("2d");
+  g.drawImage(bitmap, 0, 0);
+  return g.getImageData(0, 0, width, height).data;
+}
+
+async function readPickmap(msg) {
+  const [ids, depth, normals] = await Promise.all([msg.ids, msg.depth, msg.normals].map(
+    (b64) => pixels(b64, msg.width, msg.height)));
+  if (msg.seq !== page.pickSeq) return;
+  page.pickmap = { ...msg, ids, depth, normals };
+  if (page.pointer) pickAt(...page.pointer);
+}
+
+function pixelOf(event) {
+  const canvas = $("view");
+  const r = canvas.getBoundingClientRect();
+  return [Math.floor((event.clientX - r.left) * canvas.width / r.width),
+    Math.floor((event.clientY - r.top) * canvas.height / r.height)];
+}
+
+function askPickmap() {
+  const key = `${page.drawn}:${page.index}`;
+  if (!page.ok || page.pickFor === key || !page.socket ||
+    page.socket.readyState !== WebSocket.OPEN) return;
+  page.pickFor = key; page.pickmap = null; page.pickSeq += 1;
+  page.socket.send(JSON.stringify({ type: "pickmap", seq: page.pickSeq, frame: page.index }));
+}
+
+const fixed = (v) => v.toFixed(2);
+
+function pickAt(x, y) {
+  const m = page.pickmap;
+  if (!m || x < 0 || y < 0 || x >= m.width || y >= m.height) return;
+  const i = 4 * (y * m.width + x);
+  const id = m.ids[i] | (m.ids[i + 1] << 8) | (m.ids[i + 2] << 16);
+  const info = $("picked");
+  const rgb = $("view").getContext("2d").getImageData(x, y, 1, 1).data;
+  if (!id || id > m.commands.length) {
+    page.picked = null;
+    info.textContent = `(${x}, ${y}): background`;
+    view.dispatch({ effects: markLine.of(null) });
+    return;
+  }
+  const c = m.commands[id - 1];
+  const [lo, hi] = m.depth_range;
+  const depth = lo + ((m.depth[i] * 256 + m.depth[i + 1]) / 65535) * (hi - lo);
+  let normal = "none (a line)";
+  if (c.normal) {
+    const n = [0, 1, 2].map((k) => m.normals[i + k] / 127.5 - 1);
+    const len = Math.hypot(...n) || 1;
+    normal = `(${n.map((v) => fixed(v / len)).join(", ")})`;
+  }
+  page.picked = { x, y, id, ...c, depth };
+  info.textContent = `(${x}, ${y}): line ${c.line}: ${c.text ?? c.command}\n` +
+    `depth ${depth.toPrecision(5)} · normal ${normal} · colour (${rgb[0]}, ${rgb[1]}, ` +
+    `${rgb[2]}) · ${c.coords} · ${c.shading}`;
+  view.dispatch({ effects: markLine.of(c.line) });
+}
+
+$("view").onpointermove = (e) => {
+  page.pointer = pixelOf(e);
+  askPickmap();
+  pickAt(...page.pointer);
+};
+$("view").onpointerleave = () => {
+  page.pointer = null; page.picked = null; $("picked").textContent = "";
+  showUpTo();
+};
+$("view").onclick = () => {
+  const p = page.picked;
+  if (!p || !p.line) return;
+  const line = view.state.doc.line(Math.min(p.line, view.state.doc.lines));
+  view.dispatch({ selection: { anchor: line.from + Math.max((p.column || 1) - 1, 0) },
+    scrollIntoView: true });
+};
+
+// --- share: the script in the link's fragment -------------------------------------------------
+
+const LINK = "#mdl=";
+
+async function linkOf(text) {
+  const stream = new Blob([new TextEncoder().encode(text)]).stream()
+    .pipeThrough(new CompressionStream("deflate-raw"));
+  const bytes = new Uint8Array(await new Response(stream).arrayBuffer());
+  let binary = "";
+  for (const b of bytes) binary += String.fromCharCode(b);
+  const data = btoa(binary).replace(/\+/g, "-").replace(/\//g, "_").replace(/=+$/, "");
+  return location.origin + location.pathname + location.search + LINK + data;
+}
+
+async function scriptOf(hash) {
+  const data = hash.slice(LINK.length).replace(/-/g, "+").replace(/_/g, "/");
+  const padded = data + "=".repeat((4 - (data.length % 4)) % 4);
+  const bytes = Uint8Array.from(atob(padded), (c) => c.charCodeAt(0));
+  const stream = new Blob([bytes]).stream().pipeThrough(new DecompressionStream("deflate-raw"));
+  return await new Response(stream).text();
+}
+
+$("share").onclick = async () => {
+  if (!page.limits) { status("not connected yet: try again in a moment", "busy"); return; }
+  const link = await linkOf(view.state.doc.toString());
+  const box = $("share-link");
+  const most = page.limits.link_chars; // the server's: moviola.teach.links.MAX_LINK
+  if (link.length > most) {
+    box.hidden = true;
+    status(`the script is too long for a link: ${link.length} characters, and browsers ` +
+      `take ${most}; share the file instead (download: script)`, "bad");
+    return;
+  }
+  box.value = link; box.hidden = false; box.select();
+  try {
+    await navigator.clipboard.writeText(link);
+    status("link copied: it holds the script itself (nothing is stored)", "ok");
+  } catch {
+    status("link made: copy it from the box (it holds the script itself)", "ok");
+  }
+};
+
+async function openLink() {
+  if (!location.hash.startsWith(LINK)) return;
+  try {
+    const text = await scriptOf(location.hash);
+    view.dispatch({ changes: { from: 0, to: view.state.doc.length, insert: text } });
+    history.replaceState(null, "", location.pathname + location.search);
+    status("opened the script of the link", "ok");
+  } catch {
+    status("this link's script could not be read (is the link whole?)", "bad");
+  }
+}
+
+upToLines();
+openLink();
 loadExamples();
 connect();

@@ -227,7 +227,14 @@ def test_upload_names(name: str, problem: str | None) -> None:
 
 
 @pytest.mark.parametrize(("message", "expected"), [
-    ({"text": json.dumps({"type": "edit", "seq": 3, "source": "box"})}, (3, "box")),
+    ({"text": json.dumps({"type": "edit", "seq": 3, "source": "box"})}, (3, "box", None, None)),
+    ({"text": json.dumps({"type": "edit", "seq": 3, "source": "box", "view": "depth",
+                          "until_line": 2})}, (3, "box", "depth", 2)),
+    ({"text": json.dumps({"type": "edit", "seq": 3, "source": "", "view": "x"})}, "view is"),
+    ({"text": json.dumps({"type": "edit", "seq": 3, "source": "", "until_line": "2"})},
+     "until_line is a line number"),
+    ({"text": json.dumps({"type": "pickmap", "seq": 4, "frame": 2})}, (4, 2)),
+    ({"text": json.dumps({"type": "pickmap", "seq": 4, "frame": -1})}, "frame number"),
     ({"bytes": b"\x00"}, "binary"),
     ({"text": "{"}, "must be JSON"),
     ({"text": "[" * 5000 + "]" * 5000}, "must be JSON"),

@@ -311,6 +311,7 @@ Op = (
 
 SOLIDS = (Solid, Mesh)
 CURVES = (Line, Circle, Hermite, Bezier, QBezier)
+DRAWING = (*SOLIDS, *CURVES)  # every op that draws (a build-up's steps, a pick's commands)
 
 
 @dataclass(frozen=True, eq=False, slots=True)

@@ -14,7 +14,10 @@ Output: a ``dict`` sent back over a pipe, its frames at most ``inline_bytes``: f
 a preview, the page's result message as JSON text (``diagnostics``, the knob values of each
 frame, and every frame as base64 PNG, or, past ``inline_bytes``, each frame's size and the
 ``file`` holding them one after the other); for a download, ``diagnostics`` and its ``file``;
-for a picture (the page's first, drawn by the server into its HTML), the first frame's PNG.
+for a picture (the page's first, drawn by the server into its HTML), the first frame's PNG;
+for a pick map, its JSON text (``moviola.teach.pickmaps``). A preview or a pick map may be of
+a pipeline view (``view``) and of the script as it stands after a line (``until_line``); a
+preview says which lines draw (``drawing_lines``, the build-up slider's ticks).
 """
 
 from __future__ import annotations
@@ -34,7 +37,7 @@ import numpy as np
 
 from moviola.diagnostics import CompileError, Diagnostic, Severity
 from moviola.output import files
-from moviola.program.ops import Program
+from moviola.program.ops import DRAWING, Program
 from moviola.serve.limits import ServeLimits
 
 SCRIPT_NAME = "page.mdl"  # the name diagnostics carry (the script never touches the disk)
@@ -44,12 +47,15 @@ Names = tuple[tuple[str, str], ...]  # (a folder on the server, the page's name 
 
 @dataclass(frozen=True)
 class Job:
-    kind: str  # "preview", "picture", "gif" or "mp4"
+    kind: str  # "preview", "picture", "pickmap", "gif" or "mp4"
     source: str
     page_dir: Path
     models_dir: Path | None
     limits: ServeLimits
     file: str = ""  # the name in page_dir a large preview or a download is written to
+    view: str | None = None  # a pipeline view (settings.VIEWS) instead of the picture
+    until_line: int | None = None  # the script as it stands after this line
+    frame: int = 0  # a pick map's frame
 
 
 def diagnostic_json(diag: Diagnostic, names: Names = ()) -> dict[str, Any]:
@@ -98,6 +104,12 @@ def reply(job: Job, result: dict[str, Any]) -> dict[str, Any]:
     here, in the render process, so that the server's event loop only prefixes it), its
     frames in base64 or, past ``inline_bytes``, in a file of the page's folder for the page
     to fetch; a download or a picture as it is."""
+    if job.kind == "pickmap":
+        text = json.dumps(result)
+        if len(text) > job.limits.max_result_bytes:
+            return error(f"this picture's pick maps are {len(text) / 2**20:.0f} MiB, more than "
+                         f"a page may hold; point at a smaller one", SMALLER)
+        return {"ok": result["ok"], "json": text}
     if job.kind != "preview":
         return result
     pngs: list[bytes] = result.pop("frames", [])
@@ -139,17 +151,23 @@ def run(job: Job) -> dict[str, Any]:
     from moviola.compiler import compile_source
     from moviola.geometry.meshes import MeshError
     from moviola.settings import RenderSettings
+    from moviola.teach.pickmaps import pick_maps
+    from moviola.teach.steps import until_line
 
     limits = job.limits.render_limits()
     models = (job.models_dir,) if job.models_dir is not None else ()
     names = folder_names(job)
     settings = RenderSettings(output_dir=job.page_dir, steps=job.limits.steps, workers=1,
-                              write_files=False, quiet=True, limits=limits)
+                              write_files=False, quiet=True, limits=limits, view=job.view)
     try:
-        program = compile_source(
+        whole = compile_source(
             job.source, SCRIPT_NAME, script_dir=job.page_dir, cwd=job.page_dir,
             mesh_path=models, max_frames=limits.max_frames, max_pixels=limits.max_pixels)
+        program = whole if job.until_line is None else until_line(whole, job.until_line)
         assets = preflight.check(program, settings)
+        if job.kind == "pickmap":
+            return {"ok": True, **pick_maps(program, min(job.frame, program.frames - 1),
+                                            settings, assets, job.source)}
         order = [0] if job.kind == "picture" else None
         images = [frame.image.copy()
                   for frame in engine.frames(program, settings, assets, order=order)]
@@ -160,7 +178,9 @@ def run(job: Job) -> dict[str, Any]:
     warnings = [diagnostic_json(d, names)
                 for d in (*program.warnings, *preflight.asset_notes(program, assets))]
     if job.kind == "preview":
-        return _preview(program, images, warnings, settings.fps)
+        return {**_preview(program, images, warnings, settings.fps),
+                "drawing_lines": sorted({op.span.line for op in whole.ops
+                                         if isinstance(op, DRAWING) and op.span is not None})}
     if job.kind == "picture":
         from moviola.output.images import encode_png
 

@@ -46,7 +46,7 @@ EDGE_RGB = np.array([255, 255, 0], dtype=np.uint8)
 # the fill's z at a pixel differ by up to half a pixel's rise of the face.
 EDGE_DEPTH = 4.0  # screen z units (world units times the framing's scale), orthographic
 EDGE_DEPTH_SHARE = 0.02  # of the distance from the eye, in a perspective view
-DRAWING = (*ops.SOLIDS, *ops.CURVES)  # the ops that draw
+DRAWING = ops.DRAWING
 
 
 class Stack(Protocol):
