@@ -2,9 +2,12 @@
 
 Input: ``docs/*.md``. An ```` ```mdl ```` block followed by an image line
 ``![...](images/NAME.png)`` is the script of that picture (a ```` ```python ```` block followed
-by one must leave its picture in a variable ``scene``, a ``moviola.Scene``); the README's two
-hero images come from ``examples/04_lighting.mdl``, ``examples/06_robot.mdl`` and
-``examples/10_raytrace.mdl`` (this one with ``--aa 2``).
+by one must leave its picture in a variable ``scene``, a ``moviola.Scene``); several images
+after one block are all its pictures: ``NAME_view_V.png`` in the pipeline view V,
+``NAME_steps.png`` its build-up (``moviola steps``), a name in ``DIFFS`` its differences from
+a reference picture (``moviola diff``). The README's two hero images come from
+``examples/04_lighting.mdl``, ``examples/06_robot.mdl`` and ``examples/10_raytrace.mdl``
+(this one with ``--aa 2``).
 Knows: how the docs keep their pictures small — the scripts set 250×250 canvases themselves,
 solids are tessellated with 40 steps, PNGs are written with full compression, and an animated
 script becomes an animated PNG (APNG).
@@ -33,15 +36,20 @@ HEROES = ("04_lighting", "06_robot", "10_raytrace")
 AA = {"10_raytrace": 2}  # examples shown anti-aliased (--aa)
 BLOCK = re.compile(r"^```(mdl|python)\n(.*?)^```\n", re.DOTALL | re.MULTILINE)
 IMAGE = re.compile(r"\s*!\[[^\]]*\]\((images/[\w.-]+\.png)\)")
+VIEW = re.compile(r"_view_(\w+)\.png$")
+STEPS_FPS = 1.0
+# Pictures of differences (moviola diff): the script's render against this reference.
+DIFFS = {"images/tut_15_diff.png": ROOT / "tests" / "fidelity" / "reference" / "arm.course.png"}
 
 
 def pictures(markdown: str) -> list[tuple[str, str, str]]:
-    """``(language, code, image path relative to docs/)`` for every block with a picture."""
+    """``(language, code, image path relative to docs/)`` for every picture of every block."""
     found = []
     for block in BLOCK.finditer(markdown):
-        image = IMAGE.match(markdown, block.end())
-        if image:
+        at = block.end()
+        while image := IMAGE.match(markdown, at):
             found.append((block.group(1), block.group(2), image.group(1)))
+            at = image.end()
     return found
 
 
@@ -57,10 +65,23 @@ def png_bytes(frames: list[np.ndarray], fps: float) -> bytes:
     return buf.getvalue()
 
 
-def render_script(script: str, name: str) -> bytes:
+def render_script(script: str, name: str, image: str) -> bytes:
     # The scripts run from the repository root, as the docs tell readers to (mesh paths).
     program = moviola.compile_source(script, name, cwd=ROOT)
-    rendering = moviola.render_program(program, steps=STEPS, workers=1)
+    if image.endswith("_steps.png"):
+        from moviola.settings import RenderSettings
+        from moviola.teach.steps import build_up
+
+        settings = RenderSettings(steps=STEPS, write_files=False)
+        return png_bytes(list(build_up(program, settings, {}, 0, script)), STEPS_FPS)
+    view = VIEW.search(image)
+    rendering = moviola.render_program(program, steps=STEPS, workers=1,
+                                       view=view.group(1) if view else None)
+    if image in DIFFS:
+        from moviola.teach.diff import difference_picture, read_picture
+
+        return png_bytes([difference_picture(rendering.image, read_picture(DIFFS[image]))],
+                         rendering.fps)
     return png_bytes(rendering.frames, rendering.fps)
 
 
@@ -79,7 +100,8 @@ def main() -> int:
     for md in sorted(DOCS.glob("*.md")):
         for language, code, image in pictures(md.read_text(encoding="utf-8")):
             name = f"{md.name}:{image}"
-            data = render_script(code, name) if language == "mdl" else run_python(code, name)
+            data = (render_script(code, name, image) if language == "mdl"
+                    else run_python(code, name))
             (DOCS / image).write_bytes(data)
             print(f"{DOCS / image}: {len(data) // 1024} KiB")
     for hero in HEROES:
