@@ -36,6 +36,13 @@ def test_render_with_a_view_writes_the_view(tmp_path: Path) -> None:
     assert depth[50, 50].tolist() == [255, 255, 255] and depth[0, 0].tolist() == [0, 0, 0]
 
 
+def test_watch_takes_a_view_as_render_does() -> None:
+    from moviola.arguments import settings_from
+
+    args = cli.build_parser(["watch"]).parse_args(["watch", str(ARM), "--view", "edges"])
+    assert settings_from(args).view == "edges"
+
+
 def test_an_unknown_view_is_a_usage_error(capsys: pytest.CaptureFixture[str]) -> None:
     with pytest.raises(SystemExit) as stop:
         cli.main(["render", str(ARM), "--view", "normal"])
