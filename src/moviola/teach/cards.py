@@ -22,13 +22,18 @@ import time
 from collections.abc import Callable, Iterator
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from moviola import settings as defaults
 from moviola.settings import Limits, RenderSettings
 from moviola.teach.reels import Reel
+
+if TYPE_CHECKING:
+    from moviola.assets import Assets
+    from moviola.diagnostics import Diagnostic
+    from moviola.program.ops import Program
 
 THUMB = 200  # pixels: the longer side of a thumbnail
 THUMB_FRAMES = 50  # an animation's thumbnail shows at most this many of its frames
@@ -198,7 +203,7 @@ def _local(messages: str, job: CardJob) -> str:
     return messages.replace(job.root.rstrip("/") + "/", "")
 
 
-def _headline(diagnostics: list[Any]) -> str:
+def _headline(diagnostics: list[Diagnostic]) -> str:
     """``line 3: sphere expects 4 numbers …``: the first error, in one line."""
     first = next((d for d in diagnostics if d.is_error), None)
     if first is None:
@@ -216,14 +221,15 @@ def _small(image: np.ndarray) -> np.ndarray:
     return np.asarray(Image.fromarray(image).resize(size, Image.Resampling.BOX))
 
 
-def _frames(program: Any, settings: RenderSettings, assets: Any) -> Iterator[np.ndarray]:
+def _frames(program: Program, settings: RenderSettings, assets: Assets
+            ) -> Iterator[np.ndarray]:
     from moviola import engine
 
     for frame in engine.frames(program, settings, assets):
         yield frame.image
 
 
-def _render(program: Any, settings: RenderSettings, assets: Any, card: Card
+def _render(program: Program, settings: RenderSettings, assets: Assets, card: Card
             ) -> dict[str, bytes]:
     """Render every frame into ``card``'s files (and its size and frame count)."""
     from moviola.output import images

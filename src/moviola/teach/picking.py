@@ -141,15 +141,14 @@ def draw_for_picking(program: ops.Program, index: int, settings: RenderSettings,
     interpreter = Interpreter(recorder, settings.steps, assets, on_op=recorder.at)
     with np.errstate(all="ignore"):
         interpreter.run(program, program.knobs.at(index))
-        recorder.finish()
-    assert recorder.ids is not None  # finish made them
+        ids = recorder.finished_ids()
     texts: dict[int, str] = {}
     if source is not None:
         by_op = excerpts(source, program.ops)
         place = {id(op): k for k, op in enumerate(program.ops)}
         texts = {k: by_op[place[id(op)]] for k, op in enumerate(recorder.drawing, 1)
                  if place.get(id(op)) in by_op}
-    return PickFrame(index, recorder.ids, canvas.zbuf, recorder.drawing, recorder.drawn, texts)
+    return PickFrame(index, ids, canvas.zbuf, recorder.drawing, recorder.drawn, texts)
 
 
 def _triangle(mesh: ViewMesh, px: float, py: float, z: float

@@ -93,8 +93,10 @@ class Worker:
         self.process = subprocess.Popen(
             [sys.executable, "-m", "moviola.teach.runner", str(memory_mib)],
             stdin=subprocess.PIPE, stdout=subprocess.PIPE)
-        assert self.process.stdin is not None and self.process.stdout is not None
-        self.requests, self.replies = self.process.stdin, self.process.stdout.fileno()
+        requests, replies = self.process.stdin, self.process.stdout
+        if requests is None or replies is None:  # asked for above: cannot happen
+            raise RuntimeError("a gallery worker process has no pipes")
+        self.requests, self.replies = requests, replies.fileno()
         if not self._ready(START_SECONDS) or _receive(self.replies)[0] != "ready":
             self.stop()
             raise RuntimeError("a gallery worker process did not start")

@@ -288,6 +288,11 @@ class LinesView(View):
         colors = np.broadcast_to(self._rgb.astype(np.float64), mesh.screen.shape)
         return primitives.fill_gouraud(canvas, mesh.screen, mesh.faces, colors, counts)
 
+    def finished_ids(self) -> np.ndarray:
+        """``finish``, then which command drew each pixel: ``(H, W) int64``."""
+        self.finish()
+        return self.ids if self.ids is not None else np.zeros(self.canvas.zbuf.shape, np.int64)
+
     def line_keys(self) -> list[int]:
         """Per id (from 1), the source line of its op (a negative number for an op with no
         place in a source)."""
