@@ -224,3 +224,10 @@ def test_normal_colours_round_trip() -> None:
     assert np.abs(views.decode_normals(rgb) - n).max() <= 1 / 127.5
     assert math.isclose(float(np.linalg.norm(views.face_normals(
         np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]]), np.array([[0, 1, 2]]))[0])), 1.0)
+
+
+def test_a_view_says_it_is_not_anti_aliased() -> None:
+    rendering = moviola.render_source(SPHERE.format(mode="flat"), view="edges", aa=2)
+    assert [w.message for w in rendering.warnings] == [
+        "--view edges is drawn at one sample a pixel: --aa 2 is not applied to it"]
+    assert rendering.image.shape == (101, 101, 3)

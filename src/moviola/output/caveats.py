@@ -5,7 +5,7 @@ chose (a CLI flag given, an API keyword passed).
 Knows: what each output format can honour: GIF delays are whole hundredths of a second (and
 viewers show those under 2/100 s as 10/100 s), APNG and WebP delays whole milliseconds, H.264
 frames even sizes; which formats have alpha (--transparent); which settings only animations
-use.
+use; that a pipeline view is drawn at one sample a pixel (``moviola.teach.views``).
 Output: warnings (``Diagnostic`` without a place) that say what is done instead; the CLI
 prints them with the script's, the API returns them with the script's.
 """
@@ -29,6 +29,9 @@ def notes(program: ops.Program, settings: RenderSettings, chosen: Collection[str
     else:
         found = _timing(settings) + _sizes(program, settings)
     found += _opaque(program, settings)
+    if settings.view is not None and settings.aa > 1:
+        found.append(f"--view {settings.view} is drawn at one sample a pixel: --aa "
+                     f"{settings.aa} is not applied to it")
     return [Diagnostic(Severity.WARNING, message) for message in found]
 
 
