@@ -161,3 +161,18 @@ def test_the_help_lists_the_teaching_commands(capsys: pytest.CaptureFixture[str]
     out = capsys.readouterr().out
     for word in ("steps", "diff", "gallery", "1 one differs"):
         assert word in out
+
+
+def test_diff_finds_a_students_meshes_in_their_repository(tmp_path: Path,
+                                                         capsys: pytest.CaptureFixture[str]
+                                                         ) -> None:
+    repo = tmp_path / "class" / "erin"
+    (repo / "scenes").mkdir(parents=True)
+    (repo / "models").mkdir()
+    (repo / "models" / "tri.obj").write_text("v 0 0 0\nv 400 0 0\nv 0 400 0\nf 1 2 3\n")
+    (repo / "scenes" / "tri.mdl").write_text("move 50 50 0\nmesh :tri\n")
+    reference = tmp_path / "tri.mdl"
+    reference.write_text("move 50 50 0\nmesh :" + str(repo / "models" / "tri.obj") + "\n")
+    code = cli.main(["diff", str(tmp_path / "class"), str(reference), "--allow-anywhere"])
+    assert code == 0, capsys.readouterr().err
+    assert "scenes/tri.mdl: matches: interior 100.00%, outline 100.00%" in capsys.readouterr().out

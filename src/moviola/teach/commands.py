@@ -117,10 +117,13 @@ def run_steps(args: argparse.Namespace, console: Console) -> Ending:
 
 def _picture(path: Path, args: argparse.Namespace, console: Console, loud: bool
              ) -> np.ndarray | None:
-    """The picture of ``path`` (a script is rendered), or None once the reason is said."""
-    from moviola.api import render_file
+    """The picture of ``path`` (a script is rendered; one in a class folder from its
+    repository's folder, as the gallery does), or None once the reason is said."""
+    from moviola.api import render_program
+    from moviola.compiler import compile_file
     from moviola.errors import MoviolaError
     from moviola.teach import diff
+    from moviola.teach.gallery import repository
 
     if not diff.is_script(path):
         try:
@@ -131,10 +134,13 @@ def _picture(path: Path, args: argparse.Namespace, console: Console, loud: bool
     if not path.is_file():
         console.error(f"cannot read {path}: no such file")
         return None
-    frame = args.frame_range[0] if args.frame_range else 0
+    tops = [top for top in args.pictures if top.is_dir() and path.is_relative_to(top)]
     try:
-        image: np.ndarray = render_file(path, mesh_path=_folders(args),
-                                        skip_unknown=args.skip_unknown, frame=frame).image
+        program = compile_file(path, mesh_path=_folders(args), skip_unknown=args.skip_unknown,
+                               allow_anywhere=args.allow_anywhere,
+                               cwd=repository(tops[0], path) if tops else Path.cwd())
+        frame = args.frame_range[0] if args.frame_range else 0
+        image: np.ndarray = render_program(program, frame=frame).image
         return image
     except CompileError as err:
         if loud:
