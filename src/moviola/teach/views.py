@@ -17,9 +17,10 @@ Knows: what each view (``settings.VIEWS``) shows —
 - ``lines``: each pixel in the colour of the source line whose command drew it, with a legend.
 
 Each view draws with the rasterizer's own fills (normals are colours through the Gouraud
-fill; back faces are re-wound and filled in one colour; edges are the wireframe fill; a
-command's pixels are one colour), at one sample a pixel: ``--aa`` is not applied, and a ray
-traced frame shows the triangles the tracer would trace.
+fill, a command's pixels one colour: fills of their own; back faces re-wound and filled in one
+colour before a mesh is drawn, edges drawn with the wireframe fill once the picture is done:
+around the rasterizer's own drawing), at one sample a pixel: ``--aa`` is not applied, and a
+ray traced frame shows the triangles the tracer would trace.
 Output: the view's picture on the canvas at ``finish`` (a copy at ``snapshot``); the lines
 view also keeps which command drew each pixel (``ids``: ``drawing[id - 1]``, 0 none).
 """
@@ -189,17 +190,19 @@ class NormalsView(View):
 
 
 class CullingView(View):
-    def fill(self, mode: ShadingMode, canvas: Canvas, mesh: ViewMesh,
-             scene: lighting.LightingScene, material: Material, counts: np.ndarray) -> int:
-        back = np.ascontiguousarray(mesh.faces[:, ::-1])  # re-wound: back faces now face front
-        uncounted = primitives.new_counts()  # the statistics stay the picture's
-        if mode == "wireframe":
-            primitives.draw_wireframe(canvas, mesh.screen, back, CULLED_RGB, uncounted)
-        else:
-            colors = np.broadcast_to(CULLED_RGB.astype(np.float64), mesh.screen.shape)
-            primitives.fill_gouraud(canvas, mesh.screen, back, colors, uncounted)
-        # The front faces after: at a shared edge the tie goes to them.
-        return FILLS[mode](canvas, mesh, scene, material, counts)
+    def draw_mesh(self, vertices_world: np.ndarray, faces: np.ndarray, material: Material,
+                  shading: ShadingMode) -> None:
+        if len(faces):
+            mesh = self._to_screen(vertices_world, faces)
+            back = np.ascontiguousarray(mesh.faces[:, ::-1])  # re-wound: back faces face front
+            uncounted = primitives.new_counts()  # the statistics stay the picture's
+            if shading == "wireframe":
+                primitives.draw_wireframe(self.canvas, mesh.screen, back, CULLED_RGB, uncounted)
+            else:
+                colors = np.broadcast_to(CULLED_RGB.astype(np.float64), mesh.screen.shape)
+                primitives.fill_gouraud(self.canvas, mesh.screen, back, colors, uncounted)
+        # The picture's faces after: at a shared edge the tie goes to them.
+        super().draw_mesh(vertices_world, faces, material, shading)
 
 
 class EdgesView(View):
@@ -208,11 +211,12 @@ class EdgesView(View):
         super().__init__(canvas, view, lights)
         self.meshes: list[tuple[np.ndarray, np.ndarray]] = []  # screen points, faces
 
-    def fill(self, mode: ShadingMode, canvas: Canvas, mesh: ViewMesh,
-             scene: lighting.LightingScene, material: Material, counts: np.ndarray) -> int:
-        if mode != "wireframe":
+    def draw_mesh(self, vertices_world: np.ndarray, faces: np.ndarray, material: Material,
+                  shading: ShadingMode) -> None:
+        super().draw_mesh(vertices_world, faces, material, shading)
+        if shading != "wireframe" and len(faces):
+            mesh = self._to_screen(vertices_world, faces)
             self.meshes.append((mesh.screen, mesh.faces))
-        return FILLS[mode](canvas, mesh, scene, material, counts)
 
     def clear(self) -> None:
         super().clear()
