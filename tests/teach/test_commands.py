@@ -153,6 +153,11 @@ def test_gallery_makes_the_site_and_says_so(tmp_path: Path,
     err = capsys.readouterr().err
     assert "1 cards (1 ok): 1 made, 0 kept" in err and f"open {site / 'index.html'}" in err
     assert cli.main(["gallery", str(tmp_path / "none"), "-o", str(site)]) == 66
+    (tmp_path / "mine").mkdir()
+    (tmp_path / "mine" / "index.html").write_text("<html>my own page</html>")
+    assert cli.main(["gallery", str(tmp_path / "class"), "-o", str(tmp_path / "mine")]) == 2
+    assert "is not a Moviola gallery: it is not replaced" in capsys.readouterr().err
+    assert (tmp_path / "mine" / "index.html").read_text() == "<html>my own page</html>"
 
 
 def test_the_help_lists_the_teaching_commands(capsys: pytest.CaptureFixture[str]) -> None:

@@ -225,6 +225,9 @@ def run_gallery(args: argparse.Namespace, console: Console) -> Ending:
     try:
         made = gallery.make(args.folders, args.output, budget, workers, args.cluster,
                             args.playground, progress)
+    except gallery.SiteError as exc:
+        console.error(str(exc))
+        return Ending.USAGE
     except RenderError as exc:
         console.error(str(exc))
         return Ending.UNAVAILABLE

@@ -26,12 +26,18 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from moviola.errors import MoviolaError
 from moviola.output.files import write_atomic
 from moviola.teach import runner, site
 from moviola.teach.cards import Budget, Card, CardJob, Result
 
 CARDS = "cards"
 CARD_JSON = "card.json"
+INDEX = "index.html"
+
+
+class SiteError(MoviolaError):
+    """The site's folder holds a page that is not a gallery's: it is not replaced."""
 
 
 @dataclass
@@ -126,6 +132,7 @@ def make(folders: Sequence[Path], out: Path, budget: Budget | None = None, worke
          progress: Callable[[int, int], None] | None = None) -> Summary:
     """Make (or bring up to date) the gallery of ``folders`` in ``out``."""
     budget = budget or Budget()
+    _ours(out)
     out.mkdir(parents=True, exist_ok=True)
     todo = jobs(folders, out, budget, playground)
     summary = Summary()
@@ -141,8 +148,21 @@ def make(folders: Sequence[Path], out: Path, budget: Budget | None = None, worke
             progress(k, len(todo))
     summary.cards = [cards[job.slug] for job in todo]
     _remove_stale(out, {job.slug for job in todo})
-    write_atomic(out / "index.html", site.page(summary.cards).encode("utf-8"), root=out)
+    write_atomic(out / INDEX, site.page(summary.cards).encode("utf-8"), root=out)
     return summary
+
+
+def _ours(out: Path) -> None:
+    """``SiteError`` unless ``out`` is new, or holds no index.html but a gallery's."""
+    try:
+        head = (out / INDEX).read_bytes()[:200].decode("utf-8", errors="replace")
+    except FileNotFoundError:
+        return
+    except OSError as exc:
+        raise SiteError(f"cannot read {out / INDEX}: {exc.strerror or exc}") from None
+    if site.MARK not in head:
+        raise SiteError(f"{out / INDEX} is there and is not a Moviola gallery: it is not "
+                        "replaced; choose another folder with -o")
 
 
 def _remove_stale(out: Path, wanted: set[str]) -> None:

@@ -81,6 +81,7 @@ apply();
 """
 
 GROUPS = {"ok": "ok", "warnings": "warnings"}  # every other status is a problem
+MARK = "<!-- made by moviola gallery -->"  # an index.html without it is not ours to replace
 
 
 def _group(card: Card) -> str:
@@ -130,6 +131,7 @@ def page(cards: Sequence[Card]) -> str:
                             ("problems", "problems", groups["problems"])))
     body = "\n".join(_card(card) for card in cards)
     return f"""<!doctype html>
+{MARK}
 <html lang="en">
 <head>
 <meta charset="utf-8">
