@@ -67,6 +67,7 @@ def steps_path(script: Path, output: Path) -> Path | str:
 def run_steps(args: argparse.Namespace, console: Console) -> Ending:
     from moviola import preflight
     from moviola.compiler import compile_file
+    from moviola.errors import MissingExtra
     from moviola.output.images import write_animation
     from moviola.teach.reels import Reel
     from moviola.teach.steps import build_up, drawing_steps
@@ -104,6 +105,9 @@ def run_steps(args: argparse.Namespace, console: Console) -> Ending:
         reel.add(image)
     try:
         write_animation(reel, target, FORMAT_OF[target.suffix.lower()], args.fps)
+    except MissingExtra as exc:  # .mp4 without imageio-ffmpeg
+        console.error(str(exc))
+        return Ending.USAGE
     except OSError as exc:
         console.error(f"cannot write {target}: {exc.strerror or exc}")
         return Ending.CANNOT_WRITE
@@ -207,7 +211,7 @@ def run_diff(args: argparse.Namespace, console: Console) -> Ending:
 def run_gallery(args: argparse.Namespace, console: Console) -> Ending:
     import os
 
-    from moviola.errors import RenderError
+    from moviola.errors import MissingExtra, RenderError
     from moviola.teach import gallery
     from moviola.teach.cards import Budget
 
@@ -225,7 +229,7 @@ def run_gallery(args: argparse.Namespace, console: Console) -> Ending:
     try:
         made = gallery.make(args.folders, args.output, budget, workers, args.cluster,
                             args.playground, progress)
-    except gallery.SiteError as exc:
+    except (gallery.SiteError, MissingExtra) as exc:  # MissingExtra: --cluster without Dask
         console.error(str(exc))
         return Ending.USAGE
     except RenderError as exc:
