@@ -39,7 +39,7 @@ IMAGE = re.compile(r"\s*!\[[^\]]*\]\((images/[\w.-]+\.png)\)")
 VIEW = re.compile(r"_view_(\w+)\.png$")
 STEPS_FPS = 1.0
 # Pictures of differences (moviola diff): the script's render against this reference.
-DIFFS = {"images/tut_15_diff.png": ROOT / "tests" / "fidelity" / "reference" / "arm.course.png"}
+DIFFS = {"images/tut_16_diff.png": ROOT / "tests" / "fidelity" / "reference" / "arm.course.png"}
 
 
 def pictures(markdown: str) -> list[tuple[str, str, str]]:

@@ -4,7 +4,8 @@ the full picture opens on click, the filter works, nothing is fetched from a net
 rerun makes no card again.
 
 The class is made here from the repository's own scripts (the course corpus and the
-examples): 30 students of 10 scripts each, every student's repository with its own meshes;
+examples): 30 students of 10 scripts each, every student's repository with its own meshes
+and images;
 animations cut to a few frames so that the gallery takes seconds, not minutes."""
 
 from __future__ import annotations
@@ -41,7 +42,9 @@ def _make_class(root: Path) -> Path:
         repo = root / "class" / f"student{s:02d}"
         (repo / ".git").mkdir(parents=True)
         shutil.copytree(ROOT / "tests" / "compiler" / "course_corpus" / "obj", repo / "obj")
-        shutil.copytree(ROOT / "examples" / "models", repo / "models")
+        for assets in (ROOT / "examples").iterdir():  # models, images: what the scripts read
+            if assets.is_dir():
+                shutil.copytree(assets, repo / assets.name)
         for k in range(EACH):
             source = sources[(s * EACH + k) % len(sources)]
             text = re.sub(r"(?im)^(\s*frames\s+)\d+", r"\g<1>4", source.read_text())

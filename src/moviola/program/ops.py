@@ -311,7 +311,7 @@ Op = (
 
 SOLIDS = (Solid, Mesh)
 CURVES = (Line, Circle, Hermite, Bezier, QBezier)
-DRAWING = (*SOLIDS, *CURVES)  # every op that draws (a build-up's steps, a pick's commands)
+DRAWING = (*SOLIDS, Texture, *CURVES)  # the ops that draw (build-up steps, picks)
 
 
 @dataclass(frozen=True, eq=False, slots=True)

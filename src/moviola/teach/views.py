@@ -33,6 +33,7 @@ from typing import Protocol
 
 import numpy as np
 
+from moviola.geometry.textures import Skin
 from moviola.program import ops
 from moviola.program.ops import Material, ShadingMode
 from moviola.render import camera, lighting, primitives
@@ -153,6 +154,10 @@ class View(Rasterizer):
         """The view's picture made from ``color`` (the canvas's, or a copy) and the z-buffer."""
         return color
 
+    def _screen_mesh(self, vertices_world: np.ndarray, faces: np.ndarray) -> ViewMesh:
+        """The mesh as the rasterizer fills it: in screen space, clipped at the near plane."""
+        return self._to_screen(self._to_view(vertices_world), faces, faces)
+
     def snapshot(self) -> np.ndarray:
         return self.shown(self.canvas.color.copy())
 
@@ -175,6 +180,11 @@ class DepthView(View):
 
 
 class NormalsView(View):
+    def draw_mesh(self, vertices_world: np.ndarray, faces: np.ndarray, material: Material,
+                  shading: ShadingMode, skin: Skin | None = None) -> None:
+        # Without its skin: every face through this view's fill, textured or not.
+        super().draw_mesh(vertices_world, faces, material, shading)
+
     def fill(self, mode: ShadingMode, canvas: Canvas, mesh: ViewMesh,
              scene: lighting.LightingScene, material: Material, counts: np.ndarray) -> int:
         if mode == "wireframe":
@@ -191,9 +201,9 @@ class NormalsView(View):
 
 class CullingView(View):
     def draw_mesh(self, vertices_world: np.ndarray, faces: np.ndarray, material: Material,
-                  shading: ShadingMode) -> None:
+                  shading: ShadingMode, skin: Skin | None = None) -> None:
         if len(faces):
-            mesh = self._to_screen(vertices_world, faces)
+            mesh = self._screen_mesh(vertices_world, faces)
             back = np.ascontiguousarray(mesh.faces[:, ::-1])  # re-wound: back faces face front
             uncounted = primitives.new_counts()  # the statistics stay the picture's
             if shading == "wireframe":
@@ -202,7 +212,7 @@ class CullingView(View):
                 colors = np.broadcast_to(CULLED_RGB.astype(np.float64), mesh.screen.shape)
                 primitives.fill_gouraud(self.canvas, mesh.screen, back, colors, uncounted)
         # The picture's faces after: at a shared edge the tie goes to them.
-        super().draw_mesh(vertices_world, faces, material, shading)
+        super().draw_mesh(vertices_world, faces, material, shading, skin)
 
 
 class EdgesView(View):
@@ -212,10 +222,10 @@ class EdgesView(View):
         self.meshes: list[tuple[np.ndarray, np.ndarray]] = []  # screen points, faces
 
     def draw_mesh(self, vertices_world: np.ndarray, faces: np.ndarray, material: Material,
-                  shading: ShadingMode) -> None:
-        super().draw_mesh(vertices_world, faces, material, shading)
+                  shading: ShadingMode, skin: Skin | None = None) -> None:
+        super().draw_mesh(vertices_world, faces, material, shading, skin)
         if shading != "wireframe" and len(faces):
-            mesh = self._to_screen(vertices_world, faces)
+            mesh = self._screen_mesh(vertices_world, faces)
             self.meshes.append((mesh.screen, mesh.faces))
 
     def clear(self) -> None:
@@ -277,8 +287,9 @@ class LinesView(View):
         return encode_ids(np.array(now))
 
     def draw_mesh(self, vertices_world: np.ndarray, faces: np.ndarray, material: Material,
-                  shading: ShadingMode) -> None:
+                  shading: ShadingMode, skin: Skin | None = None) -> None:
         self._rgb = self._color()
+        # Without its skin: every face through this view's fill, textured or not.
         super().draw_mesh(vertices_world, faces, material, shading)
 
     def draw_edges(self, edges_world: np.ndarray, rgb: np.ndarray) -> None:
