@@ -64,8 +64,8 @@ def _depth(text: str) -> int:
         value = int(text)
     except ValueError as exc:
         raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from exc
-    if not 0 <= value <= 100:
-        raise argparse.ArgumentTypeError("must be between 0 and 100")
+    if not 0 <= value <= defaults.MAX_DEPTH:
+        raise argparse.ArgumentTypeError(f"must be between 0 and {defaults.MAX_DEPTH}")
     return value
 
 

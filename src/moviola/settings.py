@@ -20,6 +20,7 @@ DEFAULT_HEIGHT = 500
 DEFAULT_FPS = 50.0  # 2/100 s per frame, the course's GIF delay
 DEFAULT_STEPS = 100  # tessellation steps of spheres, tori and curves
 DEFAULT_MAX_DEPTH = 5  # reflected and refracted rays recurse this deep (--max-depth)
+MAX_DEPTH = 100
 MAX_AA = 16  # --aa N: at most 16 x 16 samples per pixel
 MIN_STEPS = 3
 
@@ -49,7 +50,8 @@ GALLERY_SECONDS = 60.0
 GALLERY_MEMORY_MIB = 2048
 GALLERY_MAX_FRAMES = 1000
 DIFF_TOLERANCE = 0.5  # percent: the share of pixels either of diff's measures may miss
-PLAYGROUND = "http://localhost:8000/"  # where ``moviola serve`` listens by default
+PLAYGROUND_PORT = 8000  # where ``moviola serve`` listens by default (or the next free port)
+PLAYGROUND = f"http://localhost:{PLAYGROUND_PORT}/"
 
 
 @dataclass(frozen=True)
@@ -121,8 +123,8 @@ class RenderSettings:
     def __post_init__(self) -> None:
         if not 1 <= self.aa <= MAX_AA:
             raise ValueError(f"aa must be 1 to {MAX_AA}, got {self.aa}")
-        if not 0 <= self.max_depth <= 100:
-            raise ValueError(f"max_depth must be 0 to 100, got {self.max_depth}")
+        if not 0 <= self.max_depth <= MAX_DEPTH:
+            raise ValueError(f"max_depth must be 0 to {MAX_DEPTH}, got {self.max_depth}")
         if len(self.background) != 3 or not all(
                 isinstance(c, int) and 0 <= c <= 255 for c in self.background):
             raise ValueError(f"background must be three whole numbers 0 to 255, got "

@@ -28,13 +28,14 @@ from dataclasses import replace
 from pathlib import Path
 
 import moviola
+from moviola import settings
 from moviola.errors import MissingExtra
 from moviola.serve.limits import ServeLimits
 
 # The repository's examples, next to src/ in a checkout (an editable install).
 REPO_EXAMPLES = Path(moviola.__file__).resolve().parents[2] / "examples"
-DEFAULT_PORT = 8000
-PORT_TRIES = 50  # without --port: 8000, then the next 49
+DEFAULT_PORT = settings.PLAYGROUND_PORT
+PORT_TRIES = 50  # without --port: the default, then the next 49
 
 
 def positive_int(text: str) -> int:
