@@ -12,7 +12,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 DRAWING_MODULES = ["moviola.program", "moviola.render.rasterizer", "moviola.interpreter",
                    "moviola.engine", "moviola.output.images", "moviola.scene",
-                   "moviola.output.writer", "moviola.teach.views", "moviola.teach.picking"]
+                   "moviola.output.writer", "moviola.render.views", "moviola.teach.picking"]
 
 
 @pytest.mark.parametrize("module", DRAWING_MODULES)

@@ -274,15 +274,16 @@ def _add_gallery_flags(gallery: argparse.ArgumentParser) -> None:
     gallery.add_argument("--no-color", action="store_true", help=argparse.SUPPRESS)
 
 
+def _folders(text: str) -> list[Path]:
+    """One --mesh-path's folders, split on os.pathsep."""
+    return [Path(d) for d in text.split(os.pathsep) if d]
+
+
 def _add_mesh_path(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--mesh-path", action="append", default=[], metavar="DIRS",
-                        help="more folders to look for mesh files in (repeatable, or "
-                             f"several joined by '{os.pathsep}')")
-
-
-def mesh_folders(args: argparse.Namespace) -> list[Path]:
-    """The --mesh-path folders in order, each flag split on os.pathsep."""
-    return [Path(d) for flag in args.mesh_path for d in flag.split(os.pathsep) if d]
+    # ``args.mesh_path``: every flag's folders in order, as one list of paths
+    parser.add_argument("--mesh-path", action="extend", type=_folders, default=[],
+                        metavar="DIRS", help="more folders to look for mesh files in "
+                        f"(repeatable, or several joined by '{os.pathsep}')")
 
 
 class _Parser(argparse.ArgumentParser):

@@ -19,7 +19,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from moviola import arguments
-from moviola.arguments import chosen, mesh_folders, settings_from
+from moviola.arguments import chosen, settings_from
 from moviola.diagnostics import (
     ECHO_LIMIT,
     CompileError,
@@ -204,7 +204,7 @@ def cmd_check(args: argparse.Namespace, console: Console) -> int:
             worst = max(worst, EXIT_NOINPUT)
             continue
         try:
-            program = compile_file(path, mesh_path=mesh_folders(args),
+            program = compile_file(path, mesh_path=args.mesh_path,
                                    skip_unknown=args.skip_unknown,
                                    allow_anywhere=args.allow_anywhere)
         except CompileError as err:
@@ -355,7 +355,7 @@ def _compile(args: argparse.Namespace, console: Console
         settings = settings_from(args)
         program = compile_file(args.script, max_frames=settings.limits.max_frames,
                                max_pixels=settings.limits.max_pixels,
-                               mesh_path=mesh_folders(args),
+                               mesh_path=args.mesh_path,
                                skip_unknown=getattr(args, "skip_unknown", False),
                                allow_anywhere=settings.allow_anywhere)
         settings = naming.resolve(program, settings, args.format)

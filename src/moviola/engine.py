@@ -81,7 +81,7 @@ def draw(program: ops.Program, index: int, knobs: dict[str, float], settings: Re
         renderer = renderer_for(program, canvas, view, lights, settings)
         interpreter = Interpreter(renderer, settings.steps, assets)
     else:  # a stage of the pipeline instead of the picture
-        from moviola.teach.views import view_renderer
+        from moviola.render.views import view_renderer
 
         renderer = viewer = view_renderer(settings.view, canvas, view, lights)
         interpreter = Interpreter(renderer, settings.steps, assets, on_op=viewer.at)

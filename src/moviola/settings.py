@@ -42,7 +42,7 @@ ANIMATION_SUFFIX = {"gif": ".gif", "apng": ".png", "webp": ".webp", "mp4": ".mp4
 ANIMATION_FORMATS = (*ANIMATION_SUFFIX, "frames", "pov")
 DEFAULT_ANIMATION_FORMAT = "gif"
 # Pipeline views (``--view``, ``view=``): a stage of the pipeline drawn instead of the picture;
-# what each shows is ``moviola.teach.views``'.
+# what each shows is ``moviola.render.views``'.
 VIEWS = ("depth", "normals", "culling", "edges", "lines")
 STEPS_FPS = 2.0  # ``moviola steps``: a build-up shows two commands a second
 # ``moviola gallery``: what one card may take (each has a flag)

@@ -10,7 +10,7 @@ import pytest
 from PIL import Image
 
 from moviola import cli
-from moviola.teach import views
+from moviola.render import views
 
 ROOT = Path(__file__).resolve().parents[2]
 REFERENCE = ROOT / "tests" / "fidelity" / "reference"

@@ -159,8 +159,8 @@ def _decoded(b64: str) -> np.ndarray:
 def test_the_pick_maps_say_what_a_pick_says_at_every_pixel() -> None:
     from moviola import preflight
     from moviola.compiler import compile_source
+    from moviola.render import views
     from moviola.settings import RenderSettings
-    from moviola.teach import views
     from moviola.teach.pickmaps import DEPTH_LEVELS, pick_maps
 
     program = compile_source(SPHERE, "ball.mdl")

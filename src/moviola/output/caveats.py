@@ -5,7 +5,7 @@ chose (a CLI flag given, an API keyword passed).
 Knows: what each output format can honour: GIF delays are whole hundredths of a second (and
 viewers show those under 2/100 s as 10/100 s), APNG and WebP delays whole milliseconds, H.264
 frames even sizes; which formats have alpha (--transparent); which settings only animations
-use; that a pipeline view is drawn at one sample a pixel (``moviola.teach.views``).
+use; that a pipeline view is drawn at one sample a pixel (``moviola.render.views``).
 Output: warnings (``Diagnostic`` without a place) that say what is done instead; the CLI
 prints them with the script's, the API returns them with the script's.
 """

@@ -117,7 +117,7 @@ FILLS: dict[ShadingMode, Fill] = {"wireframe": _wireframe, "flat": _flat,
 
 class Rasterizer:
     """Draws each call at once (the course's immediate mode) on ``canvas``; ``fills`` draws
-    each shading mode (a pipeline view, ``moviola.teach.views``, brings its own)."""
+    each shading mode (a pipeline view, ``moviola.render.views``, brings its own)."""
 
     def __init__(self, canvas: Canvas, view: camera.View, scene: lighting.LightingScene,
                  samples: int = 1, fills: Mapping[ShadingMode, Fill] = FILLS) -> None:

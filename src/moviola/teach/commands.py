@@ -42,12 +42,6 @@ class Console(Protocol):
     def diagnostics(self, diags: Sequence[Diagnostic], sources: dict[str, str]) -> None: ...
 
 
-def _folders(args: argparse.Namespace) -> list[Path]:
-    from moviola.arguments import mesh_folders
-
-    return mesh_folders(args)
-
-
 # --- steps -----------------------------------------------------------------------------------
 
 FORMAT_OF = {suffix: fmt for fmt, suffix in ANIMATION_SUFFIX.items()}
@@ -83,7 +77,7 @@ def run_steps(args: argparse.Namespace, console: Console) -> Ending:
                               steps=args.steps or DEFAULT_STEPS, view=args.view)
     text = args.script.read_bytes().decode("utf-8", errors="replace")
     try:
-        program = compile_file(args.script, mesh_path=_folders(args),
+        program = compile_file(args.script, mesh_path=args.mesh_path,
                                skip_unknown=args.skip_unknown,
                                allow_anywhere=args.allow_anywhere)
         assets = preflight.check(program, settings)
@@ -123,7 +117,7 @@ def _picture(path: Path, args: argparse.Namespace, console: Console, loud: bool
              ) -> np.ndarray | None:
     """The picture of ``path`` (a script is rendered; one in a class folder from its
     repository's folder, as the gallery does), or None once the reason is said."""
-    from moviola.api import render_program
+    from moviola import engine, preflight
     from moviola.compiler import compile_file
     from moviola.errors import MoviolaError
     from moviola.teach import diff
@@ -140,11 +134,13 @@ def _picture(path: Path, args: argparse.Namespace, console: Console, loud: bool
         return None
     tops = [top for top in args.pictures if top.is_dir() and path.is_relative_to(top)]
     try:
-        program = compile_file(path, mesh_path=_folders(args), skip_unknown=args.skip_unknown,
+        program = compile_file(path, mesh_path=args.mesh_path, skip_unknown=args.skip_unknown,
                                allow_anywhere=args.allow_anywhere,
                                cwd=repository(tops[0], path) if tops else Path.cwd())
         frame = args.frame_range[0] if args.frame_range else 0
-        image: np.ndarray = render_program(program, frame=frame).image
+        settings = RenderSettings(write_files=False, quiet=True, frame_range=(frame, frame + 1))
+        assets = preflight.check(program, settings)
+        image: np.ndarray = engine.render_frame(program, frame, settings, assets).image
         return image
     except CompileError as err:
         if loud:

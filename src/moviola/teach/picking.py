@@ -27,11 +27,10 @@ from moviola.assets import Assets
 from moviola.interpreter import Interpreter
 from moviola.program import ops
 from moviola.program.ops import Material, ShadingMode
-from moviola.render import camera, lighting
+from moviola.render import camera, lighting, views
 from moviola.render.canvas import Canvas
 from moviola.render.rasterizer import ViewMesh
 from moviola.settings import RenderSettings
-from moviola.teach import views
 from moviola.teach.excerpts import excerpts
 
 

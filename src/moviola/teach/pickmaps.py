@@ -25,8 +25,8 @@ from moviola import engine
 from moviola.assets import Assets
 from moviola.output.images import encode_png
 from moviola.program import ops
+from moviola.render import views
 from moviola.settings import RenderSettings
-from moviola.teach import views
 from moviola.teach.picking import draw_for_picking
 
 DEPTH_LEVELS = 65535

@@ -20,11 +20,11 @@ import numpy as np
 from moviola import engine
 from moviola.assets import Assets
 from moviola.program import ops
+from moviola.render.lettering import captioned
+from moviola.render.views import DRAWING, command_of
 from moviola.renderers import ray_traced
 from moviola.settings import RenderSettings
 from moviola.teach.excerpts import excerpts
-from moviola.teach.lettering import captioned
-from moviola.teach.views import DRAWING, command_of
 
 
 def drawing_steps(program: ops.Program) -> list[int]:

@@ -38,8 +38,8 @@ from moviola.program import ops
 from moviola.program.ops import Material, ShadingMode
 from moviola.render import camera, lighting, primitives
 from moviola.render.canvas import Canvas
+from moviola.render.lettering import draw_legend
 from moviola.render.rasterizer import FILLS, Rasterizer, ViewMesh
-from moviola.teach.lettering import draw_legend
 
 FAR_GREY = 48  # the farthest drawn pixel of the depth view: darker than all else, not black
 CULLED_RGB = np.array([255, 0, 255], dtype=np.uint8)  # magenta: no lit surface has it
@@ -339,7 +339,7 @@ def _label(key: int, commands: dict[str, None]) -> str:
     return f"{where}: {', '.join(commands)}"
 
 
-# Keyed by ``settings.VIEWS`` (tests/teach/test_views.py checks they are the same names).
+# Keyed by ``settings.VIEWS`` (tests/render/test_views.py checks they are the same names).
 VIEW_CLASSES: dict[str, type[View]] = {"depth": DepthView, "normals": NormalsView,
                                        "culling": CullingView, "edges": EdgesView,
                                        "lines": LinesView}

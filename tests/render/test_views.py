@@ -13,8 +13,8 @@ from hypothesis import strategies as st
 import moviola
 from moviola import engine
 from moviola.compiler import compile_source
+from moviola.render import views
 from moviola.settings import VIEWS, RenderSettings
-from moviola.teach import views
 from naive import naive_rotate
 
 R = 40
