@@ -226,23 +226,6 @@ def test_display_without_a_screen_is_said_once_per_render(
         "display.png"]
 
 
-@pytest.mark.parametrize("argv", [
-    ["render", "a.mdl", "-o", "out", "--size", "64x48", "--aa", "2", "--quiet"],
-    ["--no-color", "watch", "a.mdl", "--steps", "12", "--format", "gif"],
-    ["check", "a.mdl", "b.mdl", "--mesh-path", "m", "--skip-unknown"],
-    ["tokens", "a.mdl"],
-    ["serve", "--port", "8123", "--workers", "3", "--token", "random"],
-])
-def test_the_parser_made_for_one_subcommand_reads_it_as_the_whole_parser_does(
-        argv: list[str]) -> None:
-    from moviola.cli import build_parser
-
-    assert build_parser(argv).parse_args(argv) == build_parser().parse_args(argv)
-    with pytest.raises(SystemExit):  # and what belongs to another subcommand is refused
-        build_parser(argv).parse_args([*argv, "--port" if argv[-1] != "random" else "--aa",
-                                       "1"])
-
-
 def test_a_frame_range_on_a_still_is_a_command_line_error(tmp_path: Path) -> None:
     out = tmp_path / "out"
     for flags in (["--frame", "1"], ["--frames", "0:3"]):

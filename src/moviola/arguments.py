@@ -12,7 +12,6 @@ import argparse
 import os
 import re
 import typing
-from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
 
@@ -20,6 +19,7 @@ from moviola import __version__
 from moviola import settings as defaults
 from moviola.diagnostics import closest
 from moviola.output import naming
+from moviola.serve import command as serve_command  # its flags only: no web imports
 from moviola.settings import Limits, RenderSettings
 
 
@@ -183,9 +183,6 @@ def _add_render_flags(render: argparse.ArgumentParser) -> None:
     render.add_argument("--no-color", action="store_true", help=argparse.SUPPRESS)
 
 
-SUBCOMMANDS = ("render", "watch", "check", "tokens", "serve", "steps", "diff", "gallery")
-
-
 def _add_view(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--view", choices=defaults.VIEWS,
                         help="draw a stage of the pipeline instead of the picture: depth "
@@ -297,56 +294,42 @@ class _Parser(argparse.ArgumentParser):
         super().error(f"{message}; did you mean '{near}'?" if near else message)
 
 
-def build_parser(epilog: str, argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
-    """The ``moviola`` command's parser; ``epilog`` (the exit codes) ends each help. Given the
-    command line, only the subcommand it names gets its flags (a still's start-up spent 14M
-    instructions, 1.6%, making the flags of all five); the others are still listed."""
+def build_parser(epilog: str) -> argparse.ArgumentParser:
+    """The ``moviola`` command's parser; ``epilog`` (the exit codes) ends each help."""
     parser = _Parser(
         prog="moviola", description="Compile and render MDL scene and animation scripts.",
         epilog=epilog, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"moviola {__version__}")
     parser.add_argument("--no-color", action="store_true", help="plain diagnostics, no colour")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    named = next((a for a in argv or () if not a.startswith("-")), None)
-    wanted = (lambda name: True) if named not in SUBCOMMANDS else named.__eq__
 
     render = sub.add_parser("render", help="render a script to images or an animation",
                             epilog=epilog)
-    if wanted("render"):
-        _add_render_flags(render)
+    _add_render_flags(render)
     watch = sub.add_parser("watch", help="re-render a script every time it is saved",
                            epilog=epilog)
-    if wanted("watch"):
-        _add_render_flags(watch)
+    _add_render_flags(watch)
 
     check = sub.add_parser("check", help="compile only and report every diagnostic")
-    if wanted("check"):
-        check.add_argument("scripts", type=Path, nargs="+", metavar="script")
-        _add_mesh_path(check)
-        check.add_argument("--no-color", action="store_true", help=argparse.SUPPRESS)
-        _add_skip_unknown(check)
+    check.add_argument("scripts", type=Path, nargs="+", metavar="script")
+    _add_mesh_path(check)
+    check.add_argument("--no-color", action="store_true", help=argparse.SUPPRESS)
+    _add_skip_unknown(check)
 
     tokens = sub.add_parser("tokens", help="print the token stream of a script")
-    if wanted("tokens"):
-        tokens.add_argument("script", type=Path)
+    tokens.add_argument("script", type=Path)
     serve = sub.add_parser("serve", help="the playground: a web page that renders MDL as "
                            "you type (needs the serve extra)")
-    if wanted("serve"):
-        from moviola.serve import command  # the flags only: no web imports
-
-        command.add_flags(serve)
+    serve_command.add_flags(serve)
     steps = sub.add_parser("steps", help="the scene built up: an animation with one frame per "
                            "drawing command", epilog=epilog)
-    if wanted("steps"):
-        _add_steps_flags(steps)
+    _add_steps_flags(steps)
     diff = sub.add_parser("diff", help="compare a picture (or a script's) with a reference, "
                           "by the course's measures", epilog=epilog)
-    if wanted("diff"):
-        _add_diff_flags(diff)
+    _add_diff_flags(diff)
     gallery = sub.add_parser("gallery", help="a class's scripts as a static web page of "
                              "pictures, warnings and errors", epilog=epilog)
-    if wanted("gallery"):
-        _add_gallery_flags(gallery)
+    _add_gallery_flags(gallery)
     return parser
 
 

@@ -110,8 +110,8 @@ class Console:
         print(render_all(diags, sources, color=self.color), file=sys.stderr)
 
 
-def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
-    return arguments.build_parser(EPILOG, argv)
+def build_parser() -> argparse.ArgumentParser:
+    return arguments.build_parser(EPILOG)
 
 
 def _console(args: argparse.Namespace) -> Console:
@@ -141,7 +141,7 @@ def _stopped(stop: KeyboardInterrupt, sigterm: Sigterm, command: str | None,
 
 def _main(argv: Sequence[str] | None, sigterm: Sigterm) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    parser = build_parser(argv)
+    parser = build_parser()
     args = parser.parse_args(argv)
     console = _console(args)
     if args.command is None:

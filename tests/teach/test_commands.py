@@ -39,7 +39,7 @@ def test_render_with_a_view_writes_the_view(tmp_path: Path) -> None:
 def test_watch_takes_a_view_as_render_does() -> None:
     from moviola.arguments import settings_from
 
-    args = cli.build_parser(["watch"]).parse_args(["watch", str(ARM), "--view", "edges"])
+    args = cli.build_parser().parse_args(["watch", str(ARM), "--view", "edges"])
     assert settings_from(args).view == "edges"
 
 
