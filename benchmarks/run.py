@@ -84,7 +84,7 @@ def moviola_times(program: ops.Program, settings: RenderSettings, frames: Sequen
                   ) -> tuple[float, float]:
     """(render only, render + PNG encode) ms per frame, one thread, drawing on one canvas
     cleared per frame as the engine's frame loop does."""
-    canvas = Canvas(*engine.canvas_size(program, settings))
+    canvas = Canvas(*settings.canvas(program))
     engine.render_frame(program, 0, settings, None, canvas)  # warm-up: tessellation cache, pages
     render = time_per_frame(
         lambda i: engine.render_frame(program, i, settings, None, canvas), frames)

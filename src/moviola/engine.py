@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import functools
 import itertools
-import os
 import threading
 import time
 from collections import deque
@@ -44,14 +43,6 @@ class FrameResult:
     stats: FrameStats | None = None  # what was drawn, how long it took
 
 
-def canvas_size(program: ops.Program, settings: RenderSettings) -> tuple[int, int]:
-    """``--size`` if given, else the script's ``screen`` times ``settings.scale``."""
-    if settings.size is not None:
-        return settings.size
-    return (max(1, round(program.width * settings.scale)),
-            max(1, round(program.height * settings.scale)))
-
-
 def render_frame(program: ops.Program, index: int, settings: RenderSettings,
                  assets: Assets | None = None, canvas: Canvas | None = None) -> FrameResult:
     """Frame ``index``: ``draw`` with that frame's knob values (see there for ``canvas``)."""
@@ -69,7 +60,7 @@ def draw(program: ops.Program, index: int, knobs: dict[str, float], settings: Re
     canvas is drawn on again.
     """
     started = time.perf_counter()
-    width, height = canvas_size(program, settings)
+    width, height = settings.canvas(program)
     if canvas is None or (canvas.width, canvas.height, canvas.background) != (
             width, height, settings.background):
         canvas = Canvas(width, height, settings.background)
@@ -129,7 +120,7 @@ def _frames_on(program: ops.Program, indices: Sequence[int], settings: RenderSet
     """Frames ``indices``, rendered on one canvas (``canvases.canvas``, one per thread for
     the whole run). Images drawn on it are copies, as it is drawn on again; the last one is
     not if ``canvas_reused_after`` is false."""
-    canvas = getattr(canvases, "canvas", None) or Canvas(*canvas_size(program, settings),
+    canvas = getattr(canvases, "canvas", None) or Canvas(*settings.canvas(program),
                                                           settings.background)
     canvases.canvas = canvas
     for k, index in enumerate(indices):
@@ -142,12 +133,6 @@ def _frames_on(program: ops.Program, indices: Sequence[int], settings: RenderSet
 def _chunk_job(program: ops.Program, indices: Sequence[int], settings: RenderSettings,
                assets: Assets, canvases: threading.local) -> list[FrameResult]:
     return list(_frames_on(program, indices, settings, assets, canvases))
-
-
-def worker_count(settings: RenderSettings, frames: int) -> int:
-    if settings.workers is not None:
-        return max(1, min(settings.workers, frames))
-    return max(1, min(os.cpu_count() or 1, frames))
 
 
 def _chunks(indices: list[int], workers: int, frame_bytes: int) -> list[list[int]]:
@@ -172,7 +157,7 @@ def frames(program: ops.Program, settings: RenderSettings, assets: Assets | None
     """
     order = list(range(program.frames)) if order is None else list(order)
     assets = {} if assets is None else assets
-    workers = worker_count(settings, len(order))
+    workers = settings.workers_for(len(order))
     if workers == 1:
         yield from _frames_on(program, order, settings, assets, threading.local(),
                               canvas_reused_after=False)
@@ -182,7 +167,7 @@ def frames(program: ops.Program, settings: RenderSettings, assets: Assets | None
     pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="moviola-frame")
     try:
         canvases = threading.local()  # a canvas per worker thread, for this run only
-        width, height = canvas_size(program, settings)
+        width, height = settings.canvas(program)
         chunks = iter(_chunks(order, workers, width * height * 3))
         jobs: deque[Future[list[FrameResult]]] = deque()
         for chunk in itertools.islice(chunks, 2 * workers):
@@ -197,12 +182,5 @@ def frames(program: ops.Program, settings: RenderSettings, assets: Assets | None
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
 
-
-def frame_indices(program: ops.Program, settings: RenderSettings) -> list[int]:
-    """The frames this render is for: ``settings.frame_range`` within the animation."""
-    if settings.frame_range is None:
-        return list(range(program.frames))
-    start, stop = settings.frame_range
-    return list(range(max(0, start), min(stop, program.frames)))
 
 

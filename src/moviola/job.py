@@ -56,7 +56,7 @@ def render(program: ops.Program, settings: RenderSettings, assets: Assets,
     frame order). ``cluster``: a Dask scheduler's address, ``local:N`` or a
     ``distributed.Client``: an animation's frames then render there (``moviola.cluster``);
     ``shared_dir``: the output folder as the workers see it, to write frame files there."""
-    indices = engine.frame_indices(program, settings)
+    indices = settings.frames_of(program)
     on_disk = settings.write_files and program.animated
     frame_keys = keys.frame_keys(program, settings, assets) if on_disk else None
     current = _current(program, settings, frame_keys, indices)
@@ -106,8 +106,8 @@ def _writer(program: ops.Program, settings: RenderSettings, assets: Assets,
     if not settings.write_files:
         return None
     # On a cluster this machine only writes: its threads encode and write files.
-    threads = engine.worker_count(settings if cluster is None else replace(
-        settings, workers=None), len(todo))
+    threads = (settings if cluster is None else replace(settings, workers=None)).workers_for(
+        len(todo))
     writer = stack.enter_context(Writer(program, settings, assets, threads, frame_keys,
                                         current, todo))
     if writer.missing:

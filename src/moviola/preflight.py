@@ -19,7 +19,6 @@ from pathlib import Path
 
 from moviola import assets
 from moviola.diagnostics import CompileError, Diagnostic, Severity, Span
-from moviola.engine import canvas_size, frame_indices, worker_count
 from moviola.errors import MissingExtra
 from moviola.output import files, paths
 from moviola.program import ops
@@ -87,10 +86,10 @@ def frames_held(program: ops.Program, settings: RenderSettings) -> int:
     are no files to read them back from or Pillow writes the animation (APNG, WebP); else
     the runs under way on the workers and the writer's jobs (the GIF encoder keeps what
     it holds within the limit by itself)."""
-    count = len(frame_indices(program, settings))
+    count = len(settings.frames_of(program))
     if not settings.write_files or settings.format in ("apng", "webp"):
         return program.frames if settings.write_files else count
-    workers = worker_count(settings, count)
+    workers = settings.workers_for(count)
     return min(count, 10 * workers + 4)
 
 
@@ -104,7 +103,7 @@ def render_bytes(program: ops.Program, settings: RenderSettings) -> int:
     --aa the canvas of every sample (the ray tracer takes its samples one ray at a time)."""
     from moviola.renderers import ray_traced
 
-    width, height = canvas_size(program, settings)
+    width, height = settings.canvas(program)
     fine = settings.aa ** 2 if settings.aa > 1 and not ray_traced(program) else 0
     return width * height * (1 + fine) * CANVAS_BYTES
 
@@ -113,7 +112,7 @@ def _size_and_memory(program: ops.Program, settings: RenderSettings) -> list[Dia
     """The canvas within ``max_pixels`` (each pixel's --aa samples counted), and what the
     render holds at once within ``max_animation_gib``: the frames held, and the canvas of
     each render under way."""
-    width, height = canvas_size(program, settings)
+    width, height = settings.canvas(program)
     aa, limits = settings.aa, settings.limits
     samples = width * height * aa * aa
     if samples > limits.max_pixels:
@@ -124,7 +123,7 @@ def _size_and_memory(program: ops.Program, settings: RenderSettings) -> list[Dia
                            "the limit with --max-pixels" if aa > 1 else
                            "raise it with --max-pixels")]
     held = frames_held(program, settings)
-    renders = worker_count(settings, len(frame_indices(program, settings)))
+    renders = settings.workers_for(len(settings.frames_of(program)))
     gib = (held * width * height * 3 + renders * render_bytes(program, settings)) / 2**30
     if gib <= limits.max_animation_gib:
         return []
@@ -162,8 +161,7 @@ def check(program: ops.Program, settings: RenderSettings) -> assets.Assets:
     load, the canvas size override and the animation's memory are within limits. Returns the
     files the program draws from, loaded; raises ``CompileError`` pointing at the script."""
     diags: list[Diagnostic] = [*_size_and_memory(program, settings)]
-    if program.animated and settings.frame_range is not None and not frame_indices(
-            program, settings):
+    if program.animated and settings.frame_range is not None and not settings.frames_of(program):
         start = settings.frame_range[0]
         diags.append(Diagnostic(Severity.ERROR, f"the frames asked for start at {start}, after "
                                 f"the animation's last frame ({program.frames - 1})"))

@@ -12,8 +12,10 @@ NumPy (tests/test_boundaries.py).
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Protocol
 
 DEFAULT_WIDTH = 500  # the course's canvas when a script has no ``screen``
 DEFAULT_HEIGHT = 500
@@ -52,6 +54,19 @@ GALLERY_MAX_FRAMES = 1000
 DIFF_TOLERANCE = 0.5  # percent: the share of pixels either of diff's measures may miss
 PLAYGROUND_PORT = 8000  # where ``moviola serve`` listens by default (or the next free port)
 PLAYGROUND = f"http://localhost:{PLAYGROUND_PORT}/"
+
+
+class Screen(Protocol):
+    """What the settings read of a program (``Program``): its canvas and its frames."""
+
+    @property
+    def width(self) -> int: ...
+
+    @property
+    def height(self) -> int: ...
+
+    @property
+    def frames(self) -> int: ...
 
 
 @dataclass(frozen=True)
@@ -114,6 +129,27 @@ class RenderSettings:
     background: tuple[int, int, int] = (0, 0, 0)  # the canvas is cleared to it (--background)
     transparent: bool = False  # the background has alpha 0 where the format has alpha
     view: str | None = None  # one of VIEWS: that stage of the pipeline instead of the picture
+
+    def canvas(self, program: Screen) -> tuple[int, int]:
+        """The canvas ``(width, height)``: ``size`` if given, else the script's ``screen``
+        times ``scale``."""
+        if self.size is not None:
+            return self.size
+        return (max(1, round(program.width * self.scale)),
+                max(1, round(program.height * self.scale)))
+
+    def frames_of(self, program: Screen) -> list[int]:
+        """The frames this render is for: ``frame_range`` within the animation."""
+        if self.frame_range is None:
+            return list(range(program.frames))
+        start, stop = self.frame_range
+        return list(range(max(0, start), min(stop, program.frames)))
+
+    def workers_for(self, frames: int) -> int:
+        """How many frames render at once: ``workers``, or every core, never more than
+        ``frames``."""
+        wanted = (os.cpu_count() or 1) if self.workers is None else self.workers
+        return max(1, min(wanted, frames))
 
     @property
     def write_root(self) -> Path | None:

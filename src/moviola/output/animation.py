@@ -21,7 +21,6 @@ from typing import Any, overload
 
 import numpy as np
 
-from moviola.engine import canvas_size
 from moviola.output import files, images
 from moviola.program import ops
 from moviola.settings import RenderSettings
@@ -82,7 +81,7 @@ class Animation:
     def __init__(self, program: ops.Program, settings: RenderSettings, path: Path,
                  source: Callable[[int], Path | None],
                  run: Callable[..., Any]) -> None:
-        width, height = canvas_size(program, settings)
+        width, height = settings.canvas(program)
         self.frames, self.path, self.settings = program.frames, path, settings
         self._source, self._run = source, run
         self._gif = settings.format == "gif"

@@ -30,7 +30,6 @@ from pathlib import Path
 from typing import Any
 
 from moviola.assets import Assets
-from moviola.engine import canvas_size
 from moviola.output.paths import frame_path, save_rels, scene_rels, scenes_wanted
 from moviola.program import ops
 from moviola.settings import RenderSettings
@@ -93,7 +92,7 @@ def program_digest(program: ops.Program, settings: RenderSettings, assets: Asset
             digest.update("".join(_canonical(part)).encode())
             digest.update(b"\0")
 
-    feed(f"moviola {__version__} epoch {RENDER_EPOCH}", canvas_size(program, settings),
+    feed(f"moviola {__version__} epoch {RENDER_EPOCH}", settings.canvas(program),
          (program.width, program.height),
          program.lights, program.ambient, program.camera, program.legacy)
     feed(*[(f.name, getattr(settings, f.name)) for f in dataclasses.fields(settings)
@@ -171,7 +170,7 @@ def current_frames(program: ops.Program, settings: RenderSettings, frame_keys: S
     """The frames of ``indices`` whose files are on disk and current: the frame file is an
     intact PNG of this size holding the frame's key, every ``save`` file is there, and so is
     each POV-Ray scene the render exports, holding the key too."""
-    size = canvas_size(program, settings)
+    size = settings.canvas(program)
     dir_, name = settings.output_dir, settings.output_name
     scenes = scenes_wanted(program, settings)
     current = set()

@@ -207,7 +207,7 @@ def frame_scene(program: ops.Program, index: int, settings: RenderSettings,
                 assets: Assets, key: str | None = None) -> tuple[str, tuple[Texture, ...]]:
     """The scene of frame ``index`` (its solids as they stand at the end of the frame) and
     the textures it names (each to be written as ``texture_name`` beside it)."""
-    view = engine.view_of(program, *engine.canvas_size(program, settings))
+    view = engine.view_of(program, *settings.canvas(program))
     collector = Collector(view)
     with np.errstate(all="ignore"):
         Interpreter(collector, settings.steps, assets).run(program, program.knobs.at(index))
@@ -226,7 +226,7 @@ def frame_text(program: ops.Program, index: int, settings: RenderSettings,
 def _ini(scene: str, picture: str, program: ops.Program, settings: RenderSettings,
          more: Sequence[str] = ()) -> str:
     """An INI file that renders ``scene`` (a file name in the INI's folder) to ``picture``."""
-    width, height = engine.canvas_size(program, settings)
+    width, height = settings.canvas(program)
     aa = settings.aa
     antialias = (["Antialias=On", "Sampling_Method=1", "Antialias_Threshold=0.0",
                   f"Antialias_Depth={aa}", "Jitter=Off"] if aa > 1 else ["Antialias=Off"])

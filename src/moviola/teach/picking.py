@@ -133,7 +133,7 @@ def draw_for_picking(program: ops.Program, index: int, settings: RenderSettings,
                      assets: Assets, source: str | None = None) -> PickFrame:
     """Frame ``index`` drawn in the lines view, as ``engine.draw`` draws it; ``source``: the
     script's text, for the commands' texts."""
-    width, height = engine.canvas_size(program, settings)
+    width, height = settings.canvas(program)
     canvas = Canvas(width, height, settings.background)
     recorder = Recorder(canvas, engine.view_of(program, width, height),
                         engine.lights_of(program))
