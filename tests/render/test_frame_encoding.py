@@ -93,3 +93,30 @@ def test_gif_lzw_round_trips_any_indices(h: int, w: int, colours: int, seed: int
     data = images.gif_file([images.gif_frame(frame, table.tobytes(), 50)], table.tobytes(), w, h)
     with Image.open(io.BytesIO(data)) as im:
         np.testing.assert_array_equal(np.asarray(im), expected)
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.integers(1, 256), st.integers(0, 2**32 - 1))
+def test_a_quantizer_kept_for_the_run_maps_as_a_fresh_palette_does(colours: int,
+                                                                    seed: int) -> None:
+    """Frames quantized one after another on two threads with the animation's ``Quantizer``
+    (Pillow's colour map filled by the frames before) get the indices a palette made for each
+    frame alone gives: random colours anywhere in the cube, and a palette of ``colours``
+    entries (shorter ones included)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    rng = np.random.default_rng(seed)
+    palette = rng.integers(0, 256, (colours, 3), dtype=np.uint8).tobytes()
+    frames = [rng.integers(0, 256, (17, 23, 3), dtype=np.uint8) for _ in range(8)]
+
+    def fresh(frame: np.ndarray) -> np.ndarray:
+        pal = Image.new("P", (1, 1))
+        pal.putpalette(palette)
+        return np.asarray(Image.fromarray(frame, "RGB").quantize(palette=pal,
+                                                                 dither=Image.Dither.NONE))
+
+    quantizer = images.Quantizer(palette)
+    with ThreadPoolExecutor(2) as pool:
+        kept = list(pool.map(quantizer.indices, frames + frames))
+    for frame, indices in zip(frames + frames, kept, strict=True):
+        np.testing.assert_array_equal(indices, fresh(frame))

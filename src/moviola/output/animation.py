@@ -90,6 +90,7 @@ class Animation:
         self._step = images.palette_step(len(self._sample_indices), width, height)
         self._samples: dict[int, np.ndarray] = {}
         self._palette = b""
+        self._quantizer: images.Quantizer | None = None
         self._held: dict[int, Any] = {}  # pixels, or futures of them
         budget = min(HELD_BYTES, settings.limits.max_animation_gib * 2**30)
         self._max_held = max(2, int(budget // (width * height * 3)))
@@ -143,7 +144,7 @@ class Animation:
             if len(self._blocks) >= self._max_blocks:
                 self._file.write(self._blocks.popleft().result())
             self._blocks.append(self._run(images.gif_frame, image, self._palette,
-                                          self.settings.fps, self._previous))
+                                          self.settings.fps, self._previous, self._quantizer))
             self._held.pop(self._next, None)
             self._previous, self._next = image, self._next + 1
         while self._blocks and self._blocks[0].done():
@@ -157,6 +158,7 @@ class Animation:
                     return False
                 self._samples[index] = image[::self._step, ::self._step].copy()
         self._palette = images.palette_of([self._samples[i] for i in self._sample_indices])
+        self._quantizer = images.Quantizer(self._palette)
         self._samples.clear()
         self._file = self._closing.enter_context(
             files.atomic_open(self.path, root=self.settings.write_root))

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from isal import isal_zlib
 
 from moviola.errors import MissingExtra
 from moviola.output.files import atomic_path, write_atomic
@@ -49,13 +50,14 @@ def _png_chunk(tag: bytes, data: bytes) -> bytes:
 
 
 def encode_png(image: np.ndarray, transparent: Sequence[int] | None = None) -> bytes:
-    """PNG bytes: 8-bit RGB, no row filter, zlib level 1; with ``transparent`` (an RGB
-    colour), a ``tRNS`` chunk makes every pixel of that colour alpha 0 (PNG's own colour key:
-    the pixels are unchanged, a reader that ignores it shows the colour).
+    """PNG bytes: 8-bit RGB, no row filter, deflated by ISA-L at its level 1; with
+    ``transparent`` (an RGB colour), a ``tRNS`` chunk makes every pixel of that colour alpha 0
+    (PNG's own colour key: the pixels are unchanged, a reader that ignores it shows the colour).
 
     Written here rather than by Pillow because it is the per-frame cost of an animation:
     Pillow tries every row filter; unfiltered rows are as small for rendered images (large
-    flat areas) and encode twice as fast. Lossless either way.
+    flat areas) and encode twice as fast. ISA-L's deflate (a standard zlib stream) is the
+    benchmarks README's "PNG compression" device. Lossless either way.
     """
     image = _check_image(image)
     h, w, _ = image.shape
@@ -66,7 +68,7 @@ def encode_png(image: np.ndarray, transparent: Sequence[int] | None = None) -> b
     trns = b"" if transparent is None else _png_chunk(
         b"tRNS", b"".join(int(c).to_bytes(2, "big") for c in transparent))
     return (b"\x89PNG\r\n\x1a\n" + _png_chunk(b"IHDR", header) + trns
-            + _png_chunk(b"IDAT", zlib.compress(rows.data, 1)) + _png_chunk(b"IEND", b""))
+            + _png_chunk(b"IDAT", isal_zlib.compress(rows.data, 1)) + _png_chunk(b"IEND", b""))
 
 
 def encode_still(image: np.ndarray, suffix: str, transparent: Sequence[int] | None = None
@@ -158,19 +160,46 @@ def gif_delay_cs(fps: float) -> int:
     return max(10, round(duration_ms / 10) * 10) // 10
 
 
+class Quantizer:
+    """Maps pixels to the entries of one GIF palette, as Pillow's ``quantize`` does, for the
+    frames of one animation.
+
+    Pillow keeps, in a palette image, the map from colours to entries that it fills as it
+    meets new colours; a palette image kept for the run makes a frame's quantizing about 4x
+    faster than one made per frame (the benchmarks README's "palette built once"). Each
+    thread gets its own, as Pillow fills that map without a lock.
+    """
+
+    def __init__(self, palette: bytes) -> None:
+        import threading
+
+        self.palette = palette
+        self._local = threading.local()
+
+    def indices(self, region: np.ndarray) -> np.ndarray:
+        """``(H, W) uint8``: the palette entry of each pixel of ``region`` ``(H, W, 3)``."""
+        from PIL import Image
+
+        pal = getattr(self._local, "image", None)
+        if pal is None:
+            pal = self._local.image = Image.new("P", (1, 1))
+            pal.putpalette(self.palette)
+        return np.asarray(Image.fromarray(np.ascontiguousarray(region), "RGB").quantize(
+            palette=pal, dither=Image.Dither.NONE), dtype=np.uint8)
+
+
 def gif_frame(image: np.ndarray, palette: bytes, fps: float,
-              previous: np.ndarray | None = None) -> bytes:
+              previous: np.ndarray | None = None, quantizer: Quantizer | None = None
+              ) -> bytes:
     """One frame of a GIF that uses ``palette`` as its global colour table: the graphic
     control block (delay; disposal 1, "leave in place"), image descriptor (no local colour
-    table) and LZW data in sub-blocks.
+    table) and LZW data in sub-blocks; ``quantizer``: the animation's, for ``palette``.
 
     With the ``previous`` frame, only the rectangle where the two differ is encoded (the
     rest stays on screen from before): smaller files, and less to quantize and compress.
     Frames depend on nothing else, so threads can encode them in any order and
     ``gif_file`` only joins them.
     """
-    from PIL import Image
-
     from moviola.render import _kernels  # the LZW loop; Pillow's holds the GIL throughout
 
     image = _check_image(image)
@@ -185,11 +214,9 @@ def gif_frame(image: np.ndarray, palette: bytes, fps: float,
             top, bottom, left, right = rows[0], rows[-1] + 1, cols[0], cols[-1] + 1
         else:
             bottom, right = 1, 1  # nothing changed: one pixel, so the frame keeps its delay
-    pal = Image.new("P", (1, 1))
-    pal.putpalette(palette)
-    region = np.ascontiguousarray(image[top:bottom, left:right])
-    indices = np.asarray(Image.fromarray(region, "RGB").quantize(
-        palette=pal, dither=Image.Dither.NONE), dtype=np.uint8)
+    if quantizer is None or quantizer.palette != palette:
+        quantizer = Quantizer(palette)
+    indices = quantizer.indices(image[top:bottom, left:right])
     blocks = _kernels.gif_lzw_kernel(indices.ravel()).tobytes()
     control = b"!\xf9\x04\x04" + gif_delay_cs(fps).to_bytes(2, "little") + b"\x00\x00"
     descriptor = b"," + b"".join(int(v).to_bytes(2, "little") for v in
@@ -227,7 +254,8 @@ def encode_animation(frames: Sequence[np.ndarray], fmt: str, fps: float,
     if fmt == "gif":
         palette = shared_palette([frames[i] for i in palette_indices(len(frames))])
         h, w, _ = _check_image(frames[0]).shape
-        blocks = [gif_frame(f, palette, fps, frames[i - 1] if i else None)
+        quantizer = Quantizer(palette)
+        blocks = [gif_frame(f, palette, fps, frames[i - 1] if i else None, quantizer)
                   for i, f in enumerate(frames)]
         return gif_file(blocks, palette, w, h)
     if fmt in ("apng", "webp"):
