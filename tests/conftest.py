@@ -1,4 +1,4 @@
-"""Test-wide setup: hypothesis profiles."""
+"""Test-wide setup: hypothesis profiles; no window, and a mesh cache of the run's own."""
 
 from __future__ import annotations
 
@@ -7,6 +7,12 @@ import os
 # No test opens a window: viewer tests set a screen of their own with a stand-in xdg-open.
 for _screen in ("DISPLAY", "WAYLAND_DISPLAY"):
     os.environ.pop(_screen, None)
+# Nor writes to the user's mesh cache: the tests' own, in a folder of this run (made private).
+if "MOVIOLA_MESH_CACHE" not in os.environ:
+    import tempfile
+
+    os.environ["MOVIOLA_MESH_CACHE"] = os.path.join(tempfile.mkdtemp(prefix="moviola-test-"),
+                                                    "meshes")
 
 from hypothesis import HealthCheck, settings  # noqa: E402
 

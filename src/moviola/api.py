@@ -182,6 +182,7 @@ def render_program(program: Program, output_dir: str | Path | None = None, *,
     quote (read from ``program.source_path`` when not given)."""
     from moviola import job, preflight
     from moviola.display import Displayer
+    from moviola.mesh_cache import MeshCache
     from moviola.output import caveats
 
     if cluster is not None and output_dir is None:
@@ -194,7 +195,7 @@ def render_program(program: Program, output_dir: str | Path | None = None, *,
 
         if in_notebook():
             show = Displayer(settings.output_dir, allow_viewer=False)
-    assets = preflight.check(program, settings)
+    assets = preflight.check(program, settings, MeshCache.from_environment())
     notes = [*preflight.asset_notes(program, assets),
              *caveats.notes(program, settings, options.keys())]
     started = time.perf_counter()

@@ -7,7 +7,8 @@ triangles and an image's pixels.
 Knows: that a file's bytes, not its name, decide what it draws: each file is read once, and
 its digest (SHA-256) and its arrays both come from those same bytes. So a render never mixes
 two versions of a file, an edited file is drawn as it now is, and the frame keys
-(``output.keys``) name exactly what was drawn. Nothing is kept between renders.
+(``output.keys``) name exactly what was drawn. Nothing is kept between renders but what a
+large mesh file reads as, in the mesh cache (``mesh_cache``), found by those bytes' digest.
 An OBJ's materials (MDL.md, Textures): each ``mtllib`` is looked for beside the OBJ, each
 ``map_Kd`` image beside its library (as written, then by its bare name: files exported on
 another machine name its folders), and read only inside ``read_from``; the mesh's digest
@@ -28,9 +29,10 @@ from pathlib import Path
 import numpy as np
 
 from moviola.geometry import textures
-from moviola.geometry.meshes import ObjLook, read_model
+from moviola.geometry.meshes import ObjLook, model_of, read_bytes, within_limit
 from moviola.geometry.obj import MtlEntry, parse_mtl
 from moviola.geometry.solids import TriMesh
+from moviola.mesh_cache import MIN_BYTES, MeshCache
 from moviola.program import ops
 
 
@@ -52,24 +54,39 @@ Assets = Mapping[str, Asset]
 
 @dataclass
 class Loader:
-    """The limits, the folders files may be read from, and the images read so far (an image
-    two materials share is read once)."""
+    """The limits, the folders files may be read from, the mesh cache, and the images read
+    so far (an image two materials share is read once)."""
 
     max_triangles: int | None
     max_pixels: int
     read_from: tuple[str, ...] | None = None
+    cache: MeshCache | None = None  # where large mesh files' arrays are kept between runs
     images: dict[Path, textures.Texture] = field(default_factory=dict)
 
     def mesh(self, path: str) -> Asset:
         """One mesh file and its materials (raises ``MeshError``)."""
-        data, mesh, look = read_model(path, self.max_triangles)
+        data = read_bytes(path)
         digest = hashlib.sha256(data)
+        mesh, look = self._model(Path(path), data, digest.hexdigest())
         if look is None or not look.libraries:
             return Asset(digest.hexdigest(), mesh)
         skin, parts, notes = self._skin(Path(path), mesh, look)
         for part in parts:
             digest.update(b"\0" + part.encode())
         return Asset(digest.hexdigest(), mesh, skin, notes=tuple(notes))
+
+    def _model(self, path: Path, data: bytes, digest: str) -> tuple[TriMesh, ObjLook | None]:
+        """What the mesh file's bytes read as: from the mesh cache (a large file read
+        before), else read and kept there."""
+        if self.cache is None or len(data) < MIN_BYTES:
+            return model_of(path, data, self.max_triangles)
+        found = self.cache.get(digest, path.suffix)
+        if found is not None:
+            within_limit(path, len(found[0].faces), self.max_triangles)
+            return found
+        mesh, look = model_of(path, data, self.max_triangles)
+        self.cache.put(digest, path.suffix, mesh, look)
+        return mesh, look
 
     def texture(self, path: str) -> Asset:
         """One image file named by a ``texture`` (raises ``TextureError``)."""

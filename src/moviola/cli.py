@@ -350,6 +350,7 @@ def _compile(args: argparse.Namespace, console: Console
     """The script compiled and checked for this render, or the exit code of why not."""
     from moviola import preflight
     from moviola.compiler import compile_file
+    from moviola.mesh_cache import MeshCache
 
     try:
         settings = settings_from(args)
@@ -368,7 +369,8 @@ def _compile(args: argparse.Namespace, console: Console
         if extra is not None:  # the set-up's problem, not the script's
             console.diagnostics([extra], {})
             return EXIT_USAGE
-        return program, settings, preflight.check(program, settings)
+        return program, settings, preflight.check(program, settings,
+                                                  MeshCache.from_environment())
     except naming.NamingError as exc:
         console.error(str(exc))
         return EXIT_USAGE

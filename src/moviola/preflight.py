@@ -21,6 +21,7 @@ from moviola import assets
 from moviola.diagnostics import CompileError, Diagnostic, Severity, Span
 from moviola.engine import canvas_size, frame_indices, worker_count
 from moviola.errors import MissingExtra
+from moviola.mesh_cache import MeshCache
 from moviola.output import files, paths
 from moviola.program import ops
 from moviola.settings import RenderSettings
@@ -157,17 +158,19 @@ def missing_extra(program: ops.Program, settings: RenderSettings,
     return None
 
 
-def check(program: ops.Program, settings: RenderSettings) -> assets.Assets:
+def check(program: ops.Program, settings: RenderSettings,
+          mesh_cache: MeshCache | None = None) -> assets.Assets:
     """Check what only the engine can check before anything is drawn: mesh and image files
-    load, the canvas size override and the animation's memory are within limits. Returns the
-    files the program draws from, loaded; raises ``CompileError`` pointing at the script."""
+    load (large mesh files through ``mesh_cache``, if given), the canvas size override and
+    the animation's memory are within limits. Returns the files the program draws from,
+    loaded; raises ``CompileError`` pointing at the script."""
     diags: list[Diagnostic] = [*_size_and_memory(program, settings)]
     if program.animated and settings.frame_range is not None and not frame_indices(
             program, settings):
         start = settings.frame_range[0]
         diags.append(Diagnostic(Severity.ERROR, f"the frames asked for start at {start}, after "
                                 f"the animation's last frame ({program.frames - 1})"))
-    loaded = _load(program, settings, diags)
+    loaded = _load(program, settings, diags, mesh_cache)
     if settings.write_files:
         diags.extend(_frame_collisions(program, settings))
     if settings.write_files and not settings.allow_anywhere:
@@ -185,8 +188,8 @@ def check(program: ops.Program, settings: RenderSettings) -> assets.Assets:
     return loaded
 
 
-def _load(program: ops.Program, settings: RenderSettings, diags: list[Diagnostic]
-          ) -> assets.Assets:
+def _load(program: ops.Program, settings: RenderSettings, diags: list[Diagnostic],
+          mesh_cache: MeshCache | None) -> assets.Assets:
     """The files the program draws from; a diagnostic at each ``mesh`` or ``texture`` whose
     file fails."""
     from moviola.geometry.meshes import MeshError
@@ -194,7 +197,7 @@ def _load(program: ops.Program, settings: RenderSettings, diags: list[Diagnostic
 
     limits = settings.limits
     loader = assets.Loader(limits.max_mesh_triangles, limits.max_pixels,
-                           None if settings.allow_anywhere else program.read_from)
+                           None if settings.allow_anywhere else program.read_from, mesh_cache)
     loaded: dict[str, assets.Asset] = {}
     for op in program.ops:
         if isinstance(op, ops.Mesh | ops.Texture) and op.path not in loaded:

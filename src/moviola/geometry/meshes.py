@@ -71,8 +71,12 @@ def _parse(path: Path, data: bytes, file_type: str
         # encountered in cast", with trimesh's paths) are not shown: the checks below give
         # the one line that says what is wrong (the state is NumPy's context-local one).
         with np.errstate(all="ignore"):
-            loaded = trimesh.load(io.BytesIO(data), file_type=file_type, force="mesh",
-                                  process=False)
+            # Not force="mesh" at first: that copies and hashes the arrays through a scene
+            # (0.4 s of a 1M-triangle PLY that trimesh reads in 0.02 s).
+            loaded = trimesh.load(io.BytesIO(data), file_type=file_type, process=False)
+            if not isinstance(loaded, trimesh.Trimesh):  # several meshes: as one
+                loaded = trimesh.load(io.BytesIO(data), file_type=file_type, force="mesh",
+                                      process=False)
         if not isinstance(loaded, trimesh.Trimesh):
             raise MeshError(f"{path}: not a triangle mesh (trimesh read a {type(loaded).__name__})")
         return np.asarray(loaded.vertices, dtype=np.float64), np.asarray(loaded.faces), None
@@ -84,6 +88,13 @@ def _parse(path: Path, data: bytes, file_type: str
         detail = " ".join(str(exc).split())[:120] or type(exc).__name__
         raise MeshError(f"{path}: corrupt or unreadable {file_type.upper()} file ({detail})"
                         ) from None
+
+
+def within_limit(path: Path, triangles: int, max_triangles: int | None) -> None:
+    """Raise ``MeshError`` if the mesh of ``path`` has more than ``max_triangles``."""
+    if max_triangles is not None and triangles > max_triangles:
+        raise MeshError(f"{path}: {triangles:,} triangles is more than the limit of "
+                        f"{max_triangles:,} (raise it with --max-mesh-triangles)")
 
 
 def _binary_stl(data: bytes) -> bool:
@@ -155,20 +166,24 @@ def read_mesh(path: str | Path, max_triangles: int | None = None) -> tuple[bytes
 def read_model(path: str | Path, max_triangles: int | None = None
                ) -> tuple[bytes, TriMesh, ObjLook | None]:
     """``read_mesh``, and for an OBJ what it says of its faces' colours."""
+    data = read_bytes(path)
+    mesh, look = model_of(Path(path), data, max_triangles)
+    return data, mesh, look
+
+
+def read_bytes(path: str | Path) -> bytes:
+    """The bytes of a mesh file of a supported format (raises ``MeshError``)."""
     path = Path(path)
-    suffix = path.suffix.lower()
-    if suffix not in SUPPORTED_SUFFIXES:
+    if path.suffix.lower() not in SUPPORTED_SUFFIXES:
         shown = f"'{path.suffix}'" if path.suffix else "no extension"
         raise MeshError(f"{path}: unsupported mesh format ({shown}); use .obj, .stl, .ply or .off")
     if not path.is_file():
         what = "is a folder, not a file" if path.is_dir() else "file not found"
         raise MeshError(f"{path}: {what}")
     try:
-        data = path.read_bytes()
+        return path.read_bytes()
     except OSError as exc:
         raise MeshError(f"{path}: cannot read the file: {exc.strerror or exc}") from None
-    mesh, look = model_of(path, data, max_triangles)
-    return data, mesh, look
 
 
 def load_mesh(path: str | Path, max_triangles: int | None = None) -> TriMesh:
@@ -193,9 +208,7 @@ def model_of(path: Path, data: bytes, max_triangles: int | None
     vertices, faces, look = _parse(path, data, suffix[1:])
     if faces.ndim != 2 or faces.shape[1] != 3 or len(faces) == 0:
         raise MeshError(f"{path}: the mesh is empty (no triangles could be read)")
-    if max_triangles is not None and len(faces) > max_triangles:
-        raise MeshError(f"{path}: {len(faces):,} triangles is more than the limit of "
-                        f"{max_triangles:,} (raise it with --max-mesh-triangles)")
+    within_limit(path, len(faces), max_triangles)
     if vertices.ndim != 2 or vertices.shape[1] != 3 or not np.all(np.isfinite(vertices)):
         raise MeshError(f"{path}: vertex coordinates must be finite 3-D numbers")
     if faces.min() < 0 or faces.max() >= len(vertices):
