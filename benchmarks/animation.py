@@ -1,0 +1,147 @@
+"""The torus animation as a whole process: Moviola against llvmpipe and the course's C engine.
+
+    python benchmarks/animation.py                                  # against llvmpipe, 11 pairs
+    python benchmarks/animation.py --c-engine /tmp/mdl-c-anim/mdl   # and the C engine, 3 runs
+
+Input: ``benchmarks/scenes/perf_torus.mdl`` (100 frames of a 20,000-triangle torus, 500x500);
+optionally the course's C engine completed for animation (built outside this repository:
+benchmarks/README.md, "The anchors").
+Knows: the three ways of making the animation, each timed by the wall clock: (a) ``moviola
+render`` as a whole process, the console script of this environment as the README installs
+it (PNG frames and the GIF; the environment as a newcomer's: ``PYTHONDONTWRITEBYTECODE``
+dropped, so the bytecode an untimed first run wrote is used); (b) llvmpipe's render only, in
+this process: the same triangles uploaded once, then per frame the model matrix, the draw
+with a depth test and per-vertex lighting, and the read-back (``gl_reference.py``); (c) the
+C engine as a whole process, its ``convert`` processes included (a frame's PNG each, then
+the GIF, which it leaves running when it exits: this process adopts and waits for them).
+(a) and (b) alternate in pairs, the order swapped each round, and the ratio is taken in each
+pair: the machine may be shared, and a pair sees the same load.
+Output: a table on stdout: median, lowest and highest seconds of each, and the ratios
+against each anchor with the spread of the paired ones.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ctypes
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+SCENE = HERE / "scenes" / "perf_torus.mdl"
+_PR_SET_CHILD_SUBREAPER = 36
+
+
+def newcomer_env() -> dict[str, str]:
+    """This environment as a newcomer's would be: Python writes and reads bytecode."""
+    return {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+
+
+def moviola_command() -> list[str]:
+    """The ``moviola`` console script beside this interpreter (the README's install)."""
+    script = Path(sys.executable).with_name("moviola")
+    if not script.is_file():
+        raise SystemExit(f"{script}: no moviola command (pip install -e '.[bench]' first)")
+    return [str(script)]
+
+
+def moviola_run(scene: Path) -> float:
+    """Wall seconds of one ``moviola render`` of ``scene`` into a new folder (checked)."""
+    with tempfile.TemporaryDirectory(prefix="moviola-anim-") as out:
+        started = time.perf_counter()
+        subprocess.run([*moviola_command(), "render", str(scene), "-o", out, "--quiet"],
+                       env=newcomer_env(), check=True)
+        seconds = time.perf_counter() - started
+        frames = list(Path(out, "anim").glob("*.png"))
+        if len(frames) != 100 or not list(Path(out).glob("*.gif")):
+            raise SystemExit(f"moviola wrote {len(frames)} frames and no GIF")
+        return seconds
+
+
+def gl_renderer(scene: Path) -> tuple[object, str]:
+    """A function timing llvmpipe's 100 frames of ``scene`` (seconds), and the renderer."""
+    from run import gl_time
+
+    from moviola.compiler import compile_source
+
+    program = compile_source(scene.read_text(), str(scene))
+    frames = range(program.frames)
+    _, name = gl_time(program, 100, frames[:2])  # the context and the uploads, untimed
+
+    def render() -> float:
+        ms, _ = gl_time(program, 100, frames)
+        return ms * len(frames) / 1000
+
+    return render, name
+
+
+def c_engine_run(engine: Path, scene: Path) -> float:
+    """Wall seconds of the C engine making the animation, until its last ``convert`` ends."""
+    libc = ctypes.CDLL(None, use_errno=True)
+    libc.prctl(_PR_SET_CHILD_SUBREAPER, 1, 0, 0, 0)  # orphaned converts come to us
+    with tempfile.TemporaryDirectory(prefix="moviola-c-anim-") as work:
+        shutil.copy(scene, Path(work, "scene.mdl"))
+        Path(work, "anim").mkdir()
+        env = {**os.environ, "PATH": os.pathsep.join(["/usr/bin", os.environ.get("PATH", "")])}
+        started = time.perf_counter()
+        subprocess.run([str(engine), "scene.mdl"], cwd=work, env=env, check=True,
+                       stdout=subprocess.DEVNULL)
+        while True:  # the GIF's convert, left running by the engine
+            try:
+                os.wait()
+            except ChildProcessError:
+                break
+        seconds = time.perf_counter() - started
+        gifs = list(Path(work).glob("*.gif"))
+        if len(list(Path(work, "anim").glob("*.png"))) != 100 or not gifs:
+            raise SystemExit("the C engine wrote no animation")
+        return seconds
+
+
+def spread(values: list[float]) -> str:
+    return (f"{statistics.median(values):8.3f}{min(values):8.3f}{max(values):8.3f}")
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--pairs", type=int, default=11, help="Moviola/llvmpipe pairs")
+    parser.add_argument("--c-engine", type=Path, help="the C engine completed for animation")
+    parser.add_argument("--c-runs", type=int, default=3)
+    args = parser.parse_args()
+    render_gl, renderer = gl_renderer(SCENE)
+    moviola_run(SCENE)  # untimed: bytecode written, files in the page cache
+    ours: list[float] = []
+    gl: list[float] = []
+    for i in range(args.pairs):
+        if i % 2:
+            gl.append(render_gl())
+            ours.append(moviola_run(SCENE))
+        else:
+            ours.append(moviola_run(SCENE))
+            gl.append(render_gl())
+        print(f"pair {i + 1}/{args.pairs}", file=sys.stderr)
+    c = [c_engine_run(args.c_engine.resolve(), SCENE) for _ in range(args.c_runs)
+         ] if args.c_engine else []
+    ratios = [m / g for m, g in zip(ours, gl, strict=True)]
+    print(f"perf_torus.mdl: 100 frames, 20,000 triangles, 500x500; {os.cpu_count()} cores")
+    print(f"{'seconds':<44}{'median':>8}{'low':>8}{'high':>8}")
+    print(f"{'moviola render, whole process (PNGs + GIF)':<44}{spread(ours)}")
+    print(f"{'llvmpipe, render + read-back only':<44}{spread(gl)}")
+    if c:
+        print(f"{'C engine, whole process (PNGs + GIF)':<44}{spread(c)}")
+    print(f"moviola / llvmpipe, paired: median {statistics.median(ratios):.2f}x "
+          f"(low {min(ratios):.2f}, high {max(ratios):.2f}; {len(ratios)} pairs; goal <= 1.0)")
+    if c:
+        print(f"moviola / C engine, medians: {statistics.median(ours) / statistics.median(c):.3f}x")
+    print(f"llvmpipe: {renderer}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
