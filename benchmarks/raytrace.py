@@ -1,8 +1,15 @@
 """The ray tracer's speed, against POV-Ray 3.7 on the same triangles and against Intel Embree
 (``embreex``) for the ray queries, in one run.
 
-    python benchmarks/raytrace.py            # the table (a few minutes)
+    python benchmarks/raytrace.py --goal     # the goal: 1000x1000, 3x3 samples, 7 pairs
+    python benchmarks/raytrace.py            # the goal, then the whole table (a few minutes)
     python benchmarks/raytrace.py --repeat 1 # one timing each, for a first look
+
+The goal: ``perf_still.mdl`` traced at 1000x1000 with 3x3 samples a pixel, ``moviola render``
+and ``povray`` on the INI file Moviola's ``--format pov`` writes for the same frame (the same
+triangles, lights, camera and samples; written untimed), as whole processes on every core,
+alternating in pairs; the ratio is taken in each pair (the goal: a median of at most 0.25), and
+the two pictures are compared (the share of pixels within 8 of 255 on every channel).
 
 Input: ``benchmarks/scenes/perf_still.mdl`` (the shared still, traced: ``shading raytrace``
 added) and ``examples/10_raytrace.mdl`` (mirror, glass, shadows), both 500x500.
@@ -26,6 +33,7 @@ import argparse
 import os
 import resource
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -106,6 +114,42 @@ def moviola_process(path: Path, aa: int, repeat: int) -> tuple[float, float]:
         cmd = [sys.executable, "-m", "moviola", "render", "s.mdl", "-o", "out", "--quiet",
                "--aa", str(aa)]
         return best_both(lambda: subprocess.run(cmd, cwd=tmp, check=True), repeat)
+
+
+def goal(pairs: int) -> str:
+    """The goal's pairs of whole processes (see the module's docstring)."""
+    from PIL import Image
+
+    moviola = [str(Path(sys.executable).with_name("moviola")), "render", "s.mdl", "--quiet",
+               "--size", "1000x1000", "--aa", "3"]
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    ours, theirs = [], []
+    with tempfile.TemporaryDirectory() as tmp:
+        Path(tmp, "s.mdl").write_text("shading raytrace\n" + SCENES["perf_still"].read_text())
+        subprocess.run([*moviola, "-o", "pov", "--format", "pov"], cwd=tmp, env=env, check=True)
+        (ini,) = Path(tmp, "pov").glob("*.ini")
+        pov = [str(shutil.which("povray") or "povray"), ini.name, f"+WT{CORES}", "-D", "-V"]
+        for i in range(pairs):
+            for case in ((0, 1) if i % 2 == 0 else (1, 0)):
+                started = time.perf_counter()
+                if case == 0:
+                    subprocess.run([*moviola, "-o", "out"], cwd=tmp, env=env, check=True)
+                else:
+                    subprocess.run(pov, cwd=ini.parent, check=True, capture_output=True)
+                (ours if case == 0 else theirs).append(time.perf_counter() - started)
+        a = np.asarray(Image.open(next(Path(tmp, "out").glob("*.png"))).convert("RGB"), int)
+        b = np.asarray(Image.open(next(ini.parent.glob("*-povray.png"))).convert("RGB"), int)
+    close = float((np.abs(a - b) <= 8).all(axis=2).mean())
+    ratios = [m / p for m, p in zip(ours, theirs, strict=True)]
+    return (f"perf_still traced, 1000x1000, 3x3 samples, whole processes on {CORES} cores, "
+            f"{pairs} pairs\n"
+            f"moviola render  median {statistics.median(ours):6.2f} s (low {min(ours):.2f}, "
+            f"high {max(ours):.2f})\n"
+            f"povray          median {statistics.median(theirs):6.2f} s (low {min(theirs):.2f}, "
+            f"high {max(theirs):.2f})\n"
+            f"moviola / povray, paired: median {statistics.median(ratios):.2f}x (low "
+            f"{min(ratios):.2f}, high {max(ratios):.2f}; goal <= 0.25); the pictures: "
+            f"{close:.1%} of pixels within 8 on every channel")
 
 
 def traced_rows(repeat: int) -> list[str]:
@@ -201,7 +245,12 @@ def embree_rows(repeat: int) -> list[str]:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--repeat", type=int, default=3, help="runs per timing (best is kept)")
+    parser.add_argument("--goal", action="store_true", help="only the goal's pairs")
+    parser.add_argument("--pairs", type=int, default=7, help="the goal's pairs (default 7)")
     args = parser.parse_args()
+    print(goal(args.pairs) + "\n")
+    if args.goal:
+        return 0
     print(f"{CORES} cores; POV-Ray with +WT{CORES}; Moviola's still on every core\n")
     print("ms, wall / CPU (all threads)\n")
     print("| scene | triangles | samples/px | Moviola frame | moviola render | povray | "
