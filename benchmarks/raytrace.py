@@ -8,8 +8,9 @@
 The goal: ``perf_still.mdl`` traced at 1000x1000 with 3x3 samples a pixel, ``moviola render``
 and ``povray`` on the INI file Moviola's ``--format pov`` writes for the same frame (the same
 triangles, lights, camera and samples; written untimed), as whole processes on every core,
-alternating in pairs; the ratio is taken in each pair (the goal: a median of at most 0.25), and
-the two pictures are compared (the share of pixels within 8 of 255 on every channel).
+alternating in pairs; the ratio is taken in each pair (the goal: a median of at most 0.25);
+the two pictures are compared (the share of pixels within 8 of each other on every channel);
+where each one's time goes, as it reports it (``--stats``; POV-Ray's parse and trace times).
 
 Input: ``benchmarks/scenes/perf_still.mdl`` (the shared still, traced: ``shading raytrace``
 added) and ``examples/10_raytrace.mdl`` (mirror, glass, shadows), both 500x500.
@@ -128,15 +129,20 @@ def goal(pairs: int) -> str:
         Path(tmp, "s.mdl").write_text("shading raytrace\n" + SCENES["perf_still"].read_text())
         subprocess.run([*moviola, "-o", "pov", "--format", "pov"], cwd=tmp, env=env, check=True)
         (ini,) = Path(tmp, "pov").glob("*.ini")
-        pov = [str(shutil.which("povray") or "povray"), ini.name, f"+WT{CORES}", "-D", "-V"]
+        pov = [str(shutil.which("povray") or "povray"), ini.name, f"+WT{CORES}", "-D"]
+        stages: dict[str, list[float]] = {}
         for i in range(pairs):
             for case in ((0, 1) if i % 2 == 0 else (1, 0)):
                 started = time.perf_counter()
                 if case == 0:
-                    subprocess.run([*moviola, "-o", "out"], cwd=tmp, env=env, check=True)
+                    done = subprocess.run([*moviola, "-o", "out", "--stats"], cwd=tmp, env=env,
+                                          check=True, capture_output=True, text=True)
                 else:
-                    subprocess.run(pov, cwd=ini.parent, check=True, capture_output=True)
+                    done = subprocess.run(pov, cwd=ini.parent, check=True, capture_output=True,
+                                          text=True)
                 (ours if case == 0 else theirs).append(time.perf_counter() - started)
+                for stage, seconds in _stages(done.stdout + done.stderr).items():
+                    stages.setdefault(stage, []).append(seconds)
         a = np.asarray(Image.open(next(Path(tmp, "out").glob("*.png"))).convert("RGB"), int)
         b = np.asarray(Image.open(next(ini.parent.glob("*-povray.png"))).convert("RGB"), int)
     close = float((np.abs(a - b) <= 8).all(axis=2).mean())
@@ -149,7 +155,29 @@ def goal(pairs: int) -> str:
             f"high {max(theirs):.2f})\n"
             f"moviola / povray, paired: median {statistics.median(ratios):.2f}x (low "
             f"{min(ratios):.2f}, high {max(ratios):.2f}; goal <= 0.25); the pictures: "
-            f"{close:.1%} of pixels within 8 on every channel")
+            f"{close:.1%} of pixels within 8 on every channel\n"
+            "where the time goes, medians (s): " + ", ".join(
+                f"{stage} {statistics.median(v):.2f}" for stage, v in stages.items()))
+
+
+_STAGES = {"moviola compile": r"compile: ([\d.]+) s",
+           "moviola ops (scene, BVH build)": r"time: ops \(s\)\s+([\d.]+)",
+           "moviola trace": r"time: fill/trace \(s\)\s+([\d.]+)",
+           "moviola encode": r"time: encode\+write \(s\)\s+([\d.]+)",
+           "povray parse (its mesh's tree)": r"Parse Time:.*?\(([\d.]+) seconds\)",
+           "povray trace": r"Trace Time:.*?\(([\d.]+) seconds\)"}
+
+
+def _stages(report: str) -> dict[str, float]:
+    """The stages' seconds each program reports of itself (``--stats``; POV-Ray's own)."""
+    import re
+
+    found = {}
+    for stage, pattern in _STAGES.items():
+        match = re.search(pattern, report)
+        if match:
+            found[stage] = float(match.group(1))
+    return found
 
 
 def traced_rows(repeat: int) -> list[str]:
