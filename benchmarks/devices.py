@@ -53,10 +53,10 @@ DEVICES = (
     Device("png deflate by ISA-L", "the torus animation", "torus",
            "import zlib; from moviola.output import images; images.isal_zlib = zlib"),
     Device("gif palette image kept", "the torus animation", "torus",
-           "from moviola.output import images\n"
-           "class Q(images.Quantizer):\n"
+           "from moviola.output import images\nB = images.Quantizer\n"
+           "class Q(B):\n"
            "    def indices(self, region):\n"
-           "        return images.Quantizer(self.palette).indices(region)\n"
+           "        return B(self.palette).indices(region)\n"
            "images.Quantizer = Q"),
     Device("canvas reused per thread", "the torus animation", "torus",
            "from moviola import engine\nd = engine.draw\n"

@@ -14,8 +14,10 @@ file), Moviola's first (its reader, and the entry written into an empty mesh cac
 second (the entry read back), in this process, alternating, median of ``--pairs``;
 (2) the render excluding the load: ``engine.render_frame`` on one canvas (flat shading, one
 thread), against llvmpipe drawing the same triangles (uploaded once; the draw with depth test
-and per-vertex lighting, the read-back: ``gl_reference.py``), alternating in pairs, median of
-each and of the paired ratios; (3) a ray-traced still of the 1M-triangle mesh: Moviola's scene
+and per-vertex lighting, the read-back: ``gl_reference.py``), round after round (3 x
+``--pairs``), each size once a round, the two in turn, the order turned each round; the median
+of each and of the paired ratios, and the cost of each triangle added from one size to the
+next; (3) a ray-traced still of the 1M-triangle mesh: Moviola's scene
 and BVH build and its trace (every core, 1 sample a pixel), against POV-Ray 3.7 on the scene
 Moviola's ``--format pov`` writes for the same frame (its parse, which builds the mesh's
 bounding tree, and its trace, as POV-Ray reports them), and the two pictures compared.
@@ -135,8 +137,9 @@ def loads(path: Path, pairs: int, work: Path) -> tuple[float, float, float]:
     return (statistics.median(theirs), statistics.median(firsts), statistics.median(seconds))
 
 
-def renders(script: Path, pairs: int) -> tuple[list[float], list[float], int]:
-    """Seconds of Moviola's frame and of llvmpipe's, paired; the triangles drawn."""
+def render_case(script: Path) -> tuple[Callable[[], float], Callable[[], float], int]:
+    """Timers of Moviola's frame and of llvmpipe's drawing the script's still (seconds),
+    everything before the draw done; the triangles drawn."""
     from gl_reference import GLReference
     from run import Recorder
 
@@ -161,21 +164,18 @@ def renders(script: Path, pairs: int) -> tuple[list[float], list[float], int]:
         handle = gl.add_mesh(mesh.vertices, mesh.faces,
                              lighting.vertex_normals(mesh.vertices, mesh.faces))
         calls.append((handle, matrix, lighting.material_array(material)))
-    engine.render_frame(program, 0, settings, loaded, canvas)  # untimed: pages, tessellation
+    engine.render_frame(program, 0, settings, loaded, canvas)  # untimed: pages
     gl.render(calls)
-    ours, theirs = median_pairs(
-        lambda: timed(lambda: engine.render_frame(program, 0, settings, loaded, canvas)),
-        lambda: timed(lambda: gl.render(calls)), pairs)
-    return ours, theirs, sum(len(mesh.faces) for mesh, _, _ in recorder.calls)
+    return (lambda: timed(lambda: engine.render_frame(program, 0, settings, loaded, canvas)),
+            lambda: timed(lambda: gl.render(calls)),
+            sum(len(mesh.faces) for mesh, _, _ in recorder.calls))
 
 
-def cost_rows(sizes: tuple[int, ...], pairs: int, work: Path
-              ) -> tuple[list[str], list[tuple[int, float, float]]]:
-    rows, points = [], []
-    head = (f"| triangles | file | trimesh load | Moviola 1st load | 2nd load (cache) | 2nd / "
-            f"trimesh | Moviola render | llvmpipe render | render ratio | ns/triangle "
-            f"Moviola | ns/triangle llvmpipe |\n|{'---|' * 11}")
-    rows.append(head)
+def load_rows(sizes: tuple[int, ...], pairs: int, work: Path) -> tuple[list[str], list[Path]]:
+    """The loads table, and the PLY still of each size (for the renders)."""
+    rows = ["| triangles | file | trimesh load | Moviola 1st load | 2nd load (cache) | "
+            "2nd / trimesh |", "|---|---|---|---|---|---|"]
+    stills = []
     for size in sizes:
         vertices, faces = bumpy_torus(size)
         for suffix, writer in ((".ply", write_ply), (".obj", write_obj)):
@@ -183,22 +183,44 @@ def cost_rows(sizes: tuple[int, ...], pairs: int, work: Path
             writer(mesh, vertices, faces)
             script = work / f"torus{len(faces)}{suffix}.mdl"
             script.write_text(SCRIPT.format(name=mesh.name))
-            trimesh_s, first, second = loads(mesh, pairs, work)
-            render = ""
             if suffix == ".ply":
-                ours, gl, drawn = renders(script, pairs)
-                m, g = statistics.median(ours), statistics.median(gl)
-                ratio = statistics.median([a / b for a, b in zip(ours, gl, strict=True)])
-                points.append((drawn, m * 1e9 / drawn, g * 1e9 / drawn))
-                render = (f"{m * 1e3:.1f} ms | {g * 1e3:.1f} ms | {ratio:.2f}× | "
-                          f"{m * 1e9 / drawn:.1f} | {g * 1e9 / drawn:.1f}")
-            else:
-                render = " | | | |"
+                stills.append(script)
+            trimesh_s, first, second = loads(mesh, pairs, work)
             kept = "" if mesh.stat().st_size >= MIN_BYTES else " (not kept: under 1 MiB)"
-            rows.append(f"| {len(faces):,} | {suffix[1:].upper()} {mesh.stat().st_size / 2**20:.1f}"
-                        f" MiB{kept} | {trimesh_s * 1e3:.0f} ms | {first * 1e3:.0f} ms | "
-                        f"{second * 1e3:.0f} ms | {second / trimesh_s:.2f}× | {render} |")
+            rows.append(f"| {len(faces):,} | {suffix[1:].upper()} "
+                        f"{mesh.stat().st_size / 2**20:.1f} MiB{kept} | {trimesh_s * 1e3:.0f} ms "
+                        f"| {first * 1e3:.0f} ms | {second * 1e3:.0f} ms | "
+                        f"{second / trimesh_s:.2f}× |")
             print(rows[-1], file=sys.stderr)
+    return rows, stills
+
+
+def render_rows(stills: list[Path], rounds: int
+                ) -> tuple[list[str], list[tuple[int, float, float]]]:
+    """The renders table: round after round, each size once a round (Moviola and llvmpipe
+    in turn, the order turned each round), so a burst of load on the machine falls on one
+    round of every size, not on every round of one size."""
+    cases = [render_case(script) for script in stills]
+    ours: list[list[float]] = [[] for _ in cases]
+    theirs: list[list[float]] = [[] for _ in cases]
+    for r in range(rounds):
+        for k, (moviola, llvmpipe, _) in enumerate(cases):
+            x, y = median_pairs(moviola, llvmpipe, 1) if r % 2 == 0 else median_pairs(
+                llvmpipe, moviola, 1)[::-1]
+            ours[k] += x
+            theirs[k] += y
+    rows = ["| triangles | Moviola render | llvmpipe render | paired ratio | ns/triangle Moviola "
+            "| ns/triangle llvmpipe | ns per triangle added, Moviola |", f"|{'---|' * 7}"]
+    points = []
+    before = (0, 0.0)
+    for (_, _, drawn), a, b in zip(cases, ours, theirs, strict=True):
+        m, g = statistics.median(a), statistics.median(b)
+        ratio = statistics.median([x / y for x, y in zip(a, b, strict=True)])
+        added = f"{(m - before[1]) * 1e9 / (drawn - before[0]):.1f}" if before[0] else "—"
+        before = (drawn, m)
+        points.append((drawn, m * 1e9 / drawn, g * 1e9 / drawn))
+        rows.append(f"| {drawn:,} | {m * 1e3:.1f} ms | {g * 1e3:.1f} ms | {ratio:.2f}× | "
+                    f"{m * 1e9 / drawn:.1f} | {g * 1e9 / drawn:.1f} | {added} |")
     return rows, points
 
 
@@ -315,11 +337,14 @@ def main() -> int:
     sizes = (10_000, 100_000, 1_000_000) if args.quick else SIZES
     pairs = 3 if args.quick else args.pairs
     with tempfile.TemporaryDirectory(prefix="moviola-million-") as tmp:
-        rows, points = cost_rows(sizes, pairs, Path(tmp))
+        rows, stills = load_rows(sizes, pairs, Path(tmp))
+        print("\n".join(rows))
+        print(f"\nloads: medians of {pairs} pairs, in this process\n")
+        rows, points = render_rows(stills, 3 * pairs)
         plot(points, args.plot)
         print("\n".join(rows))
-        print(f"\nmedians of {pairs} pairs; Moviola render: engine.render_frame, flat shading, "
-              f"1 thread; llvmpipe: {CORES} cores; plot: {args.plot}\n")
+        print(f"\nrenders: medians of {3 * pairs} rounds; Moviola: engine.render_frame, flat "
+              f"shading, 1 thread; llvmpipe: {CORES} cores; the plot: {args.plot}\n")
         print("\n".join(traced(Path(tmp), sizes[-1])))
     return 0
 

@@ -20,8 +20,8 @@ interpreter alone and ``import numpy``.
 Output: a table on stdout: median, lowest and highest wall seconds of each and the lowest CPU
 seconds (user + system, children included); the ratio of Moviola to the engine as handed out
 in each round, its median and spread (the goal: a median of at most 2); with
-``--instructions``, each engine's instruction count (callgrind, children included), which the
-machine's load does not move.
+``--instructions``, the instruction count of each row but the copied install (callgrind,
+children included), which the machine's load does not move: where the time goes.
 """
 
 from __future__ import annotations
@@ -214,7 +214,7 @@ def main() -> None:
             with tempfile.TemporaryDirectory(dir=work) as d:
                 time_process(*case.prepare(Path(d)))
         run_rounds(cases, args.runs, work)
-        counted = {c.label: instructions(c, work) for c in cases[:len(engines) + 1]
+        counted = {c.label: instructions(c, work) for c in cases if "install ." not in c.label
                    } if args.instructions else {}
     print(table(cases))
     for label, n in counted.items():
