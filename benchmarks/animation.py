@@ -1,12 +1,12 @@
 """The torus animation as a whole process: Moviola against llvmpipe and the course's C engine.
 
-    python benchmarks/animation.py                                  # against llvmpipe, 11 pairs
+    python benchmarks/animation.py                                  # against llvmpipe, 11 rounds
     python benchmarks/animation.py --c-engine /tmp/mdl-c-anim/mdl   # and the C engine, 3 runs
 
 Input: ``benchmarks/scenes/perf_torus.mdl`` (100 frames of a 20,000-triangle torus, 500x500);
 optionally the course's C engine completed for animation (built outside this repository:
 benchmarks/README.md, "The anchors").
-Knows: the three ways of making the animation, each timed by the wall clock: (a) ``moviola
+Knows: how each case is timed, by the wall clock: (a) ``moviola
 render`` as a whole process, the console script of this environment as the README installs
 it (PNG frames and the GIF; the environment as a newcomer's: ``PYTHONDONTWRITEBYTECODE``
 dropped, so the bytecode an untimed first run wrote is used); (b) llvmpipe's render only, in
@@ -14,8 +14,11 @@ this process: the same triangles uploaded once, then per frame the model matrix,
 with a depth test and per-vertex lighting, and the read-back (``gl_reference.py``); (c) the
 C engine as a whole process, its ``convert`` processes included (a frame's PNG each, then
 the GIF, which it leaves running when it exits: this process adopts and waits for them).
-(a) and (b) alternate in pairs, the order swapped each round, and the ratio is taken in each
-pair: the machine may be shared, and a pair sees the same load.
+(d) where Moviola's time goes: ``moviola render --frame 0``, the same process making one
+frame (start-up, compile, the checks, a frame, exit), whose difference from (a) is what the
+other 99 frames, their files and the GIF cost. (a), (b) and (d) run once a round, the order
+turned each round, and the ratio is taken in each round: the machine may be shared, and a
+round sees the same load.
 Output: a table on stdout: median, lowest and highest seconds of each, and the ratios
 against each anchor with the spread of the paired ones.
 """
@@ -51,15 +54,16 @@ def moviola_command() -> list[str]:
     return [str(script)]
 
 
-def moviola_run(scene: Path) -> float:
-    """Wall seconds of one ``moviola render`` of ``scene`` into a new folder (checked)."""
+def moviola_run(scene: Path, *extra: str) -> float:
+    """Wall seconds of one ``moviola render`` of ``scene`` into a new folder (checked: the
+    100 frames and the GIF; with ``extra`` flags, a frame at least)."""
     with tempfile.TemporaryDirectory(prefix="moviola-anim-") as out:
         started = time.perf_counter()
-        subprocess.run([*moviola_command(), "render", str(scene), "-o", out, "--quiet"],
+        subprocess.run([*moviola_command(), "render", str(scene), "-o", out, "--quiet", *extra],
                        env=newcomer_env(), check=True)
         seconds = time.perf_counter() - started
-        frames = list(Path(out, "anim").glob("*.png"))
-        if len(frames) != 100 or not list(Path(out).glob("*.gif")):
+        frames = list(Path(out).rglob("*.png"))
+        if not frames or not extra and (len(frames) != 100 or not list(Path(out).glob("*.gif"))):
             raise SystemExit(f"moviola wrote {len(frames)} frames and no GIF")
         return seconds
 
@@ -110,22 +114,21 @@ def spread(values: list[float]) -> str:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--pairs", type=int, default=11, help="Moviola/llvmpipe pairs")
+    parser.add_argument("--pairs", type=int, default=11, help="rounds (Moviola, llvmpipe)")
     parser.add_argument("--c-engine", type=Path, help="the C engine completed for animation")
     parser.add_argument("--c-runs", type=int, default=3)
     args = parser.parse_args()
     render_gl, renderer = gl_renderer(SCENE)
     moviola_run(SCENE)  # untimed: bytecode written, files in the page cache
-    ours: list[float] = []
-    gl: list[float] = []
+    cases = {"ours": lambda: moviola_run(SCENE), "gl": render_gl,
+             "one": lambda: moviola_run(SCENE, "--frame", "0")}
+    times: dict[str, list[float]] = {name: [] for name in cases}
     for i in range(args.pairs):
-        if i % 2:
-            gl.append(render_gl())
-            ours.append(moviola_run(SCENE))
-        else:
-            ours.append(moviola_run(SCENE))
-            gl.append(render_gl())
-        print(f"pair {i + 1}/{args.pairs}", file=sys.stderr)
+        names = list(cases)
+        for name in names[i % 3:] + names[:i % 3]:  # the order turned each round
+            times[name].append(cases[name]())
+        print(f"round {i + 1}/{args.pairs}", file=sys.stderr)
+    ours, gl, one = times["ours"], times["gl"], times["one"]
     c = [c_engine_run(args.c_engine.resolve(), SCENE) for _ in range(args.c_runs)
          ] if args.c_engine else []
     ratios = [m / g for m, g in zip(ours, gl, strict=True)]
@@ -133,10 +136,13 @@ def main() -> int:
     print(f"{'seconds':<44}{'median':>8}{'low':>8}{'high':>8}")
     print(f"{'moviola render, whole process (PNGs + GIF)':<44}{spread(ours)}")
     print(f"{'llvmpipe, render + read-back only':<44}{spread(gl)}")
+    print(f"{'moviola render --frame 0 (fixed costs)':<44}{spread(one)}")
+    rest = [m - o for m, o in zip(ours, one, strict=True)]
+    print(f"{'  the 99 other frames: the two rows above':<44}{spread(rest)}")
     if c:
         print(f"{'C engine, whole process (PNGs + GIF)':<44}{spread(c)}")
     print(f"moviola / llvmpipe, paired: median {statistics.median(ratios):.2f}x "
-          f"(low {min(ratios):.2f}, high {max(ratios):.2f}; {len(ratios)} pairs; goal <= 1.0)")
+          f"(low {min(ratios):.2f}, high {max(ratios):.2f}; {len(ratios)} rounds; goal <= 1.0)")
     if c:
         print(f"moviola / C engine, medians: {statistics.median(ours) / statistics.median(c):.3f}x")
     print(f"llvmpipe: {renderer}")
