@@ -152,7 +152,7 @@ def render_case(script: Path) -> tuple[Callable[[], float], Callable[[], float],
     program = compile_source(script.read_text(), str(script), cwd=script.parent)
     loaded = assets.load(program, None)
     settings = RenderSettings(quiet=True, write_files=False)
-    canvas = Canvas(*engine.canvas_size(program, settings))
+    canvas = Canvas(*settings.canvas(program))
     recorder = Recorder(100)
     recorder.assets = loaded
     recorder.run(program, program.knobs.at(0))
