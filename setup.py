@@ -17,13 +17,6 @@ Flags every kernel is built with, and why:
 * no ``-ffast-math``: results are deterministic and equal to the slow twins in ``tests/naive.py``.
 * OpenMP (``-fopenmp``) only for modules that ask for it with ``# distutils: extra_*`` lines.
 
-The MDL parser is built here too (``build_py``): Lark's tables, pickled into the package's
-``compiler/__pycache__`` where ``compiler/grammar.py`` looks first, so that the first render
-after installing a wheel loads them instead of spending ~0.15 s building them. If that fails
-(no Lark or NumPy at build time), the build goes on and the first render builds the parser. An
-editable install (``pip install -e .``) skips it: its files are the sources', and the first
-render builds the parser beside them.
-
 ``MOVIOLA_BOUNDSCHECK=1`` at build time turns Cython's bounds and wrap-around checks on: an
 index outside an array then raises ``IndexError`` instead of writing memory. CI builds such a
 copy and runs the hostile-geometry and fuzz tests against it (the kernels must clip before they
@@ -33,40 +26,13 @@ write; the checks prove they do).
 from __future__ import annotations
 
 import os
-import subprocess
-import sys
 from pathlib import Path
 
 from Cython.Build import cythonize
 from setuptools import Extension, setup
 from setuptools.command.build_ext import build_ext
-from setuptools.command.build_py import build_py
 
 JOBS = os.cpu_count() or 1
-
-_PARSER = """import sys
-from pathlib import Path
-from moviola.compiler import grammar
-folder = Path(sys.argv[1])
-grammar.cached_parser(grammar.grammar_text(), [folder])
-for cache in folder.glob("*.lark-cache"):
-    cache.chmod(0o644)  # shipped in the package: readable by every user, as .pyc files are
-"""
-
-
-class BuildPy(build_py):
-    """The package's files, and the MDL parser built once into them."""
-
-    def run(self) -> None:
-        super().run()
-        if getattr(self, "editable_mode", False):
-            return  # an editable install runs the sources: its first render builds the parser
-        folder = Path(self.build_lib) / "moviola" / "compiler" / "__pycache__"
-        env = {**os.environ, "PYTHONPATH": str(Path("src").resolve())}
-        done = subprocess.run([sys.executable, "-c", _PARSER, str(folder)], env=env, check=False)
-        if done.returncode != 0:
-            print("warning: the MDL parser was not built now; the first render builds it",
-                  file=sys.stderr)
 
 
 class BuildExt(build_ext):
@@ -103,4 +69,4 @@ def _extensions() -> list[Extension]:
     )
 
 
-setup(ext_modules=_extensions(), cmdclass={"build_py": BuildPy, "build_ext": BuildExt})
+setup(ext_modules=_extensions(), cmdclass={"build_ext": BuildExt})

@@ -1,4 +1,5 @@
-"""The program is the boundary: nothing that draws imports the compiler (or Lark)."""
+"""The program is the boundary: nothing that draws imports the compiler; and nothing at run
+time imports Lark (the parser's slow twin in the tests)."""
 
 from __future__ import annotations
 
@@ -40,16 +41,14 @@ def _loads_lark(script: str) -> bool:
     return out.stdout.strip() == "True"
 
 
-def test_a_plain_still_compiles_without_lark() -> None:
-    """The fast path reads every line of a plain still: Lark is not even imported."""
-    with open(ROOT / "examples" / "06_robot.mdl", encoding="utf-8") as fh:
-        assert not _loads_lark(fh.read())
-
-
-@pytest.mark.parametrize("script", ["/* a block comment */\nsphere 0 0 0 10\n",
-                                    "sphere 0 0 0 10\nquit\n", "sphere 0 0\n"])
-def test_an_unusual_line_loads_lark(script: str) -> None:
-    assert _loads_lark(script)
+@pytest.mark.parametrize("script", ["examples/06_robot.mdl", "/* a block comment */\n"
+                                    "sphere 0 0 0 10\n", "sphere 0 0 0 10\nquit\n",
+                                    "sphere 0 0\n", "mesh :a.obj\ntexture 1 k\nsphre 1 2"])
+def test_the_compiler_never_loads_lark(script: str) -> None:
+    """The parser is the compiler's own; Lark is the tests' slow twin of it only."""
+    if script.endswith(".mdl"):
+        script = (ROOT / script).read_text(encoding="utf-8")
+    assert not _loads_lark(script)
 
 
 def _loaded_after(code: str, prefixes: tuple[str, ...]) -> list[str]:

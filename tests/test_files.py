@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from moviola.compiler import compile_source, grammar
+from moviola.compiler import compile_source
 from moviola.output import files
 from moviola.settings import RenderSettings
 from run_job import render
@@ -48,12 +48,6 @@ def test_every_output_gets_0666_less_the_umask(tmp_path: Path, umask_027: int, f
     suffix = {"gif": ".gif", "apng": ".png", "mp4": ".mp4"}[fmt]
     assert {"a" + suffix, "s000.ppm", "s004.ppm", "anim/a000.png", "anim/a004.png"} <= set(modes)
     assert set(modes.values()) == {0o666 & ~umask_027}
-
-
-def test_the_parser_cache_is_private_to_the_user(tmp_path: Path, umask_027: int) -> None:
-    grammar.cached_parser('start: "a"\n', [tmp_path])
-    (cache,) = tmp_path.glob("*.lark-cache")
-    assert stat.S_IMODE(cache.stat().st_mode) == 0o600
 
 
 def test_replacing_keeps_nothing_of_the_old_file_but_its_name(tmp_path: Path,

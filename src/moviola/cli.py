@@ -244,27 +244,17 @@ def cmd_teach(args: argparse.Namespace, console: Console) -> int:
 
 
 def cmd_tokens(args: argparse.Namespace, console: Console) -> int:
-    from moviola.compiler import compile_file, format_tokens, tokenize
+    from moviola.compiler import format_tokens, read_script, tokenize
 
-    text = _read_script(args.script, console)
-    if text is None:
+    if not args.script.is_file():
+        console.error(f"cannot read {args.script}: {_why_unreadable(args.script)}")
         return EXIT_NOINPUT
     try:
-        if not _utf8(args.script):
-            compile_file(args.script)  # raises the compiler's error, as check and render give it
-        print(format_tokens(tokenize(text, str(args.script))))
+        print(format_tokens(tokenize(read_script(args.script), str(args.script))))
     except CompileError as err:
         console.diagnostics(err.diagnostics, err.sources)
         return EXIT_DATAERR
     return EXIT_OK
-
-
-def _utf8(path: Path) -> bool:
-    try:
-        path.read_bytes().decode("utf-8")
-    except (OSError, UnicodeDecodeError):
-        return False
-    return True
 
 
 def _progress(console: Console, frames: int) -> tuple[object, object]:

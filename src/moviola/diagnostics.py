@@ -37,6 +37,12 @@ def bounded(text: str) -> str:
     return _LONG_WORD.sub(lambda m: m.group()[:_WORD_LIMIT] + "…", text)
 
 
+def short(text: str, limit: int = 40) -> str:
+    """Text a script wrote, for a message: long runs cut, control characters escaped."""
+    cut = text if len(text) <= limit else text[:limit] + "…"
+    return cut.encode("unicode_escape").decode("ascii") if not cut.isprintable() else cut
+
+
 class Severity(StrEnum):
     ERROR = "error"
     WARNING = "warning"

@@ -1,5 +1,5 @@
-"""The command table is the one place a command is declared: the grammar, the builder, the
-analyzer's dispatch, the messages and the reference page all follow it."""
+"""The command table is the one place a command is declared: the parser, the analyzer's
+dispatch, the messages, the editor's words and the reference page all follow it."""
 
 from __future__ import annotations
 
@@ -9,22 +9,15 @@ import typing
 from pathlib import Path
 
 import pytest
-from lark import Lark
 
+from compiler.reference import twin
 from moviola.compiler import nodes
 from moviola.compiler.analyzer import Analyzer
-from moviola.compiler.builder import Builder, layout
 from moviola.compiler.commands import COMMANDS, RESERVED, SIGNATURES, TABLE, args_of
-from moviola.compiler.grammar import grammar_text
-from moviola.compiler.parser import parse, tokenize
+from moviola.compiler.parser import Parser, parse, plan_of, tokenize
 from moviola.geometry.solids import SOLIDS
 
 ROOT = Path(__file__).resolve().parents[2]
-
-
-@pytest.fixture(scope="module")
-def grammar() -> Lark:
-    return Lark(grammar_text(), parser="lalr", lexer="contextual", maybe_placeholders=True)
 
 
 def test_each_command_once() -> None:
@@ -32,28 +25,18 @@ def test_each_command_once() -> None:
     assert set(COMMANDS) <= RESERVED
 
 
-def test_the_grammar_has_a_rule_and_a_keyword_for_each_command_and_no_other(
-        grammar: Lark) -> None:
-    origins = {str(r.origin.name) for r in grammar.rules}
-    command_rules = origins - {"start", "command", "stop"}
-    assert {o for o in command_rules if not o.startswith("__")} == set(COMMANDS)
-    alternatives = {str(r.expansion[0].name) for r in grammar.rules if r.origin.name == "command"}
-    assert alternatives == set(COMMANDS)
-    keywords = {t.name for t in grammar.terminals if t.priority == 2} - {"SHADING_MODE", "STOP"}
-    assert keywords == {c.upper() for c in COMMANDS}
-
-
 @pytest.mark.parametrize("cmd", TABLE, ids=[c.name for c in TABLE])
 def test_the_syntax_names_every_field_of_the_node(cmd: typing.Any) -> None:
-    if cmd.build:  # made by its own builder method from its own rule
-        assert callable(getattr(Builder, cmd.build, None)) and cmd.rule
+    if cmd.read:  # read by its own method of the parser, with its own rule in the twin
+        assert callable(getattr(Parser, cmd.read, None)) and cmd.name in twin.RULES
         return
-    node, slots, _ = layout(cmd.name)
-    named = {s[0] for s in slots} | {s[6] for s in slots if s[6]} | {"span"}
-    required = {f.name for f in dataclasses.fields(node)
+    fields = [f.name for f in dataclasses.fields(cmd.node)]
+    steps = plan_of(cmd.name).steps
+    named = {fields[s[3]] for s in steps} | {fields[s[4]] for s in steps if s[4] >= 0} | {"span"}
+    required = {f.name for f in dataclasses.fields(cmd.node)
                 if f.default is dataclasses.MISSING and f.name != "command"}
     assert required <= named, f"{cmd.name}: no argument fills {required - named}"
-    assert named <= {f.name for f in dataclasses.fields(node)}
+    assert {a.field for a in args_of(cmd.syntax)} <= set(fields)
 
 
 @pytest.mark.parametrize("cmd", TABLE, ids=[c.name for c in TABLE])

@@ -111,7 +111,7 @@ def test_skip_unknown_warns_once_per_unknown_command() -> None:
 
 
 def test_skip_unknown_leaves_other_syntax_errors_errors() -> None:
-    found = diagnostics("heart 1 2\nsphere 1 2 3\n", skip_unknown=True)
+    found = diagnostics("heart 1 2\nsphere 1 2 @ 3\n", skip_unknown=True)
     assert [(d.is_error, d.span and d.span.line) for d in found] == [(False, 1), (True, 2)]
 
 

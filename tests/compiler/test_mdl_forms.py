@@ -5,7 +5,8 @@ from __future__ import annotations
 import pytest
 
 from moviola.compiler import nodes
-from moviola.compiler.parser import COMMANDS, format_tokens, parse, tokenize
+from moviola.compiler.commands import COMMANDS
+from moviola.compiler.parser import format_tokens, parse, tokenize
 
 FORMS: list[tuple[str, type]] = [
     ("push", nodes.Push), ("pop", nodes.Pop),

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from moviola.compiler import CompileError, compile_file, compile_source, tokenize
-from moviola.compiler.parser import COMMANDS
+from moviola.compiler.commands import COMMANDS
 
 CORPUS = [p.read_text() for p in sorted((Path(__file__).parent / "corpus").glob("*.mdl"))]
 WORDS = [*COMMANDS, "x", "y", "z", "k", "shiny", "flat", "phong", "ease_in", ":", ":teapot",

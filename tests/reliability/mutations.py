@@ -17,7 +17,7 @@ from pathlib import Path
 from hypothesis import strategies as st
 
 from moviola.compiler import CompileError, compile_file
-from moviola.compiler.parser import COMMANDS
+from moviola.compiler.commands import COMMANDS
 from moviola.diagnostics import Diagnostic
 
 HERE = Path(__file__).resolve().parent

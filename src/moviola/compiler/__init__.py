@@ -3,30 +3,30 @@
 Input: an MDL script (text or a file), where to find its mesh files, the safety limits.
 Knows: nothing itself; it strings the stages together and guarantees that whatever the input,
 the only exception that leaves is ``CompileError`` (holding every diagnostic and the source).
-Output: ``Program`` with its warnings; ``tokenize``/``format_tokens`` for ``moviola tokens``.
+Output: ``Program`` with its warnings; ``read_script``, ``tokenize`` and ``format_tokens`` for
+``moviola tokens``.
 """
 
 from __future__ import annotations
 
 import bisect
-import contextlib
 import dataclasses
-import gc
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
 from moviola.compiler import nodes
 from moviola.compiler.analyzer import Places, analyze
 from moviola.compiler.commands import BY_NAME, TABLE, Command
-from moviola.compiler.parser import BOM, Parsed, TokenInfo, format_tokens, parse_all
+from moviola.compiler.parser import Parsed, TokenInfo, format_tokens, parse_all
 from moviola.compiler.parser import tokenize as _tokenize
-from moviola.diagnostics import CompileError, Diagnostic, Severity, Span
+from moviola.compiler.source import BOM, read_script
+from moviola.diagnostics import CompileError, Diagnostic, Severity
 from moviola.program.ops import Program
 from moviola.settings import Limits
 
 __all__ = ["CompileError", "TokenInfo", "compile_file", "compile_source", "format_tokens",
-           "tokenize"]
+           "read_script", "tokenize"]
 
 
 def compile_source(text: str, filename: str = "<string>", *, script_dir: Path | None = None,
@@ -40,25 +40,9 @@ def compile_source(text: str, filename: str = "<string>", *, script_dir: Path | 
     left out. ``skip_unknown``: an unknown command is a warning and is skipped.
     ``mesh_path``: more folders where mesh files are looked up (after the usual places).
     ``allow_anywhere``: outputs may leave the output folder and meshes come from anywhere."""
-    with _no_collection():
-        return _compile(text, filename, Places(
-            script_dir, cwd if cwd is not None else Path.cwd(), max_frames, max_pixels,
-            tuple(Path(p) for p in mesh_path), allow_anywhere), skip_unknown)
-
-
-@contextlib.contextmanager
-def _no_collection() -> Iterator[None]:
-    """The cyclic garbage collector paused while compiling: a large script makes millions of
-    small objects, none of them garbage until the end, and every full collection walks them
-    all (half the time of a 160,000-line script, growing with its size). Re-enabled after,
-    if it was on."""
-    was_on = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if was_on:
-            gc.enable()
+    return _compile(text, filename, Places(
+        script_dir, cwd if cwd is not None else Path.cwd(), max_frames, max_pixels,
+        tuple(Path(p) for p in mesh_path), allow_anywhere), skip_unknown)
 
 
 def _compile(text: str, filename: str, places: Places, skip_unknown: bool) -> Program:
@@ -104,18 +88,7 @@ def _not_caused(semantic: list[Diagnostic], parsed: Parsed) -> list[Diagnostic]:
 def compile_file(path: str | Path, **kw: Any) -> Program:
     """Read and compile a script file (UTF-8); its folder is where meshes are looked up first."""
     path = Path(path)
-    if path.exists() and not path.is_file() and not path.is_dir():  # read_bytes would not end
-        raise CompileError([Diagnostic(Severity.ERROR, f"cannot read {path}: not a regular "
-                                       "file (a device or a pipe)")])
-    try:
-        data = path.read_bytes()
-    except OSError as err:
-        reason = err.strerror or type(err).__name__
-        raise CompileError([Diagnostic(Severity.ERROR, f"cannot read {path}: {reason}")]) from err
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as err:
-        raise CompileError([_not_utf8(path, data, err.start)]) from err
+    text = read_script(path)
     kw.setdefault("script_dir", path.resolve().parent)
     return compile_source(text, str(path), **kw)
 
@@ -132,16 +105,6 @@ BY_NODE = {c.node: c for c in reversed(TABLE)}
 def tokenize(text: str, filename: str = "<string>") -> list[TokenInfo]:
     """Every token of ``text`` as the parser's lexer sees it (for ``moviola tokens``)."""
     return _tokenize(text, filename)
-
-
-def _not_utf8(path: Path, data: bytes, offset: int) -> Diagnostic:
-    """The first byte that is not UTF-8, as file:line:col (the column counts characters)."""
-    line_start = data.rfind(b"\n", 0, offset) + 1
-    line = data.count(b"\n", 0, offset) + 1
-    col = len(data[line_start:offset].decode("utf-8", errors="replace")) + 1
-    span = Span(str(path), line, col, line, col + 1)
-    return Diagnostic(Severity.ERROR, f"the file is not UTF-8 text (byte 0x{data[offset]:02x} "
-                      f"at offset {offset})", span, hint="save the script as UTF-8")
 
 
 def _internal(filename: str, text: str, err: BaseException) -> CompileError:

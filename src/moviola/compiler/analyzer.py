@@ -19,18 +19,13 @@ from typing import Any
 
 from moviola import settings
 from moviola.compiler import finishes, forms, light_forms, nodes
-from moviola.compiler.builder import short
-from moviola.compiler.commands import TABLE
+from moviola.compiler.commands import MODES, TABLE
 from moviola.compiler.knobs import KnobCommand, knob_table
 from moviola.compiler.places import Places, names_folder, unwritable
 from moviola.compiler.symbols import Definition, SymbolTable
-from moviola.diagnostics import CompileError, Diagnostic, Severity, Span, closest
+from moviola.diagnostics import CompileError, Diagnostic, Severity, Span, closest, short
 from moviola.geometry.solids import SOLIDS
 from moviola.program import ops
-
-SHADING: dict[str, ops.ShadingMode] = {
-    "wireframe": "wireframe", "flat": "flat", "gouraud": "gouraud", "phong": "phong",
-    "goroud": "gouraud", "raytrace": "raytrace"}
 
 
 @dataclass
@@ -292,7 +287,7 @@ class Analyzer:
     def _shading(self, c: nodes.Shading) -> None:
         if c.mode == "goroud":
             self.warn("'goroud' is an old spelling of 'gouraud'", c.span, "write shading gouraud")
-        self.ops.append(ops.SetShading(SHADING[c.mode], c.span))
+        self.ops.append(ops.SetShading(MODES[c.mode], c.span))
 
     # -- animation, output, view ---------------------------------------------------------------
     def _frames(self, c: nodes.Frames) -> None:

@@ -6,22 +6,21 @@ the analyzer method that gives it meaning, its usage line for messages, a one-li
 the commands whose absence changes what the analyzer says about it (``after``).
 Output: ``TABLE`` and what is derived from it — ``COMMANDS`` (the keywords, in order),
 ``SIGNATURES`` (counts of numbers and usage lines for the parser's messages), ``RESERVED``,
-``grammar_rules()`` (the command rules and keyword terminals appended to ``mdl.lark``) and
-``args_of()`` (the arguments, from which ``builder.layout`` knows which children of a rule
-fill which field of the node).
+``SHADING_MODES`` (as scripts may write them) and ``args_of()`` (the arguments, which the
+parser reads in order into the node's fields).
 
 ``syntax`` is a space-separated list of the arguments after the keyword:
 
-- ``field:KIND`` — one token into the node's ``field``. KIND is a terminal of ``mdl.lark``:
+- ``field:KIND`` — one token into the node's ``field``. KIND is a token of the scanner:
   ``NUMBER`` (a float), ``NAME`` (a ``nodes.Name``), ``FILENAME`` (the text; a node field
   ``<field>_span`` gets its span), ``AXIS`` (a NAME that must be x, y or z), ``MODE`` (a
-  shading mode, lower-cased), ``WORD`` (a NAME as lower-cased text, for the analyzer to
-  resolve: an easing); ``ANY`` takes every NAME and NUMBER to the next command (``texture``).
+  shading mode, lower-cased), ``EASING`` (a word as lower-cased text, for the analyzer to
+  resolve); ``ANY`` takes every NAME and NUMBER to the next command, each with its span.
 - ``field:NUMBER*3`` — three tokens into one tuple.
 - a trailing ``?`` makes the argument optional (None when absent); ``?=text`` gives a default.
 
-A command that ``syntax`` cannot say (``mesh``: a word, then maybe ``:FILE``) gives its Lark
-``rule`` and the ``Builder`` method that makes its node (``build``).
+A command that ``syntax`` cannot say (``mesh``: a word, then maybe ``:FILE``) names the
+``parser.Parser`` method that reads it (``read``).
 """
 
 from __future__ import annotations
@@ -30,6 +29,8 @@ import itertools
 from dataclasses import dataclass
 
 from moviola.compiler import nodes
+from moviola.program import ops
+from moviola.program.ops import ShadingMode
 
 
 @dataclass(frozen=True)
@@ -57,8 +58,7 @@ class Command:
     # The commands whose absence (broken by a syntax error) can change what the analyzer says
     # about this one: such findings are dropped while that syntax error stands.
     after: tuple[str, ...] = ()
-    rule: str = ""  # the Lark rule, where ``syntax`` cannot say it (keyword included)
-    build: str = ""  # the ``Builder`` method that makes the node from such a rule
+    read: str = ""  # the ``parser.Parser`` method that reads it, where ``syntax`` cannot say it
 
 
 _SHAPE = "[constants] {} [coord_system]"
@@ -99,12 +99,11 @@ TABLE: tuple[Command, ...] = (
             "line [constants] x0 y0 z0 [coord_system] x1 y1 z1 [coord_system]",
             "a line segment; each end may use its own coordinate system", after=_NAMES),
     # `mesh FILE`, `mesh :FILE` and `mesh C :FILE`, each with an optional coordinate system:
-    # a word, then maybe `:FILE`. Which is the file is the builder's call (``Builder.mesh``).
+    # a word, then maybe `:FILE` (``Parser.mesh``).
     Command("mesh", "", nodes.Mesh, "_mesh", _NO_NUMBERS,
             "mesh [constants] :file [coord_system] (or mesh file [coord_system])",
-            "a triangle mesh file (OBJ, STL, PLY, OFF)", "a file name",
-            rule="MESH MESH_WORD [COLON FILENAME] [NAME] | MESH COLON FILENAME [NAME]",
-            build="mesh", after=_NAMES),
+            "a triangle mesh file (OBJ, STL, PLY, OFF)", "a file name", read="mesh",
+            after=_NAMES),
     Command("circle", "center:NUMBER*3 radius:NUMBER", nodes.Circle, "_curve", "x y z r",
             "circle x y z r", "a circle in the x-y plane"),
     Command("hermite", "numbers:NUMBER*8", nodes.Hermite, "_curve",
@@ -127,13 +126,14 @@ TABLE: tuple[Command, ...] = (
             "_constants", "kar kdr ksr kag kdg ksg kab kdb ksb [r g b]",
             "constants name kar kdr ksr kag kdg ksg kab kdb ksb [r g b]",
             "a material: reflection coefficients by channel", "a name"),
-    Command("finish", "", nodes.Finish, "_finish", _NO_NUMBERS,
+    Command("finish", "name:NAME words:ANY", nodes.Finish, "_finish", _NO_NUMBERS,
             "finish constants [reflect r] [transmit t] [ior n] [shine e]",
             "mirror, glass and shininess of a material", "a constants name",
-            after=("constants",), rule="FINISH NAME (NAME | NUMBER)*", build="finish"),
+            after=("constants",)),
     Command("shading", "mode:MODE", nodes.Shading, "_shading", _NO_NUMBERS,
-            "shading wireframe|flat|gouraud|phong|raytrace", "the shading mode from here on",
-            "a shading mode (wireframe, flat, gouraud, phong or raytrace)"),
+            "shading " + "|".join(ops.SHADING_MODES), "the shading mode from here on",
+            "a shading mode ({} or {})".format(", ".join(ops.SHADING_MODES[:-1]),
+                                               ops.SHADING_MODES[-1])),
     # --- animation
     Command("frames", "count:NUMBER", nodes.Frames, "_frames", "count", "frames count",
             "the number of frames", after=("basename",)),
@@ -187,9 +187,11 @@ TABLE: tuple[Command, ...] = (
 BY_NAME: dict[str, Command] = {c.name: c for c in TABLE}
 COMMANDS: tuple[str, ...] = tuple(BY_NAME)
 COMMAND_TYPES = frozenset(c.upper() for c in COMMANDS)
-SHADING_MODES = ("wireframe", "flat", "gouraud", "goroud", "phong", "raytrace")
+# A shading mode as a script may write it → the mode it means (an old spelling warns).
+MODES: dict[str, ShadingMode] = {**{m: m for m in ops.SHADING_MODES}, "goroud": "gouraud"}
+SHADING_MODES = tuple(MODES)
 RESERVED = frozenset(COMMANDS) | frozenset(SHADING_MODES)
-# `quit` and `end` end a script (mdl.lark's STOP); not reserved: `tween 0 9 start end` is fine.
+# `quit` and `end` end a script; not reserved: `tween 0 9 start end` is fine.
 STOP_WORDS = ("quit", "end")
 
 
@@ -220,50 +222,6 @@ def args_of(syntax: str) -> tuple[Arg, ...]:
         out.append(Arg(field, kind, int(count) if star else 1, optional, default or None,
                        bool(star)))
     return tuple(out)
-
-
-_WORD_END = "(?![A-Za-z0-9_.])"
-_TERMINAL = {"NUMBER": "NUMBER", "NAME": "NAME", "FILENAME": "FILENAME", "AXIS": "NAME",
-             "MODE": "SHADING_MODE", "EASING": "EASING"}
-
-
-def _rule_body(arg: Arg) -> str:
-    if arg.kind == "ANY":
-        return "(NAME | NUMBER)*"
-    tokens = " ".join([_TERMINAL[arg.kind]] * arg.count)
-    return f"[{tokens}]" if arg.optional else tokens
-
-
-def grammar_rules() -> str:
-    """The Lark text of every command: ``?command``, one rule each, the keyword terminals.
-
-    Keywords are case-insensitive regexes, in ASCII only (``ſphere`` is no ``sphere``: Python's
-    full case folding takes ``ſ`` for ``s``, the course's lexer does not), that end at a word
-    boundary (so ``spheres`` is a name): Lark's own ``"sphere"i`` would lex ``spheres`` as
-    ``sphere`` + ``s`` in the parser states that accept a keyword but no name. Priority 2
-    makes a keyword win over NAME."""
-    lines = ["?command: " + " | ".join(COMMANDS)]
-    for cmd in TABLE:
-        body = " ".join(_rule_body(a) for a in args_of(cmd.syntax))
-        lines.append(f"{cmd.name}: " + (cmd.rule or f"{cmd.name.upper()} {body}".rstrip()))
-    for name in COMMANDS:
-        lines.append(f"{name.upper()}.2: /(?ai:{name}){_WORD_END}/")
-    # The word after `mesh` (a file, or the constants before `:FILE`): any run of non-blank
-    # characters but `:` that is not a keyword (`mesh` then `sphere …` is a mesh with no file).
-    # Accepted only right after `mesh`; the low priority keeps it out of the tokens Lark's
-    # fallback lexer makes for an error message (there FILENAME, the same run, wins).
-    keywords = "|".join((*COMMANDS, *STOP_WORDS))
-    lines.append(f"MESH_WORD.-2: /(?!(?ai:{keywords}){_WORD_END})[^\\s:]+/")
-    # Longest first: `ease_in_out` must not lex as `ease_in` + `_out`.
-    alternatives = "|".join(sorted(SHADING_MODES, key=len, reverse=True))
-    lines.append(f"SHADING_MODE.2: /(?ai:{alternatives}){_WORD_END}/")
-    # Any word after vary's numbers: the animation pass resolves it (unknown: a warning).
-    # Its pattern is shorter than NAME's, so elsewhere a word still lexes as NAME.
-    # A direction may follow as a second word on the same line (`sine inout`, `bounce out`).
-    # Priority -1: where a NAME could stand too (the lexer recovery uses), the word is a NAME.
-    lines.append("EASING.-1: /(?ai:[A-Za-z_][A-Za-z0-9_-]*"
-                 f"([ \\t]+(in_out|in-out|inout|in|out){_WORD_END})?)/")
-    return "\n".join(lines) + "\n"
 
 
 def _counts(args: tuple[Arg, ...]) -> tuple[int, ...]:

@@ -1,7 +1,7 @@
 """The MDL syntax tree: one frozen dataclass per command.
 
-Input: built by ``builder.py`` from Lark's parse tree, field by field as the command table's
-``syntax`` names them (``commands.py``).
+Input: made by ``parser.py``, field by field as the command table's ``syntax`` names them
+(``commands.py``).
 Knows: what each command wrote, as written — numbers are floats, names carry their own spans,
 optional parts are None. Nothing is resolved or defaulted here (that is ``analyzer.py``'s job).
 Output: ``Script`` — the commands in source order.
@@ -341,7 +341,6 @@ class NoEffect(Record):
 
     command: str
     span: Span
-    args: tuple[str | float, ...] = ()
 
 
 
@@ -378,9 +377,6 @@ Command = (
     | Save | Display | Screen | Camera | Focal | Rayfiles | NoEffect
     | Ident | Apply | Clear
 )
-
-DRAWING = (Shape, Line, Mesh, Texture,
-           Circle, Hermite, Bezier, QBezier)
 
 
 @dataclass(frozen=True, slots=True, eq=False, repr=False)

@@ -1,32 +1,71 @@
-"""The MDL parser: source text → ``Script`` (AST) or every syntax error at once.
+"""The MDL parser: tokens → ``Script`` (the syntax tree) and every syntax error of the file.
 
-Input: the text of a script and its file name (for spans).
-Knows: which lines go to which path: plain, correct commands take the fast path
-(``fastpath``); Lark parses the lines of the others (``larkpath``, imported only then, so a
-plain script never loads Lark).
-Output: ``Script``; or ``CompileError`` holding every syntax error of the file. ``tokenize`` gives
-the token stream for ``moviola tokens``.
+Input: the text of a script, its file name (for spans), whether unknown commands are skipped.
+Knows: the command table — a command is its keyword, then its arguments in the order its
+``syntax`` lists them, each read as the scanner's token of its kind (recursive descent driven
+by the table: ``Plan``); what may stand at each point of a command (a keyword ends a command
+only where the command may end: ``sphere box 1 2 3 4`` is a sphere of the constants ``box``,
+while ``move 1 2 3 box …`` is a move, then a box); what the tokens cannot say (finite numbers,
+rotation axes, names that are reserved words); and the dialects of students' scripts (MDL.md,
+Leniency): an easing before vary's numbers, and with ``skip_unknown`` numbers beyond a
+command's longest form.
+Output: ``Parsed`` — the commands that parsed, every syntax diagnostic, the commands the errors
+broke — and, for ``moviola tokens``, every token as the parser read it. What a broken command
+means and where reading resumes is ``recovery``'s.
 """
 
 from __future__ import annotations
 
-from array import array
+import dataclasses
+import functools
+import math
 from dataclasses import dataclass
+from typing import Any
 
-from moviola.compiler import fastpath, nodes
-from moviola.compiler.builder import short
-from moviola.compiler.commands import COMMANDS
-from moviola.diagnostics import CompileError, Diagnostic, Span
+from moviola.compiler import nodes
+from moviola.compiler.commands import (
+    BY_NAME,
+    MODES,
+    RESERVED,
+    SIGNATURES,
+    STOP_WORDS,
+    Command,
+    args_of,
+)
+from moviola.compiler.knobs import resolve_easing
+from moviola.compiler.recovery import (
+    BOUNDARY,
+    Report,
+    Token,
+    count_message,
+    explain_command,
+    explain_stray,
+    misspelt,
+    root_token,
+    skip,
+    unterminated,
+)
+from moviola.compiler.scanner import (
+    COLON,
+    EASING,
+    END,
+    FILENAME,
+    MESH_WORD,
+    NAME,
+    NUMBERS,
+    REST,
+    WORD,
+    Scanner,
+    numbers_of,
+)
+from moviola.compiler.source import BOM
+from moviola.diagnostics import CompileError, Diagnostic, Severity, Span, short
 
-__all__ = ["COMMANDS", "Parsed", "TokenInfo", "format_tokens", "parse", "parse_all", "tokenize"]
-
-# Editors on Windows start UTF-8 files with a byte-order mark; it is not part of the script.
-BOM = "\ufeff"
-
+__all__ = ["Parsed", "TokenInfo", "format_tokens", "parse", "parse_all", "tokenize"]
 
 @dataclass(frozen=True)
 class TokenInfo:
-    """One token for ``moviola tokens``: Lark's terminal name, the text, where it is."""
+    """One token for ``moviola tokens``: its type, the text, where it is."""
 
     type: str
     text: str
@@ -36,7 +75,7 @@ class TokenInfo:
 @dataclass(frozen=True)
 class Parsed:
     """What parsing gives even when there are syntax errors: the commands that parsed, every
-    diagnostic (in source order), and the commands the errors broke (see ``Run.broken``)."""
+    diagnostic (in source order), and the commands the errors broke (``Report.broken``)."""
 
     script: nodes.Script
     diagnostics: list[Diagnostic]
@@ -46,62 +85,12 @@ class Parsed:
 def parse_all(text: str, filename: str = "<string>", *,
               skip_unknown: bool = False) -> Parsed:
     """Source text → the commands that parsed and every syntax diagnostic; never raises
-    CompileError (so the analyzer can check the rest in the same run).
-
-    Plain, correct commands are read by the fast path; from the line of the first other one
-    (the command before it included) Lark parses up to the next line the fast path can take,
-    and if that stretch parses without a word to say, the fast path goes on from there; else
-    Lark parses everything from that line on and gives every diagnostic."""
-    text = text.removeprefix(BOM)
-    reader = fastpath.Reader(text, filename)
-    commands, starts, stopped = reader.read(0)
-    while stopped is not None:
-        from moviola.compiler import larkpath  # Lark is loaded only for the lines it reads
-
-        start = _give_back(reader, commands, starts, stopped)
-        stop = reader.resume(stopped)
-        if stop is not None and _open_comment(text, start, stop):
-            stop = None  # Lark reads on to the end: its comment does not end at ``stop``
-        part = None if stop is None else larkpath.quiet_part(text, filename, start, stop,
-                                                             reader.line_of(start))
-        if part is None or stop is None:
-            return _lark_from(text, filename, commands, start, skip_unknown)
-        commands.extend(part)
-        more, starts, stopped = reader.read(stop)
-        commands.extend(more)
-    return Parsed(nodes.Script(filename, tuple(commands)), [], [])
-
-
-def _open_comment(text: str, start: int, stop: int) -> bool:
-    """Whether a block comment may be open at ``stop``: the last ``/*`` from ``start`` on has no
-    ``*/`` after it before ``stop`` (they do not nest, so then every comment opened there
-    is closed). A ``/*`` in a line comment or a file name counts too: Lark then reads on."""
-    opened = text.rfind("/*", start, stop)
-    return opened >= 0 and text.find("*/", opened + 2, stop) < 0
-
-
-def _give_back(reader: fastpath.Reader, commands: list[nodes.Command],
-               starts: array[int], stopped: int) -> int:
-    """Where Lark starts: the start of the line of the command before the one the fast path
-    stopped at (Lark might read that one on); the fast path's commands from there on (of the
-    last ``len(starts)`` of ``commands``, each ending where the next starts and the last at
-    ``stopped``) are given back."""
-    start = reader.line_start(starts[-1] if starts else stopped)
-    end = stopped
-    while starts and end > start:
-        end = starts.pop()
-        commands.pop()
-        start = min(start, reader.line_start(end))
-    return start
-
-
-def _lark_from(text: str, filename: str, commands: list[nodes.Command], start: int,
-               skip_unknown: bool) -> Parsed:
-    """``commands`` and Lark's parse of ``text`` from ``start`` to the end."""
-    from moviola.compiler import larkpath
-
-    diagnostics, broken = larkpath.lark_from(text, filename, commands, start, skip_unknown)
-    return Parsed(nodes.Script(filename, tuple(commands)), diagnostics, broken)
+    CompileError (so the analyzer can check the rest in the same run)."""
+    parser = Parser(text.removeprefix(BOM), filename, skip_unknown)
+    parser.run()
+    diagnostics = sorted(parser.report.diagnostics + parser.built, key=lambda d: d.position)
+    return Parsed(nodes.Script(filename, tuple(parser.commands)), diagnostics,
+                  parser.report.broken)
 
 
 def parse(text: str, filename: str = "<string>", *, skip_unknown: bool = False) -> nodes.Script:
@@ -113,11 +102,13 @@ def parse(text: str, filename: str = "<string>", *, skip_unknown: bool = False) 
 
 
 def tokenize(text: str, filename: str = "<string>") -> list[TokenInfo]:
-    """Every token of ``text`` in order, lexed as the parser lexes it (even around errors)."""
-    from moviola.compiler import larkpath
-
-    tokens = larkpath.run(text.removeprefix(BOM), filename, want_tokens=True).tokens
-    return sorted(tokens, key=lambda t: (t.span.line, t.span.col))
+    """Every token of ``text`` in order, as the parser reads it (even around errors)."""
+    parser = Parser(text.removeprefix(BOM), filename, False, tokens=[])
+    parser.run()
+    assert parser.tokens is not None
+    sc = parser.sc
+    return [TokenInfo(kind, value, sc.span(start, end))
+            for kind, value, start, end in sorted(parser.tokens, key=lambda t: t[2])]
 
 
 def format_tokens(tokens: list[TokenInfo]) -> str:
@@ -125,3 +116,592 @@ def format_tokens(tokens: list[TokenInfo]) -> str:
     return "\n".join(f"{t.span.line}:{t.span.col}  {t.type}  {short(t.text, 60)!r}"
                      for t in tokens)
 
+
+# --- plans: how each command is read, from its table entry ----------------------------------
+
+# One argument: (kind, count, optional, at, span_at, as_tuple, ends, number_here,
+# easing_first) — its kind (``commands``' syntax), how many tokens, whether it may be left out,
+# the position of its field (and of its span's field, or -1) among the node's, whether it
+# makes a tuple, whether the command may end before it, whether a number may stand where it
+# starts, whether an easing written before the numbers is taken here.
+Step = tuple[str, int, bool, int, int, bool, bool, bool, bool]
+
+
+@dataclass(frozen=True)
+class Plan:
+    """How one command is read: its entry, its node, the node's arguments before any is read
+    (the defaults, ``command`` filled in), where the keyword's span goes, its steps, and the
+    positions of its easing's fields (or -1)."""
+
+    entry: Command
+    node: type
+    defaults: tuple[Any, ...]
+    span_at: int
+    steps: tuple[Step, ...]
+    easing_at: tuple[int, int]
+
+
+@functools.cache
+def plan_of(name: str) -> Plan:
+    """The plan of the command ``name``, made on its first use."""
+    entry = BY_NAME[name]
+    fields = [f.name for f in dataclasses.fields(entry.node)]
+    defaults: list[Any] = [
+        entry.name if f.name == "command" else None if f.default is dataclasses.MISSING
+        else f.default for f in dataclasses.fields(entry.node)]
+    args = args_of(entry.syntax)
+    kinds = [a.kind for a in args]
+    # ``vary k linear 0 9 0 1``: where the easing follows numbers, it may be written first.
+    easing_first = kinds.index("NUMBER") if kinds[-2:] == ["NUMBER", "EASING"] else -1
+    steps: list[Step] = []
+    easing_at = (-1, -1)
+    for i, arg in enumerate(args):
+        rest = [(a.kind, a.optional or a.kind == "ANY") for a in args[i:]]
+        number_here = False
+        for kind, optional in rest:
+            number_here = kind in ("NUMBER", "ANY")
+            if number_here or not optional:
+                break
+        at = fields.index(arg.field)
+        span_at = fields.index(arg.field + "_span") if arg.field + "_span" in fields else -1
+        if arg.default is not None or arg.kind == "ANY":
+            defaults[at] = arg.default if arg.kind != "ANY" else ()
+        if arg.kind == "EASING":
+            easing_at = (at, span_at)
+        steps.append((arg.kind, arg.count, rest[0][1], at, span_at, arg.as_tuple,
+                      all(optional for _, optional in rest), number_here, i == easing_first))
+    return Plan(entry, entry.node, tuple(defaults), fields.index("span"), tuple(steps),
+                easing_at)
+
+
+# --- the parser ------------------------------------------------------------------------------
+
+_FAILED: Any = object()  # a token did not fit: the scanner is at it
+_AXES = frozenset("xyz")  # as written: other cases take ``_checked_name``
+Name = nodes.Name
+# What a word is, by its spelling: (the command it is, or None; whether it ends a command — a
+# keyword, ``quit`` or ``end``; whether it is reserved; the shading mode it is, or None).
+Word = tuple[Plan | None, bool, bool, str | None]
+# The command read last since the last error: where it starts, its plan, and the lengths of
+# the parser's lists before it (commands, built, broken, tokens), to take it back.
+Last = tuple[int, Plan, int, int, int, int]
+
+
+class Parser:
+    """One parse of one text (never reused)."""
+
+    def __init__(self, text: str, filename: str, skip_unknown: bool,
+                 tokens: list[Token] | None = None) -> None:
+        self.sc = Scanner(text, filename)
+        self.report = Report(skip_unknown, max_errors=None if tokens is not None else 50)
+        self.lenient = skip_unknown
+        self.commands: list[Any] = []
+        self.built: list[Diagnostic] = []  # what reading the tokens found (reserved names …)
+        self.tokens = tokens  # every token, for ``moviola tokens``
+        self.record: list[Token] | None = None  # the tokens of the command being read
+        self.pending: list[Diagnostic] | None = None  # what they say, kept if it is whole
+        self.last: Last | None = None
+        # The last command's last token, when it is a name on a later line that the command
+        # did not need (``rotate z -90`` then ``coil 1 2`` on the next line: ``coil`` may be a
+        # command of its own); ``stray_easing``: it is vary's easing, but names none.
+        self.dangling: Token | None = None
+        self.stray_easing = False
+        self.words: dict[str, Word] = {}
+
+    def word(self, text: str) -> Word:
+        info = self.words.get(text)
+        if info is None:
+            lower = text.lower()
+            plan = plan_of(lower) if lower in BY_NAME else None
+            info = self.words[text] = (plan, plan is not None or lower in STOP_WORDS,
+                                       lower in RESERVED, lower if lower in MODES else None)
+        return info
+
+    def run(self) -> None:
+        sc, words = self.sc, self.words
+        while True:
+            if sc.kind == WORD:
+                plan, ends, _, _ = words.get(sc.text) or self.word(sc.text)
+                if plan is not None:
+                    if self.stray_easing:
+                        self._settle()
+                    self._command(plan)
+                    continue
+                if ends:  # quit or end
+                    self._settle()
+                    self._stop()
+                    return
+            elif sc.kind == END:
+                self._settle()
+                return
+            if self._stray():
+                return
+
+    # -- one command ---------------------------------------------------------------------------
+    def _command(self, plan: Plan) -> None:
+        start, commands, tokens = self.sc.start, self.commands, self.tokens
+        last = (start, plan, len(commands), len(self.built), len(self.report.broken),
+                0 if tokens is None else len(tokens))
+        if tokens is not None:
+            self.record = []
+        node = self._read(plan)
+        if node is _FAILED:
+            self.last = None
+            self._recover_in(start, plan)
+            return
+        if self.pending is None and tokens is None:
+            commands.append(node)
+        else:
+            self._commit(node, plan)
+        self.last = last
+
+    def _undo(self, last: Last) -> None:
+        """Take back the last command."""
+        del self.commands[last[2]:], self.built[last[3]:], self.report.broken[last[4]:]
+        if self.tokens is not None:
+            del self.tokens[last[5]:]
+
+    def _commit(self, node: Any, plan: Plan) -> None:
+        """A command read whole: kept, unless what its tokens say is wrong (then left out,
+        as a broken one is)."""
+        if self.tokens is not None and self.record is not None:
+            self.tokens.extend(self.record)
+            self.record = None
+        pending = self.pending
+        if pending:
+            self.built.extend(pending)
+            if any(d.is_error for d in pending):
+                self.report.broken.append((plan.entry.name, node.span))
+                return
+        self.commands.append(node)
+
+    def _read(self, plan: Plan) -> Any:
+        """The node of the command whose keyword is the current token, or ``_FAILED`` when a
+        token does not fit (the scanner is then at that token). What its tokens say that is
+        wrong (a reserved name, …) is left in ``pending``."""
+        sc, rec = self.sc, self.record
+        args = list(plan.defaults)
+        start, end = sc.start, sc.end
+        args[plan.span_at] = sc.span(start, end)
+        if rec is not None:
+            rec.append((plan.entry.name.upper(), sc.text, start, end))
+        self.pending, self.dangling, self.stray_easing = None, None, False
+        if plan.entry.read:
+            return getattr(self, plan.entry.read)(plan, args)
+        sc.advance()
+        lenient, words = self.lenient, self.words
+        read = 0  # numbers
+        for kind, count, optional, at, span_at, as_tuple, ends, number_here, easing_first in (
+                plan.steps):
+            if lenient and ends and not number_here and sc.kind == NUMBERS:
+                self._extra_numbers(plan.entry.name, read)
+            if kind == "NUMBER":
+                if sc.kind != NUMBERS:
+                    if easing_first and self._easing_first(plan, args):
+                        pass
+                    elif optional:
+                        continue
+                    else:
+                        return _FAILED
+                first = sc.start
+                if rec is None and len(parts := sc.take_numbers(count)) == count:
+                    values = tuple(map(float, parts))
+                    if not math.isfinite(sum(values)):
+                        values = self._finite(values, first)
+                else:
+                    more = self._numbers(count, [] if rec is not None else parts, first)
+                    if more is None:
+                        return _FAILED
+                    values = more
+                read += count
+                args[at] = values if as_tuple else values[0]
+                self.dangling = None
+            elif kind == "NAME" or kind == "AXIS":
+                if sc.kind == WORD:  # the common case, here; the others in ``_name``
+                    text = sc.text
+                    info = words.get(text) or self.word(text)
+                    if ends and info[1]:
+                        continue  # a keyword: the command ends before it
+                    start, end = sc.start, sc.end
+                    self.dangling = ("NAME", text, start, end) if (
+                        ends and sc.starts_line()) else None
+                    if rec is not None:
+                        rec.append(("NAME", text, start, end))
+                    sc.advance()
+                    if info[2] or (kind == "AXIS" and text not in _AXES):
+                        args[at] = self._checked_name(("NAME", text, start, end),
+                                                      kind == "AXIS")
+                    else:
+                        args[at] = Name(text, sc.span(start, end))
+                    continue
+                got = self._name(ends, number_here)
+                if got is None:
+                    if optional:
+                        continue
+                    return _FAILED
+                args[at] = self._checked_name(got, kind == "AXIS")
+            elif kind == "EASING":
+                if args[at] is not plan.defaults[at]:
+                    continue  # written before the numbers
+                got = self._easing(ends)
+                if got is not None:
+                    args[at], args[span_at] = got[1].lower(), sc.span(got[2], got[3])
+                    self.stray_easing = (self.dangling is not None
+                                         and resolve_easing(got[1]) is None)
+            elif kind == "ANY":
+                args[at] = self._words()
+            else:  # FILENAME, MODE: always required
+                got = self._filename() if kind == "FILENAME" else self._mode()
+                if got is None:
+                    return _FAILED
+                args[at] = got[1]
+                if span_at >= 0:
+                    args[span_at] = sc.span(got[2], got[3])
+                self.dangling = None
+        if lenient and sc.kind == NUMBERS:
+            self._extra_numbers(plan.entry.name, read)
+        return plan.node(*args)
+
+    def _note(self, severity: Severity, message: str, span: Span, hint: str | None = None
+              ) -> None:
+        if self.pending is None:
+            self.pending = []
+        self.pending.append(Diagnostic(severity, message, span, hint))
+
+    # -- tokens of each kind -------------------------------------------------------------------
+    def _numbers(self, count: int, parts: list[str], first: int) -> tuple[float, ...] | None:
+        """``count`` numbers from ``first`` on, when they span tokens (a line break or a
+        comment between them) or are recorded; None if a token that is no number comes first.
+        ``parts``: those taken already."""
+        sc, rec = self.sc, self.record
+        while len(parts) < count:
+            if sc.kind != NUMBERS:
+                return None
+            text, start = sc.text, sc.start
+            got = sc.take_numbers(count - len(parts))
+            if rec is not None:
+                rec.extend(("NUMBER", t, s, e) for t, s, e in numbers_of(text, start)[:len(got)])
+            parts += got
+        values = tuple(map(float, parts))
+        if not math.isfinite(sum(values)):
+            values = self._finite(values, first)
+        return values
+
+    def _finite(self, values: tuple[float, ...], first: int) -> tuple[float, ...]:
+        """``values`` (numbers from ``first`` on) with those too large for a float as 0, each
+        an error at its token."""
+        found: list[tuple[str, int, int]] = []
+        for kind, text, at, _ in self.sc.tokens_from(first):
+            found += numbers_of(text, at) if kind == NUMBERS else []
+            if len(found) >= len(values) or kind != NUMBERS:
+                break
+        for value, (text, start, end) in zip(values, found, strict=False):
+            if not math.isfinite(value):
+                self._note(Severity.ERROR, f"number out of range: '{short(text)}'",
+                           self.sc.span(start, end),
+                           "numbers must be finite (at most about 1.8e308)")
+        return tuple(v if math.isfinite(v) else 0.0 for v in values)
+
+    def _name(self, ends: bool, number_here: bool) -> Token | None:
+        """A name at the current token; None if there is none. Where the command may end
+        (``ends``), a keyword ends it, and a name on a later line may be a command of its own
+        (``dangling``); where no number may stand, ``.5`` is a name."""
+        sc = self.sc
+        if sc.kind == WORD:
+            if ends and (self.words.get(sc.text) or self.word(sc.text))[1]:
+                return None
+            got = ("NAME", sc.text, sc.start, sc.end)
+            self.dangling = got if ends and sc.starts_line() else None
+            sc.advance()
+        elif sc.kind == NUMBERS and not number_here and sc.text[0] == ".":
+            dangling = ends and sc.starts_line()
+            taken = sc.take(NAME)
+            assert taken is not None
+            got = ("NAME", *taken)
+            self.dangling = got if dangling else None
+        else:
+            return None
+        if self.record is not None:
+            self.record.append(got)
+        return got
+
+    def _checked_name(self, got: Token, axis: bool = False) -> nodes.Name:
+        """The name's node; a reserved word is an error, and so is an axis other than x, y
+        and z."""
+        text, span = got[1], self.sc.span(got[2], got[3])
+        _, _, reserved, mode = self.words.get(text) or self.word(text)
+        if reserved:
+            what = "a shading mode" if mode else "a command name"
+            self._note(Severity.ERROR, f"'{text}' is {what} and cannot be used as a name", span)
+        if not axis:
+            return nodes.Name(text, span)
+        if text.lower() not in ("x", "y", "z"):
+            self._note(Severity.ERROR, f"rotate axis must be x, y or z, got '{text}'", span,
+                       "usage: " + SIGNATURES["rotate"].usage)
+        return nodes.Name(text.lower(), span)
+
+    def _easing(self, ends: bool) -> Token | None:
+        """An easing at the current token (a word that ends no command), or None."""
+        sc = self.sc
+        if sc.kind != WORD or sc.text[0] == "." or self.word(sc.text)[1]:
+            return None
+        dangling = ends and sc.starts_line()
+        taken = sc.take(EASING)
+        assert taken is not None
+        got = ("EASING", *taken)
+        self.dangling = got if dangling else None
+        if self.record is not None:
+            self.record.append(got)
+        return got
+
+    def _easing_first(self, plan: Plan, args: list[Any]) -> bool:
+        """``vary k linear 0 39 0 1``: an easing (one that ``resolve_easing`` knows) before the
+        numbers is read as the last argument, with a warning. Whether one was."""
+        sc = self.sc
+        at = sc.start
+        if sc.kind != WORD or resolve_easing(sc.text) is None:
+            return False
+        got = self._easing(False)
+        if got is None:
+            return False
+        if sc.kind != NUMBERS or resolve_easing(got[1]) is None:
+            sc.seek(at)
+            if self.record is not None:
+                self.record.pop()
+            return False
+        field, span_field = plan.easing_at
+        args[field], args[span_field] = got[1].lower(), sc.span(got[2], got[3])
+        name = plan.entry.name
+        self._note(Severity.WARNING, f"the easing '{short(got[1])}' comes before {name}'s "
+                   "numbers; it is read as the last argument", args[span_field],
+                   f"write {SIGNATURES[name].usage}")
+        return True
+
+    def _filename(self) -> Token | None:
+        sc = self.sc
+        if sc.kind == END:
+            return None
+        taken = sc.take(FILENAME)
+        assert taken is not None
+        got = ("FILENAME", *taken)
+        if self.record is not None:
+            self.record.append(got)
+        return got
+
+    def _mode(self) -> Token | None:
+        sc = self.sc
+        mode = self.word(sc.text)[3] if sc.kind == WORD else None
+        if mode is None:
+            return None
+        got = ("SHADING_MODE", mode, sc.start, sc.end)
+        if self.record is not None:
+            self.record.append(("SHADING_MODE", sc.text, sc.start, sc.end))
+        sc.advance()
+        return got
+
+    def _words(self) -> tuple[tuple[str | float, Span], ...]:
+        """``texture …``, ``finish NAME …``: every name and number up to the next command,
+        each with its span."""
+        sc = self.sc
+        words: list[tuple[str | float, Span]] = []
+        while True:
+            if sc.kind == NUMBERS:
+                numbers = numbers_of(sc.text, sc.start)
+                values = self._numbers(len(numbers), [], sc.start)
+                assert values is not None
+                words += zip(values, (sc.span(s, e) for _, s, e in numbers), strict=True)
+                self.dangling = None
+                continue
+            got = self._name(True, True)
+            if got is None:
+                return tuple(words)
+            words.append((self._checked_name(got).text, sc.span(got[2], got[3])))
+
+    def _extra_numbers(self, name: str, read: int) -> None:
+        """``sphere 0 0 0 50 0.04`` with ``skip_unknown``: numbers beyond the command's longest
+        form are dropped, with a warning at the first (not after a name on a line of its own:
+        that may be a command of its own, and the numbers its own)."""
+        sc = self.sc
+        if self.dangling is not None:
+            return
+        first = root_token(sc)
+        extra = 0
+        while sc.kind == NUMBERS:
+            extra += len(sc.take_numbers(len(sc.text)))
+        dropped = "the extra number is" if extra == 1 else f"the {extra} extra numbers are"
+        self._note(Severity.WARNING, count_message(name, SIGNATURES[name], read + extra)
+                   + f"; {dropped} dropped", sc.span(first[2], first[3]),
+                   f"{name} takes {SIGNATURES[name].usage[len(name):].strip() or 'nothing'}")
+
+    def mesh(self, plan: Plan, args: list[Any]) -> Any:
+        """``mesh FILE``, ``mesh :FILE``, ``mesh C :FILE``, each with an optional coordinate
+        system (``mesh``'s ``read`` in the command table): a word, then maybe ``:FILE``."""
+        sc = self.sc
+        sc.advance()
+        material = None
+        if sc.kind == COLON:
+            self._colon()
+            path = self._filename()
+        elif sc.kind == END or (sc.kind == WORD and self.word(sc.text)[1]):
+            return _FAILED  # a keyword: no file name
+        else:
+            taken = sc.take(MESH_WORD)
+            assert taken is not None
+            path = word = ("MESH_WORD", *taken)
+            if self.record is not None:
+                self.record.append(word)
+            if sc.kind == COLON:
+                self._colon()
+                path = self._filename()
+                if NAME.fullmatch(word[1]) is None:
+                    self._note(Severity.ERROR, f"'{short(word[1])}' is not a constants name",
+                               sc.span(word[2], word[3]), "a name is a letter, '_' or '.', "
+                               "then letters, digits, '_' and '.'")
+                material = self._checked_name(word)
+        if path is None:
+            return _FAILED
+        coords = None
+        if self.lenient and sc.kind == NUMBERS:
+            self._extra_numbers("mesh", 0)
+        got = self._name(True, False)
+        if got is not None:
+            coords = self._checked_name(got)
+            if self.lenient and sc.kind == NUMBERS:
+                self._extra_numbers("mesh", 0)
+        return nodes.Mesh(material, path[1], sc.span(path[2], path[3]), coords,
+                          args[plan.span_at])
+
+    def _colon(self) -> None:
+        sc = self.sc
+        if self.record is not None:
+            self.record.append(("COLON", sc.text, sc.start, sc.end))
+        sc.advance()
+
+    # -- the end of a script -------------------------------------------------------------------
+    def _stop(self) -> None:
+        """``quit`` or ``end``: one warning if anything but comments follows it."""
+        sc = self.sc
+        keyword = sc.text
+        self._keep(("STOP", keyword, sc.start, sc.end))
+        sc.advance()
+        if sc.kind == END:
+            return
+        taken = sc.take(REST)
+        assert taken is not None
+        text, start, end = taken
+        self._keep(("REST", text, start, end))
+        word = text.split(None, 1)[0]
+        self.built.append(Diagnostic(
+            Severity.WARNING, f"everything after '{keyword}' is ignored",
+            sc.span(start, start + len(word)), f"'{keyword.lower()}' ends the script"))
+
+    def _keep(self, token: Token) -> None:
+        if self.tokens is not None:
+            self.tokens.append(token)
+
+    # -- errors --------------------------------------------------------------------------------
+    def _tokens_of(self, start: int, plan: Plan) -> list[Token]:
+        """The tokens of the command at ``start``, read again (recorded, nothing kept)."""
+        record = self.record = []
+        self.sc.seek(start)
+        self._read(plan)
+        self.record = None
+        return record
+
+    def _keyword(self, last: Last) -> Token:
+        start = last[0]
+        text = self.sc.source[start:start + len(last[1].entry.name)]
+        return last[1].entry.name.upper(), text, start, start + len(text)
+
+    def _settle(self) -> None:
+        """The next token starts a command (or is the end): when the last command's last
+        token is vary's easing on a line of its own, naming none, it is an unknown command
+        (``heart`` on the line after a vary), not the easing."""
+        last, word = self.last, self.dangling
+        if last is None or not self.stray_easing or word is None:
+            return
+        here = self.sc.start
+        self._again_without(last, word)
+        self._keep(word)
+        self.report.unknown_word(word[1], self.sc.span(word[2], word[3]))
+        self.sc.seek(here)
+        self.last, self.dangling, self.stray_easing = None, None, False
+
+    def _again_without(self, last: Last, word: Token) -> None:
+        """The last command read again, ending before its last token ``word``."""
+        self._undo(last)
+        self.sc.seek(last[0], word[2])
+        if self.tokens is not None:
+            self.record = []
+        node = self._read(last[1])
+        assert node is not _FAILED
+        self._commit(node, last[1])
+        self.sc.seek(word[2])
+
+    def _stray(self) -> bool:
+        """The current token cannot start a command: explain it and skip on. Whether reading
+        stops (too many errors)."""
+        sc, report, last, word = self.sc, self.report, self.last, self.dangling
+        bad = root_token(sc)
+        self.last = None
+        if last is not None and word is not None:
+            keyword = self._keyword(last)
+            self._again_without(last, word)
+            self._keep(word)
+            self._keep(bad)
+            explain_stray(report, sc, keyword, word)
+            return self._skip_on(bad[3], True)
+        if bad[0] == "NUMBER" and last is not None:  # a number too many: that command broke
+            broken = self._tokens_of(last[0], last[1])
+            self._undo(last)
+            return self._broken(broken, bad)
+        if sc.source.startswith("/*", bad[2]):
+            unterminated(report, sc.span(bad[2], bad[2] + 2))
+            sc.seek(len(sc.source))
+            return report.too_many()
+        self._keep(bad)
+        explain_stray(report, sc, self._keyword(last) if last else None, bad)
+        return self._skip_on(bad[3], True)
+
+    def _recover_in(self, start: int, plan: Plan) -> bool:
+        """A token did not fit in the command at ``start``."""
+        bad = root_token(self.sc)
+        return self._broken(self._tokens_of(start, plan), bad)
+
+    def _broken(self, broken: list[Token], bad: Token) -> bool:
+        sc, report = self.sc, self.report
+        if self.tokens is not None:
+            self.tokens.extend(broken)
+        if sc.source.startswith("/*", bad[2]):
+            # The command it interrupts is not reported: its missing part is inside it.
+            unterminated(report, sc.span(bad[2], bad[2] + 2))
+            sc.seek(len(sc.source))
+            return report.too_many()
+        end_of_file: Token = ("$END", "", len(sc.source), len(sc.source))
+        if (bad[0] == "NAME" and sc.newline_between(broken[-1][3], bad[2])
+                and misspelt(sc, bad[1], bad[3])):
+            # ``torus 0 0 0 20`` then ``boxx 0 0 0 10 10 10``: a short command, then a
+            # misspelt one, not more of its arguments.
+            explain_command(report, sc, broken, end_of_file, [])
+            self._keep(bad)
+            explain_stray(report, sc, None, bad)
+            return self._skip_on(bad[3], True)
+        if bad[0] in BOUNDARY or bad[0] == "$END":
+            explain_command(report, sc, broken, bad, [])
+            sc.seek(bad[2])
+            return report.too_many()
+        self._keep(bad)
+        skipped, resume = skip(report, sc, bad[3])
+        explain_command(report, sc, broken, bad, [bad, *skipped])
+        if self.tokens is not None:
+            self.tokens.extend(skipped)
+        sc.seek(resume)
+        return report.too_many()
+
+    def _skip_on(self, start: int, unknown: bool) -> bool:
+        skipped, resume = skip(self.report, self.sc, start, unknown)
+        if self.tokens is not None:
+            self.tokens.extend(skipped)
+        self.last = None
+        self.sc.seek(resume)
+        return self.report.too_many()

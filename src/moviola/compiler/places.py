@@ -27,8 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from moviola import settings
-from moviola.compiler.builder import short
-from moviola.diagnostics import Diagnostic, Severity, Span
+from moviola.diagnostics import Diagnostic, Severity, Span, short
 from moviola.program import ops
 
 MESH_EXTENSIONS = settings.MESH_FORMATS

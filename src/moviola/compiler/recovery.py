@@ -1,115 +1,165 @@
-"""Syntax-error recovery: explain what is wrong with a broken command and where to resume.
+"""Syntax-error recovery: what is wrong with a broken command, and where reading resumes.
 
-Input: the tokens Lark saw before an error, the error, the script text.
-Knows: the command table (``commands``) for counts and usage lines, how scripts of the course
-go wrong (a short command, a misspelt one, an extra word, a block comment), and how to skip to
-the next command keyword with a crude scanner.
-Output: diagnostics appended to the run, complete commands' trees kept, the resume position.
+Input: the tokens of a broken command as the parser read them (keyword first), the token that
+did not fit (``bad``, typed as it stands on its own: a NUMBER, a NAME, a keyword, …), the
+scanner (to skip on from there), whether unknown commands are skipped.
+Knows: the command table (``commands``: counts of numbers, usage lines) and how scripts of the
+course go wrong — a short command, a misspelt one, a word too many, a student's own command
+with its arguments, an unclosed ``/*``; and the leniency of bulk runs (MDL.md, Leniency): with
+``skip_unknown`` an unknown command is skipped with a warning, and so is a command with fewer
+numbers than its shortest form.
+Output: diagnostics appended to the ``Report``, the commands the errors broke (``broken``), and
+the position where reading resumes.
 """
 
 from __future__ import annotations
 
-import re
-from collections.abc import Iterator
 from dataclasses import dataclass, field
 
-from lark import Token, Tree
-from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
-
-from moviola.compiler.builder import short, token_span
 from moviola.compiler.commands import (
-    COMMAND_TYPES,
     COMMANDS,
     SHADING_MODES,
     SIGNATURES,
     STOP_WORDS,
     Signature,
 )
-from moviola.compiler.grammar import tree_of
-from moviola.compiler.parser import TokenInfo
-from moviola.diagnostics import Diagnostic, Severity, Span, closest
+from moviola.compiler.scanner import COLON, END, FILENAME, NUMBERS, OTHER, WORD, Scanner, numbers_of
+from moviola.diagnostics import Diagnostic, Severity, Span, closest, short
 
-# A crude scanner used only while skipping a broken command: it needs to find the next command
-# keyword and to count the numbers on the way, never to parse. Keep its patterns in step with
-# the terminals of mdl.lark.
-_SCAN = re.compile(
-    r"(?P<ws>\s+)|(?P<comment>(?://|\#)[^\n]*|/\*[\s\S]*?\*/)|(?P<open_comment>/\*)"
-    r"|(?P<NUMBER>[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?(?![A-Za-z0-9_.]))"
-    r"|(?P<NAME>[A-Za-z_.][A-Za-z0-9_.]*)|(?P<OTHER>\S+?(?=[\s]|$))|(?P<CHAR>\S)"
-)
-
-
-def _scan(text: str, pos: int, line: int,
-          line_start: int) -> Iterator[tuple[str, str, int, int, int]]:
-    """Yield (type, text, char_pos, line, col) from ``pos`` on; keywords typed as in the grammar."""
-    for m in _SCAN.finditer(text, pos):
-        kind = m.lastgroup or "CHAR"
-        value = m.group()
-        if kind in ("ws", "comment"):
-            newlines = value.count("\n")
-            if newlines:
-                line += newlines
-                line_start = m.start() + value.rindex("\n") + 1
-            continue
-        if kind == "NAME" and value.lower() in COMMANDS:
-            kind = value.upper()
-        elif kind == "NAME" and value.lower() in STOP_WORDS:
-            kind = "STOP"
-        yield kind, value, m.start(), line, m.start() - line_start + 1
-
-
-# Where a command may start: what skipping a broken command stops at.
-BOUNDARY = COMMAND_TYPES | {"STOP"}
+# A token as the parser read it: (type, text, start, end). Types: NUMBER, NAME, EASING,
+# FILENAME, MESH_WORD, COLON, SHADING_MODE, STOP, REST, a keyword in capitals (SPHERE), $END;
+# while skipping, UNKNOWN (a run of characters that is no token).
+Token = tuple[str, str, int, int]
+KEYWORD_TYPES = frozenset(c.upper() for c in COMMANDS)
+BOUNDARY = KEYWORD_TYPES | {"STOP"}  # where a command may start: what skipping stops at
+_JUNK = ("FILENAME", "UNKNOWN", "COLON")
+MAX_ERRORS = 50
 
 
 @dataclass
-class Run:
-    """The working state of one parse (one per call; nothing here outlives it)."""
+class Report:
+    """The syntax diagnostics of one parse and the commands the errors broke."""
 
-    text: str
-    filename: str
-    diagnostics: list[Diagnostic]
-    trees: list[Tree[Token]]
-    tokens: list[TokenInfo]
-    want_tokens: bool = False  # only ``tokenize`` needs them; parse skips the bookkeeping
-    skip_unknown: bool = False  # an unknown command is a warning and is skipped
-    errors: int = 0
+    skip_unknown: bool
+    max_errors: int | None = MAX_ERRORS  # None: read on to the end whatever (``tokens``)
+    diagnostics: list[Diagnostic] = field(default_factory=list)
     # The command each syntax error broke (a keyword, or the one an unknown word is closest
     # to, or None), where: the analyzer's findings that its absence could cause are dropped.
     broken: list[tuple[str | None, Span]] = field(default_factory=list)
+    errors: int = 0
 
     def error(self, message: str, span: Span, hint: str | None = None) -> None:
         self.errors += 1
         self.diagnostics.append(Diagnostic(Severity.ERROR, message, span, hint))
+
+    def warn(self, message: str, span: Span, hint: str | None = None) -> None:
+        self.diagnostics.append(Diagnostic(Severity.WARNING, message, span, hint))
 
     def unknown(self, word: str, span: Span, near: str | None, message: str,
                 hint: str | None) -> None:
         """A word in command position that is no command: an error, or with
         ``skip_unknown`` a warning (and the caller skips its arguments)."""
         if self.skip_unknown:
-            self.diagnostics.append(Diagnostic(
-                Severity.WARNING, f"unknown command '{short(word)}' skipped with its arguments",
-                span, hint))
+            self.warn(f"unknown command '{short(word)}' skipped with its arguments", span, hint)
             return
         self.broken.append((near, span))
         self.error(message, span, hint)
 
-    def unknown_word(self, tok: Token) -> None:
-        """``tok``, a word in command position, is no command: say so (see ``unknown``)."""
-        near = closest(str(tok), COMMANDS)
-        self.unknown(str(tok), token_span(self.filename, tok), near,
-                     f"unknown command '{short(str(tok))}'",
+    def unknown_word(self, word: str, span: Span) -> None:
+        near = closest(word, COMMANDS)
+        self.unknown(word, span, near, f"unknown command '{short(word)}'",
                      f"did you mean '{near}'?" if near else None)
 
-    def span_at(self, line: int, col: int, length: int = 1) -> Span:
-        return Span(self.filename, line, col, line, col + max(length, 1))
+    def too_many(self) -> bool:
+        """After an error: whether reading stops here (with a note saying so)."""
+        if self.max_errors is None or self.errors < self.max_errors:
+            return False
+        self.diagnostics.append(Diagnostic(
+            Severity.NOTE, f"stopped after {self.errors} errors; fix these and run again"))
+        return True
 
-    def keep(self, tok: Token) -> None:
-        if self.want_tokens:
-            self.tokens.append(TokenInfo(tok.type, str(tok), token_span(self.filename, tok)))
+
+def root_token(sc: Scanner) -> Token:
+    """The scanner's current token typed as it stands on its own (where it does not fit)."""
+    kind, text, start, end = sc.kind, sc.text, sc.start, sc.end
+    if kind == NUMBERS:
+        first = text.split(None, 1)[0]
+        return "NUMBER", first, start, start + len(first)
+    if kind == WORD:
+        return word_type(text), text, start, end
+    if kind == END:
+        return "$END", "", start, start
+    return ("COLON" if kind == COLON else "FILENAME"), text, start, end
 
 
-def _describe(kind: str, value: str) -> str:
+def word_type(text: str) -> str:
+    lower = text.lower()
+    if lower in COMMANDS:
+        return lower.upper()
+    if lower in STOP_WORDS:
+        return "STOP"
+    return "SHADING_MODE" if lower in SHADING_MODES else "NAME"
+
+
+# --- skipping ---------------------------------------------------------------------------------
+
+
+def skip(report: Report, sc: Scanner, start: int, unknown: bool = False
+         ) -> tuple[list[Token], int]:
+    """From ``start`` to the next command keyword: (the tokens skipped, where to resume).
+
+    After an ``unknown`` command, a name that starts a later line starts a new command too:
+    its arguments end with its line, but numbers continuing on the next line are its own. A
+    name that starts a line and reads as a misspelt command (``frmes 10``) always does."""
+    text = sc.source
+    skipped: list[Token] = []
+    before = pos = start
+    while pos < len(text):
+        for kind, value, at, end in sc.tokens_from(pos):
+            new_line = sc.newline_between(before, at)
+            before = pos = end
+            if kind == WORD:
+                typed = word_type(value)
+                if typed in BOUNDARY or (new_line and typed in ("NAME", "SHADING_MODE") and (
+                        unknown or misspelt(sc, value, end))):
+                    return skipped, at
+                skipped.append(("NAME" if typed == "SHADING_MODE" else typed, value, at, end))
+            elif kind == NUMBERS:
+                skipped.extend(("NUMBER", t, s, e) for t, s, e in numbers_of(value, at))
+            elif kind == OTHER and value.startswith("/*"):
+                unterminated(report, sc.span(at, at + 2))
+                return skipped, len(text)
+            else:  # junk; a ':' with the characters after it, as one run
+                run = FILENAME.match(text, at)
+                assert run is not None
+                skipped.append(("UNKNOWN", run.group(), at, run.end()))
+                if run.end() > end:
+                    before = pos = run.end()
+                    break  # the tokens start again after the run
+        else:
+            break
+    return skipped, len(text)
+
+
+def misspelt(sc: Scanner, word: str, end: int) -> bool:
+    """A name close to a command word and followed by a number reads as a misspelt command
+    (``push sphre 1 2 3 4``) rather than as an extra argument of the command before it."""
+    if closest(word, COMMANDS) is None:
+        return False
+    following = next(sc.tokens_from(end), None)
+    return following is not None and following[0] == NUMBERS
+
+
+def unterminated(report: Report, span: Span) -> None:
+    """A ``/*`` with no ``*/`` after it: the rest of the file would be a comment."""
+    report.error("unterminated comment: '/*' has no '*/'", span,
+                 "everything after it is ignored; close it with */")
+
+
+# --- explaining -------------------------------------------------------------------------------
+
+
+def describe(kind: str, value: str) -> str:
     if kind == "NUMBER":
         return f"number '{short(value)}'"
     if kind == "NAME":
@@ -119,246 +169,94 @@ def _describe(kind: str, value: str) -> str:
     return f"'{short(value)}'"
 
 
-def _skip(run: Run, start: int,
-          unknown: bool = False) -> tuple[list[tuple[str, str, Span]], int]:
-    """From ``start`` to the next command keyword: (the tokens skipped, where to resume).
-
-    After an ``unknown`` command, a name that starts a later line starts a new command too:
-    its arguments end with its line, but numbers continuing on the next line are its own."""
-    text = run.text
-    line = text.count("\n", 0, start) + 1
-    line_start = text.rfind("\n", 0, start) + 1
-    skipped: list[tuple[str, str, Span]] = []
-    last_line = line
-    for kind, value, at, ln, col in _scan(text, start, line, line_start):
-        new_line = ln > last_line
-        if kind in BOUNDARY or (new_line and unknown and kind == "NAME") or (
-                new_line and _starts_misspelt(run, kind, value, at)):
-            return skipped, at
-        last_line = ln
-        span = run.span_at(ln, col, len(value))
-        if kind == "open_comment":
-            _unterminated(run, span)
-            return skipped, len(text)
-        skipped.append((kind, value, span))
-        if run.want_tokens:
-            run.tokens.append(TokenInfo("UNKNOWN" if kind in ("OTHER", "CHAR") else kind,
-                                        value, span))
-    return skipped, len(text)
-
-
-def recover(run: Run, tokens: list[Token], err: UnexpectedInput) -> int:
-    """Report the error ``err`` met after ``tokens``; keep complete commands; where to resume."""
-    bad: Token | None = err.token if isinstance(err, UnexpectedToken) else None
-    if bad is not None and tokens and tokens[-1] is bad:
-        tokens.pop()
-    if bad is not None and _dangling(tokens, bad):
-        return _recover_dangling(run, tokens, bad)
-    # Ask the parse table, not the exception: a command may end here iff the end of file may.
-    state = err.state
-    at_end_ok = state is not None and "$END" in state.parse_conf.parse_table.states[state.position]
-    cmd_idx = next((i for i in range(len(tokens) - 1, -1, -1)
-                    if tokens[i].type in COMMAND_TYPES), None)
-    at_boundary = at_end_ok or cmd_idx is None
-    if at_boundary and not (bad is not None and bad.type == "NUMBER" and cmd_idx is not None):
-        complete, broken = tokens, []
-    else:
-        assert cmd_idx is not None
-        complete, broken = tokens[:cmd_idx], tokens[cmd_idx:]
-    for tok in tokens:
-        run.keep(tok)
-    tree = tree_of(complete)
-    if tree is not None:
-        run.trees.append(tree)
-    opening = err.pos_in_stream if bad is None else bad.start_pos
-    if opening is not None and run.text.startswith("/*", opening):
-        # The command it interrupts is not reported: its missing part is inside the comment.
-        line, col = (err.line, err.column) if bad is None else (bad.line, bad.column)
-        _unterminated(run, run.span_at(line or 1, col or 1, 2))
-        return len(run.text)
-    if broken and bad is not None and _next_command_misspelt(run, broken, bad):
-        return _recover_short_command(run, broken, bad)
-
-    if bad is None:  # a character no terminal starts with
-        assert isinstance(err, UnexpectedCharacters)
-        at = err.pos_in_stream or 0
-        char = run.text[at:at + 1]
-        span = run.span_at(err.line, err.column)
-        if run.want_tokens:
-            run.tokens.append(TokenInfo("ERROR", char, span))
-        where = f" in {broken[0].lower()}" if broken else ""
-        run.error(f"unexpected character '{short(char)}'{where}", span)
-        return _skip(run, at + 1)[1]
-    if bad.type in BOUNDARY:
-        rest: list[tuple[str, str, Span]] = []
-        resume = bad.start_pos or 0
-    elif bad.type == "$END":
-        rest, resume = [], len(run.text)
-    else:
-        run.keep(bad)
-        bad_span = token_span(run.filename, bad)
-        rest, resume = _skip(run, bad.end_pos or 0, unknown=not broken)
-        rest.insert(0, (bad.type, str(bad), bad_span))
-    if broken:
-        _explain_command(run, broken, bad, rest)
-    else:
-        _explain_stray(run, tokens, bad)
-    return resume
-
-
-def _dangling(tokens: list[Token], bad: Token) -> bool:
-    """Is the last token a name that starts a line, taken as the optional trailing name (knob,
-    coordinate system) of the command before it, when it was really an unknown command?
-
-    ``rotate z -90`` then ``coil 1 2 3`` on the next line parses as ``rotate z -90 coil`` and
-    fails at ``1``; the error belongs to ``coil``, and ``rotate z -90`` is complete."""
-    if bad.type == "$END" or bad.type in BOUNDARY or len(tokens) < 2:
-        return False
-    name, before = tokens[-1], tokens[-2]
-    starts_line = (name.line or 0) > (before.end_line or before.line or 0)
-    if name.type not in ("NAME", "EASING") or not starts_line:
-        return False
-    try:
-        return tree_of(tokens[:-1]) is not None
-    except UnexpectedInput:
-        return False
-
-
-def _recover_dangling(run: Run, tokens: list[Token], bad: Token) -> int:
-    """Keep the commands before the dangling name, report the name, skip past ``bad``."""
-    name = tokens.pop()
-    for tok in tokens:
-        run.keep(tok)
-    tree = tree_of(tokens)
-    if tree is not None:
-        run.trees.append(tree)
-    run.keep(name)
-    run.keep(bad)
-    _explain_stray(run, tokens, name)
-    return _skip(run, bad.end_pos or 0, unknown=True)[1]
-
-
-def _next_command_misspelt(run: Run, broken: list[Token], bad: Token) -> bool:
-    """Does an incomplete command end at a line that starts with a misspelt command?
-
-    ``torus 0 0 0 20`` then ``boxx 0 0 0 10 10 10``: torus is one number short, and boxx is
-    the next command, not more of torus's arguments."""
-    last = broken[-1]
-    return (bad.type == "NAME" and (bad.line or 0) > (last.end_line or last.line or 0)
-            and _misspelt_command(run, bad))
-
-
-def _recover_short_command(run: Run, broken: list[Token], bad: Token) -> int:
-    """Report the short command by its own tokens, then the misspelt one; skip its arguments."""
-    _explain_command(run, broken, Token("$END", ""), [])
-    run.keep(bad)
-    _explain_stray(run, [], bad)
-    return _skip(run, bad.end_pos or 0, unknown=True)[1]
-
-
-def _starts_misspelt(run: Run, kind: str, value: str, at: int) -> bool:
-    """Is a name that starts a line a misspelt command (``frmes 10``)? Skipping stops there,
-    so it is reported on its own rather than taken as arguments of the broken command."""
-    return kind == "NAME" and _misspelt_command(
-        run, Token("NAME", value, start_pos=at, end_pos=at + len(value)))
-
-
-def _misspelt_command(run: Run, bad: Token) -> bool:
-    """A name close to a command word and followed by a number reads as a misspelt command
-    (``push sphre 1 2 3 4``) rather than as an extra argument of the command before it."""
-    if closest(str(bad), COMMANDS) is None:
-        return False
-    line = bad.end_line or bad.line or 1
-    line_start = run.text.rfind("\n", 0, bad.end_pos or 0) + 1
-    following = next(_scan(run.text, bad.end_pos or 0, line, line_start), None)
-    return following is not None and following[0] == "NUMBER"
-
-
-def _unterminated(run: Run, span: Span) -> None:
-    """A ``/*`` with no ``*/`` after it: the rest of the file would be a comment."""
-    run.error("unterminated comment: '/*' has no '*/'", Span(span.file, span.line, span.col,
-                                                            span.line, span.col + 2),
-              "everything after it is ignored; close it with */")
-
-
-def _whole_word(text: str, tok: Token) -> str:
+def whole_word(text: str, tok: Token) -> str:
     """The token's text; where a character that is not ASCII follows it without a blank (a
-    name lexes ASCII only: ``conſtants`` is ``con`` then ``ſ``), the whole word, as written."""
-    end = tok.end_pos
-    if end is None or end >= len(text) or text[end].isascii() or text[end].isspace():
-        return str(tok)
-    return text[tok.start_pos:].split(None, 1)[0]
+    name is ASCII only: ``conſtants`` is ``con`` then ``ſ``), the whole word, as written."""
+    end = tok[3]
+    if end >= len(text) or text[end].isascii() or text[end].isspace():
+        return tok[1]
+    return text[tok[2]:].split(None, 1)[0]
 
 
-def _explain_stray(run: Run, before: list[Token], bad: Token) -> None:
-    """An error where a command should start."""
-    span = token_span(run.filename, bad)
-    value = _whole_word(run.text, bad)
-    last_cmd = next((t for t in reversed(before) if t.type in COMMAND_TYPES), None)
-    if (bad.type == "NAME" and last_cmd is not None and last_cmd.line == bad.line
-          and not _misspelt_command(run, bad)):
+def explain_stray(report: Report, sc: Scanner, last_keyword: Token | None, bad: Token) -> None:
+    """An error where a command should start; ``last_keyword``: the keyword of the command
+    before it, if it was read since the last error."""
+    span = sc.span(bad[2], bad[3])
+    kind, value = bad[0], whole_word(sc.source, bad)
+    if (kind == "NAME" and last_keyword is not None
+            and not sc.newline_between(last_keyword[2], bad[2])
+            and not misspelt(sc, bad[1], bad[3])):
         # Most likely an extra argument of the command on the same line (another engine's
         # extension such as an easing on tween), not a new command.
-        cmd = last_cmd.lower()
+        cmd = last_keyword[1].lower()
         near = closest(value, COMMANDS)
         also = f"; if '{short(value)}' starts a new command, did you mean '{near}'?" if near else ""
-        run.unknown(value, span, near,
-                    f"unexpected {_describe(bad.type, value)} after a complete {cmd} command",
-                    f"{cmd} takes {SIGNATURES[cmd].usage[len(cmd):].strip() or 'nothing'}"
-                    + also)
-    elif bad.type in ("NAME", "EASING", "SHADING_MODE"):
+        report.unknown(value, span, near,
+                       f"unexpected {describe(kind, value)} after a complete {cmd} command",
+                       f"{cmd} takes {_arguments(cmd)}" + also)
+    elif kind in ("NAME", "EASING", "SHADING_MODE"):
         near = closest(value, COMMANDS)
-        hint_text = f"did you mean '{near}'?" if near else None
-        if bad.type == "SHADING_MODE":
-            near, hint_text = "shading", f"did you mean 'shading {value.lower()}'?"
-        run.unknown(value, span, near, f"unknown command '{short(value)}'", hint_text)
-    elif bad.type == "NUMBER":
-        run.error(f"expected a command, got number '{short(value)}'", span)
+        hint = f"did you mean '{near}'?" if near else None
+        if kind == "SHADING_MODE":
+            near, hint = "shading", f"did you mean 'shading {value.lower()}'?"
+        report.unknown(value, span, near, f"unknown command '{short(value)}'", hint)
+    elif kind == "NUMBER":
+        report.error(f"expected a command, got number '{short(value)}'", span)
     else:
-        run.error(f"unexpected {_describe(bad.type, value)}", span)
+        report.error(f"unexpected {describe(kind, value)}", span)
 
 
-def _explain_command(run: Run, broken: list[Token], bad: Token,
-                     rest: list[tuple[str, str, Span]]) -> None:
-    """An error inside the command whose tokens are ``broken`` (keyword first)."""
+def explain_command(report: Report, sc: Scanner, broken: list[Token], bad: Token,
+                    rest: list[Token]) -> None:
+    """An error inside the command whose tokens are ``broken`` (keyword first); ``rest``:
+    ``bad`` and the tokens skipped after it."""
     keyword = broken[0]
-    cmd = keyword.lower()
+    cmd = keyword[1].lower()
     sig = SIGNATURES[cmd]
-    kw_span = token_span(run.filename, keyword)
-    run.broken.append((cmd, kw_span))
-    usage = f"{cmd} takes {sig.usage[len(cmd):].strip() or 'nothing'}"
-    spans = [(t.type, token_span(run.filename, t)) for t in broken[1:]] + \
-        [(kind, span) for kind, _, span in rest]
-    args = [kind for kind, _ in spans]
-    junk = next(((v, s) for k, v, s in rest if k in ("FILENAME", "OTHER", "CHAR", "COLON")
-                 and not (k == "COLON" and cmd == "mesh")), None)
-    count = args.count("NUMBER")
+    kw_span = sc.span(keyword[2], keyword[3])
+    usage = f"{cmd} takes {_arguments(cmd)}"
+    args = broken[1:] + rest
+    junk = next((t for t in rest if t[0] in _JUNK and not (t[0] == "COLON" and cmd == "mesh")),
+                None)
+    numbers = [t for t in args if t[0] == "NUMBER"]
+    count = len(numbers)
+    at_end = bad[0] == "$END" or bad[0] in BOUNDARY
+    if (report.skip_unknown and junk is None and sig.counts and count < sig.counts[0]
+            and (at_end or sc.newline_between(keyword[2], bad[2]))):
+        # fewer numbers than the shortest form: skipped (not broken: it is left out on purpose)
+        report.warn(count_message(cmd, sig, count) + f"; the {cmd} is skipped", kw_span, usage)
+        return
+    report.broken.append((cmd, kw_span))
     if junk is not None and cmd != "texture":
-        run.error(f"unexpected '{short(junk[0])}' in {cmd}", junk[1], usage)
+        report.error(f"unexpected '{short(junk[1])}' in {cmd}", sc.span(junk[2], junk[3]),
+                     usage)
     elif sig.counts and count not in sig.counts:
-        numbers = [span for kind, span in spans if kind == "NUMBER"]
         fewer = [n for n in sig.counts if n < count]
         if fewer:  # the caret under the first number too many
-            run.error(_count_message(cmd, sig, count), numbers[max(fewer)], usage)
-        elif bad.type not in BOUNDARY and bad.type != "$END" and bad.line == keyword.line:
-            run.error(f"expected a number in {cmd}, got {_describe(bad.type, str(bad))}",
-                      token_span(run.filename, bad), usage)
+            extra = numbers[max(fewer)]
+            report.error(count_message(cmd, sig, count), sc.span(extra[2], extra[3]), usage)
+        elif not at_end and not sc.newline_between(keyword[2], bad[2]):
+            report.error(f"expected a number in {cmd}, got {describe(bad[0], bad[1])}",
+                         sc.span(bad[2], bad[3]), usage)
         else:
-            run.error(_count_message(cmd, sig, count), kw_span, usage)
-    elif cmd == "shading" and bad.type != "$END" and bad.type not in BOUNDARY:
-        hint = closest(str(bad), SHADING_MODES)
-        run.error(f"unknown shading mode '{short(str(bad))}'", token_span(run.filename, bad),
-                  f"did you mean '{hint}'?" if hint else usage)
-    elif bad.type == "$END" or bad.type in BOUNDARY or (sig.needs and len(broken) == 1):
-        got = "" if bad.type == "$END" or bad.type in BOUNDARY else \
-            f", got {_describe(bad.type, str(bad))}"
-        run.error(f"{cmd} expects {sig.needs or sig.usage}{got}", kw_span, usage)
+            report.error(count_message(cmd, sig, count), kw_span, usage)
+    elif cmd == "shading" and not at_end:
+        hint = closest(bad[1], SHADING_MODES)
+        report.error(f"unknown shading mode '{short(bad[1])}'", sc.span(bad[2], bad[3]),
+                     f"did you mean '{hint}'?" if hint else usage)
+    elif at_end or (sig.needs and len(broken) == 1):
+        got = "" if at_end else f", got {describe(bad[0], bad[1])}"
+        report.error(f"{cmd} expects {sig.needs or sig.usage}{got}", kw_span, usage)
     else:
-        run.error(f"unexpected {_describe(bad.type, str(bad))} in {cmd}",
-                  token_span(run.filename, bad), usage)
+        report.error(f"unexpected {describe(bad[0], bad[1])} in {cmd}", sc.span(bad[2], bad[3]),
+                     usage)
 
 
-def _count_message(cmd: str, sig: Signature, count: int) -> str:
+def _arguments(cmd: str) -> str:
+    return SIGNATURES[cmd].usage[len(cmd):].strip() or "nothing"
+
+
+def count_message(cmd: str, sig: Signature, count: int) -> str:
     if sig.counts == (0,):
         return f"{cmd} takes no numbers, got {count}"
     allowed = " or ".join(str(n) for n in sig.counts)

@@ -5,7 +5,7 @@ Knows: every operation the engine performs, with every default already filled in
 Output: ``Program`` — the ops in script order plus the scene-wide settings (canvas size, lights,
 ambient light, camera, frame count, knob table).
 
-Nothing here knows about source text or Lark; nothing here draws. Coordinates are world units
+Nothing here knows about source text; nothing here draws. Coordinates are world units
 (1 unit = 1 pixel in the default view). Colours are 0–255 floats. A ``knob`` field names the knob
 that scales an op's numbers each frame (None: not animated).
 """

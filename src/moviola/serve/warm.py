@@ -2,11 +2,11 @@
 
 Input: nothing.
 Knows: that a render process is forked from the multiprocessing fork server, which imports
-this module once when it starts (``set_forkserver_preload``): the compiler, its parser (loaded
-from Lark's cache), the engine and every compiled kernel are then loaded and have run once in
-the fork server, and each render process starts with them already in memory instead of
-importing and running them cold (measured: its first robot render then costs what the
-hundredth does, where a fresh interpreter spends about 0.9 s importing and on its first call).
+this module once when it starts (``set_forkserver_preload``): the compiler, the engine and
+every compiled kernel are then loaded and have run once in the fork server, and each render
+process starts with them already in memory instead of importing and running them cold
+(measured: its first robot render then costs what the hundredth does, where a fresh
+interpreter spends about 0.9 s importing and on its first call).
 Output: none; the import's side effect is the point (and it is harmless anywhere else).
 """
 

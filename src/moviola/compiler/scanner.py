@@ -1,0 +1,173 @@
+"""The MDL scanner: source text → tokens, one at a time, each with where it is.
+
+Input: the text of a script (its byte-order mark removed) and its file name (for spans).
+Knows: MDL's lexical structure (MDL.md, "Lexical structure"), stated here and nowhere else —
+blanks and comments (``//`` or ``#`` to the end of the line, ``/* … */`` over lines) separate
+tokens, and a token is
+  * NUMBERS: one number (``-3``, ``4.``, ``.5``, ``+2``, ``1e-3``; it may not run into a name
+    character: ``3x`` is no number), or several separated by blanks on one line, as one token
+    (the parser takes as many as a command needs, ``take_numbers``);
+  * WORD: a letter, ``_`` or ``.``, then letters, digits, ``_`` and ``.`` (ASCII): a name, a
+    command keyword, a shading mode or ``quit``/``end``, which is the parser's call by where
+    it stands;
+  * COLON (``:``); OTHER: any other run of non-blank characters (junk, or an unclosed ``/*``);
+    END.
+And the tokens that exist only where the parser asks for one (``take``): a FILENAME (any run of
+non-blank characters), a MESH_WORD (the word after ``mesh``: non-blank, no ``:``), an EASING (a
+word, ``-`` allowed, maybe a direction as a second word on the line: ``sine in``), a NAME where
+a number may not stand (``.5`` is a name there), and REST (everything after ``quit``).
+Output: the current token (``kind``, ``text``, ``start``, ``end``) and spans (line, column) of
+positions, counted forward so that a whole file costs time linear in its length.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable, Iterator
+from typing import cast
+
+from moviola.diagnostics import Span
+
+NUMBERS, WORD, COLON, OTHER, END = 1, 2, 6, 7, 8  # the group of each kind in ``_TOKEN``
+
+_NAME_CHAR = "A-Za-z0-9_."
+# Possessive: a shorter match would end before a digit, '.', 'e' or 'E', where no number ends.
+NUMBER = rf"[+-]?+(?:\d++(?:\.\d*+)?+|\.\d++)(?:[eE][+-]?+\d++)?+(?![{_NAME_CHAR}])"
+_RUN = rf"{NUMBER}(?:[ \t]++{NUMBER})*+"
+NAME = re.compile(rf"[A-Za-z_.][{_NAME_CHAR}]*")
+_BLANKS_AND_COMMENTS = r"(?:\s+|//[^\n]*|\#[^\n]*|/\*[\s\S]*?\*/)*+"
+# A word, the numbers after it, a second word and its numbers, on one line, are matched at
+# once and given as tokens one by one (``move 250 250 0 k``, ``box c 1 2 3 4 5 6``): a regex
+# match costs about as much as the rest of reading a token.
+_TOKEN = re.compile(_BLANKS_AND_COMMENTS + rf"(?:({_RUN})|({NAME.pattern})(?:[ \t]++({_RUN}))?"
+                    rf"(?:[ \t]++({NAME.pattern})(?:[ \t]++({_RUN}))?)?|(:)|(\S+)|(\Z))")
+_LATER = {3: NUMBERS, 4: WORD, 5: NUMBERS}  # the kind of the later tokens of a match
+FILENAME = re.compile(r"\S+")
+MESH_WORD = re.compile(r"[^\s:]+")
+EASING = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*"
+                    rf"(?:[ \t]+(?:in_out|in-out|inout|in|out)(?![{_NAME_CHAR}]))?",
+                    re.ASCII | re.IGNORECASE)
+REST = re.compile(r"\S[\s\S]*")
+_ONE_NUMBER = re.compile(NUMBER)
+
+
+class Scanner:
+    """The tokens of one text, read forward; ``seek`` goes back or on (error recovery).
+
+    Spans: the line of the last position asked for is kept (its start and end), so that a
+    position on it or on the next line costs no count, and a whole file costs time linear in
+    its length."""
+
+    __slots__ = ("_later", "_limit", "_line", "_line_end", "_line_start", "_match", "_tokens",
+                 "_tokens_match", "end", "filename", "kind", "source", "start", "text")
+
+    def __init__(self, text: str, filename: str) -> None:
+        self.source, self.filename = text, filename
+        self._line, self._line_start, self._line_end = 1, 0, self._end_of_line(0)
+        self.seek(0)
+
+    def seek(self, pos: int, limit: int | None = None) -> None:
+        """The current token becomes the first one at or after ``pos``; with ``limit``, the
+        text ends there until the next ``seek``."""
+        self._limit = len(self.source) if limit is None else limit
+        self._tokens = _TOKEN.finditer(self.source, pos, self._limit)
+        self._tokens_match: re.Match[str] | None = None  # the last match, while it gives tokens
+        self._later = 0
+        self.advance()
+
+    def advance(self) -> None:
+        """The next token (never past END: it matches at the end of the text)."""
+        group = self._later
+        if group:  # a later token of the last match (on the same line: no line break before)
+            m = self._tokens_match
+            assert m is not None
+            last = m.lastindex or 0
+            while m.start(group) < 0:
+                group += 1
+            self._later = group + 1 if group < last else 0
+            self._match, self.kind, self.text = None, _LATER[group], m[group]
+            self.start, self.end = m.span(group)
+            return
+        m = self._match = self._tokens_match = next(self._tokens)
+        kind = m.lastindex or END
+        if 2 < kind < COLON:
+            self._later, kind = 3, WORD
+        self.kind, self.text = kind, m[kind]
+        self.start, self.end = m.span(kind)
+
+    def starts_line(self) -> bool:
+        """Whether a line break comes between the token before and the current one."""
+        m = self._match
+        return m is not None and self.source.find("\n", m.start(), self.start) >= 0
+
+    def take(self, pattern: re.Pattern[str]) -> tuple[str, int, int] | None:
+        """A token of ``pattern`` where the current token starts (a FILENAME, an EASING, …),
+        as (text, start, end), and the scanner after it; None if it does not match there."""
+        m = pattern.match(self.source, self.start, self._limit)
+        if m is None:
+            return None
+        if m.end() != self.end:
+            self._tokens = _TOKEN.finditer(self.source, m.end(), self._limit)
+            self._later = 0
+        self.advance()
+        return m.group(), m.start(), m.end()
+
+    def take_numbers(self, count: int) -> list[str]:
+        """Up to ``count`` numbers of the current NUMBERS token, as written; the ones left
+        stay the current token."""
+        parts = self.text.split(None, count)
+        if len(parts) > count:
+            rest = parts.pop()
+            self.text, self.start, self._match = rest, self.end - len(rest), None
+        else:
+            self.advance()
+        return parts
+
+    def newline_between(self, start: int, end: int) -> bool:
+        return self.source.find("\n", start, end) >= 0
+
+    def tokens_from(self, pos: int) -> Iterator[tuple[int, str, int, int]]:
+        """(kind, text, start, end) of every token from ``pos`` to the end (END excluded)."""
+        for m in _TOKEN.finditer(self.source, pos):
+            kind = m.lastindex or END
+            if kind == END:
+                return
+            if 2 < kind < COLON:
+                yield WORD, m[WORD], m.start(WORD), m.end(WORD)
+                for group in range(3, kind + 1):
+                    if m.start(group) >= 0:
+                        yield _LATER[group], m[group], m.start(group), m.end(group)
+                continue
+            yield kind, m[kind], m.start(kind), m.end(kind)
+
+    def span(self, start: int, end: int) -> Span:
+        """The span of ``source[start:end]`` (on one line)."""
+        if self._line_end < start <= (next_end := self._end_of_line(self._line_end + 1)):
+            self._line, self._line_start, self._line_end = (
+                self._line + 1, self._line_end + 1, next_end)
+        elif not self._line_start <= start <= self._line_end:
+            self._seek_line(start)
+        col = start - self._line_start + 1
+        return _new_span(Span, (self.filename, self._line, col, self._line, col + end - start))
+
+    def _end_of_line(self, pos: int) -> int:
+        end = self.source.find("\n", pos)
+        return len(self.source) if end < 0 else end
+
+    def _seek_line(self, pos: int) -> None:
+        text = self.source
+        if pos < self._line_start:
+            self._line -= text.count("\n", pos, self._line_start)
+        else:
+            self._line += text.count("\n", self._line_end, pos)
+        self._line_start, self._line_end = text.rfind("\n", 0, pos) + 1, self._end_of_line(pos)
+
+
+# A span made as the tuple it is: ``Span(...)`` would call its ``__new__``, written in Python.
+_new_span = cast(Callable[[type[Span], tuple[str, int, int, int, int]], Span], tuple.__new__)
+
+
+def numbers_of(text: str, start: int) -> list[tuple[str, int, int]]:
+    """Each number of a NUMBERS token that starts at ``start``: (text, start, end)."""
+    return [(m.group(), start + m.start(), start + m.end())
+            for m in _ONE_NUMBER.finditer(text)]
