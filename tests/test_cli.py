@@ -80,6 +80,15 @@ def test_tokens_lists_the_stream(tmp_path: Path) -> None:
     assert "move" in out.stdout.lower() and "1:1" in out.stdout
 
 
+def test_tokens_of_a_script_that_is_not_utf8_is_an_error(tmp_path: Path) -> None:
+    script = tmp_path / "latin1.mdl"
+    script.write_bytes(b"push\n// caf\xe9\npop\n")
+    out = run("tokens", script)
+    assert out.returncode == cli.EXIT_DATAERR and out.stdout == ""
+    assert f"{script}:2:7: error: the file is not UTF-8 text" in out.stderr
+    assert "    2 | // caf\\xe9\n" in out.stderr
+
+
 def test_the_process_exits_only_after_all_its_output(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """The command ends with ``os._exit`` (no interpreter teardown): everything it printed must

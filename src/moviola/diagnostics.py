@@ -64,6 +64,17 @@ class Span(NamedTuple):
         return f"{self.file}:{self.line}:{self.col}"
 
 
+def covering(first: Span | None, last: Span | None) -> Span | None:
+    """The span from ``first``'s start to ``last``'s end (``frames 0 50`` of a vary: the
+    range a message names), or None when either is missing; where they are on different
+    lines, ``first``."""
+    if first is None or last is None:
+        return None
+    if first.line != last.line:
+        return first
+    return Span(first.file, first.line, first.col, last.end_line, last.end_col)
+
+
 @dataclass(frozen=True, slots=True)
 class Diagnostic:
     """One finding; its message and hint are ``bounded`` as made, whoever made them."""
@@ -191,9 +202,35 @@ def summary(diags: Sequence[Diagnostic]) -> str:
 
 
 def closest(name: str, candidates: Iterable[str]) -> str | None:
-    """The candidate most like ``name`` (for "did you mean"), or None if nothing is close."""
-    import difflib
+    """The candidate most like ``name`` (for "did you mean"), or None if nothing is close.
 
-    by_lower = {c.lower(): c for c in candidates}
-    matches = difflib.get_close_matches(name.lower(), list(by_lower), n=1, cutoff=0.6)
-    return by_lower[matches[0]] if matches else None
+    Close: about one edit (a letter added, dropped or changed, or two neighbours swapped) for
+    every five letters of ``name`` (rounded), at least one — ``sphre`` is ``sphere``,
+    ``bxo`` is ``box``, ``bounce_ot`` is ``bounce_out``, but ``tetra`` (three edits from
+    ``texture``) is no command. Case is ignored; the fewest edits win, then the first
+    candidate."""
+    word = name.lower()
+    allowed = max(1, len(word) // 5 + (len(word) % 5 > 2))
+    best: tuple[int, str] | None = None
+    for candidate in candidates:
+        other = candidate.lower()
+        if abs(len(other) - len(word)) > allowed:
+            continue
+        edits = _edits(word, other)
+        if edits <= allowed and (best is None or edits < best[0]):
+            best = (edits, candidate)
+    return None if best is None else best[1]
+
+
+def _edits(a: str, b: str) -> int:
+    """The optimal string alignment distance: additions, removals, changes and swaps of two
+    neighbouring letters, each one edit, no letter edited twice."""
+    before: list[int] = []
+    row = list(range(len(b) + 1))
+    for i, ca in enumerate(a, 1):
+        earlier, before, row = before, row, [i] + [0] * len(b)
+        for j, cb in enumerate(b, 1):
+            row[j] = min(before[j] + 1, row[j - 1] + 1, before[j - 1] + (ca != cb))
+            if i > 1 and j > 1 and ca == b[j - 2] and a[i - 2] == cb:
+                row[j] = min(row[j], earlier[j - 2] + 1)
+    return row[-1]

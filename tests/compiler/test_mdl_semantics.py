@@ -120,7 +120,8 @@ def test_every_canonical_name_resolves_to_itself() -> None:
 
 def test_vary_uses_the_written_easing() -> None:
     program = compile_source("frames 5 basename a\nvary k 0 4 0 1 QUADRATIC\n"
-                             "vary j 0 4 0 1 ease_in\nvary i 0 4 0 1 wobbly")
+                             "vary j 0 4 0 1 ease_in\nvary i 0 4 0 1 wobbly\n"
+                             "move 1 1 1 k move 1 1 1 j move 1 1 1 i")
     values = {n: program.knobs.values[:, i] for i, n in enumerate(program.knobs.names)}
     assert values["k"].tolist() == [0, 0.125, 0.5, 0.875, 1]
     assert values["j"].tolist() == [0, 1 / 64, 0.125, 27 / 64, 1]
@@ -133,7 +134,8 @@ def test_an_easing_may_be_two_words_and_tweens_ease_too() -> None:
     program = compile_source("frames 5 basename a\nvary k 0 4 0 1 quad   in\n"
                              "vary j 0 4 0 1 Bounce OUT\nset q 0 save_knobs lo set q 1\n"
                              "save_knobs hi tween 0 4 lo hi quadratic in\n"
-                             "vary w 0 4 0 1 wobbly out")
+                             "vary w 0 4 0 1 wobbly out\n"
+                             "move 1 1 1 k move 1 1 1 j move 1 1 1 q move 1 1 1 w")
     values = {n: program.knobs.values[:, i] for i, n in enumerate(program.knobs.names)}
     t = np.linspace(0, 1, 5)
     assert np.allclose(values["k"], t * t)
@@ -358,7 +360,7 @@ def test_save_with_no_image_extension_writes_png() -> None:
 
 def test_ranges_past_the_frames_are_cut_not_refused() -> None:
     program = compile_source("frames 50 basename a\nvary k 0 50 0 1\nvary j -5 4 0 9\n"
-                             "vary i 9 3 5 6\nmove 1 1 1 i")
+                             "vary i 9 3 5 6\nmove 1 1 1 i move 1 1 1 j move 1 1 1 k")
     values = {n: program.knobs.values[:, c] for c, n in enumerate(program.knobs.names)}
     assert values["k"] == pytest.approx(np.arange(50) / 50)  # the 0..50 ramp, frames 0..49
     assert values["j"][:6] == pytest.approx([5, 6, 7, 8, 9, 9])
@@ -428,5 +430,5 @@ def test_tween_ranges_follow_the_vary_rules() -> None:
     (warning,) = program.warnings
     assert warning.message.startswith("tween range 0..8 reaches outside the frames 0..3")
     with pytest.raises(CompileError) as err:
-        compile_source("set k 0 save_knobs p\ntween 0 3 p p")
+        compile_source("set k 0 save_knobs p\ntween 0 3 p p\nmove 1 1 1 k")
     assert [d.message.split(":")[0] for d in err.value.diagnostics] == ["tween without frames"]

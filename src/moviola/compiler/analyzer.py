@@ -23,7 +23,15 @@ from moviola.compiler.commands import MODES, TABLE
 from moviola.compiler.knobs import KnobCommand, knob_table
 from moviola.compiler.places import Places, names_folder, unwritable
 from moviola.compiler.symbols import Definition, SymbolTable
-from moviola.diagnostics import CompileError, Diagnostic, Severity, Span, closest, short
+from moviola.diagnostics import (
+    CompileError,
+    Diagnostic,
+    Severity,
+    Span,
+    closest,
+    covering,
+    short,
+)
 from moviola.geometry.solids import SOLIDS
 from moviola.program import ops
 
@@ -291,14 +299,14 @@ class Analyzer:
 
     # -- animation, output, view ---------------------------------------------------------------
     def _frames(self, c: nodes.Frames) -> None:
-        limit = self.places.max_frames
-        count = self.integer(c.count, "frames", c.span)
+        limit, at = self.places.max_frames, c.count_span or c.span
+        count = self.integer(c.count, "frames", at)
         if count is None:
             return
         if count < 1:
-            self.error(f"frames must be at least 1, got {count}", c.span)
+            self.error(f"frames must be at least 1, got {count}", at)
         elif count > limit:
-            self.error(f"frames {count} is more than the limit of {limit}", c.span,
+            self.error(f"frames {count} is more than the limit of {limit}", at,
                        "raise the limit with --max-frames")
         else:
             if self.scene.frames is not None:
@@ -342,15 +350,16 @@ class Analyzer:
             self.error("screen must come before the first drawing command", c.span,
                        f"the first drawing is on line {self.first_drawing.line}")
             return
-        width = self.integer(c.width, "screen width", c.span)
-        height = self.integer(c.height, "screen height", c.span)
+        width = self.integer(c.width, "screen width", c.width_span or c.span)
+        height = self.integer(c.height, "screen height", c.height_span or c.span)
         if width is None or height is None:
             return
+        size = covering(c.width_span, c.height_span) or c.span
         if width < 1 or height < 1:
-            self.error(f"screen size must be positive, got {width} x {height}", c.span)
+            self.error(f"screen size must be positive, got {width} x {height}", size)
         elif width * height > self.places.max_pixels:
             self.error(f"screen {width} x {height} is more than the limit of "
-                       f"{self.places.max_pixels} pixels", c.span,
+                       f"{self.places.max_pixels} pixels", size,
                        "raise the limit with --max-pixels")
         else:
             self.scene.width, self.scene.height = width, height
@@ -367,7 +376,8 @@ class Analyzer:
 
     def _focal(self, c: nodes.Focal) -> None:
         if c.length <= 0:
-            self.error(f"focal length must be positive, got {c.length:g}", c.span)
+            self.error(f"focal length must be positive, got {c.length:g}",
+                       c.length_span or c.span)
             return
         self.scene.focal = (c.length, c.span)
 

@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from moviola.compiler import nodes
-from moviola.diagnostics import Diagnostic, Severity, Span, closest
+from moviola.diagnostics import Diagnostic, Severity, Span, closest, covering
 from moviola.program.ops import KnobTable
 
 Curve = Callable[[np.ndarray], np.ndarray]
@@ -229,32 +229,36 @@ class _Pass:
     def warn(self, message: str, span: Span, hint: str | None = None) -> None:
         self.diagnostics.append(Diagnostic(Severity.WARNING, message, span, hint))
 
-    def frame_range(self, cmd: str, f0: float, f1: float, span: Span) -> tuple[int, int] | None:
+    def frame_range(self, name: str, cmd: nodes.Vary | nodes.Tween) -> tuple[int, int] | None:
         """Pass 1's checks of ``F0 F1``: the integers, or None when the command has no effect
-        (after an error, or a warning for a backwards range)."""
+        (after an error, or a warning for a backwards range). A message about the frame
+        numbers is put under them."""
+        f0, f1 = cmd.start_frame, cmd.end_frame
         if self.frames is None:
             if not self.frames_written:  # else its own error was reported: no echo here
-                self.error(f"{cmd} without frames: the script has no 'frames N' command", span,
-                           "add 'frames N' (the number of frames) to the script")
+                self.error(f"{name} without frames: the script has no 'frames N' command",
+                           cmd.span, "add 'frames N' (the number of frames) to the script")
             return None
+        span = covering(cmd.start_frame_span, cmd.end_frame_span) or cmd.span
         last = self.frames - 1
         valid = f"frame numbers run from 0 to {last} (frames {self.frames})"
         if not (f0.is_integer() and f1.is_integer()):
-            self.error(f"{cmd} frame numbers must be integers, got {f0:g} and {f1:g}", span, valid)
+            self.error(f"{name} frame numbers must be integers, got {f0:g} and {f1:g}", span,
+                       valid)
             return None
         if f1 < f0:
-            self.warn(f"{cmd} range ends before it starts ({f0:g} > {f1:g}); it has no effect",
+            self.warn(f"{name} range ends before it starts ({f0:g} > {f1:g}); it has no effect",
                       span, "write the start frame first")
             return None
         if f0 < 0 or f1 > last:
-            self.warn(f"{cmd} range {f0:g}..{f1:g} reaches outside the frames 0..{last}; "
+            self.warn(f"{name} range {f0:g}..{f1:g} reaches outside the frames 0..{last}; "
                       "the frames outside are dropped", span, valid)
         return int(f0), int(f1)
 
 
 def _drive(p: _Pass, cmd: nodes.Vary) -> None:
     p.order.setdefault(cmd.knob.text)
-    rng = p.frame_range("vary", cmd.start_frame, cmd.end_frame, cmd.span)
+    rng = p.frame_range("vary", cmd)
     easing = _easing(p, cmd)
     if rng is not None:
         seg = Segment(rng[0], rng[1], cmd.start_value, cmd.end_value, easing)
@@ -275,7 +279,7 @@ def _easing(p: _Pass, cmd: nodes.Vary | nodes.Tween) -> str:
 
 
 def _tween(p: _Pass, cmd: nodes.Tween, saved_later: Mapping[str, Span]) -> None:
-    rng = p.frame_range("tween", cmd.start_frame, cmd.end_frame, cmd.span)
+    rng = p.frame_range("tween", cmd)
     lists = []
     for ref in (cmd.start_list, cmd.end_list):
         if ref.text in p.lists:
@@ -340,12 +344,39 @@ def knob_table(frames: int | None, cmds: Sequence[KnobCommand],
     n = frames or 1
     names = tuple(dict.fromkeys([*p.order, *p.segments]))
     values = np.zeros((n, len(names)), dtype=np.float64)
+    named = _named(cmds)
     for col, knob in enumerate(names):
         if knob in p.segments:
             values[:, col] = segment_values(p.segments[knob], n)
         elif knob in p.current:
             values[:, col] = p.current[knob]
         elif knob in used and knob not in varied:  # a vary's own diagnostic said why
+            near = closest(knob, [k for k in named if k not in used])
             p.warn(f"knob '{knob}' is never set or varied; its value is 0", used[knob],
+                   f"did you mean '{near}'?" if near else
                    "give it a value with 'set', 'setknobs' or 'vary'")
+    _unused(p, named, used)
     return KnobTable(names, values), p.diagnostics
+
+
+def _named(cmds: Sequence[KnobCommand]) -> dict[str, nodes.Vary | nodes.SetKnob]:
+    """Each knob a ``vary`` or ``set`` names, and the first command that names it."""
+    named: dict[str, nodes.Vary | nodes.SetKnob] = {}
+    for cmd in cmds:
+        if isinstance(cmd, nodes.Vary | nodes.SetKnob):
+            named.setdefault(cmd.knob.text, cmd)
+    return named
+
+
+def _unused(p: _Pass, named: Mapping[str, nodes.Vary | nodes.SetKnob],
+            used: Mapping[str, Span]) -> None:
+    """A knob varied or set that no move, scale or rotate names: it changes nothing (often
+    the other half of a misspelling: ``vary spin`` and ``rotate y 360 spinn``)."""
+    for knob, cmd in named.items():
+        if knob in used:
+            continue
+        near = closest(knob, [k for k in used if k not in named])
+        verb = "varied" if isinstance(cmd, nodes.Vary) else "set"
+        p.warn(f"knob '{knob}' is {verb} but no move, scale or rotate uses it", cmd.knob.span,
+               f"line {used[near].line} uses '{near}'; did you mean '{knob}' there?" if near
+               else f"a knob scales the transform that names it: rotate y 360 {knob}")

@@ -220,6 +220,7 @@ class Frames(Record):
 
     count: float
     span: Span
+    count_span: Span | None = None  # where the count was written
 
 
 @dataclass(frozen=True, slots=True, eq=False, repr=False)
@@ -243,6 +244,8 @@ class Vary(Record):
     easing: str  # lower-cased as written, any name (the analyzer resolves it); "linear" if none
     span: Span
     easing_span: Span | None = None  # where the easing was written (None when it was not)
+    start_frame_span: Span | None = None
+    end_frame_span: Span | None = None
 
 
 @dataclass(frozen=True, slots=True, eq=False, repr=False)
@@ -282,6 +285,8 @@ class Tween(Record):
     easing: str  # as on Vary: any name, "linear" if none (course scripts ease tweens too)
     span: Span
     easing_span: Span | None = None
+    start_frame_span: Span | None = None
+    end_frame_span: Span | None = None
 
 
 # --- output, view and the rest ---------------------------------------------------------------
@@ -309,6 +314,8 @@ class Screen(Record):
     width: float
     height: float
     span: Span
+    width_span: Span | None = None
+    height_span: Span | None = None
 
 
 @dataclass(frozen=True, slots=True, eq=False, repr=False)
@@ -326,6 +333,7 @@ class Focal(Record):
 
     length: float
     span: Span
+    length_span: Span | None = None
 
 
 @dataclass(frozen=True, slots=True, eq=False, repr=False)

@@ -315,6 +315,8 @@ class Parser:
                     values = more
                 read += count
                 args[at] = values if as_tuple else values[0]
+                if span_at >= 0:  # one number, whose span a message may name
+                    args[span_at] = sc.number_span(first)
                 self.dangling = None
             elif kind == "NAME" or kind == "AXIS":
                 if sc.kind == WORD:  # the common case, here; the others in ``_name``

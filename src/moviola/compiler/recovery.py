@@ -244,9 +244,11 @@ def explain_command(report: Report, sc: Scanner, broken: list[Token], bad: Token
         hint = closest(bad[1], SHADING_MODES)
         report.error(f"unknown shading mode '{short(bad[1])}'", sc.span(bad[2], bad[3]),
                      f"did you mean '{hint}'?" if hint else usage)
-    elif at_end or (sig.needs and len(broken) == 1):
-        got = "" if at_end else f", got {describe(bad[0], bad[1])}"
-        report.error(f"{cmd} expects {sig.needs or sig.usage}{got}", kw_span, usage)
+    elif at_end:
+        report.error(f"{cmd} expects {sig.needs or sig.usage}", kw_span, usage)
+    elif sig.needs and len(broken) == 1:  # the caret under what it got
+        report.error(f"{cmd} expects {sig.needs}, got {describe(bad[0], bad[1])}",
+                     sc.span(bad[2], bad[3]), usage)
     else:
         report.error(f"unexpected {describe(bad[0], bad[1])} in {cmd}", sc.span(bad[2], bad[3]),
                      usage)

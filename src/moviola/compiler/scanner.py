@@ -140,6 +140,12 @@ class Scanner:
                 continue
             yield kind, m[kind], m.start(kind), m.end(kind)
 
+    def number_span(self, start: int) -> Span:
+        """The span of the number that starts at ``start``."""
+        m = _ONE_NUMBER.match(self.source, start)
+        assert m is not None
+        return self.span(start, m.end())
+
     def span(self, start: int, end: int) -> Span:
         """The span of ``source[start:end]`` (on one line)."""
         if self._line_end < start <= (next_end := self._end_of_line(self._line_end + 1)):
