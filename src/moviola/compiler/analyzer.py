@@ -1,18 +1,23 @@
-"""Semantic analysis: Script (AST) → Program (operation list with every default filled in).
+"""Semantic analysis: the commands of a script → Program (operations, every default filled in).
 
-Input: a parsed ``Script``, the script's folder and the current folder (for mesh files), limits.
+Input: the commands, one at a time in script order (``feed``: the parser hands each over as it
+is read, so the syntax tree never stands whole), the script's folder and the current folder
+(for mesh files), limits.
 Knows: MDL's meaning — names resolve through the symbol table (an undefined one is a warning
 and its default: the default material, the stack top), defaults (material, lights, ambient,
 focal length, save extension — a PNG for ``save face.mdl`` —, basename), where mesh files are
 looked up, order rules (pop on the last matrix, screen after drawing) and limits (frames,
 pixels).
+What a command cannot know when it comes (a material defined further down, a ``finish`` or an
+``ident`` anywhere) is settled once the last has come (``result``).
 Output: ``Program``; or ``CompileError`` carrying every error (and warning) at once.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -52,10 +57,9 @@ class _Scene:
 
 
 class Analyzer:
-    """One analysis of one script (never reused)."""
+    """One analysis of one script (never reused): ``feed`` each command, then ``result``."""
 
-    def __init__(self, script: nodes.Script, places: Places) -> None:
-        self.script = script
+    def __init__(self, places: Places) -> None:
         self.places = places
         self.symbols = SymbolTable()
         self.diagnostics: list[Diagnostic] = []
@@ -65,7 +69,14 @@ class Analyzer:
         self.depth = 1
         self.first_drawing: Span | None = None
         self.index = 0
-        self.legacy = False  # set by run(): the earlier assignments' form (compiler/forms.py)
+        # Settled by ``result``: the operations whose material is defined below them (their
+        # index, the name); ``early``: the name of the one being made, if so.
+        self.later: list[tuple[int, str]] = []
+        self.early: str | None = None
+        self.finishes: list[nodes.Finish] = []
+        self.first_use: nodes.Ident | nodes.Apply | None = None  # compiler/forms.py
+        self.first_frames: nodes.Frames | None = None
+        self.pop_errors: list[Diagnostic] = []  # a one-matrix script has no stack to pop
 
     # -- reporting -----------------------------------------------------------------------------
     def error(self, message: str, span: Span | None, hint: str | None = None) -> None:
@@ -87,50 +98,57 @@ class Analyzer:
         return int(value)
 
     # -- the walk ------------------------------------------------------------------------------
-    def run(self) -> ops.Program:
-        commands = self.script.commands
-        kinds = set(map(type, commands))  # the node classes used: rare commands' passes skipped
-        first_use = forms.first_use(commands) if kinds & {nodes.Ident, nodes.Apply} else None
-        handlers = self.handlers(first_use)
-        finished, diags = finishes.read(commands) if nodes.Finish in kinds else ({}, [])
-        self.diagnostics.extend(diags)
-        for i, cmd in enumerate(commands):
-            # nodes are never subclassed: ``type(...) is`` is isinstance, sooner
-            if type(cmd) is nodes.Constants:
-                material = finishes.apply(_material(cmd), finished.get(cmd.name.text))
-                self.symbols.define_material(material, Definition(i, cmd.name.span))
-            elif type(cmd) is nodes.SaveCoordSystem:
-                self.symbols.define_coord_system(cmd.name, i)
-        for index, cmd in enumerate(commands):
-            self.index = index
-            handlers[type(cmd)](cmd)
-        return self.finish(written=nodes.Frames in kinds)
+    def feed(self, cmd: nodes.Command) -> None:
+        """One command, after those before it."""
+        self.early = None
+        _HANDLERS[type(cmd)](self, cmd)
+        self.index += 1
 
-    def handlers(self, first_use: nodes.Ident | nodes.Apply | None
-                 ) -> dict[type, Callable[[Any], None]]:
-        """Each node class's method, as the command table names it (two commands may share
-        one: curves); with ``first_use``, the stack commands are refused (legacy form). Kept
-        by ``run`` alone: a dict of bound methods on the analyzer would be a reference cycle,
-        and the whole syntax tree would then wait for the cyclic collector to be freed."""
-        handlers: dict[type, Callable[[Any], None]] = {
-            c.node: getattr(self, c.handler) for c in TABLE}
-        if first_use is not None:
-            self.legacy = True
-            for kind in forms.STACK_ONLY:
-                handlers[kind] = lambda c: self.diagnostics.append(
-                    forms.no_stack(c, first_use))
-        return handlers
+    def result(self) -> ops.Program:
+        """The program, once every command is fed."""
+        if self.finishes:
+            changed, diags = finishes.finished(self.symbols.materials, self.finishes)
+            self.diagnostics += diags
+            self._rematerial(lambda m: changed.get(id(m)), range(len(self.ops)))
+            for c in self.finishes:
+                if c.name.text not in self.symbols.materials:
+                    self.warn(f"finish names undefined constants '{c.name.text}'; it has no "
+                              "effect", c.name.span, _near(c.name.text, self.symbols.materials))
+        found, warnings = self.symbols.settle()
+        self.diagnostics += warnings
+        for at, name in self.later:
+            if name in found:
+                op: Any = self.ops[at]
+                self.ops[at] = dataclasses.replace(op, material=found[name])
+        if self.first_use is not None:  # a pop there is skipped, on the last matrix too
+            self.diagnostics = [d for d in self.diagnostics if d not in self.pop_errors]
+            self.diagnostics += [forms.no_stack("pop", d.span, self.first_use)
+                                 for d in self.pop_errors]
+            self.ops, warnings = forms.one_matrix(self.ops, self.first_use)
+            self.diagnostics += warnings
+        return self.finish()
 
-    def finish(self, written: bool) -> ops.Program:
-        """The program, once every command is walked (``written``: the script has ``frames``)."""
+    def _rematerial(self, new: Callable[[ops.Material], ops.Material | None],
+                    where: Iterable[int]) -> None:
+        """The operations at ``where`` with the material ``new`` gives for theirs (if any)."""
+        for at in where:
+            op: Any = self.ops[at]
+            old = getattr(op, "material", None)
+            replaced = None if old is None else new(old)
+            if replaced is not None:
+                self.ops[at] = dataclasses.replace(op, material=replaced)
+
+    def finish(self) -> ops.Program:
+        """The program from the scene, the operations and the knob commands."""
         scene = self.scene
-        table, diags = knob_table(scene.frames, self.knob_cmds, self.symbols.knobs, written)
+        table, diags = knob_table(scene.frames, self.knob_cmds, self.symbols.knobs,
+                                  self.first_frames is not None)
         self.diagnostics.extend(diags)
         basename = scene.basename
         if scene.frames is not None and basename is None:
-            first = next(c for c in self.script.commands if isinstance(c, nodes.Frames))
-            self.warn("frames without basename: the frames are named 'frame'", first.span,
-                      "add 'basename NAME' to choose the name")
+            assert self.first_frames is not None
+            self.warn("frames without basename: the frames are named 'frame'",
+                      self.first_frames.span, "add 'basename NAME' to choose the name")
             basename = "frame"
         camera = None
         if scene.eye_aim is not None:
@@ -147,24 +165,22 @@ class Analyzer:
             frames=scene.frames or 1, basename=basename, knobs=table,
             lights=tuple(scene.lights) or (ops.DEFAULT_LIGHT,), ambient=scene.ambient,
             camera=camera, rayfiles=scene.rayfiles, source_path=None, warnings=tuple(ordered),
-            legacy=self.legacy, read_from=self.places.read_from())
+            legacy=self.first_use is not None, read_from=self.places.read_from())
 
     # -- resolution helpers --------------------------------------------------------------------
     def material(self, name: nodes.Name | None) -> ops.Material:
+        """The material a shape names; the default until ``result`` knows better, where
+        it is defined below (``early``: ``drawing`` notes the operation)."""
         if name is None:
             return ops.DEFAULT_MATERIAL
-        found, warning = self.symbols.material(name, self.index)
-        if warning is not None:
-            self.diagnostics.append(warning)
+        found = self.symbols.material(name)
+        if found is None:
+            self.early = name.text
+            return ops.DEFAULT_MATERIAL
         return found
 
     def coords(self, name: nodes.Name | None) -> str | None:
-        if name is None:
-            return None
-        found, warning = self.symbols.coord_system(name, self.index)
-        if warning is not None:
-            self.diagnostics.append(warning)
-        return None if self.legacy else found  # no stack: save_coord_system has no effect
+        return None if name is None else self.symbols.coord_system(name)
 
     def knob(self, name: nodes.Name | None) -> str | None:
         return None if name is None else self.symbols.use_knob(name)
@@ -172,10 +188,13 @@ class Analyzer:
     def drawing(self, op: ops.Op, span: Span) -> None:
         if self.first_drawing is None:
             self.first_drawing = span
+        if self.early is not None:
+            self.later.append((len(self.ops), self.early))
+            self.early = None
         self.ops.append(op)
 
     def _constants(self, c: nodes.Constants) -> None:
-        """Materials are defined in the first walk (``run``), before any shape uses them."""
+        self.symbols.define_material(_material(c), Definition(self.index, c.name.span))
 
     def _knob_command(self, c: KnobCommand) -> None:
         self.knob_cmds.append(c)
@@ -184,9 +203,11 @@ class Analyzer:
         self.ops.append(ops.Display(c.span))
 
     def _ident(self, c: nodes.Ident) -> None:
+        self.first_use = self.first_use or c
         self.ops.append(ops.Ident(c.span))
 
     def _apply(self, c: nodes.Apply) -> None:
+        self.first_use = self.first_use or c
         self.ops.append(ops.Apply(c.span))
 
     def _clear(self, c: nodes.Clear) -> None:
@@ -201,6 +222,7 @@ class Analyzer:
         if self.depth == 1:
             self.error("pop on the last matrix: the stack has nothing to pop", c.span,
                        "every pop needs a push above it")
+            self.pop_errors.append(self.diagnostics[-1])
             return
         self.depth -= 1
         self.ops.append(ops.Pop(c.span))
@@ -216,6 +238,7 @@ class Analyzer:
         self.ops.append(ops.Rotate(axis, c.degrees, self.knob(c.knob), c.span))
 
     def _save_coord_system(self, c: nodes.SaveCoordSystem) -> None:
+        self.symbols.define_coord_system(c.name, self.index)
         self.ops.append(ops.SaveCoordSystem(c.name.text, c.span))
 
     # -- shapes --------------------------------------------------------------------------------
@@ -299,6 +322,7 @@ class Analyzer:
 
     # -- animation, output, view ---------------------------------------------------------------
     def _frames(self, c: nodes.Frames) -> None:
+        self.first_frames = self.first_frames or c
         limit, at = self.places.max_frames, c.count_span or c.span
         count = self.integer(c.count, "frames", at)
         if count is None:
@@ -382,10 +406,8 @@ class Analyzer:
         self.scene.focal = (c.length, c.span)
 
     def _finish(self, c: nodes.Finish) -> None:
-        """Read in the first walk (``run``: ``finishes``); here only its name is checked."""
-        if c.name.text not in self.symbols.materials:
-            self.warn(f"finish names undefined constants '{c.name.text}'; it has no effect",
-                      c.name.span, _near(c.name.text, self.symbols.materials))
+        """Read when every material is known (``result``: ``finishes``)."""
+        self.finishes.append(c)
 
     def _rayfiles(self, c: nodes.Rayfiles) -> None:
         self.scene.rayfiles = True
@@ -408,5 +430,13 @@ def _material(c: nodes.Constants) -> ops.Material:
 
 def analyze(script: nodes.Script, places: Places) -> ops.Program:
     """Check ``script`` and emit its Program; raises CompileError with every error."""
-    return Analyzer(script, places).run()
+    analyzer = Analyzer(places)
+    for cmd in script.commands:
+        analyzer.feed(cmd)
+    return analyzer.result()
 
+
+# Each node class's method, as the command table names it (two commands may share one: the
+# curves). Unbound: a dict of an analyzer's own bound methods would be a reference cycle.
+_HANDLERS: dict[type, Callable[[Analyzer, Any], None]] = {
+    c.node: getattr(Analyzer, c.handler) for c in TABLE}

@@ -4,13 +4,15 @@ Input: the ``nodes.Finish`` commands of a script.
 Knows: the properties (``reflect`` and ``transmit``, fractions 0–1 that sum to at most 1;
 ``ior``, positive; ``shine``, the specular exponent, 0–10000), that each is a name followed by
 a number, and that a later line (or a later property on one line) wins.
-Output: per constants name, the fields to replace in its ``ops.Material``; diagnostics.
+Output: per constants name, the fields to replace in its ``ops.Material`` (``read``), or the
+materials themselves with their finish (``finished``); diagnostics.
 """
 
 from __future__ import annotations
 
 import dataclasses
 from collections.abc import Iterable
+from typing import Any
 
 from moviola.compiler import nodes
 from moviola.diagnostics import Diagnostic, Severity, Span, closest
@@ -80,3 +82,19 @@ def apply(material: ops.Material, props: dict[str, float] | None) -> ops.Materia
         material, reflect=props.get("reflect", material.reflect),
         transmit=props.get("transmit", material.transmit), ior=props.get("ior", material.ior),
         shine=props.get("shine", material.shine))
+
+
+def finished(materials: dict[str, list[tuple[Any, ops.Material]]],
+             commands: Iterable[nodes.Finish]
+             ) -> tuple[dict[int, ops.Material], list[Diagnostic]]:
+    """Every material of ``materials`` (each name's definitions, as the symbol table keeps
+    them) with its finish, in place; each changed one by the ``id`` of the one it replaces,
+    for the operations that use it; and the diagnostics of the ``finish`` lines."""
+    props, diags = read(commands)
+    changed: dict[int, ops.Material] = {}
+    for name, found in props.items():
+        definitions = materials.get(name, [])
+        for i, (where, material) in enumerate(definitions):
+            changed[id(material)] = new = apply(material, found)
+            definitions[i] = (where, new)
+    return changed, diags

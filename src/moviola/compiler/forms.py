@@ -1,34 +1,49 @@
 """Scripts of the earlier assignments (before the coordinate stack, the notes' §5.1).
 
-Input: a parsed script's commands.
+Input: a script's operations, and its first ``ident`` or ``apply``.
 Knows: MDL.md's rule for telling them apart — a script that uses ``ident`` or ``apply`` keeps one
 global matrix (transforms left-multiply it, shapes collect in a list that ``apply`` transforms),
 so the stack commands ``push``, ``pop`` and ``save_coord_system`` mean nothing in it.
-Output: where the script first uses the form, and the warning for a stack command in it.
+Output: a script's operations in that form (its stack's skipped, with warnings).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import dataclasses
+from typing import Any
 
 from moviola.compiler import nodes
-from moviola.diagnostics import Diagnostic, Severity
+from moviola.diagnostics import Diagnostic, Severity, Span
+from moviola.program import ops
 
+# The stack's operations, each by the command that writes it.
 STACK_ONLY: dict[type, str] = {
-    nodes.Push: "push", nodes.Pop: "pop", nodes.SaveCoordSystem: "save_coord_system"}
+    ops.Push: "push", ops.Pop: "pop", ops.SaveCoordSystem: "save_coord_system"}
+_COORDS = ("coords", "start_coords", "end_coords")  # the fields that name a coordinate system
 
 
-def first_use(commands: Sequence[nodes.Command]) -> nodes.Ident | nodes.Apply | None:
-    """The first ``ident`` or ``apply``, or None for a coordinate-stack script."""
-    return next((c for c in commands if isinstance(c, nodes.Ident | nodes.Apply)), None)
+def one_matrix(program: list[ops.Op], first: nodes.Ident | nodes.Apply
+               ) -> tuple[list[ops.Op], list[Diagnostic]]:
+    """The operations of a script in the earlier assignments' form (``first``: its first
+    ``ident`` or ``apply``): the stack's are skipped, each with a warning, and no shape uses
+    a coordinate system."""
+    kept: list[ops.Op] = []
+    warnings = []
+    op: Any
+    for op in program:
+        word = STACK_ONLY.get(type(op))
+        if word is not None:
+            warnings.append(no_stack(word, op.span, first))
+            continue
+        named = {f: None for f in _COORDS if getattr(op, f, None) is not None}
+        kept.append(dataclasses.replace(op, **named) if named else op)
+    return kept, warnings
 
 
-def no_stack(command: nodes.Push | nodes.Pop | nodes.SaveCoordSystem,
-             first: nodes.Ident | nodes.Apply) -> Diagnostic:
+def no_stack(word: str, span: Span | None, first: nodes.Ident | nodes.Apply) -> Diagnostic:
     """A stack command in a one-matrix script: skipped, with a warning."""
-    word = STACK_ONLY[type(command)]
     return Diagnostic(
         Severity.WARNING, f"{word} has no effect: this script uses ident/apply (one global "
-        "matrix, no coordinate stack)", command.span,
+        "matrix, no coordinate stack)", span,
         f"the {type(first).__name__.lower()} on line {first.span.line} puts the whole script "
         "in the earlier assignments' form")

@@ -18,8 +18,8 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import math
 from dataclasses import dataclass
+from math import isfinite
 from typing import Any
 
 from moviola.compiler import nodes
@@ -139,6 +139,7 @@ class Plan:
     span_at: int
     steps: tuple[Step, ...]
     easing_at: tuple[int, int]
+    read: str  # the parser's method that reads it, where its syntax cannot say it ("": none)
 
 
 @functools.cache
@@ -171,7 +172,7 @@ def plan_of(name: str) -> Plan:
         steps.append((arg.kind, arg.count, rest[0][1], at, span_at, arg.as_tuple,
                       all(optional for _, optional in rest), number_here, i == easing_first))
     return Plan(entry, entry.node, tuple(defaults), fields.index("span"), tuple(steps),
-                easing_at)
+                easing_at, entry.read)
 
 
 # --- the parser ------------------------------------------------------------------------------
@@ -182,9 +183,8 @@ Name = nodes.Name
 # What a word is, by its spelling: (the command it is, or None; whether it ends a command — a
 # keyword, ``quit`` or ``end``; whether it is reserved; the shading mode it is, or None).
 Word = tuple[Plan | None, bool, bool, str | None]
-# The command read last since the last error: where it starts, its plan, and the lengths of
-# the parser's lists before it (commands, built, broken, tokens), to take it back.
-Last = tuple[int, Plan, int, int, int, int]
+# The command read last since the last error: where it starts, its plan.
+Last = tuple[int, Plan]
 
 
 class Parser:
@@ -201,6 +201,7 @@ class Parser:
         self.record: list[Token] | None = None  # the tokens of the command being read
         self.pending: list[Diagnostic] | None = None  # what they say, kept if it is whole
         self.last: Last | None = None
+        self.last_tokens = 0  # how many tokens there were before it
         # The last command's last token, when it is a name on a later line that the command
         # did not need (``rotate z -90`` then ``coil 1 2`` on the next line: ``coil`` may be a
         # command of its own); ``stray_easing``: it is vary's easing, but names none.
@@ -218,14 +219,26 @@ class Parser:
         return info
 
     def run(self) -> None:
-        sc, words = self.sc, self.words
+        sc, words, commands, tokens = self.sc, self.words, self.commands, self.tokens
         while True:
             if sc.kind == WORD:
                 plan, ends, _, _ = words.get(sc.text) or self.word(sc.text)
-                if plan is not None:
+                if plan is not None:  # a command: read it (here, the commonest path)
                     if self.stray_easing:
                         self._settle()
-                    self._command(plan)
+                    start = sc.start
+                    if tokens is not None:
+                        self.record, self.last_tokens = [], len(tokens)
+                    node = self._read(plan)
+                    if node is _FAILED:
+                        self.last = None
+                        self._recover_in(start, plan)
+                        continue
+                    if self.pending is None and tokens is None:
+                        commands.append(node)
+                    else:
+                        self._commit(node, plan)
+                    self.last = (start, plan)
                     continue
                 if ends:  # quit or end
                     self._settle()
@@ -238,28 +251,18 @@ class Parser:
                 return
 
     # -- one command ---------------------------------------------------------------------------
-    def _command(self, plan: Plan) -> None:
-        start, commands, tokens = self.sc.start, self.commands, self.tokens
-        last = (start, plan, len(commands), len(self.built), len(self.report.broken),
-                0 if tokens is None else len(tokens))
-        if tokens is not None:
-            self.record = []
-        node = self._read(plan)
-        if node is _FAILED:
-            self.last = None
-            self._recover_in(start, plan)
-            return
-        if self.pending is None and tokens is None:
-            commands.append(node)
+    def _undo(self) -> None:
+        """Take back the last command (``last``), read just before: its node, or its mark as
+        left out, what its tokens said, its tokens."""
+        pending = self.pending
+        if pending and any(d.is_error for d in pending):
+            self.report.broken.pop()
         else:
-            self._commit(node, plan)
-        self.last = last
-
-    def _undo(self, last: Last) -> None:
-        """Take back the last command."""
-        del self.commands[last[2]:], self.built[last[3]:], self.report.broken[last[4]:]
+            self.commands.pop()
+        if pending:
+            del self.built[-len(pending):]
         if self.tokens is not None:
-            del self.tokens[last[5]:]
+            del self.tokens[self.last_tokens:]
 
     def _commit(self, node: Any, plan: Plan) -> None:
         """A command read whole: kept, unless what its tokens say is wrong (then left out,
@@ -281,16 +284,18 @@ class Parser:
         wrong (a reserved name, …) is left in ``pending``."""
         sc, rec = self.sc, self.record
         args = list(plan.defaults)
-        start, end = sc.start, sc.end
-        args[plan.span_at] = sc.span(start, end)
+        start = sc.start
+        args[plan.span_at] = sc.span(start, sc.end)
         if rec is not None:
-            rec.append((plan.entry.name.upper(), sc.text, start, end))
+            rec.append((plan.entry.name.upper(), sc.text, start, sc.end))
         self.pending, self.dangling, self.stray_easing = None, None, False
-        if plan.entry.read:
-            return getattr(self, plan.entry.read)(plan, args)
+        if plan.read:
+            return getattr(self, plan.read)(plan, args)
         sc.advance()
         lenient, words = self.lenient, self.words
         read = 0  # numbers
+        # (No name the command may end before is followed by a number step: a number resets
+        # no ``dangling``.)
         for kind, count, optional, at, span_at, as_tuple, ends, number_here, easing_first in (
                 plan.steps):
             if lenient and ends and not number_here and sc.kind == NUMBERS:
@@ -306,7 +311,7 @@ class Parser:
                 first = sc.start
                 if rec is None and len(parts := sc.take_numbers(count)) == count:
                     values = tuple(map(float, parts))
-                    if not math.isfinite(sum(values)):
+                    if not isfinite(sum(values)):
                         values = self._finite(values, first)
                 else:
                     more = self._numbers(count, [] if rec is not None else parts, first)
@@ -317,16 +322,16 @@ class Parser:
                 args[at] = values if as_tuple else values[0]
                 if span_at >= 0:  # one number, whose span a message may name
                     args[span_at] = sc.number_span(first)
-                self.dangling = None
             elif kind == "NAME" or kind == "AXIS":
                 if sc.kind == WORD:  # the common case, here; the others in ``_name``
                     text = sc.text
                     info = words.get(text) or self.word(text)
-                    if ends and info[1]:
-                        continue  # a keyword: the command ends before it
+                    if ends:
+                        if info[1]:
+                            continue  # a keyword: the command ends before it
+                        if sc.starts_line():
+                            self.dangling = ("NAME", text, sc.start, sc.end)
                     start, end = sc.start, sc.end
-                    self.dangling = ("NAME", text, start, end) if (
-                        ends and sc.starts_line()) else None
                     if rec is not None:
                         rec.append(("NAME", text, start, end))
                     sc.advance()
@@ -359,7 +364,6 @@ class Parser:
                 args[at] = got[1]
                 if span_at >= 0:
                     args[span_at] = sc.span(got[2], got[3])
-                self.dangling = None
         if lenient and sc.kind == NUMBERS:
             self._extra_numbers(plan.entry.name, read)
         return plan.node(*args)
@@ -385,7 +389,7 @@ class Parser:
                 rec.extend(("NUMBER", t, s, e) for t, s, e in numbers_of(text, start)[:len(got)])
             parts += got
         values = tuple(map(float, parts))
-        if not math.isfinite(sum(values)):
+        if not isfinite(sum(values)):
             values = self._finite(values, first)
         return values
 
@@ -398,11 +402,11 @@ class Parser:
             if len(found) >= len(values) or kind != NUMBERS:
                 break
         for value, (text, start, end) in zip(values, found, strict=False):
-            if not math.isfinite(value):
+            if not isfinite(value):
                 self._note(Severity.ERROR, f"number out of range: '{short(text)}'",
                            self.sc.span(start, end),
                            "numbers must be finite (at most about 1.8e308)")
-        return tuple(v if math.isfinite(v) else 0.0 for v in values)
+        return tuple(v if isfinite(v) else 0.0 for v in values)
 
     def _name(self, ends: bool, number_here: bool) -> Token | None:
         """A name at the current token; None if there is none. Where the command may end
@@ -631,7 +635,7 @@ class Parser:
 
     def _again_without(self, last: Last, word: Token) -> None:
         """The last command read again, ending before its last token ``word``."""
-        self._undo(last)
+        self._undo()
         self.sc.seek(last[0], word[2])
         if self.tokens is not None:
             self.record = []
@@ -654,9 +658,8 @@ class Parser:
             explain_stray(report, sc, keyword, word)
             return self._skip_on(bad[3], True)
         if bad[0] == "NUMBER" and last is not None:  # a number too many: that command broke
-            broken = self._tokens_of(last[0], last[1])
-            self._undo(last)
-            return self._broken(broken, bad)
+            self._undo()
+            return self._broken(self._tokens_of(last[0], last[1]), bad)
         if sc.source.startswith("/*", bad[2]):
             unterminated(report, sc.span(bad[2], bad[2] + 2))
             sc.seek(len(sc.source))

@@ -81,18 +81,20 @@ class Scanner:
         if group:  # a later token of the last match (on the same line: no line break before)
             m = self._tokens_match
             assert m is not None
-            last = m.lastindex or 0
-            while m.start(group) < 0:
+            if m.start(group) < 0:  # the word after a word, with no numbers between
                 group += 1
-            self._later = group + 1 if group < last else 0
+            self._later = group + 1 if group < (m.lastindex or 0) else 0
             self._match, self.kind, self.text = None, _LATER[group], m[group]
             self.start, self.end = m.span(group)
             return
-        m = self._match = self._tokens_match = next(self._tokens)
-        kind = m.lastindex or END
-        if 2 < kind < COLON:
-            self._later, kind = 3, WORD
-        self.kind, self.text = kind, m[kind]
+        m = self._match = next(self._tokens)
+        kind = m.lastindex
+        if kind is None or kind >= COLON or kind < 3:
+            self.kind = kind = kind or END
+        else:  # a word, and more after it
+            self._tokens_match, self._later, self.kind = m, 3, WORD
+            kind = WORD
+        self.text = m[kind]
         self.start, self.end = m.span(kind)
 
     def starts_line(self) -> bool:
@@ -148,13 +150,20 @@ class Scanner:
 
     def span(self, start: int, end: int) -> Span:
         """The span of ``source[start:end]`` (on one line)."""
-        if self._line_end < start <= (next_end := self._end_of_line(self._line_end + 1)):
-            self._line, self._line_start, self._line_end = (
-                self._line + 1, self._line_end + 1, next_end)
-        elif not self._line_start <= start <= self._line_end:
-            self._seek_line(start)
-        col = start - self._line_start + 1
+        line_start = self._line_start
+        if not line_start <= start <= self._line_end:
+            line_start = self._to_line(start)
+        col = start - line_start + 1
         return _new_span(Span, (self.filename, self._line, col, self._line, col + end - start))
+
+    def _to_line(self, pos: int) -> int:
+        """The line of ``pos`` becomes the current one; its start."""
+        if self._line_end < pos <= (end := self._end_of_line(self._line_end + 1)):
+            self._line, self._line_start, self._line_end = (
+                self._line + 1, self._line_end + 1, end)
+        else:
+            self._seek_line(pos)
+        return self._line_start
 
     def _end_of_line(self, pos: int) -> int:
         end = self.source.find("\n", pos)
