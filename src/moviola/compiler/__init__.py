@@ -16,12 +16,12 @@ from pathlib import Path
 from typing import Any
 
 from moviola.compiler import nodes
-from moviola.compiler.analyzer import Places, analyze
+from moviola.compiler.analyzer import Analyzer, Places
 from moviola.compiler.commands import BY_NAME, TABLE, Command
-from moviola.compiler.parser import Parsed, TokenInfo, format_tokens, parse_all
+from moviola.compiler.parser import TokenInfo, format_tokens, parse_all
 from moviola.compiler.parser import tokenize as _tokenize
 from moviola.compiler.source import BOM, read_script
-from moviola.diagnostics import CompileError, Diagnostic, Severity
+from moviola.diagnostics import CompileError, Diagnostic, Severity, Span
 from moviola.program.ops import Program
 from moviola.settings import Limits
 
@@ -46,20 +46,24 @@ def compile_source(text: str, filename: str = "<string>", *, script_dir: Path | 
 
 
 def _compile(text: str, filename: str, places: Places, skip_unknown: bool) -> Program:
-    """``compile_source`` once its places are known."""
+    """``compile_source`` once its places are known: the analyzer takes each command as the
+    parser reads it."""
     text = text.removeprefix(BOM)
     try:
-        parsed = parse_all(text, filename, skip_unknown=skip_unknown)
+        analyzer = Analyzer(places)
+        parsed = parse_all(text, filename, skip_unknown=skip_unknown, sink=analyzer.feed)
         program: Program | None = None
         try:
-            program = analyze(parsed.script, places)
+            program = analyzer.result()
             semantic = list(program.warnings)
         except CompileError as err:
             semantic = err.diagnostics
     except RecursionError as err:  # belt and braces: no stage recurses on input size
         raise _internal(filename, text, err) from err
-    diagnostics = sorted(parsed.diagnostics + _not_caused(semantic, parsed),
-                         key=lambda d: d.position)
+    if parsed.broken:  # the commands again (the parser kept none), to tell what they caused
+        semantic = _not_caused(semantic, parsed.broken,
+                               parse_all(text, filename, skip_unknown=skip_unknown).script)
+    diagnostics = sorted(parsed.diagnostics + semantic, key=lambda d: d.position)
     if program is None or any(d.is_error for d in diagnostics):
         # CRLF files: the source lines shown under a message end without a stray \r.
         raise CompileError(diagnostics, {filename: text.replace("\r\n", "\n")})
@@ -67,19 +71,18 @@ def _compile(text: str, filename: str, places: Places, skip_unknown: bool) -> Pr
     return dataclasses.replace(program, source_path=source_path, warnings=tuple(diagnostics))
 
 
-def _not_caused(semantic: list[Diagnostic], parsed: Parsed) -> list[Diagnostic]:
+def _not_caused(semantic: list[Diagnostic], broken: list[tuple[str | None, Span]],
+                script: nodes.Script) -> list[Diagnostic]:
     """The analyzer's findings less those a syntax error may have caused: a finding about a
     command whose table entry lists, in ``after``, a command that a syntax error broke (a
     ``pop`` once a misspelt ``push`` is missing, a ``vary`` once ``frames`` is)."""
-    broken = {name for name, _ in parsed.broken if name is not None}
-    if not broken:
-        return semantic
-    starts = [(c.span.line, c.span.col) for c in parsed.script.commands]
+    names = {name for name, _ in broken if name is not None}
+    starts = [(c.span.line, c.span.col) for c in script.commands]
     kept = []
     for diag in semantic:
         if diag.span is not None:
             at = bisect.bisect_right(starts, (diag.span.line, diag.span.col)) - 1
-            if at >= 0 and broken & set(_entry(parsed.script.commands[at]).after):
+            if at >= 0 and names & set(_entry(script.commands[at]).after):
                 continue
         kept.append(diag)
     return kept

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+from collections.abc import Callable
 from dataclasses import dataclass
 from math import isfinite
 from typing import Any
@@ -82,11 +83,12 @@ class Parsed:
     broken: list[tuple[str | None, Span]]
 
 
-def parse_all(text: str, filename: str = "<string>", *,
-              skip_unknown: bool = False) -> Parsed:
+def parse_all(text: str, filename: str = "<string>", *, skip_unknown: bool = False,
+              sink: Callable[[Any], None] | None = None) -> Parsed:
     """Source text → the commands that parsed and every syntax diagnostic; never raises
-    CompileError (so the analyzer can check the rest in the same run)."""
-    parser = Parser(text.removeprefix(BOM), filename, skip_unknown)
+    CompileError (so the analyzer can check the rest in the same run). With ``sink``, each
+    command is handed to it once it is read whole (the script then holds none of them)."""
+    parser = Parser(text.removeprefix(BOM), filename, skip_unknown, sink=sink)
     parser.run()
     diagnostics = sorted(parser.report.diagnostics + parser.built, key=lambda d: d.position)
     return Parsed(nodes.Script(filename, tuple(parser.commands)), diagnostics,
@@ -191,11 +193,13 @@ class Parser:
     """One parse of one text (never reused)."""
 
     def __init__(self, text: str, filename: str, skip_unknown: bool,
-                 tokens: list[Token] | None = None) -> None:
+                 tokens: list[Token] | None = None,
+                 sink: Callable[[Any], None] | None = None) -> None:
         self.sc = Scanner(text, filename)
         self.report = Report(skip_unknown, max_errors=None if tokens is not None else 50)
         self.lenient = skip_unknown
-        self.commands: list[Any] = []
+        self.commands: list[Any] = []  # with a sink, only the last (it may yet be taken back)
+        self.sink = sink
         self.built: list[Diagnostic] = []  # what reading the tokens found (reserved names …)
         self.tokens = tokens  # every token, for ``moviola tokens``
         self.record: list[Token] | None = None  # the tokens of the command being read
@@ -219,13 +223,16 @@ class Parser:
         return info
 
     def run(self) -> None:
-        sc, words, commands, tokens = self.sc, self.words, self.commands, self.tokens
+        sc, words, commands, tokens, sink = (self.sc, self.words, self.commands, self.tokens,
+                                             self.sink)
         while True:
             if sc.kind == WORD:
                 plan, ends, _, _ = words.get(sc.text) or self.word(sc.text)
                 if plan is not None:  # a command: read it (here, the commonest path)
                     if self.stray_easing:
                         self._settle()
+                    if sink is not None and commands:  # the one before is whole
+                        sink(commands.pop())
                     start = sc.start
                     if tokens is not None:
                         self.record, self.last_tokens = [], len(tokens)
@@ -242,15 +249,21 @@ class Parser:
                     continue
                 if ends:  # quit or end
                     self._settle()
+                    self._flush()
                     self._stop()
                     return
             elif sc.kind == END:
                 self._settle()
+                self._flush()
                 return
             if self._stray():
                 return
 
     # -- one command ---------------------------------------------------------------------------
+    def _flush(self) -> None:
+        if self.sink is not None and self.commands:
+            self.sink(self.commands.pop())
+
     def _undo(self) -> None:
         """Take back the last command (``last``), read just before: its node, or its mark as
         left out, what its tokens said, its tokens."""
