@@ -5,17 +5,15 @@
 import { EditorView, basicSetup } from "codemirror";
 import { StreamLanguage } from "@codemirror/language";
 import { setDiagnostics, lintGutter } from "@codemirror/lint";
-import { EditorState, StateEffect, StateField } from "@codemirror/state";
+import { Compartment, EditorState, StateEffect, StateField } from "@codemirror/state";
 import { Decoration } from "@codemirror/view";
 
-// From moviola.compiler.commands (COMMANDS, SHADING_MODES) and MDL.md's easings.
-const COMMANDS = new Set(("push pop move scale rotate save_coord_system sphere torus box line " +
-  "mesh circle hermite bezier qbezier cylinder cone pyramid light ambient constants shading " +
-  "frames basename vary set setknobs save_knobs tween ident apply clear save display screen " +
-  "camera focal generate_rayfiles web texture").split(" "));
-const WORDS = /^(wireframe|flat|gouraud|goroud|phong|raytrace|x|y|z|linear|ease_in|ease_out|ease_in_out|((quad|cubic|quart|quint|sine|expo|circ|back|elastic|bounce)(_in|_out|_in_out)?))$/;
+// MDL's words come from the server (/api/words, made from the compiler's command table): the
+// highlighting knows none until they come, and highlights again then.
+const WORDS = { keywords: new Set(), atoms: new Set() };
+const language = new Compartment();
 
-const mdl = StreamLanguage.define({
+const mdl = () => StreamLanguage.define({
   name: "mdl",
   token(stream) {
     if (stream.eatSpace()) return null;
@@ -23,8 +21,8 @@ const mdl = StreamLanguage.define({
     if (stream.match(/^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?(?=\s|$)/)) return "number";
     stream.match(/^\S+/);
     const word = stream.current().toLowerCase();
-    if (COMMANDS.has(word)) return "keyword";
-    if (WORDS.test(word)) return "atom";
+    if (WORDS.keywords.has(word)) return "keyword";
+    if (WORDS.atoms.has(word)) return "atom";
     if (word.startsWith(":") || word.includes(".")) return "string";
     return "variableName";
   },
@@ -79,11 +77,18 @@ const view = new EditorView({
   parent: $("editor"),
   state: EditorState.create({
     doc: params.get("script") ?? localStorage.getItem(STORED) ?? START,
-    extensions: [basicSetup, mdl, lintGutter(), EditorView.lineWrapping, marking,
+    extensions: [basicSetup, language.of(mdl()), lintGutter(), EditorView.lineWrapping, marking,
       EditorView.updateListener.of((u) => { if (u.docChanged) { upToLines(); scheduleEdit(); } })],
   }),
 });
 page.view = view;
+
+fetch(withToken("/api/words")).then((r) => r.json()).then((words) => {
+  WORDS.keywords = new Set([...words.commands, ...words.stop]);
+  WORDS.atoms = new Set([...words.shading_modes, ...words.axes, ...words.easings]);
+  page.words = words;
+  view.dispatch({ effects: language.reconfigure(mdl()) });
+});
 
 function status(text, kind = "") { const s = $("status"); s.textContent = text; s.className = kind; }
 

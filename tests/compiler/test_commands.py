@@ -11,9 +11,16 @@ from pathlib import Path
 import pytest
 
 from compiler.reference import twin
-from moviola.compiler import nodes
+from moviola.compiler import nodes, vocabulary
 from moviola.compiler.analyzer import Analyzer
-from moviola.compiler.commands import COMMANDS, RESERVED, SIGNATURES, TABLE, args_of
+from moviola.compiler.commands import (
+    COMMANDS,
+    RESERVED,
+    SHADING_MODES,
+    SIGNATURES,
+    TABLE,
+    args_of,
+)
 from moviola.compiler.parser import Parser, parse, plan_of, tokenize
 from moviola.geometry.solids import SOLIDS
 
@@ -106,3 +113,18 @@ def test_the_reference_documents_exactly_the_commands() -> None:
     no_effect = text.split("\n## Accepted without effect\n", 1)[1].split("\n## ", 1)[0]
     for cmd in COMMANDS:
         assert re.search(rf"\b{cmd}\b", headings) or f"`{cmd}" in no_effect, cmd
+
+
+def test_the_editor_takes_its_words_from_the_table() -> None:
+    """The playground's highlighting gets MDL's words from the server (``/api/words``), made
+    from the table: neither its source nor its bundle lists them (a list there would go stale
+    as commands are added; ``tests/serve/test_browser.py`` checks what the page gets)."""
+    words = vocabulary.words()
+    assert words["commands"] == list(COMMANDS)
+    assert set(words["shading_modes"]) == set(SHADING_MODES) and words["stop"] == ["quit", "end"]
+    assert {"linear", "ease_in_out", "bounce_out", "sine"} <= set(words["easings"])
+    for source in (ROOT / "web" / "editor.js", ROOT / "src/moviola/serve/static/editor.js"):
+        text = source.read_text(encoding="utf-8")
+        assert "/api/words" in text
+        for word in ("save_coord_system", "generate_rayfiles", "qbezier", "setknobs", "goroud"):
+            assert word not in text, f"{source.name} lists MDL's words itself ({word})"

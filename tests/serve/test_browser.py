@@ -13,6 +13,7 @@ import pytest
 from PIL import Image
 from playwright.sync_api import Browser, Page, expect, sync_playwright
 
+from moviola.compiler import vocabulary
 from serve.server import REPO, Server
 
 CHROMIUM = "/usr/bin/chromium"
@@ -93,6 +94,15 @@ def test_a_typo_is_underlined_with_its_message(page: Page) -> None:
     underline.hover()
     expect(page.locator(".cm-tooltip-lint")).to_contain_text("did you mean 'box'")
     expect(page.locator("#status")).to_contain_text("1 error")
+
+
+def test_the_highlighting_has_the_words_of_the_command_table(page: Page) -> None:
+    page.wait_for_function("window.moviola.words !== undefined", timeout=WAIT_MS)
+    assert page.evaluate("window.moviola.words") == vocabulary.words()
+    type_script(page, "qbezier k 1 2")
+    keyword = page.locator(".cm-line span", has_text=re.compile("^qbezier$"))
+    name = page.locator(".cm-line span", has_text=re.compile("^k$"))
+    assert keyword.get_attribute("class") != name.get_attribute("class")
 
 
 def test_an_animation_plays_pauses_and_scrubs_to_a_frame(page: Page) -> None:

@@ -10,6 +10,7 @@ answers to (``hosts``); the tokens every route but the bundle asks for when set 
 ``token=`` or ``Authorization: Bearer``); the size caps of bodies and messages; that a
 refused websocket hears why (a bad token: 403 before it opens; too many pages: closed with
 1013 and the reason); that large files go out from disk in chunks, never whole in memory.
+``/api/words`` MDL's words for the editor's highlighting (``compiler.vocabulary``).
 The renders themselves are ``pool.Renderer``'s, the pages' state ``pages.Pages``'.
 Output: ``create_app(config)``, an ASGI application.
 """
@@ -45,6 +46,7 @@ from starlette.staticfiles import StaticFiles
 from starlette.types import ASGIApp
 from starlette.websockets import WebSocket
 
+from moviola.compiler import vocabulary
 from moviola.serve import session, uploads
 from moviola.serve.hosts import AllowedHosts, HostGuard
 from moviola.serve.limits import ServeLimits
@@ -107,6 +109,7 @@ def create_app(config: ServeConfig) -> ASGIApp:
     routes = [
         Route("/", index),
         Route("/api/health", health),
+        Route("/api/words", words),
         Route("/api/examples", examples),
         Route("/api/examples/{name}", example),
         Route("/api/pages/{page}/uploads/{name}", upload, methods=["POST"]),
@@ -195,6 +198,13 @@ async def _first_picture(state: State, client: str, script: str) -> bytes | None
 
 async def health(request: Request) -> Response:
     return JSONResponse({"ok": True})  # nothing about the pages or the renders
+
+
+async def words(request: Request) -> Response:
+    """MDL's words for the editor's highlighting, from the command table."""
+    if not authorized(request):
+        return _denied()
+    return JSONResponse(vocabulary.words())
 
 
 def _example_files(config: ServeConfig) -> dict[str, Path]:
