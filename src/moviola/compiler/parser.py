@@ -19,9 +19,8 @@ from __future__ import annotations
 import dataclasses
 import functools
 from collections.abc import Callable
-from dataclasses import dataclass
 from math import isfinite
-from typing import Any
+from typing import Any, NamedTuple
 
 from moviola.compiler import nodes
 from moviola.compiler.commands import (
@@ -64,8 +63,7 @@ from moviola.diagnostics import CompileError, Diagnostic, Severity, Span, short
 
 __all__ = ["Parsed", "TokenInfo", "format_tokens", "parse", "parse_all", "tokenize"]
 
-@dataclass(frozen=True)
-class TokenInfo:
+class TokenInfo(NamedTuple):
     """One token for ``moviola tokens``: its type, the text, where it is."""
 
     type: str
@@ -73,8 +71,7 @@ class TokenInfo:
     span: Span
 
 
-@dataclass(frozen=True)
-class Parsed:
+class Parsed(NamedTuple):
     """What parsing gives even when there are syntax errors: the commands that parsed, every
     diagnostic (in source order), and the commands the errors broke (``Report.broken``)."""
 
@@ -129,8 +126,7 @@ def format_tokens(tokens: list[TokenInfo]) -> str:
 Step = tuple[str, int, bool, int, int, bool, bool, bool, bool]
 
 
-@dataclass(frozen=True)
-class Plan:
+class Plan(NamedTuple):
     """How one command is read: its entry, its node, the node's arguments before any is read
     (the defaults, ``command`` filled in), where the keyword's span goes, its steps, and the
     positions of its easing's fields (or -1)."""

@@ -14,8 +14,6 @@ the position where reading resumes.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 from moviola.compiler.commands import (
     COMMANDS,
     SHADING_MODES,
@@ -36,17 +34,18 @@ _JUNK = ("FILENAME", "UNKNOWN", "COLON")
 MAX_ERRORS = 50
 
 
-@dataclass
 class Report:
     """The syntax diagnostics of one parse and the commands the errors broke."""
 
-    skip_unknown: bool
-    max_errors: int | None = MAX_ERRORS  # None: read on to the end whatever (``tokens``)
-    diagnostics: list[Diagnostic] = field(default_factory=list)
-    # The command each syntax error broke (a keyword, or the one an unknown word is closest
-    # to, or None), where: the analyzer's findings that its absence could cause are dropped.
-    broken: list[tuple[str | None, Span]] = field(default_factory=list)
-    errors: int = 0
+    def __init__(self, skip_unknown: bool, max_errors: int | None = MAX_ERRORS) -> None:
+        self.skip_unknown = skip_unknown
+        self.max_errors = max_errors  # None: read on to the end whatever (``tokens``)
+        self.diagnostics: list[Diagnostic] = []
+        # The command each syntax error broke (a keyword, or the one an unknown word is
+        # closest to, or None), where: the analyzer's findings its absence could cause are
+        # dropped.
+        self.broken: list[tuple[str | None, Span]] = []
+        self.errors = 0
 
     def error(self, message: str, span: Span, hint: str | None = None) -> None:
         self.errors += 1

@@ -28,7 +28,8 @@ from typing import cast
 
 from moviola.diagnostics import Span
 
-NUMBERS, WORD, COLON, OTHER, END = 1, 2, 6, 7, 8  # the group of each kind in ``_TOKEN``
+NUMBERS, WORD, COLON, OTHER, END = 1, 2, 4, 5, 6  # the group of each kind in ``_TOKEN``
+_AFTER_WORD = 3  # the numbers after a word on its line
 
 _NAME_CHAR = "A-Za-z0-9_."
 # Possessive: a shorter match would end before a digit, '.', 'e' or 'E', where no number ends.
@@ -36,12 +37,10 @@ NUMBER = rf"[+-]?+(?:\d++(?:\.\d*+)?+|\.\d++)(?:[eE][+-]?+\d++)?+(?![{_NAME_CHAR
 _RUN = rf"{NUMBER}(?:[ \t]++{NUMBER})*+"
 NAME = re.compile(rf"[A-Za-z_.][{_NAME_CHAR}]*")
 _BLANKS_AND_COMMENTS = r"(?:\s+|//[^\n]*|\#[^\n]*|/\*[\s\S]*?\*/)*+"
-# A word, the numbers after it, a second word and its numbers, on one line, are matched at
-# once and given as tokens one by one (``move 250 250 0 k``, ``box c 1 2 3 4 5 6``): a regex
-# match costs about as much as the rest of reading a token.
+# A word and the numbers after it on its line are matched at once and given as two tokens
+# (``move 250 250 0``): a regex match costs about as much as the rest of reading a token.
 _TOKEN = re.compile(_BLANKS_AND_COMMENTS + rf"(?:({_RUN})|({NAME.pattern})(?:[ \t]++({_RUN}))?"
-                    rf"(?:[ \t]++({NAME.pattern})(?:[ \t]++({_RUN}))?)?|(:)|(\S+)|(\Z))")
-_LATER = {3: NUMBERS, 4: WORD, 5: NUMBERS}  # the kind of the later tokens of a match
+                    rf"|(:)|(\S+)|(\Z))")
 FILENAME = re.compile(r"\S+")
 MESH_WORD = re.compile(r"[^\s:]+")
 EASING = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*"
@@ -58,8 +57,8 @@ class Scanner:
     position on it or on the next line costs no count, and a whole file costs time linear in
     its length."""
 
-    __slots__ = ("_later", "_limit", "_line", "_line_end", "_line_start", "_match", "_tokens",
-                 "_tokens_match", "end", "filename", "kind", "source", "start", "text")
+    __slots__ = ("_limit", "_line", "_line_end", "_line_start", "_match", "_numbers", "_tokens",
+                 "end", "filename", "kind", "source", "start", "text")
 
     def __init__(self, text: str, filename: str) -> None:
         self.source, self.filename = text, filename
@@ -71,30 +70,22 @@ class Scanner:
         text ends there until the next ``seek``."""
         self._limit = len(self.source) if limit is None else limit
         self._tokens = _TOKEN.finditer(self.source, pos, self._limit)
-        self._tokens_match: re.Match[str] | None = None  # the last match, while it gives tokens
-        self._later = 0
+        self._numbers: re.Match[str] | None = None  # a word's match, its numbers still to give
         self.advance()
 
     def advance(self) -> None:
         """The next token (never past END: it matches at the end of the text)."""
-        group = self._later
-        if group:  # a later token of the last match (on the same line: no line break before)
-            m = self._tokens_match
-            assert m is not None
-            if m.start(group) < 0:  # the word after a word, with no numbers between
-                group += 1
-            self._later = group + 1 if group < (m.lastindex or 0) else 0
-            self._match, self.kind, self.text = None, _LATER[group], m[group]
-            self.start, self.end = m.span(group)
+        m = self._numbers
+        if m is not None:  # the numbers after a word (on its line: no line break before)
+            self._numbers = self._match = None
+            self.kind, self.text = NUMBERS, m[_AFTER_WORD]
+            self.start, self.end = m.span(_AFTER_WORD)
             return
         m = self._match = next(self._tokens)
-        kind = m.lastindex
-        if kind is None or kind >= COLON or kind < 3:
-            self.kind = kind = kind or END
-        else:  # a word, and more after it
-            self._tokens_match, self._later, self.kind = m, 3, WORD
-            kind = WORD
-        self.text = m[kind]
+        kind = m.lastindex or END
+        if kind == _AFTER_WORD:
+            self._numbers, kind = m, WORD
+        self.kind, self.text = kind, m[kind]
         self.start, self.end = m.span(kind)
 
     def starts_line(self) -> bool:
@@ -110,7 +101,7 @@ class Scanner:
             return None
         if m.end() != self.end:
             self._tokens = _TOKEN.finditer(self.source, m.end(), self._limit)
-            self._later = 0
+            self._numbers = None
         self.advance()
         return m.group(), m.start(), m.end()
 
@@ -134,13 +125,11 @@ class Scanner:
             kind = m.lastindex or END
             if kind == END:
                 return
-            if 2 < kind < COLON:
+            if kind == _AFTER_WORD:
                 yield WORD, m[WORD], m.start(WORD), m.end(WORD)
-                for group in range(3, kind + 1):
-                    if m.start(group) >= 0:
-                        yield _LATER[group], m[group], m.start(group), m.end(group)
-                continue
-            yield kind, m[kind], m.start(kind), m.end(kind)
+                yield NUMBERS, m[kind], m.start(kind), m.end(kind)
+            else:
+                yield kind, m[kind], m.start(kind), m.end(kind)
 
     def number_span(self, start: int) -> Span:
         """The span of the number that starts at ``start``."""
