@@ -6,14 +6,11 @@ Output: ``==``, ``hash`` and ``repr`` exactly as ``dataclass`` would generate th
 only; the fields with ``compare=True``, as a tuple; ``Name(field=value, ...)``); and an
 ``__init__`` that sets each slot through its own descriptor.
 
-Why: ``dataclass`` writes and compiles those three methods for every class, ~40% of making
-one; a still loads the 61 classes, so that was 63M of its 940M instructions (7%). Here they
-are written once, and each class's compared fields are looked up on its first comparison.
-A frozen dataclass's ``__init__`` sets every field by ``object.__setattr__``, looked up on
-``object`` and called through a generic wrapper, field after field: a sixth of compiling a
-large script went to that. The one here calls each slot's descriptor directly, with the same
-signature (the fields in order, their defaults), in about half the time (a 1M-line script:
-54k → 47k instructions a line).
+Why: ``dataclass`` writes and compiles those three methods for every class (a still loads
+about sixty), and a frozen dataclass's ``__init__`` sets every field by ``object.__setattr__``,
+field after field; the one here calls each slot's descriptor directly, with the same signature
+(the fields in order, their defaults). What that buys (a still's whole process, a million
+lines' compile) is measured in benchmarks/README.md ("Speed devices of the compiler").
 """
 
 from __future__ import annotations

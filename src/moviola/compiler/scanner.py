@@ -23,13 +23,11 @@ positions, counted forward so that a whole file costs time linear in its length.
 from __future__ import annotations
 
 import re
-from collections.abc import Callable, Iterator
-from typing import cast
+from collections.abc import Iterator
 
 from moviola.diagnostics import Span
 
-NUMBERS, WORD, COLON, OTHER, END = 1, 2, 4, 5, 6  # the group of each kind in ``_TOKEN``
-_AFTER_WORD = 3  # the numbers after a word on its line
+NUMBERS, WORD, COLON, OTHER, END = 1, 2, 3, 4, 5  # the group of each kind in ``_TOKEN``
 
 _NAME_CHAR = "A-Za-z0-9_."
 # Possessive: a shorter match would end before a digit, '.', 'e' or 'E', where no number ends.
@@ -37,10 +35,7 @@ NUMBER = rf"[+-]?+(?:\d++(?:\.\d*+)?+|\.\d++)(?:[eE][+-]?+\d++)?+(?![{_NAME_CHAR
 _RUN = rf"{NUMBER}(?:[ \t]++{NUMBER})*+"
 NAME = re.compile(rf"[A-Za-z_.][{_NAME_CHAR}]*")
 _BLANKS_AND_COMMENTS = r"(?:\s+|//[^\n]*|\#[^\n]*|/\*[\s\S]*?\*/)*+"
-# A word and the numbers after it on its line are matched at once and given as two tokens
-# (``move 250 250 0``): a regex match costs about as much as the rest of reading a token.
-_TOKEN = re.compile(_BLANKS_AND_COMMENTS + rf"(?:({_RUN})|({NAME.pattern})(?:[ \t]++({_RUN}))?"
-                    rf"|(:)|(\S+)|(\Z))")
+_TOKEN = re.compile(_BLANKS_AND_COMMENTS + rf"(?:({_RUN})|({NAME.pattern})|(:)|(\S+)|(\Z))")
 FILENAME = re.compile(r"\S+")
 MESH_WORD = re.compile(r"[^\s:]+")
 EASING = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*"
@@ -57,8 +52,8 @@ class Scanner:
     position on it or on the next line costs no count, and a whole file costs time linear in
     its length."""
 
-    __slots__ = ("_limit", "_line", "_line_end", "_line_start", "_match", "_numbers", "_tokens",
-                 "end", "filename", "kind", "source", "start", "text")
+    __slots__ = ("_limit", "_line", "_line_end", "_line_start", "_match", "_tokens", "end",
+                 "filename", "kind", "source", "start", "text")
 
     def __init__(self, text: str, filename: str) -> None:
         self.source, self.filename = text, filename
@@ -70,22 +65,14 @@ class Scanner:
         text ends there until the next ``seek``."""
         self._limit = len(self.source) if limit is None else limit
         self._tokens = _TOKEN.finditer(self.source, pos, self._limit)
-        self._numbers: re.Match[str] | None = None  # a word's match, its numbers still to give
         self.advance()
 
     def advance(self) -> None:
         """The next token (never past END: it matches at the end of the text)."""
-        m = self._numbers
-        if m is not None:  # the numbers after a word (on its line: no line break before)
-            self._numbers = self._match = None
-            self.kind, self.text = NUMBERS, m[_AFTER_WORD]
-            self.start, self.end = m.span(_AFTER_WORD)
-            return
-        m = self._match = next(self._tokens)
-        kind = m.lastindex or END
-        if kind == _AFTER_WORD:
-            self._numbers, kind = m, WORD
-        self.kind, self.text = kind, m[kind]
+        m = next(self._tokens)
+        self._match: re.Match[str] | None = m  # None once it is no longer the current token's
+        kind = self.kind = m.lastindex or END
+        self.text = m[kind]
         self.start, self.end = m.span(kind)
 
     def starts_line(self) -> bool:
@@ -101,7 +88,6 @@ class Scanner:
             return None
         if m.end() != self.end:
             self._tokens = _TOKEN.finditer(self.source, m.end(), self._limit)
-            self._numbers = None
         self.advance()
         return m.group(), m.start(), m.end()
 
@@ -125,11 +111,7 @@ class Scanner:
             kind = m.lastindex or END
             if kind == END:
                 return
-            if kind == _AFTER_WORD:
-                yield WORD, m[WORD], m.start(WORD), m.end(WORD)
-                yield NUMBERS, m[kind], m.start(kind), m.end(kind)
-            else:
-                yield kind, m[kind], m.start(kind), m.end(kind)
+            yield kind, m[kind], m.start(kind), m.end(kind)
 
     def number_span(self, start: int) -> Span:
         """The span of the number that starts at ``start``."""
@@ -143,7 +125,7 @@ class Scanner:
         if not line_start <= start <= self._line_end:
             line_start = self._to_line(start)
         col = start - line_start + 1
-        return _new_span(Span, (self.filename, self._line, col, self._line, col + end - start))
+        return Span(self.filename, self._line, col, self._line, col + end - start)
 
     def _to_line(self, pos: int) -> int:
         """The line of ``pos`` becomes the current one; its start."""
@@ -165,10 +147,6 @@ class Scanner:
         else:
             self._line += text.count("\n", self._line_end, pos)
         self._line_start, self._line_end = text.rfind("\n", 0, pos) + 1, self._end_of_line(pos)
-
-
-# A span made as the tuple it is: ``Span(...)`` would call its ``__new__``, written in Python.
-_new_span = cast(Callable[[type[Span], tuple[str, int, int, int, int]], Span], tuple.__new__)
 
 
 def numbers_of(text: str, start: int) -> list[tuple[str, int, int]]:
