@@ -14,6 +14,7 @@ from PIL import Image
 import moviola
 import ppm
 from moviola.program import ops
+from moviola.scene import Scene
 
 MODELS = Path(__file__).resolve().parent.parent / "examples" / "models"
 
@@ -238,3 +239,24 @@ def test_light_directions_are_made_unit_as_mdl_makes_them() -> None:
         (mdl,) = moviola.compile_source(f"light l {written} 255 255 255").lights
         assert scene.light("l", (x, y, z)).direction == mdl.direction
     assert mdl.direction == (0.6, 0.8, 0.0)
+
+
+def test_the_solids_are_the_registry_s() -> None:
+    """How many numbers a solid takes is said once, by its geometry (``@solid``): ``solid``
+    draws any registered one, and the named methods take as many numbers."""
+    import inspect
+
+    from moviola.geometry.solids import SOLIDS
+
+    for kind, found in SOLIDS.items():
+        scene = Scene(50, 50)
+        scene.solid(kind, *[1.0] * found.count)
+        (op,) = scene.program().ops
+        assert isinstance(op, ops.Solid) and (op.kind, len(op.numbers)) == (kind, found.count)
+        named = [p for p in inspect.signature(getattr(Scene, kind)).parameters.values()
+                 if p.kind is p.POSITIONAL_OR_KEYWORD][1:]
+        assert len(named) == found.count, kind
+    with pytest.raises(TypeError, match="sphere takes 4 numbers"):
+        Scene().solid("sphere", 1, 2, 3)
+    with pytest.raises(ValueError, match="unknown solid"):
+        Scene().solid("plane", 1, 2, 3, 4, 5)

@@ -27,6 +27,7 @@ from types import TracebackType
 import numpy as np
 
 from moviola.geometry import transforms
+from moviola.geometry.solids import SOLIDS
 from moviola.program import ops
 from moviola.settings import (
     DEFAULT_HEIGHT,
@@ -225,53 +226,52 @@ class Scene:
 
     # --- solids -------------------------------------------------------------------------------
 
+    def solid(self, kind: str, *numbers: float, material: MaterialRef = None,
+              coords: str | None = None) -> None:
+        """The MDL solid ``kind`` (``sphere``, ``box``, … any of ``geometry.solids.SOLIDS``)
+        with its numbers in MDL's order; its sizes must be positive."""
+        found = SOLIDS.get(kind)
+        if found is None:
+            raise ValueError(f"unknown solid {kind!r}; the solids are {', '.join(SOLIDS)}")
+        if len(numbers) != found.count:
+            raise TypeError(f"{kind} takes {found.count} numbers ({found.numbers}), "
+                            f"got {len(numbers)}")
+        checked = tuple(
+            _number(v, f"{kind} {name}") if point else _positive(v, f"{kind} {label}")
+            for (name, label, point), v in zip(found.labels, numbers, strict=True))
+        self._append(ops.Solid(kind, self._material(material), checked, self._coords(coords)))
+
+    # The solids by name, as MDL writes them (any other: ``solid``).
+
     def sphere(self, x: float, y: float, z: float, r: float, *, material: MaterialRef = None,
                coords: str | None = None) -> None:
         """A sphere of radius ``r`` centred at (x, y, z) (MDL ``sphere``)."""
-        self._solid("sphere", self._material(material), coords,
-                    _triple((x, y, z), "sphere centre"), _positive(r, "sphere radius"))
+        self.solid("sphere", x, y, z, r, material=material, coords=coords)
 
     def torus(self, x: float, y: float, z: float, r0: float, r1: float, *,
               material: MaterialRef = None, coords: str | None = None) -> None:
         """A torus: ``r0`` the tube radius, ``r1`` the ring radius, ring in the x–z plane."""
-        self._solid("torus", self._material(material), coords,
-                    _triple((x, y, z), "torus centre"),
-                    _positive(r0, "torus tube radius"), _positive(r1, "torus ring radius"))
+        self.solid("torus", x, y, z, r0, r1, material=material, coords=coords)
 
     def box(self, x: float, y: float, z: float, w: float, h: float, d: float, *,
             material: MaterialRef = None, coords: str | None = None) -> None:
         """A box from its left-top-front corner (x, y, z): +x by w, −y by h, −z by d."""
-        size = (_positive(w, "box width"), _positive(h, "box height"),
-                _positive(d, "box depth"))
-        self._solid("box", self._material(material), coords,
-                    _triple((x, y, z), "box corner"), *size)
+        self.solid("box", x, y, z, w, h, d, material=material, coords=coords)
 
     def cylinder(self, x: float, y: float, z: float, r: float, h: float, *,
                  material: MaterialRef = None, coords: str | None = None) -> None:
         """A cylinder: base centred at (x, y, z), axis +y by ``h``."""
-        self._solid("cylinder", self._material(material), coords,
-                    _triple((x, y, z), "base"),
-                    _positive(r, "cylinder radius"), _positive(h, "cylinder height"))
+        self.solid("cylinder", x, y, z, r, h, material=material, coords=coords)
 
     def cone(self, x: float, y: float, z: float, r: float, h: float, *,
              material: MaterialRef = None, coords: str | None = None) -> None:
         """A cone: base centred at (x, y, z), apex +y by ``h``."""
-        self._solid("cone", self._material(material), coords,
-                    _triple((x, y, z), "base"),
-                    _positive(r, "cone radius"), _positive(h, "cone height"))
+        self.solid("cone", x, y, z, r, h, material=material, coords=coords)
 
     def pyramid(self, x: float, y: float, z: float, s: float, h: float, *,
                 material: MaterialRef = None, coords: str | None = None) -> None:
         """A pyramid: square base of side ``s`` centred at (x, y, z), apex +y by ``h``."""
-        self._solid("pyramid", self._material(material), coords,
-                    _triple((x, y, z), "base"),
-                    _positive(s, "pyramid side"), _positive(h, "pyramid height"))
-
-    def _solid(self, kind: str, material: ops.Material, coords: str | None, at: ops.Vec3,
-               *sizes: float) -> None:
-        """The solid ``kind`` at ``at`` (its centre, corner or base) with its sizes, in the
-        order MDL writes them (the arguments are checked in the order main always had)."""
-        self._append(ops.Solid(kind, material, (*at, *sizes), self._coords(coords)))
+        self.solid("pyramid", x, y, z, s, h, material=material, coords=coords)
 
     def mesh(self, path: str | Path, *, material: MaterialRef = None,
              coords: str | None = None) -> None:

@@ -21,8 +21,16 @@ from moviola.compiler.commands import (
     TABLE,
     args_of,
 )
-from moviola.compiler.parser import Parser, parse, plan_of, tokenize
+from moviola.compiler.parser import Parser, parse_all, plan_of, tokenize
 from moviola.geometry.solids import SOLIDS
+
+
+def parse(text: str) -> nodes.Script:
+    """The script of ``text``, which has no syntax error."""
+    parsed = parse_all(text)
+    assert not any(d.is_error for d in parsed.diagnostics), parsed.diagnostics
+    return parsed.script
+
 
 ROOT = Path(__file__).resolve().parents[2]
 

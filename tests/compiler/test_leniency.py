@@ -6,8 +6,16 @@ from __future__ import annotations
 import pytest
 
 from moviola.compiler import CompileError, compile_source, nodes
-from moviola.compiler.parser import parse
+from moviola.compiler.parser import parse_all
 from moviola.diagnostics import Diagnostic, render
+
+
+def parse(text: str) -> nodes.Script:
+    """The script of ``text``, which has no syntax error."""
+    parsed = parse_all(text)
+    assert not any(d.is_error for d in parsed.diagnostics), parsed.diagnostics
+    return parsed.script
+
 
 PLAIN = "push\nmove 250 250 0\nsphere 0 0 0 100\npop\nsave out.png\n"
 

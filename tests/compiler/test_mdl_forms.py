@@ -6,7 +6,15 @@ import pytest
 
 from moviola.compiler import nodes
 from moviola.compiler.commands import COMMANDS
-from moviola.compiler.parser import format_tokens, parse, tokenize
+from moviola.compiler.parser import format_tokens, parse_all, tokenize
+
+
+def parse(text: str) -> nodes.Script:
+    """The script of ``text``, which has no syntax error."""
+    parsed = parse_all(text)
+    assert not any(d.is_error for d in parsed.diagnostics), parsed.diagnostics
+    return parsed.script
+
 
 FORMS: list[tuple[str, type]] = [
     ("push", nodes.Push), ("pop", nodes.Pop),

@@ -307,7 +307,8 @@ def test_the_registry_checks_the_count_and_the_parameters() -> None:
     with pytest.raises(ValueError, match="sphere takes 4 numbers, got 3"):
         solids.SOLIDS["sphere"].mesh((1, 2, 3), 10)
     with pytest.raises(TypeError, match="does not fit"):
-        solids.solid("disc", "center:3 radius")(lambda centre, radius: box(centre, (1, 1, 1)))
+        solids.solid("disc", center="x y z", radius="r")(
+            lambda centre, radius: box(centre, (1, 1, 1)))
     with pytest.raises(TypeError, match="does not fit"):  # a kind is registered once
-        solids.solid("box", "corner:3 size:3")(box)
+        solids.solid("box", corner="x y z", size="w h d")(box)
     assert "disc" not in solids.SOLIDS

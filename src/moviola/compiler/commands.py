@@ -29,6 +29,7 @@ import itertools
 from dataclasses import dataclass
 
 from moviola.compiler import nodes
+from moviola.geometry.solids import SOLIDS
 from moviola.program import ops
 from moviola.program.ops import ShadingMode
 
@@ -67,9 +68,11 @@ _KNOBS = ("vary", "set", "setknobs", "tween", "frames")  # a transform's knob ge
 _NO_NUMBERS = ""
 
 
-def _solid(name: str, numbers: str, doc: str) -> Command:
+def _solid(name: str, doc: str) -> Command:
     """A solid, ``name [constants] numbers [coord_system]``: a ``nodes.Shape``, then an
-    ``ops.Solid``, whose mesh is ``geometry.solids.SOLIDS[name]`` (``@solid`` there)."""
+    ``ops.Solid``, whose mesh and numbers are ``geometry.solids.SOLIDS[name]``'s (``@solid``
+    there says how many it takes, and their letters)."""
+    numbers = SOLIDS[name].numbers
     syntax = f"material:NAME? numbers:NUMBER*{len(numbers.split())} coords:NAME?"
     return Command(name, syntax, nodes.Shape, "_shape", numbers,
                    f"{name} " + _SHAPE.format(numbers), doc, after=_NAMES)
@@ -91,9 +94,9 @@ TABLE: tuple[Command, ...] = (
     Command("save_coord_system", "name:NAME", nodes.SaveCoordSystem, "_save_coord_system",
             _NO_NUMBERS, "save_coord_system name", "remember the top under a name", "a name"),
     # --- shapes
-    _solid("sphere", "x y z r", "a sphere of radius r about (x, y, z)"),
-    _solid("torus", "x y z r0 r1", "a torus of tube radius r0 and ring radius r1 about (x, y, z)"),
-    _solid("box", "x y z w h d", "a box from its left-top-front corner, w wide, h high, d deep"),
+    _solid("sphere", "a sphere of radius r about (x, y, z)"),
+    _solid("torus", "a torus of tube radius r0 and ring radius r1 about (x, y, z)"),
+    _solid("box", "a box from its left-top-front corner, w wide, h high, d deep"),
     Command("line", "material:NAME? start:NUMBER*3 start_coords:NAME? end:NUMBER*3 "
             "end_coords:NAME?", nodes.Line, "_line", "x0 y0 z0 x1 y1 z1",
             "line [constants] x0 y0 z0 [coord_system] x1 y1 z1 [coord_system]",
@@ -113,9 +116,9 @@ TABLE: tuple[Command, ...] = (
             "bezier x0 y0 x1 y1 x2 y2 x3 y3", "a cubic Bezier curve"),
     Command("qbezier", "numbers:NUMBER*6", nodes.QBezier, "_curve", "x0 y0 x1 y1 x2 y2",
             "qbezier x0 y0 x1 y1 x2 y2", "a quadratic Bezier curve"),
-    _solid("cylinder", "x y z r h", "a cylinder from the centre of its base, the axis +y"),
-    _solid("cone", "x y z r h", "a cone from the centre of its base, the apex +y"),
-    _solid("pyramid", "x y z s h", "a square pyramid from the centre of its base, the apex +y"),
+    _solid("cylinder", "a cylinder from the centre of its base, the axis +y"),
+    _solid("cone", "a cone from the centre of its base, the apex +y"),
+    _solid("pyramid", "a square pyramid from the centre of its base, the apex +y"),
     # --- lighting and materials
     Command("light", "name:NAME? numbers:NUMBER*6", nodes.Light, "_light", "x y z r g b",
             "light [name] x y z r g b (or, unnamed, light r g b x y z)",
@@ -186,7 +189,6 @@ TABLE: tuple[Command, ...] = (
 
 BY_NAME: dict[str, Command] = {c.name: c for c in TABLE}
 COMMANDS: tuple[str, ...] = tuple(BY_NAME)
-COMMAND_TYPES = frozenset(c.upper() for c in COMMANDS)
 # A shading mode as a script may write it → the mode it means (an old spelling warns).
 MODES: dict[str, ShadingMode] = {**{m: m for m in ops.SHADING_MODES}, "goroud": "gouraud"}
 SHADING_MODES = tuple(MODES)

@@ -59,9 +59,9 @@ from moviola.compiler.scanner import (
     numbers_of,
 )
 from moviola.compiler.source import BOM
-from moviola.diagnostics import CompileError, Diagnostic, Severity, Span, short
+from moviola.diagnostics import Diagnostic, Severity, Span, short
 
-__all__ = ["Parsed", "TokenInfo", "format_tokens", "parse", "parse_all", "tokenize"]
+__all__ = ["Parsed", "TokenInfo", "format_tokens", "parse_all", "tokenize"]
 
 class TokenInfo(NamedTuple):
     """One token for ``moviola tokens``: its type, the text, where it is."""
@@ -90,14 +90,6 @@ def parse_all(text: str, filename: str = "<string>", *, skip_unknown: bool = Fal
     diagnostics = sorted(parser.report.diagnostics + parser.built, key=lambda d: d.position)
     return Parsed(nodes.Script(filename, tuple(parser.commands)), diagnostics,
                   parser.report.broken)
-
-
-def parse(text: str, filename: str = "<string>", *, skip_unknown: bool = False) -> nodes.Script:
-    """Source text → Script. Raises CompileError with every syntax error of the file."""
-    parsed = parse_all(text, filename, skip_unknown=skip_unknown)
-    if any(d.is_error for d in parsed.diagnostics):
-        raise CompileError(parsed.diagnostics, {filename: text.removeprefix(BOM)})
-    return parsed.script
 
 
 def tokenize(text: str, filename: str = "<string>") -> list[TokenInfo]:

@@ -15,9 +15,12 @@ public functions scale and translate a new vertex array. ``faces`` arrays may be
 with that cache and between meshes.
 
 Each solid's function is registered where it is defined, under its MDL keyword, with
-``@solid(kind, params)``: ``SOLIDS[kind].mesh(numbers, steps)`` is then the solid of a
-``program.ops.Solid`` (the flat numbers as the script wrote them). The registry is filled once,
-as this module is imported, and never changed after.
+``@solid(kind, param="letters", ...)``: its parameters in the order a script writes their
+numbers, each with the letters of its numbers in a usage line (``center="x y z"``), which say
+how many it takes; this is the one place that says how many numbers a solid takes (the
+command table and ``Scene`` ask ``SOLIDS``). ``SOLIDS[kind].mesh(numbers, steps)`` is then the
+solid of a ``program.ops.Solid`` (the flat numbers as the script wrote them). The registry is
+filled once, as this module is imported, and never changed after.
 """
 
 from __future__ import annotations
@@ -79,14 +82,25 @@ Geometry = TypeVar("Geometry", bound=Callable[..., TriMesh])
 class SolidKind:
     """A registered solid: its function and how a flat list of numbers fills its parameters.
 
-    ``params`` pairs each parameter with how many numbers it takes (1: a float, more: a tuple),
-    in the order the script writes them; ``steps`` says whether the function takes ``steps``.
+    ``params`` pairs each parameter with the letters of its numbers (one: a float, more: a
+    tuple), in the order the script writes them; ``steps`` says whether the function takes
+    ``steps``.
     """
 
     kind: str
     function: Callable[..., TriMesh]
-    params: tuple[tuple[str, int], ...]
+    letters: tuple[tuple[str, str], ...]
     steps: bool
+
+    @cached_property
+    def params(self) -> tuple[tuple[str, int], ...]:
+        """Each parameter and how many numbers it takes."""
+        return tuple((name, len(letters.split())) for name, letters in self.letters)
+
+    @property
+    def numbers(self) -> str:
+        """The letters of its numbers, in order, as a usage line writes them: ``x y z r``."""
+        return " ".join(letters for _, letters in self.letters)
 
     @cached_property  # in the instance's __dict__: frozen does not stop it
     def sizes(self) -> tuple[int, ...]:
@@ -103,24 +117,32 @@ class SolidKind:
         """How many numbers the solid takes."""
         return sum(n for _, n in self.params)
 
+    @cached_property
+    def labels(self) -> tuple[tuple[str, str, bool], ...]:
+        """Each number's parameter, its name in a message (``radius``, a box's ``width``,
+        ``height``, ``depth``), and whether it is a point's coordinate."""
+        out = []
+        for name, n in self.params:
+            point = name in _POINTS
+            words = ("x", "y", "z") if point else ("width", "height", "depth") if n == 3 \
+                else (name,)
+            out += [(name, word, point) for word in words]
+        return tuple(out)
+
     def suspicious(self, numbers: Sequence[float]) -> list[str]:
         """Sizes the script may not mean (negative or zero), each with what is drawn instead:
         the compiler's warnings. Points (``center``, ``corner``, ``base``) may be anything."""
         if min(map(numbers.__getitem__, self.sizes), default=1) > 0:  # the usual case, fast
             return []
         notes: list[str] = []
-        at = 0
-        for name, n in self.params:
-            values, at = numbers[at:at + n], at + n
-            labels = ("width", "height", "depth") if n == 3 else (name,)
-            if name in _POINTS:
+        for (name, label, point), v in zip(self.labels, numbers, strict=True):
+            if point:
                 continue
-            for label, v in zip(labels, values, strict=True):
-                if v == 0:
-                    notes.append(f"{self.kind} {label} is 0: the {self.kind} is flat or empty")
-                elif v < 0:
-                    notes.append(f"negative {self.kind} {label} {v:g}: " + _negative(
-                        self.kind, name, label, v))
+            if v == 0:
+                notes.append(f"{self.kind} {label} is 0: the {self.kind} is flat or empty")
+            elif v < 0:
+                notes.append(f"negative {self.kind} {label} {v:g}: " + _negative(
+                    self.kind, name, label, v))
         return notes
 
     def mesh(self, numbers: Sequence[float], steps: int) -> TriMesh:
@@ -150,20 +172,21 @@ def _negative(kind: str, name: str, label: str, v: float) -> str:
 SOLIDS: dict[str, SolidKind] = {}
 
 
-def solid(kind: str, params: str) -> Callable[[Geometry], Geometry]:
+def solid(kind: str, **letters: str) -> Callable[[Geometry], Geometry]:
     """Register the decorated function as the geometry of the MDL solid ``kind``.
 
-    ``params`` names the function's parameters in order, ``name:N`` for one that takes N numbers
-    as a tuple, ``name`` for one number: ``@solid("sphere", "center:3 radius")``. A last
-    parameter ``steps`` (the tessellation) is passed when the function has one.
+    ``letters`` names the function's parameters in order, each with the letters of its numbers
+    as a usage line writes them: ``@solid("sphere", center="x y z", radius="r")`` (a parameter
+    with one letter takes a number, one with more a tuple). A last parameter ``steps`` (the
+    tessellation) is passed when the function has one.
     """
-    pairs = tuple((name, int(n or 1)) for name, _, n in (p.partition(":") for p in params.split()))
+    pairs = tuple(letters.items())
 
     def register(function: Geometry) -> Geometry:
         names = list(inspect.signature(function).parameters)
         takes_steps = names[-1:] == ["steps"]
-        if names[:len(names) - takes_steps] != [name for name, _ in pairs] or kind in SOLIDS:
-            raise TypeError(f"@solid({kind!r}, {params!r}) does not fit {function.__name__}")
+        if names[:len(names) - takes_steps] != list(letters) or kind in SOLIDS:
+            raise TypeError(f"@solid({kind!r}, {letters!r}) does not fit {function.__name__}")
         SOLIDS[kind] = SolidKind(kind, function, pairs, takes_steps)
         return function
 
@@ -240,7 +263,7 @@ def _unit_sphere(steps: int) -> tuple[np.ndarray, np.ndarray]:
     return vertices, faces
 
 
-@solid("sphere", "center:3 radius")
+@solid("sphere", center="x y z", radius="r")
 def sphere(center: Sequence[float], radius: float, steps: int = DEFAULT_STEPS) -> TriMesh:
     """Sphere of ``radius`` about ``center``; poles at x ± radius; steps(2 steps − 2) triangles."""
     vertices, faces = _unit_sphere(_check_steps(steps))
@@ -268,7 +291,7 @@ def _torus_tables(steps: int) -> tuple[np.ndarray, np.ndarray]:
     return table, faces
 
 
-@solid("torus", "center:3 tube ring")
+@solid("torus", center="x y z", tube="r0", ring="r1")
 def torus(center: Sequence[float], tube: float, ring: float, steps: int = DEFAULT_STEPS) -> TriMesh:
     """Torus about ``center`` with tube radius ``tube`` (R0) and ring radius ``ring`` (R1).
 
@@ -311,7 +334,7 @@ def _unit_box() -> tuple[np.ndarray, np.ndarray]:
     return vertices, faces
 
 
-@solid("box", "corner:3 size:3")
+@solid("box", corner="x y z", size="w h d")
 def box(corner: Sequence[float], size: Sequence[float]) -> TriMesh:
     """Box with left-top-front ``corner`` (x, y, z), ``size`` (w, h, d): +x by w, −y by h, −z by d.
 
@@ -335,7 +358,7 @@ def _unit_pyramid() -> tuple[np.ndarray, np.ndarray]:
     return vertices, faces
 
 
-@solid("pyramid", "base:3 side height")
+@solid("pyramid", base="x y z", side="s", height="h")
 def pyramid(base: Sequence[float], side: float, height: float) -> TriMesh:
     """Square pyramid: base of ``side`` centred at ``base`` in the x–z plane, apex +y by ``height``.
 
@@ -378,7 +401,7 @@ def _unit_cylinder(steps: int) -> tuple[np.ndarray, np.ndarray]:
     return vertices, faces
 
 
-@solid("cylinder", "base:3 radius height")
+@solid("cylinder", base="x y z", radius="r", height="h")
 def cylinder(base: Sequence[float], radius: float, height: float,
              steps: int = DEFAULT_STEPS) -> TriMesh:
     """Cylinder with base centre ``base``, axis +y by ``height``; 4 · steps triangles.
@@ -402,7 +425,7 @@ def _unit_cone(steps: int) -> tuple[np.ndarray, np.ndarray]:
     return vertices, faces
 
 
-@solid("cone", "base:3 radius height")
+@solid("cone", base="x y z", radius="r", height="h")
 def cone(base: Sequence[float], radius: float, height: float,
          steps: int = DEFAULT_STEPS) -> TriMesh:
     """Cone with base centre ``base``, apex +y by ``height``; 2 · steps triangles.

@@ -16,7 +16,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
+from typing import Literal, get_args
 
 import numpy as np
 
@@ -27,7 +27,7 @@ from moviola.record import Record
 Vec3 = tuple[float, float, float]
 Axis = Literal["x", "y", "z"]
 ShadingMode = Literal["wireframe", "flat", "gouraud", "phong", "raytrace"]
-SHADING_MODES: tuple[ShadingMode, ...] = ("wireframe", "flat", "gouraud", "phong", "raytrace")
+SHADING_MODES: tuple[ShadingMode, ...] = get_args(ShadingMode)  # said once: the Literal
 DEFAULT_SHINE = 4.0  # the course's specular exponent
 DEFAULT_IOR = 1.5  # glass
 
@@ -310,8 +310,8 @@ Op = (
 )
 
 SOLIDS = (Solid, Mesh)
-CURVES = (Line, Circle, Hermite, Bezier, QBezier)
-DRAWING = (*SOLIDS, Texture, *CURVES)  # the ops that draw (build-up steps, picks)
+# the ops that draw (build-up steps, picks)
+DRAWING = (*SOLIDS, Texture, Line, Circle, Hermite, Bezier, QBezier)
 
 
 @dataclass(frozen=True, eq=False, slots=True)
