@@ -85,8 +85,8 @@ def test_tokens_of_a_script_that_is_not_utf8_is_an_error(tmp_path: Path) -> None
     script.write_bytes(b"push\n// caf\xe9\npop\n")
     out = run("tokens", script)
     assert out.returncode == cli.EXIT_DATAERR and out.stdout == ""
-    assert f"{script}:2:7: error: the file is not UTF-8 text" in out.stderr
-    assert "    2 | // caf\\xe9\n" in out.stderr
+    assert f"{cli.echoed(script)}:2:7: error: the file is not UTF-8 text" in out.stderr
+    assert "    2 | // caf\\xe9\n      |       ^~~~\n" in out.stderr  # under the first bad byte
 
 
 def test_the_process_exits_only_after_all_its_output(

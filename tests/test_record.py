@@ -13,6 +13,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from moviola import record
 from moviola.compiler import nodes
 from moviola.program import ops
 from moviola.record import Record
@@ -76,8 +77,9 @@ def _plain_signature(function: Any) -> list[tuple[str, Any, Any]]:
 def test_the_faster_init_takes_what_the_dataclass_one_takes(cls: type) -> None:
     """On a class's first instance its ``__init__`` becomes one setting the slots directly
     (``record._slot_init``): the same parameters, in order, with the same defaults; the same
-    fields however it is called. Only a class with a default factory keeps the generated one
-    (which the faster one keeps as ``__wrapped__``)."""
+    fields however it is called. Only a class with a default factory, or with more fields than
+    there are templates, keeps the generated one (which the faster one keeps as
+    ``__wrapped__``)."""
     fields = dataclasses.fields(cls)
     values = [object() for _ in fields]
     by_position = cls(*values)
@@ -89,7 +91,7 @@ def test_the_faster_init_takes_what_the_dataclass_one_takes(cls: type) -> None:
     code = generated.__code__
     assert "__dataclass_builtins_object__" in code.co_names + code.co_freevars
     factory = any(f.default_factory is not dataclasses.MISSING for f in fields)
-    assert (init is generated) == factory
+    assert (init is generated) == (factory or len(fields) > len(record._TEMPLATES))
     assert _plain_signature(init) == _plain_signature(generated)
     required = [f for f in fields if f.default is dataclasses.MISSING
                 and f.default_factory is dataclasses.MISSING]

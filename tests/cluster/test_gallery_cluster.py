@@ -17,7 +17,7 @@ def test_a_gallery_on_a_cluster(tmp_path: Path, client: Any) -> None:
     folder = tmp_path / "class"
     folder.mkdir()
     (folder / "ball.mdl").write_text("sphere 250 250 0 100\n")
-    (folder / "typo.mdl").write_text("sphere 250 250 0\n")
+    (folder / "typo.mdl").write_text("pop\nsphere 250 250 0 100\n")
     (folder / "slow.mdl").write_text(SLOW)
     budget = Budget(seconds=2.0, steps=100)
     there = gallery.make([folder], tmp_path / "there", budget, cluster=client)

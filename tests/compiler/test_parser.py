@@ -94,7 +94,8 @@ def test_course_scripts_agree(path: Path) -> None:
     "push /*\nmove 1 2 3\n*/\npop", "/* a robot\n  by me */\npush\n/* x */ pop /*/ y */ box 1 2 3"
     " 4 5 6", "save a//b.png # c", "mesh :a/*b.obj", "sphere 0 0 0 5 .5", "rotate .5 30",
     "move 1 2 3\nrotate x 30 k\nsphere shiny 0 0 0 5 cs", "vary k 0 9 0 1 sine in\nframes 10",
-    "frames 10 vary k 0 9 0 1\nheart\nbox 0 0 0 1 1 1", "texture 1 k .5\npush", "quit now",
+    "frames 10 vary k 0 9 0 1\nheart\nbox 0 0 0 1 1 1",
+    "texture a.png 0 0 0 1 0 0 1 1 0 0 1 0\npush", "quit now",
     "move 1-2 3", "box 1 2 3 4 5 6\nend\nsphre 1 2", "sphere box 1 2 3 4", "line 1 2 3 box 4 5 6",
     "finish c reflect .5 shine 20", "mesh teapot.obj cs", "tween 0 9 start end", "PUSH Pop"])
 def test_the_odd_corners_agree(text: str) -> None:

@@ -30,7 +30,7 @@ def test_frames_limit_and_its_flag(tmp_path: Path) -> None:
     path = script(tmp_path, "screen 8 8 frames 5 basename a sphere 4 4 0 2")
     out = run_cli("render", path, "-o", tmp_path, "--max-frames", "4", "--format", "frames")
     assert_clean_failure(out, cli.EXIT_DATAERR)
-    assert f"{path}:1:12: error: frames 5 is more than the limit of 4" in out.stderr
+    assert f"{path}:1:19: error: frames 5 is more than the limit of 4" in out.stderr
     assert "--max-frames" in out.stderr and not (tmp_path / "anim").exists()
     raised = run_cli("render", path, "-o", tmp_path, "--max-frames", "5", "--format", "frames")
     assert raised.returncode == 0, raised.stderr

@@ -28,7 +28,7 @@ def _class(root: Path) -> Path:
                           "sphere 100 250 0 50\n",
         "alice/models/cube.obj": CUBE,
         "alice/scenes/cube.mdl": "move 200 200 0\nmesh :cube\n",
-        "bob/bad.mdl": "sphere 250 250 0\nsphere 250 250 0 100\n",
+        "bob/bad.mdl": "sphere 250 250 a 0\nsphere 250 250 0 100\n",
         "bob/own.mdl": "tetra 1 2 3\nsphere 250 250 0 100\n",
         "bob/notes.txt": "not a script",
         ".hidden/x.mdl": "sphere 0 0 0 1\n",
@@ -62,8 +62,9 @@ def test_every_script_gets_a_card_and_a_rerun_keeps_them(tmp_path: Path) -> None
         "class/alice/anim.mdl": "ok", "class/alice/robot.mdl": "ok",
         "class/alice/scenes/cube.mdl": "ok", "class/bob/bad.mdl": "errors",
         "class/bob/own.mdl": "warnings"}
-    assert "bad.mdl:1:1: error: sphere expects 4 numbers" in cards["class/bob/bad.mdl"].messages
-    assert cards["class/bob/bad.mdl"].headline.startswith("line 1: sphere expects 4 numbers")
+    assert ("bad.mdl:1:16: error: expected a number in sphere, got name 'a'"
+            in cards["class/bob/bad.mdl"].messages)
+    assert cards["class/bob/bad.mdl"].headline.startswith("line 1: expected a number in sphere")
     assert "unknown command 'tetra'" in cards["class/bob/own.mdl"].messages
     assert (first.made, first.kept) == (5, 0)
     robot, anim = cards["class/alice/robot.mdl"], cards["class/alice/anim.mdl"]
