@@ -127,3 +127,55 @@ def test_the_caret_is_under_the_extra_number() -> None:
     with pytest.raises(CompileError) as err:
         compile_source("box 1 2 3 4 5 6 7\n", "s.mdl")
     assert "    1 | box 1 2 3 4 5 6 7\n      |                 ^" in str(err.value)
+
+
+@pytest.mark.parametrize(("text", "plain", "dropped"), [
+    ("frames 100 basename a\nvary k 0 99 0 1 5\nmove 1 1 1 k", "frames 100 basename a\n"
+     "vary k 0 99 0 1\nmove 1 1 1 k", "vary expects 4 numbers (f0 f1 v0 v1), got 5"),
+    ("sphere 0 0 0 50 0.04", "sphere 0 0 0 50", "sphere expects 4 numbers (x y z r), got 5"),
+    ("torus 0 0 0 10 40 0.05", "torus 0 0 0 10 40", "torus expects 5 numbers"),
+    ("set k 1 150 201\nmove 1 1 1 k", "set k 1\nmove 1 1 1 k", "set expects 1 number"),
+    ("push 0 60\npop", "push\npop", "push takes no numbers, got 2"),
+    ("sphere 0 0 0 50 0.04 cs", "sphere 0 0 0 50 cs", "sphere expects 4 numbers"),
+    ("light 255 255 255 1 1 1 0 0 0", "light 255 255 255 1 1 1", "light expects 6 numbers"),
+    ("frames 9 basename a\nvary k 0 8 0 1 linear 5\nmove 1 1 1 k",
+     "frames 9 basename a\nvary k 0 8 0 1 linear\nmove 1 1 1 k", "vary expects 4 numbers"),
+])
+def test_numbers_beyond_the_longest_form_are_dropped_with_skip_unknown(
+        text: str, plain: str, dropped: str) -> None:
+    (error,) = [d for d in diagnostics(text) if d.is_error]
+    assert error.message.startswith(dropped)
+    program = compile_source(text, "s.mdl", skip_unknown=True)
+    assert program.ops == compile_source(plain, skip_unknown=True).ops
+    (warning,) = [w for w in program.warnings if "dropped" in w.message]
+    assert warning.message.startswith(dropped) and "dropped" in warning.message
+    assert warning.span == error.span  # under the first number too many
+
+
+def test_a_command_short_of_numbers_is_skipped_with_skip_unknown() -> None:
+    text = "camera 0 0 0\nsphere 250 250 0 50\n"
+    (error,) = diagnostics(text)
+    assert error.is_error and error.message.startswith("camera expects 6 numbers")
+    program = compile_source(text, skip_unknown=True)
+    assert program.camera is None and program.ops == compile_source("sphere 250 250 0 50").ops
+    (warning,) = program.warnings
+    assert warning.message == ("camera expects 6 numbers (ex ey ez ax ay az), got 3; the camera "
+                               "is skipped")
+    assert warning.span is not None and (warning.span.line, warning.span.col) == (1, 1)
+
+
+@pytest.mark.parametrize("skip_unknown", [False, True])
+def test_an_easing_before_the_numbers_is_read_as_the_last_argument(skip_unknown: bool) -> None:
+    program = compile_source("frames 40 basename a\nvary k linear 0 39 0 1\nmove 1 1 1 k",
+                             skip_unknown=skip_unknown)
+    same = compile_source("frames 40 basename a\nvary k 0 39 0 1 linear\nmove 1 1 1 k")
+    assert program.knobs.values.tolist() == same.knobs.values.tolist()
+    (warning,) = program.warnings
+    assert warning.message == ("the easing 'linear' comes before vary's numbers; it is read as "
+                               "the last argument")
+    assert warning.span is not None and (warning.span.line, warning.span.col) == (2, 8)
+
+
+def test_an_unknown_word_before_vary_s_numbers_is_still_an_error() -> None:
+    (error,) = diagnostics("frames 40 basename a\nvary k wobble 0 39 0 1\nmove 1 1 1 k")
+    assert error.is_error and error.message == "unexpected name 'wobble' in vary"
