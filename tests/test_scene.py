@@ -243,7 +243,7 @@ def test_light_directions_are_made_unit_as_mdl_makes_them() -> None:
 
 def test_the_solids_are_the_registry_s() -> None:
     """How many numbers a solid takes is said once, by its geometry (``@solid``): ``solid``
-    draws any registered one, and the named methods take as many numbers."""
+    draws any registered one, and a named method, where there is one, takes as many numbers."""
     import inspect
 
     from moviola.geometry.solids import SOLIDS
@@ -253,10 +253,11 @@ def test_the_solids_are_the_registry_s() -> None:
         scene.solid(kind, *[1.0] * found.count)
         (op,) = scene.program().ops
         assert isinstance(op, ops.Solid) and (op.kind, len(op.numbers)) == (kind, found.count)
-        named = [p for p in inspect.signature(getattr(Scene, kind)).parameters.values()
-                 if p.kind is p.POSITIONAL_OR_KEYWORD][1:]
-        assert len(named) == found.count, kind
+        if hasattr(Scene, kind):
+            named = [p for p in inspect.signature(getattr(Scene, kind)).parameters.values()
+                     if p.kind is p.POSITIONAL_OR_KEYWORD][1:]
+            assert len(named) == found.count, kind
     with pytest.raises(TypeError, match="sphere takes 4 numbers"):
         Scene().solid("sphere", 1, 2, 3)
     with pytest.raises(ValueError, match="unknown solid"):
-        Scene().solid("plane", 1, 2, 3, 4, 5)
+        Scene().solid("tetra", 1, 2, 3, 4, 5)

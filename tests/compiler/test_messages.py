@@ -19,7 +19,7 @@ from moviola.diagnostics import closest
     ("boxx", COMMANDS, "box"), ("generate_rayfile", COMMANDS, "generate_rayfiles"),
     ("bounce_ot", SUGGESTIONS, "bounce_out"), ("Shiny", ["shiny"], "shiny"),
     ("tetra", COMMANDS, None), ("heart", COMMANDS, None), ("smoth", SUGGESTIONS, None),
-    ("plane", COMMANDS, None), ("x", ["y", "z"], "y")])
+    ("wobble", COMMANDS, None), ("x", ["y", "z"], "y")])
 def test_a_suggestion_only_for_a_close_word(word: str, candidates: list[str],
                                             meant: str | None) -> None:
     assert closest(word, candidates) == meant
