@@ -2,7 +2,7 @@
 still as a whole process against another checkout.
 
     python benchmarks/compiler.py                        # a million lines, this checkout
-    python benchmarks/compiler.py --other CHECKOUT       # and the comparisons with CHECKOUT
+    python benchmarks/compiler.py --other CHECKOUT [--other CHECKOUT2]   # and comparisons
 
 Input: ``costs.py``'s mixed lines (transforms, solids, curves, comments, knobs); the still
 ``benchmarks/scenes/perf_still.mdl``; optionally another checkout of Moviola (its kernels built
@@ -13,8 +13,9 @@ CPU seconds are the process's own (``time.process_time``), after one small compi
 the parser. A warm still is ``moviola render`` as its console script runs it, from a copy of
 the package as a wheel installs it (bytecode, kernels), after an untimed first run that fills
 its caches; this checkout and the other alternate, run after run, each into a new folder.
-Output: tables on stdout: CPU seconds and microseconds a line; the parse alone (the front end,
-and the other checkout's Lark alone and its own parser); the still's medians and their ratio.
+Output: tables on stdout: CPU seconds and microseconds a line of each checkout; the parse alone
+(the front end, and a checkout's Lark alone and its own parser where it has Lark); the still's
+median and best of each, and the median of this checkout's time over its in each round.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -44,12 +46,12 @@ def child(kind: str, lines: int) -> dict[str, float]:
 
     compile_source(script(20))  # the parser loaded, as in a real run
     text = script(lines)
-    if kind == "compile":
-        run = lambda: compile_source(text)  # noqa: E731
-    elif kind == "lark":  # the other checkout's Lark parser on the whole text
-        run = lambda: parser._lark_from(text, "b.mdl", [], 0, False)  # type: ignore[attr-defined]  # noqa: E731
-    else:
-        run = lambda: parser.parse_all(text, "b.mdl")  # noqa: E731
+    runs: dict[str, Callable[[], object]] = {
+        "compile": lambda: compile_source(text),
+        # another checkout's Lark parser on the whole text
+        "lark": lambda: parser._lark_from(text, "b.mdl", [], 0, False),  # type: ignore[attr-defined]
+        "parse": lambda: parser.parse_all(text, "b.mdl")}
+    run = runs[kind]
     cpu, wall = time.process_time(), time.perf_counter()
     run()
     return {"lines": text.count("\n") + 1, "cpu": time.process_time() - cpu,
@@ -108,34 +110,40 @@ def main() -> None:
     args.add_argument("--lines", type=int, default=1_000_000)
     args.add_argument("--parse-lines", type=int, default=100_000,
                       help="lines for the parse-alone rows (default 100,000)")
-    args.add_argument("--other", type=Path, help="another checkout, with Lark")
+    args.add_argument("--other", type=Path, action="append", default=[],
+                      help="another checkout (may be given more than once)")
     args.add_argument("--runs", type=int, default=11, help="paired still runs (default 11)")
     args.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
     opts = args.parse_args()
     if opts.child:
         print(json.dumps(child(opts.child[0], int(opts.child[1]))))
         return
-    here = HERE.parent
-    done = measure(here, "compile", opts.lines)
-    print(f"compile_source, {done['lines']:,.0f} mixed lines: {done['cpu']:.2f} s CPU "
-          f"({done['cpu'] / done['lines'] * 1e6:.2f} us a line), {done['wall']:.2f} s wall")
-    if opts.other is None:
+    roots = [HERE.parent, *opts.other]
+    names = ["this checkout", *(str(o) for o in opts.other)]
+    print(f"compile_source, {opts.lines:,} mixed lines   CPU s   us/line   wall s")
+    for name, root in zip(names, roots, strict=True):
+        done = measure(root, "compile", opts.lines)
+        print(f"{name:<38}{done['cpu']:6.2f}{done['cpu'] / done['lines'] * 1e6:9.2f}"
+              f"{done['wall']:9.2f}")
+    if not opts.other:
         return
-    rows = [("this front end (scanner + parser)", measure(here, "parse", opts.parse_lines)),
-            ("other checkout, Lark alone", measure(opts.other, "lark", opts.parse_lines)),
-            ("other checkout, its parser", measure(opts.other, "parse", opts.parse_lines))]
+    rows = [(f"{names[0]}: scanner + parser", measure(roots[0], "parse", opts.parse_lines))]
+    for name, root in zip(names[1:], roots[1:], strict=True):
+        if (root / "src" / "moviola" / "compiler" / "larkpath.py").exists():
+            rows += [(f"{name}: Lark alone", measure(root, "lark", opts.parse_lines)),
+                     (f"{name}: its parser", measure(root, "parse", opts.parse_lines))]
     base = rows[0][1]["cpu"]
-    print(f"\nparse alone, {opts.parse_lines:,} lines   CPU s   us/line   x this")
+    print(f"\nparse alone, {opts.parse_lines:,} lines          CPU s   us/line   x this")
     for label, row in rows:
-        print(f"{label:<36}{row['cpu']:6.2f}{row['cpu'] / row['lines'] * 1e6:9.2f}"
+        print(f"{label:<38}{row['cpu']:6.2f}{row['cpu'] / row['lines'] * 1e6:9.2f}"
               f"{row['cpu'] / base:9.1f}")
-    ours, theirs = stills([here, opts.other], opts.runs)
-    print(f"\nwarm still, whole process, {opts.runs} paired runs   median s   best s")
-    for label, times in (("this checkout", ours), ("other checkout", theirs)):
-        print(f"{label:<44}{statistics.median(times):9.3f}{min(times):9.3f}")
-    ratios = [a / b for a, b in zip(ours, theirs, strict=True)]
-    print(f"this / other: median of the paired ratios {statistics.median(ratios):.3f}, "
-          f"ratio of the medians {statistics.median(ours) / statistics.median(theirs):.3f}")
+    times = stills(roots, opts.runs)
+    print(f"\nwarm still, whole process, {opts.runs} rounds   median s   best s   "
+          "median of this/it")
+    for name, runs in zip(names, times, strict=True):
+        ratios = [a / b for a, b in zip(times[0], runs, strict=True)]
+        print(f"{name:<40}{statistics.median(runs):9.3f}{min(runs):9.3f}"
+              f"{statistics.median(ratios):12.3f}")
 
 
 if __name__ == "__main__":
