@@ -1,7 +1,7 @@
 """The MDL syntax tree: one frozen dataclass per command.
 
-Input: built by ``builder.py`` from Lark's parse tree, field by field as the command table's
-``syntax`` names them (``commands.py``).
+Input: made by ``parser.py``, field by field as the command table's ``syntax`` names them
+(``commands.py``).
 Knows: what each command wrote, as written — numbers are floats, names carry their own spans,
 optional parts are None. Nothing is resolved or defaulted here (that is ``analyzer.py``'s job).
 Output: ``Script`` — the commands in source order.
@@ -220,6 +220,7 @@ class Frames(Record):
 
     count: float
     span: Span
+    count_span: Span | None = None  # where the count was written
 
 
 @dataclass(frozen=True, slots=True, eq=False, repr=False)
@@ -243,6 +244,8 @@ class Vary(Record):
     easing: str  # lower-cased as written, any name (the analyzer resolves it); "linear" if none
     span: Span
     easing_span: Span | None = None  # where the easing was written (None when it was not)
+    start_frame_span: Span | None = None
+    end_frame_span: Span | None = None
 
 
 @dataclass(frozen=True, slots=True, eq=False, repr=False)
@@ -282,6 +285,8 @@ class Tween(Record):
     easing: str  # as on Vary: any name, "linear" if none (course scripts ease tweens too)
     span: Span
     easing_span: Span | None = None
+    start_frame_span: Span | None = None
+    end_frame_span: Span | None = None
 
 
 # --- output, view and the rest ---------------------------------------------------------------
@@ -309,6 +314,8 @@ class Screen(Record):
     width: float
     height: float
     span: Span
+    width_span: Span | None = None
+    height_span: Span | None = None
 
 
 @dataclass(frozen=True, slots=True, eq=False, repr=False)
@@ -326,6 +333,7 @@ class Focal(Record):
 
     length: float
     span: Span
+    length_span: Span | None = None
 
 
 @dataclass(frozen=True, slots=True, eq=False, repr=False)
@@ -341,7 +349,6 @@ class NoEffect(Record):
 
     command: str
     span: Span
-    args: tuple[str | float, ...] = ()
 
 
 
@@ -378,9 +385,6 @@ Command = (
     | Save | Display | Screen | Camera | Focal | Rayfiles | NoEffect
     | Ident | Apply | Clear
 )
-
-DRAWING = (Shape, Line, Mesh, Texture,
-           Circle, Hermite, Bezier, QBezier)
 
 
 @dataclass(frozen=True, slots=True, eq=False, repr=False)

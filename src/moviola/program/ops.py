@@ -5,7 +5,7 @@ Knows: every operation the engine performs, with every default already filled in
 Output: ``Program`` — the ops in script order plus the scene-wide settings (canvas size, lights,
 ambient light, camera, frame count, knob table).
 
-Nothing here knows about source text or Lark; nothing here draws. Coordinates are world units
+Nothing here knows about source text; nothing here draws. Coordinates are world units
 (1 unit = 1 pixel in the default view). Colours are 0–255 floats. A ``knob`` field names the knob
 that scales an op's numbers each frame (None: not animated).
 """
@@ -16,7 +16,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
+from typing import Literal, get_args
 
 import numpy as np
 
@@ -27,7 +27,7 @@ from moviola.record import Record
 Vec3 = tuple[float, float, float]
 Axis = Literal["x", "y", "z"]
 ShadingMode = Literal["wireframe", "flat", "gouraud", "phong", "raytrace"]
-SHADING_MODES: tuple[ShadingMode, ...] = ("wireframe", "flat", "gouraud", "phong", "raytrace")
+SHADING_MODES: tuple[ShadingMode, ...] = get_args(ShadingMode)  # said once: the Literal
 DEFAULT_SHINE = 4.0  # the course's specular exponent
 DEFAULT_IOR = 1.5  # glass
 
@@ -310,8 +310,8 @@ Op = (
 )
 
 SOLIDS = (Solid, Mesh)
-CURVES = (Line, Circle, Hermite, Bezier, QBezier)
-DRAWING = (*SOLIDS, Texture, *CURVES)  # the ops that draw (build-up steps, picks)
+# the ops that draw (build-up steps, picks)
+DRAWING = (*SOLIDS, Texture, Line, Circle, Hermite, Bezier, QBezier)
 
 
 @dataclass(frozen=True, eq=False, slots=True)
