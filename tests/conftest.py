@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Iterator
+from typing import Any
+
+import pytest
 
 # No test opens a window: viewer tests set a screen of their own with a stand-in xdg-open.
 for _screen in ("DISPLAY", "WAYLAND_DISPLAY"):
@@ -21,3 +25,17 @@ settings.register_profile(
 )
 settings.register_profile("dev", max_examples=100, deadline=None)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "dev"))
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[Any]:
+    """Headless Chromium for a module's page tests (Playwright imported only by them)."""
+    from playwright.sync_api import sync_playwright
+
+    import chromium
+
+    with sync_playwright() as p:
+        launched = p.chromium.launch(executable_path=chromium.PATH, args=chromium.ARGS,
+                                     headless=True)
+        yield launched
+        launched.close()

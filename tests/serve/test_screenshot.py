@@ -14,11 +14,11 @@ import httpx
 import numpy as np
 from PIL import Image
 
+import chromium
 from serve.server import Server
 
-CHROMIUM = "/usr/bin/chromium"
 # The command docs/serve.md gives, with a throwaway profile and no calls to the network.
-COMMAND = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--window-size=1100,700",
+COMMAND = [chromium.PATH, "--headless", "--no-sandbox", "--disable-gpu", "--window-size=1100,700",
            "--no-first-run", "--disable-background-networking", "--disable-component-update",
            "--disable-sync"]
 SCRIPT = ("screen 120 90\nconstants red 0.3 0.9 0.5 0.05 0.1 0.3 0.05 0.1 0.3\nshading flat\n"

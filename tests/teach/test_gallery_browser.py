@@ -18,15 +18,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 from PIL import Image
-from playwright.sync_api import Browser, sync_playwright
+from playwright.sync_api import Browser
 
 from moviola.teach import gallery
 from moviola.teach.cards import Budget
 
 ROOT = Path(__file__).resolve().parents[2]
-CHROMIUM = "/usr/bin/chromium"
-ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-        "--disable-background-networking", "--disable-component-update", "--disable-sync"]
 STUDENTS, EACH = 30, 10
 BUDGET = Budget(seconds=60, steps=20)
 
@@ -61,14 +58,6 @@ def site(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Path, Path,
     summary = gallery.make([folder], root / "site", BUDGET, workers=2,
                            playground="http://localhost:8000/")
     yield folder, root / "site", summary
-
-
-@pytest.fixture(scope="module")
-def browser() -> Iterator[Browser]:
-    with sync_playwright() as p:
-        launched = p.chromium.launch(executable_path=CHROMIUM, args=ARGS, headless=True)
-        yield launched
-        launched.close()
 
 
 def test_every_script_has_a_card(site: tuple[Path, Path, gallery.Summary]) -> None:
