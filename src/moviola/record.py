@@ -10,7 +10,7 @@ Why: ``dataclass`` writes and compiles those three methods for every class (a st
 about sixty), and a frozen dataclass's ``__init__`` sets every field by ``object.__setattr__``,
 field after field; the one here calls each slot's descriptor directly, with the same signature
 (the fields in order, their defaults). What that buys (a still's whole process, a million
-lines' compile) is measured in benchmarks/README.md ("Speed devices of the compiler").
+lines' compile) is measured in benchmarks/README.md ("The compiler").
 """
 
 from __future__ import annotations
