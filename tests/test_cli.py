@@ -246,6 +246,20 @@ def test_a_frame_range_on_a_still_is_a_command_line_error(tmp_path: Path) -> Non
         assert not out.exists()
 
 
+def test_a_frame_range_past_the_last_frame_says_which_frames_are_rendered(tmp_path: Path
+                                                                        ) -> None:
+    script = tmp_path / "short.mdl"
+    script.write_text("screen 100 100\nframes 4\nbasename s\nvary k 0 3 0 1\n"
+                      "move 1 0 0 k\nsphere 50 50 0 20\n")
+    done = run("render", script, "-o", tmp_path / "out", "--frames", "2:9", "--format", "frames")
+    assert done.returncode == 0, done.stderr
+    assert ("warning: the animation has 4 frames (0 to 3): frames 2 to 9 asked for, so 2 to 3 "
+            "are rendered") in done.stderr
+    assert sorted(p.name for p in (tmp_path / "out" / "anim").iterdir()) == ["s002.png", "s003.png"]
+    within = run("render", script, "-o", tmp_path / "in", "--frames", "0:3", "--format", "frames")
+    assert "warning" not in within.stderr, within.stderr
+
+
 @pytest.mark.parametrize(("extra", "missing", "argv"), [
     ("mp4", "imageio_ffmpeg", ["render", "{anim}", "-o", "{out}", "--format", "mp4"]),
     ("cluster", "distributed", ["render", "{anim}", "-o", "{out}", "--cluster", "local:1"]),

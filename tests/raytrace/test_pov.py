@@ -169,7 +169,7 @@ def test_the_cli_writes_a_scene_per_frame_with_format_pov(tmp_path: Path) -> Non
         anim / "spin.pov").read_text()
     ini = (anim / "spin.ini").read_text()
     for line in ("Initial_Frame=0", "Final_Frame=2", "Width=30", "Height=30",
-                 "File_Gamma=sRGB", 'Input_File_Name="spin.pov"'):
+                 "File_Gamma=sRGB", "Display=Off", 'Input_File_Name="spin.pov"'):
         assert line in ini.splitlines()
     for line in ("wrote 3 POV-Ray scenes: ", "/anim/spin000.pov … spin002.pov",
                  "/anim/spin.pov\n", "/anim/spin.ini\n"):  # every file is listed

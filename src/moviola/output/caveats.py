@@ -27,7 +27,7 @@ def notes(program: ops.Program, settings: RenderSettings, chosen: Collection[str
     if program.frames <= 1:
         found = _still(settings, chosen)
     else:
-        found = _timing(settings) + _sizes(program, settings)
+        found = _timing(settings) + _sizes(program, settings) + _past_the_end(program, settings)
     found += _opaque(program, settings)
     if settings.view is not None and settings.aa > 1:
         found.append(f"--view {settings.view} is drawn at one sample a pixel: --aa "
@@ -44,6 +44,18 @@ def _still(settings: RenderSettings, chosen: Collection[str]) -> list[str]:
     if "fps" in chosen:
         found.append("--fps has no effect on a still")
     return found
+
+
+def _past_the_end(program: ops.Program, settings: RenderSettings) -> list[str]:
+    """A frame range that runs past the animation's last frame (one that starts past it is
+    an error: ``preflight``)."""
+    if settings.frame_range is None or not settings.frames_of(program):
+        return []
+    start, stop = settings.frame_range
+    if stop <= program.frames:
+        return []
+    return [f"the animation has {program.frames} frames (0 to {program.frames - 1}): frames "
+            f"{start} to {stop - 1} asked for, so {start} to {program.frames - 1} are rendered"]
 
 
 def _opaque(program: ops.Program, settings: RenderSettings) -> list[str]:

@@ -234,7 +234,7 @@ def _ini(scene: str, picture: str, program: ops.Program, settings: RenderSetting
         f"; Made by Moviola: 'povray {Path(scene).stem}.ini' in this folder renders {scene} "
         f"as Moviola draws it, to {picture}",
         f'Input_File_Name="{scene}"', f'Output_File_Name="{picture}"', "Output_File_Type=N",
-        "Output_Alpha=Off", f"Width={width}", f"Height={height}", *antialias,
+        "Output_Alpha=Off", "Display=Off", f"Width={width}", f"Height={height}", *antialias,
         "File_Gamma=sRGB", *more, ""])
 
 
