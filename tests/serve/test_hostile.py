@@ -89,6 +89,19 @@ def test_other_sites_and_odd_hosts_are_refused_on_every_route(
         assert r.status_code == 403, (method, path, r.text)
 
 
+@pytest.mark.parametrize("hosts", [
+    ["127.0.0.1:{port}", "evil.example:{port}"],  # the guard must not read only the first
+    ["evil.example@127.0.0.1:{port}"], ["127.0.0.1/evil.example:{port}"]])
+def test_a_host_that_no_browser_sends_is_refused(server: Server, hosts: list[str],
+                                                 quiet_log: None) -> None:
+    lines = "".join(f"Host: {h.format(port=server.port)}\n" for h in hosts)
+    answer = raw_request(server, f"GET /ws HTTP/1.1\n{lines}Connection: Upgrade\n"
+                         "Upgrade: websocket\nSec-WebSocket-Version: 13\n"
+                         "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\n\n")
+    assert answer.startswith(b"HTTP/1.1 4"), answer[:200]
+    assert b"101" not in answer.split(b"\r\n", 1)[0]
+
+
 def test_health_says_nothing_about_the_pages(server: Server) -> None:
     with open_page(server.ws), open_page(server.ws):
         assert httpx.get(server.url + "/api/health").json() == {"ok": True}

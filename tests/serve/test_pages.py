@@ -209,7 +209,12 @@ def test_turns_keep_their_rules(steps: list[tuple[str, object]], processes: int)
     ("127.0.0.1:8000", "http://evil.example", "another site"),
     ("127.0.0.1:8000", "http://127.0.0.1:9999", "another site"),
     ("127.0.0.1:8000", "null", "another site"), ("", None, "does not answer"),
-    ("127.0.0.1:port", None, "does not answer"), ("127.0.0.1.nip.io", None, "does not answer")])
+    ("127.0.0.1:port", None, "does not answer"), ("127.0.0.1.nip.io", None, "does not answer"),
+    # What urlsplit would read as 127.0.0.1, and no browser sends: a user part, a path.
+    ("evil.example@127.0.0.1:8000", None, "does not answer"),
+    ("127.0.0.1/evil.example:8000", None, "does not answer"),
+    ("127.0.0.1:8000#@evil.example", None, "does not answer"),
+    ("127.0.0.1:99999", None, "does not answer")])
 def test_the_hosts_served(host: str, origin: str | None, refused: str | None) -> None:
     hosts = AllowedHosts.of(["class.example"])
     headers = Headers({"host": host, **({"origin": origin} if origin else {})})

@@ -5,9 +5,11 @@ Knows: that any web page a student visits can rebind its own name to 127.0.0.1 a
 playground on loopback as if it were its own site (its requests then carry ``Host:
 its.name``), so the server answers only the names it serves: loopback names (``localhost``,
 ``*.localhost``) and addresses (127.0.0.0/8, ::1), the address it listens on, and the names
-given with ``--allowed-host``; that a browser's ``Origin``, when sent, must be this very site
-(one of those names, with the ``Host``'s name and port), so no other site's page may open a
-websocket or post an upload. Jupyter's allowed-hosts check is the model.
+given with ``--allowed-host``; that a ``Host`` is one name and port, nothing more (no user
+part, no path, not given twice), as a browser sends it; that a browser's ``Origin``, when
+sent, must be this very site (one of those names, with the ``Host``'s name and port), so no
+other site's page may open a websocket or post an upload. Jupyter's allowed-hosts check is
+the model.
 Output: ``AllowedHosts``; ``HostGuard``, an ASGI middleware refusing any other request with a
 403 that says why, before any route runs (for a websocket, before it opens).
 """
@@ -15,6 +17,7 @@ Output: ``AllowedHosts``; ``HostGuard``, an ASGI middleware refusing any other r
 from __future__ import annotations
 
 import ipaddress
+import re
 from collections.abc import Iterable
 from dataclasses import dataclass
 from urllib.parse import urlsplit
@@ -24,12 +27,18 @@ from starlette.types import ASGIApp, Receive, Scope, Send
 
 from moviola.diagnostics import bounded
 
+# RFC 9110's Host: a name or an IPv4 address, or an IPv6 one in brackets, and a port; nothing
+# else (no user part, no path), which urlsplit would skip over to find a name.
+_HOST = re.compile(r"(?:\[[0-9a-fA-F:.]+\]|[A-Za-z0-9._~-]+)(?::[0-9]{1,5})?")
+
 
 def _name(netloc: str) -> str | None:
     """The host name of a ``host[:port]`` (lower case, no brackets, no final dot)."""
+    if not _HOST.fullmatch(netloc):
+        return None
     try:
         parts = urlsplit(f"//{netloc}")
-        _ = parts.port  # a port that is not a number: no valid Host
+        _ = parts.port  # a port past 65535: no valid Host
     except ValueError:
         return None
     return (parts.hostname or "").rstrip(".") or None
@@ -59,7 +68,8 @@ class AllowedHosts:
 
     def refusal(self, headers: Headers) -> str | None:
         """Why a request with these headers is refused, or None."""
-        host = headers.get("host", "")
+        hosts = headers.getlist("host")
+        host = hosts[0] if len(hosts) == 1 else ", ".join(hosts)  # several: none is valid
         name = _name(host)
         if name is None or not self.allows(name):
             return (f"this server does not answer to the host name '{bounded(host)}': "
