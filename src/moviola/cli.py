@@ -127,7 +127,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         try:
             return _main(argv, sigterm)
         except KeyboardInterrupt as stop:  # before a command's own handler is in place
-            return _stopped(stop, sigterm, None, Console(color=False, quiet=False))
+            console = Console(color=False, quiet=False)
+            argv = sys.argv[1:] if argv is None else argv
+            if next((a for a in argv if not a.startswith("-")), None) == "serve":
+                console.info("stopped serving")  # what serve says however it stops
+                return _stopped(stop, sigterm, "serve", console)
+            return _stopped(stop, sigterm, None, console)
 
 
 def _stopped(stop: KeyboardInterrupt, sigterm: Sigterm, command: str | None,

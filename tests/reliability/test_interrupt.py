@@ -9,6 +9,7 @@ workers ignore it), then runs it again and compares every file with an uninterru
 from __future__ import annotations
 
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -173,3 +174,28 @@ def test_ctrl_c_at_any_moment_is_one_line_and_130_never_a_traceback(tmp_path: Pa
         assert done.returncode in (130, -2), (call, done.returncode, done.stderr)
         if done.returncode == 130:
             assert done.stderr.strip().endswith("error: interrupted"), (call, done.stderr)
+
+
+def _ignore_sigint() -> None:
+    """What a shell does for a job a script starts with ``&``."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def test_kill_int_at_any_moment_of_serves_start_stops_it(tmp_path: Path) -> None:
+    # Started by a script with ``&`` (SIGINT ignored), a server heeds SIGINT from the first
+    # moment its command runs (after signal.signal's own few calls), while its modules load
+    # and its render processes start (ready at about 140,000 calls when this was written).
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = str(probe.getsockname()[1])
+    for call in sorted({*np.geomspace(5, 100_000, 10).astype(int)}):
+        try:
+            done = subprocess.run(
+                [sys.executable, "-c", _AT_CALL, str(call), "serve", "--port", port],
+                capture_output=True, text=True, env={**cli_env(), "TMPDIR": str(tmp_path)},
+                timeout=60, preexec_fn=_ignore_sigint)
+        except subprocess.TimeoutExpired:
+            pytest.fail(f"SIGINT at call {call} was ignored: the server went on serving")
+        assert "Traceback" not in done.stderr, (call, done.stderr)
+        assert done.returncode == 130, (call, done.returncode, done.stderr)
+        assert done.stderr.strip().endswith("stopped serving"), (call, done.stderr)
