@@ -329,6 +329,34 @@ def test_messages_name_files_as_the_page_knows_them(server: Server, quiet_log: N
             assert "moviola-serve-" not in text
 
 
+FLAG = re.compile(r"(?:^|(?<=[\s(]))--?[a-z]")
+
+
+def test_advice_is_what_a_page_can_take_never_a_command_line_flag(
+        server: Server, quiet_log: None) -> None:
+    with open_page(server.ws) as (ws, hello):
+        mesh = b"v 0 0 0\nv 100 0 0\nv 0 100 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n"
+        for name, body in (("lib.obj", b"mtllib /etc/outside.mtl\n" + mesh),
+                           ("img.mtl", b"newmtl m\nmap_Kd ../../../outside.png\n"),
+                           ("img.obj", b"mtllib img.mtl\nusemtl m\n" + mesh)):
+            r = httpx.post(f"{server.url}/api/pages/{hello['page']}/uploads/{name}",
+                           content=body)
+            assert r.status_code == 200
+        said = []
+        for n, script in enumerate(("mesh :/etc/outside.obj\n", "mesh :lib.obj\n",
+                                    "mesh :img.obj\n", "box 0 0 0 1 1 1\nsave /tmp/x.png\n",
+                                    "frames 301\n", "screen 2000 2000\n",
+                                    "frames 300\nbasename ../../x\n")):
+            result = edit(ws, n + 1, script)
+            assert result["diagnostics"], script
+            said += [(script, d["message"], d["hint"]) for d in result["diagnostics"]]
+    for script, message, hint in said:
+        assert not FLAG.search(message) and not FLAG.search(hint or ""), (script, message, hint)
+    assert any("the server sets this limit" in (hint or "") for _, _, hint in said), said
+    assert any("read files from its uploads and the models folder" in (hint or "")
+               for _, _, hint in said), said
+
+
 def test_a_picture_drawn_for_the_page_address(server: Server) -> None:
     html = httpx.get(server.url + "/", params={"script": STILL}, timeout=TIMEOUT).text
     src = html.split('<img id="initial" src="', 1)[1].split('"', 1)[0]

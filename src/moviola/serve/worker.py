@@ -6,7 +6,8 @@ Knows: how a render is fenced in: the process's address space is capped (``RLIMI
 server kills it past the time limit); for each job the current folder is the page's own, and
 the compiler looks meshes up only there and in the models folder (``Places`` refuses anything
 that resolves elsewhere); every message names those folders as the page knows them,
-"uploads/" and "models/", never by their paths on the server; nothing is written to disk but
+"uploads/" and "models/", never by their paths on the server, and gives advice a page can
+take (no command-line flag); nothing is written to disk but
 a large result and a download, in the page's folder under the name the server chose.
 Diagnostics become plain dictionaries with 1-based line/column spans for the editor's
 underlines.
@@ -26,6 +27,7 @@ import base64
 import contextlib
 import json
 import os
+import re
 import resource
 import signal
 from dataclasses import dataclass
@@ -61,7 +63,7 @@ class Job:
 def diagnostic_json(diag: Diagnostic, names: Names = ()) -> dict[str, Any]:
     """A diagnostic as the page shows it: 1-based line and column, end column exclusive;
     folders named as the page knows them (``names``)."""
-    hint = None if diag.hint is None else as_the_page_knows(diag.hint, names)
+    hint = None if diag.hint is None else as_the_page_knows(diag.hint, names) or None
     out: dict[str, Any] = {"severity": diag.severity.value,
                            "message": as_the_page_knows(diag.message, names), "hint": hint}
     if diag.span is not None:
@@ -201,10 +203,38 @@ def folder_names(job: Job) -> Names:
 
 
 def as_the_page_knows(text: str, names: Names) -> str:
-    """``text`` with every server folder of ``names`` replaced by the page's name for it."""
+    """``text`` with every server folder of ``names`` replaced by the page's name for it, and
+    its advice in the page's terms (``for_a_page``)."""
     for folder, name in names:
         text = text.replace(f"{folder}/", f"{name}/").replace(folder, name)
-    return text
+    return for_a_page(text)
+
+
+# The command line's advice, as a page's user can take it: a page has no flags (its limits
+# are the server's), reads its uploads and the models folder, and writes only in its folder.
+_FOR_A_PAGE = tuple((re.compile(pattern), said) for pattern, said in (
+    (r"scripts read files from their own folder, the current folder and --mesh-path folders",
+     "a page's scripts read files from its uploads and the models folder"),
+    (r"output paths are relative to the output folder \(-o\) and stay inside it",
+     "a page's outputs stay inside the page"),
+    (r"\s*\(--allow-anywhere lifts this\)|(?:;\s*)?--allow-anywhere lifts this", ""),
+    (r"lower --size or --aa", "use a smaller screen"),
+    (r"\s*\(or with fewer workers[^()]*\)", ""),
+    (r"\(raise it with --[a-z-]+\)", "(the server's limit for a page)"),
+    (r"(?:,? or |^)raise (?:it|the limit) with --[a-z-]+", "; the server sets this limit"),
+))
+_FLAG = re.compile(r"(?:^|(?<=[\s(]))--?[a-z]")
+
+
+def for_a_page(text: str) -> str:
+    """``text`` with the command line's advice (its flags) put in the page's terms; advice
+    left with a flag no page can give is dropped."""
+    for pattern, said in _FOR_A_PAGE:
+        text = pattern.sub(said, text)
+    text = text.removeprefix("; ")
+    if not _FLAG.search(text):
+        return text
+    return ";".join(part for part in text.split(";") if not _FLAG.search(part)).strip()
 
 
 def _preview(program: Program, images: list[np.ndarray], warnings: list[dict[str, Any]],
