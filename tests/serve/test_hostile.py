@@ -220,6 +220,9 @@ def test_an_upload_streams_to_disk_and_a_cut_one_leaves_nothing(server: Server,
     ("a%0Ab.obj", "not a plain file name"),
     ("a%7Fb.obj", "not a plain file name"),
     ("x" * 300 + ".obj", "not a plain file name"),
+    # Its temporary file (".NAME.XXXXXXXX.part") would pass the system's 255 bytes.
+    ("x" * 237 + ".obj", "not a plain file name: more than 240 bytes"),
+    ("\u00e9" * 119 + ".obj", "not a plain file name: more than 240 bytes"),
     ("evil.sh", "uploads are mesh files, material libraries and images"),
 ])
 def test_bad_upload_names_get_400_and_their_reason(server: Server, name: str, said: str,
@@ -228,6 +231,14 @@ def test_bad_upload_names_get_400_and_their_reason(server: Server, name: str, sa
         r = httpx.post(f"{server.url}/api/pages/{hello['page']}/uploads/{name}",
                        content=b"v 0 0 0\n")
     assert r.status_code == 400 and said in r.text, r.text
+
+
+def test_the_longest_name_is_stored(server: Server, quiet_log: None) -> None:
+    with open_page(server.ws) as (_, hello):
+        name = "x" * 236 + ".obj"  # 240 bytes
+        r = httpx.post(f"{server.url}/api/pages/{hello['page']}/uploads/{name}",
+                       content=b"v 0 0 0\n")
+    assert r.status_code == 200 and r.json() == {"name": name, "bytes": 8}, r.text
 
 
 def test_a_page_uploads_so_many_files(server: Server, quiet_log: None) -> None:

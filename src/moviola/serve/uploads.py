@@ -3,9 +3,8 @@ checked, reserved, streamed to disk.
 
 Input: the upload's request (its body as it streams in), the page and the name it is for.
 Knows: that a name must be a plain file name (no folder part, no leading dot, no control
-character or NUL, at most 255 bytes) with a suffix of ``settings.UPLOAD_FORMATS``, one of at
-most ``max_uploads``
-(uploading a name again replaces it); that the bytes a body may bring are
+character or NUL, at most ``NAME_MAX`` bytes: 240) with a suffix of ``settings.UPLOAD_FORMATS``,
+one of at most ``max_uploads`` (uploading a name again replaces it); that the bytes a body may bring are
 reserved against the page's quota before the first one is read (its Content-Length, or all
 the room left), so uploads at once cannot together pass the quota; that the body goes to a
 temporary file inside the page's folder chunk by chunk (never whole in memory) and replaces
@@ -27,15 +26,18 @@ from moviola.diagnostics import bounded
 from moviola.output import files
 from moviola.serve.pages import Page
 
-_NAME_MAX = 255  # bytes of a file name
+# Bytes of a name: the system's 255, less what the temporary file it streams to adds
+# (``.NAME.XXXXXXXX.part``, ``files.atomic_open``).
+NAME_MAX = 255 - len("..12345678.part")
 
 
 def name_problem(name: str) -> str | None:
     """Why ``name`` may not be an upload's name, or None."""
     if (not name or name.startswith(".") or "/" in name or "\\" in name
-            or any(ord(c) < 32 or ord(c) == 127 for c in name)
-            or len(name.encode("utf-8", "surrogatepass")) > _NAME_MAX):
+            or any(ord(c) < 32 or ord(c) == 127 for c in name)):
         return f"'{bounded(name)}' is not a plain file name"
+    if len(name.encode("utf-8", "surrogatepass")) > NAME_MAX:
+        return f"'{bounded(name)}' is not a plain file name: more than {NAME_MAX} bytes"
     if Path(name).suffix.lower() not in settings.UPLOAD_FORMATS:
         return ("uploads are mesh files, material libraries and images: "
                 + ", ".join(settings.UPLOAD_FORMATS))
