@@ -308,6 +308,20 @@ def test_output_on_a_device_or_under_a_file_names_what_is_in_the_way(tmp_path: P
     assert "File exists" not in device.stderr + under.stderr
 
 
+def test_tokens_on_a_full_standard_output_says_so(tmp_path: Path) -> None:
+    script = tmp_path / "long.mdl"
+    script.write_text("box 0 0 0 1 1 1\n" * 2000)  # more than a buffer of stdout
+    for text in ("box 0 0 0 1 1 1\n", script.read_text()):
+        script.write_text(text)
+        with open("/dev/full", "w") as full:
+            done = subprocess.run([sys.executable, "-m", "moviola", "tokens", script],
+                                  stdout=full, stderr=subprocess.PIPE, text=True,
+                                  env={**os.environ, "PYTHONPATH": str(ROOT / "src")})
+        assert done.returncode == 73, done.stderr
+        assert done.stderr == ("error: cannot write to the standard output: No space left "
+                               "on device\n")
+
+
 def test_aa_samples_count_against_the_pixel_and_memory_limits(tmp_path: Path) -> None:
     still = ROOT / "examples" / "06_robot.mdl"
     big = ("render", still, "-o", tmp_path, "--size", "8192x8192", "--aa", "16")

@@ -255,11 +255,25 @@ def cmd_tokens(args: argparse.Namespace, console: Console) -> int:
         console.error(f"cannot read {args.script}: {_why_unreadable(args.script)}")
         return EXIT_NOINPUT
     try:
-        print(format_tokens(tokenize(read_script(args.script), str(args.script))))
+        listing = format_tokens(tokenize(read_script(args.script), str(args.script)))
     except CompileError as err:
         console.diagnostics(err.diagnostics, err.sources)
         return EXIT_DATAERR
-    return EXIT_OK
+    return EXIT_OK if _printed(listing, console) else EXIT_CANTCREAT
+
+
+def _printed(text: str, console: Console) -> bool:
+    """``text`` on the standard output; False, said, when it refuses it (a full disk,
+    /dev/full). A reader that stopped (``| head``) is _main's: not an error."""
+    try:
+        print(text)
+        sys.stdout.flush()
+    except BrokenPipeError:
+        raise
+    except OSError as exc:
+        console.error(f"cannot write to the standard output: {exc.strerror or exc}")
+        return False
+    return True
 
 
 def _progress(console: Console, frames: int) -> tuple[object, object]:
