@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 from starlette.datastructures import Headers
 
 from moviola.serve import pages as pages_module
+from moviola.serve import session
 from moviola.serve.hosts import AllowedHosts
 from moviola.serve.limits import ServeLimits
 from moviola.serve.pages import CLOSED_FOR_ROOM, CLOSED_IDLE, Bucket, Page, Pages, client_of
@@ -132,6 +133,46 @@ def test_the_bucket_lets_a_burst_through_then_waits(monkeypatch: pytest.MonkeyPa
     assert slept == []
     asyncio.run(takes(1))
     assert slept == [0.25]  # a quarter second: one token at 4 a second
+
+
+class FakeSocket:
+    """A page's websocket that brings ``messages`` and then goes away."""
+
+    def __init__(self, messages: list[str]) -> None:
+        self.messages = messages
+        self.sent: list[dict] = []
+
+    async def send_json(self, data: dict) -> None:
+        self.sent.append(data)
+
+    async def receive(self) -> dict:
+        if not self.messages:
+            return {"type": "websocket.disconnect"}
+        return {"type": "websocket.receive", "text": self.messages.pop(0)}
+
+
+def test_a_flood_of_messages_is_read_no_faster_than_the_page_may_bring(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    now = [100.0]
+    slept: list[float] = []
+
+    async def sleep(seconds: float) -> None:
+        slept.append(seconds)
+        now[0] += seconds
+
+    monkeypatch.setattr(pages_module.time, "monotonic", lambda: now[0])
+    monkeypatch.setattr(pages_module.asyncio, "sleep", sleep)
+    limits = ServeLimits(received_bytes_per_second=2**20)
+    pages = Pages(limits)
+    page = opened(pages, "127.0.0.1")
+    flood = ["x" * 2**18] * 12  # 3 MiB of messages that are no edits
+    ws = FakeSocket(list(flood))
+    try:
+        asyncio.run(session.run(ws, page, None, None, limits, False))  # type: ignore[arg-type]
+    finally:
+        pages.close_all()
+    assert [m["type"] for m in ws.sent] == ["hello"] + ["error"] * 12
+    assert sum(slept) == pytest.approx(2.0)  # the first MiB at once, then a MiB a second
 
 
 def test_clients_take_turns_and_the_last_process_waits_for_a_newcomer() -> None:

@@ -4,8 +4,8 @@ Input: the ``moviola serve`` flags (or defaults).
 Knows: every bound the server enforces, stated once: what a script may draw (frames, pixels,
 steps, mesh triangles, the animation's memory), what a render may take (seconds of wall time,
 bytes of address space), how much a client may send and hold (body and message sizes, renders
-per second, pages, uploads, a result), how long a page or a connection may sit idle, and how
-many renders run at once.
+and bytes per second, pages, uploads, a result), how long a page or a connection may sit
+idle, and how many renders run at once.
 Output: one immutable ``ServeLimits``; ``render_limits()`` is the engine's ``Limits`` of it.
 """
 
@@ -39,6 +39,9 @@ class ServeLimits:
     max_result_bytes: int = 64 * 1024 * 1024
     renders_per_second: float = 8.0  # per page; edits beyond it wait and coalesce
     burst: int = 8
+    # What a page's websocket may bring, per second (and at once): a student pasting a long
+    # script never meets it; a flood of messages waits, read no faster (TCP holds it back).
+    received_bytes_per_second: int = 1024 * 1024
     max_pages: int = 200  # open pages (websockets) at once
     # Per client (an address; an IPv6 /64) and per token when several are given: a class
     # behind one router shares an address, so it is generous; it stops one client from

@@ -7,8 +7,9 @@ uploads, its latest large result, the only place a render may write), its latest
 render task (a newer edit cancels it, killing the process running it), whether a download is
 being made (one at a time), its rate limit (a token bucket: an edit beyond it waits, and a
 later edit replaces it while it waits, so typing fast costs nothing and the last state is
-always rendered), the bytes its uploads hold and reserve, and when it was last active. Page
-ids are random and unguessable (they name a page in its upload and download addresses).
+always rendered), the bytes per second its websocket may bring (another bucket), the bytes
+its uploads hold and reserve, and when it was last active. Page ids are random and
+unguessable (they name a page in its upload and download addresses).
 Who may hold how many: at most ``max_pages`` pages, ``max_pages_per_client`` for one client
 (an address, or an IPv6 /64: one machine's addresses) and, when the server has several
 tokens, for one token. When the server is full, a newcomer takes the place of the page idle
@@ -72,13 +73,14 @@ class Bucket:
         self._tokens = min(self.burst, self._tokens + (now - self._stamp) * self.rate)
         self._stamp = now
 
-    async def take(self) -> None:
-        """Wait until a token is free, and take it."""
+    async def take(self, amount: float = 1) -> None:
+        """Wait until ``amount`` tokens are free (at most ``burst``), and take them."""
+        amount = min(amount, self.burst)
         self._refill()
-        while self._tokens < 1:
-            await asyncio.sleep((1 - self._tokens) / self.rate)
+        while self._tokens < amount:
+            await asyncio.sleep((amount - self._tokens) / self.rate)
             self._refill()
-        self._tokens -= 1
+        self._tokens -= amount
 
 
 class Page:
@@ -92,6 +94,8 @@ class Page:
         self.token = token
         self.limits = limits
         self.bucket = Bucket(limits.renders_per_second, limits.burst)
+        # The bytes its websocket brings: the session reads on once they are paid for.
+        self.intake = Bucket(limits.received_bytes_per_second, limits.received_bytes_per_second)
         self.source = ""
         self.uploads: dict[str, int] = {}  # name: bytes stored
         self.reserved = 0  # bytes reserved by uploads streaming in

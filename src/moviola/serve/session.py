@@ -16,7 +16,8 @@ Its JSON was written by the render process: the event loop never encodes an anim
 pick map (``moviola.teach.pickmaps``) is of the last edit's script, view and line; its answer
 is ``{"type": "pickmap", "seq": N, ...}``, and a newer request supersedes it. A message that
 is not such an edit or request (not JSON, nested too deep, not UTF-8, binary) gets
-``{"type": "error", "message"}`` and the session goes on.
+``{"type": "error", "message"}`` and the session goes on. The next message is read only once
+the page's intake (``received_bytes_per_second``) has room for the last one.
 Output: messages on the websocket until the page closes it (or the server does).
 """
 
@@ -75,6 +76,8 @@ async def run(ws: WebSocket, page: Page, renderer: Renderer, models_dir: Path | 
                 return
             if message["type"] == "websocket.disconnect":
                 return
+            # Paid for before the next is read: a flood waits in TCP, not in the event loop.
+            await page.intake.take(len(message.get("text") or message.get("bytes") or ""))
             page.touch()
             edit = parse(message, limits.max_message_bytes)
             if isinstance(edit, str):
