@@ -53,7 +53,7 @@ def test_flags_that_cannot_serve_are_refused(flags: list[str], said: str) -> Non
 
 @pytest.mark.parametrize("flag", ["--workers", "--max-frames", "--max-pixels",
                                   "--render-seconds", "--memory-mib", "--renders-per-second",
-                                  "--idle-seconds", "--port"])
+                                  "--idle-seconds", "--held-seconds", "--port"])
 @pytest.mark.parametrize("value", ["nan", "inf", "-inf", "-1", "0", "many"])
 def test_a_limit_must_be_a_positive_finite_number(flag: str, value: str,
                                                  capsys: pytest.CaptureFixture[str]) -> None:

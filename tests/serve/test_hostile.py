@@ -22,6 +22,7 @@ from PIL import Image
 
 from serve.client import TIMEOUT, edit, errors, open_page
 from serve.server import Server
+from serve.test_load import noise_mesh
 
 STILL = "screen 60 40\nbox 10 30 0 20 20 10\n"
 
@@ -282,6 +283,52 @@ def test_a_large_result_is_fetched_over_http_and_dropped_when_superseded(
         assert list((page_folder(server, hello["page"]) / ".results").iterdir()) == []
         other = f"{server.url}/api/pages/{hello['page']}/frames/../../../etc/passwd"
         assert httpx.get(other).status_code == 404
+
+
+def files_open(pid: int, folder: str) -> int:
+    """How many files under ``folder`` (a part of their path) process ``pid`` holds open."""
+    held = 0
+    for fd in Path(f"/proc/{pid}/fd").iterdir():
+        with contextlib.suppress(OSError):
+            held += folder in str(fd.readlink())
+    return held
+
+
+def test_readers_that_stop_hold_neither_their_connection_nor_the_file(
+        server: Server, quiet_log: None) -> None:
+    noise_mesh(server.models / "noise-held.obj", 1200)
+    # Twenty-four 1024x1024 frames of hardly compressible lines: about 8 MB of PNG, more
+    # than the kernel's buffers of a connection take.
+    script = ("frames 24\nbasename n\nvary k 0 23 0 1\nmove 8 0 0 k\nscreen 1024 1024\n"
+              "shading wireframe\nmesh :noise-held.obj\n")
+    try:
+        with open_page(server.ws) as (ws, _), contextlib.ExitStack() as held:
+            result = edit(ws, 1, script)
+            assert sum(result["frame_bytes"]) > 6 * 2**20, result.get("diagnostics")
+            readers = []
+            for _ in range(3):
+                reader = held.enter_context(socket.socket())
+                reader.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+                reader.connect(("127.0.0.1", server.port))
+                reader.sendall(f"GET {result['frames_url']} HTTP/1.1\r\nHost: 127.0.0.1"
+                               "\r\n\r\n".encode())
+                readers.append(reader)
+            # Cut off once they have held the server back 3 s (the shared server's bound):
+            # all they are sent is what the kernel buffered, and the file is let go.
+            for reader in readers:
+                reader.settimeout(TIMEOUT)
+                got = b""
+                with contextlib.suppress(ConnectionResetError):
+                    while chunk := reader.recv(1 << 20):
+                        got += chunk
+                assert len(got) < sum(result["frame_bytes"])
+            deadline = time.monotonic() + TIMEOUT
+            while files_open(server.process.pid, ".results") and time.monotonic() < deadline:
+                time.sleep(0.05)
+            assert files_open(server.process.pid, ".results") == 0
+            assert edit(ws, 2, STILL)["ok"]
+    finally:
+        (server.models / "noise-held.obj").unlink()
 
 
 def test_bad_messages_get_an_error_reply_and_the_session_goes_on(server: Server,

@@ -43,7 +43,7 @@ from starlette.responses import (
 )
 from starlette.routing import Mount, Route, WebSocketRoute
 from starlette.staticfiles import StaticFiles
-from starlette.types import ASGIApp
+from starlette.types import ASGIApp, Receive, Scope, Send
 from starlette.websockets import WebSocket
 
 from moviola.compiler import vocabulary
@@ -298,14 +298,27 @@ def _file_response(path: Path, media: str, headers: dict[str, str],
             path.unlink()
     opened = os.fdopen(fd, "rb")
     size = os.fstat(fd).st_size
-    return StreamingResponse(_chunks(opened), media_type=media,
-                             headers={**headers, "Content-Length": str(size)})
+    return _FileStream(opened, media_type=media, headers={**headers, "Content-Length": str(size)})
+
+
+class _FileStream(StreamingResponse):
+    """An open file's bytes in chunks, the file closed when the answer ends however it ends
+    (a reader gone or cut off leaves its generator unfinished: it would hold the file)."""
+
+    def __init__(self, opened: IO[bytes], media_type: str, headers: dict[str, str]) -> None:
+        super().__init__(_chunks(opened), media_type=media_type, headers=headers)
+        self.opened = opened
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        try:
+            await super().__call__(scope, receive, send)
+        finally:
+            self.opened.close()
 
 
 def _chunks(opened: IO[bytes]) -> Iterator[bytes]:
-    with opened:
-        while chunk := opened.read(1 << 16):
-            yield chunk
+    while chunk := opened.read(1 << 16):
+        yield chunk
 
 
 def mp4_available() -> bool:

@@ -91,7 +91,9 @@ def add_flags(serve: argparse.ArgumentParser) -> None:
             ("--renders-per-second", positive_number, limits.renders_per_second,
              "renders a page may start each second"),
             ("--idle-seconds", positive_number, limits.idle_seconds,
-             "seconds a page may go without an edit before it is closed")):
+             "seconds a page may go without an edit before it is closed"),
+            ("--held-seconds", positive_number, limits.held_seconds,
+             "seconds a download's reader may keep the server waiting, in all")):
         serve.add_argument(flag, type=kind, default=value, metavar="N",
                            help=f"most {what} (default {value:g})")
 
@@ -100,7 +102,7 @@ def limits_from(args: argparse.Namespace) -> ServeLimits:
     return replace(ServeLimits(), concurrency=args.workers, max_frames=args.max_frames,
                    max_pixels=args.max_pixels, render_seconds=args.render_seconds,
                    memory_mib=args.memory_mib, renders_per_second=args.renders_per_second,
-                   idle_seconds=args.idle_seconds)
+                   idle_seconds=args.idle_seconds, held_seconds=args.held_seconds)
 
 
 def loopback(host: str) -> bool:

@@ -50,6 +50,9 @@ class ServeLimits:
     max_pages_per_client: int = 60
     idle_seconds: float = 15 * 60.0  # a page without an edit, upload or download is closed
     header_seconds: float = 10.0  # to send a request's head (the websocket's handshake too)
+    # An HTTP answer's reader may hold the server's writes back this long in all (a 64 MiB
+    # result at 1 MiB/s), then it is cut off: a stopped reader pins no file for long.
+    held_seconds: float = 60.0
     # Open connections of one client: its pages' websockets and its browsers' HTTP ones (a
     # class of thirty behind one router: about 7 each).
     max_connections_per_client: int = 256

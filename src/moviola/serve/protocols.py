@@ -11,8 +11,11 @@ holds none for long (idle keep-alive connections are uvicorn's to close, after 5
 websocket whose peer is gone stops answering pings and is closed); that a websocket text
 message that is not UTF-8 is handed to the page's session as text with the bad bytes escaped
 (surrogates), for it to refuse with an error reply, where uvicorn would log a traceback and
-drop the connection; and that a peer sending pings while it reads nothing is cut off once
-``PONGS_HELD`` bytes wait for it (each ping's pong would wait in memory).
+drop the connection; that a peer sending pings while it reads nothing is cut off once
+``PONGS_HELD`` bytes wait for it (each ping's pong would wait in memory); and that a reader
+of an HTTP answer (a large result, a download) that holds the server's writes back for more
+than ``held_seconds`` in all is cut off: a slow or stopped reader holds neither its
+connection nor the file it reads (a result a newer one replaced, a download) for long.
 Output: ``protocols(limits)``, the two protocol classes for ``uvicorn.Config``.
 """
 
@@ -58,16 +61,21 @@ def _client(transport: asyncio.BaseTransport) -> str:
 
 
 class HTTP(H11Protocol):
-    """h11, closing a connection whose request head takes longer than ``head_seconds``, and
-    one its client may not open."""
+    """h11, closing a connection whose request head takes longer than ``head_seconds``, one
+    its client may not open, and one whose reader holds the server's writes back for more
+    than ``held_seconds`` in a request's answer."""
 
     head_seconds = 10.0
+    held_seconds = 60.0
     per_client = Connections(256)
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         self._head_timer: asyncio.TimerHandle | None = None
         self._counted: str | None = None  # the client this connection counts for
+        self._held = 0.0  # seconds this request's answer has waited for its reader
+        self._held_since: float | None = None
+        self._held_timer: asyncio.TimerHandle | None = None
 
     def connection_made(self, transport: asyncio.Transport) -> None:  # type: ignore[override]
         super().connection_made(transport)
@@ -85,12 +93,34 @@ class HTTP(H11Protocol):
     def data_received(self, data: bytes) -> None:
         if self.conn.their_state is h11.IDLE:
             self._arm()  # a new request's head begins (armed once: more bytes do not reset it)
+            self._held = 0.0
         super().data_received(data)
         if self.conn.their_state is not h11.IDLE:
             self._disarm()
 
+    def pause_writing(self) -> None:
+        """The reader is behind (the transport's buffer is full): its time starts."""
+        super().pause_writing()
+        if self._held_since is None:
+            self._held_since = self.loop.time()
+            self._held_timer = self.loop.call_later(max(0.0, self.held_seconds - self._held),
+                                                    self.transport.abort)
+
+    def resume_writing(self) -> None:
+        super().resume_writing()
+        self._unhold()
+
+    def _unhold(self) -> None:
+        if self._held_since is not None:
+            self._held += self.loop.time() - self._held_since
+            self._held_since = None
+        if self._held_timer is not None:
+            self._held_timer.cancel()
+            self._held_timer = None
+
     def connection_lost(self, exc: Exception | None) -> None:
         self._disarm()
+        self._unhold()
         if self._counted is not None:
             self.per_client.close(self._counted)
             self._counted = None
@@ -154,5 +184,6 @@ def protocols(limits: ServeLimits) -> tuple[type[HTTP], type[WebSocket]]:
     of connections (one server's)."""
     connections = Connections(limits.max_connections_per_client)
     http = type("HTTP", (HTTP,), {"head_seconds": limits.header_seconds,
+                                  "held_seconds": limits.held_seconds,
                                   "per_client": connections})
     return http, type("WebSocket", (WebSocket,), {"per_client": connections})
