@@ -89,7 +89,7 @@ def connect(target: object) -> Iterator[Any]:
             where = address
         try:
             client = stack.enter_context(Client(where, timeout=CONNECT_TIMEOUT_S))
-        except (OSError, TimeoutError) as exc:
+        except (OSError, TimeoutError, ValueError) as exc:  # ValueError: no such address
             raise RenderError(f"cannot reach the Dask scheduler at {address}: "
                                      f"{exc}") from None
         yield client

@@ -87,3 +87,12 @@ def test_a_scheduler_that_cannot_be_reached_is_one_error_line(tmp_path: Path) ->
     assert_clean_failure(out, cli.EXIT_UNAVAILABLE)
     assert "cannot reach the Dask scheduler at tcp://127.0.0.1:9" in out.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_an_address_dask_cannot_read_is_one_error_line(tmp_path: Path) -> None:
+    script = tmp_path / "slow.mdl"
+    script.write_text(SLOW)
+    out = run_cli("render", script, "-o", tmp_path / "out", "--cluster", "nonsense://x")
+    assert_clean_failure(out, cli.EXIT_UNAVAILABLE)
+    assert "cannot reach the Dask scheduler at nonsense://x: unknown address scheme" in out.stderr
+    assert not (tmp_path / "out").exists()
