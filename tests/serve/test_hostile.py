@@ -313,8 +313,13 @@ def test_readers_that_stop_hold_neither_their_connection_nor_the_file(
                 reader.sendall(f"GET {result['frames_url']} HTTP/1.1\r\nHost: 127.0.0.1"
                                "\r\n\r\n".encode())
                 readers.append(reader)
-            # Cut off once they have held the server back 3 s (the shared server's bound):
-            # all they are sent is what the kernel buffered, and the file is let go.
+            # Reading nothing, they are cut off once they have held the server back 3 s (the
+            # shared server's bound), and the file is let go: all they ever get is what the
+            # kernel buffered.
+            deadline = time.monotonic() + TIMEOUT
+            while files_open(server.process.pid, ".results") and time.monotonic() < deadline:
+                time.sleep(0.05)
+            assert files_open(server.process.pid, ".results") == 0
             for reader in readers:
                 reader.settimeout(TIMEOUT)
                 got = b""
@@ -322,10 +327,6 @@ def test_readers_that_stop_hold_neither_their_connection_nor_the_file(
                     while chunk := reader.recv(1 << 20):
                         got += chunk
                 assert len(got) < sum(result["frame_bytes"])
-            deadline = time.monotonic() + TIMEOUT
-            while files_open(server.process.pid, ".results") and time.monotonic() < deadline:
-                time.sleep(0.05)
-            assert files_open(server.process.pid, ".results") == 0
             assert edit(ws, 2, STILL)["ok"]
     finally:
         (server.models / "noise-held.obj").unlink()
