@@ -22,6 +22,7 @@ from PIL import Image
 
 from serve.client import TIMEOUT, edit, errors, open_page
 from serve.server import Server
+from serve.test_load import noise_mesh
 
 STILL = "screen 60 40\nbox 10 30 0 20 20 10\n"
 
@@ -87,6 +88,19 @@ def test_other_sites_and_odd_hosts_are_refused_on_every_route(
     for method, path in (("GET", "/"), ("POST", "/api/pages/x/uploads/a.obj")):
         r = httpx.request(method, server.url + path, headers=headers, content=b"v 0 0 0\n")
         assert r.status_code == 403, (method, path, r.text)
+
+
+@pytest.mark.parametrize("hosts", [
+    ["127.0.0.1:{port}", "evil.example:{port}"],  # the guard must not read only the first
+    ["evil.example@127.0.0.1:{port}"], ["127.0.0.1/evil.example:{port}"]])
+def test_a_host_that_no_browser_sends_is_refused(server: Server, hosts: list[str],
+                                                 quiet_log: None) -> None:
+    lines = "".join(f"Host: {h.format(port=server.port)}\n" for h in hosts)
+    answer = raw_request(server, f"GET /ws HTTP/1.1\n{lines}Connection: Upgrade\n"
+                         "Upgrade: websocket\nSec-WebSocket-Version: 13\n"
+                         "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\n\n")
+    assert answer.startswith(b"HTTP/1.1 4"), answer[:200]
+    assert b"101" not in answer.split(b"\r\n", 1)[0]
 
 
 def test_health_says_nothing_about_the_pages(server: Server) -> None:
@@ -207,6 +221,9 @@ def test_an_upload_streams_to_disk_and_a_cut_one_leaves_nothing(server: Server,
     ("a%0Ab.obj", "not a plain file name"),
     ("a%7Fb.obj", "not a plain file name"),
     ("x" * 300 + ".obj", "not a plain file name"),
+    # Its temporary file (".NAME.XXXXXXXX.part") would pass the system's 255 bytes.
+    ("x" * 237 + ".obj", "not a plain file name: more than 240 bytes"),
+    ("\u00e9" * 119 + ".obj", "not a plain file name: more than 240 bytes"),
     ("evil.sh", "uploads are mesh files, material libraries and images"),
 ])
 def test_bad_upload_names_get_400_and_their_reason(server: Server, name: str, said: str,
@@ -215,6 +232,14 @@ def test_bad_upload_names_get_400_and_their_reason(server: Server, name: str, sa
         r = httpx.post(f"{server.url}/api/pages/{hello['page']}/uploads/{name}",
                        content=b"v 0 0 0\n")
     assert r.status_code == 400 and said in r.text, r.text
+
+
+def test_the_longest_name_is_stored(server: Server, quiet_log: None) -> None:
+    with open_page(server.ws) as (_, hello):
+        name = "x" * 236 + ".obj"  # 240 bytes
+        r = httpx.post(f"{server.url}/api/pages/{hello['page']}/uploads/{name}",
+                       content=b"v 0 0 0\n")
+    assert r.status_code == 200 and r.json() == {"name": name, "bytes": 8}, r.text
 
 
 def test_a_page_uploads_so_many_files(server: Server, quiet_log: None) -> None:
@@ -258,6 +283,53 @@ def test_a_large_result_is_fetched_over_http_and_dropped_when_superseded(
         assert list((page_folder(server, hello["page"]) / ".results").iterdir()) == []
         other = f"{server.url}/api/pages/{hello['page']}/frames/../../../etc/passwd"
         assert httpx.get(other).status_code == 404
+
+
+def files_open(pid: int, folder: str) -> int:
+    """How many files under ``folder`` (a part of their path) process ``pid`` holds open."""
+    held = 0
+    for fd in Path(f"/proc/{pid}/fd").iterdir():
+        with contextlib.suppress(OSError):
+            held += folder in str(fd.readlink())
+    return held
+
+
+def test_readers_that_stop_hold_neither_their_connection_nor_the_file(
+        server: Server, quiet_log: None) -> None:
+    noise_mesh(server.models / "noise-held.obj", 1200)
+    # Twenty-four 1024x1024 frames of hardly compressible lines: about 8 MB of PNG, more
+    # than the kernel's buffers of a connection take.
+    script = ("frames 24\nbasename n\nvary k 0 23 0 1\nmove 8 0 0 k\nscreen 1024 1024\n"
+              "shading wireframe\nmesh :noise-held.obj\n")
+    try:
+        with open_page(server.ws) as (ws, _), contextlib.ExitStack() as held:
+            result = edit(ws, 1, script)
+            assert sum(result["frame_bytes"]) > 6 * 2**20, result.get("diagnostics")
+            readers = []
+            for _ in range(3):
+                reader = held.enter_context(socket.socket())
+                reader.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+                reader.connect(("127.0.0.1", server.port))
+                reader.sendall(f"GET {result['frames_url']} HTTP/1.1\r\nHost: 127.0.0.1"
+                               "\r\n\r\n".encode())
+                readers.append(reader)
+            # Reading nothing, they are cut off once they have held the server back 3 s (the
+            # shared server's bound), and the file is let go: all they ever get is what the
+            # kernel buffered.
+            deadline = time.monotonic() + TIMEOUT
+            while files_open(server.process.pid, ".results") and time.monotonic() < deadline:
+                time.sleep(0.05)
+            assert files_open(server.process.pid, ".results") == 0
+            for reader in readers:
+                reader.settimeout(TIMEOUT)
+                got = b""
+                with contextlib.suppress(ConnectionResetError):
+                    while chunk := reader.recv(1 << 20):
+                        got += chunk
+                assert len(got) < sum(result["frame_bytes"])
+            assert edit(ws, 2, STILL)["ok"]
+    finally:
+        (server.models / "noise-held.obj").unlink()
 
 
 def test_bad_messages_get_an_error_reply_and_the_session_goes_on(server: Server,
@@ -314,6 +386,34 @@ def test_messages_name_files_as_the_page_knows_them(server: Server, quiet_log: N
             text = json.dumps(said)
             assert str(server.tmp) not in text and str(server.models) not in text
             assert "moviola-serve-" not in text
+
+
+FLAG = re.compile(r"(?:^|(?<=[\s(]))--?[a-z]")
+
+
+def test_advice_is_what_a_page_can_take_never_a_command_line_flag(
+        server: Server, quiet_log: None) -> None:
+    with open_page(server.ws) as (ws, hello):
+        mesh = b"v 0 0 0\nv 100 0 0\nv 0 100 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n"
+        for name, body in (("lib.obj", b"mtllib /etc/outside.mtl\n" + mesh),
+                           ("img.mtl", b"newmtl m\nmap_Kd ../../../outside.png\n"),
+                           ("img.obj", b"mtllib img.mtl\nusemtl m\n" + mesh)):
+            r = httpx.post(f"{server.url}/api/pages/{hello['page']}/uploads/{name}",
+                           content=body)
+            assert r.status_code == 200
+        said = []
+        for n, script in enumerate(("mesh :/etc/outside.obj\n", "mesh :lib.obj\n",
+                                    "mesh :img.obj\n", "box 0 0 0 1 1 1\nsave /tmp/x.png\n",
+                                    "frames 301\n", "screen 2000 2000\n",
+                                    "frames 300\nbasename ../../x\n")):
+            result = edit(ws, n + 1, script)
+            assert result["diagnostics"], script
+            said += [(script, d["message"], d["hint"]) for d in result["diagnostics"]]
+    for script, message, hint in said:
+        assert not FLAG.search(message) and not FLAG.search(hint or ""), (script, message, hint)
+    assert any("the server sets this limit" in (hint or "") for _, _, hint in said), said
+    assert any("read files from its uploads and the models folder" in (hint or "")
+               for _, _, hint in said), said
 
 
 def test_a_picture_drawn_for_the_page_address(server: Server) -> None:

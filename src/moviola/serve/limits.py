@@ -4,8 +4,8 @@ Input: the ``moviola serve`` flags (or defaults).
 Knows: every bound the server enforces, stated once: what a script may draw (frames, pixels,
 steps, mesh triangles, the animation's memory), what a render may take (seconds of wall time,
 bytes of address space), how much a client may send and hold (body and message sizes, renders
-per second, pages, uploads, a result), how long a page or a connection may sit idle, and how
-many renders run at once.
+and bytes per second, pages, uploads, a result), how long a page or a connection may sit
+idle, and how many renders run at once.
 Output: one immutable ``ServeLimits``; ``render_limits()`` is the engine's ``Limits`` of it.
 """
 
@@ -39,6 +39,9 @@ class ServeLimits:
     max_result_bytes: int = 64 * 1024 * 1024
     renders_per_second: float = 8.0  # per page; edits beyond it wait and coalesce
     burst: int = 8
+    # What a page's websocket may bring, per second (and at once): a student pasting a long
+    # script never meets it; a flood of messages waits, read no faster (TCP holds it back).
+    received_bytes_per_second: int = 1024 * 1024
     max_pages: int = 200  # open pages (websockets) at once
     # Per client (an address; an IPv6 /64) and per token when several are given: a class
     # behind one router shares an address, so it is generous; it stops one client from
@@ -47,6 +50,9 @@ class ServeLimits:
     max_pages_per_client: int = 60
     idle_seconds: float = 15 * 60.0  # a page without an edit, upload or download is closed
     header_seconds: float = 10.0  # to send a request's head (the websocket's handshake too)
+    # An HTTP answer's reader may hold the server's writes back this long in all (a 64 MiB
+    # result at 1 MiB/s), then it is cut off: a stopped reader pins no file for long.
+    held_seconds: float = 60.0
     # Open connections of one client: its pages' websockets and its browsers' HTTP ones (a
     # class of thirty behind one router: about 7 each).
     max_connections_per_client: int = 256
