@@ -129,9 +129,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         except KeyboardInterrupt as stop:  # before a command's own handler is in place
             console = Console(color=False, quiet=False)
             argv = sys.argv[1:] if argv is None else argv
-            if next((a for a in argv if not a.startswith("-")), None) == "serve":
-                console.info("stopped serving")  # what serve says however it stops
-                return _stopped(stop, sigterm, "serve", console)
+            command = next((a for a in argv if not a.startswith("-")), None)
+            if command in ("serve", "watch"):  # what they say however they stop
+                console.info("stopped serving" if command == "serve" else "stopped watching")
+                return _stopped(stop, sigterm, command, console)
             return _stopped(stop, sigterm, None, console)
 
 

@@ -7,10 +7,11 @@ threads (NumPy's BLAS starts one per core at import, ~25 ms of CPU in a still, f
 products too small to share, in frames that already run on every core: one is asked for,
 before NumPy loads, unless the environment says otherwise); a Ctrl-C at any moment — while
 the command's modules load, or once it is done — is one line and exit code 130, never a
-traceback (for ``serve``, SIGINT is heeded from the start even where a script's ``&`` had it
-ignored, and said as "stopped serving"); the garbage collector at exit (the objects a render
-made are frozen out of it, so the interpreter's exit does not collect them once more before
-freeing them: 8% of a still's whole process, ``benchmarks/README.md``).
+traceback (for ``serve`` and ``watch``, SIGINT is heeded from the start even where a script's
+``&`` had it ignored, and said as "stopped serving" or "stopped watching"); the garbage
+collector at exit (the objects a render made are frozen out of it, so the interpreter's exit
+does not collect them once more before freeing them: 8% of a still's whole process,
+``benchmarks/README.md``).
 Output: the exit status; ``moviola.cli`` decides every code.
 """
 
@@ -20,20 +21,22 @@ import gc
 import os
 import sys
 
+_STOPPED = {"serve": "stopped serving", "watch": "stopped watching"}
+
 
 def run() -> None:
     """Run the command and exit with its code (never returns). Nothing is imported before
     the ``try`` but what the interpreter has loaded already (not even ``typing``)."""
     import signal  # loaded with the interpreter
 
-    serving = False
+    stopped = None  # what serve and watch say when they stop
     for arg in sys.argv[1:]:  # the command's name (a loop: no Python call before the handler)
         if not arg.startswith("-"):
-            serving = arg == "serve"
+            stopped = _STOPPED.get(arg)
             break
     try:
-        if serving:  # ``kill -INT`` stops a server a script started with ``&`` (which ignores
-            # SIGINT) from the first moment, not once its modules have loaded
+        if stopped:  # ``kill -INT`` stops a server or a watch a script started with ``&``
+            # (which ignores SIGINT) from the first moment, not once its modules have loaded
             signal.signal(signal.SIGINT, signal.default_int_handler)
         sys.unraisablehook = _interrupt_again
         os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
@@ -41,7 +44,7 @@ def run() -> None:
 
         code = cli.main()
     except KeyboardInterrupt:  # while the command's modules load, or between its handlers
-        print("stopped serving" if serving else "error: interrupted", file=sys.stderr)
+        print(stopped or "error: interrupted", file=sys.stderr)
         code = 130  # cli.EXIT_INTERRUPTED (cli may not be loaded yet)
     signal.signal(signal.SIGINT, signal.SIG_DFL)  # from now on Ctrl-C just ends the process
     gc.freeze()

@@ -199,3 +199,24 @@ def test_kill_int_at_any_moment_of_serves_start_stops_it(tmp_path: Path) -> None
         assert "Traceback" not in done.stderr, (call, done.stderr)
         assert done.returncode == 130, (call, done.returncode, done.stderr)
         assert done.stderr.strip().endswith("stopped serving"), (call, done.stderr)
+
+
+def test_kill_int_stops_a_watch_a_script_started_in_the_background(tmp_path: Path) -> None:
+    script = tmp_path / "w.mdl"
+    script.write_text("screen 40 40\nsphere 20 20 0 10\n")
+    with subprocess.Popen(
+            [sys.executable, "-m", "moviola", "watch", str(script), "-o", str(tmp_path / "out")],
+            stderr=subprocess.PIPE, text=True, env=cli_env(), preexec_fn=_ignore_sigint
+    ) as watching:
+        assert watching.stderr is not None
+        try:
+            for line in watching.stderr:  # its first render done, it waits for the next save
+                if line.startswith("watching"):
+                    break
+            watching.send_signal(signal.SIGINT)
+            code = watching.wait(timeout=30)
+        finally:
+            watching.kill()
+        rest = watching.stderr.read()
+    assert code == 130, rest
+    assert rest.strip().endswith("stopped watching") and "Traceback" not in rest, rest
