@@ -317,6 +317,10 @@ def test_readers_that_stop_hold_neither_their_connection_nor_the_file(
             # shared server's bound), and the file is let go: all they ever get is what the
             # kernel buffered.
             deadline = time.monotonic() + TIMEOUT
+            while (files_open(server.process.pid, ".results") < len(readers)
+                   and time.monotonic() < deadline):  # each answer under way, its file open
+                time.sleep(0.01)
+            assert files_open(server.process.pid, ".results") == len(readers)
             while files_open(server.process.pid, ".results") and time.monotonic() < deadline:
                 time.sleep(0.05)
             assert files_open(server.process.pid, ".results") == 0
