@@ -21,16 +21,19 @@ import argparse
 import errno
 import math
 import signal
-import socket
 import sys
 import threading
 from dataclasses import replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import moviola
 from moviola import settings
 from moviola.errors import MissingExtra
 from moviola.serve.limits import ServeLimits
+
+if TYPE_CHECKING:
+    import socket
 
 # The repository's examples, next to src/ in a checkout (an editable install).
 REPO_EXAMPLES = Path(moviola.__file__).resolve().parents[2] / "examples"
@@ -148,6 +151,8 @@ def _problem(args: argparse.Namespace, tokens: tuple[str, ...]) -> str | None:
 def listen(host: str, port: int | None) -> socket.socket | str:
     """A socket bound to ``host`` and ``port`` (or the first free one from 8000 on), or why
     there is none."""
+    import socket  # 5 ms of every command's start: only a server needs it
+
     ports = [port] if port is not None else list(range(DEFAULT_PORT, DEFAULT_PORT + PORT_TRIES))
     for tried in ports:
         try:
