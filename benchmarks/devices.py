@@ -4,9 +4,9 @@
     python benchmarks/devices.py --pairs 3    # a first look
     python benchmarks/devices.py --only png   # devices whose name starts so
 
-Input: the benchmark scenes (``perf_torus.mdl``, 100 frames, PNG frames and the GIF;
-``perf_still.mdl``), and a 1M-triangle mesh made as ``million.py`` makes it (binary PLY,
-and OBJ), drawn as a still.
+Input: the benchmark scenes (``perf_torus.mdl``, 100 frames, PNG frames and the GIF, and the
+same seen through a ``camera``; ``perf_still.mdl``), and a 1M-triangle mesh made as
+``million.py`` makes it (binary PLY, and OBJ), drawn as a still.
 Knows: each device, the figure it is for, and how to run Moviola without it: the same
 ``moviola render`` command as a whole process, started as ``python -c`` with the device
 undone before the command runs (a module attribute replaced, an environment variable set),
@@ -35,6 +35,8 @@ sys.path.insert(0, str(HERE))
 SCENES = HERE / "scenes"
 RUN = "import sys; from moviola.process import run; sys.argv[0] = 'moviola'; run()"
 BLAS = "import os; os.environ.setdefault('OPENBLAS_NUM_THREADS', '1'); "
+SCRIPTS = {"torus": SCENES / "perf_torus.mdl", "still": SCENES / "perf_still.mdl"}
+CAMERA = "camera 250 250 900 250 250 0\n"  # the torus seen in perspective
 
 
 @dataclass(frozen=True)
@@ -66,6 +68,9 @@ DEVICES = (
     Device("view and lights packed once", "the torus animation", "torus",
            "from moviola import engine as m\n"
            "m._view, m._lighting = m._view.__wrapped__, m._lighting.__wrapped__"),
+    Device("view and lights packed once", "the torus animation, perspective", "camera",
+           "from moviola import engine as m\n"
+           "m._view, m._lighting = m._view.__wrapped__, m._lighting.__wrapped__"),
     Device("one OpenBLAS thread", "the still (perf_still)", "still", "",
            (("OPENBLAS_NUM_THREADS", str(os.cpu_count() or 1)),)),
     Device("gc frozen at exit", "the still (perf_still)", "still",
@@ -87,7 +92,8 @@ def scripts(work: Path) -> dict[str, Path]:
     vertices, faces = bumpy_torus(1_000_000)
     write_ply(work / "big.ply", vertices, faces)
     write_obj(work / "big.obj", vertices, faces)
-    found = {"torus": SCENES / "perf_torus.mdl", "still": SCENES / "perf_still.mdl"}
+    found = {**SCRIPTS, "camera": work / "perf_torus_camera.mdl"}
+    found["camera"].write_text(CAMERA + SCRIPTS["torus"].read_text())
     for kind in ("ply", "obj"):
         found[kind] = work / f"big-{kind}.mdl"
         found[kind].write_text(SCRIPT.format(name=f"big.{kind}") + "save big.png\n")
@@ -141,8 +147,7 @@ def main() -> int:
             "|---|---|---|---|---|---|"]
     with tempfile.TemporaryDirectory(prefix="moviola-devices-") as tmp:
         work = Path(tmp)
-        made = scripts(work) if any(d.script in ("ply", "obj") for d in chosen) else {
-            "torus": SCENES / "perf_torus.mdl", "still": SCENES / "perf_still.mdl"}
+        made = scripts(work) if any(d.script not in SCRIPTS for d in chosen) else SCRIPTS
         for device in chosen:
             with_, without, ratio = measure(device, made[device.script], args.pairs, work)
             gain = 1 - ratio
