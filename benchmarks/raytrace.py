@@ -4,6 +4,7 @@
     python benchmarks/raytrace.py --goal     # the goal: 1000x1000, 3x3 samples, 7 pairs
     python benchmarks/raytrace.py            # the goal, then the whole table (a few minutes)
     python benchmarks/raytrace.py --repeat 1 # one timing each, for a first look
+    python benchmarks/raytrace.py --no-goal  # the table only
 
 The goal: ``perf_still.mdl`` traced at 1000x1000 with 3x3 samples a pixel, ``moviola render``
 and ``povray`` on the INI file Moviola's ``--format pov`` writes for the same frame (the same
@@ -274,9 +275,11 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--repeat", type=int, default=3, help="runs per timing (best is kept)")
     parser.add_argument("--goal", action="store_true", help="only the goal's pairs")
+    parser.add_argument("--no-goal", action="store_true", help="only the table")
     parser.add_argument("--pairs", type=int, default=7, help="the goal's pairs (default 7)")
     args = parser.parse_args()
-    print(goal(args.pairs) + "\n")
+    if not args.no_goal:
+        print(goal(args.pairs) + "\n")
     if args.goal:
         return 0
     print(f"{CORES} cores; POV-Ray with +WT{CORES}; Moviola's still on every core\n")
