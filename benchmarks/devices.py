@@ -56,9 +56,9 @@ class Device:
 
 
 DEVICES = (
-    Device("png deflate by ISA-L", "the torus animation", "torus",
+    Device("PNG compression (ISA-L)", "the torus animation", "torus",
            "import zlib; from moviola.output import images; images.isal_zlib = zlib"),
-    Device("gif palette image kept", "the torus animation", "torus",
+    Device("palette built once", "the torus animation", "torus",
            "from moviola.output import images\nB = images.Quantizer\n"
            "class Q(B):\n"
            "    def indices(self, region):\n"

@@ -55,9 +55,9 @@ def draw(program: ops.Program, index: int, knobs: dict[str, float], settings: Re
     (a frame is a pure function of them: what a frame cache or a cluster keys on).
 
     Given a ``canvas`` of the right size, it is cleared and drawn on instead of a new one
-    (the frame loops reuse one: allocating and page-faulting a 2 MB z-buffer per frame costs
-    a fifth of the render); the image returned is then that canvas's array, valid until the
-    canvas is drawn on again.
+    (the frame loops reuse one, rather than allocate and page-fault a z-buffer per frame:
+    the "canvas reused per thread" device of ``benchmarks/README.md``); the image returned
+    is then that canvas's array, valid until the canvas is drawn on again.
     """
     started = time.perf_counter()
     width, height = settings.canvas(program)

@@ -198,8 +198,9 @@ class Interpreter:
 @functools.lru_cache(maxsize=64)
 def solid_mesh(op: ops.Solid, steps: int) -> solids.TriMesh:
     """The solid of ``op`` in object space, made once per process, not once per frame (an
-    animation draws the same solids every frame; only the matrices change). The mesh is
-    shared, so its arrays are read-only."""
+    animation draws the same solids every frame; only the matrices change: the "solids
+    tessellated once" device of ``benchmarks/README.md``). The mesh is shared, so its arrays
+    are read-only."""
     mesh = solids.SOLIDS[op.kind].mesh(op.numbers, steps)
     mesh.vertices.flags.writeable = False
     return mesh

@@ -3,15 +3,15 @@
 
 Input: the process's command line and environment.
 Knows: what only a whole process may decide, and library code leaves alone: OpenBLAS's
-threads (NumPy's BLAS starts one per core at import, ~25 ms of CPU in a still, for matrix
-products too small to share, in frames that already run on every core: one is asked for,
-before NumPy loads, unless the environment says otherwise); a Ctrl-C at any moment — while
+threads (NumPy's BLAS starts one per core at import, for matrix products too small to share,
+in frames that already run on every core: one is asked for, before NumPy loads, unless the
+environment says otherwise); a Ctrl-C at any moment — while
 the command's modules load, or once it is done — is one line and exit code 130, never a
 traceback (for ``serve`` and ``watch``, SIGINT is heeded from the start even where a script's
 ``&`` had it ignored, and said as "stopped serving" or "stopped watching"); the garbage
 collector at exit (the objects a render made are frozen out of it, so the interpreter's exit
-does not collect them once more before freeing them: 8% of a still's whole process,
-``benchmarks/README.md``).
+does not collect them once more before freeing them). Both are speed devices of
+``benchmarks/README.md`` ("one OpenBLAS thread", "gc frozen at exit").
 Output: the exit status; ``moviola.cli`` decides every code.
 """
 

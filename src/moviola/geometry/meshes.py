@@ -72,7 +72,7 @@ def _parse(path: Path, data: bytes, file_type: str
         # the one line that says what is wrong (the state is NumPy's context-local one).
         with np.errstate(all="ignore"):
             # Not force="mesh" at first: that copies and hashes the arrays through a scene
-            # (0.4 s of a 1M-triangle PLY that trimesh reads in 0.02 s).
+            # (benchmarks/README.md: "trimesh read without force='mesh'").
             loaded = trimesh.load(io.BytesIO(data), file_type=file_type, process=False)
             if not isinstance(loaded, trimesh.Trimesh):  # several meshes: as one
                 loaded = trimesh.load(io.BytesIO(data), file_type=file_type, force="mesh",

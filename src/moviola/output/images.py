@@ -57,7 +57,7 @@ def encode_png(image: np.ndarray, transparent: Sequence[int] | None = None) -> b
     Written here rather than by Pillow because it is the per-frame cost of an animation:
     Pillow tries every row filter; unfiltered rows are as small for rendered images (large
     flat areas) and encode twice as fast. ISA-L's deflate (a standard zlib stream) is the
-    benchmarks README's "PNG compression" device. Lossless either way.
+    benchmarks README's "PNG compression (ISA-L)" device. Lossless either way.
     """
     image = _check_image(image)
     h, w, _ = image.shape
@@ -165,9 +165,9 @@ class Quantizer:
     frames of one animation.
 
     Pillow keeps, in a palette image, the map from colours to entries that it fills as it
-    meets new colours; a palette image kept for the run makes a frame's quantizing about 4x
-    faster than one made per frame (the benchmarks README's "palette built once"). Each
-    thread gets its own, as Pillow fills that map without a lock.
+    meets new colours; a palette image kept for the run quantizes a frame faster than one
+    made per frame (the benchmarks README's "palette built once"). Each thread gets its own,
+    as Pillow fills that map without a lock.
     """
 
     def __init__(self, palette: bytes) -> None:
