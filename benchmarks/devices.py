@@ -37,10 +37,6 @@ RUN = "import sys; from moviola.process import run; sys.argv[0] = 'moviola'; run
 BLAS = "import os; os.environ.setdefault('OPENBLAS_NUM_THREADS', '1'); "
 SCRIPTS = {"torus": SCENES / "perf_torus.mdl", "still": SCENES / "perf_still.mdl"}
 CAMERA = "camera 250 250 900 250 250 0\n"  # the torus seen in perspective
-UNCACHED_UNITS = ("from moviola.geometry import solids as m\n"
-                  "for n, f in list(vars(m).items()):\n"
-                  "    if n.startswith('_unit') or n.startswith('_torus'):\n"
-                  "        setattr(m, n, getattr(f, '__wrapped__', f))")
 
 
 @dataclass(frozen=True)
@@ -69,7 +65,6 @@ DEVICES = (
            "engine.draw = lambda p, i, k, s, a=None, c=None: d(p, i, k, s, a, None)"),
     Device("solids tessellated once", "the torus animation", "torus",
            "from moviola import interpreter as m\nm.solid_mesh = m.solid_mesh.__wrapped__"),
-    Device("unit tessellations cached", "the still (perf_still)", "still", UNCACHED_UNITS),
     Device("view and lights packed once", "the torus animation", "torus",
            "from moviola import engine as m\n"
            "m._view, m._lighting = m._view.__wrapped__, m._lighting.__wrapped__"),

@@ -254,24 +254,22 @@ def test_bad_steps_rejected(steps: float) -> None:
         sphere((0, 0, 0), 1, steps)  # type: ignore[arg-type]
 
 
-# --- caching --------------------------------------------------------------------------------
+# --- shared meshes --------------------------------------------------------------------------
 
 
-def test_tessellation_cached_and_read_only() -> None:
+def test_unit_tessellation_read_only() -> None:
     v1, f1 = solids._unit_sphere(12)
-    v2, f2 = solids._unit_sphere(12)
-    assert v1 is v2 and f1 is f2
     assert not v1.flags.writeable and not f1.flags.writeable
     with pytest.raises(ValueError):
         v1[0, 0] = 3.0
 
 
-def test_callers_cannot_mutate_the_cache() -> None:
+def test_callers_cannot_mutate_what_another_mesh_shares() -> None:
     first = sphere((0, 0, 0), 2, 12)
     before = first.vertices.copy()
     first.vertices[:] = 99.0  # the caller's own copy
     with pytest.raises(ValueError):
-        first.faces[0, 0] = 1  # shared with the cache: read-only
+        first.faces[0, 0] = 1  # read-only: the interpreter shares a solid between frames
     again = sphere((0, 0, 0), 2, 12)
     np.testing.assert_array_equal(again.vertices, before)
     np.testing.assert_array_equal(again.faces, solids._unit_sphere(12)[1])

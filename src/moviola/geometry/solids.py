@@ -9,10 +9,9 @@ every face wound COUNTER-CLOCKWISE seen from outside, i.e. ``(p1 − p0) × (p2 
 
 World space is x right, y up, z toward the viewer (see ``transforms``). Curved surfaces share
 vertices (welded seams, one vertex per pole) so vertex normals are smooth; flat faces (box,
-pyramid, caps) have their own vertices so their edges stay hard. The unit tessellation of each
-solid is cached per step count (``functools.lru_cache``; the cached arrays are read-only); the
-public functions scale and translate a new vertex array. ``faces`` arrays may be shared, read-only,
-with that cache and between meshes.
+pyramid, caps) have their own vertices so their edges stay hard. Each solid is made from its
+unit tessellation, scaled and translated into a new vertex array; its ``faces`` are read-only
+(the interpreter shares a solid's mesh between frames).
 
 Each solid's function is registered where it is defined, under its MDL keyword, with
 ``@solid(kind, param="letters", ...)``: its parameters in the order a script writes their
@@ -29,15 +28,13 @@ import inspect
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from functools import cached_property, lru_cache
+from functools import cached_property
 from typing import Any, TypeVar
 
 import numpy as np
 
 from moviola.geometry.transforms import apply
 from moviola.settings import DEFAULT_STEPS
-
-_CACHE_SIZE = 16  # step counts kept per solid; a script uses one or two
 
 
 @dataclass(frozen=True, eq=False)
@@ -240,7 +237,6 @@ def _grid_faces(idx: np.ndarray) -> np.ndarray:
 # --- Sphere -------------------------------------------------------------------------------------
 
 
-@lru_cache(maxsize=_CACHE_SIZE)
 def _unit_sphere(steps: int) -> tuple[np.ndarray, np.ndarray]:
     """Unit sphere: ``vertices: (2 + (steps − 1) · steps, 3)``, ``faces: (steps(2 steps − 2), 3)``.
 
@@ -273,12 +269,11 @@ def sphere(center: Sequence[float], radius: float, steps: int = DEFAULT_STEPS) -
 # --- Torus --------------------------------------------------------------------------------------
 
 
-@lru_cache(maxsize=_CACHE_SIZE)
 def _torus_tables(steps: int) -> tuple[np.ndarray, np.ndarray]:
     """Angle table ``(steps · steps, 4)``: cos φ, sin φ, cos θ, sin θ per vertex; and the faces.
 
     Vertex k = steps · i + j sits at φ = 2π i / steps (around the ring), θ = 2π j / steps (around
-    the tube). The shape depends on the two radii, so only the angles and faces are cached.
+    the tube); the shape depends on the two radii, which the caller applies.
     """
     angles = 2.0 * math.pi * np.arange(steps, dtype=np.float64) / steps
     phi, theta = np.meshgrid(angles, angles, indexing="ij")
@@ -318,7 +313,6 @@ def _quads_to_mesh(quads: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return quads.reshape(-1, 3).astype(np.float64), faces
 
 
-@lru_cache(maxsize=1)
 def _unit_box() -> tuple[np.ndarray, np.ndarray]:
     """[0, 1] × [−1, 0] × [−1, 0]: corner (0, 0, 0) is left-top-front; 24 vertices, 12 faces."""
     cube = np.array([  # each face of [0, 1]³, counter-clockwise seen from outside
@@ -344,7 +338,6 @@ def box(corner: Sequence[float], size: Sequence[float]) -> TriMesh:
     return _place(vertices, faces, size, corner)
 
 
-@lru_cache(maxsize=1)
 def _unit_pyramid() -> tuple[np.ndarray, np.ndarray]:
     """Square base of side 1 centred at the origin in the x–z plane, apex (0, 1, 0); 16 vertices."""
     # Base corners counter-clockwise seen from +y (from +x towards −z, as the cylinder's rings).
@@ -385,7 +378,6 @@ def _cap_faces(centre: int, first: int, steps: int, up: bool) -> np.ndarray:
     return np.stack([np.full(steps, centre), *cols], -1)
 
 
-@lru_cache(maxsize=_CACHE_SIZE)
 def _unit_cylinder(steps: int) -> tuple[np.ndarray, np.ndarray]:
     """Radius 1, y from 0 to 1: side rings (2 steps), then each cap's centre and own ring."""
     bottom, top = _ring(steps, 0.0), _ring(steps, 1.0)
@@ -412,7 +404,6 @@ def cylinder(base: Sequence[float], radius: float, height: float,
     return _place(vertices, faces, (radius, height, radius), base)
 
 
-@lru_cache(maxsize=_CACHE_SIZE)
 def _unit_cone(steps: int) -> tuple[np.ndarray, np.ndarray]:
     """Radius 1 at y = 0, apex (0, 1, 0): side ring, apex, then the base's centre and own ring."""
     ring = _ring(steps, 0.0)
