@@ -101,12 +101,14 @@ def test_expand_matches_a_twin(width: int, frames: int) -> None:
     (["a#b/f.png"], "may only be in the file name"),
     (["f##x##.png"], "one run of '#'"),
     (["f##.gif"], "end the pattern with .png"),
+    (["x.mp3"], "x.mp3: Moviola writes no .mp3 file; give a folder, a still (.png"),
 ])
 def test_bad_names_exit_2(tmp_path: Path, args: list[str], message: str) -> None:
     out = run_cli("render", script(tmp_path, ANIMATION), "-o", tmp_path / args[0], *args[1:])
     assert_clean_failure(out, 2)
     assert message in out.stderr
     assert not any(p.suffix in (".png", ".gif", ".mp4") for p in tmp_path.rglob("*"))
+    assert not (tmp_path / "x.mp3").exists()
 
 
 def test_still_cannot_be_an_mp4(tmp_path: Path) -> None:

@@ -27,6 +27,9 @@ if TYPE_CHECKING:  # the command imports this before NumPy's thread settings are
 
 _RUN = re.compile(r"#+")
 FORMAT_OF_SUFFIX = {suffix: fmt for fmt, suffix in ANIMATION_SUFFIX.items()}
+# Files a user may mean by -o that Moviola does not write: refused, not taken for a folder.
+FOREIGN_SUFFIXES = (".mp3", ".wav", ".ogg", ".flac", ".avi", ".mov", ".mkv", ".webm", ".m4v",
+                    ".tif", ".tiff", ".svg", ".pdf", ".heic", ".exr")
 
 
 class NamingError(MoviolaError, ValueError):
@@ -55,6 +58,10 @@ def split(path: str | Path) -> tuple[Path, str | None]:
     suffix = path.suffix.lower()
     if suffix in STILL_FORMATS or suffix in FORMAT_OF_SUFFIX:
         return path.parent, name
+    if suffix in FOREIGN_SUFFIXES:
+        raise NamingError(f"-o {text}: Moviola writes no {suffix} file; give a folder, a still "
+                          "(" + ", ".join(STILL_FORMATS) + ") or an animation ("
+                          + ", ".join(FORMAT_OF_SUFFIX) + ")")
     return path, None
 
 
