@@ -1,12 +1,15 @@
-"""``Record``'s ``==``, ``hash`` and ``repr`` are the ones ``dataclass`` would have generated:
-checked for every class of the syntax tree and the program against a twin made by
-``dataclasses.make_dataclass`` with the same fields (and the generated methods)."""
+"""A record's ``__init__``, ``==``, ``hash``, ``repr``, frozenness, pickling and copying are
+the ones a frozen ``dataclass`` would have: checked for every class of the syntax tree and the
+program against a twin made by ``dataclasses.make_dataclass`` with the same fields (and the
+generated methods)."""
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import functools
 import inspect
+import pickle
 from typing import Any
 
 import pytest
@@ -28,7 +31,7 @@ VALUES = st.one_of(st.none(), st.integers(-2, 2), st.sampled_from(["a", "b"]),
 @functools.cache
 def _twin(cls: type) -> type:
     """The same fields as a plain frozen dataclass, whose methods ``dataclass`` generates."""
-    fields = [(f.name, Any, dataclasses.field(compare=f.compare, repr=f.repr))
+    fields = [(f.name, Any, dataclasses.field(default=f.default, compare=f.compare, repr=f.repr))
               for f in dataclasses.fields(cls)]
     return dataclasses.make_dataclass(cls.__qualname__, fields, frozen=True)
 
@@ -40,11 +43,13 @@ def _pair(cls: type, values: list[Any]) -> tuple[Any, Any]:
     return cls(**kwargs), _twin(cls)(**kwargs)
 
 
-def test_every_record_is_a_frozen_dataclass_without_generated_methods() -> None:
+def test_every_record_is_a_slotted_dataclass_without_generated_methods() -> None:
     assert len(CLASSES) > 50
     for cls in CLASSES:
-        params = cls.__dataclass_params__  # type: ignore[attr-defined]
-        assert params.frozen and not params.eq and not params.repr, cls
+        assert dataclasses.is_dataclass(cls) and "__slots__" in cls.__dict__, cls
+        assert not {"__setattr__", "__delattr__", "__eq__", "__repr__"} & set(cls.__dict__)
+        code = cls.__dict__["__init__"].__code__
+        assert "__dataclass_builtins_object__" not in code.co_names + code.co_freevars
 
 
 @pytest.mark.parametrize("cls", CLASSES, ids=lambda c: f"{c.__module__}.{c.__qualname__}")
@@ -58,8 +63,15 @@ def test_like_dataclass(cls: type, left: list[Any], right: list[Any]) -> None:
     assert (a == b) == (twin_a == twin_b)
     assert hash(a) == hash(twin_a)
     assert a == a and (a != b) == (twin_a != twin_b)
+    name = dataclasses.fields(cls)[0].name
     with pytest.raises(dataclasses.FrozenInstanceError):
-        setattr(a, dataclasses.fields(cls)[0].name, None)
+        setattr(a, name, None)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        delattr(a, name)
+    for again in (pickle.loads(pickle.dumps(a)), copy.copy(a), copy.deepcopy(a),
+                  dataclasses.replace(a)):
+        assert type(again) is cls and repr(again) == repr(a)
+        assert dataclasses.astuple(again) == dataclasses.astuple(a)
 
 
 def test_another_class_is_never_equal() -> None:
@@ -74,61 +86,46 @@ def _plain_signature(function: Any) -> list[tuple[str, Any, Any]]:
 
 
 @pytest.mark.parametrize("cls", CLASSES, ids=lambda c: f"{c.__module__}.{c.__qualname__}")
-def test_the_faster_init_takes_what_the_dataclass_one_takes(cls: type) -> None:
-    """On a class's first instance its ``__init__`` becomes one setting the slots directly
-    (``record._slot_init``): the same parameters, in order, with the same defaults; the same
-    fields however it is called. Only a class with a default factory, or with more fields than
-    there are templates, keeps the generated one (which the faster one keeps as
-    ``__wrapped__``)."""
+def test_init_takes_what_the_dataclass_one_takes(cls: type) -> None:
+    """A record's ``__init__`` sets its slots directly: the same parameters, in order, with
+    the same defaults, as the one ``dataclass`` would generate; the same fields however it is
+    called."""
     fields = dataclasses.fields(cls)
     values = [object() for _ in fields]
     by_position = cls(*values)
     by_keyword = cls(**{f.name: v for f, v in zip(fields, values, strict=True)})
     assert [getattr(by_position, f.name) for f in fields] == values
     assert [getattr(by_keyword, f.name) for f in fields] == values
-    init = cls.__dict__["__init__"]
-    generated = getattr(init, "__wrapped__", init)
-    code = generated.__code__
-    assert "__dataclass_builtins_object__" in code.co_names + code.co_freevars
-    factory = any(f.default_factory is not dataclasses.MISSING for f in fields)
-    assert (init is generated) == (factory or len(fields) > len(record._TEMPLATES))
-    assert _plain_signature(init) == _plain_signature(generated)
-    required = [f for f in fields if f.default is dataclasses.MISSING
-                and f.default_factory is dataclasses.MISSING]
+    assert _plain_signature(cls.__init__) == _plain_signature(_twin(cls).__init__)
+    required = [f for f in fields if f.default is dataclasses.MISSING]
     if required:
         with pytest.raises(TypeError, match="missing"):
             cls()
     with pytest.raises(TypeError):
         cls(*values, None)
     defaulted = cls(*values[:len(required)])
-    assert all(getattr(defaulted, f.name) == f.default for f in fields[len(required):]
-               if f.default_factory is dataclasses.MISSING)
+    assert all(getattr(defaulted, f.name) == f.default for f in fields[len(required):])
 
 
-def test_a_kept_first_init_and_a_field_named_self() -> None:
-    """Found by review: an ``__init__`` kept from before the first instance still works (and
-    puts the faster one in place once); a field named ``self`` keeps dataclass's own."""
+def test_a_class_a_record_cannot_be_is_refused() -> None:
+    """Fields the written-out ``__init__`` cannot take are a TypeError at the class, not a
+    wrong object later."""
 
-    @dataclasses.dataclass(frozen=True, slots=True, eq=False, repr=False)
-    class Pair(Record):
-        """Two values."""
+    class Factory(Record):
+        items: list[int] = dataclasses.field(default_factory=list)
 
-        left: int
-        right: int = 2
+    class Later(Record):
+        value: int
 
-    @dataclasses.dataclass(frozen=True, slots=True, eq=False, repr=False)
+        def __post_init__(self) -> None:
+            pass
+
     class Odd(Record):
-        """A field named self."""
-
         self: int
 
-    kept = Pair.__init__
-    first = Pair(1)
-    faster = Pair.__dict__["__init__"]
-    assert faster is not kept and faster.__name__ == "__init__"
-    again = object.__new__(Pair)
-    kept(again, 3, right=4)
-    assert (first.left, first.right, again.left, again.right) == (1, 2, 3, 4)
-    assert Pair.__dict__["__init__"] is faster
-    assert Odd(self=5).self == 5 and "__dataclass_builtins_object__" in (
-        Odd.__dict__["__init__"].__code__.co_freevars + Odd.__dict__["__init__"].__code__.co_names)
+    wide = type("Wide", (Record,), {"__annotations__": {
+        f"f{i}": "int" for i in range(len(record._TEMPLATES) + 1)}})
+    for cls, why in ((Factory, "factory"), (Later, "__post_init__"), (Odd, "named self"),
+                     (wide, "fields"), (int, "does not inherit")):
+        with pytest.raises(TypeError, match=why):
+            record.record(cls)

@@ -9,15 +9,13 @@ Output: ``Script`` — the commands in source order.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 from moviola.diagnostics import Span
-from moviola.record import Record
+from moviola.record import Record, record
 
 Num3 = tuple[float, float, float]
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Name(Record):
     """An identifier (constants, light, knob, coordinate system, knob list, axis)."""
 
@@ -28,21 +26,21 @@ class Name(Record):
 # --- coordinate stack ---------------------------------------------------------------------
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Push(Record):
     """``push``: a copy of the top coordinate system."""
 
     span: Span
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Pop(Record):
     """``pop``: back to the coordinate system below."""
 
     span: Span
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Move(Record):
     """``move x y z [knob]``."""
 
@@ -51,7 +49,7 @@ class Move(Record):
     span: Span
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Scale(Record):
     """``scale x y z [knob]``."""
 
@@ -60,7 +58,7 @@ class Scale(Record):
     span: Span
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Rotate(Record):
     """``rotate axis degrees [knob]``."""
 
@@ -70,7 +68,7 @@ class Rotate(Record):
     span: Span
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class SaveCoordSystem(Record):
     """``save_coord_system name``: the current top kept under ``name``."""
 
@@ -81,7 +79,7 @@ class SaveCoordSystem(Record):
 # --- shapes ----------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Shape(Record):
     """A solid written ``keyword [constants] numbers [coord_system]`` (sphere, box, ...):
     ``command`` is the keyword, ``numbers`` as many as its table entry takes."""
@@ -93,7 +91,7 @@ class Shape(Record):
     span: Span
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Line(Record):
     """``line [constants] x0 y0 z0 [cs0] x1 y1 z1 [cs1]``."""
 
@@ -105,7 +103,7 @@ class Line(Record):
     span: Span
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Mesh(Record):
     """``mesh [constants] :file [cs]``: ``path`` without the colon."""
 
@@ -116,7 +114,7 @@ class Mesh(Record):
     span: Span
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Texture(Record):
     """``texture file x0 y0 z0 x1 y1 z1 x2 y2 z2 x3 y3 z3``: the image and its four corners."""
 
@@ -129,7 +127,7 @@ class Texture(Record):
 # --- curves ----------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Circle(Record):
     """``circle x y z r``."""
 
@@ -138,7 +136,7 @@ class Circle(Record):
     span: Span
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Hermite(Record):
     """x0 y0 x1 y1 rx0 ry0 rx1 ry1, as written."""
 
@@ -146,7 +144,7 @@ class Hermite(Record):
     span: Span
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Bezier(Record):
     """x0 y0 x1 y1 x2 y2 x3 y3, as written."""
 
@@ -154,7 +152,7 @@ class Bezier(Record):
     span: Span
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class QBezier(Record):
     """x0 y0 x1 y1 x2 y2, as written."""
 
@@ -165,7 +163,7 @@ class QBezier(Record):
 # --- lighting and materials ----------------------------------------------------------------
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Light(Record):
     """Six numbers in the order written; which triple is the colour is the analyzer's call."""
 
@@ -174,7 +172,7 @@ class Light(Record):
     span: Span
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Ambient(Record):
     """``ambient r g b``."""
 
@@ -182,7 +180,7 @@ class Ambient(Record):
     span: Span
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Constants(Record):
     """``numbers``: kar kdr ksr kag kdg ksg kab kdb ksb; ``extra``: the optional r g b."""
 
@@ -192,7 +190,7 @@ class Constants(Record):
     span: Span
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Finish(Record):
     """``finish NAME [reflect R] [transmit T] [ior N] [shine E]``: ``words`` are the tokens
     after the name as written (a property's name as text, or a number), each with its span;
@@ -203,7 +201,7 @@ class Finish(Record):
     span: Span
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Shading(Record):
     """``mode`` lower-cased as written (``goroud`` and ``raytrace`` included)."""
 
@@ -214,7 +212,7 @@ class Shading(Record):
 # --- animation -----------------------------------------------------------------------------
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Frames(Record):
     """``count`` as written; the analyzer checks it is a whole number within the limit."""
 
@@ -223,7 +221,7 @@ class Frames(Record):
     count_span: Span | None = None  # where the count was written
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Basename(Record):
     """``name`` as written (a file name, so any run of non-blank characters)."""
 
@@ -231,7 +229,7 @@ class Basename(Record):
     span: Span
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Vary(Record):
     """``knob`` goes from ``start_value`` at ``start_frame`` to ``end_value`` at
     ``end_frame`` (numbers as written; pass 1 checks the range against the frames)."""
@@ -248,7 +246,7 @@ class Vary(Record):
     end_frame_span: Span | None = None
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class SetKnob(Record):
     """The value of a knob that no ``vary`` drives."""
 
@@ -257,7 +255,7 @@ class SetKnob(Record):
     span: Span
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class SetKnobs(Record):
     """The value of every knob that no ``vary`` drives."""
 
@@ -265,7 +263,7 @@ class SetKnobs(Record):
     span: Span
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class SaveKnobs(Record):
     """Every knob's value so far, remembered under ``name`` for ``tween``."""
 
@@ -273,7 +271,7 @@ class SaveKnobs(Record):
     span: Span
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Tween(Record):
     """Every knob of the two saved lists goes from its value in ``start_list`` to its value
     in ``end_list`` over ``start_frame``..``end_frame``."""
@@ -292,7 +290,7 @@ class Tween(Record):
 # --- output, view and the rest ---------------------------------------------------------------
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Save(Record):
     """``save file``."""
 
@@ -300,14 +298,14 @@ class Save(Record):
     span: Span
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Display(Record):
     """``display``."""
 
     span: Span
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Screen(Record):
     """``screen width height``."""
 
@@ -318,7 +316,7 @@ class Screen(Record):
     height_span: Span | None = None
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Camera(Record):
     """``camera eye aim``."""
 
@@ -327,7 +325,7 @@ class Camera(Record):
     span: Span
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Focal(Record):
     """``focal length``."""
 
@@ -336,14 +334,14 @@ class Focal(Record):
     length_span: Span | None = None
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Rayfiles(Record):
     """``generate_rayfiles``: also write each frame as a POV-Ray scene."""
 
     span: Span
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class NoEffect(Record):
     """``web``: accepted, warned about, not executed."""
 
@@ -355,21 +353,21 @@ class NoEffect(Record):
 # --- earlier assignments (before the stack): one global matrix, an edge/polygon list ----------
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Ident(Record):
     """``ident``: the top coordinate system made the identity (course engines)."""
 
     span: Span
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Apply(Record):
     """``apply``: accepted and ignored, as the course engines do."""
 
     span: Span
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Clear(Record):
     """``clear``: accepted and ignored, as the course engines do."""
 
@@ -387,7 +385,7 @@ Command = (
 )
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Script(Record):
     """A whole script: its file name and its commands in order."""
 

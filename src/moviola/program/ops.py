@@ -22,7 +22,7 @@ import numpy as np
 
 from moviola import settings
 from moviola.diagnostics import Diagnostic, Span
-from moviola.record import Record
+from moviola.record import Record, record
 
 Vec3 = tuple[float, float, float]
 Axis = Literal["x", "y", "z"]
@@ -32,7 +32,7 @@ DEFAULT_SHINE = 4.0  # the course's specular exponent
 DEFAULT_IOR = 1.5  # glass
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Material(Record):
     """Reflection coefficients per channel (r, g, b) for ambient, diffuse and specular light,
     and the ``finish`` of the constants: mirror fraction ``reflect`` and transmitted fraction
@@ -52,7 +52,7 @@ class Material(Record):
 DEFAULT_MATERIAL = Material("default", (0.2, 0.2, 0.2), (0.5, 0.5, 0.5), (0.5, 0.5, 0.5))
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Light(Record):
     """A directional light. ``direction`` points towards the light and is a unit vector."""
 
@@ -78,7 +78,7 @@ DEFAULT_LIGHT = Light("default", (0.3713906763541037, 0.5570860145311556, 0.7427
 DEFAULT_AMBIENT: Vec3 = (50.0, 50.0, 50.0)
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Camera(Record):
     """Perspective view from ``eye`` towards ``aim`` (up +y); ``focal`` is the focal length."""
 
@@ -99,21 +99,21 @@ def readable(path: str | Path, folders: Sequence[str | Path] | None) -> bool:
 # --- Coordinate stack -------------------------------------------------------------------------
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Push(Record):
     """Push a copy of the top of the coordinate stack."""
 
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Pop(Record):
     """Remove the top (the analyzer made sure one is left)."""
 
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Move(Record):
     """Post-multiply the top by a translation by ``offset`` (each number times the knob)."""
 
@@ -122,7 +122,7 @@ class Move(Record):
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Scale(Record):
     """Post-multiply the top by a scaling by ``factors`` (each times the knob)."""
 
@@ -131,7 +131,7 @@ class Scale(Record):
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Rotate(Record):
     """Post-multiply the top by a turn of ``degrees`` (times the knob) about ``axis``, as the
     course's engines turn (``geometry.transforms.rotate``)."""
@@ -142,7 +142,7 @@ class Rotate(Record):
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class SaveCoordSystem(Record):
     """Remember a copy of the top under ``name`` for the shapes that name it."""
 
@@ -154,7 +154,7 @@ class SaveCoordSystem(Record):
 # ``coords`` names a saved coordinate system that replaces the stack top for this shape.
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Solid(Record):
     """A solid named by its MDL keyword (sphere, torus, box, cylinder, cone, pyramid), with
     its numbers as the script writes them (``docs/mdl.md``): sphere x y z r, torus x y z r0 r1
@@ -169,7 +169,7 @@ class Solid(Record):
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Mesh(Record):
     """``path`` is the resolved, existing file (OBJ, STL, PLY or OFF). ``file_materials``:
     the faces take the file's own materials where it has them (an OBJ's ``mtllib``), as no
@@ -182,7 +182,7 @@ class Mesh(Record):
     file_materials: bool = True
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Texture(Record):
     """The image ``path`` (resolved, existing) on the quadrilateral ``corners`` P0…P3 in the
     current coordinate system: its bottom-left at P0, bottom-right at P1, top-right at P2,
@@ -197,7 +197,7 @@ class Texture(Record):
 # --- Lines and curves (drawn as segments, white unless a material says otherwise) -------------
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Line(Record):
     """A segment from ``start`` to ``end``, each in its saved coordinate system or the top."""
 
@@ -209,7 +209,7 @@ class Line(Record):
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Circle(Record):
     """A circle of ``radius`` about ``center``, in the x-y plane."""
 
@@ -218,7 +218,7 @@ class Circle(Record):
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Hermite(Record):
     """Endpoints p0, p1 and the rates r0, r1 at them (all in the x–y plane, z = 0)."""
 
@@ -229,7 +229,7 @@ class Hermite(Record):
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Bezier(Record):
     """Cubic: ends p0, p3 and control points p1, p2 (z = 0)."""
 
@@ -240,7 +240,7 @@ class Bezier(Record):
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class QBezier(Record):
     """Quadratic: ends p0, p2 and control point p1 (z = 0)."""
 
@@ -253,7 +253,7 @@ class QBezier(Record):
 # --- State and output -------------------------------------------------------------------------
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class SetShading(Record):
     """The shading mode from here on."""
 
@@ -261,7 +261,7 @@ class SetShading(Record):
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Save(Record):
     """``path`` is relative to the output folder and always has an extension."""
 
@@ -269,7 +269,7 @@ class Save(Record):
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Display(Record):
     """Show the frame (``display``)."""
 
@@ -280,21 +280,21 @@ class Display(Record):
 # --- Earlier assignments: one global matrix T and an edge/polygon list (``Program.legacy``) ---
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Ident(Record):
     """T becomes the identity."""
 
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Apply(Record):
     """Everything in the list is transformed by T (T itself is kept)."""
 
     span: Span | None = field(default=None, compare=False)
 
 
-@dataclass(frozen=True, slots=True, eq=False, repr=False)
+@record
 class Clear(Record):
     """A legacy script empties its list; a stack script wipes the canvas and z-buffer."""
 
