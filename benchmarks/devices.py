@@ -73,6 +73,10 @@ DEVICES = (
            "m._view, m._lighting = m._view.__wrapped__, m._lighting.__wrapped__"),
     Device("one OpenBLAS thread", "the still (perf_still)", "still", "",
            (("OPENBLAS_NUM_THREADS", str(os.cpu_count() or 1)),)),
+    Device("records written once (record.py)", "the still (perf_still)", "still",
+           "import dataclasses\nfrom moviola import record\n"
+           "record.record = lambda c: dataclasses.dataclass(\n"
+           "    c, frozen=True, slots=True, eq=False, repr=False)"),
     Device("gc frozen at exit", "the still (perf_still)", "still",
            "import gc; gc.freeze = lambda: None"),
     Device("mesh cache (PLY)", "a 1M-triangle PLY still, second run", "ply", "",
