@@ -97,6 +97,36 @@ def test_povray_renders_the_exported_frame_as_moviola_traces_it(case: str,
     assert _within_2(traced, _picture(tmp_path / "plain.png")) >= 0.99
 
 
+GLASS = """
+screen 160 120
+ambient 50 50 50
+light sun 0.3 0.4 1 255 255 255
+constants ground 0 0 0  0.1 0.8 0  0 0 0
+constants glass 0.02 0.04 0.8 0.02 0.05 0.8 0.02 0.06 0.8
+finish glass transmit 0.9 ior 1.5 shine 20
+shading raytrace
+push move 80 50 0 rotate x 60
+box ground -400 0 400 800 10 800
+sphere glass 0 45 0 40
+pop
+generate_rayfiles
+save frame.png
+"""
+
+
+def test_a_glass_balls_highlight_is_as_bright_in_povray(tmp_path: Path) -> None:
+    """Moviola's glass shows (1 - T) of its Phong highlight; POV-Ray adds a highlight unscaled
+    by the pigment's transmit, so the export gives it that share itself (at T = 0.9 and
+    shine 20 the highlight covers a few percent of the picture, ten times too bright if
+    not)."""
+    ours = moviola.render_source(GLASS, tmp_path, steps=60)
+    _povray("frame.ini", cwd=tmp_path)
+    theirs = _picture(tmp_path / "frame-povray.png")
+    ball = ours.image.astype(int)[40:110, 40:120]
+    assert ball.max() - np.median(ball) > 10  # the highlight is there
+    assert _within_2(ours.image, theirs) >= 0.99, _within_2(ours.image, theirs)
+
+
 def test_the_mirror_reflects_the_background_in_povray_as_in_moviola(tmp_path: Path) -> None:
     source = SCENE.format(w=160, h=120, cx=80, cy=50, camera="", light="0.3 1 0.5",
                           mode="raytrace")

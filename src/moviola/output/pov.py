@@ -5,9 +5,9 @@ collected by running its ops, as the ray tracer collects them: ``raytrace.build`
 Knows: POV-Ray's left-handed axes (Moviola's view space with z negated); the cameras —
 orthographic for the default view, perspective from the eye — placed so that pixel centres fall
 where Moviola's do; the course's Phong terms in POV-Ray's words (pigment kd, diffuse 1, ambient
-ka / kd against ``ambient_light``, phong mean(ks) with phong_size shine; lights as parallel
-light sources; colours / 255); a finish's reflection, transmission and ior; a texture as the
-mesh's ``uv_vectors``/``uv_indices`` and an ``image_map`` with ``uv_mapping`` (bilinear;
+ka / kd against ``ambient_light``, phong (1 - R - T) mean(ks) with phong_size shine; lights as
+parallel light sources; colours / 255); a finish's reflection, transmission and ior; a texture
+as the mesh's ``uv_vectors``/``uv_indices`` and an ``image_map`` with ``uv_mapping`` (bilinear;
 ``gamma srgb``, the scene's own, so its bytes are taken as they are) of a PNG of the image's
 texels, named by its digest (``texture_name``) and written beside the scene, so POV-Ray reads
 the very texels Moviola samples (POV-Ray has no mip levels: a texture seen smaller than its
@@ -109,14 +109,17 @@ def _shear(view: camera.View) -> np.ndarray:
 
 def _texture(m: ops.Material) -> str:
     """A material's texture. Moviola's surface is (1 - R - T) Phong + R mirror + T refracted;
-    POV-Ray's is (1 - T) local + R reflected + T behind: the local terms are scaled to match."""
+    POV-Ray's is (1 - T) local + R reflected + T behind, its highlight added unscaled by the
+    pigment's transmit: the local terms are scaled to match, and the highlight is given its
+    share (1 - R - T) itself."""
     local = (1.0 - m.reflect - m.transmit) / (1.0 - m.transmit) if m.transmit < 1 else 0.0
     kd = np.maximum(np.asarray(m.kd, dtype=np.float64), 1e-6)
     ambient = np.asarray(m.ka) / kd
     kd = kd * local
+    highlight = (1.0 - m.reflect - m.transmit) * float(np.mean(m.ks))
     glass = f" transmit {m.transmit:.6g}" if m.transmit else ""
     pigment = f"pigment {{ color rgb <{kd[0]:.6g}, {kd[1]:.6g}, {kd[2]:.6g}>{glass} }}"
-    finish = (f"finish {{ ambient {_rgb(ambient)} diffuse 1 phong {local * np.mean(m.ks):.6g} "
+    finish = (f"finish {{ ambient {_rgb(ambient)} diffuse 1 phong {highlight:.6g} "
               f"phong_size {m.shine:.6g}" + (f" reflection {m.reflect:.6g}" if m.reflect
                                              else "") + " }")
     interior = f" interior {{ ior {m.ior:.6g} }}" if m.transmit else ""
