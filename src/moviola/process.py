@@ -34,36 +34,59 @@ def run() -> None:
         if not arg.startswith("-"):
             stopped = _STOPPED.get(arg)
             break
+    interrupts = _Interrupts()
     try:
-        if stopped:  # ``kill -INT`` stops a server or a watch a script started with ``&``
-            # (which ignores SIGINT) from the first moment, not once its modules have loaded
-            signal.signal(signal.SIGINT, signal.default_int_handler)
-        sys.unraisablehook = _interrupt_again
+        # ``kill -INT`` stops a server or a watch a script started with ``&`` (which ignores
+        # SIGINT) from the first moment, not once its modules have loaded
+        if stopped or signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+            signal.signal(signal.SIGINT, interrupts.sigint)
+        sys.unraisablehook = interrupts.unraisable
         os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
         from moviola import cli
 
         code = cli.main()
+        signal.signal(signal.SIGINT, signal.SIG_DFL)  # from now on Ctrl-C just ends the process
+        if interrupts.came and code not in (130, 143):  # dropped on the way (_Interrupts)
+            raise KeyboardInterrupt
     except KeyboardInterrupt:  # while the command's modules load, or between its handlers
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
         print(stopped or "error: interrupted", file=sys.stderr)
         code = 130  # cli.EXIT_INTERRUPTED (cli may not be loaded yet)
-    signal.signal(signal.SIGINT, signal.SIG_DFL)  # from now on Ctrl-C just ends the process
     gc.freeze()
     raise SystemExit(code)
 
 
-def _interrupt_again(unraisable: sys.UnraisableHookArgs) -> None:
-    """``sys.unraisablehook``: a Ctrl-C (or SIGTERM) that struck in code whose exceptions
-    are ignored (a weak reference's callback, a finalizer) would be lost and print a
-    traceback; its signal is sent again instead, to stop the command where it can."""
-    if unraisable.exc_type is None or not issubclass(unraisable.exc_type, KeyboardInterrupt):
-        sys.__unraisablehook__(unraisable)
-        return
+class _Interrupts:
+    """The command's SIGINT handler and ``sys.unraisablehook``. A Ctrl-C raises
+    KeyboardInterrupt where the command is, and ``came`` remembers it: code that catches
+    every exception can drop it (Cython's memoryview code registers its types with
+    ``collections.abc`` under a bare ``except`` as a kernel loads), and the command then
+    still exits 130. One that struck in code whose exceptions are ignored (a weak reference's
+    callback, a finalizer) would print a traceback: its signal is sent again instead, to stop
+    the command where it can."""
+
+    came = False
+
+    def sigint(self, _signum: int, _frame: object) -> None:
+        self.came = True
+        raise KeyboardInterrupt
+
+    def unraisable(self, unraisable: sys.UnraisableHookArgs) -> None:
+        if unraisable.exc_type is None or not issubclass(unraisable.exc_type,
+                                                         KeyboardInterrupt):
+            sys.__unraisablehook__(unraisable)
+            return
+        _send_again(unraisable.exc_type)
+
+
+def _send_again(kind: type[BaseException]) -> None:
+    """The signal behind ``kind`` (SIGINT, or SIGTERM for ``Terminated``), sent again."""
     import signal
     import threading
 
     from moviola.signals import Terminated
 
-    sent = signal.SIGTERM if issubclass(unraisable.exc_type, Terminated) else signal.SIGINT
+    sent = signal.SIGTERM if issubclass(kind, Terminated) else signal.SIGINT
     # A moment later, from another thread: a signal raised here would be handled, and lost,
     # in this hook itself; then it comes where the command is, at its next line of Python.
     later = threading.Timer(0.01, os.kill, (os.getpid(), sent))

@@ -181,6 +181,29 @@ def _ignore_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+_SWALLOWED = """
+import os, signal, sys, time
+from moviola import cli
+def main():
+    try:  # as Cython's memoryview code registers its types with collections.abc
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(5)
+    except:  # noqa: E722
+        pass
+    return 0
+cli.main = main
+from moviola.process import run
+sys.argv[0] = "moviola"
+run()
+"""
+
+
+def test_a_ctrl_c_that_code_on_the_way_catches_and_drops_still_exits_130() -> None:
+    done = subprocess.run([sys.executable, "-c", _SWALLOWED, "render", "x.mdl"],
+                          capture_output=True, text=True, env=cli_env(), timeout=60)
+    assert done.returncode == 130 and done.stderr.strip() == "error: interrupted", done
+
+
 def test_kill_int_at_any_moment_of_serves_start_stops_it(tmp_path: Path) -> None:
     # Started by a script with ``&`` (SIGINT ignored), a server heeds SIGINT from the first
     # moment its command runs (after signal.signal's own few calls), while its modules load
