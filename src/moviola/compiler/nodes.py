@@ -1,4 +1,4 @@
-"""The MDL syntax tree: one frozen dataclass per command.
+"""The MDL syntax tree: one frozen record (a dataclass made by ``record.py``) per command.
 
 Input: made by ``parser.py``, field by field as the command table's ``syntax`` names them
 (``commands.py``).
