@@ -10,7 +10,7 @@ import dataclasses
 import functools
 import inspect
 import pickle
-from typing import Any
+from typing import Any, ClassVar
 
 import pytest
 from hypothesis import given, settings
@@ -107,7 +107,7 @@ def test_init_takes_what_the_dataclass_one_takes(cls: type) -> None:
     assert all(getattr(defaulted, f.name) == f.default for f in fields[len(required):])
 
 
-def test_a_class_a_record_cannot_be_is_refused() -> None:
+def test_a_class_record_cannot_make_is_refused() -> None:
     """Fields the written-out ``__init__`` cannot take are a TypeError at the class, not a
     wrong object later."""
 
@@ -125,7 +125,20 @@ def test_a_class_a_record_cannot_be_is_refused() -> None:
 
     wide = type("Wide", (Record,), {"__annotations__": {
         f"f{i}": "int" for i in range(len(record._TEMPLATES) + 1)}})
+    class Constant(Record):
+        unit: ClassVar[int] = 1
+        value: int
+
+    class Base(Record):
+        value: int
+
+    made = record.record(Base)
+
+    class Sub(made):  # type: ignore[valid-type,misc]
+        more: int
+
     for cls, why in ((Factory, "factory"), (Later, "__post_init__"), (Odd, "named self"),
-                     (wide, "fields"), (int, "does not inherit")):
+                     (wide, "fields"), (int, "inherit Record"), (Constant, "ClassVar"),
+                     (Sub, "only Record")):
         with pytest.raises(TypeError, match=why):
             record.record(cls)

@@ -125,7 +125,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     parsing the command line included, is its one line and 130 (143), never a traceback."""
     with sigterm_stops_cleanly() as sigterm:
         try:
-            return _main(argv, sigterm)
+            code = _main(argv, sigterm)
+            if sigterm.received and code != EXIT_TERMINATED:  # caught and dropped on the way
+                Console(color=False, quiet=False).error("terminated")  # (as process.py says)
+                return EXIT_TERMINATED
+            return code
         except KeyboardInterrupt as stop:  # before a command's own handler is in place
             console = Console(color=False, quiet=False)
             argv = sys.argv[1:] if argv is None else argv

@@ -63,7 +63,8 @@ class _Interrupts:
     ``collections.abc`` under a bare ``except`` as a kernel loads), and the command then
     still exits 130. One that struck in code whose exceptions are ignored (a weak reference's
     callback, a finalizer) would print a traceback: its signal is sent again instead, to stop
-    the command where it can."""
+    the command where it can. (A SIGTERM dropped so is remembered by ``cli``'s own handler,
+    ``signals.Sigterm``, the same way.)"""
 
     came = False
 

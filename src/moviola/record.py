@@ -28,12 +28,13 @@ R = TypeVar("R", bound=type)
 
 @dataclass_transform(frozen_default=True, field_specifiers=(dataclasses.field,))
 def record(cls: R) -> R:
-    """``cls`` (which inherits ``Record``) as a frozen slotted record. Its fields are plain:
-    positional, no default factory, no ``InitVar``, no ``__post_init__``, at most as many as
-    there are templates below (a TypeError says which rule a class breaks)."""
-    if not issubclass(cls, Record):
-        raise TypeError(f"@record: {cls.__qualname__} does not inherit Record")
-    made = dataclasses.dataclass(cls, slots=True, init=False, eq=False, repr=False)
+    """``cls`` (which inherits ``Record``, and only it: a record is never a base) as a frozen
+    slotted record. Its fields are plain: positional, no default factory, no ``ClassVar`` or
+    ``InitVar``, no ``__post_init__``, at most as many as there are templates below (a
+    TypeError says which rule a class breaks)."""
+    if cls.__bases__ != (Record,):
+        raise TypeError(f"@record: {cls.__qualname__} must inherit Record, and only Record")
+    made: type = dataclasses.dataclass(cls, slots=True, init=False, eq=False, repr=False)
     setattr(made, "__init__", _slot_init(made))  # noqa: B010
     return cast(R, made)
 
@@ -86,7 +87,7 @@ def _slot_init(cls: type) -> Any:
     descriptor."""
     fields = dataclasses.fields(cls)
     why = next((why for bad, why in (
-        (len(fields) != len(cls.__dict__["__dataclass_fields__"]), "a field that is not one"),
+        (len(fields) != len(cls.__dict__["__dataclass_fields__"]), "a ClassVar or InitVar"),
         (not 0 < len(fields) <= len(_TEMPLATES), f"not 1 to {len(_TEMPLATES)} fields"),
         (hasattr(cls, "__post_init__"), "__post_init__"),
         (any(not f.init or f.kw_only or f.default_factory is not dataclasses.MISSING
@@ -97,7 +98,9 @@ def _slot_init(cls: type) -> Any:
     init = _TEMPLATES[len(fields) - 1](*[cls.__dict__[f.name].__set__ for f in fields])
     # The template's parameters renamed to the fields (they are called by keyword too).
     init.__code__ = init.__code__.replace(co_varnames=("self", *(f.name for f in fields)),
-                                          co_name="__init__")
+                                          co_name="__init__",
+                                          co_qualname=f"{cls.__qualname__}.__init__")
+    init.__annotations__ = {**{f.name: f.type for f in fields}, "return": "None"}
     init.__defaults__ = tuple(f.default for f in fields
                               if f.default is not dataclasses.MISSING) or None
     init.__name__, init.__qualname__ = "__init__", f"{cls.__qualname__}.__init__"

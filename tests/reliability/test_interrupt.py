@@ -184,24 +184,27 @@ def _ignore_sigint() -> None:
 _SWALLOWED = """
 import os, signal, sys, time
 from moviola import cli
-def main():
+def main(argv, sigterm):
     try:  # as Cython's memoryview code registers its types with collections.abc
-        os.kill(os.getpid(), signal.SIGINT)
+        os.kill(os.getpid(), signal.{signal})
         time.sleep(5)
     except:  # noqa: E722
         pass
     return 0
-cli.main = main
+cli._main = main
 from moviola.process import run
 sys.argv[0] = "moviola"
 run()
 """
 
 
-def test_a_ctrl_c_that_code_on_the_way_catches_and_drops_still_exits_130() -> None:
-    done = subprocess.run([sys.executable, "-c", _SWALLOWED, "render", "x.mdl"],
-                          capture_output=True, text=True, env=cli_env(), timeout=60)
-    assert done.returncode == 130 and done.stderr.strip() == "error: interrupted", done
+@pytest.mark.parametrize(("sent", "code", "line"), [("SIGINT", 130, "error: interrupted"),
+                                                    ("SIGTERM", 143, "error: terminated")])
+def test_a_signal_that_code_on_the_way_catches_and_drops_still_ends_the_command(
+        sent: str, code: int, line: str) -> None:
+    done = subprocess.run([sys.executable, "-c", _SWALLOWED.format(signal=sent), "render",
+                           "x.mdl"], capture_output=True, text=True, env=cli_env(), timeout=60)
+    assert done.returncode == code and done.stderr.strip() == line, done
 
 
 def test_kill_int_at_any_moment_of_serves_start_stops_it(tmp_path: Path) -> None:

@@ -34,8 +34,9 @@ from moviola.output.paths import frame_path, save_rels, scene_rels, scenes_wante
 from moviola.program import ops
 from moviola.settings import RenderSettings
 
-# Raised when a change to the engine gives other pixels for the same script and settings.
-RENDER_EPOCH = 1
+# Raised when a change to the engine gives other pixels, or other bytes in a file it writes (a
+# POV-Ray scene), for the same script and settings.
+RENDER_EPOCH = 2
 # RenderSettings fields that cannot change a frame's pixels or its files' bytes: where files
 # go and which of them are made, how many workers, what is printed, the limits (a limit
 # refuses a render, it never changes one), the animation file's own settings (in its key).
