@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 from moviola import cli
+from moviola.console import echoed
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -43,9 +44,9 @@ def test_compile_errors_point_at_the_source(tmp_path: Path) -> None:
     out = run("render", script, "-o", tmp_path)
     assert out.returncode == 65
     assert "Traceback" not in out.stderr
-    assert f"{cli.echoed(script)}:2:1: error:" in out.stderr
+    assert f"{echoed(script)}:2:1: error:" in out.stderr
     assert "sphere" in out.stderr  # did you mean
-    assert f"{cli.echoed(script)}:3:" in out.stderr  # every error of the file, in one run
+    assert f"{echoed(script)}:3:" in out.stderr  # every error of the file, in one run
     assert "^" in out.stderr
     assert not (tmp_path / "out.png").exists()
 
@@ -85,7 +86,7 @@ def test_tokens_of_a_script_that_is_not_utf8_is_an_error(tmp_path: Path) -> None
     script.write_bytes(b"push\n// caf\xe9\npop\n")
     out = run("tokens", script)
     assert out.returncode == cli.EXIT_DATAERR and out.stdout == ""
-    assert f"{cli.echoed(script)}:2:7: error: the file is not UTF-8 text" in out.stderr
+    assert f"{echoed(script)}:2:7: error: the file is not UTF-8 text" in out.stderr
     assert "    2 | // caf\\xe9\n      |       ^~~~\n" in out.stderr  # under the first bad byte
 
 
@@ -167,10 +168,10 @@ def test_skip_unknown_turns_a_student_command_into_a_warning(tmp_path: Path) -> 
     script.write_text("push\ntetra 1 2 3\nsphere 250 250 0 100\npop\nsave out.png\n")
     strict = run("check", script)
     assert strict.returncode == 65
-    assert f"{cli.echoed(script)}:2:1: error: unknown command" in strict.stderr
+    assert f"{echoed(script)}:2:1: error: unknown command" in strict.stderr
     lenient = run("check", "--skip-unknown", script)
     assert lenient.returncode == 0, lenient.stderr
-    assert f"{cli.echoed(script)}:2:1: warning: unknown command 'tetra' skipped" in lenient.stderr
+    assert f"{echoed(script)}:2:1: warning: unknown command 'tetra' skipped" in lenient.stderr
     rendered = run("render", "--skip-unknown", script, "-o", tmp_path)
     assert rendered.returncode == 0, rendered.stderr
     assert (tmp_path / "out.png").read_bytes().startswith(b"\x89PNG")
@@ -217,7 +218,7 @@ def test_display_without_a_screen_is_said_once_per_render(
     still.write_text("screen 20 20\nsphere 10 10 0 5\ndisplay\n")
     assert cli.main(["render", str(still), "-o", str(tmp_path / "o1"), "--no-color"]) == 0
     lines = capsys.readouterr().err.splitlines()
-    shown = cli.echoed(tmp_path / "o1" / "display.png")
+    shown = echoed(tmp_path / "o1" / "display.png")
     assert [line for line in lines if shown in line] == [
         f"display: wrote {shown}; did not open it: no screen here (DISPLAY is not set)"]
     anim = tmp_path / "anim.mdl"
@@ -227,9 +228,9 @@ def test_display_without_a_screen_is_said_once_per_render(
     assert cli.main(["render", str(anim), "-o", str(out), "--no-color"]) == 0
     lines = capsys.readouterr().err.splitlines()
     assert [line for line in lines if "display" in line.split("/")[-1]] == [
-        f"display: wrote {cli.echoed(out / 'display.png')}; did not open it: no screen here "
+        f"display: wrote {echoed(out / 'display.png')}; did not open it: no screen here "
         "(DISPLAY is not set)",
-        f"wrote 5 more displays: {cli.echoed(out / 'display-2.png')} … display-6.png"]
+        f"wrote 5 more displays: {echoed(out / 'display-2.png')} … display-6.png"]
     assert sorted(p.name for p in out.glob("display*.png")) == [
         "display-2.png", "display-3.png", "display-4.png", "display-5.png", "display-6.png",
         "display.png"]
@@ -398,11 +399,11 @@ def test_a_garbage_binary_stl_is_one_line_of_ours_not_the_mesh_librarys(
     done = run("render", script, "-o", tmp_path / "out", cwd=tmp_path)
     assert done.returncode == 65, done.stderr
     assert done.stderr.splitlines() == [
-        f"{cli.echoed(script)}:1:1: error: {tmp_path / 'junk.stl'}: vertex coordinates must "
+        f"{echoed(script)}:1:1: error: {tmp_path / 'junk.stl'}: vertex coordinates must "
         "be finite 3-D numbers",
         "    1 | mesh :junk.stl",
         "      | ^~~~",
-        f"{cli.echoed(script)}: 1 error; nothing was rendered"], done.stderr
+        f"{echoed(script)}: 1 error; nothing was rendered"], done.stderr
 
 
 @pytest.mark.parametrize(("save", "output"), [("anim/a.png", "out"),
@@ -414,7 +415,7 @@ def test_a_save_that_would_be_overwritten_by_a_frame_file_is_an_error_at_the_com
     done = run("render", script, "-o", output, cwd=tmp_path)
     assert done.returncode == 65, done.stderr
     frame = "anim/a000.png" if save.startswith("anim") else "f_000.png"
-    assert done.stderr.startswith(f"{cli.echoed(script)}:5:1: error: save {save} writes "
+    assert done.stderr.startswith(f"{echoed(script)}:5:1: error: save {save} writes "
                                   f"{frame}, which is a frame file of the animation"), done.stderr
     assert not (tmp_path / "out").exists()
     fine = run("render", script, "-o", "elsewhere/g_###.png", cwd=tmp_path)
@@ -433,5 +434,5 @@ def test_tokens_of_a_file_that_is_not_utf8_is_the_compilers_error_and_65(
     script.write_bytes(b"sphere 1 2 3 4\nbox \xff\xfe 1\n")
     tokens, check = run("tokens", script), run("check", script)
     assert tokens.returncode == check.returncode == 65, tokens.stderr
-    assert f"{cli.echoed(script)}:2:5: error: the file is not UTF-8 text" in tokens.stderr
+    assert f"{echoed(script)}:2:5: error: the file is not UTF-8 text" in tokens.stderr
     assert tokens.stdout == ""

@@ -1,8 +1,8 @@
 """The ``moviola`` command: render, check, tokens, watch, serve, steps, diff, gallery.
 
 Input: the command line.
-Knows: the subcommands and their flags, how diagnostics are shown, and every exit code (here, and
-only here).
+Knows: the subcommands and their flags (``arguments``), and every exit code (here, and only
+here); messages go through ``console``.
 Output: files rendered, messages on stderr, an exit code.
 """
 
@@ -10,24 +10,16 @@ from __future__ import annotations
 
 import argparse
 import os
-import re
 import sys
 import time
 import typing
 from collections.abc import Sequence
-from dataclasses import replace
 from pathlib import Path
 
 from moviola import arguments
 from moviola.arguments import chosen, settings_from
-from moviola.diagnostics import (
-    ECHO_LIMIT,
-    CompileError,
-    Diagnostic,
-    bounded,
-    render_all,
-    summary,
-)
+from moviola.console import Console, console_for
+from moviola.diagnostics import CompileError, summary
 from moviola.output import naming
 from moviola.signals import Sigterm, Terminated, sigterm_stops_cleanly
 
@@ -59,65 +51,8 @@ stopped, as render; serve: 2 also when it cannot listen (its port is taken); dif
 pictures match, 1 one differs, 2 one cannot be read or rendered, or the sizes differ"""
 
 
-_LONG = re.compile(rf"[^\s'…]{{{ECHO_LIMIT + 1},}}")  # a long path in a message
-
-
-def echoed(path: Path | str) -> str:
-    """A path as messages echo it: at most ``ECHO_LIMIT`` characters, a longer one cut at
-    its start (``…`` and its end: the file name is what tells it apart)."""
-    text = str(path)
-    return text if len(text) <= ECHO_LIMIT else "…" + text[-(ECHO_LIMIT - 1):]
-
-
-def _cut(message: str) -> str:
-    """A message as shown: each path in it longer than ``ECHO_LIMIT`` ``echoed``, then
-    ``bounded`` (control characters escaped, a long quoted name cut)."""
-    return bounded(_LONG.sub(_echo_word, message))
-
-
-def _echo_word(found: re.Match[str]) -> str:
-    word = found.group()
-    path = word.rstrip(":;,")  # the punctuation after a path stays
-    return echoed(path) + word[len(path):]
-
-
-class Console:
-    """Where messages go: stderr, coloured only on a terminal (and never with --no-color);
-    what they echo of the user's input is cut (``_cut``)."""
-
-    def __init__(self, color: bool, quiet: bool) -> None:
-        self.color = color
-        self.quiet = quiet
-
-    def info(self, message: str) -> None:
-        if not self.quiet:
-            print(_cut(message), file=sys.stderr)
-
-    def error(self, message: str) -> None:
-        prefix = "\x1b[1;31merror:\x1b[0m" if self.color else "error:"
-        print(f"{prefix} {_cut(message)}", file=sys.stderr)
-
-    def diagnostics(self, diags: Sequence[Diagnostic], sources: dict[str, str]) -> None:
-        """The diagnostics, each file named as ``echoed`` names it."""
-        if not diags:
-            return
-        names = {d.span.file for d in diags if d.span is not None}
-        if any(len(name) > ECHO_LIMIT for name in names):
-            short = {name: echoed(name) for name in names}
-            diags = [replace(d, span=d.span._replace(file=short[d.span.file]))
-                     if d.span is not None else d for d in diags]
-            sources = {short.get(name, name): text for name, text in sources.items()}
-        print(render_all(diags, sources, color=self.color), file=sys.stderr)
-
-
 def build_parser() -> argparse.ArgumentParser:
     return arguments.build_parser(EPILOG)
-
-
-def _console(args: argparse.Namespace) -> Console:
-    color = (not getattr(args, "no_color", False) and sys.stderr.isatty()
-             and "NO_COLOR" not in os.environ)
-    return Console(color=color, quiet=getattr(args, "quiet", False))
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -153,7 +88,7 @@ def _main(argv: Sequence[str] | None, sigterm: Sigterm) -> int:
     argv = sys.argv[1:] if argv is None else argv
     parser = build_parser()
     args = parser.parse_args(argv)
-    console = _console(args)
+    console = console_for(args)
     if args.command is None:
         parser.print_help(sys.stderr)
         return EXIT_USAGE

@@ -16,16 +16,11 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable
 from pathlib import Path
-from typing import Protocol
+
+from moviola.console import Console
 
 
-class _Console(Protocol):
-    def info(self, message: str) -> None: ...
-
-    def error(self, message: str) -> None: ...
-
-
-def _render_safely(render_once: Callable[[], int], console: _Console) -> int | None:
+def _render_safely(render_once: Callable[[], int], console: Console) -> int | None:
     """One render; an unexpected exception is reported, not raised (the watch goes on)."""
     try:
         return render_once()
@@ -41,7 +36,7 @@ def _saved(batch: Iterable[tuple[object, str]], target: Path) -> bool:
     return any(Path(path) == target for _change, path in batch) and target.is_file()
 
 
-def watch(script: Path, render_once: Callable[[], int], console: _Console,
+def watch(script: Path, render_once: Callable[[], int], console: Console,
           stop_after: int | None = None) -> int:
     """Render now, then after every save of ``script``; ``stop_after`` bounds it for tests.
 

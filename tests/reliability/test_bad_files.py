@@ -21,6 +21,7 @@ from PIL import Image
 
 import moviola
 from moviola import cli
+from moviola.console import echoed
 from moviola.output import files, images
 from reliability.subprocesses import assert_clean_failure, run_cli
 
@@ -71,7 +72,7 @@ def test_missing_and_unreadable_scripts(tmp_path: Path) -> None:
         for command in ("render", "check"):
             out = run_cli(command, tmp_path / name)
             assert_clean_failure(out, cli.EXIT_NOINPUT)
-            assert cli.echoed(tmp_path / name) in out.stderr  # named (80 characters at most)
+            assert echoed(tmp_path / name) in out.stderr  # named (80 characters at most)
 
 
 def test_a_script_that_is_not_utf8_is_an_error_at_its_line_and_column(tmp_path: Path) -> None:
@@ -79,7 +80,7 @@ def test_a_script_that_is_not_utf8_is_an_error_at_its_line_and_column(tmp_path: 
     path.write_bytes("box 0 20 0 10 10 10\n// caf\xe9\nsave out.png\n".encode("latin-1"))
     out = run_cli("render", path, "-o", tmp_path)
     assert_clean_failure(out, cli.EXIT_DATAERR)
-    assert f"{cli.echoed(path)}:2:7: error: the file is not UTF-8 text" in out.stderr, out.stderr
+    assert f"{echoed(path)}:2:7: error: the file is not UTF-8 text" in out.stderr, out.stderr
 
 
 @pytest.mark.parametrize("output", ["blocker/sub", "blocker"])
@@ -88,7 +89,7 @@ def test_output_folder_under_a_regular_file(tmp_path: Path, output: str) -> None
     path = script(tmp_path, STILL)
     out = run_cli("render", path, "-o", tmp_path / output)
     assert_clean_failure(out, cli.EXIT_CANTCREAT)
-    assert f"{cli.echoed(tmp_path / 'blocker')} is a file, not a folder" in out.stderr
+    assert f"{echoed(tmp_path / 'blocker')} is a file, not a folder" in out.stderr
     assert (tmp_path / "blocker").read_text() == "a regular file"
 
 
@@ -96,7 +97,7 @@ def test_saving_onto_a_folder_names_the_file_and_leaves_no_temp(tmp_path: Path) 
     (tmp_path / "out" / "out.png").mkdir(parents=True)
     out = run_cli("render", script(tmp_path, STILL), "-o", tmp_path / "out")
     assert_clean_failure(out, cli.EXIT_CANTCREAT)
-    assert out.stderr.splitlines()[0].endswith(f": {cli.echoed(tmp_path / 'out' / 'out.png')}"), (
+    assert out.stderr.splitlines()[0].endswith(f": {echoed(tmp_path / 'out' / 'out.png')}"), (
         out.stderr)
     assert leftovers(tmp_path) == []
 
@@ -156,7 +157,7 @@ def test_disk_full_through_the_cli(tmp_path: Path, capsys: pytest.CaptureFixture
     err = capsys.readouterr().err
     assert code == cli.EXIT_CANTCREAT, err
     assert "cannot write output: No space left on device" in err
-    assert cli.echoed(tmp_path / "out" / "out.png") in err and "Traceback" not in err
+    assert echoed(tmp_path / "out" / "out.png") in err and "Traceback" not in err
     assert not (tmp_path / "out" / "out.png").exists() and leftovers(tmp_path) == []
 
 

@@ -10,6 +10,7 @@ import pytest
 from PIL import Image
 
 from moviola import cli
+from moviola.console import echoed
 from moviola.render import views
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -55,7 +56,7 @@ def test_steps_writes_one_frame_per_drawing_command(tmp_path: Path,
     assert cli.main(["steps", str(ROOT / "examples" / "06_robot.mdl"), "-o", str(tmp_path)]) == 0
     out = tmp_path / "06_robot_steps.gif"
     assert _frames(out) == 9
-    assert f"wrote {cli.echoed(out)}: 9 steps, one per drawing command" in \
+    assert f"wrote {echoed(out)}: 9 steps, one per drawing command" in \
         capsys.readouterr().err
 
 
@@ -153,7 +154,7 @@ def test_gallery_makes_the_site_and_says_so(tmp_path: Path,
                      "--time-limit", "30"]) == 0
     err = capsys.readouterr().err
     assert "1 cards (1 ok): 1 made, 0 kept" in err
-    assert f"open {cli.echoed(site / 'index.html')}" in err
+    assert f"open {echoed(site / 'index.html')}" in err
     assert cli.main(["gallery", str(tmp_path / "none"), "-o", str(site)]) == 66
     (tmp_path / "mine").mkdir()
     (tmp_path / "mine" / "index.html").write_text("<html>my own page</html>")

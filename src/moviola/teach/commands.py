@@ -12,11 +12,11 @@ from __future__ import annotations
 
 import argparse
 import enum
-from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Protocol
+from typing import TYPE_CHECKING
 
-from moviola.diagnostics import CompileError, Diagnostic, summary
+from moviola.console import Console
+from moviola.diagnostics import CompileError, summary
 from moviola.settings import ANIMATION_SUFFIX, DEFAULT_STEPS, RenderSettings
 
 if TYPE_CHECKING:
@@ -32,14 +32,6 @@ class Ending(enum.Enum):
     NO_INPUT = "input not readable"
     CANNOT_WRITE = "output not writable"
     UNAVAILABLE = "the cluster is unavailable"
-
-
-class Console(Protocol):
-    def info(self, message: str) -> None: ...
-
-    def error(self, message: str) -> None: ...
-
-    def diagnostics(self, diags: Sequence[Diagnostic], sources: dict[str, str]) -> None: ...
 
 
 # --- steps -----------------------------------------------------------------------------------
