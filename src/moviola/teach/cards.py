@@ -158,6 +158,7 @@ def make_card(job: CardJob, on_key: Callable[[str], None] = lambda key: None) ->
     from moviola import preflight
     from moviola.compiler import compile_file
     from moviola.diagnostics import CompileError, render_all
+    from moviola.mesh_cache import MeshCache
     from moviola.output import keys
 
     started = time.perf_counter()
@@ -175,7 +176,7 @@ def make_card(job: CardJob, on_key: Callable[[str], None] = lambda key: None) ->
     try:
         program = compile_file(job.script, skip_unknown=True, cwd=Path(job.root),
                                max_frames=job.budget.max_frames)
-        assets = preflight.check(program, settings)
+        assets = preflight.check(program, settings, MeshCache.from_environment())
     except CompileError as err:
         card.key = failure_key(job, data)
         if _current(job, card.key):

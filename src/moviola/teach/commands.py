@@ -54,6 +54,7 @@ def run_steps(args: argparse.Namespace, console: Console) -> Ending:
     from moviola import preflight
     from moviola.compiler import compile_file
     from moviola.errors import MissingExtra
+    from moviola.mesh_cache import MeshCache
     from moviola.output.images import write_animation
     from moviola.teach.reels import Reel
     from moviola.teach.steps import build_up, drawing_steps
@@ -72,7 +73,7 @@ def run_steps(args: argparse.Namespace, console: Console) -> Ending:
         program = compile_file(args.script, mesh_path=args.mesh_path,
                                skip_unknown=args.skip_unknown,
                                allow_anywhere=args.allow_anywhere)
-        assets = preflight.check(program, settings)
+        assets = preflight.check(program, settings, MeshCache.from_environment())
     except CompileError as err:
         console.diagnostics(err.diagnostics, {str(args.script): text, **err.sources})
         console.info(f"{args.script}: {summary(err.diagnostics)}; nothing was drawn")
@@ -112,6 +113,7 @@ def _picture(path: Path, args: argparse.Namespace, console: Console, loud: bool
     from moviola import engine, preflight
     from moviola.compiler import compile_file
     from moviola.errors import MoviolaError
+    from moviola.mesh_cache import MeshCache
     from moviola.teach import diff
     from moviola.teach.gallery import repository
 
@@ -131,7 +133,7 @@ def _picture(path: Path, args: argparse.Namespace, console: Console, loud: bool
                                cwd=repository(tops[0], path) if tops else Path.cwd())
         frame = args.frame_range[0] if args.frame_range else 0
         settings = RenderSettings(write_files=False, quiet=True, frame_range=(frame, frame + 1))
-        assets = preflight.check(program, settings)
+        assets = preflight.check(program, settings, MeshCache.from_environment())
         image: np.ndarray = engine.render_frame(program, frame, settings, assets).image
         return image
     except CompileError as err:
