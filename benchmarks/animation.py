@@ -10,8 +10,9 @@ Knows: how each case is timed, by the wall clock: (a) ``moviola
 render`` as a whole process, the console script of this environment as the README installs
 it (PNG frames and the GIF; the environment as a newcomer's: ``PYTHONDONTWRITEBYTECODE``
 dropped, so the bytecode an untimed first run wrote is used); (b) llvmpipe's render only, in
-this process: the same triangles uploaded once, then per frame the model matrix, the draw
-with a depth test and per-vertex lighting, and the read-back (``gl_reference.py``); (c) the
+a process of its own each round (so that no process holds a GL context while Moviola runs):
+the same triangles uploaded once, untimed, then per frame the model matrix, the draw with a
+depth test and per-vertex lighting, and the read-back (``gl_reference.py``); (c) the
 C engine as a whole process, its ``convert`` processes included (a frame's PNG each, then
 the GIF, which it leaves running when it exits: this process adopts and waits for them).
 (d) where Moviola's time goes: ``moviola render --frame 0``, the same process making one
@@ -26,6 +27,7 @@ against each anchor with the spread of the paired ones.
 from __future__ import annotations
 
 import argparse
+import json
 import ctypes
 import os
 import shutil
@@ -68,21 +70,28 @@ def moviola_run(scene: Path, *extra: str) -> float:
         return seconds
 
 
-def gl_renderer(scene: Path) -> tuple[object, str]:
-    """A function timing llvmpipe's 100 frames of ``scene`` (seconds), and the renderer."""
+def gl_child(scene: Path) -> None:
+    """In a process of its own: llvmpipe's render of ``scene``'s 100 frames, untimed once (the
+    context, the uploads), then timed; prints the seconds and the renderer as JSON."""
+    sys.path.insert(0, str(HERE))
     from run import gl_time
 
     from moviola.compiler import compile_source
 
     program = compile_source(scene.read_text(), str(scene))
     frames = range(program.frames)
-    _, name = gl_time(program, 100, frames[:2])  # the context and the uploads, untimed
+    gl_time(program, 100, frames[:2])
+    ms, name = gl_time(program, 100, frames)
+    print(json.dumps({"seconds": ms * len(frames) / 1000, "renderer": name}))
 
-    def render() -> float:
-        ms, _ = gl_time(program, 100, frames)
-        return ms * len(frames) / 1000
 
-    return render, name
+def gl_run(scene: Path) -> tuple[float, str]:
+    """llvmpipe's render-only seconds of ``scene`` from a new process (as Moviola's are: no
+    process of the benchmark holds a GL context while the other side runs), and the renderer."""
+    out = subprocess.run([sys.executable, __file__, "--gl-child", str(scene)], check=True,
+                         capture_output=True, text=True).stdout
+    got = json.loads(out.splitlines()[-1])
+    return float(got["seconds"]), str(got["renderer"])
 
 
 def c_engine_run(engine: Path, scene: Path) -> float:
@@ -117,10 +126,14 @@ def main() -> int:
     parser.add_argument("--pairs", type=int, default=11, help="rounds (Moviola, llvmpipe)")
     parser.add_argument("--c-engine", type=Path, help="the C engine completed for animation")
     parser.add_argument("--c-runs", type=int, default=3)
+    parser.add_argument("--gl-child", type=Path, help=argparse.SUPPRESS)
     args = parser.parse_args()
-    render_gl, renderer = gl_renderer(SCENE)
+    if args.gl_child:
+        gl_child(args.gl_child)
+        return 0
     moviola_run(SCENE)  # untimed: bytecode written, files in the page cache
-    cases = {"ours": lambda: moviola_run(SCENE), "gl": render_gl,
+    renderer = gl_run(SCENE)[1]
+    cases = {"ours": lambda: moviola_run(SCENE), "gl": lambda: gl_run(SCENE)[0],
              "one": lambda: moviola_run(SCENE, "--frame", "0")}
     times: dict[str, list[float]] = {name: [] for name in cases}
     for i in range(args.pairs):
