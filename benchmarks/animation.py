@@ -27,8 +27,8 @@ against each anchor with the spread of the paired ones.
 from __future__ import annotations
 
 import argparse
-import json
 import ctypes
+import json
 import os
 import shutil
 import statistics

@@ -74,7 +74,7 @@ def draw(program: ops.Program, index: int, knobs: dict[str, float], settings: Re
     else:  # a stage of the pipeline instead of the picture
         from moviola.render.views import view_renderer
 
-        renderer = viewer = view_renderer(settings.view, canvas, view, lights)
+        renderer = viewer = view_renderer(settings.view, canvas, view, lights, program.source)
         interpreter = Interpreter(renderer, settings.steps, assets, on_op=viewer.at)
     # Overflow to inf/NaN is expected from hostile transforms: such primitives are counted
     # and skipped, so NumPy's warnings would only be noise.

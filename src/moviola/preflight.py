@@ -37,7 +37,7 @@ def _escapes(program: ops.Program, settings: RenderSettings) -> list[Diagnostic]
     for op in program.ops:
         if isinstance(op, ops.Save):
             rel = paths.numbered(op.path, 0, program.frames) if program.animated else op.path
-            wanted.append((settings.output_dir / rel, op.span))
+            wanted.append((settings.output_dir / rel, program.where(op)))
     if paths.still_name(program, settings.output_name):
         wanted.append((settings.output_dir / settings.output_name, None))  # type: ignore[operator]
     if program.animated:
@@ -76,7 +76,7 @@ def _frame_collisions(program: ops.Program, settings: RenderSettings) -> list[Di
             name = paths.numbered(op.path, hit, program.frames)
             out.append(Diagnostic(
                 Severity.ERROR, f"save {op.path} writes {name}, which is a frame file of the "
-                "animation: the frame would overwrite it", op.span,
+                "animation: the frame would overwrite it", program.where(op),
                 "save to another name or folder (the frames are anim/NAME000.png …, NAME "
                 "from basename, or the files of -o's pattern)"))
     return out
@@ -203,7 +203,7 @@ def _load(program: ops.Program, settings: RenderSettings, diags: list[Diagnostic
                 loaded[op.path] = (loader.mesh(op.path) if isinstance(op, ops.Mesh)
                                    else loader.texture(op.path))
             except (MeshError, TextureError) as exc:
-                diags.append(Diagnostic(Severity.ERROR, str(exc), op.span))
+                diags.append(Diagnostic(Severity.ERROR, str(exc), program.where(op)))
     return loaded
 
 
@@ -215,6 +215,6 @@ def asset_notes(program: ops.Program, loaded: assets.Assets) -> list[Diagnostic]
     for op in program.ops:
         if isinstance(op, ops.Mesh) and op.path in loaded and op.path not in seen:
             seen.add(op.path)
-            out.extend(Diagnostic(Severity.WARNING, note, op.span)
+            out.extend(Diagnostic(Severity.WARNING, note, program.where(op))
                        for note in loaded[op.path].notes)
     return out

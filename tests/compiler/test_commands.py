@@ -23,6 +23,7 @@ from moviola.compiler.commands import (
 )
 from moviola.compiler.parser import Parser, parse_all, plan_of, tokenize
 from moviola.geometry.solids import SOLIDS
+from moviola.source_map import start_of
 
 
 def parse(text: str) -> nodes.Script:
@@ -106,7 +107,7 @@ def test_nodes_are_built_field_by_field() -> None:
         "box", (1.0, 2.0, 3.0, 4.0, 5.0, 6.0))
     assert (box.material and box.material.text, box.coords and box.coords.text) == ("c", "cs")
     (mesh,) = parse("mesh : a.obj").commands
-    assert isinstance(mesh, nodes.Mesh) and (mesh.path, mesh.path_span.col) == ("a.obj", 8)
+    assert isinstance(mesh, nodes.Mesh) and (mesh.path, start_of(mesh.path_span)) == ("a.obj", 7)
 
 
 def _documented(text: str) -> set[str]:

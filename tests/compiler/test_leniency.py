@@ -8,6 +8,7 @@ import pytest
 from moviola.compiler import CompileError, compile_source, nodes
 from moviola.compiler.parser import parse_all
 from moviola.diagnostics import Diagnostic, render
+from moviola.source_map import start_of
 
 
 def parse(text: str) -> nodes.Script:
@@ -82,7 +83,7 @@ def test_an_unterminated_block_comment_is_an_error_at_its_start() -> None:
 def test_mesh_with_or_without_the_colon(form: str) -> None:
     (mesh,) = parse(form).commands
     assert isinstance(mesh, nodes.Mesh) and mesh.path.startswith("teapot")
-    assert mesh.path_span.col == form.index("teapot") + 1
+    assert start_of(mesh.path_span) == form.index("teapot")
     assert (mesh.material and mesh.material.text) == ("c" if " c " in form else None)
     assert (mesh.coords and mesh.coords.text) == ("cs" if form.endswith("cs") else None)
 
@@ -95,7 +96,7 @@ def test_mesh_then_a_command_is_a_mesh_without_a_file() -> None:
 def test_the_easing_is_any_name_as_text() -> None:
     vary = parse("frames 10 vary k 0 9 0 1 Sine_In_Out").commands[1]
     assert isinstance(vary, nodes.Vary) and vary.easing == "sine_in_out"
-    assert vary.easing_span is not None and vary.easing_span.col == 26
+    assert vary.easing_span is not None and start_of(vary.easing_span) == 25
 
 
 def test_skip_unknown_skips_a_command_with_its_arguments() -> None:

@@ -23,17 +23,18 @@ CORPUS = sorted((HERE / "corpus").glob("*.mdl"))
 GOLDEN = ("robot", "face", "solar_system", "tween_poses", "lights", "coordinate_systems")
 
 
-def op_line(op: Op) -> str:
+def op_line(program: Program, op: Op) -> str:
     """``LINE: Op(fields)``: where an op came from by line only, so moving a token along its
     line (a column shift) leaves the dump alone."""
-    where = op.span.line if op.span is not None else "-"
+    span = program.where(op)
+    where = span.line if span is not None else "-"
     fields = repr(dataclasses.replace(op, span=None)).replace(", span=None", "")
     return f"{where}: " + fields.replace("(span=None)", "()").replace(str(HERE), "<tests>")
 
 
 def dump(program: Program) -> str:
     """A stable text form of a Program: one op a line, then the scene-wide fields."""
-    lines = [op_line(op) for op in program.ops]
+    lines = [op_line(program, op) for op in program.ops]
     lines += [f"size {program.width}x{program.height}", f"frames {program.frames}",
               f"basename {program.basename}", f"ambient {program.ambient}",
               f"camera {program.camera}"]

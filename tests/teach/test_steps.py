@@ -47,7 +47,7 @@ def test_the_robot_is_built_one_command_at_a_time() -> None:
 def test_captions_name_the_step_the_line_and_the_command() -> None:
     source = "screen 100 100\npush move 50 50 0 box 0 0 0 10 10 10 pop // a box\nsphere 5 5 0 4\n"
     program = compile_source(source)
-    texts = excerpts(source, program.ops)
+    texts = excerpts(source, program)
     drawing = steps.drawing_steps(program)
     assert [steps.caption(program, k + 1, 2, i, texts) for k, i in enumerate(drawing)] == [
         "step 1 of 2 · line 2: box 0 0 0 10 10 10", "step 2 of 2 · line 3: sphere 5 5 0 4"]
@@ -90,6 +90,6 @@ def test_until_line_keeps_the_lines_up_to_it() -> None:
 def test_a_command_is_quoted_up_to_the_next_one_on_its_line() -> None:
     source = "push move 1 2 3 box 1 2 3 4 5 6 pop # c\nsphere\t0 0 0 10 // s\n"
     program = compile_source(source)
-    texts = excerpts(source, program.ops)
+    texts = excerpts(source, program)
     assert [texts[k] for k in range(len(program.ops))] == [
         "push", "move 1 2 3", "box 1 2 3 4 5 6", "pop", "sphere 0 0 0 10"]

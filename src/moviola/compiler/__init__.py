@@ -24,6 +24,7 @@ from moviola.compiler.source import BOM, read_script
 from moviola.diagnostics import CompileError, Diagnostic, Severity, Span
 from moviola.program.ops import Program
 from moviola.settings import Limits
+from moviola.source_map import SourceMap
 
 __all__ = ["CompileError", "TokenInfo", "compile_file", "compile_source", "format_tokens",
            "read_script", "tokenize"]
@@ -49,9 +50,11 @@ def _compile(text: str, filename: str, places: Places, skip_unknown: bool) -> Pr
     """``compile_source`` once its places are known: the analyzer takes each command as the
     parser reads it."""
     text = text.removeprefix(BOM)
+    source = SourceMap(filename, text)
     try:
-        analyzer = Analyzer(places)
-        parsed = parse_all(text, filename, skip_unknown=skip_unknown, sink=analyzer.feed)
+        analyzer = Analyzer(places, source)
+        parsed = parse_all(text, filename, skip_unknown=skip_unknown, sink=analyzer.feed,
+                           source=source)
         program: Program | None = None
         try:
             program = analyzer.result()
@@ -61,8 +64,8 @@ def _compile(text: str, filename: str, places: Places, skip_unknown: bool) -> Pr
     except RecursionError as err:  # belt and braces: no stage recurses on input size
         raise _internal(filename, text, err) from err
     if parsed.broken:  # the commands again (the parser kept none), to tell what they caused
-        semantic = _not_caused(semantic, parsed.broken,
-                               parse_all(text, filename, skip_unknown=skip_unknown).script)
+        again = parse_all(text, filename, skip_unknown=skip_unknown, source=source)
+        semantic = _not_caused(semantic, parsed.broken, again.script, source)
     diagnostics = sorted(parsed.diagnostics + semantic, key=lambda d: d.position)
     if program is None or any(d.is_error for d in diagnostics):
         # CRLF files: the source lines shown under a message end without a stray \r.
@@ -72,12 +75,12 @@ def _compile(text: str, filename: str, places: Places, skip_unknown: bool) -> Pr
 
 
 def _not_caused(semantic: list[Diagnostic], broken: list[tuple[str | None, Span]],
-                script: nodes.Script) -> list[Diagnostic]:
+                script: nodes.Script, source: SourceMap) -> list[Diagnostic]:
     """The analyzer's findings less those a syntax error may have caused: a finding about a
     command whose table entry lists, in ``after``, a command that a syntax error broke (a
     ``pop`` once a misspelt ``push`` is missing, a ``vary`` once ``frames`` is)."""
     names = {name for name, _ in broken if name is not None}
-    starts = [(c.span.line, c.span.col) for c in script.commands]
+    starts = [(span.line, span.col) for span in (source.span(c.span) for c in script.commands)]
     kept = []
     for diag in semantic:
         if diag.span is not None:

@@ -32,13 +32,12 @@ from moviola.diagnostics import (
     CompileError,
     Diagnostic,
     Severity,
-    Span,
     closest,
-    covering,
     short,
 )
 from moviola.geometry.solids import SOLIDS
 from moviola.program import ops
+from moviola.source_map import Pos, SourceMap
 
 
 @dataclass
@@ -51,7 +50,7 @@ class _Scene:
     basename: str | None = None
     ambient: ops.Vec3 = ops.DEFAULT_AMBIENT
     eye_aim: tuple[ops.Vec3, ops.Vec3] | None = None
-    focal: tuple[float, Span] | None = None
+    focal: tuple[float, Pos] | None = None
     lights: list[ops.Light] = field(default_factory=list)
     rayfiles: bool = False
 
@@ -59,15 +58,15 @@ class _Scene:
 class Analyzer:
     """One analysis of one script (never reused): ``feed`` each command, then ``result``."""
 
-    def __init__(self, places: Places) -> None:
-        self.places = places
-        self.symbols = SymbolTable()
+    def __init__(self, places: Places, source: SourceMap) -> None:
+        self.places, self.source = places, source
+        self.symbols = SymbolTable(source)
         self.diagnostics: list[Diagnostic] = []
         self.ops: list[ops.Op] = []
         self.scene = _Scene()
         self.knob_cmds: list[KnobCommand] = []
         self.depth = 1
-        self.first_drawing: Span | None = None
+        self.first_drawing: Pos | None = None
         self.index = 0
         # Settled by ``result``: the operations whose material is defined below them (their
         # index, the name); ``early``: the name of the one being made, if so.
@@ -79,11 +78,13 @@ class Analyzer:
         self.pop_errors: list[Diagnostic] = []  # a one-matrix script has no stack to pop
 
     # -- reporting -----------------------------------------------------------------------------
-    def error(self, message: str, span: Span | None, hint: str | None = None) -> None:
-        self.diagnostics.append(Diagnostic(Severity.ERROR, message, span, hint))
+    def error(self, message: str, at: Pos | None, hint: str | None = None) -> None:
+        self.diagnostics.append(Diagnostic(Severity.ERROR, message, self.source.maybe_span(at),
+                                           hint))
 
-    def warn(self, message: str, span: Span | None, hint: str | None = None) -> None:
-        self.diagnostics.append(Diagnostic(Severity.WARNING, message, span, hint))
+    def warn(self, message: str, at: Pos | None, hint: str | None = None) -> None:
+        self.diagnostics.append(Diagnostic(Severity.WARNING, message,
+                                           self.source.maybe_span(at), hint))
 
     def refused(self, problem: Diagnostic | None) -> bool:
         """Whether there is a problem (an error, reported)."""
@@ -91,7 +92,7 @@ class Analyzer:
             self.diagnostics.append(problem)
         return problem is not None
 
-    def integer(self, value: float, what: str, span: Span) -> int | None:
+    def integer(self, value: float, what: str, span: Pos) -> int | None:
         if not value.is_integer():
             self.error(f"{what} must be an integer, got {value:g}", span)
             return None
@@ -107,7 +108,8 @@ class Analyzer:
     def result(self) -> ops.Program:
         """The program, once every command is fed."""
         if self.finishes:
-            changed, diags = finishes.finished(self.symbols.materials, self.finishes)
+            changed, diags = finishes.finished(self.symbols.materials, self.finishes,
+                                               self.source)
             self.diagnostics += diags
             self._rematerial(lambda m: changed.get(id(m)), range(len(self.ops)))
             for c in self.finishes:
@@ -122,9 +124,9 @@ class Analyzer:
                 self.ops[at] = dataclasses.replace(op, material=found[name])
         if self.first_use is not None:  # a pop there is skipped, on the last matrix too
             self.diagnostics = [d for d in self.diagnostics if d not in self.pop_errors]
-            self.diagnostics += [forms.no_stack("pop", d.span, self.first_use)
+            self.diagnostics += [forms.no_stack("pop", d.span, self.first_use, self.source)
                                  for d in self.pop_errors]
-            self.ops, warnings = forms.one_matrix(self.ops, self.first_use)
+            self.ops, warnings = forms.one_matrix(self.ops, self.first_use, self.source)
             self.diagnostics += warnings
         return self.finish()
 
@@ -142,7 +144,7 @@ class Analyzer:
         """The program from the scene, the operations and the knob commands."""
         scene = self.scene
         table, diags = knob_table(scene.frames, self.knob_cmds, self.symbols.knobs,
-                                  self.first_frames is not None)
+                                  self.first_frames is not None, self.source)
         self.diagnostics.extend(diags)
         basename = scene.basename
         if scene.frames is not None and basename is None:
@@ -165,7 +167,8 @@ class Analyzer:
             frames=scene.frames or 1, basename=basename, knobs=table,
             lights=tuple(scene.lights) or (ops.DEFAULT_LIGHT,), ambient=scene.ambient,
             camera=camera, rayfiles=scene.rayfiles, source_path=None, warnings=tuple(ordered),
-            legacy=self.first_use is not None, read_from=self.places.read_from())
+            legacy=self.first_use is not None, read_from=self.places.read_from(),
+            source=self.source)
 
     # -- resolution helpers --------------------------------------------------------------------
     def material(self, name: nodes.Name | None) -> ops.Material:
@@ -185,7 +188,7 @@ class Analyzer:
     def knob(self, name: nodes.Name | None) -> str | None:
         return None if name is None else self.symbols.use_knob(name)
 
-    def drawing(self, op: ops.Op, span: Span) -> None:
+    def drawing(self, op: ops.Op, span: Pos) -> None:
         if self.first_drawing is None:
             self.first_drawing = span
         if self.early is not None:
@@ -255,7 +258,7 @@ class Analyzer:
 
     def _mesh(self, c: nodes.Mesh) -> None:
         material, coords = self.material(c.material), self.coords(c.coords)
-        path, note = self.places.find_mesh(c.path, c.path_span)
+        path, note = self.places.find_mesh(c.path, self.source.span(c.path_span))
         if note is not None:
             self.diagnostics.append(note)
         if path is not None:
@@ -263,7 +266,7 @@ class Analyzer:
                                   file_materials=c.material is None), c.span)
 
     def _texture(self, c: nodes.Texture) -> None:
-        path, note = self.places.find_image(c.path, c.path_span)
+        path, note = self.places.find_image(c.path, self.source.span(c.path_span))
         if note is not None:
             self.diagnostics.append(note)
         n = c.corners
@@ -338,13 +341,14 @@ class Analyzer:
             self.scene.frames = count
 
     def _basename(self, c: nodes.Basename) -> None:
-        if self.refused(self.places.leaving(c.name, "basename", c.span)):
+        where = self.source.span(c.span)
+        if self.refused(self.places.leaving(c.name, "basename", where)):
             return
         if names_folder(c.name):  # `basename .` would write `..gif` and `anim/.000.png`
             self.error(f"basename '{short(c.name)}' names a folder, not a file name", c.span,
                        "write a name, e.g. basename spin")
             return
-        if self.refused(unwritable(c.name, "basename", c.span)):
+        if self.refused(unwritable(c.name, "basename", where)):
             return
         if self.scene.basename is not None:
             self.warn(f"basename is given again; '{c.name}' replaces '{self.scene.basename}'",
@@ -352,9 +356,10 @@ class Analyzer:
         self.scene.basename = c.name
 
     def _save(self, c: nodes.Save) -> None:
-        if self.refused(self.places.leaving(c.path, "save", c.span)):
+        where = self.source.span(c.span)
+        if self.refused(self.places.leaving(c.path, "save", where)):
             return
-        if self.refused(unwritable(c.path, "save", c.span)):
+        if self.refused(unwritable(c.path, "save", where)):
             return
         if names_folder(c.path):  # `save .` would write `..png`
             self.error(f"save '{short(c.path)}' names a folder, not a file", c.span,
@@ -372,13 +377,13 @@ class Analyzer:
     def _screen(self, c: nodes.Screen) -> None:
         if self.first_drawing is not None:
             self.error("screen must come before the first drawing command", c.span,
-                       f"the first drawing is on line {self.first_drawing.line}")
+                       f"the first drawing is on line {self.source.line(self.first_drawing)}")
             return
         width = self.integer(c.width, "screen width", c.width_span or c.span)
         height = self.integer(c.height, "screen height", c.height_span or c.span)
         if width is None or height is None:
             return
-        size = covering(c.width_span, c.height_span) or c.span
+        size = self.source.covering(c.width_span, c.height_span) or c.span
         if width < 1 or height < 1:
             self.error(f"screen size must be positive, got {width} x {height}", size)
         elif width * height > self.places.max_pixels:
@@ -426,14 +431,6 @@ def _material(c: nodes.Constants) -> ops.Material:
     n = c.numbers
     return ops.Material(c.name.text, (n[0], n[3], n[6]), (n[1], n[4], n[7]), (n[2], n[5], n[8]))
 
-
-
-def analyze(script: nodes.Script, places: Places) -> ops.Program:
-    """Check ``script`` and emit its Program; raises CompileError with every error."""
-    analyzer = Analyzer(places)
-    for cmd in script.commands:
-        analyzer.feed(cmd)
-    return analyzer.result()
 
 
 # Each node class's method, as the command table names it (two commands may share one: the

@@ -15,16 +15,21 @@ from collections.abc import Iterable
 from typing import Any
 
 from moviola.compiler import nodes
-from moviola.diagnostics import Diagnostic, Severity, Span, closest
+from moviola.diagnostics import Diagnostic, Severity, closest
 from moviola.program import ops
+from moviola.source_map import Pos, SourceMap
 
 # property → (lowest, highest) allowed value
 PROPERTIES: dict[str, tuple[float, float]] = {
     "reflect": (0.0, 1.0), "transmit": (0.0, 1.0), "ior": (1e-3, 1e3), "shine": (0.0, 1e4)}
 
 
-def _pairs(c: nodes.Finish, diags: list[Diagnostic]) -> dict[str, float]:
+def _pairs(c: nodes.Finish, diags: list[Diagnostic], source: SourceMap) -> dict[str, float]:
     """The properties one line sets; errors for a word that is none, a missing number."""
+
+    def _error(message: str, at: Pos, hint: str | None = None) -> Diagnostic:
+        return Diagnostic(Severity.ERROR, message, source.span(at), hint)
+
     out: dict[str, float] = {}
     words = list(c.words)
     i = 0
@@ -54,23 +59,20 @@ def _pairs(c: nodes.Finish, diags: list[Diagnostic]) -> dict[str, float]:
     return out
 
 
-def _error(message: str, span: Span, hint: str | None = None) -> Diagnostic:
-    return Diagnostic(Severity.ERROR, message, span, hint)
-
-
-def read(commands: Iterable[nodes.Command]) -> tuple[dict[str, dict[str, float]],
-                                                     list[Diagnostic]]:
+def read(commands: Iterable[nodes.Command], source: SourceMap
+         ) -> tuple[dict[str, dict[str, float]], list[Diagnostic]]:
     """Every ``finish`` of a script: constants name → properties, and the diagnostics."""
     diags: list[Diagnostic] = []
     found: dict[str, dict[str, float]] = {}
     for c in commands:
         if isinstance(c, nodes.Finish):
             props = found.setdefault(c.name.text, {})
-            props.update(_pairs(c, diags))
+            props.update(_pairs(c, diags, source))
             if props.get("reflect", 0.0) + props.get("transmit", 0.0) > 1.0:
-                diags.append(_error("finish reflect and transmit sum to more than 1", c.span,
-                                    "the two fractions share the light that reaches the "
-                                    "surface"))
+                diags.append(Diagnostic(
+                    Severity.ERROR, "finish reflect and transmit sum to more than 1",
+                    source.span(c.span),
+                    "the two fractions share the light that reaches the surface"))
     return found, diags
 
 
@@ -85,12 +87,12 @@ def apply(material: ops.Material, props: dict[str, float] | None) -> ops.Materia
 
 
 def finished(materials: dict[str, list[tuple[Any, ops.Material]]],
-             commands: Iterable[nodes.Finish]
+             commands: Iterable[nodes.Finish], source: SourceMap
              ) -> tuple[dict[int, ops.Material], list[Diagnostic]]:
     """Every material of ``materials`` (each name's definitions, as the symbol table keeps
     them) with its finish, in place; each changed one by the ``id`` of the one it replaces,
     for the operations that use it; and the diagnostics of the ``finish`` lines."""
-    props, diags = read(commands)
+    props, diags = read(commands, source)
     changed: dict[int, ops.Material] = {}
     for name, found in props.items():
         definitions = materials.get(name, [])

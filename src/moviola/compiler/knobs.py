@@ -31,8 +31,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from moviola.compiler import nodes
-from moviola.diagnostics import Diagnostic, Severity, Span, closest, covering
+from moviola.diagnostics import Diagnostic, Severity, closest
 from moviola.program.ops import KnobTable
+from moviola.source_map import Pos, SourceMap
 
 Curve = Callable[[np.ndarray], np.ndarray]
 KnobCommand = nodes.Vary | nodes.SetKnob | nodes.SetKnobs | nodes.SaveKnobs | nodes.Tween
@@ -214,20 +215,22 @@ def segment_values(segments: Sequence[Segment], frames: int) -> np.ndarray:
 class _Pass:
     """Working state of one call of ``knob_table`` (never shared)."""
 
-    def __init__(self, frames: int | None, frames_written: bool = False) -> None:
-        self.frames = frames
+    def __init__(self, frames: int | None, source: SourceMap, frames_written: bool = False
+                 ) -> None:
+        self.frames, self.source = frames, source
         self.frames_written = frames_written  # a `frames` line exists (maybe invalid)
         self.diagnostics: list[Diagnostic] = []
         self.segments: dict[str, list[Segment]] = {}
         self.current: dict[str, float] = {}
-        self.lists: dict[str, tuple[dict[str, float], Span]] = {}
+        self.lists: dict[str, tuple[dict[str, float], Pos]] = {}
         self.order: dict[str, None] = {}  # every knob, first appearance first
 
-    def error(self, message: str, span: Span, hint: str | None = None) -> None:
-        self.diagnostics.append(Diagnostic(Severity.ERROR, message, span, hint))
+    def error(self, message: str, at: Pos, hint: str | None = None) -> None:
+        self.diagnostics.append(Diagnostic(Severity.ERROR, message, self.source.span(at), hint))
 
-    def warn(self, message: str, span: Span, hint: str | None = None) -> None:
-        self.diagnostics.append(Diagnostic(Severity.WARNING, message, span, hint))
+    def warn(self, message: str, at: Pos, hint: str | None = None) -> None:
+        self.diagnostics.append(Diagnostic(Severity.WARNING, message, self.source.span(at),
+                                           hint))
 
     def frame_range(self, name: str, cmd: nodes.Vary | nodes.Tween) -> tuple[int, int] | None:
         """Pass 1's checks of ``F0 F1``: the integers, or None when the command has no effect
@@ -239,7 +242,7 @@ class _Pass:
                 self.error(f"{name} without frames: the script has no 'frames N' command",
                            cmd.span, "add 'frames N' (the number of frames) to the script")
             return None
-        span = covering(cmd.start_frame_span, cmd.end_frame_span) or cmd.span
+        span = self.source.covering(cmd.start_frame_span, cmd.end_frame_span) or cmd.span
         last = self.frames - 1
         valid = f"frame numbers run from 0 to {last} (frames {self.frames})"
         if not (f0.is_integer() and f1.is_integer()):
@@ -278,7 +281,7 @@ def _easing(p: _Pass, cmd: nodes.Vary | nodes.Tween) -> str:
     return easing or "linear"
 
 
-def _tween(p: _Pass, cmd: nodes.Tween, saved_later: Mapping[str, Span]) -> None:
+def _tween(p: _Pass, cmd: nodes.Tween, saved_later: Mapping[str, Pos]) -> None:
     rng = p.frame_range("tween", cmd)
     lists = []
     for ref in (cmd.start_list, cmd.end_list):
@@ -287,7 +290,7 @@ def _tween(p: _Pass, cmd: nodes.Tween, saved_later: Mapping[str, Span]) -> None:
         elif ref.text in saved_later:
             p.warn(f"knob list '{ref.text}' is used before save_knobs saves it; the tween has "
                    "no effect", ref.span,
-                   f"save_knobs {ref.text} is on line {saved_later[ref.text].line}")
+                   f"save_knobs {ref.text} is on line {p.source.line(saved_later[ref.text])}")
         else:
             near = closest(ref.text, list(p.lists) + list(saved_later))
             p.warn(f"undefined knob list '{ref.text}'; the tween has no effect", ref.span,
@@ -324,11 +327,12 @@ def _assign(p: _Pass, cmds: Sequence[KnobCommand], driven: set[str]) -> None:
 
 
 def knob_table(frames: int | None, cmds: Sequence[KnobCommand],
-               used: Mapping[str, Span], frames_written: bool = False
+               used: Mapping[str, Pos], frames_written: bool, source: SourceMap
                ) -> tuple[KnobTable, list[Diagnostic]]:
     """Passes 1–2. ``frames`` None: no valid ``frames`` command (one frame; vary/tween are
-    errors, unless ``frames_written``: an invalid one, already reported)."""
-    p = _Pass(frames, frames_written)
+    errors, unless ``frames_written``: an invalid one, already reported). ``source``: where
+    the commands' positions are."""
+    p = _Pass(frames, source, frames_written)
     # Every knob the script names, so setknobs reaches knobs first named further down too.
     for cmd in cmds:
         if isinstance(cmd, nodes.Vary | nodes.SetKnob):
@@ -369,7 +373,7 @@ def _named(cmds: Sequence[KnobCommand]) -> dict[str, nodes.Vary | nodes.SetKnob]
 
 
 def _unused(p: _Pass, named: Mapping[str, nodes.Vary | nodes.SetKnob],
-            used: Mapping[str, Span]) -> None:
+            used: Mapping[str, Pos]) -> None:
     """A knob varied or set that no move, scale or rotate names: it changes nothing (often
     the other half of a misspelling: ``vary spin`` and ``rotate y 360 spinn``)."""
     for knob, cmd in named.items():
@@ -377,6 +381,7 @@ def _unused(p: _Pass, named: Mapping[str, nodes.Vary | nodes.SetKnob],
             continue
         near = closest(knob, [k for k in used if k not in named])
         verb = "varied" if isinstance(cmd, nodes.Vary) else "set"
+        hint = (f"line {p.source.line(used[near])} uses '{near}'; did you mean '{knob}' there?"
+                if near else f"a knob scales the transform that names it: rotate y 360 {knob}")
         p.warn(f"knob '{knob}' is {verb} but no move, scale or rotate uses it", cmd.knob.span,
-               f"line {used[near].line} uses '{near}'; did you mean '{knob}' there?" if near
-               else f"a knob scales the transform that names it: rotate y 360 {knob}")
+               hint)

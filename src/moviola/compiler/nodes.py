@@ -2,15 +2,16 @@
 
 Input: made by ``parser.py``, field by field as the command table's ``syntax`` names them
 (``commands.py``).
-Knows: what each command wrote, as written — numbers are floats, names carry their own spans,
-optional parts are None. Nothing is resolved or defaulted here (that is ``analyzer.py``'s job).
+Knows: what each command wrote, as written — numbers are floats, names carry their own
+positions, optional parts are None; a ``span`` is a position (``source_map.Pos``: offsets, no
+line counted yet). Nothing is resolved or defaulted here (that is ``analyzer.py``'s job).
 Output: ``Script`` — the commands in source order.
 """
 
 from __future__ import annotations
 
-from moviola.diagnostics import Span
 from moviola.record import Record, record
+from moviola.source_map import Pos
 
 Num3 = tuple[float, float, float]
 
@@ -20,7 +21,7 @@ class Name(Record):
     """An identifier (constants, light, knob, coordinate system, knob list, axis)."""
 
     text: str
-    span: Span
+    span: Pos
 
 
 # --- coordinate stack ---------------------------------------------------------------------
@@ -30,14 +31,14 @@ class Name(Record):
 class Push(Record):
     """``push``: a copy of the top coordinate system."""
 
-    span: Span
+    span: Pos
 
 
 @record
 class Pop(Record):
     """``pop``: back to the coordinate system below."""
 
-    span: Span
+    span: Pos
 
 
 @record
@@ -46,7 +47,7 @@ class Move(Record):
 
     offset: Num3
     knob: Name | None
-    span: Span
+    span: Pos
 
 
 @record
@@ -55,7 +56,7 @@ class Scale(Record):
 
     factors: Num3
     knob: Name | None
-    span: Span
+    span: Pos
 
 
 @record
@@ -65,7 +66,7 @@ class Rotate(Record):
     axis: Name
     degrees: float
     knob: Name | None
-    span: Span
+    span: Pos
 
 
 @record
@@ -73,7 +74,7 @@ class SaveCoordSystem(Record):
     """``save_coord_system name``: the current top kept under ``name``."""
 
     name: Name
-    span: Span
+    span: Pos
 
 
 # --- shapes ----------------------------------------------------------------------------------
@@ -88,7 +89,7 @@ class Shape(Record):
     material: Name | None
     numbers: tuple[float, ...]
     coords: Name | None
-    span: Span
+    span: Pos
 
 
 @record
@@ -100,7 +101,7 @@ class Line(Record):
     start_coords: Name | None
     end: Num3
     end_coords: Name | None
-    span: Span
+    span: Pos
 
 
 @record
@@ -109,9 +110,9 @@ class Mesh(Record):
 
     material: Name | None
     path: str
-    path_span: Span
+    path_span: Pos
     coords: Name | None
-    span: Span
+    span: Pos
 
 
 @record
@@ -119,9 +120,9 @@ class Texture(Record):
     """``texture file x0 y0 z0 x1 y1 z1 x2 y2 z2 x3 y3 z3``: the image and its four corners."""
 
     path: str
-    path_span: Span
+    path_span: Pos
     corners: tuple[float, ...]
-    span: Span
+    span: Pos
 
 
 # --- curves ----------------------------------------------------------------------------------
@@ -133,7 +134,7 @@ class Circle(Record):
 
     center: Num3
     radius: float
-    span: Span
+    span: Pos
 
 
 @record
@@ -141,7 +142,7 @@ class Hermite(Record):
     """x0 y0 x1 y1 rx0 ry0 rx1 ry1, as written."""
 
     numbers: tuple[float, ...]
-    span: Span
+    span: Pos
 
 
 @record
@@ -149,7 +150,7 @@ class Bezier(Record):
     """x0 y0 x1 y1 x2 y2 x3 y3, as written."""
 
     numbers: tuple[float, ...]
-    span: Span
+    span: Pos
 
 
 @record
@@ -157,7 +158,7 @@ class QBezier(Record):
     """x0 y0 x1 y1 x2 y2, as written."""
 
     numbers: tuple[float, ...]
-    span: Span
+    span: Pos
 
 
 # --- lighting and materials ----------------------------------------------------------------
@@ -169,7 +170,7 @@ class Light(Record):
 
     name: Name | None
     numbers: tuple[float, ...]
-    span: Span
+    span: Pos
 
 
 @record
@@ -177,7 +178,7 @@ class Ambient(Record):
     """``ambient r g b``."""
 
     color: Num3
-    span: Span
+    span: Pos
 
 
 @record
@@ -187,18 +188,18 @@ class Constants(Record):
     name: Name
     numbers: tuple[float, ...]
     extra: Num3 | None
-    span: Span
+    span: Pos
 
 
 @record
 class Finish(Record):
     """``finish NAME [reflect R] [transmit T] [ior N] [shine E]``: ``words`` are the tokens
-    after the name as written (a property's name as text, or a number), each with its span;
+    after the name as written (a property's name as text, or a number), each with its position;
     pairing and checking them is the analyzer's job."""
 
     name: Name
-    words: tuple[tuple[str | float, Span], ...]
-    span: Span
+    words: tuple[tuple[str | float, Pos], ...]
+    span: Pos
 
 
 @record
@@ -206,7 +207,7 @@ class Shading(Record):
     """``mode`` lower-cased as written (``goroud`` and ``raytrace`` included)."""
 
     mode: str
-    span: Span
+    span: Pos
 
 
 # --- animation -----------------------------------------------------------------------------
@@ -217,8 +218,8 @@ class Frames(Record):
     """``count`` as written; the analyzer checks it is a whole number within the limit."""
 
     count: float
-    span: Span
-    count_span: Span | None = None  # where the count was written
+    span: Pos
+    count_span: Pos | None = None  # where the count was written
 
 
 @record
@@ -226,7 +227,7 @@ class Basename(Record):
     """``name`` as written (a file name, so any run of non-blank characters)."""
 
     name: str
-    span: Span
+    span: Pos
 
 
 @record
@@ -240,10 +241,10 @@ class Vary(Record):
     start_value: float
     end_value: float
     easing: str  # lower-cased as written, any name (the analyzer resolves it); "linear" if none
-    span: Span
-    easing_span: Span | None = None  # where the easing was written (None when it was not)
-    start_frame_span: Span | None = None
-    end_frame_span: Span | None = None
+    span: Pos
+    easing_span: Pos | None = None  # where the easing was written (None when it was not)
+    start_frame_span: Pos | None = None
+    end_frame_span: Pos | None = None
 
 
 @record
@@ -252,7 +253,7 @@ class SetKnob(Record):
 
     knob: Name
     value: float
-    span: Span
+    span: Pos
 
 
 @record
@@ -260,7 +261,7 @@ class SetKnobs(Record):
     """The value of every knob that no ``vary`` drives."""
 
     value: float
-    span: Span
+    span: Pos
 
 
 @record
@@ -268,7 +269,7 @@ class SaveKnobs(Record):
     """Every knob's value so far, remembered under ``name`` for ``tween``."""
 
     name: Name
-    span: Span
+    span: Pos
 
 
 @record
@@ -281,10 +282,10 @@ class Tween(Record):
     start_list: Name
     end_list: Name
     easing: str  # as on Vary: any name, "linear" if none (course scripts ease tweens too)
-    span: Span
-    easing_span: Span | None = None
-    start_frame_span: Span | None = None
-    end_frame_span: Span | None = None
+    span: Pos
+    easing_span: Pos | None = None
+    start_frame_span: Pos | None = None
+    end_frame_span: Pos | None = None
 
 
 # --- output, view and the rest ---------------------------------------------------------------
@@ -295,14 +296,14 @@ class Save(Record):
     """``save file``."""
 
     path: str
-    span: Span
+    span: Pos
 
 
 @record
 class Display(Record):
     """``display``."""
 
-    span: Span
+    span: Pos
 
 
 @record
@@ -311,9 +312,9 @@ class Screen(Record):
 
     width: float
     height: float
-    span: Span
-    width_span: Span | None = None
-    height_span: Span | None = None
+    span: Pos
+    width_span: Pos | None = None
+    height_span: Pos | None = None
 
 
 @record
@@ -322,7 +323,7 @@ class Camera(Record):
 
     eye: Num3
     aim: Num3
-    span: Span
+    span: Pos
 
 
 @record
@@ -330,15 +331,15 @@ class Focal(Record):
     """``focal length``."""
 
     length: float
-    span: Span
-    length_span: Span | None = None
+    span: Pos
+    length_span: Pos | None = None
 
 
 @record
 class Rayfiles(Record):
     """``generate_rayfiles``: also write each frame as a POV-Ray scene."""
 
-    span: Span
+    span: Pos
 
 
 @record
@@ -346,7 +347,7 @@ class NoEffect(Record):
     """``web``: accepted, warned about, not executed."""
 
     command: str
-    span: Span
+    span: Pos
 
 
 
@@ -357,21 +358,21 @@ class NoEffect(Record):
 class Ident(Record):
     """``ident``: the top coordinate system made the identity (course engines)."""
 
-    span: Span
+    span: Pos
 
 
 @record
 class Apply(Record):
     """``apply``: accepted and ignored, as the course engines do."""
 
-    span: Span
+    span: Pos
 
 
 @record
 class Clear(Record):
     """``clear``: accepted and ignored, as the course engines do."""
 
-    span: Span
+    span: Pos
 
 
 Command = (

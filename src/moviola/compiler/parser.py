@@ -60,6 +60,7 @@ from moviola.compiler.scanner import (
 )
 from moviola.compiler.source import BOM
 from moviola.diagnostics import Diagnostic, Severity, Span, short
+from moviola.source_map import Pos, SourceMap, pos
 
 __all__ = ["Parsed", "TokenInfo", "format_tokens", "parse_all", "tokenize"]
 
@@ -73,23 +74,27 @@ class TokenInfo(NamedTuple):
 
 class Parsed(NamedTuple):
     """What parsing gives even when there are syntax errors: the commands that parsed, every
-    diagnostic (in source order), and the commands the errors broke (``Report.broken``)."""
+    diagnostic (in source order), the commands the errors broke (``Report.broken``), and the
+    map of the positions the commands hold."""
 
     script: nodes.Script
     diagnostics: list[Diagnostic]
     broken: list[tuple[str | None, Span]]
+    source: SourceMap
 
 
 def parse_all(text: str, filename: str = "<string>", *, skip_unknown: bool = False,
-              sink: Callable[[Any], None] | None = None) -> Parsed:
+              sink: Callable[[Any], None] | None = None,
+              source: SourceMap | None = None) -> Parsed:
     """Source text → the commands that parsed and every syntax diagnostic; never raises
     CompileError (so the analyzer can check the rest in the same run). With ``sink``, each
-    command is handed to it once it is read whole (the script then holds none of them)."""
-    parser = Parser(text.removeprefix(BOM), filename, skip_unknown, sink=sink)
+    command is handed to it once it is read whole (the script then holds none of them).
+    ``source``: the map of ``text`` (without its byte-order mark), if one is made already."""
+    parser = Parser(text.removeprefix(BOM), filename, skip_unknown, sink=sink, source=source)
     parser.run()
     diagnostics = sorted(parser.report.diagnostics + parser.built, key=lambda d: d.position)
     return Parsed(nodes.Script(filename, tuple(parser.commands)), diagnostics,
-                  parser.report.broken)
+                  parser.report.broken, parser.sc.map)
 
 
 def tokenize(text: str, filename: str = "<string>") -> list[TokenInfo]:
@@ -182,8 +187,9 @@ class Parser:
 
     def __init__(self, text: str, filename: str, skip_unknown: bool,
                  tokens: list[Token] | None = None,
-                 sink: Callable[[Any], None] | None = None) -> None:
-        self.sc = Scanner(text, filename)
+                 sink: Callable[[Any], None] | None = None,
+                 source: SourceMap | None = None) -> None:
+        self.sc = Scanner(text, filename, source)
         self.report = Report(skip_unknown, max_errors=None if tokens is not None else 50)
         self.lenient = skip_unknown
         self.commands: list[Any] = []  # with a sink, only the last (it may yet be taken back)
@@ -275,7 +281,7 @@ class Parser:
         if pending:
             self.built.extend(pending)
             if any(d.is_error for d in pending):
-                self.report.broken.append((plan.entry.name, node.span))
+                self.report.broken.append((plan.entry.name, self.sc.map.span(node.span)))
                 return
         self.commands.append(node)
 
@@ -286,7 +292,7 @@ class Parser:
         sc, rec = self.sc, self.record
         args = list(plan.defaults)
         start = sc.start
-        args[plan.span_at] = sc.span(start, sc.end)
+        args[plan.span_at] = pos(start, sc.end)
         if rec is not None:
             rec.append((plan.entry.name.upper(), sc.text, start, sc.end))
         self.pending, self.dangling, self.stray_easing = None, None, False
@@ -322,7 +328,7 @@ class Parser:
                 read += count
                 args[at] = values if as_tuple else values[0]
                 if span_at >= 0:  # one number, whose span a message may name
-                    args[span_at] = sc.number_span(first)
+                    args[span_at] = sc.number_at(first)
             elif kind == "NAME" or kind == "AXIS":
                 if sc.kind == WORD:  # the common case, here; the others in ``_name``
                     text = sc.text
@@ -340,7 +346,7 @@ class Parser:
                         args[at] = self._checked_name(("NAME", text, start, end),
                                                       kind == "AXIS")
                     else:
-                        args[at] = Name(text, sc.span(start, end))
+                        args[at] = Name(text, pos(start, end))
                     continue
                 got = self._name(ends, number_here)
                 if got is None:
@@ -353,7 +359,7 @@ class Parser:
                     continue  # written before the numbers
                 got = self._easing(ends)
                 if got is not None:
-                    args[at], args[span_at] = got[1].lower(), sc.span(got[2], got[3])
+                    args[at], args[span_at] = got[1].lower(), pos(got[2], got[3])
                     self.stray_easing = (self.dangling is not None
                                          and resolve_easing(got[1]) is None)
             elif kind == "ANY":
@@ -364,7 +370,7 @@ class Parser:
                     return _FAILED
                 args[at] = got[1]
                 if span_at >= 0:
-                    args[span_at] = sc.span(got[2], got[3])
+                    args[span_at] = pos(got[2], got[3])
         if lenient and sc.kind == NUMBERS:
             self._extra_numbers(plan.entry.name, read)
         return plan.node(*args)
@@ -435,17 +441,18 @@ class Parser:
     def _checked_name(self, got: Token, axis: bool = False) -> nodes.Name:
         """The name's node; a reserved word is an error, and so is an axis other than x, y
         and z."""
-        text, span = got[1], self.sc.span(got[2], got[3])
+        text, at = got[1], pos(got[2], got[3])
         _, _, reserved, mode = self.words.get(text) or self.word(text)
         if reserved:
             what = "a shading mode" if mode else "a command name"
-            self._note(Severity.ERROR, f"'{text}' is {what} and cannot be used as a name", span)
+            self._note(Severity.ERROR, f"'{text}' is {what} and cannot be used as a name",
+                       self.sc.span(got[2], got[3]))
         if not axis:
-            return nodes.Name(text, span)
+            return nodes.Name(text, at)
         if text.lower() not in ("x", "y", "z"):
-            self._note(Severity.ERROR, f"rotate axis must be x, y or z, got '{text}'", span,
-                       "usage: " + SIGNATURES["rotate"].usage)
-        return nodes.Name(text.lower(), span)
+            self._note(Severity.ERROR, f"rotate axis must be x, y or z, got '{text}'",
+                       self.sc.span(got[2], got[3]), "usage: " + SIGNATURES["rotate"].usage)
+        return nodes.Name(text.lower(), at)
 
     def _easing(self, ends: bool) -> Token | None:
         """An easing at the current token (a word that ends no command), or None."""
@@ -477,10 +484,10 @@ class Parser:
                 self.record.pop()
             return False
         field, span_field = plan.easing_at
-        args[field], args[span_field] = got[1].lower(), sc.span(got[2], got[3])
+        args[field], args[span_field] = got[1].lower(), pos(got[2], got[3])
         name = plan.entry.name
         self._note(Severity.WARNING, f"the easing '{short(got[1])}' comes before {name}'s "
-                   "numbers; it is read as the last argument", args[span_field],
+                   "numbers; it is read as the last argument", sc.span(got[2], got[3]),
                    f"write {SIGNATURES[name].usage}")
         return True
 
@@ -506,23 +513,23 @@ class Parser:
         sc.advance()
         return got
 
-    def _words(self) -> tuple[tuple[str | float, Span], ...]:
+    def _words(self) -> tuple[tuple[str | float, Pos], ...]:
         """``texture …``, ``finish NAME …``: every name and number up to the next command,
         each with its span."""
         sc = self.sc
-        words: list[tuple[str | float, Span]] = []
+        words: list[tuple[str | float, Pos]] = []
         while True:
             if sc.kind == NUMBERS:
                 numbers = numbers_of(sc.text, sc.start)
                 values = self._numbers(len(numbers), [], sc.start)
                 assert values is not None
-                words += zip(values, (sc.span(s, e) for _, s, e in numbers), strict=True)
+                words += zip(values, (pos(s, e) for _, s, e in numbers), strict=True)
                 self.dangling = None
                 continue
             got = self._name(True, True)
             if got is None:
                 return tuple(words)
-            words.append((self._checked_name(got).text, sc.span(got[2], got[3])))
+            words.append((self._checked_name(got).text, pos(got[2], got[3])))
 
     def _extra_numbers(self, name: str, read: int) -> None:
         """``sphere 0 0 0 50 0.04`` with ``skip_unknown``: numbers beyond the command's longest
@@ -575,7 +582,7 @@ class Parser:
             coords = self._checked_name(got)
             if self.lenient and sc.kind == NUMBERS:
                 self._extra_numbers("mesh", 0)
-        return nodes.Mesh(material, path[1], sc.span(path[2], path[3]), coords,
+        return nodes.Mesh(material, path[1], pos(path[2], path[3]), coords,
                           args[plan.span_at])
 
     def _colon(self) -> None:

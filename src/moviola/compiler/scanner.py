@@ -16,8 +16,8 @@ And the tokens that exist only where the parser asks for one (``take``): a FILEN
 non-blank characters), a MESH_WORD (the word after ``mesh``: non-blank, no ``:``), an EASING (a
 word, ``-`` allowed, maybe a direction as a second word on the line: ``sine in``), a NAME where
 a number may not stand (``.5`` is a name there), and REST (everything after ``quit``).
-Output: the current token (``kind``, ``text``, ``start``, ``end``) and spans (line, column) of
-positions, counted forward so that a whole file costs time linear in its length.
+Output: the current token (``kind``, ``text``, ``start``, ``end``); positions (``source_map``)
+and, for messages, spans.
 """
 
 from __future__ import annotations
@@ -26,6 +26,7 @@ import re
 from collections.abc import Iterator
 
 from moviola.diagnostics import Span
+from moviola.source_map import Pos, SourceMap, pos
 
 NUMBERS, WORD, COLON, OTHER, END = 1, 2, 3, 4, 5  # the group of each kind in ``_TOKEN``
 
@@ -46,18 +47,14 @@ _ONE_NUMBER = re.compile(NUMBER)
 
 
 class Scanner:
-    """The tokens of one text, read forward; ``seek`` goes back or on (error recovery).
+    """The tokens of one text, read forward; ``seek`` goes back or on (error recovery)."""
 
-    Spans: the line of the last position asked for is kept (its start and end), so that a
-    position on it or on the next line costs no count, and a whole file costs time linear in
-    its length."""
+    __slots__ = ("_limit", "_match", "_tokens", "end", "filename", "kind", "map", "source",
+                 "start", "text")
 
-    __slots__ = ("_limit", "_line", "_line_end", "_line_start", "_match", "_tokens", "end",
-                 "filename", "kind", "source", "start", "text")
-
-    def __init__(self, text: str, filename: str) -> None:
+    def __init__(self, text: str, filename: str, source_map: SourceMap | None = None) -> None:
         self.source, self.filename = text, filename
-        self._line, self._line_start, self._line_end = 1, 0, self._end_of_line(0)
+        self.map = SourceMap(filename, text) if source_map is None else source_map
         self.seek(0)
 
     def seek(self, pos: int, limit: int | None = None) -> None:
@@ -113,40 +110,15 @@ class Scanner:
                 return
             yield kind, m[kind], m.start(kind), m.end(kind)
 
-    def number_span(self, start: int) -> Span:
-        """The span of the number that starts at ``start``."""
+    def number_at(self, start: int) -> Pos:
+        """The position of the number that starts at ``start``."""
         m = _ONE_NUMBER.match(self.source, start)
         assert m is not None
-        return self.span(start, m.end())
+        return pos(start, m.end())
 
     def span(self, start: int, end: int) -> Span:
-        """The span of ``source[start:end]`` (on one line)."""
-        line_start = self._line_start
-        if not line_start <= start <= self._line_end:
-            line_start = self._to_line(start)
-        col = start - line_start + 1
-        return Span(self.filename, self._line, col, self._line, col + end - start)
-
-    def _to_line(self, pos: int) -> int:
-        """The line of ``pos`` becomes the current one; its start."""
-        if self._line_end < pos <= (end := self._end_of_line(self._line_end + 1)):
-            self._line, self._line_start, self._line_end = (
-                self._line + 1, self._line_end + 1, end)
-        else:
-            self._seek_line(pos)
-        return self._line_start
-
-    def _end_of_line(self, pos: int) -> int:
-        end = self.source.find("\n", pos)
-        return len(self.source) if end < 0 else end
-
-    def _seek_line(self, pos: int) -> None:
-        text = self.source
-        if pos < self._line_start:
-            self._line -= text.count("\n", pos, self._line_start)
-        else:
-            self._line += text.count("\n", self._line_end, pos)
-        self._line_start, self._line_end = text.rfind("\n", 0, pos) + 1, self._end_of_line(pos)
+        """The span of ``source[start:end]`` (on one line), for a message."""
+        return self.map.span(pos(start, end))
 
 
 def numbers_of(text: str, start: int) -> list[tuple[str, int, int]]:

@@ -15,34 +15,38 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from moviola.compiler.nodes import Name
-from moviola.diagnostics import Diagnostic, Severity, Span, closest
+from moviola.diagnostics import Diagnostic, Severity, closest
 from moviola.program.ops import Light, Material
+from moviola.source_map import Pos, SourceMap
 
 
 @dataclass(frozen=True)
 class Definition:
-    """Where a name was defined: the command's index in the script and its span."""
+    """Where a name was defined: the command's index in the script and its position."""
 
     index: int
-    span: Span
+    span: Pos
 
 
-def _undefined(kind: str, name: Name, known: list[str], default: str) -> Diagnostic:
+def _undefined(kind: str, name: Name, known: list[str], default: str, source: SourceMap
+               ) -> Diagnostic:
     near = closest(name.text, known)
     hint = f"did you mean '{near}'?" if near else None
     return Diagnostic(Severity.WARNING, f"undefined {kind} '{name.text}'; {default}",
-                      name.span, hint)
+                      source.span(name.span), hint)
 
 
 @dataclass
 class SymbolTable:
     """One per analysis. Materials may be defined anywhere (course scripts rely on it); a
-    coordinate system is a snapshot of the stack, so it exists only after its definition."""
+    coordinate system is a snapshot of the stack, so it exists only after its definition.
+    ``source``: where the names' positions are."""
 
+    source: SourceMap
     materials: dict[str, list[tuple[Definition, Material]]] = field(default_factory=dict)
     lights: dict[str, tuple[Definition, Light]] = field(default_factory=dict)
     coord_systems: dict[str, list[Definition]] = field(default_factory=dict)
-    knobs: dict[str, Span] = field(default_factory=dict)  # first use by a transform
+    knobs: dict[str, Pos] = field(default_factory=dict)  # first use by a transform
     # Names used before any definition, and where first: settled at the end.
     early_materials: dict[str, Name] = field(default_factory=dict)
     early_coord_systems: dict[str, Name] = field(default_factory=dict)
@@ -82,17 +86,18 @@ class SymbolTable:
                 found[text] = defs[0][1]
             else:
                 warnings.append(_undefined("constants", name, list(self.materials),
-                                           "the default material is used"))
+                                           "the default material is used", self.source))
         for text, name in self.early_coord_systems.items():
             saved = self.coord_systems.get(text)
             if saved is None:
                 warnings.append(_undefined("coordinate system", name, list(self.coord_systems),
-                                           "the stack top is used"))
+                                           "the stack top is used", self.source))
             else:
                 warnings.append(Diagnostic(
                     Severity.WARNING, f"coordinate system '{text}' is used before "
-                    "save_coord_system defines it; the stack top is used", name.span,
-                    f"save_coord_system {text} is on line {saved[0].span.line}"))
+                    "save_coord_system defines it; the stack top is used",
+                    self.source.span(name.span),
+                    f"save_coord_system {text} is on line {self.source.line(saved[0].span)}"))
         return found, warnings
 
     def define_light(self, light: Light, where: Definition) -> Diagnostic | None:
@@ -101,8 +106,9 @@ class SymbolTable:
         self.lights[light.name] = (where, light)
         if previous is None:
             return None
+        line = self.source.line(previous[0].span)
         return Diagnostic(Severity.WARNING, f"light '{light.name}' is defined again; the new "
-                          f"one replaces the one on line {previous[0].span.line}", where.span)
+                          f"one replaces the one on line {line}", self.source.span(where.span))
 
     def use_knob(self, name: Name) -> str:
         self.knobs.setdefault(name.text, name.span)

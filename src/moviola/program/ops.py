@@ -5,7 +5,8 @@ Knows: every operation the engine performs, with every default already filled in
 Output: ``Program`` — the ops in script order plus the scene-wide settings (canvas size, lights,
 ambient light, camera, frame count, knob table).
 
-Nothing here knows about source text; nothing here draws. Coordinates are world units
+Nothing here reads source text (an op's ``span`` is a position in it, which the program's
+``source`` turns into a line and a column); nothing here draws. Coordinates are world units
 (1 unit = 1 pixel in the default view). Colours are 0–255 floats. A ``knob`` field names the knob
 that scales an op's numbers each frame (None: not animated).
 """
@@ -23,6 +24,7 @@ import numpy as np
 from moviola import settings
 from moviola.diagnostics import Diagnostic, Span
 from moviola.record import Record, record
+from moviola.source_map import Pos, SourceMap
 
 Vec3 = tuple[float, float, float]
 Axis = Literal["x", "y", "z"]
@@ -103,14 +105,14 @@ def readable(path: str | Path, folders: Sequence[str | Path] | None) -> bool:
 class Push(Record):
     """Push a copy of the top of the coordinate stack."""
 
-    span: Span | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False)
 
 
 @record
 class Pop(Record):
     """Remove the top (the analyzer made sure one is left)."""
 
-    span: Span | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False)
 
 
 @record
@@ -119,7 +121,7 @@ class Move(Record):
 
     offset: Vec3
     knob: str | None = None
-    span: Span | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False)
 
 
 @record
@@ -128,7 +130,7 @@ class Scale(Record):
 
     factors: Vec3
     knob: str | None = None
-    span: Span | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False)
 
 
 @record
@@ -139,7 +141,7 @@ class Rotate(Record):
     axis: Axis
     degrees: float
     knob: str | None = None
-    span: Span | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False)
 
 
 @record
@@ -147,7 +149,7 @@ class SaveCoordSystem(Record):
     """Remember a copy of the top under ``name`` for the shapes that name it."""
 
     name: str
-    span: Span | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False)
 
 
 # --- Solids (filled, lit) ---------------------------------------------------------------------
@@ -166,7 +168,7 @@ class Solid(Record):
     material: Material
     numbers: tuple[float, ...]
     coords: str | None = None
-    span: Span | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False)
 
 
 @record
@@ -178,7 +180,7 @@ class Mesh(Record):
     material: Material
     path: str
     coords: str | None = None
-    span: Span | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False)
     file_materials: bool = True
 
 
@@ -191,7 +193,7 @@ class Texture(Record):
 
     path: str
     corners: tuple[Vec3, Vec3, Vec3, Vec3]
-    span: Span | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False)
 
 
 # --- Lines and curves (drawn as segments, white unless a material says otherwise) -------------
@@ -206,7 +208,7 @@ class Line(Record):
     start_coords: str | None = None
     end_coords: str | None = None
     material: Material | None = None
-    span: Span | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False)
 
 
 @record
@@ -215,7 +217,7 @@ class Circle(Record):
 
     center: Vec3
     radius: float
-    span: Span | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False)
 
 
 @record
@@ -226,7 +228,7 @@ class Hermite(Record):
     p1: tuple[float, float]
     r0: tuple[float, float]
     r1: tuple[float, float]
-    span: Span | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False)
 
 
 @record
@@ -237,7 +239,7 @@ class Bezier(Record):
     p1: tuple[float, float]
     p2: tuple[float, float]
     p3: tuple[float, float]
-    span: Span | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False)
 
 
 @record
@@ -247,7 +249,7 @@ class QBezier(Record):
     p0: tuple[float, float]
     p1: tuple[float, float]
     p2: tuple[float, float]
-    span: Span | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False)
 
 
 # --- State and output -------------------------------------------------------------------------
@@ -258,7 +260,7 @@ class SetShading(Record):
     """The shading mode from here on."""
 
     mode: ShadingMode
-    span: Span | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False)
 
 
 @record
@@ -266,14 +268,14 @@ class Save(Record):
     """``path`` is relative to the output folder and always has an extension."""
 
     path: str
-    span: Span | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False)
 
 
 @record
 class Display(Record):
     """Show the frame (``display``)."""
 
-    span: Span | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False)
 
 
 
@@ -284,21 +286,21 @@ class Display(Record):
 class Ident(Record):
     """T becomes the identity."""
 
-    span: Span | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False)
 
 
 @record
 class Apply(Record):
     """Everything in the list is transformed by T (T itself is kept)."""
 
-    span: Span | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False)
 
 
 @record
 class Clear(Record):
     """A legacy script empties its list; a stack script wipes the canvas and z-buffer."""
 
-    span: Span | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False)
 
 
 Op = (
@@ -355,6 +357,13 @@ class Program:
     # be read from: the script's, the current one, --mesh-path's. None: anywhere
     # (--allow-anywhere; a program built in Python).
     read_from: tuple[str, ...] | None = None
+    # The script's text, where each op's ``span`` (a position) is; None: built in Python.
+    source: SourceMap | None = None
+
+    def where(self, op: Op) -> Span | None:
+        """Where in the script ``op`` was written (its command's keyword), if anywhere."""
+        at = getattr(op, "span", None)
+        return None if at is None or self.source is None else self.source.span(at)
 
     @property
     def animated(self) -> bool:

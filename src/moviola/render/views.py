@@ -40,6 +40,7 @@ from moviola.render import camera, lighting, primitives
 from moviola.render.canvas import Canvas
 from moviola.render.lettering import draw_legend
 from moviola.render.rasterizer import FILLS, Rasterizer, ViewMesh
+from moviola.source_map import SourceMap
 
 FAR_GREY = 48  # the farthest drawn pixel of the depth view: darker than all else, not black
 CULLED_RGB = np.array([255, 0, 255], dtype=np.uint8)  # magenta: no lit surface has it
@@ -138,10 +139,11 @@ def line_color(k: int) -> tuple[int, int, int]:
 class View(Rasterizer):
     """A rasterizer drawing a view: its fills are ``fill``'s, its picture ``shown``'s."""
 
-    def __init__(self, canvas: Canvas, view: camera.View, lights: lighting.LightingScene
-                 ) -> None:
+    def __init__(self, canvas: Canvas, view: camera.View, lights: lighting.LightingScene,
+                 source: SourceMap | None) -> None:
         fills = {mode: functools.partial(self.fill, mode) for mode in ops.SHADING_MODES}
         super().__init__(canvas, view, lights, fills=fills)
+        self.source = source  # where the ops' positions are (None: a program built in Python)
 
     def at(self, op: ops.Op, state: FrameState) -> None:
         """Called before each op of the frame runs."""
@@ -216,9 +218,9 @@ class CullingView(View):
 
 
 class EdgesView(View):
-    def __init__(self, canvas: Canvas, view: camera.View, lights: lighting.LightingScene
-                 ) -> None:
-        super().__init__(canvas, view, lights)
+    def __init__(self, canvas: Canvas, view: camera.View, lights: lighting.LightingScene,
+                 source: SourceMap | None) -> None:
+        super().__init__(canvas, view, lights, source)
         self.meshes: list[tuple[np.ndarray, np.ndarray]] = []  # screen points, faces
 
     def draw_mesh(self, vertices_world: np.ndarray, faces: np.ndarray, material: Material,
@@ -251,9 +253,9 @@ class LinesView(View):
     """Draws each command's pixels in the colour of its id (its place among the frame's
     drawing ops, from 1), then shows each id in the colour of its source line."""
 
-    def __init__(self, canvas: Canvas, view: camera.View, lights: lighting.LightingScene
-                 ) -> None:
-        super().__init__(canvas, view, lights)
+    def __init__(self, canvas: Canvas, view: camera.View, lights: lighting.LightingScene,
+                 source: SourceMap | None) -> None:
+        super().__init__(canvas, view, lights, source)
         self.drawing: list[ops.Op] = []  # the frame's drawing ops in order: op id k is [k - 1]
         self.ids: np.ndarray | None = None  # (H, W) int64, set by ``shown``
         self._now = 0  # the id of the op drawing now
@@ -311,7 +313,8 @@ class LinesView(View):
     def line_keys(self) -> list[int]:
         """Per id (from 1), the source line of its op (a negative number for an op with no
         place in a source)."""
-        return [op.span.line if op.span is not None else -k
+        source = self.source
+        return [source.line(op.span) if source is not None and op.span is not None else -k
                 for k, op in enumerate(self.drawing, 1)]
 
     def shown(self, color: np.ndarray) -> np.ndarray:
@@ -346,6 +349,7 @@ VIEW_CLASSES: dict[str, type[View]] = {"depth": DepthView, "normals": NormalsVie
 
 
 def view_renderer(name: str, canvas: Canvas, view: camera.View,
-                  lights: lighting.LightingScene) -> View:
-    """The renderer of the view ``name`` (one of ``settings.VIEWS``) on ``canvas``."""
-    return VIEW_CLASSES[name](canvas, view, lights)
+                  lights: lighting.LightingScene, source: SourceMap | None) -> View:
+    """The renderer of the view ``name`` (one of ``settings.VIEWS``) on ``canvas``; ``source``:
+    where the ops' positions are (the lines view colours by line)."""
+    return VIEW_CLASSES[name](canvas, view, lights, source)

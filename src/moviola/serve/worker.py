@@ -181,8 +181,8 @@ def run(job: Job) -> dict[str, Any]:
                 for d in (*program.warnings, *preflight.asset_notes(program, assets))]
     if job.kind == "preview":
         return {**_preview(program, images, warnings, settings.fps),
-                "drawing_lines": sorted({op.span.line for op in whole.ops
-                                         if isinstance(op, DRAWING) and op.span is not None})}
+                "drawing_lines": sorted({span.line for span in (whole.where(op) for op in whole.ops
+                                         if isinstance(op, DRAWING)) if span is not None})}
     if job.kind == "picture":
         from moviola.output.images import encode_png
 

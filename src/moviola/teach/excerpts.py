@@ -1,6 +1,6 @@
 """The text of a command in its script, for captions and picks.
 
-Input: the script's text and the ops of its program (their spans: a command's keyword).
+Input: the script's text and its program (the ops' positions: a command's keyword).
 Knows: where a command's text ends: at the next op's keyword on the same line, or at the end
 of the line (a command split over lines shows its first line); comments are not part of it.
 Output: the command's text with its blanks collapsed, e.g. ``sphere red 250 250 0 100``.
@@ -9,7 +9,6 @@ Output: the command's text with its blanks collapsed, e.g. ``sphere red 250 250 
 from __future__ import annotations
 
 import re
-from collections.abc import Sequence
 
 from moviola.diagnostics import Span, escaped
 from moviola.program import ops
@@ -17,11 +16,11 @@ from moviola.program import ops
 _COMMENT = re.compile(r"(//|#).*")
 
 
-def excerpts(source: str, program_ops: Sequence[ops.Op]) -> dict[int, str]:
-    """By index into ``program_ops``: the text of each op that has a place in ``source``."""
+def excerpts(source: str, program: ops.Program) -> dict[int, str]:
+    """By index into ``program.ops``: the text of each op that has a place in ``source``."""
     lines = source.split("\n")
     out: dict[int, str] = {}
-    spans = [op.span for op in program_ops]
+    spans = [program.where(op) for op in program.ops]
     for k, span in enumerate(spans):
         if span is None or not 0 < span.line <= len(lines):
             continue

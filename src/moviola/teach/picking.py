@@ -31,6 +31,7 @@ from moviola.render import camera, lighting, views
 from moviola.render.canvas import Canvas
 from moviola.render.rasterizer import ViewMesh
 from moviola.settings import RenderSettings
+from moviola.source_map import SourceMap
 from moviola.teach.excerpts import excerpts
 
 
@@ -87,9 +88,9 @@ class Drawn:
 class Recorder(views.LinesView):
     """The lines view, keeping for each command id what ``Drawn`` holds."""
 
-    def __init__(self, canvas: Canvas, view: camera.View, lights: lighting.LightingScene
-                 ) -> None:
-        super().__init__(canvas, view, lights)
+    def __init__(self, canvas: Canvas, view: camera.View, lights: lighting.LightingScene,
+                 source: SourceMap | None) -> None:
+        super().__init__(canvas, view, lights, source)
         self.drawn: dict[int, Drawn] = {}
 
     def at(self, op: ops.Op, state: views.FrameState) -> None:
@@ -127,6 +128,7 @@ class PickFrame:
     drawing: list[ops.Op]
     drawn: dict[int, Drawn]
     texts: dict[int, str] = field(default_factory=dict)  # by id
+    source: SourceMap | None = None  # where the ops' positions are
 
 
 def draw_for_picking(program: ops.Program, index: int, settings: RenderSettings,
@@ -136,18 +138,19 @@ def draw_for_picking(program: ops.Program, index: int, settings: RenderSettings,
     width, height = settings.canvas(program)
     canvas = Canvas(width, height, settings.background)
     recorder = Recorder(canvas, engine.view_of(program, width, height),
-                        engine.lights_of(program))
+                        engine.lights_of(program), program.source)
     interpreter = Interpreter(recorder, settings.steps, assets, on_op=recorder.at)
     with np.errstate(all="ignore"):
         interpreter.run(program, program.knobs.at(index))
         ids = recorder.finished_ids()
     texts: dict[int, str] = {}
     if source is not None:
-        by_op = excerpts(source, program.ops)
+        by_op = excerpts(source, program)
         place = {id(op): k for k, op in enumerate(program.ops)}
         texts = {k: by_op[place[id(op)]] for k, op in enumerate(recorder.drawing, 1)
                  if place.get(id(op)) in by_op}
-    return PickFrame(index, ids, canvas.zbuf, recorder.drawing, recorder.drawn, texts)
+    return PickFrame(index, ids, canvas.zbuf, recorder.drawing, recorder.drawn, texts,
+                     program.source)
 
 
 def _triangle(mesh: ViewMesh, px: float, py: float, z: float
@@ -202,7 +205,7 @@ def pick(frame: PickFrame, image: np.ndarray, x: int, y: int) -> Pick | None:
         return None
     op, drawn = frame.drawing[k - 1], frame.drawn[k]
     z = float(frame.zbuf[y, x])
-    span = op.span
+    span = None if frame.source is None or op.span is None else frame.source.span(op.span)
     text = frame.texts.get(k)
     rgb = image[y, x]
     return Pick(x, y, frame.index, views.command_of(op),

@@ -57,10 +57,10 @@ def pick_maps(program: ops.Program, index: int, settings: RenderSettings, assets
     depth, depth_range = _depth(frame.zbuf, drawn)
     table = []
     for k, op in enumerate(frame.drawing, 1):
-        drawn_as = frame.drawn[k]
+        drawn_as, span = frame.drawn[k], program.where(op)
         table.append({"command": views.command_of(op),
-                      "line": op.span.line if op.span else None,
-                      "column": op.span.col if op.span else None,
+                      "line": span.line if span else None,
+                      "column": span.col if span else None,
                       "text": frame.texts.get(k), "coords": drawn_as.coords,
                       "matrix": drawn_as.matrix.tolist(), "shading": drawn_as.shading,
                       "normal": drawn_as.mesh is not None})

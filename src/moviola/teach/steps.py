@@ -43,8 +43,9 @@ def cut(program: ops.Program, stop: int) -> ops.Program:
 
 def until_line(program: ops.Program, line: int) -> ops.Program:
     """``program`` as it stands after source line ``line``: the ops of lines up to it."""
-    stop = next((k for k, op in enumerate(program.ops)
-                 if op.span is not None and op.span.line > line), len(program.ops))
+    source = program.source
+    stop = next((k for k, op in enumerate(program.ops) if source is not None
+                 and op.span is not None and source.line(op.span) > line), len(program.ops))
     return cut(program, stop)
 
 
@@ -52,7 +53,8 @@ def caption(program: ops.Program, step: int, total: int, index: int,
             texts: dict[int, str]) -> str:
     """``step 3 of 12 · line 7: sphere red 250 250 0 100`` for the op ``index``."""
     op = program.ops[index]
-    where = f"line {op.span.line}: " if op.span is not None else ""
+    span = program.where(op)
+    where = f"line {span.line}: " if span is not None else ""
     return f"step {step} of {total} · {where}{texts.get(index) or command_of(op)}"
 
 
@@ -60,7 +62,7 @@ def build_up(program: ops.Program, settings: RenderSettings, assets: Assets, fra
              source: str | None = None) -> Iterator[np.ndarray]:
     """The frame ``frame`` after each drawing command in turn, each captioned."""
     steps = drawing_steps(program)
-    texts = excerpts(source, program.ops) if source is not None else {}
+    texts = excerpts(source, program) if source is not None else {}
     knobs = program.knobs.at(frame)
     for step, index in enumerate(steps, 1):
         image = engine.draw(cut(program, index + 1), frame, knobs, settings, assets).image

@@ -32,6 +32,7 @@ from moviola.compiler.commands import (
 )
 from moviola.compiler.knobs import resolve_easing
 from moviola.diagnostics import Diagnostic, Severity, Span, closest, short
+from moviola.source_map import Pos, pos
 
 # The rules of the commands whose arguments the table's syntax cannot say (their own reader).
 RULES = {"mesh": "MESH MESH_WORD [COLON FILENAME] [NAME] | MESH COLON FILENAME [NAME]"}
@@ -90,6 +91,11 @@ def _span(filename: str, tok: Token) -> Span:
     return Span(filename, tok.line or 1, tok.column or 1, tok.end_line, tok.end_column)
 
 
+def _at(tok: Token) -> Pos:
+    assert tok.start_pos is not None and tok.end_pos is not None
+    return pos(tok.start_pos, tok.end_pos)
+
+
 class _Builder:
     def __init__(self, filename: str) -> None:
         self.filename = filename
@@ -124,7 +130,7 @@ class _Builder:
     def command(self, name: str, children: list[Token | None]) -> Any:
         keyword = children[0]
         assert keyword is not None
-        span = _span(self.filename, keyword)
+        span = _at(keyword)
         if name == "mesh":
             return self.mesh(children, span)
         entry = BY_NAME[name]
@@ -136,7 +142,7 @@ class _Builder:
         for arg in args_of(entry.syntax):
             if arg.kind == "ANY":
                 values[arg.field] = tuple((self.number(t) if t.type == "NUMBER"
-                                           else self.name(t).text, _span(self.filename, t))
+                                           else self.name(t).text, _at(t))
                                           for t in children[at:] if t is not None)
                 break
             got = children[at:at + arg.count]
@@ -148,7 +154,7 @@ class _Builder:
             else:
                 values[arg.field] = self.convert(arg.kind, first)
                 if arg.field + "_span" in fields:
-                    values[arg.field + "_span"] = _span(self.filename, first)
+                    values[arg.field + "_span"] = _at(first)
             at += arg.count
         return entry.node(**values)
 
@@ -174,7 +180,8 @@ class _Builder:
         if kind == "AXIS":
             axis = self.name(tok)
             if axis.text.lower() not in ("x", "y", "z"):
-                self._error(f"rotate axis must be x, y or z, got '{axis.text}'", axis.span,
+                self._error(f"rotate axis must be x, y or z, got '{axis.text}'",
+                            _span(self.filename, tok),
                             "usage: " + SIGNATURES["rotate"].usage)
             return nodes.Name(axis.text.lower(), axis.span)
         return str(tok) if kind == "FILENAME" else str(tok).lower()  # MODE, EASING
@@ -192,9 +199,9 @@ class _Builder:
         if tok.lower() in RESERVED:
             what = "a shading mode" if tok.lower() in SHADING_MODES else "a command name"
             self._error(f"'{tok}' is {what} and cannot be used as a name", span)
-        return nodes.Name(str(tok), span)
+        return nodes.Name(str(tok), _at(tok))
 
-    def mesh(self, children: list[Token | None], span: Span) -> nodes.Mesh:
+    def mesh(self, children: list[Token | None], span: Pos) -> nodes.Mesh:
         if len(children) == 5:  # MESH MESH_WORD [COLON FILENAME] [NAME]
             _, word, _, file, coords = children
         else:  # MESH COLON FILENAME [NAME]
@@ -210,5 +217,5 @@ class _Builder:
             material = self.name(word)
         path = file if file is not None else word
         assert path is not None
-        return nodes.Mesh(material, str(path), _span(self.filename, path),
+        return nodes.Mesh(material, str(path), _at(path),
                           None if coords is None else self.name(coords), span)

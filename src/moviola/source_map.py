@@ -1,0 +1,85 @@
+"""Where things are in a script: a position (``Pos``) and the map that turns one into a line
+and a column (``SourceMap``).
+
+Input: a script's file name and text; the start and end offsets of a token (``pos``).
+Knows: a position is one int, the start offset shifted up past the end offset. The syntax tree
+and the operations hold positions, not spans: a script of a million lines holds a million of
+them, an int is made in a fifth of a span's time and the cyclic collector never tracks one
+(benchmarks/README.md, "The compiler"). Go's ``token.Pos`` and Clang's ``SourceLocation`` are
+offsets the same way; lines and columns are counted only when a message or a tool asks.
+Output: the ``Span`` of a position (line and columns 1-based, on the start's line).
+"""
+
+from __future__ import annotations
+
+import bisect
+import re
+
+from moviola.diagnostics import Span
+
+Pos = int  # start << _SHIFT | end, offsets into the script's text
+_SHIFT = 40  # offsets below 2**40: no script is a terabyte
+_END = (1 << _SHIFT) - 1
+_NEWLINE = re.compile("\n")
+
+
+def pos(start: int, end: int) -> Pos:
+    """The position of ``text[start:end]``."""
+    return start << _SHIFT | end
+
+
+def start_of(at: Pos) -> int:
+    return at >> _SHIFT
+
+
+def end_of(at: Pos) -> int:
+    return at & _END
+
+
+class SourceMap:
+    """The lines of one script, counted on the first question (a clean compile asks none)."""
+
+    __slots__ = ("_starts", "file", "text")
+
+    def __init__(self, file: str, text: str) -> None:
+        self.file, self.text = file, text
+        self._starts: list[int] | None = None
+
+    def __reduce__(self) -> tuple[type[SourceMap], tuple[str, str]]:
+        return SourceMap, (self.file, self.text)
+
+    def span(self, at: Pos) -> Span:
+        """The span of ``at`` (a token's: on one line)."""
+        start, end = at >> _SHIFT, at & _END
+        line = self.line_of(start)
+        col = start - self._line_start(line) + 1
+        return Span(self.file, line, col, line, col + end - start)
+
+    def maybe_span(self, at: Pos | None) -> Span | None:
+        return None if at is None else self.span(at)
+
+    def line(self, at: Pos) -> int:
+        """The line ``at`` starts on."""
+        return self.line_of(at >> _SHIFT)
+
+    def covering(self, first: Pos | None, last: Pos | None) -> Pos | None:
+        """From ``first``'s start to ``last``'s end (``frames 0 50`` of a vary: the range a
+        message names), or None when either is missing; where they are on different lines,
+        ``first``."""
+        if first is None or last is None:
+            return None
+        if self.line(first) != self.line(last):
+            return first
+        return first >> _SHIFT << _SHIFT | last & _END
+
+    def line_of(self, offset: int) -> int:
+        """The 1-based line of ``offset`` (a line break belongs to the line it ends)."""
+        return bisect.bisect_right(self._lines(), offset)
+
+    def _line_start(self, line: int) -> int:
+        return self._lines()[line - 1]
+
+    def _lines(self) -> list[int]:
+        if self._starts is None:
+            self._starts = [0, *(m.end() for m in _NEWLINE.finditer(self.text))]
+        return self._starts
