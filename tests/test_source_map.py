@@ -53,3 +53,12 @@ def test_a_program_names_where_each_op_is_even_pickled() -> None:
     again = pickle.loads(pickle.dumps(program))
     assert [again.where(op) for op in again.ops] == [
         Span("s.mdl", 1, 1, 1, 5), Span("s.mdl", 2, 3, 2, 9), Span("s.mdl", 3, 1, 3, 4)]
+
+
+@given(st.lists(st.integers(0, 200_000), min_size=1, max_size=6))
+def test_lines_counted_so_far_answer_in_any_order(offsets: list[int]) -> None:
+    text = "".join(f"{'x' * (k % 7)}\n" for k in range(50_000))  # over 3 chunks of counting
+    source = SourceMap("f.mdl", text)
+    for offset in offsets:
+        at = min(offset, len(text))
+        assert source.span(pos(at, at)) == slow_span("f.mdl", text, at, at)

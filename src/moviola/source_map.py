@@ -21,6 +21,7 @@ Pos = int  # start << _SHIFT | end, offsets into the script's text
 _SHIFT = 40  # offsets below 2**40: no script is a terabyte
 _END = (1 << _SHIFT) - 1
 _NEWLINE = re.compile("\n")
+_CHUNK = 1 << 16  # characters counted at least at a time: a line early on costs no whole count
 
 
 def pos(start: int, end: int) -> Pos:
@@ -37,13 +38,15 @@ def end_of(at: Pos) -> int:
 
 
 class SourceMap:
-    """The lines of one script, counted on the first question (a clean compile asks none)."""
+    """The lines of one script, counted as far as the questions reach (a clean compile asks
+    about its first lines at most)."""
 
-    __slots__ = ("_starts", "file", "text")
+    __slots__ = ("_counted", "_starts", "file", "text")
 
     def __init__(self, file: str, text: str) -> None:
         self.file, self.text = file, text
-        self._starts: list[int] | None = None
+        self._starts = [0]  # where each line starts, for the text up to ``_counted``
+        self._counted = 0
 
     def __reduce__(self) -> tuple[type[SourceMap], tuple[str, str]]:
         return SourceMap, (self.file, self.text)
@@ -52,7 +55,7 @@ class SourceMap:
         """The span of ``at`` (a token's: on one line)."""
         start, end = at >> _SHIFT, at & _END
         line = self.line_of(start)
-        col = start - self._line_start(line) + 1
+        col = start - self._starts[line - 1] + 1
         return Span(self.file, line, col, line, col + end - start)
 
     def maybe_span(self, at: Pos | None) -> Span | None:
@@ -74,12 +77,8 @@ class SourceMap:
 
     def line_of(self, offset: int) -> int:
         """The 1-based line of ``offset`` (a line break belongs to the line it ends)."""
-        return bisect.bisect_right(self._lines(), offset)
-
-    def _line_start(self, line: int) -> int:
-        return self._lines()[line - 1]
-
-    def _lines(self) -> list[int]:
-        if self._starts is None:
-            self._starts = [0, *(m.end() for m in _NEWLINE.finditer(self.text))]
-        return self._starts
+        if offset > self._counted:
+            end = min(len(self.text), max(offset, self._counted + _CHUNK))
+            self._starts += [m.end() for m in _NEWLINE.finditer(self.text, self._counted, end)]
+            self._counted = end
+        return bisect.bisect_right(self._starts, offset)

@@ -275,20 +275,20 @@ class Analyzer:
         if path is not None:
             self.drawing(ops.Texture(path, corners, c.span), c.span)
 
-    def _curve(self, c: nodes.Circle | nodes.Hermite | nodes.Bezier | nodes.QBezier) -> None:
-        op: ops.Op
-        if isinstance(c, nodes.Circle):
-            op = ops.Circle(c.center, c.radius, c.span)
-        else:
-            n = c.numbers
-            pts = [(n[i], n[i + 1]) for i in range(0, len(n), 2)]
-            if isinstance(c, nodes.Hermite):
-                op = ops.Hermite(pts[0], pts[1], pts[2], pts[3], c.span)
-            elif isinstance(c, nodes.Bezier):
-                op = ops.Bezier(pts[0], pts[1], pts[2], pts[3], c.span)
-            else:
-                op = ops.QBezier(pts[0], pts[1], pts[2], c.span)
-        self.drawing(op, c.span)
+    def _circle(self, c: nodes.Circle) -> None:
+        self.drawing(ops.Circle(c.center, c.radius, c.span), c.span)
+
+    def _hermite(self, c: nodes.Hermite) -> None:
+        p0, p1, r0, r1 = _points(c.numbers)
+        self.drawing(ops.Hermite(p0, p1, r0, r1, c.span), c.span)
+
+    def _bezier(self, c: nodes.Bezier) -> None:
+        p0, p1, p2, p3 = _points(c.numbers)
+        self.drawing(ops.Bezier(p0, p1, p2, p3, c.span), c.span)
+
+    def _qbezier(self, c: nodes.QBezier) -> None:
+        p0, p1, p2 = _points(c.numbers)
+        self.drawing(ops.QBezier(p0, p1, p2, c.span), c.span)
 
     # -- lighting ------------------------------------------------------------------------------
     def _colour_first(self, c: nodes.Light) -> bool:
@@ -424,6 +424,11 @@ class Analyzer:
 def _near(name: str, known: Mapping[str, object]) -> str | None:
     near = closest(name, list(known))
     return f"did you mean '{near}'?" if near else None
+
+
+def _points(n: tuple[float, ...]) -> list[tuple[float, float]]:
+    """A curve's numbers as (x, y) points."""
+    return list(zip(n[::2], n[1::2], strict=True))
 
 
 def _material(c: nodes.Constants) -> ops.Material:

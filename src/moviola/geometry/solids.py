@@ -129,8 +129,11 @@ class SolidKind:
     def suspicious(self, numbers: Sequence[float]) -> list[str]:
         """Sizes the script may not mean (negative or zero), each with what is drawn instead:
         the compiler's warnings. Points (``center``, ``corner``, ``base``) may be anything."""
-        if min(map(numbers.__getitem__, self.sizes), default=1) > 0:  # the usual case, fast
-            return []
+        for at in self.sizes:
+            if numbers[at] <= 0:
+                break
+        else:
+            return []  # the usual case, first
         notes: list[str] = []
         for (name, label, point), v in zip(self.labels, numbers, strict=True):
             if point:
