@@ -111,16 +111,17 @@ cdef inline double _box(const double* b, const double* o, const double* inv, dou
                         double tmax) noexcept nogil:
     """Where the ray enters box ``b`` within (tmin, tmax), or INFINITY if it misses."""
     cdef int k
-    cdef double t0, t1, s
+    cdef double t0, t1, near, far
     for k in range(3):
+        # Selections, not branches (the compiler makes them min and max instructions): which
+        # slab is near is a coin toss from box to box, and a mispredicted branch costs more
+        # than the whole test.
         t0 = (b[k] - o[k]) * inv[k]
         t1 = (b[3 + k] - o[k]) * inv[k]
-        if t0 > t1:
-            t0, t1 = t1, t0
-        if t0 > tmin:
-            tmin = t0
-        if t1 < tmax:
-            tmax = t1
+        near = t1 if t1 < t0 else t0
+        far = t0 if t0 > t1 else t1
+        tmin = near if near > tmin else tmin
+        tmax = far if far < tmax else tmax
     return tmin if tmin <= tmax else INFINITY
 
 
