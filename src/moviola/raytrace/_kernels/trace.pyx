@@ -161,8 +161,7 @@ cdef bint _nearest(const Scene* s, const double* o, const double* d, double tmin
     """The nearest hit beyond ``tmin`` along o + t d (any length of d)."""
     cdef double inv[3]
     cdef int stack[_STACK]
-    cdef int sp = 0, node, k, first, count, left
-    cdef double tl, tr
+    cdef int sp = 0, node, k, first, count
     for k in range(3):
         inv[k] = 1.0 / d[k] if d[k] != 0.0 else 1e300
     h.t = INFINITY
@@ -179,25 +178,29 @@ cdef bint _nearest(const Scene* s, const double* o, const double* d, double tmin
             for k in range(first, first + count):
                 _triangle(&s.tris[9 * k], k, o, d, tmin, h)
             continue
-        left = first
-        tl = _box(&s.bounds[6 * left], o, inv, tmin, h.t)
-        tr = _box(&s.bounds[6 * (left + 1)], o, inv, tmin, h.t)
-        if sp + 2 > _STACK:
-            continue  # deeper than any SAH tree of a real scene; cannot happen below 2**32
-        if tl <= tr:
-            if tr != INFINITY:
-                stack[sp] = left + 1
-                sp += 1
-            if tl != INFINITY:
-                stack[sp] = left
-                sp += 1
-        else:
-            if tl != INFINITY:
-                stack[sp] = left
-                sp += 1
-            stack[sp] = left + 1
-            sp += 1
+        sp = _push_children(s, first, o, inv, tmin, h.t, stack, sp)
     return h.tri >= 0
+
+
+cdef inline int _push_children(const Scene* s, int left, const double* o, const double* inv,
+                               double tmin, double tmax, int* stack, int sp) noexcept nogil:
+    """Push the children ``left`` and ``left + 1`` the ray enters within (tmin, tmax), the
+    nearer last (it is taken first; the left one on a tie); returns the new stack size."""
+    cdef double tl = _box(&s.bounds[6 * left], o, inv, tmin, tmax)
+    cdef double tr = _box(&s.bounds[6 * (left + 1)], o, inv, tmin, tmax)
+    cdef int near = left, far = left + 1
+    if sp + 2 > _STACK:
+        return sp  # deeper than any SAH tree of a real scene; cannot happen below 2**32
+    if tr < tl:
+        near, far = far, near
+        tl, tr = tr, tl
+    if tr != INFINITY:
+        stack[sp] = far
+        sp += 1
+    if tl != INFINITY:
+        stack[sp] = near
+        sp += 1
+    return sp
 
 
 cdef bint _opaque_hit(const Scene* s, const double* o, const double* d) noexcept nogil:
@@ -209,27 +212,25 @@ cdef bint _opaque_hit(const Scene* s, const double* o, const double* d) noexcept
     cdef Hit h
     for k in range(3):
         inv[k] = 1.0 / d[k] if d[k] != 0.0 else 1e300
+    if _box(s.bounds, o, inv, 0.0, INFINITY) == INFINITY:
+        return False
     stack[0] = 0
     sp = 1
     while sp > 0:
         sp -= 1
         node = stack[sp]
-        if _box(&s.bounds[6 * node], o, inv, 0.0, INFINITY) == INFINITY:
-            continue
         first, count = s.links[2 * node], s.links[2 * node + 1]
         if count > 0:
             for k in range(first, first + count):
-                if s.mats[_MAT * s.mat[k] + 10] != 0.0:
+                if s.glass and s.mats[_MAT * s.mat[k] + 10] != 0.0:
                     continue
                 h.t = INFINITY
                 h.tri = -1
                 _triangle(&s.tris[9 * k], k, o, d, 0.0, &h)
                 if h.tri >= 0:
                     return True
-        elif sp + 2 <= _STACK:
-            stack[sp] = first + 1
-            stack[sp + 1] = first
-            sp += 2
+        else:
+            sp = _push_children(s, first, o, inv, 0.0, INFINITY, stack, sp)
     return False
 
 
