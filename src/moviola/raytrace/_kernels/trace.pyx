@@ -107,21 +107,35 @@ cdef inline bint _unit(double* v) noexcept nogil:
     return True
 
 
-cdef inline double _box(const double* b, const double* o, const double* inv, double tmin,
-                        double tmax) noexcept nogil:
-    """Where the ray enters box ``b`` within (tmin, tmax), or INFINITY if it misses."""
+cdef struct Ray:
+    # What the slab test needs of o + t d: o, 1 / d (a zero component: 1e300) and, on each
+    # axis, which of a box's planes the ray meets first (its min if d goes up the axis).
+    const double* o
+    double inv[3]
+    int near[3]  # into a box's (min xyz, max xyz)
+    int far[3]
+
+
+cdef inline void _ray(const double* o, const double* d, Ray* r) noexcept nogil:
     cdef int k
-    cdef double t0, t1, near, far
+    r.o = o
     for k in range(3):
-        # Selections, not branches (the compiler makes them min and max instructions): which
-        # slab is near is a coin toss from box to box, and a mispredicted branch costs more
-        # than the whole test.
-        t0 = (b[k] - o[k]) * inv[k]
-        t1 = (b[3 + k] - o[k]) * inv[k]
-        near = t1 if t1 < t0 else t0
-        far = t0 if t0 > t1 else t1
-        tmin = near if near > tmin else tmin
-        tmax = far if far < tmax else tmax
+        r.inv[k] = 1.0 / d[k] if d[k] != 0.0 else 1e300
+        r.near[k] = k if r.inv[k] >= 0.0 else 3 + k
+        r.far[k] = 3 + k if r.inv[k] >= 0.0 else k
+
+
+cdef inline double _box(const double* b, const Ray* r, double tmin, double tmax) noexcept nogil:
+    """Where the ray enters box ``b`` within (tmin, tmax), or INFINITY if it misses. The
+    near plane's t is the smaller of the two (rounding keeps their order): the same as
+    comparing them, without the comparison."""
+    cdef double tn, tf
+    cdef int k
+    for k in range(3):
+        tn = (b[r.near[k]] - r.o[k]) * r.inv[k]
+        tf = (b[r.far[k]] - r.o[k]) * r.inv[k]
+        tmin = tn if tn > tmin else tmin
+        tmax = tf if tf < tmax else tmax
     return tmin if tmin <= tmax else INFINITY
 
 
@@ -159,14 +173,13 @@ cdef inline void _triangle(const double* p, int tri, const double* o, const doub
 cdef bint _nearest(const Scene* s, const double* o, const double* d, double tmin,
                    Hit* h) noexcept nogil:
     """The nearest hit beyond ``tmin`` along o + t d (any length of d)."""
-    cdef double inv[3]
+    cdef Ray r
     cdef int stack[_STACK]
     cdef int sp = 0, node, k, first, count
-    for k in range(3):
-        inv[k] = 1.0 / d[k] if d[k] != 0.0 else 1e300
+    _ray(o, d, &r)
     h.t = INFINITY
     h.tri = -1
-    if _box(s.bounds, o, inv, tmin, INFINITY) == INFINITY:
+    if _box(s.bounds, &r, tmin, INFINITY) == INFINITY:
         return False
     stack[0] = 0
     sp = 1
@@ -178,16 +191,16 @@ cdef bint _nearest(const Scene* s, const double* o, const double* d, double tmin
             for k in range(first, first + count):
                 _triangle(&s.tris[9 * k], k, o, d, tmin, h)
             continue
-        sp = _push_children(s, first, o, inv, tmin, h.t, stack, sp)
+        sp = _push_children(s, first, &r, tmin, h.t, stack, sp)
     return h.tri >= 0
 
 
-cdef inline int _push_children(const Scene* s, int left, const double* o, const double* inv,
-                               double tmin, double tmax, int* stack, int sp) noexcept nogil:
+cdef inline int _push_children(const Scene* s, int left, const Ray* r, double tmin,
+                               double tmax, int* stack, int sp) noexcept nogil:
     """Push the children ``left`` and ``left + 1`` the ray enters within (tmin, tmax), the
     nearer last (it is taken first; the left one on a tie); returns the new stack size."""
-    cdef double tl = _box(&s.bounds[6 * left], o, inv, tmin, tmax)
-    cdef double tr = _box(&s.bounds[6 * (left + 1)], o, inv, tmin, tmax)
+    cdef double tl = _box(&s.bounds[6 * left], r, tmin, tmax)
+    cdef double tr = _box(&s.bounds[6 * (left + 1)], r, tmin, tmax)
     cdef int near = left, far = left + 1
     if sp + 2 > _STACK:
         return sp  # deeper than any SAH tree of a real scene; cannot happen below 2**32
@@ -206,13 +219,12 @@ cdef inline int _push_children(const Scene* s, int left, const double* o, const 
 cdef bint _opaque_hit(const Scene* s, const double* o, const double* d) noexcept nogil:
     """Whether o + t d, t > 0, meets any surface that transmits nothing (any hit will do:
     the first found ends the search)."""
-    cdef double inv[3]
+    cdef Ray r
     cdef int stack[_STACK]
     cdef int sp, node, k, first, count
     cdef Hit h
-    for k in range(3):
-        inv[k] = 1.0 / d[k] if d[k] != 0.0 else 1e300
-    if _box(s.bounds, o, inv, 0.0, INFINITY) == INFINITY:
+    _ray(o, d, &r)
+    if _box(s.bounds, &r, 0.0, INFINITY) == INFINITY:
         return False
     stack[0] = 0
     sp = 1
@@ -230,7 +242,7 @@ cdef bint _opaque_hit(const Scene* s, const double* o, const double* d) noexcept
                 if h.tri >= 0:
                     return True
         else:
-            sp = _push_children(s, first, o, inv, 0.0, INFINITY, stack, sp)
+            sp = _push_children(s, first, &r, 0.0, INFINITY, stack, sp)
     return False
 
 
