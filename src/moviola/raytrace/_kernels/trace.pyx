@@ -35,6 +35,8 @@ and ``zbuf (H, W) float64`` (the nearest sample's depth as the rasterizer stores
 alone, in a fixed order, so the picture is the same for any number of threads.
 """
 
+import numpy as np
+
 from cython.parallel cimport prange
 from libc.math cimport INFINITY, fabs, pow, sqrt
 from libc.stdint cimport int32_t, int64_t, uint8_t
@@ -54,6 +56,8 @@ cdef struct Scene:
     const double* mats
     const double* bounds
     const int32_t* links
+    const int32_t* parent  # (N,) each node's parent (the root's: -1)
+    const int32_t* leaf  # (T,) the leaf that lists each triangle
     const double* lights
     int nlights
     double ambient[3]
@@ -216,33 +220,57 @@ cdef inline int _push_children(const Scene* s, int left, const Ray* r, double tm
     return sp
 
 
-cdef bint _opaque_hit(const Scene* s, const double* o, const double* d) noexcept nogil:
+cdef bint _opaque_hit(const Scene* s, const double* o, const double* d,
+                      int tri) noexcept nogil:
     """Whether o + t d, t > 0, meets any surface that transmits nothing (any hit will do:
-    the first found ends the search)."""
+    the first found ends the search). The ray starts on (or next to) triangle ``tri``: it
+    is searched from that triangle's leaf up, the leaf first, then at each node on the way
+    to the root the other child's subtree. Together they are every leaf, so the answer is
+    the search from the root's; but the nodes on the way up are never tested, and from
+    the root down the ray would have entered each of them (they hold its start)."""
     cdef Ray r
-    cdef int stack[_STACK]
-    cdef int sp, node, k, first, count
-    cdef Hit h
+    cdef int node = s.leaf[tri], other
     _ray(o, d, &r)
-    if _box(s.bounds, &r, 0.0, INFINITY) == INFINITY:
-        return False
-    stack[0] = 0
-    sp = 1
+    if _any_in_leaf(s, node, o, d):
+        return True
+    while node != 0:
+        other = node + 1 if node % 2 == 1 else node - 1  # children are 2i + 1, 2i + 2
+        if _box(&s.bounds[6 * other], &r, 0.0, INFINITY) != INFINITY \
+                and _any_below(s, other, &r, o, d):
+            return True
+        node = s.parent[node]
+    return False
+
+
+cdef bint _any_below(const Scene* s, int top, const Ray* r, const double* o,
+                     const double* d) noexcept nogil:
+    """Whether the ray meets an opaque triangle under node ``top`` (its box entered)."""
+    cdef int stack[_STACK]
+    cdef int sp = 1, node
+    stack[0] = top
     while sp > 0:
         sp -= 1
         node = stack[sp]
-        first, count = s.links[2 * node], s.links[2 * node + 1]
-        if count > 0:
-            for k in range(first, first + count):
-                if s.glass and s.mats[_MAT * s.mat[k] + 10] != 0.0:
-                    continue
-                h.t = INFINITY
-                h.tri = -1
-                _triangle(&s.tris[9 * k], k, o, d, 0.0, &h)
-                if h.tri >= 0:
-                    return True
+        if s.links[2 * node + 1] > 0:
+            if _any_in_leaf(s, node, o, d):
+                return True
         else:
-            sp = _push_children(s, first, &r, 0.0, INFINITY, stack, sp)
+            sp = _push_children(s, s.links[2 * node], r, 0.0, INFINITY, stack, sp)
+    return False
+
+
+cdef inline bint _any_in_leaf(const Scene* s, int node, const double* o,
+                              const double* d) noexcept nogil:
+    cdef int k, first = s.links[2 * node], count = s.links[2 * node + 1]
+    cdef Hit h
+    for k in range(first, first + count):
+        if s.glass and s.mats[_MAT * s.mat[k] + 10] != 0.0:
+            continue
+        h.t = INFINITY
+        h.tri = -1
+        _triangle(&s.tris[9 * k], k, o, d, 0.0, &h)
+        if h.tri >= 0:
+            return True
     return False
 
 
@@ -259,14 +287,16 @@ cdef void _geometric_normal(const Scene* s, int tri, double* ng) noexcept nogil:
         ng[0], ng[1], ng[2] = 0.0, 0.0, 1.0
 
 
-cdef double _light_through(const Scene* s, const double* p, const double* l) noexcept nogil:
-    """The fraction of a directional light that reaches ``p`` along ``l``."""
+cdef double _light_through(const Scene* s, const double* p, const double* l,
+                           int tri) noexcept nogil:
+    """The fraction of a directional light that reaches ``p`` (next to triangle ``tri``)
+    along ``l``."""
     cdef double o[3]
     cdef double ng[3]
     cdef double f = 1.0, side
     cdef Hit h
     cdef int k, step
-    if _opaque_hit(s, p, l):
+    if _opaque_hit(s, p, l, tri):
         return 0.0
     if not s.glass:
         return 1.0
@@ -376,9 +406,10 @@ cdef void _texel(const Scene* s, const Hit* h, const Sample* at, int depth, doub
 
 
 cdef void _phong(const Scene* s, const double* m, const double* p, const double* n,
-                 const double* ng, const double* v, double* out) noexcept nogil:
-    """The course's Phong equation at ``p`` (shading normal n, geometric ng, both facing the
-    viewer ``v``), each light weighted by what of it gets through; clamped to 0-255."""
+                 const double* ng, const double* v, int tri, double* out) noexcept nogil:
+    """The course's Phong equation at ``p`` on triangle ``tri`` (shading normal n,
+    geometric ng, both facing the viewer ``v``), each light weighted by what of it gets
+    through; clamped to 0-255."""
     cdef double q[3]
     cdef double r[3]
     cdef const double* l
@@ -391,7 +422,7 @@ cdef void _phong(const Scene* s, const double* m, const double* p, const double*
         l = &s.lights[6 * i]
         if _dot(ng, l) <= 0.0:
             continue  # the light is behind the surface: it shades itself
-        seen = _light_through(s, q, l)
+        seen = _light_through(s, q, l, tri)
         if seen == 0.0:
             continue
         ndl = _dot(n, l)
@@ -453,7 +484,7 @@ cdef bint _radiance(const Scene* s, const double* o, const double* d, double tmi
             own[c] = m[c]
         _texel(s, &h, at, depth, travelled, d, ng, own)
         m = own
-    _phong(s, m, p, n, ng, v, out)
+    _phong(s, m, p, n, ng, v, h.tri, out)
     w_mirror, w_glass = m[9], m[10]
     if w_mirror + w_glass == 0.0:
         return True
@@ -527,6 +558,37 @@ cdef void _row(const Scene* s, int row, uint8_t[:, :, ::1] color, double[:, ::1]
         zbuf[row, col] = best
 
 
+def _up_links(const int32_t[:, ::1] links, Py_ssize_t triangles):
+    """Each node's parent and each triangle's leaf, from ``links`` (``bvh.pyx``), checked:
+    the children of inner node i are i + 1 and i + 2 for some even i, each node has one
+    parent, and the leaves list each triangle once."""
+    cdef Py_ssize_t n = links.shape[0], node, k, first, count
+    parent_array = np.full(n, -2, dtype=np.int32)
+    leaf_array = np.full(triangles, -1, dtype=np.int32)
+    cdef int32_t[::1] parent = parent_array, leaf = leaf_array
+    if links.shape[1] != 2 or n < 1:
+        raise ValueError("links must be (N, 2), N >= 1")
+    parent[0] = -1
+    for node in range(n):
+        first, count = links[node, 0], links[node, 1]
+        if count > 0:
+            if first < 0 or first + count > triangles:
+                raise ValueError(f"leaf {node} lists triangles outside tris")
+            for k in range(first, first + count):
+                if leaf[k] != -1:
+                    raise ValueError(f"triangle {k} is in two leaves")
+                leaf[k] = node
+        elif first % 2 == 0 or first <= node or first + 1 >= n or parent[first] != -2 \
+                or parent[first + 1] != -2:
+            raise ValueError(f"node {node}'s children are not a pair of unused nodes")
+        else:
+            parent[first] = parent[first + 1] = node
+    for k in range(triangles):
+        if leaf[k] == -1:
+            raise ValueError(f"triangle {k} is in no leaf")
+    return parent_array, leaf_array
+
+
 def trace_kernel(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, const double[:, ::1] tris,
                  const double[:, ::1] normals, const int32_t[::1] mat,
                  const double[:, ::1] mats, const double[:, ::1] bounds,
@@ -540,6 +602,7 @@ def trace_kernel(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, const double[:, 
     cdef Scene s
     cdef int row, height = color.shape[0]
     cdef Py_ssize_t k
+    cdef int32_t[::1] parent, leaf
     if uvs.shape[0] != tris.shape[0] or uvs.shape[1] != 6 or tex.shape[0] != tris.shape[0] \
             or tex.shape[1] != 2:
         raise ValueError("uvs must be (T, 6) and tex (T, 2) for tris (T, 9)")
@@ -554,6 +617,8 @@ def trace_kernel(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, const double[:, 
         return
     s.tris, s.normals, s.mat, s.mats = &tris[0, 0], &normals[0, 0], &mat[0], &mats[0, 0]
     s.bounds, s.links = &bounds[0, 0], &links[0, 0]
+    parent, leaf = _up_links(links, tris.shape[0])
+    s.parent, s.leaf = &parent[0], &leaf[0]
     s.lights = &lights[0, 0] if lights.shape[0] > 0 else NULL
     s.nlights = lights.shape[0]
     s.ambient[0], s.ambient[1], s.ambient[2] = ambient[0], ambient[1], ambient[2]
