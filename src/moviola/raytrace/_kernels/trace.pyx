@@ -55,6 +55,7 @@ cdef struct Scene:
     const int32_t* mat
     const double* mats
     const double* bounds
+    const double* pairs  # bounds, each two children's side by side: _pairs
     const int32_t* links
     const int32_t* parent  # (N,) each node's parent (the root's: -1)
     const int32_t* leaf  # (T,) the leaf that lists each triangle
@@ -109,6 +110,50 @@ cdef inline bint _unit(double* v) noexcept nogil:
     v[1] /= n
     v[2] /= n
     return True
+
+
+cdef extern from *:
+    """
+    #if defined(__SSE2__)
+    #include <emmintrin.h>
+    #endif
+    /* _box of two boxes laid side by side (each plane's value for the left box, then the
+       right: _pairs), both at once where the machine has SSE2: the same IEEE operations
+       (maxpd and minpd select as the scalar comparisons do), so the same t's. */
+    static inline void moviola_two_boxes(const double* b, const double* o, const double* inv,
+                                         const int* near, const int* far, double tmin,
+                                         double tmax, double* t) {
+    #if defined(__SSE2__)
+        __m128d lo = _mm_set1_pd(tmin), hi = _mm_set1_pd(tmax), ok;
+        int k;
+        for (k = 0; k < 3; k++) {
+            __m128d ok_ = _mm_set1_pd(o[k]), ik = _mm_set1_pd(inv[k]);
+            __m128d tn = _mm_mul_pd(_mm_sub_pd(_mm_loadu_pd(b + 2 * near[k]), ok_), ik);
+            __m128d tf = _mm_mul_pd(_mm_sub_pd(_mm_loadu_pd(b + 2 * far[k]), ok_), ik);
+            lo = _mm_max_pd(tn, lo);
+            hi = _mm_min_pd(tf, hi);
+        }
+        ok = _mm_cmple_pd(lo, hi);
+        _mm_storeu_pd(t, _mm_or_pd(_mm_and_pd(ok, lo),
+                                   _mm_andnot_pd(ok, _mm_set1_pd(INFINITY))));
+    #else
+        int k, c;
+        for (c = 0; c < 2; c++) {
+            double lo = tmin, hi = tmax, tn, tf;
+            for (k = 0; k < 3; k++) {
+                tn = (b[2 * near[k] + c] - o[k]) * inv[k];
+                tf = (b[2 * far[k] + c] - o[k]) * inv[k];
+                lo = tn > lo ? tn : lo;
+                hi = tf < hi ? tf : hi;
+            }
+            t[c] = lo <= hi ? lo : INFINITY;
+        }
+    #endif
+    }
+    """
+    void _two_boxes "moviola_two_boxes"(const double* b, const double* o, const double* inv,
+                                         const int* near, const int* far, double tmin,
+                                         double tmax, double* t) noexcept nogil
 
 
 cdef struct Ray:
@@ -203,9 +248,11 @@ cdef inline int _push_children(const Scene* s, int left, const Ray* r, double tm
                                double tmax, int* stack, int sp) noexcept nogil:
     """Push the children ``left`` and ``left + 1`` the ray enters within (tmin, tmax), the
     nearer last (it is taken first; the left one on a tie); returns the new stack size."""
-    cdef double tl = _box(&s.bounds[6 * left], r, tmin, tmax)
-    cdef double tr = _box(&s.bounds[6 * (left + 1)], r, tmin, tmax)
+    cdef double t[2]
+    cdef double tl, tr
     cdef int near = left, far = left + 1
+    _two_boxes(&s.pairs[6 * left], r.o, r.inv, r.near, r.far, tmin, tmax, t)
+    tl, tr = t[0], t[1]
     if sp + 2 > _STACK:
         return sp  # deeper than any SAH tree of a real scene; cannot happen below 2**32
     if tr < tl:
@@ -558,6 +605,16 @@ cdef void _row(const Scene* s, int row, uint8_t[:, :, ::1] color, double[:, ::1]
         zbuf[row, col] = best
 
 
+def _pairs(const double[:, ::1] bounds, const int32_t[:, ::1] links):
+    """The BVH's boxes with each two children's (rows 2i + 1 and 2i + 2) interleaved: min x
+    of the left, of the right, min y of the left, …: what ``_two_boxes`` reads."""
+    if bounds.shape[0] % 2 != 1 or bounds.shape[1] != 6 or links.shape[0] != bounds.shape[0]:
+        raise ValueError("bounds must be (N, 6) and links (N, 2), N odd (bvh.pyx)")
+    pairs = np.array(bounds, dtype=np.float64)
+    pairs[1:] = pairs[1:].reshape(-1, 2, 6).transpose(0, 2, 1).reshape(-1, 6)
+    return pairs
+
+
 def _up_links(const int32_t[:, ::1] links, Py_ssize_t triangles):
     """Each node's parent and each triangle's leaf, from ``links`` (``bvh.pyx``), checked:
     the children of inner node i are i + 1 and i + 2 for some even i, each node has one
@@ -603,6 +660,7 @@ def trace_kernel(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, const double[:, 
     cdef int row, height = color.shape[0]
     cdef Py_ssize_t k
     cdef int32_t[::1] parent, leaf
+    cdef const double[:, ::1] pairs
     if uvs.shape[0] != tris.shape[0] or uvs.shape[1] != 6 or tex.shape[0] != tris.shape[0] \
             or tex.shape[1] != 2:
         raise ValueError("uvs must be (T, 6) and tex (T, 2) for tris (T, 9)")
@@ -616,7 +674,8 @@ def trace_kernel(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, const double[:, 
         zbuf[:, :] = -INFINITY
         return
     s.tris, s.normals, s.mat, s.mats = &tris[0, 0], &normals[0, 0], &mat[0], &mats[0, 0]
-    s.bounds, s.links = &bounds[0, 0], &links[0, 0]
+    pairs = _pairs(bounds, links)
+    s.bounds, s.pairs, s.links = &bounds[0, 0], &pairs[0, 0], &links[0, 0]
     parent, leaf = _up_links(links, tris.shape[0])
     s.parent, s.leaf = &parent[0], &leaf[0]
     s.lights = &lights[0, 0] if lights.shape[0] > 0 else NULL
@@ -646,11 +705,13 @@ def nearest_kernel(const double[:, ::1] tris, const double[:, ::1] bounds,
     cdef Scene s
     cdef Hit h
     cdef Py_ssize_t i
+    cdef const double[:, ::1] pairs
     if tris.shape[0] == 0:
         t_out[:] = INFINITY
         tri_out[:] = -1
         return
-    s.tris, s.bounds, s.links = &tris[0, 0], &bounds[0, 0], &links[0, 0]
+    pairs = _pairs(bounds, links)
+    s.tris, s.bounds, s.pairs, s.links = &tris[0, 0], &bounds[0, 0], &pairs[0, 0], &links[0, 0]
     with nogil:
         for i in range(origins.shape[0]):
             if _nearest(&s, &origins[i, 0], &directions[i, 0], tmin, &h):
