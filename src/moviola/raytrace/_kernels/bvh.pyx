@@ -34,19 +34,14 @@ cdef inline void _empty(double* b) noexcept nogil:
 
 
 cdef inline void _grow(double* b, const double* lo, const double* hi) noexcept nogil:
-    # Plain comparisons, not fmin/fmax (library calls without -ffast-math); no NaN reaches here.
-    if lo[0] < b[0]:
-        b[0] = lo[0]
-    if lo[1] < b[1]:
-        b[1] = lo[1]
-    if lo[2] < b[2]:
-        b[2] = lo[2]
-    if hi[0] > b[3]:
-        b[3] = hi[0]
-    if hi[1] > b[4]:
-        b[4] = hi[1]
-    if hi[2] > b[5]:
-        b[5] = hi[2]
+    # Plain comparisons, not fmin/fmax (library calls without -ffast-math); no NaN reaches
+    # here. Selections, not branches: the compiler makes them min and max instructions.
+    b[0] = lo[0] if lo[0] < b[0] else b[0]
+    b[1] = lo[1] if lo[1] < b[1] else b[1]
+    b[2] = lo[2] if lo[2] < b[2] else b[2]
+    b[3] = hi[0] if hi[0] > b[3] else b[3]
+    b[4] = hi[1] if hi[1] > b[4] else b[4]
+    b[5] = hi[2] if hi[2] > b[5] else b[5]
 
 
 cdef void _boxes(const double[:, :, ::1] tris, double[:, ::1] box, double[:, ::1] cen
