@@ -45,6 +45,7 @@ from moviola.render._kernels.texels cimport _check_image, _footprint, _sample
 
 cdef enum:
     _STACK = 64
+    _PACKET = 16  # orthographic samples of a pixel traced together, at most
     _MAT = 13
     _SHADOW_STEPS = 32
 
@@ -120,16 +121,18 @@ cdef extern from *:
     /* _box of two boxes laid side by side (each plane's value for the left box, then the
        right: _pairs), both at once where the machine has SSE2: the same IEEE operations
        (maxpd and minpd select as the scalar comparisons do), so the same t's. */
-    static inline void moviola_two_boxes(const double* b, const double* o, const double* inv,
-                                         const int* near, const int* far, double tmin,
-                                         double tmax, double* t) {
+    static inline void moviola_two_boxes(const double* b, const double* on, const double* of,
+                                         const double* inv, const int* near, const int* far,
+                                         double tmin, double tmax, double* t) {
     #if defined(__SSE2__)
         __m128d lo = _mm_set1_pd(tmin), hi = _mm_set1_pd(tmax), ok;
         int k;
         for (k = 0; k < 3; k++) {
-            __m128d ok_ = _mm_set1_pd(o[k]), ik = _mm_set1_pd(inv[k]);
-            __m128d tn = _mm_mul_pd(_mm_sub_pd(_mm_loadu_pd(b + 2 * near[k]), ok_), ik);
-            __m128d tf = _mm_mul_pd(_mm_sub_pd(_mm_loadu_pd(b + 2 * far[k]), ok_), ik);
+            __m128d ik = _mm_set1_pd(inv[k]);
+            __m128d tn = _mm_mul_pd(_mm_sub_pd(_mm_loadu_pd(b + 2 * near[k]),
+                                               _mm_set1_pd(on[k])), ik);
+            __m128d tf = _mm_mul_pd(_mm_sub_pd(_mm_loadu_pd(b + 2 * far[k]),
+                                               _mm_set1_pd(of[k])), ik);
             lo = _mm_max_pd(tn, lo);
             hi = _mm_min_pd(tf, hi);
         }
@@ -141,8 +144,8 @@ cdef extern from *:
         for (c = 0; c < 2; c++) {
             double lo = tmin, hi = tmax, tn, tf;
             for (k = 0; k < 3; k++) {
-                tn = (b[2 * near[k] + c] - o[k]) * inv[k];
-                tf = (b[2 * far[k] + c] - o[k]) * inv[k];
+                tn = (b[2 * near[k] + c] - on[k]) * inv[k];
+                tf = (b[2 * far[k] + c] - of[k]) * inv[k];
                 lo = tn > lo ? tn : lo;
                 hi = tf < hi ? tf : hi;
             }
@@ -151,15 +154,20 @@ cdef extern from *:
     #endif
     }
     """
-    void _two_boxes "moviola_two_boxes"(const double* b, const double* o, const double* inv,
-                                         const int* near, const int* far, double tmin,
-                                         double tmax, double* t) noexcept nogil
+    void _two_boxes "moviola_two_boxes"(const double* b, const double* on, const double* of,
+                                         const double* inv, const int* near, const int* far,
+                                         double tmin, double tmax, double* t) noexcept nogil
 
 
 cdef struct Ray:
-    # What the slab test needs of o + t d: o, 1 / d (a zero component: 1e300) and, on each
-    # axis, which of a box's planes the ray meets first (its min if d goes up the axis).
-    const double* o
+    # What the slab test needs of o + t d: 1 / d (a zero component: 1e300), on each axis
+    # which of a box's planes the ray meets first (its min if d goes up the axis), and the
+    # origin, o for both planes. A packet of rays along one d (_packet) is tested as one
+    # ray whose origin is, for each plane, the packet's origin that meets it soonest (near)
+    # or leaves it last (far): the slab test's t's only grow or only shrink with o, rounding
+    # included, so the packet enters every box one of its rays enters.
+    const double* on
+    const double* of
     double inv[3]
     int near[3]  # into a box's (min xyz, max xyz)
     int far[3]
@@ -167,7 +175,7 @@ cdef struct Ray:
 
 cdef inline void _ray(const double* o, const double* d, Ray* r) noexcept nogil:
     cdef int k
-    r.o = o
+    r.on = r.of = o
     for k in range(3):
         r.inv[k] = 1.0 / d[k] if d[k] != 0.0 else 1e300
         r.near[k] = k if r.inv[k] >= 0.0 else 3 + k
@@ -181,8 +189,8 @@ cdef inline double _box(const double* b, const Ray* r, double tmin, double tmax)
     cdef double tn, tf
     cdef int k
     for k in range(3):
-        tn = (b[r.near[k]] - r.o[k]) * r.inv[k]
-        tf = (b[r.far[k]] - r.o[k]) * r.inv[k]
+        tn = (b[r.near[k]] - r.on[k]) * r.inv[k]
+        tf = (b[r.far[k]] - r.of[k]) * r.inv[k]
         tmin = tn if tn > tmin else tmin
         tmax = tf if tf < tmax else tmax
     return tmin if tmin <= tmax else INFINITY
@@ -190,7 +198,9 @@ cdef inline double _box(const double* b, const Ray* r, double tmin, double tmax)
 
 cdef inline void _triangle(const double* p, int tri, const double* o, const double* d,
                            double tmin, Hit* h) noexcept nogil:
-    """Moller-Trumbore, both sides: record the hit in ``h`` if nearer than ``h.t``."""
+    """Moller-Trumbore, both sides: record the hit in ``h`` if nearer than ``h.t`` (or as
+    near and of a lower index: which hit is the nearest does not depend on the order the
+    triangles are tried in)."""
     cdef double e1[3]
     cdef double e2[3]
     cdef double s[3]
@@ -215,7 +225,7 @@ cdef inline void _triangle(const double* p, int tri, const double* o, const doub
     if v < 0.0 or u + v > 1.0:
         return
     t = _dot(e2, q) * inv
-    if t > tmin and t < h.t:
+    if t > tmin and (t < h.t or (t == h.t and tri < h.tri)):
         h.t, h.u, h.v, h.tri = t, u, v, tri
 
 
@@ -251,7 +261,7 @@ cdef inline int _push_children(const Scene* s, int left, const Ray* r, double tm
     cdef double t[2]
     cdef double tl, tr
     cdef int near = left, far = left + 1
-    _two_boxes(&s.pairs[6 * left], r.o, r.inv, r.near, r.far, tmin, tmax, t)
+    _two_boxes(&s.pairs[6 * left], r.on, r.of, r.inv, r.near, r.far, tmin, tmax, t)
     tl, tr = t[0], t[1]
     if sp + 2 > _STACK:
         return sp  # deeper than any SAH tree of a real scene; cannot happen below 2**32
@@ -265,6 +275,49 @@ cdef inline int _push_children(const Scene* s, int left, const Ray* r, double tm
         stack[sp] = near
         sp += 1
     return sp
+
+
+cdef void _nearest_packet(const Scene* s, const double* origins, int n, const double* d,
+                          double tmin, Hit* hits) noexcept nogil:
+    """The nearest hit beyond ``tmin`` of each of the ``n`` rays origins[i] + t d, as
+    ``_nearest`` finds it: the packet goes down the BVH as one ``Ray`` (it enters every box
+    one of its rays enters), as far as its farthest hit so far, and each of its rays tries
+    every triangle of each leaf the packet enters."""
+    cdef Ray r
+    cdef double on[3]
+    cdef double of[3]
+    cdef double lo, hi, tmax
+    cdef int stack[_STACK]
+    cdef int sp, node, i, k, first, count
+    _ray(origins, d, &r)
+    for k in range(3):
+        lo = hi = origins[k]
+        for i in range(1, n):
+            lo = origins[3 * i + k] if origins[3 * i + k] < lo else lo
+            hi = origins[3 * i + k] if origins[3 * i + k] > hi else hi
+        on[k] = hi if r.inv[k] >= 0.0 else lo  # the nearest t at the near plane
+        of[k] = lo if r.inv[k] >= 0.0 else hi  # the farthest at the far one
+    r.on, r.of = on, of
+    for i in range(n):
+        hits[i].t = INFINITY
+        hits[i].tri = -1
+    if _box(s.bounds, &r, tmin, INFINITY) == INFINITY:
+        return
+    tmax = INFINITY
+    stack[0] = 0
+    sp = 1
+    while sp > 0:
+        sp -= 1
+        node = stack[sp]
+        first, count = s.links[2 * node], s.links[2 * node + 1]
+        if count == 0:
+            sp = _push_children(s, first, &r, tmin, tmax, stack, sp)
+            continue
+        tmax = -INFINITY
+        for i in range(n):
+            for k in range(first, first + count):
+                _triangle(&s.tris[9 * k], k, &origins[3 * i], d, tmin, &hits[i])
+            tmax = hits[i].t if hits[i].t > tmax else tmax
 
 
 cdef bint _opaque_hit(const Scene* s, const double* o, const double* d,
@@ -493,6 +546,17 @@ cdef bint _radiance(const Scene* s, const double* o, const double* d, double tmi
     hit's t in ``t_hit``. ``at``: the sample the ray serves, ``travelled`` the distance its
     path has come."""
     cdef Hit h
+    if not _nearest(s, o, d, tmin, &h):
+        out[0], out[1], out[2] = s.background[0], s.background[1], s.background[2]
+        return False
+    t_hit[0] = h.t
+    _shade(s, o, d, &h, depth, at, travelled, out)
+    return True
+
+
+cdef void _shade(const Scene* s, const double* o, const double* d, const Hit* h, int depth,
+                 const Sample* at, double travelled, double* out) noexcept nogil:
+    """The colour seen along o + t d where it hits ``h``."""
     cdef double p[3]
     cdef double n[3]
     cdef double ng[3]
@@ -506,10 +570,6 @@ cdef bint _radiance(const Scene* s, const double* o, const double* d, double tmi
     cdef const double* vn
     cdef int c
     cdef bint entering
-    if not _nearest(s, o, d, tmin, &h):
-        out[0], out[1], out[2] = s.background[0], s.background[1], s.background[2]
-        return False
-    t_hit[0] = h.t
     m = &s.mats[_MAT * s.mat[h.tri]]
     vn = &s.normals[9 * h.tri]
     a, b, c0 = 1.0 - h.u - h.v, h.u, h.v
@@ -529,17 +589,17 @@ cdef bint _radiance(const Scene* s, const double* o, const double* d, double tmi
     if s.tex[2 * h.tri] >= 0:
         for c in range(_MAT):
             own[c] = m[c]
-        _texel(s, &h, at, depth, travelled, d, ng, own)
+        _texel(s, h, at, depth, travelled, d, ng, own)
         m = own
     _phong(s, m, p, n, ng, v, h.tri, out)
     w_mirror, w_glass = m[9], m[10]
     if w_mirror + w_glass == 0.0:
-        return True
+        return
     w_local = 1.0 - w_mirror - w_glass
     for c in range(3):
         out[c] *= w_local
     if depth >= s.max_depth:
-        return True  # the mirror and refracted rays would go deeper: they see black
+        return  # the mirror and refracted rays would go deeper: they see black
     cosi = _dot(n, v)
     far = travelled + h.t * sqrt(_dot(d, d))
     if w_glass > 0.0:
@@ -562,47 +622,69 @@ cdef bint _radiance(const Scene* s, const double* o, const double* d, double tmi
         _radiance(s, q, rd, 0.0, depth + 1, at, far, sub, &ignored)
         for c in range(3):
             out[c] += w_mirror * sub[c]
-    return True
 
 
 cdef void _row(const Scene* s, int row, uint8_t[:, :, ::1] color, double[:, ::1] zbuf,
                int aa, int perspective, double focal, double z_start) noexcept nogil:
-    cdef int height = color.shape[0], width = color.shape[1], col, a, b, c
-    cdef double o[3]
+    cdef int height = color.shape[0], width = color.shape[1], col, i, j, n, c
+    cdef double origins[3 * _PACKET]
     cdef double d[3]
     cdef double rgb[3]
     cdef double acc[3]
-    cdef double x, y, t, z, best
+    cdef double z, best
     cdef Sample at
+    cdef Hit hits[_PACKET]
     # A sub-pixel's footprint: 1 / aa pixels wide, orthographic; a cone from the eye that
     # grows by a pixel per focal length of distance, in perspective (secondary rays).
     at.width = 0.0 if perspective else 1.0 / aa
     at.spread = 1.0 / (focal * aa) if perspective else 0.0
+    d[0], d[1], d[2] = 0.0, 0.0, -1.0
     for col in range(width):
         acc[0] = acc[1] = acc[2] = 0.0
         best = -INFINITY
-        for a in range(aa):
-            for b in range(aa):
-                x = col + (b + 0.5) / aa - 0.5
-                y = (height - 1 - row) + (aa - a - 0.5) / aa - 0.5
-                at.x, at.y = x, y
-                if perspective:
-                    o[0] = o[1] = o[2] = 0.0
-                    d[0], d[1], d[2] = (x - width / 2.0) / focal, (y - height / 2.0) / focal, -1.0
-                    if _radiance(s, o, d, 1.0, 0, &at, 0.0, rgb, &t):
-                        z = 1.0 / t
-                        best = z if z > best else best
-                else:
-                    o[0], o[1], o[2] = x, y, z_start
-                    d[0], d[1], d[2] = 0.0, 0.0, -1.0
-                    if _radiance(s, o, d, 0.0, 0, &at, 0.0, rgb, &t):
-                        z = z_start - t
-                        best = z if z > best else best
+        i = 0
+        while i < aa * aa:  # the samples, _PACKET at a time (one at a time in perspective)
+            n = 1 if perspective else min(aa * aa - i, _PACKET)
+            for j in range(n):
+                origins[3 * j] = col + ((i + j) % aa + 0.5) / aa - 0.5
+                origins[3 * j + 1] = (height - 1 - row) + (aa - (i + j) // aa - 0.5) / aa - 0.5
+                origins[3 * j + 2] = z_start
+            if perspective:
+                _perspective_sample(s, origins[0], origins[1], width, height, focal, &at, rgb,
+                                    &best)
                 for c in range(3):
                     acc[c] += rgb[c]
+            else:
+                _nearest_packet(s, origins, n, d, 0.0, hits)
+                for j in range(n):
+                    at.x, at.y = origins[3 * j], origins[3 * j + 1]
+                    if hits[j].tri >= 0:
+                        _shade(s, &origins[3 * j], d, &hits[j], 0, &at, 0.0, rgb)
+                        z = z_start - hits[j].t
+                        best = z if z > best else best
+                    else:
+                        rgb[0], rgb[1], rgb[2] = s.background[0], s.background[1], s.background[2]
+                    for c in range(3):
+                        acc[c] += rgb[c]
+            i += n
         for c in range(3):
             color[row, col, c] = <uint8_t>(acc[c] / (aa * aa))
         zbuf[row, col] = best
+
+
+cdef inline void _perspective_sample(const Scene* s, double x, double y, int width, int height,
+                                     double focal, Sample* at, double* rgb,
+                                     double* best) noexcept nogil:
+    """The sample at screen (x, y) seen from the eye; the nearest 1 / depth into ``best``."""
+    cdef double o[3]
+    cdef double d[3]
+    cdef double t, z
+    at.x, at.y = x, y
+    o[0] = o[1] = o[2] = 0.0
+    d[0], d[1], d[2] = (x - width / 2.0) / focal, (y - height / 2.0) / focal, -1.0
+    if _radiance(s, o, d, 1.0, 0, at, 0.0, rgb, &t):
+        z = 1.0 / t
+        best[0] = z if z > best[0] else best[0]
 
 
 def _pairs(const double[:, ::1] bounds, const int32_t[:, ::1] links):
