@@ -358,8 +358,16 @@ def naive_ray_triangle(tri: Sequence[Point], origin: Point, direction: Point,
 def naive_nearest(tris: Sequence[Sequence[Point]], origin: Point, direction: Point,
                   tmin: float) -> float:
     """The nearest t over every triangle, one by one (inf for none): the BVH's twin."""
-    hits = [naive_ray_triangle(tri, origin, direction, tmin) for tri in tris]
-    return min((t for t in hits if t is not None), default=math.inf)
+    return naive_nearest_hit(tris, origin, direction, tmin)[0]
+
+
+def naive_nearest_hit(tris: Sequence[Sequence[Point]], origin: Point, direction: Point,
+                      tmin: float) -> tuple[float, int]:
+    """The nearest hit over every triangle, one by one: its t and the triangle's index, the
+    lowest of those at that t ((inf, -1) for none)."""
+    hits = [(t, i) for i, tri in enumerate(tris)
+            if (t := naive_ray_triangle(tri, origin, direction, tmin)) is not None]
+    return min(hits, default=(math.inf, -1))
 
 
 # --- textures: the sampling contract of render/_kernels/texels.pxd, one sample at a time -----

@@ -781,22 +781,39 @@ def trace_kernel(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, const double[:, 
 def nearest_kernel(const double[:, ::1] tris, const double[:, ::1] bounds,
                    const int32_t[:, ::1] links, const double[:, ::1] origins,
                    const double[:, ::1] directions, double tmin, double[::1] t_out,
-                   int32_t[::1] tri_out):
+                   int32_t[::1] tri_out, int packet=1):
     """The nearest hit of each ray ``origins[i] + t directions[i]``, t > tmin: its t (inf for
-    none) and triangle (-1 for none, else an index into ``tris``, in the BVH's order)."""
+    none) and triangle (-1 for none, else an index into ``tris``, in the BVH's order; of
+    hits at the same t, the lowest). ``packet`` > 1: the rays in runs of that many (the last
+    may be shorter), each run along one direction, traced together as the orthographic
+    tracer traces a pixel's samples (the same hits)."""
     cdef Scene s
-    cdef Hit h
-    cdef Py_ssize_t i
+    cdef Hit hits[_PACKET]
+    cdef Py_ssize_t i, j, m, n = origins.shape[0]
     cdef const double[:, ::1] pairs
+    if origins.shape[1] != 3 or directions.shape[0] != n or directions.shape[1] != 3 \
+            or t_out.shape[0] != n or tri_out.shape[0] != n:
+        raise ValueError("origins and directions must be (R, 3), t_out and tri_out (R,)")
+    if not 1 <= packet <= _PACKET:
+        raise ValueError(f"packet must be 1 to {_PACKET}, got {packet}")
+    along = np.asarray(directions)
+    for i in range(0, n, packet):
+        if not (along[i:i + packet] == along[i]).all():
+            raise ValueError(f"the rays of the packet at {i} go different ways")
     if tris.shape[0] == 0:
         t_out[:] = INFINITY
         tri_out[:] = -1
         return
     pairs = _pairs(bounds, links)
     s.tris, s.bounds, s.pairs, s.links = &tris[0, 0], &bounds[0, 0], &pairs[0, 0], &links[0, 0]
+    i = 0
     with nogil:
-        for i in range(origins.shape[0]):
-            if _nearest(&s, &origins[i, 0], &directions[i, 0], tmin, &h):
-                t_out[i], tri_out[i] = h.t, h.tri
+        while i < n:
+            m = min(packet, n - i)
+            if m == 1:
+                _nearest(&s, &origins[i, 0], &directions[i, 0], tmin, &hits[0])
             else:
-                t_out[i], tri_out[i] = INFINITY, -1
+                _nearest_packet(&s, &origins[i, 0], m, &directions[i, 0], tmin, hits)
+            for j in range(m):
+                t_out[i + j], tri_out[i + j] = hits[j].t, hits[j].tri
+            i += m
