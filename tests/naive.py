@@ -361,6 +361,11 @@ def naive_nearest(tris: Sequence[Sequence[Point]], origin: Point, direction: Poi
     return naive_nearest_hit(tris, origin, direction, tmin)[0]
 
 
+def naive_blocked(tris: Sequence[Sequence[Point]], origin: Point, direction: Point) -> bool:
+    """Whether the ray meets any triangle at t > 0, trying every one: the shadow rays' twin."""
+    return any(naive_ray_triangle(tri, origin, direction, 0.0) is not None for tri in tris)
+
+
 def naive_nearest_hit(tris: Sequence[Sequence[Point]], origin: Point, direction: Point,
                       tmin: float) -> tuple[float, int]:
     """The nearest hit over every triangle, one by one: its t and the triangle's index, the

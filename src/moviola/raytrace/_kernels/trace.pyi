@@ -10,3 +10,7 @@ def trace_kernel(color: np.ndarray, zbuf: np.ndarray, tris: np.ndarray, normals:
 def nearest_kernel(tris: np.ndarray, bounds: np.ndarray, links: np.ndarray,
                    origins: np.ndarray, directions: np.ndarray, tmin: float,
                    t_out: np.ndarray, tri_out: np.ndarray, packet: int = 1) -> None: ...
+
+def blocked_kernel(tris: np.ndarray, bounds: np.ndarray, links: np.ndarray,
+                   origins: np.ndarray, directions: np.ndarray, starts: np.ndarray,
+                   out: np.ndarray, packet: int = 1) -> None: ...

@@ -46,6 +46,7 @@ from moviola.render._kernels.texels cimport _check_image, _footprint, _sample
 cdef enum:
     _STACK = 64
     _PACKET = 16  # orthographic samples of a pixel traced together, at most
+    _LIGHTS = 8  # their shadow rays too, with at most this many lights
     _MAT = 13
     _SHADOW_STEPS = 32
 
@@ -277,6 +278,52 @@ cdef inline int _push_children(const Scene* s, int left, const Ray* r, double tm
     return sp
 
 
+cdef inline void _packet_ray(const double* origins, int n, const double* d, double* on,
+                             double* of, Ray* r) noexcept nogil:
+    """The ``Ray`` of the ``n`` rays origins[i] + t d as one: its origins ``on`` and ``of``."""
+    cdef double lo, hi
+    cdef int i, k
+    _ray(origins, d, r)
+    for k in range(3):
+        lo = hi = origins[k]
+        for i in range(1, n):
+            lo = origins[3 * i + k] if origins[3 * i + k] < lo else lo
+            hi = origins[3 * i + k] if origins[3 * i + k] > hi else hi
+        on[k] = hi if r.inv[k] >= 0.0 else lo  # the nearest t at the near plane
+        of[k] = lo if r.inv[k] >= 0.0 else hi  # the farthest at the far one
+    r.on, r.of = on, of
+
+
+cdef void _opaque_packet(const Scene* s, const double* origins, int n, const double* d,
+                         bint* blocked) noexcept nogil:
+    """``_opaque_hit`` of each of the ``n`` rays origins[i] + t d, into ``blocked[i]``: the
+    packet goes down the BVH as one ``Ray``, each ray not yet blocked trying the triangles
+    of each leaf it enters, until every ray is."""
+    cdef Ray r
+    cdef double on[3]
+    cdef double of[3]
+    cdef int stack[_STACK]
+    cdef int sp = 1, node, i, free = n
+    _packet_ray(origins, n, d, on, of, &r)
+    for i in range(n):
+        blocked[i] = False
+    if _box(s.bounds, &r, 0.0, INFINITY) == INFINITY:
+        return
+    stack[0] = 0
+    while sp > 0:
+        sp -= 1
+        node = stack[sp]
+        if s.links[2 * node + 1] == 0:
+            sp = _push_children(s, s.links[2 * node], &r, 0.0, INFINITY, stack, sp)
+            continue
+        for i in range(n):
+            if not blocked[i] and _any_in_leaf(s, node, &origins[3 * i], d):
+                blocked[i] = True
+                free -= 1
+        if free == 0:
+            return
+
+
 cdef void _nearest_packet(const Scene* s, const double* origins, int n, const double* d,
                           double tmin, Hit* hits) noexcept nogil:
     """The nearest hit beyond ``tmin`` of each of the ``n`` rays origins[i] + t d, as
@@ -286,18 +333,10 @@ cdef void _nearest_packet(const Scene* s, const double* origins, int n, const do
     cdef Ray r
     cdef double on[3]
     cdef double of[3]
-    cdef double lo, hi, tmax
+    cdef double tmax
     cdef int stack[_STACK]
     cdef int sp, node, i, k, first, count
-    _ray(origins, d, &r)
-    for k in range(3):
-        lo = hi = origins[k]
-        for i in range(1, n):
-            lo = origins[3 * i + k] if origins[3 * i + k] < lo else lo
-            hi = origins[3 * i + k] if origins[3 * i + k] > hi else hi
-        on[k] = hi if r.inv[k] >= 0.0 else lo  # the nearest t at the near plane
-        of[k] = lo if r.inv[k] >= 0.0 else hi  # the farthest at the far one
-    r.on, r.of = on, of
+    _packet_ray(origins, n, d, on, of, &r)
     for i in range(n):
         hits[i].t = INFINITY
         hits[i].tri = -1
@@ -391,13 +430,19 @@ cdef double _light_through(const Scene* s, const double* p, const double* l,
                            int tri) noexcept nogil:
     """The fraction of a directional light that reaches ``p`` (next to triangle ``tri``)
     along ``l``."""
+    if _opaque_hit(s, p, l, tri):
+        return 0.0
+    return _past_glass(s, p, l)
+
+
+cdef double _past_glass(const Scene* s, const double* p, const double* l) noexcept nogil:
+    """The fraction of a directional light that reaches ``p`` along ``l``, which meets no
+    opaque surface: what the transmitting ones it crosses let through."""
     cdef double o[3]
     cdef double ng[3]
     cdef double f = 1.0, side
     cdef Hit h
     cdef int k, step
-    if _opaque_hit(s, p, l, tri):
-        return 0.0
     if not s.glass:
         return 1.0
     o[0], o[1], o[2] = p[0], p[1], p[2]
@@ -505,11 +550,48 @@ cdef void _texel(const Scene* s, const Hit* h, const Sample* at, int depth, doub
         m[3 + c] = m[c]
 
 
+cdef void _packet_shadows(const Scene* s, const double* origins, const double* d,
+                          const Hit* hits, int n, double* lit) noexcept nogil:
+    """What of each light reaches each hit of a packet (``hits[j]`` of origins[j] + t d;
+    none: tri -1), as ``_phong`` finds it, into ``lit[j * _LIGHTS + i]`` (lights behind the
+    surface left out): the shadow rays towards a light go down the BVH together."""
+    cdef double p[3]
+    cdef double v[3]
+    cdef double ng[3 * _PACKET]
+    cdef double q[3 * _PACKET]
+    cdef double at[3 * _PACKET]
+    cdef int who[_PACKET]
+    cdef bint blocked[_PACKET]
+    cdef const double* l
+    cdef int i, j, m, c
+    for j in range(n):
+        if hits[j].tri >= 0:
+            _facing(s, &origins[3 * j], d, &hits[j], p, v, &ng[3 * j])
+            for c in range(3):
+                q[3 * j + c] = p[c] + s.eps * ng[3 * j + c]
+    for i in range(s.nlights):
+        l = &s.lights[6 * i]
+        m = 0
+        for j in range(n):
+            if hits[j].tri >= 0 and _dot(&ng[3 * j], l) > 0.0:
+                for c in range(3):
+                    at[3 * m + c] = q[3 * j + c]
+                who[m] = j
+                m += 1
+        if m == 1:
+            blocked[0] = _opaque_hit(s, at, l, hits[who[0]].tri)
+        elif m > 1:
+            _opaque_packet(s, at, m, l, blocked)
+        for j in range(m):
+            lit[who[j] * _LIGHTS + i] = 0.0 if blocked[j] else _past_glass(s, &at[3 * j], l)
+
+
 cdef void _phong(const Scene* s, const double* m, const double* p, const double* n,
-                 const double* ng, const double* v, int tri, double* out) noexcept nogil:
+                 const double* ng, const double* v, int tri, const double* lit,
+                 double* out) noexcept nogil:
     """The course's Phong equation at ``p`` on triangle ``tri`` (shading normal n,
     geometric ng, both facing the viewer ``v``), each light weighted by what of it gets
-    through; clamped to 0-255."""
+    through (``lit[i]`` for light i, if given: ``_packet_shadows``); clamped to 0-255."""
     cdef double q[3]
     cdef double r[3]
     cdef const double* l
@@ -522,7 +604,7 @@ cdef void _phong(const Scene* s, const double* m, const double* p, const double*
         l = &s.lights[6 * i]
         if _dot(ng, l) <= 0.0:
             continue  # the light is behind the surface: it shades itself
-        seen = _light_through(s, q, l, tri)
+        seen = _light_through(s, q, l, tri) if lit == NULL else lit[i]
         if seen == 0.0:
             continue
         ndl = _dot(n, l)
@@ -550,13 +632,33 @@ cdef bint _radiance(const Scene* s, const double* o, const double* d, double tmi
         out[0], out[1], out[2] = s.background[0], s.background[1], s.background[2]
         return False
     t_hit[0] = h.t
-    _shade(s, o, d, &h, depth, at, travelled, out)
+    _shade(s, o, d, &h, depth, at, travelled, NULL, out)
     return True
 
 
+cdef bint _facing(const Scene* s, const double* o, const double* d, const Hit* h, double* p,
+                  double* v, double* ng) noexcept nogil:
+    """Where o + t d hits ``h`` (``p``), the unit direction back along the ray (``v``) and the
+    geometric normal turned to face it (``ng``); whether it faced the ray already."""
+    cdef int c
+    cdef bint entering
+    for c in range(3):
+        p[c] = o[c] + h.t * d[c]
+        v[c] = -d[c]
+    _unit(v)
+    _geometric_normal(s, h.tri, ng)
+    entering = _dot(ng, v) >= 0.0
+    if not entering:  # a back face
+        for c in range(3):
+            ng[c] = -ng[c]
+    return entering
+
+
 cdef void _shade(const Scene* s, const double* o, const double* d, const Hit* h, int depth,
-                 const Sample* at, double travelled, double* out) noexcept nogil:
-    """The colour seen along o + t d where it hits ``h``."""
+                 const Sample* at, double travelled, const double* lit,
+                 double* out) noexcept nogil:
+    """The colour seen along o + t d where it hits ``h`` (``lit``: what of each light
+    reaches the hit, if known: ``_phong``)."""
     cdef double p[3]
     cdef double n[3]
     cdef double ng[3]
@@ -573,25 +675,20 @@ cdef void _shade(const Scene* s, const double* o, const double* d, const Hit* h,
     m = &s.mats[_MAT * s.mat[h.tri]]
     vn = &s.normals[9 * h.tri]
     a, b, c0 = 1.0 - h.u - h.v, h.u, h.v
+    entering = _facing(s, o, d, h, p, v, ng)
     for c in range(3):
-        p[c] = o[c] + h.t * d[c]
         n[c] = a * vn[c] + b * vn[3 + c] + c0 * vn[6 + c]
-        v[c] = -d[c]
-    _unit(v)
-    _geometric_normal(s, h.tri, ng)
     if not _unit(n):
         n[0], n[1], n[2] = ng[0], ng[1], ng[2]
-    entering = _dot(ng, v) >= 0.0
-    if not entering:  # a back face: both normals turned to face the ray
+    elif not entering:  # a back face: the shading normal turned to face the ray too
         for c in range(3):
-            ng[c] = -ng[c]
             n[c] = -n[c]
     if s.tex[2 * h.tri] >= 0:
         for c in range(_MAT):
             own[c] = m[c]
         _texel(s, h, at, depth, travelled, d, ng, own)
         m = own
-    _phong(s, m, p, n, ng, v, h.tri, out)
+    _phong(s, m, p, n, ng, v, h.tri, lit, out)
     w_mirror, w_glass = m[9], m[10]
     if w_mirror + w_glass == 0.0:
         return
@@ -634,6 +731,8 @@ cdef void _row(const Scene* s, int row, uint8_t[:, :, ::1] color, double[:, ::1]
     cdef double z, best
     cdef Sample at
     cdef Hit hits[_PACKET]
+    cdef double lit[_PACKET * _LIGHTS]
+    cdef bint packed
     # A sub-pixel's footprint: 1 / aa pixels wide, orthographic; a cone from the eye that
     # grows by a pixel per focal length of distance, in perspective (secondary rays).
     at.width = 0.0 if perspective else 1.0 / aa
@@ -656,10 +755,14 @@ cdef void _row(const Scene* s, int row, uint8_t[:, :, ::1] color, double[:, ::1]
                     acc[c] += rgb[c]
             else:
                 _nearest_packet(s, origins, n, d, 0.0, hits)
+                packed = n > 1 and s.nlights <= _LIGHTS
+                if packed:
+                    _packet_shadows(s, origins, d, hits, n, lit)
                 for j in range(n):
                     at.x, at.y = origins[3 * j], origins[3 * j + 1]
                     if hits[j].tri >= 0:
-                        _shade(s, &origins[3 * j], d, &hits[j], 0, &at, 0.0, rgb)
+                        _shade(s, &origins[3 * j], d, &hits[j], 0, &at, 0.0,
+                               &lit[j * _LIGHTS] if packed else NULL, rgb)
                         z = z_start - hits[j].t
                         best = z if z > best else best
                     else:
@@ -816,4 +919,47 @@ def nearest_kernel(const double[:, ::1] tris, const double[:, ::1] bounds,
                 _nearest_packet(&s, &origins[i, 0], m, &directions[i, 0], tmin, hits)
             for j in range(m):
                 t_out[i + j], tri_out[i + j] = hits[j].t, hits[j].tri
+            i += m
+
+
+def blocked_kernel(const double[:, ::1] tris, const double[:, ::1] bounds,
+                   const int32_t[:, ::1] links, const double[:, ::1] origins,
+                   const double[:, ::1] directions, const int32_t[::1] starts,
+                   uint8_t[::1] out, int packet=1):
+    """Whether each ray ``origins[i] + t directions[i]``, t > 0, meets any triangle, as a
+    shadow ray asks: 1 or 0 into ``out``. ``starts[i]``: the triangle (in the BVH's order)
+    the ray leaves, where its search begins (``_opaque_hit``). ``packet`` > 1: the rays in
+    runs of that many, each along one direction, traced together as the orthographic
+    tracer traces a pixel's shadow rays (the same answers)."""
+    cdef Scene s
+    cdef bint blocked[_PACKET]
+    cdef Py_ssize_t i, j, m, n = origins.shape[0]
+    cdef const double[:, ::1] pairs
+    cdef int32_t[::1] parent, leaf
+    if origins.shape[1] != 3 or directions.shape[0] != n or directions.shape[1] != 3 \
+            or starts.shape[0] != n or out.shape[0] != n:
+        raise ValueError("origins and directions must be (R, 3), starts and out (R,)")
+    if not 1 <= packet <= _PACKET:
+        raise ValueError(f"packet must be 1 to {_PACKET}, got {packet}")
+    along = np.asarray(directions)
+    for i in range(0, n, packet):
+        if not (along[i:i + packet] == along[i]).all():
+            raise ValueError(f"the rays of the packet at {i} go different ways")
+    for i in range(n):
+        if not 0 <= starts[i] < tris.shape[0]:
+            raise ValueError(f"ray {i} starts on no triangle")
+    pairs = _pairs(bounds, links)
+    parent, leaf = _up_links(links, tris.shape[0])
+    s.tris, s.bounds, s.pairs, s.links = &tris[0, 0], &bounds[0, 0], &pairs[0, 0], &links[0, 0]
+    s.parent, s.leaf, s.glass = &parent[0], &leaf[0], False
+    i = 0
+    with nogil:
+        while i < n:
+            m = min(packet, n - i)
+            if m == 1:
+                blocked[0] = _opaque_hit(&s, &origins[i, 0], &directions[i, 0], starts[i])
+            else:
+                _opaque_packet(&s, &origins[i, 0], m, &directions[i, 0], blocked)
+            for j in range(m):
+                out[i + j] = blocked[j]
             i += m
