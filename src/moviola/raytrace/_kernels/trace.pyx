@@ -28,7 +28,10 @@ surface along its geometric normal (no acne). Primary rays: ``perspective`` 0 â€
 along -z from z = ``z_start`` through (column, world row); 1 â€” from the eye at the origin,
 direction ((x - W/2) / F, (y - H/2) / F, -1), hits nearer than depth 1 (the rasterizer's near
 plane) ignored. Each pixel takes ``aa x aa`` samples at the centres of a regular grid of
-sub-pixels.
+sub-pixels. A ray's hit is its nearest (of two at one t, the lower triangle's), whatever
+order the search tries triangles in: orthographic samples of a pixel go down the BVH as one
+packet, and so do their shadow rays towards a light (``Ray``), each ray finding what it
+would alone; a shadow ray alone is searched from the leaf of the triangle it leaves.
 Output: ``color (H, W, 3) uint8`` (the mean of the samples, each clamped to 0-255, truncated)
 and ``zbuf (H, W) float64`` (the nearest sample's depth as the rasterizer stores it: z, or
 1 / depth in perspective; -inf where no ray hit), written in place. Every pixel is computed
@@ -163,7 +166,7 @@ cdef extern from *:
 cdef struct Ray:
     # What the slab test needs of o + t d: 1 / d (a zero component: 1e300), on each axis
     # which of a box's planes the ray meets first (its min if d goes up the axis), and the
-    # origin, o for both planes. A packet of rays along one d (_packet) is tested as one
+    # origin, o for both planes. A packet of rays along one d (_packet_ray) is tested as one
     # ray whose origin is, for each plane, the packet's origin that meets it soonest (near)
     # or leaves it last (far): the slab test's t's only grow or only shrink with o, rounding
     # included, so the packet enters every box one of its rays enters.
