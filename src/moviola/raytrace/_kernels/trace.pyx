@@ -884,6 +884,20 @@ def trace_kernel(uint8_t[:, :, ::1] color, double[:, ::1] zbuf, const double[:, 
         _row(&s, row, color, zbuf, aa, perspective, focal, z_start)
 
 
+def _check_packets(const double[:, ::1] directions, int packet):
+    """Each run of ``packet`` rays (the last may be shorter) goes one way."""
+    if not 1 <= packet <= _PACKET:
+        raise ValueError(f"packet must be 1 to {_PACKET}, got {packet}")
+    if packet == 1:
+        return
+    along = np.asarray(directions)
+    first = np.repeat(along[::packet], packet, axis=0)[:len(along)]
+    apart = np.flatnonzero((along != first).any(axis=1))
+    if len(apart):
+        raise ValueError(f"the rays of the packet at {apart[0] // packet * packet} go "
+                         "different ways")
+
+
 def nearest_kernel(const double[:, ::1] tris, const double[:, ::1] bounds,
                    const int32_t[:, ::1] links, const double[:, ::1] origins,
                    const double[:, ::1] directions, double tmin, double[::1] t_out,
@@ -900,12 +914,7 @@ def nearest_kernel(const double[:, ::1] tris, const double[:, ::1] bounds,
     if origins.shape[1] != 3 or directions.shape[0] != n or directions.shape[1] != 3 \
             or t_out.shape[0] != n or tri_out.shape[0] != n:
         raise ValueError("origins and directions must be (R, 3), t_out and tri_out (R,)")
-    if not 1 <= packet <= _PACKET:
-        raise ValueError(f"packet must be 1 to {_PACKET}, got {packet}")
-    along = np.asarray(directions)
-    for i in range(0, n, packet):
-        if not (along[i:i + packet] == along[i]).all():
-            raise ValueError(f"the rays of the packet at {i} go different ways")
+    _check_packets(directions, packet)
     if tris.shape[0] == 0:
         t_out[:] = INFINITY
         tri_out[:] = -1
@@ -942,12 +951,7 @@ def blocked_kernel(const double[:, ::1] tris, const double[:, ::1] bounds,
     if origins.shape[1] != 3 or directions.shape[0] != n or directions.shape[1] != 3 \
             or starts.shape[0] != n or out.shape[0] != n:
         raise ValueError("origins and directions must be (R, 3), starts and out (R,)")
-    if not 1 <= packet <= _PACKET:
-        raise ValueError(f"packet must be 1 to {_PACKET}, got {packet}")
-    along = np.asarray(directions)
-    for i in range(0, n, packet):
-        if not (along[i:i + packet] == along[i]).all():
-            raise ValueError(f"the rays of the packet at {i} go different ways")
+    _check_packets(directions, packet)
     for i in range(n):
         if not 0 <= starts[i] < tris.shape[0]:
             raise ValueError(f"ray {i} starts on no triangle")
