@@ -4,6 +4,7 @@ llvmpipe and POV-Ray in one run.
     python benchmarks/million.py                 # 10k to 1M triangles, the plot, the traced still
     python benchmarks/million.py --quick         # 10k, 100k and 1M, 3 pairs each
     python benchmarks/million.py --plot costs.png
+    python benchmarks/million.py --traced        # only the traced still (3)
 
 Input: none: the model is generated here, a bumpy torus of N triangles (a grid of 2n x n
 quads on the torus, its radius rippled, so that every size is the same shape, closed, and
@@ -333,10 +334,14 @@ def main() -> int:
     parser.add_argument("--quick", action="store_true", help="10k, 100k, 1M; 3 pairs")
     parser.add_argument("--pairs", type=int, default=5)
     parser.add_argument("--plot", type=Path, default=HERE / "million.png")
+    parser.add_argument("--traced", action="store_true", help="only the traced still")
     args = parser.parse_args()
     sizes = (10_000, 100_000, 1_000_000) if args.quick else SIZES
     pairs = 3 if args.quick else args.pairs
     with tempfile.TemporaryDirectory(prefix="moviola-million-") as tmp:
+        if args.traced:
+            print("\n".join(traced(Path(tmp), sizes[-1])))
+            return 0
         rows, stills = load_rows(sizes, pairs, Path(tmp))
         print("\n".join(rows))
         print(f"\nloads: medians of {pairs} pairs, in this process\n")
