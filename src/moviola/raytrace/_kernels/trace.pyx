@@ -955,6 +955,8 @@ def blocked_kernel(const double[:, ::1] tris, const double[:, ::1] bounds,
     for i in range(n):
         if not 0 <= starts[i] < tris.shape[0]:
             raise ValueError(f"ray {i} starts on no triangle")
+    if n == 0:
+        return
     pairs = _pairs(bounds, links)
     parent, leaf = _up_links(links, tris.shape[0])
     s.tris, s.bounds, s.pairs, s.links = &tris[0, 0], &bounds[0, 0], &pairs[0, 0], &links[0, 0]
