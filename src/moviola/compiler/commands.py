@@ -13,9 +13,9 @@ parser reads in order into the node's fields).
 
 - ``field:KIND`` — one token into the node's ``field``. KIND is a token of the scanner:
   ``NUMBER`` (a float), ``NAME`` (a ``nodes.Name``), ``FILENAME`` (the text; a node field
-  ``<field>_span`` gets its span), ``AXIS`` (a NAME that must be x, y or z), ``MODE`` (a
+  ``<field>_span`` gets its position), ``AXIS`` (a NAME that must be x, y or z), ``MODE`` (a
   shading mode, lower-cased), ``EASING`` (a word as lower-cased text, for the analyzer to
-  resolve); ``ANY`` takes every NAME and NUMBER to the next command, each with its span.
+  resolve); ``ANY`` takes every NAME and NUMBER to the next command, each with its position.
 - ``field:NUMBER*3`` — three tokens into one tuple.
 - a trailing ``?`` makes the argument optional (None when absent); ``?=text`` gives a default.
 

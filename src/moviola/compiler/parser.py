@@ -1,6 +1,7 @@
 """The MDL parser: tokens → ``Script`` (the syntax tree) and every syntax error of the file.
 
-Input: the text of a script, its file name (for spans), whether unknown commands are skipped.
+Input: the text of a script, its file name (for messages), whether unknown commands are
+skipped.
 Knows: the command table — a command is its keyword, then its arguments in the order its
 ``syntax`` lists them, each read as the scanner's token of its kind (recursive descent driven
 by the table: ``Plan``); what may stand at each point of a command (a keyword ends a command
@@ -515,7 +516,7 @@ class Parser:
 
     def _words(self) -> tuple[tuple[str | float, Pos], ...]:
         """``texture …``, ``finish NAME …``: every name and number up to the next command,
-        each with its span."""
+        each with its position."""
         sc = self.sc
         words: list[tuple[str | float, Pos]] = []
         while True:
