@@ -105,14 +105,14 @@ def readable(path: str | Path, folders: Sequence[str | Path] | None) -> bool:
 class Push(Record):
     """Push a copy of the top of the coordinate stack."""
 
-    span: Pos | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False, repr=False)
 
 
 @record
 class Pop(Record):
     """Remove the top (the analyzer made sure one is left)."""
 
-    span: Pos | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False, repr=False)
 
 
 @record
@@ -121,7 +121,7 @@ class Move(Record):
 
     offset: Vec3
     knob: str | None = None
-    span: Pos | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False, repr=False)
 
 
 @record
@@ -130,7 +130,7 @@ class Scale(Record):
 
     factors: Vec3
     knob: str | None = None
-    span: Pos | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False, repr=False)
 
 
 @record
@@ -141,7 +141,7 @@ class Rotate(Record):
     axis: Axis
     degrees: float
     knob: str | None = None
-    span: Pos | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False, repr=False)
 
 
 @record
@@ -149,7 +149,7 @@ class SaveCoordSystem(Record):
     """Remember a copy of the top under ``name`` for the shapes that name it."""
 
     name: str
-    span: Pos | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False, repr=False)
 
 
 # --- Solids (filled, lit) ---------------------------------------------------------------------
@@ -168,7 +168,7 @@ class Solid(Record):
     material: Material
     numbers: tuple[float, ...]
     coords: str | None = None
-    span: Pos | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False, repr=False)
 
 
 @record
@@ -180,7 +180,7 @@ class Mesh(Record):
     material: Material
     path: str
     coords: str | None = None
-    span: Pos | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False, repr=False)
     file_materials: bool = True
 
 
@@ -193,7 +193,7 @@ class Texture(Record):
 
     path: str
     corners: tuple[Vec3, Vec3, Vec3, Vec3]
-    span: Pos | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False, repr=False)
 
 
 # --- Lines and curves (drawn as segments, white unless a material says otherwise) -------------
@@ -208,7 +208,7 @@ class Line(Record):
     start_coords: str | None = None
     end_coords: str | None = None
     material: Material | None = None
-    span: Pos | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False, repr=False)
 
 
 @record
@@ -217,7 +217,7 @@ class Circle(Record):
 
     center: Vec3
     radius: float
-    span: Pos | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False, repr=False)
 
 
 @record
@@ -228,7 +228,7 @@ class Hermite(Record):
     p1: tuple[float, float]
     r0: tuple[float, float]
     r1: tuple[float, float]
-    span: Pos | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False, repr=False)
 
 
 @record
@@ -239,7 +239,7 @@ class Bezier(Record):
     p1: tuple[float, float]
     p2: tuple[float, float]
     p3: tuple[float, float]
-    span: Pos | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False, repr=False)
 
 
 @record
@@ -249,7 +249,7 @@ class QBezier(Record):
     p0: tuple[float, float]
     p1: tuple[float, float]
     p2: tuple[float, float]
-    span: Pos | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False, repr=False)
 
 
 # --- State and output -------------------------------------------------------------------------
@@ -260,7 +260,7 @@ class SetShading(Record):
     """The shading mode from here on."""
 
     mode: ShadingMode
-    span: Pos | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False, repr=False)
 
 
 @record
@@ -268,14 +268,14 @@ class Save(Record):
     """``path`` is relative to the output folder and always has an extension."""
 
     path: str
-    span: Pos | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False, repr=False)
 
 
 @record
 class Display(Record):
     """Show the frame (``display``)."""
 
-    span: Pos | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False, repr=False)
 
 
 
@@ -286,21 +286,21 @@ class Display(Record):
 class Ident(Record):
     """T becomes the identity."""
 
-    span: Pos | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False, repr=False)
 
 
 @record
 class Apply(Record):
     """Everything in the list is transformed by T (T itself is kept)."""
 
-    span: Pos | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False, repr=False)
 
 
 @record
 class Clear(Record):
     """A legacy script empties its list; a stack script wipes the canvas and z-buffer."""
 
-    span: Pos | None = field(default=None, compare=False)
+    span: Pos | None = field(default=None, compare=False, repr=False)
 
 
 Op = (
