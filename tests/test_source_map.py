@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import pickle
+import sys
+from concurrent.futures import ThreadPoolExecutor
 
 from hypothesis import given
 from hypothesis import strategies as st
@@ -62,3 +64,23 @@ def test_lines_counted_so_far_answer_in_any_order(offsets: list[int]) -> None:
     for offset in offsets:
         at = min(offset, len(text))
         assert source.span(pos(at, at)) == slow_span("f.mdl", text, at, at)
+
+
+def test_threads_asking_at_once_all_get_the_right_lines() -> None:
+    """A render's frames share their program's map, each on its own thread."""
+    text = "".join(f"{'x' * (k % 5)}\n" for k in range(300_000))
+    source = SourceMap("f.mdl", text)
+    offsets = [(k * 7919) % len(text) for k in range(2_000)]
+
+    def ask(first: int) -> list[tuple[int, int]]:
+        return [source.span(pos(o, o))[1:3] for o in offsets[first::8]]
+
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1e-6)  # threads switch as often as they can
+    try:
+        with ThreadPoolExecutor(8) as pool:
+            got = list(pool.map(ask, range(8)))
+    finally:
+        sys.setswitchinterval(interval)
+    for first, answers in enumerate(got):
+        assert answers == [slow_span("f.mdl", text, o, o)[1:3] for o in offsets[first::8]]

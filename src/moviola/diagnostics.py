@@ -64,17 +64,6 @@ class Span(NamedTuple):
         return f"{self.file}:{self.line}:{self.col}"
 
 
-def covering(first: Span | None, last: Span | None) -> Span | None:
-    """The span from ``first``'s start to ``last``'s end (``frames 0 50`` of a vary: the
-    range a message names), or None when either is missing; where they are on different
-    lines, ``first``."""
-    if first is None or last is None:
-        return None
-    if first.line != last.line:
-        return first
-    return Span(first.file, first.line, first.col, last.end_line, last.end_col)
-
-
 @dataclass(frozen=True, slots=True)
 class Diagnostic:
     """One finding; its message and hint are ``bounded`` as made, whoever made them."""

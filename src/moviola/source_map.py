@@ -30,23 +30,27 @@ def pos(start: int, end: int) -> Pos:
 
 
 def start_of(at: Pos) -> int:
+    """Where the text of ``at`` starts (an offset)."""
     return at >> _SHIFT
 
 
 def end_of(at: Pos) -> int:
+    """Where the text of ``at`` ends (an offset, exclusive)."""
     return at & _END
 
 
 class SourceMap:
     """The lines of one script, counted as far as the questions reach (a clean compile asks
-    about its first lines at most)."""
+    about its first lines at most). Safe to ask from several threads at once (the frames of
+    a render share their program's map): what is counted is published as one new value, never
+    changed in place, so each question reads a whole count."""
 
-    __slots__ = ("_counted", "_starts", "file", "text")
+    __slots__ = ("_lines", "file", "text")
 
     def __init__(self, file: str, text: str) -> None:
         self.file, self.text = file, text
-        self._starts = [0]  # where each line starts, for the text up to ``_counted``
-        self._counted = 0
+        # Where each line starts, for the text up to the offset beside it.
+        self._lines: tuple[list[int], int] = ([0], 0)
 
     def __reduce__(self) -> tuple[type[SourceMap], tuple[str, str]]:
         return SourceMap, (self.file, self.text)
@@ -54,8 +58,9 @@ class SourceMap:
     def span(self, at: Pos) -> Span:
         """The span of ``at`` (a token's: on one line)."""
         start, end = at >> _SHIFT, at & _END
-        line = self.line_of(start)
-        col = start - self._starts[line - 1] + 1
+        starts = self._starts_to(start)
+        line = bisect.bisect_right(starts, start)
+        col = start - starts[line - 1] + 1
         return Span(self.file, line, col, line, col + end - start)
 
     def maybe_span(self, at: Pos | None) -> Span | None:
@@ -77,8 +82,14 @@ class SourceMap:
 
     def line_of(self, offset: int) -> int:
         """The 1-based line of ``offset`` (a line break belongs to the line it ends)."""
-        if offset > self._counted:
-            end = min(len(self.text), max(offset, self._counted + _CHUNK))
-            self._starts += [m.end() for m in _NEWLINE.finditer(self.text, self._counted, end)]
-            self._counted = end
-        return bisect.bisect_right(self._starts, offset)
+        return bisect.bisect_right(self._starts_to(offset), offset)
+
+    def _starts_to(self, offset: int) -> list[int]:
+        """Where each line starts, counted at least as far as ``offset``; each count goes at
+        least twice as far as the last (a whole file's counting stays linear)."""
+        starts, counted = self._lines
+        if offset > counted < len(self.text):
+            end = min(len(self.text), max(offset, 2 * counted, counted + _CHUNK))
+            starts = [*starts, *(m.end() for m in _NEWLINE.finditer(self.text, counted, end))]
+            self._lines = (starts, end)
+        return starts

@@ -7,7 +7,7 @@ import pytest
 
 from moviola.compiler import CompileError, compile_source, nodes
 from moviola.compiler.parser import parse_all
-from moviola.diagnostics import Diagnostic, render
+from moviola.diagnostics import Diagnostic, Span, render
 from moviola.source_map import start_of
 
 
@@ -58,6 +58,16 @@ def test_a_byte_order_mark_is_no_column() -> None:
     with pytest.raises(CompileError) as err:
         compile_source("\ufeffsphre 1 2 3 4\n", "s.mdl")
     assert "    1 | sphre 1 2 3 4\n      | ^~~~~" in str(err.value)
+
+
+def test_only_the_first_byte_order_mark_is_removed() -> None:
+    """A second one is text (junk on line 1): what follows keeps its line and columns."""
+    with pytest.raises(CompileError) as err:
+        compile_source("\ufeff\ufeffpush\nsphre 1 2 3 4\n", "s.mdl")
+    junk, unknown = err.value.diagnostics
+    assert junk.span is not None and (junk.span.line, junk.span.col) == (1, 1)
+    assert unknown.span == Span("s.mdl", 2, 1, 2, 6)
+    assert "    2 | sphre 1 2 3 4\n      | ^~~~~" in str(err.value)
 
 
 def test_everything_after_end_is_ignored_with_one_warning() -> None:

@@ -8,7 +8,6 @@ Set ``MOVIOLA_UPDATE_GOLDEN=1`` to rewrite the golden files after an intended ch
 
 from __future__ import annotations
 
-import dataclasses
 import os
 import re
 from pathlib import Path
@@ -28,8 +27,7 @@ def op_line(program: Program, op: Op) -> str:
     line (a column shift) leaves the dump alone."""
     span = program.where(op)
     where = span.line if span is not None else "-"
-    fields = repr(dataclasses.replace(op, span=None)).replace(", span=None", "")
-    return f"{where}: " + fields.replace("(span=None)", "()").replace(str(HERE), "<tests>")
+    return f"{where}: " + repr(op).replace(str(HERE), "<tests>")  # a repr shows no position
 
 
 def dump(program: Program) -> str:

@@ -75,13 +75,11 @@ class TokenInfo(NamedTuple):
 
 class Parsed(NamedTuple):
     """What parsing gives even when there are syntax errors: the commands that parsed, every
-    diagnostic (in source order), the commands the errors broke (``Report.broken``), and the
-    map of the positions the commands hold."""
+    diagnostic (in source order), and the commands the errors broke (``Report.broken``)."""
 
     script: nodes.Script
     diagnostics: list[Diagnostic]
     broken: list[tuple[str | None, Span]]
-    source: SourceMap
 
 
 def parse_all(text: str, filename: str = "<string>", *, skip_unknown: bool = False,
@@ -90,12 +88,14 @@ def parse_all(text: str, filename: str = "<string>", *, skip_unknown: bool = Fal
     """Source text → the commands that parsed and every syntax diagnostic; never raises
     CompileError (so the analyzer can check the rest in the same run). With ``sink``, each
     command is handed to it once it is read whole (the script then holds none of them).
-    ``source``: the map of ``text`` (without its byte-order mark), if one is made already."""
-    parser = Parser(text.removeprefix(BOM), filename, skip_unknown, sink=sink, source=source)
+    ``source``: the map of the text, if one is made already (its text is the one read: the
+    byte-order mark is removed once, where the map is made)."""
+    text = text.removeprefix(BOM) if source is None else source.text
+    parser = Parser(text, filename, skip_unknown, sink=sink, source=source)
     parser.run()
     diagnostics = sorted(parser.report.diagnostics + parser.built, key=lambda d: d.position)
     return Parsed(nodes.Script(filename, tuple(parser.commands)), diagnostics,
-                  parser.report.broken, parser.sc.map)
+                  parser.report.broken)
 
 
 def tokenize(text: str, filename: str = "<string>") -> list[TokenInfo]:

@@ -60,6 +60,12 @@ class Job:
     frame: int = 0  # a pick map's frame
 
 
+def _drawing_lines(program: Program) -> list[int]:
+    """The lines of the script that hold a drawing command, for the editor's gutter."""
+    spans = (program.where(op) for op in program.ops if isinstance(op, DRAWING))
+    return sorted({span.line for span in spans if span is not None})
+
+
 def diagnostic_json(diag: Diagnostic, names: Names = ()) -> dict[str, Any]:
     """A diagnostic as the page shows it: 1-based line and column, end column exclusive;
     folders named as the page knows them (``names``)."""
@@ -181,8 +187,7 @@ def run(job: Job) -> dict[str, Any]:
                 for d in (*program.warnings, *preflight.asset_notes(program, assets))]
     if job.kind == "preview":
         return {**_preview(program, images, warnings, settings.fps),
-                "drawing_lines": sorted({span.line for span in (whole.where(op) for op in whole.ops
-                                         if isinstance(op, DRAWING)) if span is not None})}
+                "drawing_lines": _drawing_lines(whole)}
     if job.kind == "picture":
         from moviola.output.images import encode_png
 

@@ -43,9 +43,11 @@ def cut(program: ops.Program, stop: int) -> ops.Program:
 
 def until_line(program: ops.Program, line: int) -> ops.Program:
     """``program`` as it stands after source line ``line``: the ops of lines up to it."""
-    source = program.source
-    stop = next((k for k, op in enumerate(program.ops) if source is not None
-                 and op.span is not None and source.line(op.span) > line), len(program.ops))
+    stop = len(program.ops)
+    if program.source is not None:
+        line_at = program.source.line
+        stop = next((k for k, op in enumerate(program.ops)
+                     if op.span is not None and line_at(op.span) > line), stop)
     return cut(program, stop)
 
 
