@@ -21,7 +21,8 @@ from moviola.compiler.commands import (
     TABLE,
     args_of,
 )
-from moviola.compiler.parser import Parser, parse_all, plan_of, tokenize
+from moviola.compiler.parser import Parser, parse_all, tokenize
+from moviola.compiler.plans import plan_of
 from moviola.geometry.solids import SOLIDS
 from moviola.source_map import start_of
 
