@@ -21,7 +21,7 @@ from moviola.arguments import chosen, settings_from
 from moviola.console import Console, console_for
 from moviola.diagnostics import CompileError, summary
 from moviola.output import naming
-from moviola.signals import Sigterm, Terminated, sigterm_stops_cleanly
+from moviola.signals import STOPPED, Sigterm, Terminated, sigterm_stops_cleanly
 
 if typing.TYPE_CHECKING:
     from moviola import job
@@ -69,8 +69,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             console = Console(color=False, quiet=False)
             argv = sys.argv[1:] if argv is None else argv
             command = next((a for a in argv if not a.startswith("-")), None)
-            if command in ("serve", "watch"):  # what they say however they stop
-                console.info("stopped serving" if command == "serve" else "stopped watching")
+            if command in STOPPED:  # what they say however they stop
+                console.info(STOPPED[command])
                 return _stopped(stop, sigterm, command, console)
             return _stopped(stop, sigterm, None, console)
 

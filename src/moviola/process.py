@@ -21,7 +21,7 @@ import gc
 import os
 import sys
 
-_STOPPED = {"serve": "stopped serving", "watch": "stopped watching"}
+_STOPPED = {"serve": "stopped serving", "watch": "stopped watching"}  # signals.STOPPED's copy
 
 
 def run() -> None:

@@ -7,7 +7,8 @@ finish, jobs not started are dropped, nothing half-written stays — so SIGTERM 
 it, ``Terminated``; and that watchfiles turns a signal's exception into a plain
 ``KeyboardInterrupt``, so the handler also remembers that it ran.
 Output: ``sigterm_stops_cleanly()``, a context for the command's run; the CLI tells the two
-apart by ``Terminated`` or ``Sigterm.received`` and gives each its line and exit code.
+apart by ``Terminated`` or ``Sigterm.received`` and gives each its line and exit code;
+``STOPPED``, what a command that runs until it is stopped says then.
 """
 
 from __future__ import annotations
@@ -16,6 +17,9 @@ import contextlib
 import signal
 import threading
 from collections.abc import Iterator
+
+# ``process.py`` says it too, from its own copy: it runs before anything is imported.
+STOPPED = {"serve": "stopped serving", "watch": "stopped watching"}
 
 
 class Terminated(KeyboardInterrupt):

@@ -18,6 +18,7 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 
 from moviola.console import Console
+from moviola.signals import STOPPED
 
 
 def _render_safely(render_once: Callable[[], int], console: Console) -> int | None:
@@ -65,6 +66,6 @@ def watch(script: Path, render_once: Callable[[], int], console: Console,
             if stop_after is not None and renders >= stop_after:
                 break
     except KeyboardInterrupt:  # the normal way to stop watching: said once, then passed on
-        console.info("stopped watching")
+        console.info(STOPPED["watch"])
         raise
     return 0

@@ -31,6 +31,7 @@ import moviola
 from moviola import settings
 from moviola.errors import MissingExtra
 from moviola.serve.limits import ServeLimits
+from moviola.signals import STOPPED
 
 if TYPE_CHECKING:
     import socket
@@ -209,7 +210,7 @@ def run(args: argparse.Namespace) -> str | None:
     try:
         return _serve(args, tokens)
     except KeyboardInterrupt:  # the normal way to stop: said once, then passed on
-        print("stopped serving", file=sys.stderr)
+        print(STOPPED["serve"], file=sys.stderr)
         raise
     finally:
         if main:

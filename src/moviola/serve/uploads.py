@@ -3,7 +3,7 @@ checked, reserved, streamed to disk.
 
 Input: the upload's request (its body as it streams in), the page and the name it is for.
 Knows: that a name must be a plain file name (no folder part, no leading dot, no control
-character or NUL, at most ``NAME_MAX`` bytes: 240) with a suffix of ``settings.UPLOAD_FORMATS``,
+character or NUL, at most ``NAME_MAX`` bytes) with a suffix of ``settings.UPLOAD_FORMATS``,
 one of at most ``max_uploads`` (uploading a name again replaces it); that the bytes a body may
 bring are reserved against the page's quota before the first one is read (its Content-Length, or all
 the room left), so uploads at once cannot together pass the quota; that the body goes to a
