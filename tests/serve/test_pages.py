@@ -113,7 +113,8 @@ def test_a_client_is_an_address_or_a_network(address: str, client: str) -> None:
     assert client_of(address) == client
 
 
-def test_the_bucket_lets_a_burst_through_then_waits(monkeypatch: pytest.MonkeyPatch) -> None:
+def fake_clock(monkeypatch: pytest.MonkeyPatch) -> list[float]:
+    """The pages' clock, moved on by each sleep instead of waiting; the sleeps asked for."""
     now = [100.0]
     slept: list[float] = []
 
@@ -123,6 +124,11 @@ def test_the_bucket_lets_a_burst_through_then_waits(monkeypatch: pytest.MonkeyPa
 
     monkeypatch.setattr(pages_module.time, "monotonic", lambda: now[0])
     monkeypatch.setattr(pages_module.asyncio, "sleep", sleep)
+    return slept
+
+
+def test_the_bucket_lets_a_burst_through_then_waits(monkeypatch: pytest.MonkeyPatch) -> None:
+    slept = fake_clock(monkeypatch)
     bucket = Bucket(rate=4.0, burst=2)
 
     async def takes(n: int) -> None:
@@ -153,15 +159,7 @@ class FakeSocket:
 
 def test_a_flood_of_messages_is_read_no_faster_than_the_page_may_bring(
         monkeypatch: pytest.MonkeyPatch) -> None:
-    now = [100.0]
-    slept: list[float] = []
-
-    async def sleep(seconds: float) -> None:
-        slept.append(seconds)
-        now[0] += seconds
-
-    monkeypatch.setattr(pages_module.time, "monotonic", lambda: now[0])
-    monkeypatch.setattr(pages_module.asyncio, "sleep", sleep)
+    slept = fake_clock(monkeypatch)
     limits = ServeLimits(received_bytes_per_second=2**20)
     pages = Pages(limits)
     page = opened(pages, "127.0.0.1")
