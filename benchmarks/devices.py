@@ -54,7 +54,7 @@ class Device:
 DEVICES = (
     Device("PNG compression (ISA-L)", "the torus animation", "torus",
            "import zlib; from moviola.output import images; images.isal_zlib = zlib"),
-    Device("palette built once", "the torus animation", "torus",
+    Device("colour cells kept per thread", "the torus animation", "torus",
            "from moviola.output import images\nB = images.Quantizer\n"
            "class Q(B):\n"
            "    def indices(self, region):\n"

@@ -456,3 +456,25 @@ def naive_textured(tri: Sequence[Point], uvq: Sequence[Point], levels: Sequence[
         light = shade(interpolate(tri, per_vertex, x, y))
         out[(x, y)] = [texel[c] * light[c] / 255 + light[3 + c] for c in range(3)]
     return out
+
+
+def naive_changed_box(image: Sequence[Sequence[Sequence[int]]],
+                      previous: Sequence[Sequence[Sequence[int]]]
+                      ) -> tuple[int, int, int, int] | None:
+    """(top, left, bottom, right) bounding every pixel whose colour differs, or None."""
+    changed = [(y, x) for y, (row, old) in enumerate(zip(image, previous, strict=True))
+               for x, (pixel, was) in enumerate(zip(row, old, strict=True))
+               if list(pixel) != list(was)]
+    if not changed:
+        return None
+    ys, xs = [y for y, _ in changed], [x for _, x in changed]
+    return min(ys), min(xs), max(ys) + 1, max(xs) + 1
+
+
+def naive_palette_index(pixel: Sequence[int], palette: Sequence[Sequence[int]]) -> int:
+    """The GIF palette entry of one pixel as Pillow maps it: its colour with each channel's
+    two low bits cleared, then the nearest entry by squared distance, the first of ties."""
+    cell = [c & ~3 for c in pixel]
+    distances = [sum((a - b) ** 2 for a, b in zip(cell, entry, strict=True))
+                 for entry in palette]
+    return distances.index(min(distances))

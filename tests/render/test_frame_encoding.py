@@ -10,12 +10,15 @@ from __future__ import annotations
 import io
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from PIL import Image
 
 from moviola.output import images
+from moviola.render import _kernels
+from naive import naive_changed_box, naive_palette_index
 
 
 @settings(max_examples=40, deadline=None)
@@ -120,3 +123,66 @@ def test_a_quantizer_kept_for_the_run_maps_as_a_fresh_palette_does(colours: int,
         kept = list(pool.map(quantizer.indices, frames + frames))
     for frame, indices in zip(frames + frames, kept, strict=True):
         np.testing.assert_array_equal(indices, fresh(frame))
+
+
+_frame_pair = st.tuples(st.integers(1, 12), st.integers(1, 12), st.integers(0, 2**32 - 1))
+
+
+@settings(max_examples=80, deadline=None)
+@given(_frame_pair, st.integers(0, 6))
+def test_the_changed_box_bounds_every_changed_pixel(shape: tuple[int, int, int],
+                                                     changes: int) -> None:
+    """Against the twin: a few changed bytes (one channel of a pixel is enough), or none."""
+    h, w, seed = shape
+    rng = np.random.default_rng(seed)
+    previous = rng.integers(0, 3, (h, w, 3), dtype=np.uint8)
+    image = previous.copy()
+    for _ in range(changes):
+        y, x, c = rng.integers(0, h), rng.integers(0, w), rng.integers(0, 3)
+        image[y, x, c] = (int(image[y, x, c]) + 1 + rng.integers(0, 254)) % 256
+    assert _kernels.gif_changed_box(image, previous) == naive_changed_box(
+        image.tolist(), previous.tolist())
+
+
+def _tie_prone_palette(rng: np.random.Generator, entries: int) -> np.ndarray:
+    """Entries on a coarse grid, some repeated: many pixels lie equally near two or more."""
+    grid = rng.integers(0, 9, (entries, 3)) * 32
+    repeats = rng.integers(0, entries, entries // 3)
+    grid[rng.integers(0, entries, repeats.size)] = grid[repeats]
+    return np.clip(grid, 0, 255).astype(np.uint8)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(1, 256), st.integers(0, 2**32 - 1), st.booleans())
+def test_palette_entries_are_pillows_and_the_twins(entries: int, seed: int,
+                                                    ties: bool) -> None:
+    """Each pixel's entry from the kernel (through a strided view, its cells kept from a first
+    frame to a second) is the twin's and Pillow's: random palettes, and tie-prone ones."""
+    rng = np.random.default_rng(seed)
+    table = (_tie_prone_palette(rng, entries) if ties
+             else rng.integers(0, 256, (entries, 3), dtype=np.uint8))
+    quantizer = images.Quantizer(table.tobytes())
+    pal = Image.new("P", (1, 1))
+    pal.putpalette(table.tobytes())
+    for _ in range(2):
+        frame = rng.integers(0, 256, (13, 34, 3), dtype=np.uint8)
+        view = frame[1::2, ::3]
+        got = quantizer.indices(view)
+        pillow = np.asarray(Image.fromarray(np.ascontiguousarray(view), "RGB").quantize(
+            palette=pal, dither=Image.Dither.NONE))
+        np.testing.assert_array_equal(got, pillow)
+        twin = [[naive_palette_index(p, table.tolist()) for p in row] for row in view.tolist()]
+        np.testing.assert_array_equal(got, np.array(twin, dtype=np.uint8))
+
+
+def test_the_gif_kernels_refuse_what_they_cannot_index() -> None:
+    frame = np.zeros((2, 3, 3), np.uint8)
+    cells = np.full(_kernels.GIF_CELLS, -1, np.int16)
+    for palette, cells_ in ((b"", cells), (b"\0" * 4, cells), (b"\0" * 771, cells),
+                            (b"\0" * 3, cells[:-1])):
+        with pytest.raises(ValueError):
+            _kernels.gif_indices_kernel(frame, palette, cells_)
+    with pytest.raises(ValueError):
+        _kernels.gif_indices_kernel(np.zeros((2, 3, 4), np.uint8), b"\0" * 3, cells)
+    with pytest.raises(ValueError):
+        _kernels.gif_changed_box(frame, np.zeros((2, 4, 3), np.uint8))

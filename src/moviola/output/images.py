@@ -161,13 +161,13 @@ def gif_delay_cs(fps: float) -> int:
 
 
 class Quantizer:
-    """Maps pixels to the entries of one GIF palette, as Pillow's ``quantize`` does, for the
-    frames of one animation.
+    """Maps pixels to the entries of one GIF palette exactly as Pillow's ``quantize`` (no
+    dither) does, for the frames of one animation.
 
-    Pillow keeps, in a palette image, the map from colours to entries that it fills as it
-    meets new colours; a palette image kept for the run quantizes a frame faster than one
-    made per frame (the benchmarks README's "palette built once"). Each thread gets its own,
-    as Pillow fills that map without a lock.
+    A kernel (``gif_indices_kernel``) remembers each colour cell's entry from one frame to
+    the next, as Pillow does within one call; Pillow's own call held the GIL while it copied
+    a frame in and out (the benchmarks README's "GIF palette mapping"). Each thread keeps its
+    own cells, as the kernel fills them without a lock.
     """
 
     def __init__(self, palette: bytes) -> None:
@@ -178,14 +178,13 @@ class Quantizer:
 
     def indices(self, region: np.ndarray) -> np.ndarray:
         """``(H, W) uint8``: the palette entry of each pixel of ``region`` ``(H, W, 3)``."""
-        from PIL import Image
+        from moviola.render import _kernels
 
-        pal = getattr(self._local, "image", None)
-        if pal is None:
-            pal = self._local.image = Image.new("P", (1, 1))
-            pal.putpalette(self.palette)
-        return np.asarray(Image.fromarray(np.ascontiguousarray(region), "RGB").quantize(
-            palette=pal, dither=Image.Dither.NONE), dtype=np.uint8)
+        cells = getattr(self._local, "cells", None)
+        if cells is None:
+            cells = self._local.cells = np.full(_kernels.GIF_CELLS, -1, dtype=np.int16)
+        flat = _kernels.gif_indices_kernel(region, self.palette, cells)
+        return flat.reshape(region.shape[:2])
 
 
 def gif_frame(image: np.ndarray, palette: bytes, fps: float,
@@ -200,20 +199,14 @@ def gif_frame(image: np.ndarray, palette: bytes, fps: float,
     Frames depend on nothing else, so threads can encode them in any order and
     ``gif_file`` only joins them.
     """
-    from moviola.render import _kernels  # the LZW loop; Pillow's holds the GIL throughout
+    from moviola.render import _kernels
 
     image = _check_image(image)
     top, left, bottom, right = 0, 0, image.shape[0], image.shape[1]
     if previous is not None and previous.shape == image.shape:
-        # Bytes compared row by row (a reduction over the last axis of 3 is 20x slower).
-        h, w, _ = image.shape
-        changed = image.reshape(h, 3 * w) != previous.reshape(h, 3 * w)
-        rows = np.flatnonzero(changed.any(axis=1))
-        if rows.size:
-            cols = np.flatnonzero(changed[rows[0]:rows[-1] + 1].any(axis=0)) // 3
-            top, bottom, left, right = rows[0], rows[-1] + 1, cols[0], cols[-1] + 1
-        else:
-            bottom, right = 1, 1  # nothing changed: one pixel, so the frame keeps its delay
+        box = _kernels.gif_changed_box(image, _check_image(previous))
+        # Nothing changed: one pixel, so that the frame keeps its delay.
+        top, left, bottom, right = (0, 0, 1, 1) if box is None else box
     if quantizer is None or quantizer.palette != palette:
         quantizer = Quantizer(palette)
     indices = quantizer.indices(image[top:bottom, left:right])

@@ -12,11 +12,11 @@ Output: pixels written where ``z >= zbuf`` (ties go to the later draw), clipped 
 
 One module per loop: ``lines`` (Bresenham with z), ``triangles`` (scanline fill of a mesh's
 faces: one kernel each for flat, Gouraud and Phong, and one textured), ``meshes`` (the faces
-of an indexed mesh: gather and cull, wireframe, vertex normals), ``gif`` (the GIF LZW
-encoder, a hot loop of the animation pipeline); ``scalars.pxd`` holds the limits and scalar
-helpers they share, ``meshes.pxd`` the face helpers (inline, compiled into each caller),
-``lines.pxd`` the segment the wireframe draws and ``texels.pxd`` the texture sampling (the
-ray tracer's too).
+of an indexed mesh: gather and cull, wireframe, vertex normals), ``gif`` (the GIF encoder's
+loops, hot in the animation pipeline: the changed box, each pixel's palette entry, LZW);
+``scalars.pxd`` holds the limits and scalar helpers they share, ``meshes.pxd`` the face
+helpers (inline, compiled into each caller), ``lines.pxd`` the segment the wireframe draws and
+``texels.pxd`` the texture sampling (the ray tracer's too).
 
 Layout: each idea once — one triangle setup (``_setup``), one span (``_span``), one fill per
 kind of pixel (``_fill_flat``; ``_fill_interpolated`` for Gouraud and Phong), one lighting of
@@ -35,7 +35,12 @@ Slow obvious twins of every kernel live in ``tests/naive.py``.
 """
 
 try:
-    from moviola.render._kernels.gif import gif_lzw_kernel
+    from moviola.render._kernels.gif import (
+        GIF_CELLS,
+        gif_changed_box,
+        gif_indices_kernel,
+        gif_lzw_kernel,
+    )
     from moviola.render._kernels.lines import segments_kernel
     from moviola.render._kernels.meshes import vertex_normals_kernel, wireframe_kernel
     from moviola.render._kernels.triangles import (
@@ -49,5 +54,6 @@ except ModuleNotFoundError as missing:  # a checkout whose extensions were never
         "Moviola's compiled kernels are not built: run `pip install -e .` in the checkout "
         "(or `python setup.py build_ext --inplace`); a C compiler is needed") from missing
 
-__all__ = ["flat_kernel", "gif_lzw_kernel", "gouraud_kernel", "phong_kernel", "segments_kernel",
-           "textured_kernel", "vertex_normals_kernel", "wireframe_kernel"]
+__all__ = ["GIF_CELLS", "flat_kernel", "gif_changed_box", "gif_indices_kernel", "gif_lzw_kernel",
+           "gouraud_kernel", "phong_kernel", "segments_kernel", "textured_kernel",
+           "vertex_normals_kernel", "wireframe_kernel"]

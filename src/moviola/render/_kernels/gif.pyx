@@ -1,14 +1,125 @@
 # cython: language_level=3
-"""The GIF LZW encoder: palette indices -> GIF image data. A hot loop of the animation
-pipeline, compiled here because Pillow's GIF encoder holds the GIL while it compresses,
-which serialised the worker threads. The loop runs without the GIL."""
+"""The GIF encoder's loops: the box where a frame differs from the one before, each pixel's
+palette entry, and LZW (palette indices -> GIF image data). Hot loops of the animation
+pipeline, compiled here because Pillow holds the GIL while it compresses and while it copies a
+frame in and out, which serialised the worker threads. The loops run without the GIL."""
 
 import numpy as np
 
 from libc.stdint cimport int16_t, int32_t, int64_t, uint8_t
+from libc.string cimport memcmp
 
 cdef enum:
     _LZW_HASH = 8192  # open-addressing table; at most 4096 - 258 entries between clear codes
+    _CELLS = 64 * 64 * 64  # colour cells: the top six bits of each channel
+
+GIF_CELLS = _CELLS  # the length of gif_indices_kernel's cells
+
+
+cdef int64_t _first_change(const uint8_t* a, const uint8_t* b, int64_t n) noexcept nogil:
+    """The first byte where a[:n] and b[:n] differ, or n."""
+    cdef int64_t i
+    for i in range(n):
+        if a[i] != b[i]:
+            return i
+    return n
+
+
+cdef int64_t _last_change(const uint8_t* a, const uint8_t* b, int64_t n) noexcept nogil:
+    """The last byte where a[:n] and b[:n] differ, or -1."""
+    cdef int64_t i
+    for i in range(n - 1, -1, -1):
+        if a[i] != b[i]:
+            return i
+    return -1
+
+
+def gif_changed_box(const uint8_t[:, :, ::1] image, const uint8_t[:, :, ::1] previous):
+    """``(top, left, bottom, right)``: the smallest rectangle of ``image`` ``(H, W, 3)``
+    holding every pixel that differs from ``previous`` (the same shape); ``None`` if none
+    does."""
+    if image.shape[0] != previous.shape[0] or image.shape[1] != previous.shape[1] or (
+            image.shape[2] != 3 or previous.shape[2] != 3):
+        raise ValueError("image and previous must both be (H, W, 3)")
+    cdef int64_t h = image.shape[0], n = 3 * image.shape[1], y, tail, top = -1, bottom = -1
+    cdef int64_t first = n, last = -1
+    if h == 0 or n == 0:
+        return None
+    cdef const uint8_t* a = &image[0, 0, 0]
+    cdef const uint8_t* b = &previous[0, 0, 0]
+    with nogil:
+        for y in range(h):
+            if memcmp(a + y * n, b + y * n, n) != 0:
+                if top < 0:
+                    top = y
+                bottom = y
+                # Only bytes before the first change so far can move it, and after the last.
+                first = _first_change(a + y * n, b + y * n, first)
+                tail = last + 1
+                last = tail + _last_change(a + y * n + tail, b + y * n + tail, n - tail)
+    if top < 0:
+        return None
+    return top, first // 3, bottom + 1, last // 3 + 1
+
+
+cdef inline int16_t _nearest(const uint8_t[::1] palette, int32_t r, int32_t g,
+                             int32_t b) noexcept nogil:
+    """The entry of ``palette`` (RGB triples) nearest (r, g, b) by squared distance; of
+    equally near ones the first."""
+    cdef int32_t i, d, dr, dg, db, best_d = 1 << 30
+    cdef int16_t best = 0
+    for i in range(palette.shape[0] // 3):
+        dr = r - palette[3 * i]
+        dg = g - palette[3 * i + 1]
+        db = b - palette[3 * i + 2]
+        d = dr * dr + dg * dg + db * db
+        if d < best_d:
+            best_d = d
+            best = <int16_t>i
+    return best
+
+
+def gif_indices_kernel(const uint8_t[:, :, :] region, const uint8_t[::1] palette,
+                           int16_t[::1] cells):
+    """``(H * W,) uint8``: the palette entry of each pixel of ``region`` ``(H, W, 3)``, rows
+    in order, as Pillow's ``quantize(palette=..., dither=NONE)`` maps them.
+
+    That is: a pixel stands for its colour cell (each channel's low two bits cleared), and a
+    cell's entry is the one of ``palette`` (1 to 256 RGB triples) nearest the cell's colour, the
+    first of equally near ones. ``cells`` ``(64**3,) int16`` remembers each cell's entry
+    (``cell = r >> 2 | (g >> 2) << 6 | (b >> 2) << 12``; -1 for not yet known) from one call to
+    the next: it must be kept for one palette only, and by one thread at a time.
+    """
+    cdef int64_t h = region.shape[0], w = region.shape[1], y, x, k = 0
+    cdef int32_t r, g, b, cell
+    cdef int16_t c
+    if region.shape[2] != 3:
+        raise ValueError("region must be (H, W, 3)")
+    if palette.shape[0] % 3 != 0 or not 3 <= palette.shape[0] <= 768:
+        raise ValueError("palette must hold 1 to 256 RGB triples")
+    if cells.shape[0] != _CELLS:
+        raise ValueError(f"cells must have {GIF_CELLS} entries")
+    out = np.empty(h * w, dtype=np.uint8)
+    cdef uint8_t[::1] out_v = out
+    cdef int16_t entries = <int16_t>(palette.shape[0] // 3)
+    cdef const uint8_t* px
+    cdef int64_t step = region.strides[1], channel = region.strides[2]
+    with nogil:
+        for y in range(h):
+            px = &region[y, 0, 0] if w > 0 else NULL
+            for x in range(w):
+                r = px[0]
+                g = px[channel]
+                b = px[2 * channel]
+                px += step
+                cell = (r >> 2) | ((g >> 2) << 6) | ((b >> 2) << 12)
+                c = cells[cell]
+                if c < 0 or c >= entries:  # unknown (or not from this palette)
+                    c = _nearest(palette, r & 0xfc, g & 0xfc, b & 0xfc)
+                    cells[cell] = c
+                out_v[k] = <uint8_t>c
+                k += 1
+    return out
 
 
 cdef struct _Bits:
