@@ -32,3 +32,12 @@ cdef inline double _clampf(double v, double lo, double hi) noexcept nogil:
     if v >= lo:
         return v if v <= hi else hi
     return lo
+
+
+cdef inline int64_t _ceil_clamped(double v, double lo, double hi) noexcept nogil:
+    """``ceil(_clampf(v, lo, hi))`` as an integer, for bounds within +-2**62: by truncation
+    (a few instructions, where libm's ceil is a call; a fill makes four a triangle and two a
+    row)."""
+    cdef double c = _clampf(v, lo, hi)
+    cdef int64_t t = <int64_t>c  # towards zero
+    return t + 1 if <double>t < c else t

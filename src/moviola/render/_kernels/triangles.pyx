@@ -26,11 +26,11 @@ vertices (flat, Gouraud) or taken per pixel from the interpolated normal (Phong)
 
 import numpy as np
 
-from libc.math cimport ceil, fabs, frexp, ldexp, pow, sqrt
+from libc.math cimport fabs, frexp, ldexp, pow, sqrt
 from libc.stdint cimport int32_t, int64_t, uint8_t
 
 from moviola.render._kernels.meshes cimport Vec3, _cross, _face, _gather
-from moviola.render._kernels.scalars cimport MAX_COORD, SCALE_FROM, _byte, _clampf
+from moviola.render._kernels.scalars cimport MAX_COORD, SCALE_FROM, _byte, _ceil_clamped
 from moviola.render._kernels.texels cimport _check_image, _footprint, _sample
 
 
@@ -99,8 +99,8 @@ cdef inline bint _setup(const double* tri, int64_t h, Setup* s) noexcept nogil:
     if det == 0.0:
         return False
     hf = <double>h
-    s.row_lo = max(<int64_t>ceil(_clampf(yb, -1.0, hf + 1.0)), 0)
-    s.row_hi = min(<int64_t>ceil(_clampf(yt, -1.0, hf + 1.0)) - 1, h - 1)
+    s.row_lo = max(_ceil_clamped(yb, -1.0, hf + 1.0), 0)
+    s.row_hi = min(_ceil_clamped(yt, -1.0, hf + 1.0) - 1, h - 1)
     dy_bt, dy_bm, dy_mt = yt - yb, ym - yb, yt - ym
     s.b, s.m, s.t = b, m, t
     s.xb, s.yb, s.xm, s.ym = xb, yb, xm, ym
@@ -124,8 +124,8 @@ cdef inline bint _span(const Setup* s, double y, int64_t w, int64_t* lo,
         xa, xe = xe, xa
     if not xa <= xe:  # NaN from a huge slope
         return False
-    lo[0] = max(<int64_t>ceil(_clampf(xa, -1.0, wf + 1.0)), 0)
-    hi[0] = min(<int64_t>ceil(_clampf(xe, -1.0, wf + 1.0)) - 1, w - 1)
+    lo[0] = max(_ceil_clamped(xa, -1.0, wf + 1.0), 0)
+    hi[0] = min(_ceil_clamped(xe, -1.0, wf + 1.0) - 1, w - 1)
     return lo[0] <= hi[0]
 
 
