@@ -53,10 +53,13 @@ def gif_changed_box(const uint8_t[:, :, ::1] image, const uint8_t[:, :, ::1] pre
                 if top < 0:
                     top = y
                 bottom = y
-                # Only bytes before the first change so far can move it, and after the last.
-                first = _first_change(a + y * n, b + y * n, first)
+                # Only bytes before the first change so far can move it, and after the last;
+                # most rows have neither, which memcmp tells fastest.
+                if first > 0 and memcmp(a + y * n, b + y * n, first) != 0:
+                    first = _first_change(a + y * n, b + y * n, first)
                 tail = last + 1
-                last = tail + _last_change(a + y * n + tail, b + y * n + tail, n - tail)
+                if tail < n and memcmp(a + y * n + tail, b + y * n + tail, n - tail) != 0:
+                    last = tail + _last_change(a + y * n + tail, b + y * n + tail, n - tail)
     if top < 0:
         return None
     return top, first // 3, bottom + 1, last // 3 + 1
