@@ -1,7 +1,7 @@
 """A record's ``__init__``, ``==``, ``hash``, ``repr``, frozenness, pickling and copying are
-the ones a frozen ``dataclass`` would have: checked for every class of the syntax tree and the
-program against a twin made by ``dataclasses.make_dataclass`` with the same fields (and the
-generated methods)."""
+the ones a frozen ``dataclass`` would have: checked for every record (the syntax tree, the
+program, and those a render loads besides) against a twin made by ``dataclasses.make_dataclass``
+with the same fields (and the generated methods)."""
 
 from __future__ import annotations
 
@@ -16,12 +16,18 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from moviola import record
-from moviola.compiler import nodes
+from moviola import assets, engine, interpreter, mesh_cache, record, stats
+from moviola import settings as defaults
+from moviola.compiler import commands, knobs, nodes, places, symbols
+from moviola.geometry import obj
+from moviola.output import writer
 from moviola.program import ops
 from moviola.record import Record
+from moviola.render import camera
 
-CLASSES = sorted({c for module in (nodes, ops) for _, c in inspect.getmembers(module)
+MODULES = (nodes, ops, defaults, stats, commands, places, knobs, symbols, assets, engine,
+           interpreter, writer, mesh_cache, obj, camera)
+CLASSES = sorted({c for module in MODULES for _, c in inspect.getmembers(module)
                   if isinstance(c, type) and issubclass(c, Record) and c is not Record},
                  key=lambda c: (c.__module__, c.__qualname__))
 VALUES = st.one_of(st.none(), st.integers(-2, 2), st.sampled_from(["a", "b"]),
