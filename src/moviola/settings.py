@@ -17,6 +17,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Protocol
 
+from moviola.record import Record, record
+
 DEFAULT_WIDTH = 500  # the course's canvas when a script has no ``screen``
 DEFAULT_HEIGHT = 500
 DEFAULT_FPS = 50.0  # 2/100 s per frame, the course's GIF delay
@@ -69,8 +71,8 @@ class Screen(Protocol):
     def frames(self) -> int: ...
 
 
-@dataclass(frozen=True)
-class Quality:
+@record
+class Quality(Record):
     """A preset of ``-q/--quality`` (as manim's): the canvas as a multiple of the script's
     ``screen``, the tessellation steps and the samples per pixel (N x N)."""
 

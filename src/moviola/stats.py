@@ -9,13 +9,13 @@ Output: ``FrameStats`` (one frame), ``RenderStats`` (the run) and its ``table()`
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
+from moviola.record import Record, record
 
-@dataclass(frozen=True)
-class FrameStats:
+
+@record
+class FrameStats(Record):
     """What one frame drew and how long its stages took. Triangles are the faces the fills
     were given (after near-plane clipping): ``drawn`` (front faces; for the ray tracer every
     triangle traced), ``culled`` (back faces), ``non_finite`` (not drawn). ``pixels``: writes
@@ -54,8 +54,8 @@ ROWS: tuple[tuple[str, str, bool], ...] = (
     ("time: encode+write (s)", "write_seconds", True))
 
 
-@dataclass(frozen=True)
-class RenderStats:
+@record
+class RenderStats(Record):
     """A run's statistics: ``frames`` are the frames rendered in this run, in frame order
     (frames kept from an earlier run, or rendered on a cluster, have none). Stage times are
     each frame's own: frames on worker threads overlap, so their sum may exceed the wall
