@@ -26,16 +26,16 @@ A command that ``syntax`` cannot say (``mesh``: a word, then maybe ``:FILE``) na
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass
 
 from moviola.compiler import nodes
 from moviola.geometry.solids import SOLIDS
 from moviola.program import ops
 from moviola.program.ops import ShadingMode
+from moviola.record import Record, record
 
 
-@dataclass(frozen=True)
-class Signature:
+@record
+class Signature(Record):
     """What a command takes: allowed counts of numbers, their names, and a usage line."""
 
     counts: tuple[int, ...]
@@ -44,8 +44,8 @@ class Signature:
     needs: str = ""  # the non-number part, for "X expects ..." when the numbers are right
 
 
-@dataclass(frozen=True)
-class Command:
+@record
+class Command(Record):
     """One MDL command: keyword, arguments, node, meaning (an ``Analyzer`` method), messages."""
 
     name: str
@@ -200,8 +200,8 @@ STOP_WORDS = ("quit", "end")
 # --- what is derived -----------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
-class Arg:
+@record
+class Arg(Record):
     """One argument of ``syntax``: the node field, the kind, how many tokens, optional."""
 
     field: str

@@ -26,21 +26,21 @@ Output: ``(KnobTable, diagnostics)``; the table has ``frames`` rows and one colu
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
 
 import numpy as np
 
 from moviola.compiler import nodes
 from moviola.diagnostics import Diagnostic, Severity, closest
 from moviola.program.ops import KnobTable
+from moviola.record import Record, record
 from moviola.source_map import Pos, SourceMap
 
 Curve = Callable[[np.ndarray], np.ndarray]
 KnobCommand = nodes.Vary | nodes.SetKnob | nodes.SetKnobs | nodes.SaveKnobs | nodes.Tween
 
 
-@dataclass(frozen=True)
-class Segment:
+@record
+class Segment(Record):
     """One range of one knob: frames ``start..end`` inclusive, values ``v0 → v1``."""
 
     start: int

@@ -23,12 +23,12 @@ from __future__ import annotations
 
 import os
 import re
-from dataclasses import dataclass
 from pathlib import Path
 
 from moviola import settings
 from moviola.diagnostics import Diagnostic, Severity, Span, short
 from moviola.program import ops
+from moviola.record import Record, record
 
 MESH_EXTENSIONS = settings.MESH_FORMATS
 IMAGE_EXTENSIONS = settings.TEXTURE_FORMATS
@@ -37,8 +37,8 @@ _NAME_MAX = 255  # bytes of one file name on Linux, macOS and Windows file syste
 _ADDED = 32  # room for what Moviola adds: a frame number, '.png', the temporary file's parts
 
 
-@dataclass(frozen=True)
-class Places:
+@record
+class Places(Record):
     """Where relative mesh paths are looked up, and the limits to enforce."""
 
     script_dir: Path | None

@@ -17,11 +17,12 @@ from dataclasses import dataclass, field
 from moviola.compiler.nodes import Name
 from moviola.diagnostics import Diagnostic, Severity, closest
 from moviola.program.ops import Light, Material
+from moviola.record import Record, record
 from moviola.source_map import Pos, SourceMap
 
 
-@dataclass(frozen=True)
-class Definition:
+@record
+class Definition(Record):
     """Where a name was defined: the command's index in the script and its position."""
 
     index: int
