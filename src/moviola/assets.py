@@ -34,10 +34,11 @@ from moviola.geometry.obj import MtlEntry, parse_mtl
 from moviola.geometry.solids import TriMesh
 from moviola.mesh_cache import MIN_BYTES, MeshCache
 from moviola.program import ops
+from moviola.record import Record, record
 
 
-@dataclass(frozen=True)
-class Asset:
+@record
+class Asset(Record):
     """One file as a render draws it: the digest of its bytes (a mesh's: and of its
     materials' files) and what they hold — a mesh and how its faces are coloured, or a
     texture; ``notes``: what of it could not be used (said as warnings)."""

@@ -18,13 +18,14 @@ import threading
 import time
 from collections import deque
 from collections.abc import Generator, Iterator, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 
 from moviola.assets import Assets
 from moviola.interpreter import Interpreter, OutputRequest
 from moviola.program import ops
+from moviola.record import Record, record
 from moviola.render import camera, lighting
 from moviola.render.canvas import Canvas
 from moviola.renderers import renderer_for
@@ -32,8 +33,8 @@ from moviola.settings import RenderSettings
 from moviola.stats import FrameStats
 
 
-@dataclass(frozen=True)
-class FrameResult:
+@record
+class FrameResult(Record):
     """One finished frame: its pixels, what to write, what was left out, its statistics."""
 
     index: int

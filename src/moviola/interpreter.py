@@ -26,13 +26,14 @@ from moviola.assets import Asset
 from moviola.geometry import curves, solids, textures, transforms
 from moviola.picture import Picture
 from moviola.program import ops
+from moviola.record import Record, record
 from moviola.render.rasterizer import Renderer
 
 WHITE = np.array([255, 255, 255], dtype=np.uint8)
 
 
-@dataclass(frozen=True)
-class OutputRequest:
+@record
+class OutputRequest(Record):
     """A ``save`` or a ``display``, with the image as it was when the op ran."""
 
     op: ops.Save | ops.Display

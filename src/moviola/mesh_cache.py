@@ -24,20 +24,20 @@ import json
 import os
 import stat
 import tempfile
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from moviola.geometry.meshes import ObjLook
 from moviola.geometry.solids import TriMesh
+from moviola.record import Record, record
 
 MIN_BYTES = 1 << 20
 _MAGIC = b"moviola mesh 1\n"
 
 
-@dataclass(frozen=True)
-class MeshCache:
+@record
+class MeshCache(Record):
     """The cache in ``folder`` (made on first use)."""
 
     folder: Path

@@ -1,5 +1,6 @@
-"""Frozen slotted records for the syntax tree and the program: ``@record`` on a class that
-inherits ``Record``.
+"""Frozen slotted records for the syntax tree, the program and the small values a render
+passes around (settings' presets, statistics, frames, assets, the view): ``@record`` on a class
+that inherits ``Record``.
 
 Input: a class with annotated fields (``dataclasses.field`` for defaults and ``compare``).
 Knows: its fields (``dataclasses.fields``; it is a dataclass with slots, so ``replace`` and
@@ -11,7 +12,7 @@ copying work), and an ``__init__`` of the fields in order, with their defaults, 
 slot through its own descriptor.
 
 Why: ``dataclass`` writes and compiles ``__init__``, ``__setattr__`` and ``__delattr__`` (and
-``==``, ``hash``, ``repr``) for every class, and a still loads about sixty; here they are
+``==``, ``hash``, ``repr``) for every class, and a still loads about eighty; here they are
 written once, below, for all. What that buys (a still's whole process, a million lines'
 compile) is measured in benchmarks/README.md ("The compiler").
 """

@@ -20,6 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from moviola.record import Record, record
+
 
 @dataclass(frozen=True, eq=False)
 class ObjContents:
@@ -37,8 +39,8 @@ class ObjContents:
     libraries: tuple[str, ...]
 
 
-@dataclass(frozen=True)
-class MtlEntry:
+@record
+class MtlEntry(Record):
     """One ``newmtl``: its ``Kd`` (None if it has none) and its ``map_Kd`` as written."""
 
     kd: tuple[float, float, float] | None = None

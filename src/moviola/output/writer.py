@@ -20,7 +20,6 @@ from __future__ import annotations
 import time
 from collections import deque
 from collections.abc import Callable, Collection, Sequence
-from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -37,6 +36,7 @@ from moviola.output.paths import (
     still_name,
 )
 from moviola.program import ops
+from moviola.record import Record, record
 from moviola.settings import RenderSettings
 
 if TYPE_CHECKING:
@@ -45,8 +45,8 @@ if TYPE_CHECKING:
     from moviola.engine import FrameResult
 
 
-@dataclass(frozen=True)
-class EncodedFrame:
+@record
+class EncodedFrame(Record):
     """A frame as files: (path relative to the output folder, bytes), the frame file last;
     with ``shared``, the worker wrote them already and ``files`` carries no bytes."""
 

@@ -30,12 +30,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from moviola.program import ops
+from moviola.record import Record, record
 
 Vec3 = tuple[float, float, float]
 
 
-@dataclass(frozen=True)
-class View:
+@record
+class View(Record):
     """How world space maps to screen space.
 
     ``right``, ``up``, ``back`` are the view axes in world coordinates (rows of the world → view
