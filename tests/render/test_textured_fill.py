@@ -23,8 +23,11 @@ SCENE = scene_of([50.0, 40.0, 30.0], [[0.0, 0.0, 1.0], [0.6, 0.0, 0.8]],
 SPECULAR = np.array([0.5, 0.4, 0.3, 4.0])
 UNLIT = scene_of([0.0, 0.0, 0.0], [], [])
 
-coordinate = st.floats(-4, W + 4, allow_subnormal=False)  # naive_pixels' edge formula
-height = st.floats(-4, H + 4, allow_subnormal=False)  # divides by differences of these
+# On a 2**-20 grid (as test_fill's): naive_pixels' edge formula divides by differences of
+# heights, and a difference near the smallest normal double overflows the slope, where the
+# kernels clamp and the twin does not.
+coordinate = st.floats(-4, W + 4).map(lambda v: round(v * 2**20) / 2**20)
+height = st.floats(-4, H + 4).map(lambda v: round(v * 2**20) / 2**20)
 point = st.tuples(coordinate, height, st.floats(-5, 5))
 uv = st.floats(-3, 3)
 weight = st.floats(0.25, 4)
