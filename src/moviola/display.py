@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import os
 import shutil
-import subprocess
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -50,6 +49,8 @@ def open_file(path: Path) -> str:
     if sys.platform == "win32":  # pragma: no cover - not a platform CI runs
         os.startfile(path)  # type: ignore[attr-defined]
         return f"opened {path} in the viewer"
+    import subprocess  # only a render asked to open what it wrote starts a viewer
+
     command, why = _viewer_command()
     if command is None:
         return f"did not open {path}: {why}"

@@ -20,10 +20,8 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
-import json
 import os
 import stat
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -72,6 +70,8 @@ class MeshCache(Record):
         cannot be made private or written)."""
         if not self._private(make=True):
             return
+        import tempfile  # a render without meshes never writes one
+
         name = _name(digest, suffix)
         with contextlib.suppress(OSError):
             fd, tmp = tempfile.mkstemp(dir=self.folder, prefix=".part-")  # mode 0600
@@ -127,6 +127,8 @@ _ARRAYS = (("vertices", "<f8", 3), ("faces", "<i4", 3), ("uv", "<f8", 6),
 
 def _encode(mesh: TriMesh, look: ObjLook | None, name: str) -> list[bytes]:
     """An entry: the magic line, a JSON line (its name, counts, names), the raw arrays."""
+    import json  # loaded by the renders that read or write meshes only
+
     arrays = {"vertices": mesh.vertices, "faces": mesh.faces,
               "uv": None if look is None else look.uv,
               "face_material": None if look is None else look.face_material}
@@ -141,6 +143,8 @@ def _encode(mesh: TriMesh, look: ObjLook | None, name: str) -> list[bytes]:
 
 def _decode(data: bytes, name: str) -> tuple[TriMesh, ObjLook | None]:
     """The arrays of an entry, checked as a file's are (``ValueError`` if it is not sound)."""
+    import json
+
     if not data.startswith(_MAGIC):
         raise ValueError("not an entry")
     end = data.index(b"\n", len(_MAGIC)) + 1
