@@ -6,11 +6,13 @@ frame in and out, which serialised the worker threads. The loops run without the
 
 import numpy as np
 
-from libc.stdint cimport int16_t, int32_t, int64_t, uint8_t
-from libc.string cimport memcmp
+from libc.stdint cimport int16_t, int32_t, int64_t, uint8_t, uint32_t
+from libc.string cimport memcmp, memset
 
 cdef enum:
-    _LZW_HASH = 8192  # open-addressing table; at most 4096 - 258 entries between clear codes
+    # Open addressing, at most 4096 - 258 entries between clear codes: a quarter full at most,
+    # so that a search rarely probes twice.
+    _LZW_BITS = 14
     _CELLS = 64 * 64 * 64  # colour cells: the top six bits of each channel
 
 GIF_CELLS = _CELLS  # the length of gif_indices_kernel's cells
@@ -142,28 +144,32 @@ cdef inline void _emit(uint8_t[::1] out, _Bits* b, int64_t code, int64_t bits) n
         b.nacc -= 8
 
 
-cdef int64_t _lzw(const uint8_t[::1] pixels, uint8_t[::1] out, int32_t[::1] keys,
-                  int16_t[::1] codes) noexcept nogil:
-    """The LZW codes of ``pixels`` packed into ``out``; returns the number of bytes."""
-    cdef int64_t n = pixels.shape[0], k, h
-    cdef int32_t cur, p, key, found
+cdef int64_t _lzw(const uint8_t[::1] pixels, uint8_t[::1] out, uint32_t[::1] table
+                  ) noexcept nogil:
+    """The LZW codes of ``pixels`` packed into ``out``; returns the number of bytes.
+
+    ``table`` (2**_LZW_BITS entries, all 0): each string in it is its prefix's code and last
+    pixel (20 bits) above its own code (12 bits, never 0: codes start at 258), found by one
+    load from a multiplicative hash of the key."""
+    cdef int64_t n = pixels.shape[0], k
+    cdef uint32_t cur, p, key, entry, h, mask = (1 << _LZW_BITS) - 1
     cdef int64_t clear = 256, end = 257, bits = 9, limit = 512, running = 258
     cdef _Bits b
     b.pos = 0
     b.acc = 0
     b.nacc = 0
     _emit(out, &b, clear, bits)
-    cur = -1 if n == 0 else pixels[0]
+    cur = 0 if n == 0 else pixels[0]
     for k in range(1, n):
         p = pixels[k]
         key = (cur << 8) | p
-        h = ((key >> 12) ^ key) & (_LZW_HASH - 1)
-        found = keys[h]
-        while found != -1 and found != key:
-            h = (h + 1) & (_LZW_HASH - 1)
-            found = keys[h]
-        if found == key:
-            cur = codes[h]
+        h = (key * 2654435761u) >> (32 - _LZW_BITS)
+        entry = table[h]
+        while entry != 0 and (entry >> 12) != key:
+            h = (h + 1) & mask
+            entry = table[h]
+        if entry != 0:
+            cur = entry & 4095
             continue
         _emit(out, &b, cur, bits)
         if running >= limit and bits < 12:
@@ -175,12 +181,11 @@ cdef int64_t _lzw(const uint8_t[::1] pixels, uint8_t[::1] out, int32_t[::1] keys
             bits = 9
             limit = 512
             running = 258
-            keys[:] = -1
+            memset(&table[0], 0, (mask + 1) * sizeof(uint32_t))
         else:
-            keys[h] = key
-            codes[h] = <int16_t>running
+            table[h] = (key << 12) | <uint32_t>running
             running += 1
-    if cur >= 0:
+    if n > 0:
         _emit(out, &b, cur, bits)
         if running >= limit and bits < 12:
             bits += 1
@@ -213,17 +218,15 @@ def gif_lzw_kernel(const uint8_t[::1] pixels):
     The same code sequence as giflib's encoder: a clear code first; after each code is
     written, the code width grows when the next free code no longer fits; a clear code when
     the table reaches 4095 entries; the end code last; bits packed least significant first.
-    The table is int32 keys and int16 codes (48 kB, in L1/L2 cache).
+    The table is one uint32 an entry (64 kB, in L2 cache).
     """
     cdef int64_t n = pixels.shape[0], used, total
     packed = np.empty(2 * n + 16, dtype=np.uint8)
-    keys = np.full(_LZW_HASH, -1, dtype=np.int32)  # prefix code << 8 | pixel, or -1
-    codes = np.zeros(_LZW_HASH, dtype=np.int16)
+    table = np.zeros(1 << _LZW_BITS, dtype=np.uint32)
     cdef uint8_t[::1] packed_v = packed
-    cdef int32_t[::1] keys_v = keys
-    cdef int16_t[::1] codes_v = codes
+    cdef uint32_t[::1] table_v = table
     with nogil:
-        used = _lzw(pixels, packed_v, keys_v, codes_v)
+        used = _lzw(pixels, packed_v, table_v)
     blocks = np.empty(used + (used + 254) // 255 + 1, dtype=np.uint8)
     cdef uint8_t[::1] blocks_v = blocks
     with nogil:
