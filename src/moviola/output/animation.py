@@ -3,7 +3,8 @@
 Input: frames by index as they finish (in any order; their pixels, or only the news that
 their frame file is written), and where to read a frame back from (its frame file).
 Knows: the GIF's shared palette (from the frames ``images.palette_indices`` picks, each cut
-down as it arrives: ``images.palette_step``), each GIF frame encoded as its difference from
+down as it arrives: ``images.palette_step``; its median cut a job on the writer's threads, as
+the frames' files are), each GIF frame encoded as its difference from
 the one before and appended to the file as soon as both are there; that frames arriving
 ahead of the encoder are held up to ``HELD_BYTES`` and past it read back from their files
 when their turn comes (PNG is lossless: same bytes). APNG and WebP go through Pillow at the
@@ -89,6 +90,7 @@ class Animation:
         self._step = images.palette_step(len(self._sample_indices), width, height)
         self._samples: dict[int, np.ndarray] = {}
         self._palette = b""
+        self._palette_job: Any = None  # its median cut, on the writer's threads
         self._quantizer: images.Quantizer | None = None
         self._held: dict[int, Any] = {}  # pixels, or futures of them
         budget = min(HELD_BYTES, settings.limits.max_animation_gib * 2**30)
@@ -149,16 +151,24 @@ class Animation:
         while self._blocks and self._blocks[0].done():
             self._file.write(self._blocks.popleft().result())
 
-    def _make_palette(self) -> bool:
-        for index in self._sample_indices:
-            if index not in self._samples:
-                image = self._pixels(index)
-                if image is None:
-                    return False
-                self._samples[index] = image[::self._step, ::self._step].copy()
-        self._palette = images.palette_of([self._samples[i] for i in self._sample_indices])
+    def _make_palette(self, wait: bool = False) -> bool:
+        """Whether the palette is made (and the file begun). Once every sample frame is in,
+        its median cut runs on the writer's threads, so that frames keep coming meanwhile;
+        ``wait``: for it to end."""
+        if self._palette_job is None:
+            for index in self._sample_indices:
+                if index not in self._samples:
+                    image = self._pixels(index)
+                    if image is None:
+                        return False
+                    self._samples[index] = image[::self._step, ::self._step].copy()
+            self._palette_job = self._run(images.palette_of,
+                                          [self._samples[i] for i in self._sample_indices])
+            self._samples.clear()
+        if not (wait or self._palette_job.done()):
+            return False
+        self._palette = self._palette_job.result()
         self._quantizer = images.Quantizer(self._palette)
-        self._samples.clear()
         self._file = self._closing.enter_context(
             files.atomic_open(self.path, root=self.settings.write_root))
         self._file.write(images.gif_header(self._palette, *self._size))
@@ -172,6 +182,8 @@ class Animation:
             images.write_animation(frames, self.path, self.settings.format, self.settings.fps,
                                    self.settings.write_root, clear)
             return self.path
+        if not self._palette:
+            self._make_palette(wait=True)
         self.advance()
         if self._next < self.frames:
             raise RuntimeError(f"frame {self._next} of the animation is missing")
