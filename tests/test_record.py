@@ -22,7 +22,7 @@ from moviola.compiler import commands, knobs, nodes, places, symbols
 from moviola.geometry import obj
 from moviola.output import writer
 from moviola.program import ops
-from moviola.record import Record
+from moviola.record import IdentityRecord, Record
 from moviola.render import camera
 
 MODULES = (nodes, ops, defaults, stats, commands, places, knobs, symbols, assets, engine,
@@ -143,8 +143,17 @@ def test_a_class_record_cannot_make_is_refused() -> None:
     class Sub(made):  # type: ignore[valid-type,misc]
         more: int
 
+    class Twice(Record, IdentityRecord):
+        value: int
+
+    class Late(IdentityRecord):
+        value: int
+
+        def __post_init__(self) -> None:
+            pass
+
     for cls, why in ((Factory, "factory"), (Later, "__post_init__"), (Odd, "named self"),
                      (wide, "fields"), (int, "inherit Record"), (Constant, "ClassVar"),
-                     (Sub, "only Record")):
+                     (Sub, "only it"), (Twice, "only it"), (Late, "__post_init__")):
         with pytest.raises(TypeError, match=why):
             record.record(cls)

@@ -1,6 +1,6 @@
 """Frozen slotted records for the syntax tree, the program and the small values a render
 passes around (settings' presets, statistics, frames, assets, the view): ``@record`` on a class
-that inherits ``Record``.
+that inherits ``Record`` (or ``IdentityRecord``: below).
 
 Input: a class with annotated fields (``dataclasses.field`` for defaults and ``compare``).
 Knows: its fields (``dataclasses.fields``; it is a dataclass with slots, so ``replace`` and
@@ -9,7 +9,10 @@ Output: the class with ``==``, ``hash`` and ``repr`` exactly as a frozen ``datac
 have them (same class only; the fields with ``compare=True``, as a tuple; ``Name(field=value,
 ...)``), frozen (assigning or deleting a field raises ``FrozenInstanceError``; pickling and
 copying work), and an ``__init__`` of the fields in order, with their defaults, that sets each
-slot through its own descriptor.
+slot through its own descriptor. A class that inherits ``IdentityRecord`` instead is all that,
+but compared by identity, exactly as a frozen ``dataclass(eq=False)`` is: ``==`` is ``is`` and
+``hash`` is ``object.__hash__`` (for records whose fields hold NumPy arrays, which have no
+``==`` that gives a bool: a mesh, a texture, the packed lights).
 
 Why: ``dataclass`` writes and compiles ``__init__``, ``__setattr__`` and ``__delattr__`` (and
 ``==``, ``hash``, ``repr``) for every class, and a still loads about eighty; here they are
@@ -29,38 +32,22 @@ R = TypeVar("R", bound=type)
 
 @dataclass_transform(frozen_default=True, field_specifiers=(dataclasses.field,))
 def record(cls: R) -> R:
-    """``cls`` (which inherits ``Record``, and only it: a record is never a base) as a frozen
-    slotted record. Its fields are plain: positional, no default factory, no ``ClassVar`` or
-    ``InitVar``, no ``__post_init__``, at most as many as there are templates below (a
-    TypeError says which rule a class breaks)."""
-    if cls.__bases__ != (Record,):
-        raise TypeError(f"@record: {cls.__qualname__} must inherit Record, and only Record")
+    """``cls`` (which inherits ``Record`` or ``IdentityRecord``, and only it: a record is never
+    a base) as a frozen slotted record. Its fields are plain: positional, no default factory,
+    no ``ClassVar`` or ``InitVar``, no ``__post_init__``, at most as many as there are
+    templates below (a TypeError says which rule a class breaks)."""
+    if cls.__bases__ not in ((Record,), (IdentityRecord,)):
+        raise TypeError(f"@record: {cls.__qualname__} must inherit Record or IdentityRecord, "
+                        "and only it")
     made: type = dataclasses.dataclass(cls, slots=True, init=False, eq=False, repr=False)
     setattr(made, "__init__", _slot_init(made))  # noqa: B010
     return cast(R, made)
 
 
-class Record:
-    """The base of a class made by ``@record``."""
+class _Frozen:
+    """What every record has: its ``repr``, frozenness and pickled state."""
 
     __slots__ = ()
-
-    def _compared(self) -> tuple[Any, ...]:
-        cls = type(self)
-        names: tuple[str, ...] | None = cls.__dict__.get("_compare_names")
-        if names is None:
-            names = tuple(f.name for f in dataclasses.fields(self)  # type: ignore[arg-type]
-                          if f.compare)
-            setattr(cls, "_compare_names", names)  # noqa: B010 (a class attribute, once)
-        return tuple(getattr(self, name) for name in names)
-
-    def __eq__(self, other: object) -> bool:
-        if other.__class__ is self.__class__:
-            return self._compared() == cast(Record, other)._compared()
-        return NotImplemented
-
-    def __hash__(self) -> int:
-        return hash(self._compared())
 
     def __repr__(self) -> str:
         shown = ", ".join(f"{f.name}={getattr(self, f.name)!r}"
@@ -81,6 +68,36 @@ class Record:
         names: tuple[str, ...] = type(self).__slots__
         for name, value in zip(names, state, strict=True):
             object.__setattr__(self, name, value)
+
+
+class IdentityRecord(_Frozen):
+    """The base of a class made by ``@record`` that is compared by identity (``object``'s
+    ``==`` and ``hash``)."""
+
+    __slots__ = ()
+
+
+class Record(_Frozen):
+    """The base of a class made by ``@record``: compared by its fields' values."""
+
+    __slots__ = ()
+
+    def _compared(self) -> tuple[Any, ...]:
+        cls = type(self)
+        names: tuple[str, ...] | None = cls.__dict__.get("_compare_names")
+        if names is None:
+            names = tuple(f.name for f in dataclasses.fields(self)  # type: ignore[arg-type]
+                          if f.compare)
+            setattr(cls, "_compare_names", names)  # noqa: B010 (a class attribute, once)
+        return tuple(getattr(self, name) for name in names)
+
+    def __eq__(self, other: object) -> bool:
+        if other.__class__ is self.__class__:
+            return self._compared() == cast(Record, other)._compared()
+        return NotImplemented
+
+    def __hash__(self) -> int:
+        return hash(self._compared())
 
 
 def _slot_init(cls: type) -> Any:
