@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import io
 import re
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -30,6 +29,7 @@ import numpy as np
 from moviola.errors import MoviolaError
 from moviola.geometry import obj
 from moviola.geometry.solids import TriMesh
+from moviola.record import IdentityRecord, record
 
 SUPPORTED_SUFFIXES = (".obj", ".stl", ".ply", ".off")
 
@@ -38,8 +38,8 @@ class MeshError(MoviolaError):
     """A mesh file that cannot be used; the message is one line and names the file."""
 
 
-@dataclass(frozen=True, eq=False)
-class ObjLook:
+@record
+class ObjLook(IdentityRecord):
     """What an OBJ file says of its faces' colours: ``uv (F, 3, 2)`` (None: no ``vt``),
     ``face_material (F,) int32`` into ``materials`` (-1: none named), its ``libraries``
     (``obj.ObjContents``)."""

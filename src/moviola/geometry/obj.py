@@ -16,15 +16,14 @@ file (``meshes`` names the file).
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
 
 import numpy as np
 
-from moviola.record import Record, record
+from moviola.record import IdentityRecord, Record, record
 
 
-@dataclass(frozen=True, eq=False)
-class ObjContents:
+@record
+class ObjContents(IdentityRecord):
     """``vertices (V, 3) float64``, ``faces (F, 3) int64`` (0-based, in the file's order and
     winding); ``uv (F, 3, 2) float64`` each corner's ``vt`` (0, 0 where a corner has none),
     None when no face corner names one; ``face_material (F,) int32`` into ``materials`` (the

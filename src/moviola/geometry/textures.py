@@ -18,12 +18,12 @@ Output: ``Texture`` (its digest and its pyramid as arrays), ``Skin`` and ``Paint
 from __future__ import annotations
 
 import io
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from moviola.errors import MoviolaError
+from moviola.record import IdentityRecord, record
 
 # Pillow's names of the decoders a texture may use (what ``settings.TEXTURE_FORMATS`` name).
 DECODERS = ("PNG", "JPEG", "PPM", "GIF", "BMP", "TGA", "WEBP")
@@ -33,8 +33,8 @@ class TextureError(MoviolaError):
     """An image that cannot be used as a texture; the message is one line and names it."""
 
 
-@dataclass(frozen=True, eq=False)
-class Texture:
+@record
+class Texture(IdentityRecord):
     """An image's mip pyramid: ``texels (N,) uint8`` holds every level's RGB rows, top row
     first, level after level; ``levels (L, 3) int64`` each level's offset into ``texels``,
     width and height (level 0 the image, the last 1 x 1). ``digest``: the SHA-256 of the
@@ -58,8 +58,8 @@ class Texture:
         return self.texels[offset:offset + width * height * 3].reshape(height, width, 3)
 
 
-@dataclass(frozen=True, eq=False)
-class Paint:
+@record
+class Paint(IdentityRecord):
     """One material of a mesh: ``color`` its diffuse colour (r, g, b, 0-1; ka = kd = it) or,
     with a ``texture``, the texel's colour there. ``name`` as the file calls it."""
 
@@ -68,8 +68,8 @@ class Paint:
     texture: Texture | None = None
 
 
-@dataclass(frozen=True, eq=False)
-class Skin:
+@record
+class Skin(IdentityRecord):
     """How a mesh's faces are coloured when they are not all one material:
     ``face_group (F,) int32`` indexes ``groups`` (-1: the mesh's own material);
     ``uv (F, 3, 2) float64`` the texture coordinates of each face's three corners (u to the

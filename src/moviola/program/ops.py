@@ -23,7 +23,7 @@ import numpy as np
 
 from moviola import settings
 from moviola.diagnostics import Diagnostic, Span
-from moviola.record import Record, record
+from moviola.record import IdentityRecord, Record, record
 from moviola.source_map import Pos, SourceMap
 
 Vec3 = tuple[float, float, float]
@@ -316,8 +316,8 @@ SOLIDS = (Solid, Mesh)
 DRAWING = (*SOLIDS, Texture, Line, Circle, Hermite, Bezier, QBezier)
 
 
-@dataclass(frozen=True, eq=False, slots=True)
-class KnobTable:
+@record
+class KnobTable(IdentityRecord):
     """Every knob's value at every frame: ``values: (frames, K) float64``, columns by ``names``."""
 
     names: tuple[str, ...]

@@ -25,12 +25,11 @@ Spaces (x right, y up everywhere; see ``moviola.geometry.transforms`` for world 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from moviola.program import ops
-from moviola.record import Record, record
+from moviola.record import IdentityRecord, Record, record
 
 Vec3 = tuple[float, float, float]
 
@@ -168,8 +167,8 @@ def _cross_plane(a: np.ndarray, b: np.ndarray, near: float) -> tuple[np.ndarray,
     return p, t
 
 
-@dataclass(frozen=True, eq=False)
-class NearClip:
+@record
+class NearClip(IdentityRecord):
     """An indexed mesh cut at the near plane (see :func:`clip_near`).
 
     ``vertices_view (V + k, 3)``: the mesh's V vertices, then k new ones on the plane, new

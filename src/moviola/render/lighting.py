@@ -22,17 +22,17 @@ Output: colours ``(n, 3) float64`` in [0, 255]; the scene packed for the kernels
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
 
 from moviola.geometry.textures import Skin, Texture
 from moviola.program import ops
+from moviola.record import IdentityRecord, record
 from moviola.render import _kernels
 
 
-@dataclass(frozen=True, eq=False)
-class LightingScene:
+@record
+class LightingScene(IdentityRecord):
     """``ambient (3,)`` and ``lights (L, 6)``: per light the unit vector towards it, then its
     colour; float64 and C-contiguous, so they go straight into the kernels."""
 

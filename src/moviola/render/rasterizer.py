@@ -19,13 +19,13 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
 
 from moviola.geometry.textures import Skin, Texture
 from moviola.program.ops import Material, ShadingMode
+from moviola.record import IdentityRecord, record
 from moviola.render import camera, lighting, primitives
 from moviola.render.canvas import Canvas
 
@@ -59,8 +59,8 @@ def _count_non_finite(items: np.ndarray) -> int:
     return int(len(items) - np.isfinite(items).all(axis=(1, 2)).sum())
 
 
-@dataclass(frozen=True, eq=False)
-class ViewMesh:
+@record
+class ViewMesh(IdentityRecord):
     """A mesh ready to fill: ``screen (V', 3)`` and ``view (V', 3)`` (the same vertices in both
     spaces; one array for the orthographic view) and ``faces (F', 3) int32``, all in front of
     the near plane. ``source_view (V, 3)`` + ``source_faces (F, 3)`` are the mesh before
