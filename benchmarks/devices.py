@@ -54,12 +54,6 @@ class Device:
 DEVICES = (
     Device("PNG compression (ISA-L)", "the torus animation", "torus",
            "import zlib; from moviola.output import images; images.isal_zlib = zlib"),
-    Device("colour cells kept per thread", "the torus animation", "torus",
-           "from moviola.output import images\nB = images.Quantizer\n"
-           "class Q(B):\n"
-           "    def indices(self, region):\n"
-           "        return B(self.palette).indices(region)\n"
-           "images.Quantizer = Q"),
     Device("canvas reused per thread", "the torus animation", "torus",
            "from moviola import engine\nd = engine.draw\n"
            "engine.draw = lambda p, i, k, s, a=None, c=None: d(p, i, k, s, a, None)"),

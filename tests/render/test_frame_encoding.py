@@ -98,33 +98,6 @@ def test_gif_lzw_round_trips_any_indices(h: int, w: int, colours: int, seed: int
         np.testing.assert_array_equal(np.asarray(im), expected)
 
 
-@settings(max_examples=20, deadline=None)
-@given(st.integers(1, 256), st.integers(0, 2**32 - 1))
-def test_a_quantizer_kept_for_the_run_maps_as_a_fresh_palette_does(colours: int,
-                                                                    seed: int) -> None:
-    """Frames quantized one after another on two threads with the animation's ``Quantizer``
-    (Pillow's colour map filled by the frames before) get the indices a palette made for each
-    frame alone gives: random colours anywhere in the cube, and a palette of ``colours``
-    entries (shorter ones included)."""
-    from concurrent.futures import ThreadPoolExecutor
-
-    rng = np.random.default_rng(seed)
-    palette = rng.integers(0, 256, (colours, 3), dtype=np.uint8).tobytes()
-    frames = [rng.integers(0, 256, (17, 23, 3), dtype=np.uint8) for _ in range(8)]
-
-    def fresh(frame: np.ndarray) -> np.ndarray:
-        pal = Image.new("P", (1, 1))
-        pal.putpalette(palette)
-        return np.asarray(Image.fromarray(frame, "RGB").quantize(palette=pal,
-                                                                 dither=Image.Dither.NONE))
-
-    quantizer = images.Quantizer(palette)
-    with ThreadPoolExecutor(2) as pool:
-        kept = list(pool.map(quantizer.indices, frames + frames))
-    for frame, indices in zip(frames + frames, kept, strict=True):
-        np.testing.assert_array_equal(indices, fresh(frame))
-
-
 _frame_pair = st.tuples(st.integers(1, 12), st.integers(1, 12), st.integers(0, 2**32 - 1))
 
 
@@ -156,23 +129,25 @@ def _tie_prone_palette(rng: np.random.Generator, entries: int) -> np.ndarray:
 @given(st.integers(1, 256), st.integers(0, 2**32 - 1), st.booleans())
 def test_palette_entries_are_pillows_and_the_twins(entries: int, seed: int,
                                                     ties: bool) -> None:
-    """Each pixel's entry from the kernel (through a strided view, its cells kept from a first
-    frame to a second) is the twin's and Pillow's: random palettes, and tie-prone ones."""
+    """Each pixel's entry (through a strided view, and with the kernel's cells kept from a
+    first frame to a second) is the twin's and Pillow's: random palettes, and tie-prone
+    ones."""
     rng = np.random.default_rng(seed)
     table = (_tie_prone_palette(rng, entries) if ties
              else rng.integers(0, 256, (entries, 3), dtype=np.uint8))
-    quantizer = images.Quantizer(table.tobytes())
     pal = Image.new("P", (1, 1))
     pal.putpalette(table.tobytes())
+    cells = np.full(_kernels.GIF_CELLS, -1, np.int16)
     for _ in range(2):
         frame = rng.integers(0, 256, (13, 34, 3), dtype=np.uint8)
         view = frame[1::2, ::3]
-        got = quantizer.indices(view)
         pillow = np.asarray(Image.fromarray(np.ascontiguousarray(view), "RGB").quantize(
             palette=pal, dither=Image.Dither.NONE))
-        np.testing.assert_array_equal(got, pillow)
+        np.testing.assert_array_equal(images.palette_entries(view, table.tobytes()), pillow)
+        kept = _kernels.gif_indices_kernel(view, table.tobytes(), cells)
+        np.testing.assert_array_equal(kept.reshape(view.shape[:2]), pillow)
         twin = [[naive_palette_index(p, table.tolist()) for p in row] for row in view.tolist()]
-        np.testing.assert_array_equal(got, np.array(twin, dtype=np.uint8))
+        np.testing.assert_array_equal(pillow, np.array(twin, dtype=np.uint8))
 
 
 def test_the_gif_kernels_refuse_what_they_cannot_index() -> None:

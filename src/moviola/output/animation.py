@@ -91,7 +91,6 @@ class Animation:
         self._samples: dict[int, np.ndarray] = {}
         self._palette = b""
         self._palette_job: Any = None  # its median cut, on the writer's threads
-        self._quantizer: images.Quantizer | None = None
         self._held: dict[int, Any] = {}  # pixels, or futures of them
         budget = min(HELD_BYTES, settings.limits.max_animation_gib * 2**30)
         self._max_held = max(2, int(budget // (width * height * 3)))
@@ -145,7 +144,7 @@ class Animation:
             if len(self._blocks) >= self._max_blocks:
                 self._file.write(self._blocks.popleft().result())
             self._blocks.append(self._run(images.gif_frame, image, self._palette,
-                                          self.settings.fps, self._previous, self._quantizer))
+                                          self.settings.fps, self._previous))
             self._held.pop(self._next, None)
             self._previous, self._next = image, self._next + 1
         while self._blocks and self._blocks[0].done():
@@ -168,7 +167,6 @@ class Animation:
         if not (wait or self._palette_job.done()):
             return False
         self._palette = self._palette_job.result()
-        self._quantizer = images.Quantizer(self._palette)
         self._file = self._closing.enter_context(
             files.atomic_open(self.path, root=self.settings.write_root))
         self._file.write(images.gif_header(self._palette, *self._size))

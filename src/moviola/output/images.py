@@ -160,39 +160,20 @@ def gif_delay_cs(fps: float) -> int:
     return max(10, round(duration_ms / 10) * 10) // 10
 
 
-class Quantizer:
-    """Maps pixels to the entries of one GIF palette exactly as Pillow's ``quantize`` (no
-    dither) does, for the frames of one animation.
+def palette_entries(region: np.ndarray, palette: bytes) -> np.ndarray:
+    """``(H, W) uint8``: the entry of ``palette`` of each pixel of ``region`` ``(H, W, 3)``,
+    exactly as Pillow's ``quantize`` (no dither) maps them (``gif_indices_kernel``)."""
+    from moviola.render import _kernels
 
-    A kernel (``gif_indices_kernel``) remembers each colour cell's entry from one frame to
-    the next, as Pillow does within one call; Pillow's own call held the GIL while it copied
-    a frame in and out (the benchmarks README's "GIF palette mapping"). Each thread keeps its
-    own cells, as the kernel fills them without a lock.
-    """
-
-    def __init__(self, palette: bytes) -> None:
-        import threading
-
-        self.palette = palette
-        self._local = threading.local()
-
-    def indices(self, region: np.ndarray) -> np.ndarray:
-        """``(H, W) uint8``: the palette entry of each pixel of ``region`` ``(H, W, 3)``."""
-        from moviola.render import _kernels
-
-        cells = getattr(self._local, "cells", None)
-        if cells is None:
-            cells = self._local.cells = np.full(_kernels.GIF_CELLS, -1, dtype=np.int16)
-        flat = _kernels.gif_indices_kernel(region, self.palette, cells)
-        return flat.reshape(region.shape[:2])
+    cells = np.full(_kernels.GIF_CELLS, -1, dtype=np.int16)
+    return _kernels.gif_indices_kernel(region, palette, cells).reshape(region.shape[:2])
 
 
 def gif_frame(image: np.ndarray, palette: bytes, fps: float,
-              previous: np.ndarray | None = None, quantizer: Quantizer | None = None
-              ) -> bytes:
+              previous: np.ndarray | None = None) -> bytes:
     """One frame of a GIF that uses ``palette`` as its global colour table: the graphic
     control block (delay; disposal 1, "leave in place"), image descriptor (no local colour
-    table) and LZW data in sub-blocks; ``quantizer``: the animation's, for ``palette``.
+    table) and LZW data in sub-blocks.
 
     With the ``previous`` frame, only the rectangle where the two differ is encoded (the
     rest stays on screen from before): smaller files, and less to quantize and compress.
@@ -207,9 +188,7 @@ def gif_frame(image: np.ndarray, palette: bytes, fps: float,
         box = _kernels.gif_changed_box(image, _check_image(previous))
         # Nothing changed: one pixel, so that the frame keeps its delay.
         top, left, bottom, right = (0, 0, 1, 1) if box is None else box
-    if quantizer is None or quantizer.palette != palette:
-        quantizer = Quantizer(palette)
-    indices = quantizer.indices(image[top:bottom, left:right])
+    indices = palette_entries(image[top:bottom, left:right], palette)
     blocks = _kernels.gif_lzw_kernel(indices.ravel()).tobytes()
     control = b"!\xf9\x04\x04" + gif_delay_cs(fps).to_bytes(2, "little") + b"\x00\x00"
     descriptor = b"," + b"".join(int(v).to_bytes(2, "little") for v in
@@ -247,8 +226,7 @@ def encode_animation(frames: Sequence[np.ndarray], fmt: str, fps: float,
     if fmt == "gif":
         palette = shared_palette([frames[i] for i in palette_indices(len(frames))])
         h, w, _ = _check_image(frames[0]).shape
-        quantizer = Quantizer(palette)
-        blocks = [gif_frame(f, palette, fps, frames[i - 1] if i else None, quantizer)
+        blocks = [gif_frame(f, palette, fps, frames[i - 1] if i else None)
                   for i, f in enumerate(frames)]
         return gif_file(blocks, palette, w, h)
     if fmt in ("apng", "webp"):
