@@ -156,7 +156,7 @@ class Writer:
         self.seconds: dict[int, float] = {}  # frame → time its files took to encode and write
         self.scenes: list[Path] = []  # an animation's POV-Ray scene of every frame, its INI
         self._anim = None if self.animation is None else Animation(
-            program, settings, self.animation, self._pixels_source, self._run)
+            program, settings, self.animation, self._pixels_source, self._submit)
 
     def order(self, indices: Sequence[int]) -> list[int]:
         """The order the writer wants ``indices`` in: for a GIF, its palette's frames first."""
@@ -240,11 +240,17 @@ class Writer:
         return frame_path(self.program, self.settings, index)
 
     def _run(self, fn: Callable[..., Any], *args: Any) -> Future[Any] | _Done:
-        if self._pool is None:
-            return _Done(fn(*args))
-        job = self._pool.submit(fn, *args)
-        self._jobs.append(job)
+        """A job whose end the writer waits for, at most ``_max_jobs`` running at once."""
+        job = self._submit(fn, *args)
+        if not isinstance(job, _Done):
+            self._jobs.append(job)
         return job
+
+    def _submit(self, fn: Callable[..., Any], *args: Any) -> Future[Any] | _Done:
+        """A job on the writer's threads whose caller waits for it: the animation's (its
+        palette, its frames' blocks), which the animation bounds itself, so that frames keep
+        coming while its palette is made."""
+        return _Done(fn(*args)) if self._pool is None else self._pool.submit(fn, *args)
 
     def _encode_and_write(self, frame: FrameResult, key: str | None) -> tuple[Path, ...]:
         started = time.perf_counter()
