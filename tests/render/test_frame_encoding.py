@@ -161,3 +161,19 @@ def test_the_gif_kernels_refuse_what_they_cannot_index() -> None:
         _kernels.gif_indices_kernel(np.zeros((2, 3, 4), np.uint8), b"\0" * 3, cells)
     with pytest.raises(ValueError):
         _kernels.gif_changed_box(frame, np.zeros((2, 4, 3), np.uint8))
+
+
+def test_every_colour_cell_gets_pillows_entry() -> None:
+    """All 64**3 cells' colours at once, for a random palette, a tie-prone one with repeated
+    entries, and a single entry: the kernel's search outwards in red order finds Pillow's."""
+    rng = np.random.default_rng(3)
+    axis = np.arange(0, 256, 4)
+    every = np.stack(np.meshgrid(axis, axis, axis, indexing="ij"), -1).astype(np.uint8)
+    every = every.reshape(512, 512, 3)
+    for table in (rng.integers(0, 256, (256, 3), dtype=np.uint8), _tie_prone_palette(rng, 200),
+                  rng.integers(0, 256, (1, 3), dtype=np.uint8)):
+        pal = Image.new("P", (1, 1))
+        pal.putpalette(table.tobytes())
+        pillow = np.asarray(Image.fromarray(every, "RGB").quantize(
+            palette=pal, dither=Image.Dither.NONE))
+        np.testing.assert_array_equal(images.palette_entries(every, table.tobytes()), pillow)

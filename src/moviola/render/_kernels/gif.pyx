@@ -67,20 +67,70 @@ def gif_changed_box(const uint8_t[:, :, ::1] image, const uint8_t[:, :, ::1] pre
     return top, first // 3, bottom + 1, last // 3 + 1
 
 
-cdef inline int16_t _nearest(const uint8_t[::1] palette, int32_t r, int32_t g,
-                             int32_t b) noexcept nogil:
+cdef struct _ByRed:
+    # The palette's entries sorted by red (stable): their indices, their reds, and where the
+    # reds of each value v start (the number of entries redder than none below v).
+    int32_t n
+    int16_t order[256]
+    int32_t red[256]
+    int32_t first[257]
+
+
+cdef void _sort_by_red(const uint8_t[::1] palette, _ByRed* s) noexcept nogil:
+    """``s``: ``palette``'s entries sorted by red, by counting (stable: by index on a tie)."""
+    cdef int32_t i, v
+    cdef int32_t at[256]
+    s.n = <int32_t>(palette.shape[0] // 3)
+    for v in range(257):
+        s.first[v] = 0
+    for i in range(s.n):
+        s.first[palette[3 * i] + 1] += 1
+    for v in range(256):
+        s.first[v + 1] += s.first[v]
+        at[v] = s.first[v]
+    for i in range(s.n):
+        v = palette[3 * i]
+        s.order[at[v]] = <int16_t>i
+        s.red[at[v]] = v
+        at[v] += 1
+
+
+cdef inline int16_t _nearest(const uint8_t[::1] palette, const _ByRed* s, int32_t r,
+                             int32_t g, int32_t b) noexcept nogil:
     """The entry of ``palette`` (RGB triples) nearest (r, g, b) by squared distance; of
-    equally near ones the first."""
-    cdef int32_t i, d, dr, dg, db, best_d = 1 << 30
-    cdef int16_t best = 0
-    for i in range(palette.shape[0] // 3):
-        dr = r - palette[3 * i]
-        dg = g - palette[3 * i + 1]
-        db = b - palette[3 * i + 2]
-        d = dr * dr + dg * dg + db * db
-        if d < best_d:
-            best_d = d
-            best = <int16_t>i
+    equally near ones the first. Outwards from r in the entries sorted by red, each way until
+    the red difference alone is farther than the best so far (so no tie is missed either)."""
+    cdef int32_t lo = s.first[r] - 1, hi = s.first[r], d, dr, dg, db, best_d = 1 << 30
+    cdef int16_t i, best = 0
+    cdef bint going = True
+    while going:
+        going = False
+        if hi < s.n:
+            dr = s.red[hi] - r
+            if dr * dr <= best_d:
+                i = s.order[hi]
+                dg = g - palette[3 * i + 1]
+                db = b - palette[3 * i + 2]
+                d = dr * dr + dg * dg + db * db
+                if d < best_d or (d == best_d and i < best):
+                    best_d, best = d, i
+                hi += 1
+                going = True
+            else:
+                hi = s.n
+        if lo >= 0:
+            dr = r - s.red[lo]
+            if dr * dr <= best_d:
+                i = s.order[lo]
+                dg = g - palette[3 * i + 1]
+                db = b - palette[3 * i + 2]
+                d = dr * dr + dg * dg + db * db
+                if d < best_d or (d == best_d and i < best):
+                    best_d, best = d, i
+                lo -= 1
+                going = True
+            else:
+                lo = -1
     return best
 
 
@@ -109,7 +159,9 @@ def gif_indices_kernel(const uint8_t[:, :, :] region, const uint8_t[::1] palette
     cdef int16_t entries = <int16_t>(palette.shape[0] // 3)
     cdef const uint8_t* px
     cdef int64_t step = region.strides[1], channel = region.strides[2]
+    cdef _ByRed by_red
     with nogil:
+        _sort_by_red(palette, &by_red)
         for y in range(h):
             px = &region[y, 0, 0] if w > 0 else NULL
             for x in range(w):
@@ -120,7 +172,7 @@ def gif_indices_kernel(const uint8_t[:, :, :] region, const uint8_t[::1] palette
                 cell = (r >> 2) | ((g >> 2) << 6) | ((b >> 2) << 12)
                 c = cells[cell]
                 if c < 0 or c >= entries:  # unknown (or not from this palette)
-                    c = _nearest(palette, r & 0xfc, g & 0xfc, b & 0xfc)
+                    c = _nearest(palette, &by_red, r & 0xfc, g & 0xfc, b & 0xfc)
                     cells[cell] = c
                 out_v[k] = <uint8_t>c
                 k += 1
