@@ -75,6 +75,20 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _stopped(stop, sigterm, None, console)
 
 
+def _interrupt_inside(exc: BaseException) -> KeyboardInterrupt | None:
+    """The Ctrl-C (or SIGTERM) that ``exc`` was raised from, if any: Python 3.11 turns one
+    that strikes while a class is made (a dataclass field's ``__set_name__``, as a module
+    loads) into a RuntimeError whose cause it is."""
+    seen: set[int] = set()
+    cause = exc.__cause__ or exc.__context__
+    while cause is not None and id(cause) not in seen:
+        if isinstance(cause, KeyboardInterrupt):
+            return cause
+        seen.add(id(cause))
+        cause = cause.__cause__ or cause.__context__
+    return None
+
+
 def _stopped(stop: KeyboardInterrupt, sigterm: Sigterm, command: str | None,
              console: Console) -> int:
     """The line and exit code of a Ctrl-C or SIGTERM (watch and serve have said theirs)."""
@@ -115,6 +129,9 @@ def _main(argv: Sequence[str] | None, sigterm: Sigterm) -> int:
                       "--size or --aa, or fewer --workers, need less)")
         return EXIT_OSERR
     except Exception as exc:  # a bug in Moviola, never the user's fault
+        wrapped = _interrupt_inside(exc)
+        if wrapped is not None:
+            return _stopped(wrapped, sigterm, args.command, console)
         if os.environ.get("MOVIOLA_DEBUG"):
             raise
         console.error(f"internal error: {type(exc).__name__}: {exc}")

@@ -49,11 +49,25 @@ def run() -> None:
         if interrupts.came and code not in (130, 143):  # dropped on the way (_Interrupts)
             raise KeyboardInterrupt
     except KeyboardInterrupt:  # while the command's modules load, or between its handlers
-        signal.signal(signal.SIGINT, signal.SIG_DFL)
-        print(stopped or "error: interrupted", file=sys.stderr)
-        code = 130  # cli.EXIT_INTERRUPTED (cli may not be loaded yet)
+        code = _interrupted(stopped)
+    except Exception:
+        # A Ctrl-C that struck while a class was made, as the command's modules loaded:
+        # Python 3.11 raises a RuntimeError from it (cli._interrupt_inside says more).
+        if not interrupts.came:
+            raise
+        code = _interrupted(stopped)
     gc.freeze()
     raise SystemExit(code)
+
+
+def _interrupted(stopped: str | None) -> int:
+    """The one line of a Ctrl-C, and its exit code: cli.EXIT_INTERRUPTED (cli may not be
+    loaded yet)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    print(stopped or "error: interrupted", file=sys.stderr)
+    return 130
 
 
 class _Interrupts:

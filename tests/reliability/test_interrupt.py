@@ -174,6 +174,7 @@ def test_ctrl_c_at_any_moment_is_one_line_and_130_never_a_traceback(tmp_path: Pa
         assert done.returncode in (130, -2), (call, done.returncode, done.stderr)
         if done.returncode == 130:
             assert done.stderr.strip().endswith("error: interrupted"), (call, done.stderr)
+            assert "internal error" not in done.stderr, (call, done.stderr)
 
 
 def _ignore_sigint() -> None:
@@ -205,6 +206,41 @@ def test_a_signal_that_code_on_the_way_catches_and_drops_still_ends_the_command(
     done = subprocess.run([sys.executable, "-c", _SWALLOWED.format(signal=sent), "render",
                            "x.mdl"], capture_output=True, text=True, env=cli_env(), timeout=60)
     assert done.returncode == code and done.stderr.strip() == line, done
+
+
+# A Ctrl-C that strikes while a class is made (as a module loads): Python 3.11 raises a
+# RuntimeError from it ("Error calling __set_name__"), in a command or as cli itself loads.
+_WRAPPED = """
+import os, signal, sys, time
+WHERE = sys.argv.pop(1)
+def wrapped_interrupt():
+    try:
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(5)
+    except KeyboardInterrupt as stop:
+        raise RuntimeError("Error calling __set_name__ on 'Field' instance") from stop
+class LoadingCli:
+    def find_spec(self, name, path=None, target=None):
+        if name == "moviola.cli" and WHERE == "while-cli-loads":
+            wrapped_interrupt()
+if WHERE == "in-the-command":
+    from moviola import cli
+    cli.cmd_render = lambda args, console: wrapped_interrupt()
+sys.meta_path.insert(0, LoadingCli())
+from moviola.process import run
+sys.argv[0] = "moviola"
+run()
+"""
+
+
+@pytest.mark.parametrize("where", ["in-the-command", "while-cli-loads"])
+def test_a_ctrl_c_wrapped_in_another_exception_is_a_ctrl_c(where: str, tmp_path: Path) -> None:
+    script = tmp_path / "s.mdl"
+    script.write_text("sphere 250 250 0 100\n")
+    done = subprocess.run([sys.executable, "-c", _WRAPPED, where, "render", str(script),
+                           "-o", str(tmp_path)], capture_output=True, text=True,
+                          env=cli_env(), timeout=60)
+    assert done.returncode == 130 and done.stderr == "error: interrupted\n", done
 
 
 def test_kill_int_at_any_moment_of_serves_start_stops_it(tmp_path: Path) -> None:
