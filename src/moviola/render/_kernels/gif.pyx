@@ -68,8 +68,8 @@ def gif_changed_box(const uint8_t[:, :, ::1] image, const uint8_t[:, :, ::1] pre
 
 
 cdef struct _ByRed:
-    # The palette's entries sorted by red (stable): their indices, their reds, and where the
-    # reds of each value v start (the number of entries redder than none below v).
+    # The palette's entries sorted by red (stable): their indices and their reds; first[v]
+    # is how many entries have a red below v, where those of red v start.
     int32_t n
     int16_t order[256]
     int32_t red[256]
