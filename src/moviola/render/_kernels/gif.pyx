@@ -95,40 +95,35 @@ cdef void _sort_by_red(const uint8_t[::1] palette, _ByRed* s) noexcept nogil:
         at[v] += 1
 
 
+cdef inline void _consider(const uint8_t[::1] palette, int16_t i, int32_t dr, int32_t g,
+                           int32_t b, int32_t* best_d, int16_t* best) noexcept nogil:
+    """Entry ``i`` (red difference ``dr``) becomes the best if nearer, or as near and first."""
+    cdef int32_t dg = g - palette[3 * i + 1], db = b - palette[3 * i + 2]
+    cdef int32_t d = dr * dr + dg * dg + db * db
+    if d < best_d[0] or (d == best_d[0] and i < best[0]):
+        best_d[0], best[0] = d, i
+
+
 cdef inline int16_t _nearest(const uint8_t[::1] palette, const _ByRed* s, int32_t r,
                              int32_t g, int32_t b) noexcept nogil:
     """The entry of ``palette`` (RGB triples) nearest (r, g, b) by squared distance; of
     equally near ones the first. Outwards from r in the entries sorted by red, each way until
     the red difference alone is farther than the best so far (so no tie is missed either)."""
-    cdef int32_t lo = s.first[r] - 1, hi = s.first[r], d, dr, dg, db, best_d = 1 << 30
-    cdef int16_t i, best = 0
-    cdef bint going = True
-    while going:
-        going = False
+    cdef int32_t lo = s.first[r] - 1, hi = s.first[r], dr, best_d = 1 << 30
+    cdef int16_t best = 0
+    while lo >= 0 or hi < s.n:
         if hi < s.n:
             dr = s.red[hi] - r
             if dr * dr <= best_d:
-                i = s.order[hi]
-                dg = g - palette[3 * i + 1]
-                db = b - palette[3 * i + 2]
-                d = dr * dr + dg * dg + db * db
-                if d < best_d or (d == best_d and i < best):
-                    best_d, best = d, i
+                _consider(palette, s.order[hi], dr, g, b, &best_d, &best)
                 hi += 1
-                going = True
             else:
                 hi = s.n
         if lo >= 0:
             dr = r - s.red[lo]
             if dr * dr <= best_d:
-                i = s.order[lo]
-                dg = g - palette[3 * i + 1]
-                db = b - palette[3 * i + 2]
-                d = dr * dr + dg * dg + db * db
-                if d < best_d or (d == best_d and i < best):
-                    best_d, best = d, i
+                _consider(palette, s.order[lo], dr, g, b, &best_d, &best)
                 lo -= 1
-                going = True
             else:
                 lo = -1
     return best
