@@ -34,10 +34,17 @@ cdef inline double _clampf(double v, double lo, double hi) noexcept nogil:
     return lo
 
 
+# Rounding by truncation: a few instructions, where libm's floor and ceil are calls (a fill
+# rounds four times a triangle and twice a row, a texture lookup twice a sample).
+
+cdef inline double _floor(double v) noexcept nogil:
+    """floor(v) for |v| < 2**62: the same number."""
+    cdef int64_t i = <int64_t>v
+    return <double>(i - 1) if <double>i > v else <double>i
+
+
 cdef inline int64_t _ceil_clamped(double v, double lo, double hi) noexcept nogil:
-    """``ceil(_clampf(v, lo, hi))`` as an integer, for bounds within +-2**62: by truncation
-    (a few instructions, where libm's ceil is a call; a fill makes four a triangle and two a
-    row)."""
+    """``ceil(_clampf(v, lo, hi))`` as an integer, for bounds within +-2**62."""
     cdef double c = _clampf(v, lo, hi)
     cdef int64_t t = <int64_t>c  # towards zero
     return t + 1 if <double>t < c else t

@@ -22,12 +22,7 @@ Colours come out as doubles in 0-255.
 from libc.math cimport fabs, floor, isfinite, log2
 from libc.stdint cimport int64_t, uint8_t
 
-
-cdef inline double _floor(double v) noexcept nogil:
-    """floor(v) for |v| < 2**62, by truncation (a few instructions, where libm's floor is a
-    call): the same number."""
-    cdef int64_t i = <int64_t>v
-    return <double>(i - 1) if <double>i > v else <double>i
+from moviola.render._kernels.scalars cimport _floor
 
 
 cdef inline double _wrapped(double u) noexcept nogil:
