@@ -240,7 +240,8 @@ class Writer:
         return frame_path(self.program, self.settings, index)
 
     def _run(self, fn: Callable[..., Any], *args: Any) -> Future[Any] | _Done:
-        """A job whose end the writer waits for, at most ``_max_jobs`` running at once."""
+        """A job the writer waits for (``_drain``: the oldest, once more than ``_max_jobs``
+        are under way), so that a failed write stops the render."""
         job = self._submit(fn, *args)
         if not isinstance(job, _Done):
             self._jobs.append(job)
